@@ -1,0 +1,1 @@
+"""Sub-commands of the ``afbdsc-nlink`` command line, one module each."""

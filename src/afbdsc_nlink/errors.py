@@ -1,0 +1,43 @@
+"""One exception hierarchy for the whole library.
+
+Every error raised on purpose by ``afbdsc_nlink`` derives from :class:`AfbdscError`.
+Bad input is also a :class:`ValueError` (so ``except ValueError`` keeps working), a
+diverging simulation is also a :class:`RuntimeError` and carries what was computed.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+
+class AfbdscError(Exception):
+    """Base class of every error raised by afbdsc-nlink."""
+
+
+class InvalidInputError(AfbdscError, ValueError):
+    """An argument has the wrong shape, type, value or name."""
+
+
+class RobotLoadError(InvalidInputError):
+    """A robot description cannot be loaded or is not a fixed-base serial arm we support."""
+
+
+class DivergenceError(AfbdscError, RuntimeError):
+    """The closed loop became non-finite or left its sane bounds.
+
+    Attributes
+    ----------
+    result : TrackingResult
+        Everything logged up to and including the last finite sample.
+    time : float
+        Simulated time [s] at which divergence was detected.
+    """
+
+    def __init__(self, message: str, result: Any, time: float) -> None:
+        super().__init__(message)
+        self.result = result
+        self.time = time
+
+
+class MissingExtraError(AfbdscError, ImportError):
+    """An optional dependency (an ``extra``) is not installed."""

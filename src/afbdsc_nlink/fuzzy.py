@@ -1,0 +1,256 @@
+r"""Fuzzy logic approximators (eqs. 7, 8 and 11) with a factorised, stable basis.
+
+A network with singleton fuzzifier, product inference and centre-average defuzzifier over a
+full grid of Gaussian sets has the normalised basis (eq. 8)
+
+.. math:: \psi_r(x) = \prod_j \mu_j^{r_j}(x_j) / \sum_{r'} \prod_j \mu_j^{r'_j}(x_j)
+          = \prod_j \bar\mu_j^{r_j}(x_j),
+
+the outer product of each input's own normalised membership vector ``μ̄_j``, because the
+denominator factorises too. We compute it that way, and normalise each ``μ̄_j`` after
+subtracting the largest exponent, so that an input far outside its universe saturates to the
+edge set instead of giving 0/0.
+
+Two structures of the ``n``-joint networks ``φ̂¹(q, q̇)`` and ``φ̂²(q, q̈)`` (eq. 11):
+
+* ``coupled`` (the paper): every output ``i`` shares one basis of all ``2n`` inputs,
+  ``L^(2n)`` rules; ``θ`` is ``(n, L^(2n))``.
+* ``per_joint``: output ``i`` has its own basis of ``(q_i, x_i)``, ``L²`` rules; ``θ`` is
+  ``(n, L²)`` and the cost grows linearly with ``n``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+
+from .errors import InvalidInputError
+
+__all__ = [
+    "MAX_COUPLED_RULES",
+    "FuzzyNetwork",
+    "Universe",
+    "gaussian_memberships",
+    "normalised_memberships",
+    "rule_loop_basis",
+]
+
+Structure = Literal["coupled", "per_joint"]
+
+#: Largest number of weights a ``coupled`` network may have (n · L^(2n)); beyond it we refuse.
+MAX_COUPLED_RULES = 100_000
+
+#: The paper's five sets NB, NS, ZO, PS, PB on every input [rad, rad/s, rad/s²].
+PAPER_CENTRES = (-math.pi / 6, -math.pi / 12, 0.0, math.pi / 12, math.pi / 6)
+#: The paper's Gaussian width π/24 (``μ = exp(−((x − c)/w)²)``).
+PAPER_WIDTH = math.pi / 24
+
+
+@dataclass(frozen=True)
+class Universe:
+    """Gaussian fuzzy sets for ``m`` inputs: ``L`` centres each and one width per input.
+
+    Parameters
+    ----------
+    centres : array, shape (m, L)
+        Set centres per input, increasing along each row.
+    widths : array, shape (m,)
+        Gaussian width ``w`` per input (``μ = exp(−((x − c)/w)²)``), > 0.
+    """
+
+    centres: np.ndarray
+    widths: np.ndarray
+
+    def __post_init__(self) -> None:
+        c = np.array(self.centres, dtype=float)
+        w = np.array(self.widths, dtype=float)
+        if c.ndim != 2 or c.shape[1] < 1:
+            raise InvalidInputError(f"Universe centres must have shape (m, L), got {c.shape}")
+        if w.shape != (c.shape[0],):
+            raise InvalidInputError(
+                f"Universe widths must have shape ({c.shape[0]},) to match centres {c.shape}, "
+                f"got {w.shape}"
+            )
+        if not (np.all(np.isfinite(c)) and np.all(np.isfinite(w)) and np.all(w > 0)):
+            raise InvalidInputError(f"Universe needs finite centres and widths > 0, got {w}")
+        c.setflags(write=False)
+        w.setflags(write=False)
+        object.__setattr__(self, "centres", c)
+        object.__setattr__(self, "widths", w)
+
+    @property
+    def inputs(self) -> int:
+        """Number of inputs ``m``."""
+        return int(self.centres.shape[0])
+
+    @property
+    def sets(self) -> int:
+        """Number of sets per input ``L``."""
+        return int(self.centres.shape[1])
+
+    @classmethod
+    def paper(cls, inputs: int) -> Universe:
+        """The paper's sets for ``inputs`` inputs: centres ±π/6, ±π/12, 0 and ``w = π/24``."""
+        return cls(np.tile(PAPER_CENTRES, (inputs, 1)), np.full(inputs, PAPER_WIDTH))
+
+    @classmethod
+    def from_ranges(cls, lower: Sequence[float], upper: Sequence[float], sets: int = 5) -> Universe:
+        """Evenly spaced sets over ``[lower_j, upper_j]`` per input, width = half the spacing.
+
+        Half the spacing is the paper's ratio (spacing π/12, width π/24).
+        """
+        lo = np.asarray(lower, dtype=float)
+        hi = np.asarray(upper, dtype=float)
+        if lo.shape != hi.shape or lo.ndim != 1:
+            raise InvalidInputError(
+                f"lower and upper must be 1-D of equal shape, got {lo.shape} and {hi.shape}"
+            )
+        if sets < 2:
+            raise InvalidInputError(f"A scaled universe needs at least 2 sets, got {sets}")
+        if not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi)) and np.all(hi > lo)):
+            raise InvalidInputError(
+                f"Universe ranges must be finite with upper > lower, got {lo} .. {hi}"
+            )
+        frac = np.linspace(0.0, 1.0, sets)
+        centres = lo[:, None] + (hi - lo)[:, None] * frac[None, :]
+        return cls(centres, 0.5 * (hi - lo) / (sets - 1))
+
+
+def gaussian_memberships(x: np.ndarray, universe: Universe) -> np.ndarray:
+    """Raw memberships ``μ_j^l(x_j) = exp(−((x_j − c_j^l)/w_j)²)``, ``(m, L)``."""
+    z = (np.asarray(x, dtype=float)[:, None] - universe.centres) / universe.widths[:, None]
+    return np.exp(-(z * z))
+
+
+def normalised_memberships(x: np.ndarray, universe: Universe) -> np.ndarray:
+    """Per-input normalised memberships ``μ̄_j = μ_j / Σ_l μ_j^l``, ``(m, L)``, rows sum to 1.
+
+    Stable: the largest exponent is subtracted before ``exp``, so far outside the universe
+    the row saturates to the nearest edge set instead of 0/0.
+    """
+    z = (np.asarray(x, dtype=float)[:, None] - universe.centres) / universe.widths[:, None]
+    z = -(z * z)
+    z -= z.max(axis=1, keepdims=True)
+    mu = np.exp(z)
+    mu /= mu.sum(axis=1, keepdims=True)
+    return mu
+
+
+def rule_loop_basis(x: np.ndarray, universe: Universe) -> np.ndarray:
+    """Eq. 8 evaluated naively, one rule at a time (slow; the reference for the tests).
+
+    Rules are ordered with the first input varying slowest, as ``np.kron`` orders them.
+    """
+    mu = gaussian_memberships(x, universe)
+    m, L = mu.shape
+    products = np.empty(L**m)
+    for r in range(L**m):
+        idx = np.unravel_index(r, (L,) * m)
+        products[r] = np.prod([mu[j, idx[j]] for j in range(m)])
+    return products / products.sum()
+
+
+class FuzzyNetwork:
+    """One of the paper's two fuzzy approximators for ``n`` outputs (eq. 11).
+
+    Network ``φ̂¹`` takes ``(q, q̇)``, ``φ̂²`` takes ``(q, q̈)``; here the second input is
+    called ``x``. The weights start at zero (the paper's ``θ(0) = 0``).
+
+    Parameters
+    ----------
+    n : int
+        Number of joints (outputs).
+    structure : {"coupled", "per_joint"}
+        See the module docstring.
+    universe_q, universe_x : Universe
+        Sets of the ``n`` inputs ``q`` and of the ``n`` inputs ``x``.
+
+    Attributes
+    ----------
+    theta : ndarray, shape (n, rules)
+        The adaptive weights, one row per output (``θ_i`` of eq. 26).
+    """
+
+    def __init__(
+        self, n: int, structure: Structure, universe_q: Universe, universe_x: Universe
+    ) -> None:
+        if structure not in ("coupled", "per_joint"):
+            raise InvalidInputError(
+                f"structure must be 'coupled' or 'per_joint', got {structure!r}"
+            )
+        for label, uni in (("universe_q", universe_q), ("universe_x", universe_x)):
+            if uni.inputs != n:
+                raise InvalidInputError(f"{label} has {uni.inputs} inputs, expected n = {n}")
+        self.n = n
+        self.structure: Structure = structure
+        self.universe = Universe(
+            np.vstack([universe_q.centres, universe_x.centres])
+            if universe_q.sets == universe_x.sets
+            else _mismatch(universe_q, universe_x),
+            np.concatenate([universe_q.widths, universe_x.widths]),
+        )
+        L = self.universe.sets
+        if structure == "coupled":
+            rules = L ** (2 * n)
+            if n * rules > MAX_COUPLED_RULES:
+                raise InvalidInputError(
+                    f"A coupled network for n = {n} joints has {L}^{2 * n} = {rules:,} rules "
+                    f"({n * rules:,} weights), more than the {MAX_COUPLED_RULES:,} allowed; use "
+                    "structure='per_joint'"
+                )
+        else:
+            rules = L * L
+        self.rules = rules
+        self.theta = np.zeros((n, rules))
+        # Precomputed for the hot path: centres (2n, L), 1/w (2n, 1).
+        self._c = np.ascontiguousarray(self.universe.centres)
+        self._inv_w = (1.0 / self.universe.widths)[:, None]
+
+    def reset(self) -> None:
+        """Set the weights back to zero."""
+        self.theta[:] = 0.0
+
+    def basis(self, q: np.ndarray, x: np.ndarray) -> np.ndarray:
+        """The normalised basis ψ (eq. 8).
+
+        Returns
+        -------
+        ndarray
+            ``(rules,)`` for ``coupled`` (shared by all outputs), ``(n, rules)`` for
+            ``per_joint`` (row ``i`` is the basis of output ``i``).
+        """
+        n = self.n
+        z = (np.concatenate((q, x))[:, None] - self._c) * self._inv_w
+        z = -(z * z)
+        z -= z.max(axis=1, keepdims=True)
+        mu = np.exp(z)
+        mu /= mu.sum(axis=1, keepdims=True)
+        if self.structure == "per_joint":
+            return (mu[:n, :, None] * mu[n:, None, :]).reshape(n, -1)
+        psi = mu[0]
+        for j in range(1, 2 * n):
+            psi = (psi[:, None] * mu[j][None, :]).ravel()
+        return psi
+
+    def output(self, psi: np.ndarray) -> np.ndarray:
+        """``φ̂ = [θ_1ᵀψ_1, …, θ_nᵀψ_n]ᵀ`` (eq. 11), ``(n,)``."""
+        if self.structure == "per_joint":
+            return np.einsum("ij,ij->i", self.theta, psi)
+        return self.theta @ psi
+
+    def adapt(self, rate: np.ndarray, psi: np.ndarray) -> None:
+        """``θ_i += rate_i ψ_i`` (one forward-Euler step of eq. 26, ``rate = ±dt Γ⁻¹ s``)."""
+        if self.structure == "per_joint":
+            self.theta += rate[:, None] * psi
+        else:
+            self.theta += rate[:, None] * psi[None, :]
+
+
+def _mismatch(a: Universe, b: Universe) -> np.ndarray:
+    raise InvalidInputError(
+        f"universe_q has {a.sets} sets per input and universe_x has {b.sets}; they must match"
+    )

@@ -1,0 +1,282 @@
+"""Reference trajectories ``q_d(t)`` with their derivatives ``q̇_d``, ``q̈_d``.
+
+Every reference is a callable ``ref(t) -> ReferenceSample(q, dq, ddq)`` with ``(n,)`` arrays.
+Where the reference knows its derivatives (sines, minimum-jerk, splines) they are exact; a
+plain user function ``q_d(t)`` gets central finite differences unless its derivatives are
+given too.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from typing import NamedTuple
+
+import numpy as np
+from scipy.interpolate import CubicSpline
+
+from .errors import InvalidInputError
+
+__all__ = [
+    "CallableReference",
+    "MinimumJerkReference",
+    "Reference",
+    "ReferenceSample",
+    "SampledReference",
+    "SineReference",
+    "as_reference",
+]
+
+
+class ReferenceSample(NamedTuple):
+    """The reference at one instant: position, velocity, acceleration, each ``(n,)``."""
+
+    q: np.ndarray
+    dq: np.ndarray
+    ddq: np.ndarray
+
+
+class Reference:
+    """Base class: a reference for ``n`` joints, evaluated by calling it at ``t`` [s]."""
+
+    n: int
+
+    def __call__(self, t: float) -> ReferenceSample:  # pragma: no cover - abstract
+        """Return the reference at time ``t`` [s]."""
+        raise NotImplementedError
+
+
+def _vector(name: str, value: float | Sequence[float] | np.ndarray, n: int | None) -> np.ndarray:
+    arr = np.atleast_1d(np.asarray(value, dtype=float))
+    if arr.ndim != 1:
+        raise InvalidInputError(f"{name} must be a scalar or a 1-D array, got shape {arr.shape}")
+    if n is not None:
+        if arr.shape == (1,):
+            arr = np.full(n, arr[0])
+        elif arr.shape != (n,):
+            raise InvalidInputError(f"{name} must have shape ({n},), got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise InvalidInputError(f"{name} must be finite, got {arr}")
+    return arr
+
+
+class SineReference(Reference):
+    """``q_d,i(t) = offset_i + amplitude_i sin(ω_i t + phase_i)``, exact derivatives.
+
+    The paper's reference is ``SineReference([0.3, 0.5], 1.0)``.
+
+    Parameters
+    ----------
+    amplitude : float or (n,)
+        Amplitude per joint [rad].
+    frequency : float or (n,)
+        Angular frequency ω per joint [rad/s].
+    phase : float or (n,)
+        Phase per joint [rad].
+    offset : float or (n,)
+        Centre of the motion per joint [rad].
+    n : int, optional
+        Number of joints, when every other argument is a scalar.
+    """
+
+    def __init__(
+        self,
+        amplitude: float | Sequence[float],
+        frequency: float | Sequence[float] = 1.0,
+        phase: float | Sequence[float] = 0.0,
+        offset: float | Sequence[float] = 0.0,
+        n: int | None = None,
+    ) -> None:
+        if n is None:
+            n = max(np.size(a) for a in (amplitude, frequency, phase, offset))
+        self.n = int(n)
+        self.amplitude = _vector("amplitude", amplitude, self.n)
+        self.frequency = _vector("frequency", frequency, self.n)
+        self.phase = _vector("phase", phase, self.n)
+        self.offset = _vector("offset", offset, self.n)
+
+    def __call__(self, t: float) -> ReferenceSample:
+        """Return the reference at time ``t`` [s]."""
+        arg = self.frequency * t + self.phase
+        s = np.sin(arg)
+        c = np.cos(arg)
+        a = self.amplitude
+        w = self.frequency
+        return ReferenceSample(self.offset + a * s, a * w * c, -a * w * w * s)
+
+    def __repr__(self) -> str:
+        return f"SineReference(amplitude={self.amplitude}, frequency={self.frequency})"
+
+
+class MinimumJerkReference(Reference):
+    """Minimum-jerk segments through waypoints, at rest at each waypoint.
+
+    Parameters
+    ----------
+    waypoints : array (k, n)
+        Joint positions to pass through [rad], ``k ≥ 2``.
+    times : array (k,)
+        Strictly increasing arrival times [s]; before the first and after the last the
+        reference holds still.
+    """
+
+    def __init__(self, waypoints: np.ndarray | Sequence[Sequence[float]], times: Sequence[float]):
+        w = np.asarray(waypoints, dtype=float)
+        t = np.asarray(times, dtype=float)
+        if w.ndim != 2 or w.shape[0] < 2:
+            raise InvalidInputError(f"waypoints must have shape (k >= 2, n), got {w.shape}")
+        if t.shape != (w.shape[0],):
+            raise InvalidInputError(f"times must have shape ({w.shape[0]},), got {t.shape}")
+        if not (np.all(np.isfinite(w)) and np.all(np.isfinite(t))):
+            raise InvalidInputError("waypoints and times must be finite")
+        if np.any(np.diff(t) <= 0):
+            raise InvalidInputError(f"times must be strictly increasing, got {t}")
+        self.waypoints = w
+        self.times = t
+        self.n = int(w.shape[1])
+
+    def __call__(self, t: float) -> ReferenceSample:
+        """Return the reference at time ``t`` [s]."""
+        times = self.times
+        if t <= times[0]:
+            return ReferenceSample(self.waypoints[0].copy(), np.zeros(self.n), np.zeros(self.n))
+        if t >= times[-1]:
+            return ReferenceSample(self.waypoints[-1].copy(), np.zeros(self.n), np.zeros(self.n))
+        k = int(np.searchsorted(times, t, side="right")) - 1
+        T = times[k + 1] - times[k]
+        x = (t - times[k]) / T
+        dq = self.waypoints[k + 1] - self.waypoints[k]
+        # s(x) = 10x³ − 15x⁴ + 6x⁵ and its derivatives.
+        s = x**3 * (10.0 - 15.0 * x + 6.0 * x * x)
+        ds = 30.0 * x * x * (1.0 - x) ** 2 / T
+        dds = 60.0 * x * (1.0 - x) * (1.0 - 2.0 * x) / (T * T)
+        return ReferenceSample(self.waypoints[k] + s * dq, ds * dq, dds * dq)
+
+
+class SampledReference(Reference):
+    """A reference from samples: a cubic spline through ``(t_k, q_k)`` and its derivatives.
+
+    Parameters
+    ----------
+    t : array (k,)
+        Strictly increasing sample times [s], ``k ≥ 4``.
+    q : array (k, n)
+        Joint positions [rad].
+    bc_type : str
+        Spline end conditions (SciPy's ``CubicSpline``); ``"natural"`` by default.
+    """
+
+    def __init__(self, t: np.ndarray, q: np.ndarray, bc_type: str = "natural") -> None:
+        tt = np.asarray(t, dtype=float)
+        qq = np.asarray(q, dtype=float)
+        if qq.ndim == 1:
+            qq = qq[:, None]
+        if tt.ndim != 1 or tt.shape[0] < 4:
+            raise InvalidInputError(f"t must be 1-D with at least 4 samples, got shape {tt.shape}")
+        if qq.shape[0] != tt.shape[0]:
+            raise InvalidInputError(
+                f"q must have one row per sample time: t has {tt.shape[0]}, q has shape {qq.shape}"
+            )
+        if not (np.all(np.isfinite(tt)) and np.all(np.isfinite(qq))):
+            bad = np.argwhere(~np.isfinite(qq))
+            where = f" (first at sample {bad[0][0]}, joint {bad[0][1]})" if bad.size else ""
+            raise InvalidInputError(f"A sampled reference must be finite{where}")
+        if np.any(np.diff(tt) <= 0):
+            raise InvalidInputError("t must be strictly increasing")
+        self.n = int(qq.shape[1])
+        self.t0 = float(tt[0])
+        self.t1 = float(tt[-1])
+        self._spline = CubicSpline(tt, qq, axis=0, bc_type=bc_type)
+        self._d1 = self._spline.derivative(1)
+        self._d2 = self._spline.derivative(2)
+
+    def __call__(self, t: float) -> ReferenceSample:
+        """Return the reference at time ``t`` [s] (held at the ends outside the samples)."""
+        if t < self.t0 or t > self.t1:
+            tc = min(max(t, self.t0), self.t1)
+            return ReferenceSample(self._spline(tc), np.zeros(self.n), np.zeros(self.n))
+        return ReferenceSample(self._spline(t), self._d1(t), self._d2(t))
+
+
+class CallableReference(Reference):
+    """A user function ``q_d(t) -> (n,)``, with optional exact derivative functions.
+
+    Missing derivatives are taken by central differences with step ``h`` [s] (error
+    ``O(h²)``; the default ``h = 1e-4`` s gives about 1e-8 relative error on smooth signals).
+    """
+
+    def __init__(
+        self,
+        q: Callable[[float], Sequence[float] | np.ndarray],
+        dq: Callable[[float], Sequence[float] | np.ndarray] | None = None,
+        ddq: Callable[[float], Sequence[float] | np.ndarray] | None = None,
+        n: int | None = None,
+        h: float = 1e-4,
+    ) -> None:
+        if not callable(q):
+            raise InvalidInputError(f"q_d must be callable, got {type(q).__name__}")
+        if not h > 0:
+            raise InvalidInputError(f"finite-difference step h must be > 0 s, got {h}")
+        self._q, self._dq, self._ddq, self.h = q, dq, ddq, float(h)
+        first = self._eval(q, 0.0, "q_d(0)", n)
+        self.n = int(first.shape[0])
+
+    def _eval(self, fn: Callable, t: float, label: str, n: int | None = None) -> np.ndarray:
+        value = np.atleast_1d(np.asarray(fn(t), dtype=float))
+        expected = n if n is not None else getattr(self, "n", None)
+        if value.ndim != 1 or (expected is not None and value.shape != (expected,)):
+            raise InvalidInputError(
+                f"{label} must return shape ({expected if expected else 'n'},), got {value.shape}"
+            )
+        if not np.all(np.isfinite(value)):
+            raise InvalidInputError(f"{label} returned a non-finite value {value} at t = {t} s")
+        return value
+
+    def __call__(self, t: float) -> ReferenceSample:
+        """Return the reference at time ``t`` [s]."""
+        h = self.h
+        q = self._eval(self._q, t, "q_d(t)")
+        if self._dq is not None:
+            dq = self._eval(self._dq, t, "dq_d(t)")
+        else:
+            dq = (self._eval(self._q, t + h, "q_d(t)") - self._eval(self._q, t - h, "q_d(t)")) / (
+                2 * h
+            )
+        if self._ddq is not None:
+            ddq = self._eval(self._ddq, t, "ddq_d(t)")
+        elif self._dq is not None:
+            ddq = (
+                self._eval(self._dq, t + h, "dq_d(t)") - self._eval(self._dq, t - h, "dq_d(t)")
+            ) / (2 * h)
+        else:
+            ddq = (
+                self._eval(self._q, t + h, "q_d(t)") - 2 * q + self._eval(self._q, t - h, "q_d(t)")
+            ) / (h * h)
+        return ReferenceSample(q, dq, ddq)
+
+
+def as_reference(q_d: object, n: int) -> Reference:
+    """Turn what a user passes as ``q_d`` into a :class:`Reference` for ``n`` joints.
+
+    Accepts a :class:`Reference`, a callable ``t -> (n,)``, a ``(t, q)`` pair of samples, or a
+    constant ``(n,)`` position (held still).
+    """
+    if isinstance(q_d, Reference):
+        ref = q_d
+    elif callable(q_d):
+        ref = CallableReference(q_d, n=n)
+    elif isinstance(q_d, tuple) and len(q_d) == 2:
+        ref = SampledReference(*q_d)
+    else:
+        try:
+            const = np.asarray(q_d, dtype=float)
+        except (TypeError, ValueError) as exc:
+            raise InvalidInputError(
+                "q_d must be a Reference, a callable t -> (n,), a (t, q) pair of samples or a "
+                f"constant (n,) position, got {type(q_d).__name__}"
+            ) from exc
+        if const.shape != (n,):
+            raise InvalidInputError(f"A constant q_d must have shape ({n},), got {const.shape}")
+        ref = SineReference(0.0, 0.0, 0.0, const, n=n)
+    if ref.n != n:
+        raise InvalidInputError(f"The reference has {ref.n} joints, the robot has {n}")
+    return ref

@@ -1,0 +1,54 @@
+"""The uncertain plant: the paper's scaled nominal is the same arm with inertias scaled."""
+
+import numpy as np
+
+import afbdsc_nlink as A
+
+TOL = 1e-10
+
+
+def test_equal_scaling_is_inertia_scaled_urdf(two_link, rng):
+    scaled = A.UncertainPlant(two_link, 0.2, 0.2)
+    heavy = A.UncertainPlant(two_link, true_model=two_link.perturbed(1.2))
+    for _ in range(10):
+        q, dq, tau = rng.normal(size=2), rng.normal(size=2), rng.normal(size=2) * 10
+        np.testing.assert_allclose(scaled.acceleration(0.0, q, dq, tau),
+                                   heavy.acceleration(0.0, q, dq, tau), atol=TOL)  # fmt: skip
+
+
+def test_scaled_plant_satisfies_eq2(two_link, rng):
+    # (1+δM) M0 q̈ + (1+δh) h0 = τ + M0 d  with δM ≠ δh.
+    d = A.SineDisturbance(0.5, 2.0, n=2)
+    plant = A.UncertainPlant(two_link, 0.4, 0.1, disturbance=d)
+    for _ in range(10):
+        t, q, dq, tau = (
+            rng.uniform(0, 5),
+            rng.normal(size=2),
+            rng.normal(size=2),
+            rng.normal(size=2),
+        )
+        ddq = plant.acceleration(t, q, dq, tau)
+        M, h = two_link.mass_matrix(q), two_link.nonlinear_effects(q, dq)
+        np.testing.assert_allclose(1.4 * M @ ddq + 1.1 * h, tau + M @ d(t), atol=TOL)
+
+
+def test_torque_level_disturbance(two_link, rng):
+    d = A.SineDisturbance([1.0, -2.0], 3.0)
+    plant = A.UncertainPlant(two_link, disturbance=d, disturbance_level="torque")
+    q, dq, tau = rng.normal(size=2), rng.normal(size=2), rng.normal(size=2)
+    expected = two_link.forward_dynamics(q, dq, tau + d(0.7))
+    np.testing.assert_allclose(plant.acceleration(0.7, q, dq, tau), expected, atol=TOL)
+
+
+def test_printed_model_forward_inverts_inverse(rng):
+    model = A.PrintedTwoLink()
+    q, dq, ddq = rng.normal(size=2), rng.normal(size=2), rng.normal(size=2)
+    tau = model.inverse_dynamics(q, dq, ddq)
+    np.testing.assert_allclose(model.forward_dynamics(q, dq, tau), ddq, atol=TOL)
+
+
+def test_plant_rejects_impossible_error(two_link):
+    import pytest
+
+    with pytest.raises(A.InvalidInputError, match="delta_m must be finite and > -1"):
+        A.UncertainPlant(two_link, -1.5)
