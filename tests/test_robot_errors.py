@@ -7,7 +7,8 @@ import afbdsc_nlink as A
 ARM = """<?xml version="1.0"?>
 <robot name="bad">
   <link name="base"/>
-  <link name="l1"><inertial><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>
+  <link name="l1"><inertial><mass value="1"/>
+    <inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>
   <joint name="j1" type="{jtype}">
     <parent link="base"/><child link="l1"/><axis xyz="0 0 1"/>
     <limit lower="-1" upper="1" effort="1" velocity="1"/>{extra}
