@@ -46,7 +46,10 @@ class Reference:
 
 
 def _vector(name: str, value: float | Sequence[float] | np.ndarray, n: int | None) -> np.ndarray:
-    arr = np.atleast_1d(np.asarray(value, dtype=float))
+    try:
+        arr = np.atleast_1d(np.asarray(value, dtype=float))
+    except (TypeError, ValueError) as exc:
+        raise InvalidInputError(f"{name} must be a number or numbers, got {value!r}") from exc
     if arr.ndim != 1:
         raise InvalidInputError(f"{name} must be a scalar or a 1-D array, got shape {arr.shape}")
     if n is not None:

@@ -185,26 +185,58 @@ class Robot:
         return f"Robot(name={self.name!r}, n={self.n}, joints={self.joint_names})"
 
     # --- dynamics (eq. 2 nominal terms) -------------------------------------------------
+    # Pinocchio checks sizes itself; on failure we re-raise with a message that names the
+    # argument and the expected shape (a try block costs nothing when nothing is raised).
     def mass_matrix(self, q: np.ndarray) -> np.ndarray:
         """``M0(q)`` by CRBA, ``(n, n)`` symmetric positive definite [kg·m²]."""
-        M = pin.crba(self.model, self.data, q)
+        try:
+            M = pin.crba(self.model, self.data, q)
+        except (ValueError, TypeError) as exc:
+            raise self._argument_error("mass_matrix", exc, q=q) from None
         return np.triu(M) + np.triu(M, 1).T
 
     def nonlinear_effects(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
         """``h0(q, q̇)`` (Coriolis, centrifugal and gravity), ``(n,)`` [N·m]."""
-        return pin.nonLinearEffects(self.model, self.data, q, dq)
+        try:
+            return pin.nonLinearEffects(self.model, self.data, q, dq)
+        except (ValueError, TypeError) as exc:
+            raise self._argument_error("nonlinear_effects", exc, q=q, dq=dq) from None
 
     def gravity_torque(self, q: np.ndarray) -> np.ndarray:
         """``G(q) = h0(q, 0)``, ``(n,)`` [N·m]."""
-        return pin.computeGeneralizedGravity(self.model, self.data, q)
+        try:
+            return pin.computeGeneralizedGravity(self.model, self.data, q)
+        except (ValueError, TypeError) as exc:
+            raise self._argument_error("gravity_torque", exc, q=q) from None
 
     def inverse_dynamics(self, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray) -> np.ndarray:
         """``M0(q) q̈ + h0(q, q̇)`` by RNEA, ``(n,)`` [N·m]."""
-        return pin.rnea(self.model, self.data, q, dq, ddq)
+        try:
+            return pin.rnea(self.model, self.data, q, dq, ddq)
+        except (ValueError, TypeError) as exc:
+            raise self._argument_error("inverse_dynamics", exc, q=q, dq=dq, ddq=ddq) from None
 
     def forward_dynamics(self, q: np.ndarray, dq: np.ndarray, tau: np.ndarray) -> np.ndarray:
         """``M0(q)⁻¹ (τ − h0)`` by ABA, ``(n,)`` [rad/s²]."""
-        return pin.aba(self.model, self.data, q, dq, tau)
+        try:
+            return pin.aba(self.model, self.data, q, dq, tau)
+        except (ValueError, TypeError) as exc:
+            raise self._argument_error("forward_dynamics", exc, q=q, dq=dq, tau=tau) from None
+
+    def _argument_error(self, method: str, exc: Exception, **args: object) -> InvalidInputError:
+        for label, value in args.items():
+            arr = np.asarray(value)
+            if not isinstance(value, np.ndarray) or arr.shape != (self.n,):
+                kind = f"{type(value).__name__} of shape {arr.shape}"
+                return InvalidInputError(
+                    f"Robot {self.name!r}.{method}: {label} must be a float numpy array of "
+                    f"shape ({self.n},), got a {kind}"
+                )
+        first = str(exc).strip().splitlines()
+        return InvalidInputError(
+            f"Robot {self.name!r}.{method}: Pinocchio refused the arguments: "
+            f"{first[-1] if first else type(exc).__name__}"
+        )
 
     def frame_id(self, frame: str) -> int:
         """Index of a frame by name, with an error naming close matches if it is unknown."""
@@ -385,7 +417,10 @@ def load_robot(
 
 # --- helpers --------------------------------------------------------------------------------
 def _gravity_vector(gravity: float | Sequence[float]) -> np.ndarray:
-    g = np.atleast_1d(np.asarray(gravity, dtype=float))
+    try:
+        g = np.atleast_1d(np.asarray(gravity, dtype=float))
+    except (TypeError, ValueError):
+        g = np.full(4, np.nan)  # refused below with the value in the message
     if g.shape == (1,):
         g = np.array([0.0, 0.0, -g[0]])
     if g.shape != (3,) or not np.all(np.isfinite(g)):

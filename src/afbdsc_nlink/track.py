@@ -119,16 +119,30 @@ def _plant(
     )
 
 
-def _check_reference_limits(robot: NominalModel, ref: Reference, duration: float) -> None:
+def _check_reference(robot: NominalModel, ref: Reference, duration: float) -> None:
+    """Refuse a reference that is not finite; warn where it leaves the joint limits."""
     lower = getattr(robot, "lower", None)
     upper = getattr(robot, "upper", None)
-    if lower is None or upper is None:
-        return
     names = getattr(robot, "joint_names", [f"joint{i + 1}" for i in range(robot.n)])
+    warned = False
     for t in np.linspace(0.0, duration, _LIMIT_CHECK_SAMPLES):
-        q = np.asarray(ref(float(t)).q)
-        if not np.all(np.isfinite(q)):
-            raise InvalidInputError(f"The reference is not finite at t = {t:.3f} s: q_d = {q}")
+        sample = ref(float(t))
+        for label, value in zip(("q_d", "dq_d", "ddq_d"), sample, strict=True):
+            arr = np.asarray(value, dtype=float)
+            if arr.shape != (robot.n,):
+                raise InvalidInputError(
+                    f"The reference gives {label} of shape {arr.shape} at t = {t:.3f} s, "
+                    f"expected ({robot.n},)"
+                )
+            if not np.all(np.isfinite(arr)):
+                i = int(np.flatnonzero(~np.isfinite(arr))[0])
+                raise InvalidInputError(
+                    f"The reference is not finite at t = {t:.3f} s: {label} of joint "
+                    f"{names[i]!r} is {arr[i]}"
+                )
+        if warned or lower is None or upper is None:
+            continue
+        q = np.asarray(sample.q)
         bad = np.flatnonzero((q < lower) | (q > upper))
         if bad.size:
             i = int(bad[0])
@@ -138,7 +152,7 @@ def _check_reference_limits(robot: NominalModel, ref: Reference, duration: float
                 ReferenceLimitWarning,
                 stacklevel=3,
             )
-            return
+            warned = True
 
 
 def track(
@@ -207,7 +221,7 @@ def track(
     if not (isinstance(duration, int | float) and math.isfinite(duration) and duration > 0):
         raise InvalidInputError(f"duration must be a finite number > 0 s, got {duration!r}")
     ref = as_reference(q_d, n)
-    _check_reference_limits(model, ref, float(duration))
+    _check_reference(model, ref, float(duration))
     if isinstance(controller, Controller):
         ctrl = controller
         if gains is not None or settings is not None:
