@@ -43,7 +43,8 @@ def _gain_tuple(name: str, value: object, *, allow_zero: bool) -> GainValue:
     try:
         arr = np.atleast_1d(np.asarray(value, dtype=float))
     except (TypeError, ValueError) as exc:
-        raise InvalidInputError(f"{name} must be a number or a 1-D sequence, got {value!r}") from exc
+        msg = f"{name} must be a number or a 1-D sequence, got {value!r}"
+        raise InvalidInputError(msg) from exc
     if arr.ndim != 1 or arr.size == 0:
         raise InvalidInputError(f"{name} must be a number or a 1-D sequence, got {value!r}")
     ok = arr >= 0 if allow_zero else arr > 0
