@@ -88,3 +88,18 @@ def test_paper_universe_is_five_sets_with_width_pi_over_24():
 def test_universe_rejects_nonpositive_width():
     with pytest.raises(A.InvalidInputError, match="widths > 0"):
         A.Universe(np.zeros((1, 5)), np.array([0.0]))
+
+
+def test_reference_universes_cover_the_reference(panda):
+    ref = A.default_reference(panda)
+    uq, udq, uddq = A.reference_universes(ref, 6.3)
+    q = np.array([ref(t).q for t in np.linspace(0, 6.3, 100)])
+    assert np.all(uq.centres[:, 0] < q.min(axis=0)) and np.all(uq.centres[:, -1] > q.max(axis=0))
+    assert uq.inputs == udq.inputs == uddq.inputs == 7
+
+
+def test_reference_universes_track_panda(panda):
+    ref = A.default_reference(panda)
+    settings = A.AfbdscSettings(universe=A.reference_universes(ref, 3.0))
+    res = A.track(panda, ref, 3.0, settings=settings, model_error=0.2, disturbance=0.5)
+    assert max(res.metrics["max_abs_error_after_1s"]) < 2e-3

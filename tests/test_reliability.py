@@ -57,3 +57,9 @@ def test_saved_metrics_survive_json(two_link, tmp_path):
     back = A.TrackingResult.load(res.save(tmp_path / "r"))
     np.testing.assert_array_equal(back.saturated, res.saturated)
     assert json.loads(json.dumps(back.metrics)) == res.metrics
+
+
+def test_cli_bad_robot_name_is_one_clear_line(capsys, tmp_path):
+    assert main(["track", "--robot", "ur6", "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err[-1].startswith("afbdsc-nlink track: error: Unknown robot 'ur6'")

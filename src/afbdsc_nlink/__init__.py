@@ -41,7 +41,13 @@ from .reference import (
 from .result import TrackingResult, compute_metrics
 from .robot import NominalModel, Payload, Robot, builtin_urdf_path, load_robot
 from .simulate import simulate
-from .track import ReferenceLimitWarning, default_reference, make_controller, track
+from .track import (
+    ReferenceLimitWarning,
+    default_reference,
+    make_controller,
+    reference_universes,
+    track,
+)
 from .two_link import PrintedTwoLink
 
 __version__ = "0.1.0"
@@ -81,6 +87,7 @@ __all__ = [
     "default_reference",
     "load_robot",
     "make_controller",
+    "reference_universes",
     "simulate",
     "track",
 ]

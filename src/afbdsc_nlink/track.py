@@ -20,13 +20,21 @@ from .controllers import (
     PDGravity,
 )
 from .errors import InvalidInputError
+from .fuzzy import Universe
 from .plant import SineDisturbance, UncertainPlant
 from .reference import Reference, SineReference, as_reference
 from .result import TrackingResult
 from .robot import NominalModel, Robot, load_robot
 from .simulate import simulate
 
-__all__ = ["CONTROLLERS", "ReferenceLimitWarning", "default_reference", "make_controller", "track"]
+__all__ = [
+    "CONTROLLERS",
+    "ReferenceLimitWarning",
+    "default_reference",
+    "make_controller",
+    "reference_universes",
+    "track",
+]
 
 #: Controller names accepted by :func:`track` and the command line.
 CONTROLLERS = ("afbdsc", "bafc", "computed_torque", "pd_gravity")
@@ -54,6 +62,32 @@ def default_reference(
     amp = np.minimum(amplitude, 0.25 * span)
     phase = np.arange(robot.n) * np.pi / 4
     return SineReference(amp, frequency, phase, centre, n=robot.n)
+
+
+def reference_universes(
+    reference: Reference, duration: float, margin: float = 0.2, samples: int = 2001
+) -> tuple[Universe, Universe, Universe]:
+    """Fuzzy sets spread over the range the reference visits, for ``AfbdscSettings(universe=...)``.
+
+    Each input's five sets cover ``[min, max]`` of ``q_d``, ``q̇_d`` and ``q̈_d`` over
+    ``[0, duration]``, widened by ``margin`` of the span on each side (and to at least
+    ±0.05 about the centre, so that a joint that does not move still has distinct sets).
+
+    Returns
+    -------
+    tuple of Universe
+        ``(q, q̇, q̈)`` universes of ``reference.n`` inputs each.
+    """
+    if not (math.isfinite(duration) and duration > 0):
+        raise InvalidInputError(f"duration must be a finite number > 0 s, got {duration}")
+    ts = np.linspace(0.0, duration, samples)
+    values = [np.array([reference(float(t))[k] for t in ts]) for k in range(3)]
+    out = []
+    for v in values:
+        lo, hi = v.min(axis=0), v.max(axis=0)
+        mid, half = 0.5 * (lo + hi), np.maximum(0.5 * (hi - lo) * (1 + 2 * margin), 0.05)
+        out.append(Universe.from_ranges(mid - half, mid + half))
+    return out[0], out[1], out[2]
 
 
 def make_controller(
