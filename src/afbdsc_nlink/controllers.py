@@ -22,7 +22,7 @@ from typing import Literal
 import numpy as np
 
 from .errors import InvalidInputError
-from .fuzzy import FuzzyNetwork, Universe
+from .fuzzy import FuzzyBank, FuzzyNetwork, Universe
 from .reference import ReferenceSample
 from .robot import NominalModel
 
@@ -301,6 +301,17 @@ class AFBDSC(Controller):
         self._rate2 = sign * self.dt / self.gamma2
         self._decay = 1.0 - self.dt * s.leakage
         self._inv_eps = 1.0 / s.epsilon
+        # Hot-path state: both networks in one bank (φ̂¹ and φ̂² share the memberships of q),
+        # their rates stacked (m, n), the settings read once.
+        nets = [self.phi1] if self.phi2 is None else [self.phi1, self.phi2]
+        self._bank = FuzzyBank(nets)
+        self._rates = np.vstack([self._rate1, self._rate2][: len(nets)])
+        self._acceleration = s.acceleration
+        self._robust = s.robust
+        self._theta_max = s.theta_max
+        self._zeros = np.zeros(n)
+        self._zeros.setflags(write=False)
+        self._inverse_dynamics = model.inverse_dynamics
         self.reset()
 
     def _universes(self, spec: object) -> tuple[Universe, Universe, Universe]:
@@ -327,9 +338,7 @@ class AFBDSC(Controller):
     # --- state -----------------------------------------------------------------------
     def reset(self) -> None:
         """Zero the weights (θ(0) = 0) and restart the filter at the next sample."""
-        self.phi1.reset()
-        if self.phi2 is not None:
-            self.phi2.reset()
+        self._bank.reset()  # φ̂¹ and φ̂² weights
         self.k = 0
         self.alpha = np.zeros(self.n)
         self._dq_prev = np.zeros(self.n)
@@ -376,49 +385,54 @@ class AFBDSC(Controller):
         q_d, dq_d, ddq_d = reference
         e = q - q_d  # eq. 16
         xbar = dq_d - self.k1 * e  # eq. 20
-        alpha_dot = self._filter(xbar, dq, reference)
+        alpha_dot = self._filter(xbar, dq, reference)  # eq. 21
         s = dq - self.alpha  # eq. 23
-        psi1 = self.phi1.basis(q, dq)
-        u = alpha_dot - e - self.k2 * s - self.phi1.output(psi1)  # eq. 25, without φ̂², robust
-        phi2 = self.phi2
-        if phi2 is not None:
-            acc = self.settings.acceleration
-            if acc == "finite_difference":
-                ddq = np.zeros(self.n) if first else (dq - self._dq_prev) / self.dt
-            else:
+        bank = self._bank
+        if self.phi2 is None:
+            psi = bank.basis(q, dq)  # ψ¹(q, q̇), eq. 8
+        else:
+            if self._acceleration == "reference":
                 ddq = ddq_d
-            psi2 = phi2.basis(q, ddq)
-            u -= phi2.output(psi2)
-        robust = self.settings.robust
+            elif first:
+                ddq = self._zeros
+            else:
+                ddq = (dq - self._dq_prev) / self.dt  # finite difference of q̇
+            psi = bank.basis(q, dq, ddq)  # ψ¹(q, q̇) and ψ²(q, q̈), eq. 8
+        phi = bank.output(psi)  # φ̂¹ and φ̂², eq. 11
+        u = alpha_dot - e - self.k2 * s - phi[0]  # eq. 25, without φ̂² and the robust term
+        if self.phi2 is not None:
+            u -= phi[1]
+        robust = self._robust
         if robust == "sign":
             u -= self.rho * np.sign(s)
         elif robust == "tanh":
             u -= self.rho * np.tanh(s * self._inv_eps)
         else:
             u -= self.rho * np.clip(s * self._inv_eps, -1.0, 1.0)
-        tau = self.model.inverse_dynamics(q, dq, u)  # eq. 3: h0 + M0 u
+        tau = self._inverse_dynamics(q, dq, u)  # eq. 3: h0 + M0 u
         # Forward-Euler updates after u is computed.
         if self._dsc_filter:
             self.alpha = self.alpha + self.dt * alpha_dot
-        self._adapt(self.phi1, self._rate1 * s, psi1)  # eq. 26 (sign: SPEC E1)
-        if phi2 is not None:
-            self._adapt(phi2, self._rate2 * s, psi2)
-        self._dq_prev = np.array(dq, dtype=float)
+        self._adapt(self._rates * s, psi)  # eq. 26 (sign: SPEC E1)
+        self._dq_prev[:] = dq
         self.s = s
         self.u = u
         self.k += 1
         return tau
 
-    def _adapt(self, net: FuzzyNetwork, rate: np.ndarray, psi: np.ndarray) -> None:
+    def _adapt(self, rates: np.ndarray, psi: np.ndarray) -> None:
+        """``θ^j_i += rates[j, i] ψ^j_i`` for both networks, with the optional safeguards."""
+        bank = self._bank
         if self._decay != 1.0:
-            net.theta *= self._decay  # σ-modification (not in the paper)
-        net.adapt(rate, psi)
-        tmax = self.settings.theta_max
+            bank.theta *= self._decay  # σ-modification (not in the paper)
+        bank.adapt(rates, psi)
+        tmax = self._theta_max
         if tmax is not None:
-            norms = np.sqrt(np.einsum("ij,ij->i", net.theta, net.theta))
+            rows = bank.theta.reshape(-1, bank.rules)  # one row per network and joint
+            norms = np.sqrt(np.einsum("ij,ij->i", rows, rows))
             over = norms > tmax
             if over.any():
-                net.theta[over] *= (tmax / norms[over])[:, None]  # projection (not in the paper)
+                rows[over] *= (tmax / norms[over])[:, None]  # projection (not in the paper)
 
     def __repr__(self) -> str:
         return (

@@ -32,6 +32,7 @@ from .errors import InvalidInputError
 
 __all__ = [
     "MAX_COUPLED_RULES",
+    "FuzzyBank",
     "FuzzyNetwork",
     "Universe",
     "gaussian_memberships",
@@ -140,6 +141,22 @@ def normalised_memberships(x: np.ndarray, universe: Universe) -> np.ndarray:
     return mu
 
 
+def _normalise_rows(x: np.ndarray, centres: np.ndarray, inv_w: np.ndarray) -> np.ndarray:
+    """Stable normalised memberships ``(m, L)`` of ``x`` ``(m,)``; ``inv_w`` is ``(m, 1)``.
+
+    The one implementation behind :meth:`FuzzyNetwork.basis` and :meth:`FuzzyBank.basis`:
+    ``z = −((x − c)/w)²``, minus its row maximum, ``exp``, divided by the row sum (eq. 8).
+    """
+    z = x[:, None] - centres
+    z *= inv_w
+    np.multiply(z, z, out=z)
+    np.negative(z, out=z)
+    z -= z.max(axis=1, keepdims=True)
+    mu = np.exp(z, out=z)
+    mu /= mu.sum(axis=1, keepdims=True)
+    return mu
+
+
 def rule_loop_basis(x: np.ndarray, universe: Universe) -> np.ndarray:
     """Eq. 8 evaluated naively, one rule at a time (slow; the reference for the tests).
 
@@ -205,14 +222,27 @@ class FuzzyNetwork:
         else:
             rules = L * L
         self.rules = rules
-        self.theta = np.zeros((n, rules))
+        self._theta = np.zeros((n, rules))
         # Precomputed for the hot path: centres (2n, L), 1/w (2n, 1).
         self._c = np.ascontiguousarray(self.universe.centres)
         self._inv_w = (1.0 / self.universe.widths)[:, None]
 
+    @property
+    def theta(self) -> np.ndarray:
+        """The adaptive weights ``(n, rules)``; assigning copies into the existing array."""
+        return self._theta
+
+    @theta.setter
+    def theta(self, value: np.ndarray) -> None:
+        arr = np.asarray(value, dtype=float)
+        if arr.shape != self._theta.shape:
+            raise InvalidInputError(f"theta must have shape {self._theta.shape}, got {arr.shape}")
+        # In place: a FuzzyBank may hold this array as a slice of its own storage.
+        self._theta[...] = arr
+
     def reset(self) -> None:
         """Set the weights back to zero."""
-        self.theta[:] = 0.0
+        self._theta[:] = 0.0
 
     def basis(self, q: np.ndarray, x: np.ndarray) -> np.ndarray:
         """The normalised basis ψ (eq. 8).
@@ -224,11 +254,7 @@ class FuzzyNetwork:
             ``per_joint`` (row ``i`` is the basis of output ``i``).
         """
         n = self.n
-        z = (np.concatenate((q, x))[:, None] - self._c) * self._inv_w
-        z = -(z * z)
-        z -= z.max(axis=1, keepdims=True)
-        mu = np.exp(z)
-        mu /= mu.sum(axis=1, keepdims=True)
+        mu = _normalise_rows(np.concatenate((q, x)), self._c, self._inv_w)
         if self.structure == "per_joint":
             return (mu[:n, :, None] * mu[n:, None, :]).reshape(n, -1)
         psi = mu[0]
@@ -239,15 +265,125 @@ class FuzzyNetwork:
     def output(self, psi: np.ndarray) -> np.ndarray:
         """``φ̂ = [θ_1ᵀψ_1, …, θ_nᵀψ_n]ᵀ`` (eq. 11), ``(n,)``."""
         if self.structure == "per_joint":
-            return np.einsum("ij,ij->i", self.theta, psi)
-        return self.theta @ psi
+            return np.einsum("ij,ij->i", self._theta, psi)
+        return self._theta @ psi
 
     def adapt(self, rate: np.ndarray, psi: np.ndarray) -> None:
         """``θ_i += rate_i ψ_i`` (one forward-Euler step of eq. 26, ``rate = ±dt Γ⁻¹ s``)."""
         if self.structure == "per_joint":
-            self.theta += rate[:, None] * psi
+            self._theta += rate[:, None] * psi
         else:
-            self.theta += rate[:, None] * psi[None, :]
+            self._theta += rate[:, None] * psi[None, :]
+
+
+class FuzzyBank:
+    r"""Networks that share the ``q`` universe, evaluated and adapted in one pass.
+
+    The AFBDSC's :math:`\hat\varphi^1(q, \dot q)` and :math:`\hat\varphi^2(q, \ddot q)`
+    see the same ``q`` through the same sets, so the memberships of ``q`` are computed once,
+    the second inputs of all networks are normalised together, and the weights of all
+    networks live in one array ``(m, n, rules)`` (each network's ``theta`` is a slice of it).
+    Every number is computed by the same operations, in the same order, as each network's own
+    :meth:`FuzzyNetwork.basis`, :meth:`~FuzzyNetwork.output` and :meth:`~FuzzyNetwork.adapt`
+    (bit-for-bit here; ``tests/test_fuzzy_bank.py`` checks it); only the Python and numpy call
+    overheads, which dominate at these sizes, are paid once instead of ``m`` times.
+
+    Parameters
+    ----------
+    networks : sequence of FuzzyNetwork
+        ``m >= 1`` networks with the same ``n``, structure, sets and ``q`` universe. Their
+        current weights are copied into the bank, which then owns them.
+
+    Attributes
+    ----------
+    theta : ndarray, shape (m, n, rules)
+        All weights; ``theta[k]`` is ``networks[k].theta``.
+    """
+
+    def __init__(self, networks: Sequence[FuzzyNetwork]) -> None:
+        nets = tuple(networks)
+        if not nets:
+            raise InvalidInputError("A FuzzyBank needs at least one network")
+        first = nets[0]
+        n, L = first.n, first.universe.sets
+        for net in nets[1:]:
+            same = (
+                net.n == n
+                and net.structure == first.structure
+                and net.universe.sets == L
+                and np.array_equal(net._c[:n], first._c[:n])
+                and np.array_equal(net._inv_w[:n], first._inv_w[:n])
+            )
+            if not same:
+                raise InvalidInputError(
+                    "The networks of a FuzzyBank must have the same n, structure, sets and "
+                    "q universe"
+                )
+        self.networks = nets
+        self.n = n
+        self.structure: Structure = first.structure
+        self.rules = first.rules
+        m = len(nets)
+        self.theta = np.zeros((m, n, self.rules))
+        for k, net in enumerate(nets):
+            self.theta[k] = net._theta
+            net._theta = self.theta[k]
+        self._rows = self.theta.reshape(m * n, self.rules)  # a view, for per-row operations
+        # Inputs [q, x_1, …, x_m] and their sets, stacked: ((1 + m) n,) and ((1 + m) n, L).
+        self._x = np.empty((1 + m) * n)
+        self._c = np.vstack([first._c[:n], *(net._c[n:] for net in nets)])
+        self._inv_w = np.vstack([first._inv_w[:n], *(net._inv_w[n:] for net in nets)])
+
+    def reset(self) -> None:
+        """Set every weight back to zero."""
+        self.theta[:] = 0.0
+
+    def basis(self, q: np.ndarray, *xs: np.ndarray) -> np.ndarray:
+        """The bases of all networks (eq. 8): network ``k`` at ``(q, xs[k])``.
+
+        Returns
+        -------
+        ndarray
+            ``(m, rules)`` for ``coupled``, ``(m, n, rules)`` for ``per_joint``; row ``k`` is
+            ``networks[k].basis(q, xs[k])``.
+        """
+        n = self.n
+        x = self._x
+        x[:n] = q
+        for k, xk in enumerate(xs, start=1):
+            x[k * n : (k + 1) * n] = xk
+        mu = _normalise_rows(x, self._c, self._inv_w)
+        m = len(xs)
+        L = mu.shape[1]
+        mu_q = mu[:n]
+        mu_x = mu[n:].reshape(m, n, L)
+        if self.structure == "per_joint":
+            return (mu_q[None, :, :, None] * mu_x[:, :, None, :]).reshape(m, n, L * L)
+        # coupled: the q part of the Kronecker product is shared, then each network's own x.
+        psi = mu_q[0]
+        for j in range(1, n):
+            psi = (psi[:, None] * mu_q[j][None, :]).ravel()
+        psi = psi[None, :]
+        for j in range(n):
+            psi = (psi[:, :, None] * mu_x[:, j, None, :]).reshape(m, -1)
+        return psi
+
+    def output(self, psi: np.ndarray) -> np.ndarray:
+        """``φ̂`` of every network (eq. 11), ``(m, n)``; row ``k`` is ``networks[k].output``."""
+        theta = self.theta
+        if self.structure == "per_joint":
+            m = theta.shape[0]
+            return np.einsum("ij,ij->i", self._rows, psi.reshape(self._rows.shape)).reshape(
+                m, self.n
+            )
+        return np.matmul(theta, psi[:, :, None])[:, :, 0]  # one θ^k ψ^k per network
+
+    def adapt(self, rates: np.ndarray, psi: np.ndarray) -> None:
+        """``θ^k_i += rates[k, i] ψ^k_i`` for every network ``k`` (eq. 26, forward Euler)."""
+        if self.structure == "per_joint":
+            self.theta += rates[:, :, None] * psi
+        else:
+            self.theta += rates[:, :, None] * psi[:, None, :]
 
 
 def _mismatch(a: Universe, b: Universe) -> np.ndarray:

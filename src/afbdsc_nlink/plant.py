@@ -15,18 +15,39 @@ torque ``f(t)`` [N·m].
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable, Sequence
 from typing import Literal
 
 import numpy as np
+import pinocchio as pin
 
 from .errors import InvalidInputError
-from .robot import NominalModel
+from .robot import NominalModel, Robot
 
 __all__ = ["SineDisturbance", "UncertainPlant"]
 
 Disturbance = Callable[[float], np.ndarray]
+
+
+def _direct_calls(
+    model: NominalModel,
+) -> tuple[Callable[..., np.ndarray], Callable[[np.ndarray], np.ndarray]]:
+    """``(forward_dynamics, mass_matrix)`` of a model, as direct Pinocchio calls if possible.
+
+    For a :class:`Robot` the wrappers' Python frames are skipped: ABA is called on the robot's
+    own ``pin.Data``, and ``M0(q)`` is CRBA's matrix as returned, when this Pinocchio already
+    returns it symmetric (checked once, exactly; then it equals ``Robot.mass_matrix``
+    bit for bit, without the two ``np.triu`` copies). Any other model keeps its methods.
+    """
+    if not isinstance(model, Robot):
+        return model.forward_dynamics, model.mass_matrix
+    fd = functools.partial(pin.aba, model.model, model.data)
+    crba = functools.partial(pin.crba, model.model, model.data)
+    probe = np.array(crba(0.3 + 0.1 * np.arange(model.n)))  # any generic configuration
+    symmetric = model.n == 1 or (np.array_equal(probe, probe.T) and bool(np.tril(probe, -1).any()))
+    return fd, (crba if symmetric else model.mass_matrix)
 
 
 class SineDisturbance:
@@ -134,17 +155,16 @@ class UncertainPlant:
     def _build(self) -> Callable[[float, np.ndarray, np.ndarray, np.ndarray], np.ndarray]:
         """Specialise ``acceleration(t, q, q̇, τ) -> q̈`` to the configuration (no branches)."""
         nominal = self.nominal
-        fd = nominal.forward_dynamics
+        fd, mass = _direct_calls(nominal)
         dist = self.disturbance
         torque_level = self.disturbance_level == "torque"
         true = self.true_model
         if true is not None:
-            fd_true = true.forward_dynamics
+            fd_true, _ = _direct_calls(true)
             if dist is None:
                 return lambda t, q, dq, tau: fd_true(q, dq, tau)
             if torque_level:
                 return lambda t, q, dq, tau: fd_true(q, dq, tau + dist(t))
-            mass = nominal.mass_matrix
             return lambda t, q, dq, tau: fd_true(q, dq, tau + mass(q) @ dist(t))
 
         c = 1.0 / (1.0 + self.delta_m)
