@@ -49,6 +49,7 @@ from .track import (
     track,
 )
 from .two_link import PrintedTwoLink
+from .viz import animate  # meshcat itself is imported only when animate is called
 
 __version__ = "0.1.0"
 
@@ -82,6 +83,7 @@ __all__ = [
     "UncertainPlant",
     "Universe",
     "__version__",
+    "animate",
     "builtin_urdf_path",
     "compute_metrics",
     "default_reference",

@@ -159,6 +159,16 @@ class TrackingResult:
         arrays = {k: getattr(self, k)[:count].copy() for k in self._ARRAYS}
         return TrackingResult(**arrays, saturated=sat, info=dict(self.info))
 
+    def animate(self, robot: Any = None, **kwargs: Any) -> Path | str:
+        """Animate this run in meshcat; see :func:`afbdsc_nlink.viz.animate` for the options.
+
+        ``result.animate(html="run.html")`` writes one offline HTML file;
+        ``result.animate(live=True)`` serves it on 127.0.0.1. Needs the ``viz`` extra.
+        """
+        from .viz import animate
+
+        return animate(self, robot, **kwargs)
+
     def __repr__(self) -> str:
         span = f"{self.t[0]:.3f}..{self.t[-1]:.3f} s" if self.t.size else "empty"
         ctrl = self.info.get("controller")

@@ -151,7 +151,14 @@ def run(args: argparse.Namespace) -> int:
             path = viz.animate(shown, robot, html=args.html)
             print(f"wrote the animation to {path}", file=sys.stderr)
         if args.view:
-            viz.animate(shown, robot, live=True)
+            try:
+                viz.animate(shown, robot, live=True)
+            except KeyboardInterrupt:
+                print(
+                    "afbdsc-nlink track: interrupted; the meshcat server is stopped",
+                    file=sys.stderr,
+                )
+                return 130
     return 0
 
 
