@@ -314,7 +314,10 @@ class Robot:
             full = self._full_model if self._full_model is not None else self.model
             with _quiet_stderr():
                 geom = pin.buildGeomFromUrdf(
-                    full, str(self.urdf_path), pin.GeometryType.VISUAL, self.package_dirs
+                    full,
+                    str(self.urdf_path),
+                    pin.GeometryType.VISUAL,
+                    package_dirs=self.package_dirs,
                 )
             if self._locked_ids:
                 _, geom = pin.buildReducedModel(full, geom, list(self._locked_ids), self._locked_q)

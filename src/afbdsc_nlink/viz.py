@@ -485,25 +485,13 @@ def _camera(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return target, distance * direction
 
 
-def _visual_model(robot: Robot) -> Any:
-    """``robot.load_visual_model()``, without Pinocchio's notice about its argument order.
-
-    ``Robot.load_visual_model`` passes ``package_dirs`` in the position of
-    ``geometry_model``; Pinocchio 4 warns and uses them as package dirs, which is what is
-    meant. (To be fixed in ``robot.py``, which this module does not own.)
-    """
-    with warnings.catch_warnings():
-        warnings.filterwarnings("ignore", message="You passed package dir", category=UserWarning)
-        return robot.load_visual_model()
-
-
 def _ghost_geometry(robot: Robot) -> Any:
     """A copy of the visual model whose meshes are sent as triangles, so colour applies.
 
     meshcat ignores the material sent with a Collada file, so the ghost's ``.dae`` meshes
     are replaced by Pinocchio's triangle soup of the same mesh (already scaled).
     """
-    geom = _visual_model(robot).copy()
+    geom = robot.load_visual_model().copy()
     for obj in geom.geometryObjects:
         if obj.meshPath and type(obj.geometry).__name__.startswith("BVHModel"):
             obj.meshPath = ""
@@ -533,7 +521,7 @@ def _build_scene(
     views = []
     with warnings.catch_warnings():
         warnings.filterwarnings("ignore", message=_ZMQ_WARNING, category=DeprecationWarning)
-        actual = MeshcatVisualizer(robot.model, None, _visual_model(robot))
+        actual = MeshcatVisualizer(robot.model, None, robot.load_visual_model())
         actual.initViewer(viewer=vis)
         actual.loadViewerModel(rootNodeName="robot")
         views.append((actual, qs))
