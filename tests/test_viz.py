@@ -148,7 +148,7 @@ def test_mesh_robots_write_html_with_their_meshes(name, request, tmp_path):
         for c in commands
         if c["type"] == "set_object" and c["object"]["object"].get("format") == "dae"
     ]
-    assert len(meshes) == len(viz._visual_model(robot).geometryObjects)
+    assert len(meshes) == len(robot.load_visual_model().geometryObjects)
     ghosts = [
         c
         for c in commands
