@@ -12,6 +12,7 @@ from collections.abc import Callable, Sequence
 from typing import NamedTuple
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.interpolate import CubicSpline
 
 from .errors import InvalidInputError
@@ -45,7 +46,7 @@ class Reference:
         raise NotImplementedError
 
 
-def _vector(name: str, value: float | Sequence[float] | np.ndarray, n: int | None) -> np.ndarray:
+def _vector(name: str, value: ArrayLike, n: int | None) -> np.ndarray:
     try:
         arr = np.atleast_1d(np.asarray(value, dtype=float))
     except (TypeError, ValueError) as exc:
@@ -83,10 +84,10 @@ class SineReference(Reference):
 
     def __init__(
         self,
-        amplitude: float | Sequence[float],
-        frequency: float | Sequence[float] = 1.0,
-        phase: float | Sequence[float] = 0.0,
-        offset: float | Sequence[float] = 0.0,
+        amplitude: ArrayLike,
+        frequency: ArrayLike = 1.0,
+        phase: ArrayLike = 0.0,
+        offset: ArrayLike = 0.0,
         n: int | None = None,
     ) -> None:
         if n is None:
@@ -96,15 +97,19 @@ class SineReference(Reference):
         self.frequency = _vector("frequency", frequency, self.n)
         self.phase = _vector("phase", phase, self.n)
         self.offset = _vector("offset", offset, self.n)
+        # Read-only, and the constant factors of the derivatives computed once, in the order
+        # the products a·ω·cos and −a·ω·ω·sin would evaluate them (the same numbers).
+        for arr in (self.amplitude, self.frequency, self.phase, self.offset):
+            arr.setflags(write=False)
+        self._aw = self.amplitude * self.frequency
+        self._minus_aww = -self.amplitude * self.frequency * self.frequency
 
     def __call__(self, t: float) -> ReferenceSample:
         """Return the reference at time ``t`` [s]."""
         arg = self.frequency * t + self.phase
         s = np.sin(arg)
-        c = np.cos(arg)
-        a = self.amplitude
-        w = self.frequency
-        return ReferenceSample(self.offset + a * s, a * w * c, -a * w * w * s)
+        return ReferenceSample(self.offset + self.amplitude * s, self._aw * np.cos(arg),
+                               self._minus_aww * s)  # fmt: skip
 
     def __repr__(self) -> str:
         return f"SineReference(amplitude={self.amplitude}, frequency={self.frequency})"
@@ -122,7 +127,7 @@ class MinimumJerkReference(Reference):
         reference holds still.
     """
 
-    def __init__(self, waypoints: np.ndarray | Sequence[Sequence[float]], times: Sequence[float]):
+    def __init__(self, waypoints: ArrayLike, times: ArrayLike) -> None:
         w = np.asarray(waypoints, dtype=float)
         t = np.asarray(times, dtype=float)
         if w.ndim != 2 or w.shape[0] < 2:
