@@ -14,17 +14,19 @@ computed.
 
 from __future__ import annotations
 
+import functools
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, fields
 from typing import Literal
 
 import numpy as np
+import pinocchio as pin
 
 from .errors import InvalidInputError
 from .fuzzy import FuzzyBank, FuzzyNetwork, Universe
 from .reference import ReferenceSample
-from .robot import NominalModel
+from .robot import NominalModel, Robot
 
 __all__ = [
     "AFBDSC",
@@ -186,6 +188,13 @@ def _choice(name: str, value: object, allowed: Sequence[str]) -> None:
         raise InvalidInputError(f"{name} must be one of {list(allowed)}, got {value!r}")
 
 
+def _inverse_dynamics(model: NominalModel) -> Callable[..., np.ndarray]:
+    """``(q, q̇, q̈) -> M0 q̈ + h0``: RNEA on the robot's own data, without the wrapper's frame."""
+    if isinstance(model, Robot):
+        return functools.partial(pin.rnea, model.model, model.data)
+    return model.inverse_dynamics
+
+
 def _check_dt(dt: float) -> float:
     if not (isinstance(dt, int | float) and math.isfinite(dt) and dt > 0):
         raise InvalidInputError(f"control period dt must be a finite number > 0 s, got {dt!r}")
@@ -311,7 +320,7 @@ class AFBDSC(Controller):
         self._theta_max = s.theta_max
         self._zeros = np.zeros(n)
         self._zeros.setflags(write=False)
-        self._inverse_dynamics = model.inverse_dynamics
+        self._inverse_dynamics = _inverse_dynamics(model)
         self.reset()
 
     def _universes(self, spec: object) -> tuple[Universe, Universe, Universe]:
@@ -482,6 +491,7 @@ class ComputedTorque(Controller):
         self.dt = _check_dt(dt)
         self.kp = _per_joint("kp", _gain_tuple("kp", kp, allow_zero=False), self.n)
         self.kd = _per_joint("kd", _gain_tuple("kd", kd, allow_zero=True), self.n)
+        self._inverse_dynamics = _inverse_dynamics(model)
         self._checked = False
 
     def reset(self) -> None:
@@ -497,7 +507,7 @@ class ComputedTorque(Controller):
             self._checked = True
         q_d, dq_d, ddq_d = reference
         a = ddq_d - self.kd * (dq - dq_d) - self.kp * (q - q_d)
-        return self.model.inverse_dynamics(q, dq, a)
+        return self._inverse_dynamics(q, dq, a)
 
 
 class PDGravity(Controller):
@@ -536,6 +546,9 @@ class PDGravity(Controller):
         self._kd_given = (
             None if kd is None else _per_joint("kd", _gain_tuple("kd", kd, allow_zero=True), self.n)
         )
+        self._inverse_dynamics = _inverse_dynamics(model)
+        self._zeros = np.zeros(self.n)
+        self._zeros.setflags(write=False)
         self.reset()
 
     def reset(self) -> None:
@@ -558,5 +571,5 @@ class PDGravity(Controller):
                 if self.kd is None:
                     self.kd = 2.0 * self.omega * m
         q_d, dq_d, _ = reference
-        g = self.model.inverse_dynamics(q, np.zeros(self.n), np.zeros(self.n))
+        g = self._inverse_dynamics(q, self._zeros, self._zeros)  # G0(q) = h0(q, 0)
         return g - self.kp * (q - q_d) - self.kd * (dq - dq_d)

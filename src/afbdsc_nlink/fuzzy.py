@@ -30,6 +30,11 @@ import numpy as np
 
 from .errors import InvalidInputError
 
+try:  # einsum without its Python wrapper (~0.6 µs a call); the same C routine, same numbers
+    from numpy._core.multiarray import c_einsum as _einsum
+except ImportError:  # pragma: no cover - numpy < 2 or a future layout
+    _einsum = np.einsum
+
 __all__ = [
     "MAX_COUPLED_RULES",
     "FuzzyBank",
@@ -145,15 +150,16 @@ def _normalise_rows(x: np.ndarray, centres: np.ndarray, inv_w: np.ndarray) -> np
     """Stable normalised memberships ``(m, L)`` of ``x`` ``(m,)``; ``inv_w`` is ``(m, 1)``.
 
     The one implementation behind :meth:`FuzzyNetwork.basis` and :meth:`FuzzyBank.basis`:
-    ``z = −((x − c)/w)²``, minus its row maximum, ``exp``, divided by the row sum (eq. 8).
+    the exponent ``−((x − c)/w)²`` minus its row maximum, ``exp``, divided by the row sum
+    (eq. 8). The shifted exponent is computed as ``min_l z_l² − z²``, which is exactly
+    ``−z² − max_l(−z_l²)`` in IEEE arithmetic (negation is exact) and saves a pass.
     """
     z = x[:, None] - centres
     z *= inv_w
-    np.multiply(z, z, out=z)
-    np.negative(z, out=z)
-    z -= z.max(axis=1, keepdims=True)
+    z *= z
+    np.subtract(np.minimum.reduce(z, axis=1, keepdims=True), z, out=z)
     mu = np.exp(z, out=z)
-    mu /= mu.sum(axis=1, keepdims=True)
+    mu /= np.add.reduce(mu, axis=1, keepdims=True)
     return mu
 
 
@@ -265,7 +271,7 @@ class FuzzyNetwork:
     def output(self, psi: np.ndarray) -> np.ndarray:
         """``φ̂ = [θ_1ᵀψ_1, …, θ_nᵀψ_n]ᵀ`` (eq. 11), ``(n,)``."""
         if self.structure == "per_joint":
-            return np.einsum("ij,ij->i", self._theta, psi)
+            return _einsum("ij,ij->i", self._theta, psi)
         return self._theta @ psi
 
     def adapt(self, rate: np.ndarray, psi: np.ndarray) -> None:
@@ -373,9 +379,7 @@ class FuzzyBank:
         theta = self.theta
         if self.structure == "per_joint":
             m = theta.shape[0]
-            return np.einsum("ij,ij->i", self._rows, psi.reshape(self._rows.shape)).reshape(
-                m, self.n
-            )
+            return _einsum("ij,ij->i", self._rows, psi.reshape(self._rows.shape)).reshape(m, self.n)
         return np.matmul(theta, psi[:, :, None])[:, :, 0]  # one θ^k ψ^k per network
 
     def adapt(self, rates: np.ndarray, psi: np.ndarray) -> None:

@@ -179,13 +179,27 @@ def simulate(
     half = 0.5 * h
     sixth = h / 6.0
     bound = divergence_bound
+    # The state x = [q; q̇] (2n,) is a new array every period (the controller may keep q and
+    # q̇). The RK4 stage states x2..x4 and slopes k1..k4 = [q̇; q̈] live in buffers, with
+    # their position and velocity halves as views made once.
+    x = np.concatenate((q, dq))
+    x2, x3, x4 = np.empty((3, 2 * n))
+    k1, k2, k3, k4 = np.empty((4, 2 * n))
+    tmp = np.empty(2 * n)
+    q2, q3, q4 = x2[:n], x3[:n], x4[:n]
+    v2, v3, v4 = x2[n:], x3[n:], x4[n:]
+    k1v, k2v, k3v, k4v = k1[:n], k2[:n], k3[:n], k4[:n]
+    k1a, k2a, k3a, k4a = k1[n:], k2[n:], k3[n:], k4[n:]
+    zeros = np.zeros(n)
     for k in range(steps + 1):
         t = k * dt
         ref = reference(t)
-        sane = abs(q).max() < bound and abs(dq).max() < bound
+        q = x[:n]
+        dq = x[n:]
+        sane = np.maximum.reduce(np.abs(x)) < bound  # False for NaN too
         if sane:
             tau = controller.step(t, q, dq, ref)
-            sane = bool(np.isfinite(tau).all())
+            sane = not math.isnan(tau.dot(zeros))  # 0·τ_i is NaN iff τ_i is not finite
         if not sane:
             meta["diverged_at"] = t
             raise DivergenceError(
@@ -213,21 +227,25 @@ def simulate(
                 next_log = kept[row]
         if k == steps:
             break
-        # Classic RK4 with τ held over the period (nq == nv: q integrates by addition).
+        # Classic RK4 with τ held over the period (nq == nv: q integrates by addition):
+        # K1 = f(x), K2 = f(x + h/2 K1), K3 = f(x + h/2 K2), K4 = f(x + h K3),
+        # x ← x + h/6 (K1 + 2 (K2 + K3) + K4), with f(q, q̇) = [q̇; q̈(q, q̇, τ)].
         for j in range(sub):
             ts = t + j * h
-            a1 = accel(ts, q, dq, tau)
-            q2 = q + half * dq
-            v2 = dq + half * a1
-            a2 = accel(ts + half, q2, v2, tau)
-            q3 = q + half * v2
-            v3 = dq + half * a2
-            a3 = accel(ts + half, q3, v3, tau)
-            q4 = q + h * v3
-            v4 = dq + h * a3
-            a4 = accel(ts + h, q4, v4, tau)
-            q = q + sixth * (dq + 2.0 * (v2 + v3) + v4)
-            dq = dq + sixth * (a1 + 2.0 * (a2 + a3) + a4)
+            if j:
+                q, dq = x[:n], x[n:]
+            k1v[:] = dq
+            k1a[:] = accel(ts, q, dq, tau)
+            np.add(x, np.multiply(half, k1, out=tmp), out=x2)
+            k2v[:] = v2
+            k2a[:] = accel(ts + half, q2, v2, tau)
+            np.add(x, np.multiply(half, k2, out=tmp), out=x3)
+            k3v[:] = v3
+            k3a[:] = accel(ts + half, q3, v3, tau)
+            np.add(x, np.multiply(h, k3, out=tmp), out=x4)
+            k4v[:] = v4
+            k4a[:] = accel(ts + h, q4, v4, tau)
+            x = x + sixth * (k1 + 2.0 * (k2 + k3) + k4)
         if progress is not None and k % every_progress == 0:
             progress(k / steps)
     meta["wall_time_s"] = _time.perf_counter() - started
