@@ -12,6 +12,7 @@ Controllers (``AFBDSC``, ``BAFC``, ``ComputedTorque``, ``PDGravity``) also work 
 ``ctrl.reset()`` then ``tau = ctrl.step(t, q, dq, (q_d, dq_d, ddq_d))`` every control period.
 """
 
+from .chain import load_chain, nlink_chain_urdf
 from .controllers import (
     AFBDSC,
     BAFC,
@@ -87,8 +88,10 @@ __all__ = [
     "builtin_urdf_path",
     "compute_metrics",
     "default_reference",
+    "load_chain",
     "load_robot",
     "make_controller",
+    "nlink_chain_urdf",
     "reference_universes",
     "simulate",
     "track",
