@@ -1,0 +1,167 @@
+"""The paper reproduction on a short horizon: claims C3, C4, erratum E1, the files written."""
+
+import json
+
+import numpy as np
+import pytest
+
+import afbdsc_nlink as A
+from afbdsc_nlink import cli
+from afbdsc_nlink.paper import (
+    CASES,
+    METRICS,
+    MODELS,
+    SENSITIVITY_CASES,
+    SMOOTH_CASE,
+    reproduce,
+    run_case,
+)
+
+#: Short horizon [s]: long enough for the 40 % error, k1 = 200 and E1 to show on `printed`.
+HORIZON = 4.0
+#: E1 at 4 s: the printed sign is at least this many times worse (≈ 6.7× here, ≈ 2000× at 20 s).
+E1_FACTOR_SHORT = 3.0
+FIGURES = ("fig4.png", "fig5.png", "fig6a.png", "fig6b.png", "tracking_error.png")
+CASE_KEYS = {
+    "fig4_afbdsc",
+    "fig5_bafc",
+    "fig6a_afbdsc_40",
+    "fig6b_afbdsc_40_k1_200",
+    "printed_adaptation_sign",
+}
+
+
+@pytest.fixture(scope="module")
+def short(tmp_path_factory):
+    out = tmp_path_factory.mktemp("reproduce")
+    return reproduce(out, horizon=HORIZON, progress=False, html=False)
+
+
+def test_metrics_json_has_exactly_the_specified_keys(short):
+    data = json.loads((short.out_dir / "metrics.json").read_text())
+    assert set(data) == set(MODELS)
+    for model in MODELS:
+        assert set(data[model]) == CASE_KEYS
+        for case in CASE_KEYS:
+            m = data[model][case]
+            assert set(m) == set(METRICS)
+            for key in METRICS[:-1]:
+                assert len(m[key]) == 2 and all(np.isfinite(m[key]))
+            assert isinstance(m["theta_norm_final"], float)
+
+
+def test_figures_report_and_runs_are_written(short):
+    for name in (*FIGURES, "smooth_variant.png"):
+        path = short.out_dir / name
+        assert path.is_file() and path.stat().st_size > 20_000, name
+        assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    text = (short.out_dir / "report.md").read_text()
+    for word in ("C1", "C2", "C3", "C4", "E1", "E2", "E3", "E4", "E5", "Run time"):
+        assert word in text
+    for model in MODELS:
+        for case in (*CASES, SMOOTH_CASE):
+            assert (short.out_dir / "runs" / model / f"{case.name}.npz").is_file()
+
+
+def test_saved_run_reloads_to_the_reported_metrics(short):
+    data = json.loads((short.out_dir / "metrics.json").read_text())
+    res = A.TrackingResult.load(short.out_dir / "runs" / "printed" / "fig4_afbdsc.npz")
+    for key in METRICS:
+        np.testing.assert_array_equal(res.metrics[key], data["printed"]["fig4_afbdsc"][key])
+    assert res.t[-1] == pytest.approx(HORIZON)
+    np.testing.assert_array_equal(res.q[0], [0.0, 0.0])
+    np.testing.assert_array_equal(res.dq[0], [0.0, 0.0])
+
+
+def test_c3_forty_percent_model_error_enlarges_tracking_error(short):
+    m = short.metrics["printed"]
+    assert np.all(
+        np.asarray(m["fig6a_afbdsc_40"]["rmse_after_1s"])
+        > np.asarray(m["fig4_afbdsc"]["rmse_after_1s"])
+    )
+    assert short.verdict("C3", "printed").holds
+
+
+def test_c4_k1_200_restores_tracking_on_both_models(short):
+    for model in MODELS:
+        m = short.metrics[model]
+        assert np.all(
+            np.asarray(m["fig6b_afbdsc_40_k1_200"]["rmse_after_1s"])
+            < np.asarray(m["fig6a_afbdsc_40"]["rmse_after_1s"])
+        )
+        assert short.verdict("C4", model).holds
+
+
+def test_e1_printed_adaptation_sign_is_clearly_worse_on_printed_model(short):
+    m = short.metrics["printed"]
+    bad, good = m["printed_adaptation_sign"], m["fig4_afbdsc"]
+    ratio = max(bad["max_abs_error_after_1s"]) / max(good["max_abs_error_after_1s"])
+    assert ratio > E1_FACTOR_SHORT
+    assert bad["theta_norm_final"] > E1_FACTOR_SHORT * good["theta_norm_final"]
+
+
+def test_smooth_variant_cuts_chattering_and_keeps_tracking(short):
+    for model in MODELS:
+        sign = short.smooth_metrics[model]["fig4_afbdsc"]
+        smooth = short.smooth_metrics[model][SMOOTH_CASE.name]
+        tv = np.asarray(sign["tau_total_variation_after_1s"]) / np.asarray(
+            smooth["tau_total_variation_after_1s"]
+        )
+        rmse = np.asarray(smooth["rmse_after_1s"]) / np.asarray(sign["rmse_after_1s"])
+        assert np.all(tv > 10.0), tv
+        assert np.all(rmse < 1.5), rmse
+
+
+def test_sensitivity_reruns_are_written_and_reported(short):
+    data = json.loads((short.out_dir / "sensitivity.json").read_text())
+    assert set(data) == set(MODELS)
+    for model in MODELS:
+        assert set(data[model]) == {c.name for c in SENSITIVITY_CASES}
+    assert "## Sensitivity" in (short.out_dir / "report.md").read_text()
+
+
+def test_workers_give_results_identical_to_serial(tmp_path):
+    kwargs = dict(
+        horizon=1.5, models=("printed",), progress=False, html=False, figures=False,
+        sensitivity=False,
+    )  # fmt: skip
+    reproduce(tmp_path / "serial", workers=1, **kwargs)
+    reproduce(tmp_path / "parallel", workers=2, **kwargs)
+    for case in (*CASES, SMOOTH_CASE):
+        a = A.TrackingResult.load(tmp_path / "serial" / "runs" / "printed" / f"{case.name}.npz")
+        b = A.TrackingResult.load(tmp_path / "parallel" / "runs" / "printed" / f"{case.name}.npz")
+        for name in ("t", "q", "dq", "tau", "theta_norm"):
+            np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
+
+
+def test_run_case_starts_at_rest_with_the_paper_preset():
+    res = run_case("physical", CASES[0], horizon=0.01)
+    assert res.info["rules"] == 625 and res.info["structure"] == "coupled"
+    np.testing.assert_array_equal(res.q[0], 0.0)
+    np.testing.assert_array_equal(res.dq[0], 0.0)
+
+
+def test_cli_reproduce_writes_outputs(tmp_path, capsys):
+    out = tmp_path / "cli"
+    status = cli.main(
+        ["reproduce", "--out", str(out), "--horizon", "1.5", "--models", "printed", "--no-html",
+         "--no-smooth", "--no-sensitivity", "--quiet", "--workers", "1"]
+    )  # fmt: skip
+    assert status == 0
+    assert set(json.loads((out / "metrics.json").read_text())) == {"printed"}
+    assert (out / "fig4.png").is_file() and (out / "report.md").is_file()
+    assert "C1" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"horizon": 1.0}, "horizon must be a finite number > 1 s"),
+        ({"models": ("printed", "urdf")}, "paper model must be one of"),
+        ({"models": ()}, "at least one"),
+        ({"workers": 0}, "workers must be an integer >= 1"),
+    ],
+)
+def test_reproduce_refuses_bad_arguments(tmp_path, kwargs, match):
+    with pytest.raises(A.InvalidInputError, match=match):
+        reproduce(tmp_path, progress=False, **kwargs)
