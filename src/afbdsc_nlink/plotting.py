@@ -11,6 +11,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
 
 from .result import TrackingResult  # noqa: E402
 
@@ -20,6 +21,18 @@ __all__ = ["plot_errors", "plot_tracking"]
 def _joint_labels(result: TrackingResult) -> list[str]:
     names = result.info.get("joint_names") or []
     return list(names) if len(names) == result.n else [f"joint {i + 1}" for i in range(result.n)]
+
+
+def _save(fig: Figure, path: str | os.PathLike[str], title: str) -> Path:
+    """Title, lay out, write as PNG (creating the folder) and close the figure."""
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    out = Path(path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    return out
 
 
 def plot_tracking(result: TrackingResult, path: str | os.PathLike[str], title: str = "") -> Path:
@@ -41,14 +54,7 @@ def plot_tracking(result: TrackingResult, path: str | os.PathLike[str], title: s
     axes[0, 0].legend(loc="upper right", fontsize=8)
     for ax in axes.flat:
         ax.grid(True, alpha=0.3)
-    if title:
-        fig.suptitle(title)
-    fig.tight_layout()
-    out = Path(path)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
-    return out
+    return _save(fig, path, title)
 
 
 def plot_errors(
@@ -72,11 +78,4 @@ def plot_errors(
     for ax in list(axes.flat)[n:]:
         ax.set_visible(False)
     axes.flat[0].legend(fontsize=7)
-    if title:
-        fig.suptitle(title)
-    fig.tight_layout()
-    out = Path(path)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
-    return out
+    return _save(fig, path, title)
