@@ -146,20 +146,23 @@ def normalised_memberships(x: np.ndarray, universe: Universe) -> np.ndarray:
     return mu
 
 
-def _normalise_rows(x: np.ndarray, centres: np.ndarray, inv_w: np.ndarray) -> np.ndarray:
-    """Stable normalised memberships ``(m, L)`` of ``x`` ``(m,)``; ``inv_w`` is ``(m, 1)``.
+def _normalise_sets(x: np.ndarray, centres_t: np.ndarray, inv_w: np.ndarray) -> np.ndarray:
+    """Stable normalised memberships of ``x`` ``(m,)``, laid out ``(L, m)`` (sets first).
 
     The one implementation behind :meth:`FuzzyNetwork.basis` and :meth:`FuzzyBank.basis`:
-    the exponent ``−((x − c)/w)²`` minus its row maximum, ``exp``, divided by the row sum
-    (eq. 8). The shifted exponent is computed as ``min_l z_l² − z²``, which is exactly
-    ``−z² − max_l(−z_l²)`` in IEEE arithmetic (negation is exact) and saves a pass.
+    the exponent ``−((x − c)/w)²`` minus its largest value over the sets, ``exp``, divided by
+    the sum over the sets (eq. 8). ``centres_t`` is ``(L, m)`` and ``inv_w`` ``(m,)``: with
+    the sets along the first axis every operation is a contiguous row operation, which numpy
+    does faster than the same reduction along short rows. The shifted exponent is computed
+    as ``min_l z_l² − z²``, exactly ``−z² − max_l(−z_l²)`` in IEEE arithmetic (negation is
+    exact), saving a pass; sums run over the sets in order, as a row sum would.
     """
-    z = x[:, None] - centres
+    z = x - centres_t
     z *= inv_w
     z *= z
-    np.subtract(np.minimum.reduce(z, axis=1, keepdims=True), z, out=z)
+    np.subtract(np.minimum.reduce(z, axis=0), z, out=z)
     mu = np.exp(z, out=z)
-    mu /= np.add.reduce(mu, axis=1, keepdims=True)
+    mu /= np.add.reduce(mu, axis=0)
     return mu
 
 
@@ -232,6 +235,7 @@ class FuzzyNetwork:
         # Precomputed for the hot path: centres (2n, L), 1/w (2n, 1).
         self._c = np.ascontiguousarray(self.universe.centres)
         self._inv_w = (1.0 / self.universe.widths)[:, None]
+        self._c_t = np.ascontiguousarray(self._c.T)  # (L, 2n), for _normalise_sets
 
     @property
     def theta(self) -> np.ndarray:
@@ -260,7 +264,10 @@ class FuzzyNetwork:
             ``per_joint`` (row ``i`` is the basis of output ``i``).
         """
         n = self.n
-        mu = _normalise_rows(np.concatenate((q, x)), self._c, self._inv_w)
+        # (2n, L), C order: the products below, and einsum on them, depend on the layout.
+        mu = np.ascontiguousarray(
+            _normalise_sets(np.concatenate((q, x)), self._c_t, self._inv_w[:, 0]).T
+        )
         if self.structure == "per_joint":
             return (mu[:n, :, None] * mu[n:, None, :]).reshape(n, -1)
         psi = mu[0]
@@ -337,8 +344,9 @@ class FuzzyBank:
         self._rows = self.theta.reshape(m * n, self.rules)  # a view, for per-row operations
         # Inputs [q, x_1, …, x_m] and their sets, stacked: ((1 + m) n,) and ((1 + m) n, L).
         self._x = np.empty((1 + m) * n)
-        self._c = np.vstack([first._c[:n], *(net._c[n:] for net in nets)])
-        self._inv_w = np.vstack([first._inv_w[:n], *(net._inv_w[n:] for net in nets)])
+        centres = np.vstack([first._c[:n], *(net._c[n:] for net in nets)])
+        self._c_t = np.ascontiguousarray(centres.T)  # (L, (1 + m) n)
+        self._inv_w = np.concatenate([first._inv_w[:n, 0], *(net._inv_w[n:, 0] for net in nets)])
 
     def reset(self) -> None:
         """Set every weight back to zero."""
@@ -358,7 +366,9 @@ class FuzzyBank:
         x[:n] = q
         for k, xk in enumerate(xs, start=1):
             x[k * n : (k + 1) * n] = xk
-        mu = _normalise_rows(x, self._c, self._inv_w)
+        # ((1 + m) n, L) in C order, as FuzzyNetwork.basis lays it out: numpy's products and
+        # einsum pick their inner loops by memory layout, and the last bit follows.
+        mu = np.ascontiguousarray(_normalise_sets(x, self._c_t, self._inv_w).T)
         m = len(xs)
         L = mu.shape[1]
         mu_q = mu[:n]
@@ -374,13 +384,18 @@ class FuzzyBank:
             psi = (psi[:, :, None] * mu_x[:, j, None, :]).reshape(m, -1)
         return psi
 
-    def output(self, psi: np.ndarray) -> np.ndarray:
-        """``φ̂`` of every network (eq. 11), ``(m, n)``; row ``k`` is ``networks[k].output``."""
+    def output(self, psi: np.ndarray) -> Sequence[np.ndarray]:
+        """``φ̂`` of every network (eq. 11): item ``k`` is ``networks[k].output``, ``(n,)``.
+
+        An ``(m, n)`` array for ``per_joint``; a list of ``m`` arrays for ``coupled``, one
+        matrix-vector product per network, exactly as the network computes it (a stacked
+        ``matmul`` may take another BLAS path and differ in the last bit).
+        """
         theta = self.theta
         if self.structure == "per_joint":
             m = theta.shape[0]
             return _einsum("ij,ij->i", self._rows, psi.reshape(self._rows.shape)).reshape(m, self.n)
-        return np.matmul(theta, psi[:, :, None])[:, :, 0]  # one θ^k ψ^k per network
+        return [theta[k] @ psi[k] for k in range(theta.shape[0])]
 
     def adapt(self, rates: np.ndarray, psi: np.ndarray) -> None:
         """``θ^k_i += rates[k, i] ψ^k_i`` for every network ``k`` (eq. 26, forward Euler)."""
