@@ -13,7 +13,7 @@ from .errors import AfbdscError
 __all__ = ["main"]
 
 #: Sub-command modules; each has ``add_parser(subparsers)`` and ``run(args) -> int``.
-COMMANDS = ("track", "reproduce")
+COMMANDS = ("track", "reproduce", "bench")
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -1,0 +1,134 @@
+"""``afbdsc-nlink bench``: step latency, closed-loop speed and memory, with the issue's targets.
+
+The benchmarks live in the source tree's ``benchmarks/`` folder (with the plain reference
+implementation they are compared against); this command runs them and writes one JSON file.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import json
+import platform
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+from ..errors import InvalidInputError
+
+__all__ = ["add_parser", "run"]
+
+#: Where ``benchmarks/`` is in a source checkout (src/afbdsc_nlink/commands/bench.py).
+_DEFAULT_DIR = Path(__file__).resolve().parents[3] / "benchmarks"
+
+#: The targets of issue 5 on a 2-core machine.
+TARGETS = {
+    "panda_step_over_crba_nle_max": 15.0,
+    "panda_closed_loop_steps_per_s_min": 15_000.0,
+    "step_n30_over_n2_max": 6.0,
+    "plain_over_ours_min": 3.0,
+}
+
+
+def add_parser(sub: Any) -> None:
+    """Register ``bench`` on the sub-parsers."""
+    p = sub.add_parser(
+        "bench",
+        help="benchmark the controller step, the closed loop and memory; print and write JSON",
+        description=(
+            "Time the AFBDSC step for n = 2 .. 30 against Pinocchio's crba + nonLinearEffects, "
+            "the 1 kHz closed loop of the two-link arm, UR5 and Panda, a plain numpy + "
+            "Pinocchio implementation of the same workload, and the memory of a 600 s run."
+        ),
+    )
+    p.add_argument("--quick", action="store_true", help="tiny sizes (seconds, for CI)")
+    p.add_argument("--out", type=Path, default=Path("afbdsc-out/bench.json"), help="JSON file")
+    p.add_argument(
+        "--only",
+        default="step,closed_loop,memory",
+        help="comma-separated subset of step, closed_loop, memory",
+    )
+    p.add_argument(
+        "--benchmarks-dir", type=Path, default=_DEFAULT_DIR, help="the benchmarks/ folder"
+    )
+    p.set_defaults(func=run)
+
+
+def _modules(folder: Path) -> dict[str, Any]:
+    if not (folder / "bench_step.py").is_file():
+        raise InvalidInputError(
+            f"No benchmarks in {folder}: 'afbdsc-nlink bench' runs from a source checkout "
+            "(or pass --benchmarks-dir)"
+        )
+    if str(folder) not in sys.path:
+        sys.path.insert(0, str(folder))
+    return {
+        "step": importlib.import_module("bench_step"),
+        "closed_loop": importlib.import_module("bench_closed_loop"),
+        "memory": importlib.import_module("bench_memory"),
+    }
+
+
+def _verdicts(results: dict[str, list[dict]]) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    step = {r["case"]: r for r in results.get("step", [])}
+    if "panda" in step:
+        ratio = step["panda"]["step_over_crba_nle"]
+        out["panda_step_over_crba_nle"] = {
+            "value": ratio, "target": f"<= {TARGETS['panda_step_over_crba_nle_max']:g}",
+            "met": ratio <= TARGETS["panda_step_over_crba_nle_max"],
+        }  # fmt: skip
+    if "chain30" in step and "chain2" in step:
+        ratio = step["chain30"]["step_us"] / step["chain2"]["step_us"]
+        out["step_n30_over_n2_per_joint"] = {
+            "value": ratio, "target": f"< {TARGETS['step_n30_over_n2_max']:g}",
+            "met": ratio < TARGETS["step_n30_over_n2_max"],
+        }  # fmt: skip
+    loop = {r["robot"]: r for r in results.get("closed_loop", [])}
+    if "panda" in loop:
+        rate = loop["panda"]["steps_per_s"]
+        out["panda_closed_loop_steps_per_s"] = {
+            "value": rate, "target": f">= {TARGETS['panda_closed_loop_steps_per_s_min']:g}",
+            "met": rate >= TARGETS["panda_closed_loop_steps_per_s_min"],
+        }  # fmt: skip
+    if loop:
+        worst = min(r["plain_over_ours"] for r in loop.values())
+        out["plain_over_ours_closed_loop_min"] = {
+            "value": worst, "target": f">= {TARGETS['plain_over_ours_min']:g}",
+            "met": worst >= TARGETS["plain_over_ours_min"],
+        }  # fmt: skip
+    return out
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``bench``; returns the exit status (0 even when a target is missed)."""
+    wanted = [w.strip() for w in args.only.split(",") if w.strip()]
+    mods = _modules(args.benchmarks_dir)
+    unknown = sorted(set(wanted) - set(mods))
+    if unknown or not wanted:
+        raise InvalidInputError(f"Unknown benchmark(s) {unknown}; choose from {sorted(mods)}")
+    results: dict[str, list[dict]] = {}
+    started = time.perf_counter()
+    for name in wanted:
+        print(f"== {name} ==", flush=True)
+        rows = mods[name].run(quick=args.quick)
+        results[name] = rows
+        print(mods[name].table(rows), flush=True)
+    verdicts = _verdicts(results)
+    if verdicts:
+        print("== targets ==")
+        for key, v in verdicts.items():
+            print(f"{key:>34}: {v['value']:10.1f}  (target {v['target']}) "
+                  f"{'met' if v['met'] else 'MISSED'}")  # fmt: skip
+    doc = {
+        "quick": args.quick,
+        "machine": {"python": platform.python_version(), "platform": platform.platform()},
+        "wall_time_s": time.perf_counter() - started,
+        "results": results,
+        "targets": verdicts,
+    }
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text(json.dumps(doc, indent=2))
+    print(f"wrote {args.out}", file=sys.stderr)
+    return 0
