@@ -1,0 +1,74 @@
+"""UR5 and Panda under model error: AFBDSC beside computed torque and PD + gravity.
+
+The plant is heavier than the controllers' model: every link inertia x1.3 and a 2 kg payload
+at the flange, plus the paper's disturbance d = 0.5 sin 2t on every joint. The reference is a
+sine per joint inside the joint limits (``default_reference``). All gains are the library's
+defaults: the paper's AFBDSC gains (its ``u`` is an acceleration, so they carry over to any
+arm), computed torque at ω_n = 10 rad/s, and PD + gravity with its gains scaled by the
+diagonal of M0(q0). Writes a metrics table and ``showcase_errors.png``.
+
+Run: ``python examples/showcase_nlink.py [--duration 10] [--out afbdsc-out/showcase]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+import afbdsc_nlink as A  # noqa: E402
+
+CONTROLLERS = ("afbdsc", "computed_torque", "pd_gravity")
+STYLE = {"afbdsc": "tab:red", "computed_torque": "tab:blue", "pd_gravity": "tab:gray"}
+
+
+def run(duration: float, out: Path) -> dict:
+    out.mkdir(parents=True, exist_ok=True)
+    metrics: dict = {}
+    fig, axes = plt.subplots(2, 1, figsize=(9, 6.5), sharex=True)
+    for ax, name in zip(axes, ("ur5", "panda"), strict=True):
+        robot = A.load_robot(name)
+        truth = robot.perturbed(inertia_scale=1.3, payload=A.Payload(2.0))
+        ref = A.default_reference(robot)
+        metrics[name] = {}
+        for ctrl in CONTROLLERS:
+            res = A.track(robot, ref, duration, controller=ctrl, model_error=truth,
+                          disturbance=0.5)  # fmt: skip
+            metrics[name][ctrl] = res.metrics
+            err = np.linalg.norm(res.e, axis=1)
+            ax.semilogy(res.t, np.maximum(err, 1e-7), color=STYLE[ctrl], lw=1.0, label=ctrl)
+        ax.set_title(f"{name} (n = {robot.n}): inertias ×1.3, 2 kg payload, d = 0.5 sin 2t")
+        ax.set_ylabel("‖q − q_d‖ [rad]")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(loc="upper right", fontsize=8)
+    axes[-1].set_xlabel("t [s]")
+    fig.tight_layout()
+    fig.savefig(out / "showcase_errors.png", dpi=120)
+    plt.close(fig)
+    (out / "showcase_metrics.json").write_text(json.dumps(metrics, indent=2))
+    return metrics
+
+
+def print_table(metrics: dict) -> None:
+    print(f"{'robot':>6} {'controller':>16} {'RMSE after 1 s':>15} {'max|e| after 1 s':>17} "
+          f"{'max|τ| [N·m]':>13}")  # fmt: skip
+    for robot, rows in metrics.items():
+        for ctrl, m in rows.items():
+            rmse, emax = max(m["rmse_after_1s"]), max(m["max_abs_error_after_1s"])
+            print(f"{robot:>6} {ctrl:>16} {rmse:15.2e} {emax:17.2e} {max(m['max_abs_tau']):13.1f}")
+    print("(worst joint; errors in rad)")
+
+
+if __name__ == "__main__":
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--duration", type=float, default=10.0)
+    parser.add_argument("--out", type=Path, default=Path("afbdsc-out/showcase"))
+    args = parser.parse_args()
+    print_table(run(args.duration, args.out))
+    print(f"wrote {args.out}/showcase_errors.png and showcase_metrics.json")
