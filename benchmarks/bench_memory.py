@@ -1,8 +1,9 @@
 """Memory of a long run: Panda at 1 kHz, logging every k-th sample; peak RSS in a subprocess.
 
 Run: ``python benchmarks/bench_memory.py [--quick]`` (600 s simulated, or 6 s with --quick).
-Each run is a fresh interpreter, so its peak resident memory above the baseline measured just
-before the loop is the run's own (the logged arrays are preallocated at their final size).
+Each run is a fresh interpreter. On Linux the peak-RSS mark is reset just before the loop
+(``/proc/self/clear_refs``), so "increase" is the loop's own peak above what the interpreter,
+Pinocchio and the robot already hold; the logged arrays are preallocated at their final size.
 """
 
 from __future__ import annotations
@@ -16,14 +17,40 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 
 
+def _status_kb(key: str) -> float | None:
+    try:
+        for line in Path("/proc/self/status").read_text().splitlines():
+            if line.startswith(key + ":"):
+                return float(line.split()[1])
+    except OSError:
+        pass
+    return None
+
+
+def _reset_peak() -> float:
+    """Reset the peak-RSS mark if the OS lets us; return the baseline RSS [kB]."""
+    try:
+        Path("/proc/self/clear_refs").write_text("5")
+    except OSError:
+        pass
+    rss = _status_kb("VmRSS")
+    return rss if rss is not None else resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+
+
+def _peak() -> float:
+    hwm = _status_kb("VmHWM")
+    return hwm if hwm is not None else resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+
+
 def _child(duration: float, log_every: int) -> None:
     sys.path.insert(0, str(HERE))
-    from common import simulate_ours
+    from common import prepare
 
-    simulate_ours("panda", 0.01)  # warm up: imports, robot, first allocations
-    before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-    res = simulate_ours("panda", duration, log_every=log_every)
-    after = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    loop = prepare("panda")
+    loop(0.01)  # warm up: first allocations of every array the loop uses
+    before = _reset_peak()
+    res = loop(duration, log_every=log_every)
+    after = _peak()
     arrays = ("t", "q", "dq", "q_d", "dq_d", "tau", "theta_norm")
     print(json.dumps({
         "duration_s": duration, "log_every": log_every, "samples": int(res.t.size),
@@ -36,7 +63,7 @@ def _child(duration: float, log_every: int) -> None:
 def run(quick: bool = False) -> list[dict]:
     duration = 6.0 if quick else 600.0
     rows = []
-    for log_every in (1, 100) if quick else (10,):
+    for log_every in (1, 100) if quick else (1, 10):
         out = subprocess.run(
             [sys.executable, __file__, "--child", str(duration), str(log_every)],
             capture_output=True, text=True, check=True,

@@ -44,11 +44,19 @@ def workload(name: str):
     return nominal, true, A.default_reference(nominal), None, None
 
 
+def prepare(name: str, controller: str = "afbdsc") -> Callable[..., A.TrackingResult]:
+    """Build a closed loop; the returned ``run(duration, log_every=1)`` only simulates it."""
+    nominal, true, ref, q0, dq0 = workload(name)
+    dist = A.SineDisturbance(0.5, 2.0, n=nominal.n)
+    plant = A.UncertainPlant(nominal, true_model=true, disturbance=dist)
+    ctrl = A.make_controller(controller, nominal)
+
+    def run(duration: float, log_every: int = 1) -> A.TrackingResult:
+        return A.simulate(plant, ctrl, ref, duration, q0=q0, dq0=dq0, log_every=log_every)
+
+    return run
+
+
 def simulate_ours(name: str, duration: float, controller: str = "afbdsc", log_every: int = 1):
     """One closed loop through the library; returns the TrackingResult (wall time in info)."""
-    nominal, true, ref, q0, dq0 = workload(name)
-    plant = A.UncertainPlant(
-        nominal, true_model=true, disturbance=A.SineDisturbance(0.5, 2.0, n=nominal.n)
-    )
-    ctrl = A.make_controller(controller, nominal)
-    return A.simulate(plant, ctrl, ref, duration, q0=q0, dq0=dq0, log_every=log_every)
+    return prepare(name, controller)(duration, log_every)

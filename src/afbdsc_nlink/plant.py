@@ -50,6 +50,25 @@ def _direct_calls(
     return fd, (crba if symmetric else model.mass_matrix)
 
 
+def _remember_last(fn: Disturbance) -> Disturbance:
+    """``fn(t)``, evaluated once per distinct ``t`` in a row.
+
+    RK4 asks for ``d`` twice at ``t + h/2``, and at ``t + h`` where the next step starts; for a
+    pure function of time (our :class:`SineDisturbance`) the repeat calls are skipped. The
+    array returned is shared between those calls and must not be modified.
+    """
+    last_t = [math.nan]
+    last_d: list[np.ndarray] = []
+
+    def remembered(t: float) -> np.ndarray:
+        if t != last_t[0]:
+            last_d[:] = [fn(t)]
+            last_t[0] = t
+        return last_d[0]
+
+    return remembered
+
+
 class SineDisturbance:
     """``d_i(t) = amplitude_i sin(ω t + phase_i)``; the paper's: ``SineDisturbance(0.5, 2.0, n=2)``.
 
@@ -157,6 +176,8 @@ class UncertainPlant:
         nominal = self.nominal
         fd, mass = _direct_calls(nominal)
         dist = self.disturbance
+        if isinstance(dist, SineDisturbance):  # pure in t; a user's callable may not be
+            dist = _remember_last(dist)
         torque_level = self.disturbance_level == "torque"
         true = self.true_model
         if true is not None:
