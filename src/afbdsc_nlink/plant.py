@@ -38,16 +38,14 @@ def _direct_calls(
 
     For a :class:`Robot` the wrappers' Python frames are skipped: ABA is called on the robot's
     own ``pin.Data``, and ``M0(q)`` is CRBA's matrix as returned, when this Pinocchio already
-    returns it symmetric (checked once, exactly; then it equals ``Robot.mass_matrix``
-    bit for bit, without the two ``np.triu`` copies). Any other model keeps its methods.
+    returns it symmetric (probed once by ``Robot``; then it equals ``Robot.mass_matrix``
+    bit for bit). Any other model keeps its methods.
     """
     if not isinstance(model, Robot):
         return model.forward_dynamics, model.mass_matrix
     fd = functools.partial(pin.aba, model.model, model.data)
     crba = functools.partial(pin.crba, model.model, model.data)
-    probe = np.array(crba(0.3 + 0.1 * np.arange(model.n)))  # any generic configuration
-    symmetric = model.n == 1 or (np.array_equal(probe, probe.T) and bool(np.tril(probe, -1).any()))
-    return fd, (crba if symmetric else model.mass_matrix)
+    return fd, (crba if model._crba_symmetric else model.mass_matrix)
 
 
 def _remember_last(fn: Disturbance) -> Disturbance:

@@ -140,6 +140,12 @@ class Robot:
 
     def __post_init__(self) -> None:
         self.data = self.model.createData()
+        # Pinocchio 4's CRBA fills both triangles, older releases only the upper one: probe
+        # once at a generic configuration so that mass_matrix copies only when it must.
+        probe = np.array(pin.crba(self.model, self.data, 0.3 + 0.1 * np.arange(self.model.nq)))
+        self._crba_symmetric = self.model.nv == 1 or (
+            np.array_equal(probe, probe.T) and bool(np.tril(probe, -1).any())
+        )
 
     # --- description -------------------------------------------------------------------
     @property
@@ -193,7 +199,7 @@ class Robot:
             M = pin.crba(self.model, self.data, q)
         except (ValueError, TypeError) as exc:
             raise self._argument_error("mass_matrix", exc, q=q) from None
-        return np.triu(M) + np.triu(M, 1).T
+        return M if self._crba_symmetric else np.triu(M) + np.triu(M, 1).T
 
     def nonlinear_effects(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
         """``h0(q, q̇)`` (Coriolis, centrifugal and gravity), ``(n,)`` [N·m]."""
