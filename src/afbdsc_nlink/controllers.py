@@ -18,7 +18,7 @@ import functools
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, fields
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 import pinocchio as pin
@@ -41,7 +41,7 @@ __all__ = [
 GainValue = float | tuple[float, ...]
 
 
-def _gain_tuple(name: str, value: object, *, allow_zero: bool) -> GainValue:
+def _gain_tuple(name: str, value: Any, *, allow_zero: bool) -> GainValue:
     try:
         arr = np.atleast_1d(np.asarray(value, dtype=float))
     except (TypeError, ValueError) as exc:

@@ -27,6 +27,7 @@ from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .errors import InvalidInputError
 
@@ -104,7 +105,7 @@ class Universe:
         return cls(np.tile(PAPER_CENTRES, (inputs, 1)), np.full(inputs, PAPER_WIDTH))
 
     @classmethod
-    def from_ranges(cls, lower: Sequence[float], upper: Sequence[float], sets: int = 5) -> Universe:
+    def from_ranges(cls, lower: ArrayLike, upper: ArrayLike, sets: int = 5) -> Universe:
         """Evenly spaced sets over ``[lower_j, upper_j]`` per input, width = half the spacing.
 
         Half the spacing is the paper's ratio (spacing π/12, width π/24).
