@@ -163,13 +163,6 @@ def simulate(
     if info:
         meta.update(info)
 
-    def partial(count: int) -> TrackingResult:
-        sat = None if SAT is None else SAT[:count].copy()
-        return TrackingResult(
-            T[:count].copy(), Q[:count].copy(), DQ[:count].copy(), QD[:count].copy(),
-            DQD[:count].copy(), TAU[:count].copy(), TH[:count].copy(), sat, dict(meta),
-        )  # fmt: skip
-
     accel = plant.acceleration
     controller.reset()
     started = _time.perf_counter()
@@ -206,7 +199,7 @@ def simulate(
                 f"The closed loop diverged at t = {t:.4f} s ({controller.name}): |q| or |dq| "
                 f"exceeded {bound:g} or became non-finite; the partial result holds "
                 f"{row} samples up to t = {T[row - 1] if row else 0.0:.4f} s",
-                partial(row),
+                TrackingResult(T, Q, DQ, QD, DQD, TAU, TH, SAT, meta).truncated(row),
                 t,
             )
         if limit is not None:

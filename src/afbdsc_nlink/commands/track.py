@@ -10,6 +10,7 @@ from typing import Any
 
 from ..controllers import AfbdscSettings
 from ..errors import DivergenceError, InvalidInputError
+from ..plotting import plot_errors, plot_tracking
 from ..progress import progress_bar
 from ..result import TrackingResult
 from ..robot import Payload, load_robot
@@ -134,11 +135,7 @@ def run(args: argparse.Namespace) -> int:
         results[name] = res
         metrics[name] = res.metrics
         res.save(out / f"result_{name}.npz")
-        from ..plotting import plot_tracking
-
         plot_tracking(res, out / f"tracking_{name}.png", title=f"{robot.name}: {name}")
-    from ..plotting import plot_errors
-
     plot_errors(results, out / "errors.png", title=f"{robot.name}: tracking error")
     (out / "metrics.json").write_text(json.dumps(metrics, indent=2))
     _print_table(metrics)
