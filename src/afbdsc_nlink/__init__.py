@@ -5,61 +5,111 @@ The public API in five lines::
     robot = load_robot("ur5")                               # or "two_link", "panda", a URDF
     ref = SineReference(amplitude=0.3, frequency=1.0, n=robot.n)
     result = track(robot, ref, 10.0, model_error=0.2, disturbance=0.5)
-    print(result.metrics)                                   # SPEC section 3 metrics
+    print(result.metrics)                                   # docs/protocol.md
     result.save("run.npz"); TrackingResult.load("run.npz")
 
 Controllers (``AFBDSC``, ``BAFC``, ``ComputedTorque``, ``PDGravity``) also work on their own:
 ``ctrl.reset()`` then ``tau = ctrl.step(t, q, dq, (q_d, dq_d, ddq_d))`` every control period.
+Runs are data: ``run(RunSpec(...))``, ``run_many(specs, executor)``.
+
+The layers, each importing only those before it: ``model`` → ``fuzzy`` → ``control`` →
+``results`` → ``sim`` → ``runs``, ``tracking`` → ``views`` → ``paper`` → ``cli``. The names
+below are loaded on first use, so ``import afbdsc_nlink`` (and ``afbdsc-nlink --version``)
+imports nothing heavy.
 """
 
-from .chain import load_chain, nlink_chain_urdf
-from .controllers import (
-    AFBDSC,
-    BAFC,
-    AfbdscGains,
-    AfbdscSettings,
-    ComputedTorque,
-    Controller,
-    PDGravity,
-)
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
+
+from ._version import __version__
 from .errors import (
     AfbdscError,
+    AfbdscWarning,
     DivergenceError,
     InvalidInputError,
     MissingExtraError,
     RobotLoadError,
+    ShortRunWarning,
 )
-from .fuzzy import FuzzyNetwork, Universe
-from .plant import SineDisturbance, UncertainPlant
-from .reference import (
-    CallableReference,
-    MinimumJerkReference,
-    Reference,
-    ReferenceSample,
-    SampledReference,
-    SineReference,
-)
-from .result import TrackingResult, compute_metrics
-from .robot import NominalModel, Payload, Robot, builtin_urdf_path, load_robot
-from .simulate import simulate
-from .track import (
-    ReferenceLimitWarning,
-    default_reference,
-    make_controller,
-    reference_universes,
-    track,
-)
-from .two_link import PrintedTwoLink
-from .viz import animate  # meshcat itself is imported only when animate is called
 
-__version__ = "0.1.0"
+if TYPE_CHECKING:
+    from .control import (
+        AFBDSC,
+        BAFC,
+        CONTROLLERS,
+        AfbdscGains,
+        AfbdscSettings,
+        ComputedTorque,
+        Controller,
+        PDGravity,
+        ReferenceSample,
+        make_controller,
+    )
+    from .fuzzy import FuzzyNetwork, Universe
+    from .model import (
+        NominalModel,
+        Payload,
+        PrintedTwoLink,
+        Robot,
+        ScaledModel,
+        builtin_urdf_path,
+        load_chain,
+        load_robot,
+        nlink_chain_urdf,
+    )
+    from .results import TrackingResult, compute_metrics
+    from .runs import ReferenceLimitWarning, RunSpec, run, run_many
+    from .sim import (
+        CallableReference,
+        MinimumJerkReference,
+        Plant,
+        Reference,
+        SampledReference,
+        SineDisturbance,
+        SineReference,
+        UncertainPlant,
+        default_reference,
+        reference_universes,
+        simulate,
+    )
+    from .tracking import track
+    from .views.meshcat import animate
+
+#: Public name -> the module that defines it (imported on first access).
+_WHERE = {
+    **dict.fromkeys(
+        ("AFBDSC", "BAFC", "CONTROLLERS", "AfbdscGains", "AfbdscSettings", "ComputedTorque",
+         "Controller", "PDGravity", "ReferenceSample", "make_controller"),
+        ".control",
+    ),
+    **dict.fromkeys(("FuzzyNetwork", "Universe"), ".fuzzy"),
+    **dict.fromkeys(
+        ("NominalModel", "Payload", "PrintedTwoLink", "Robot", "ScaledModel",
+         "builtin_urdf_path", "load_chain", "load_robot", "nlink_chain_urdf"),
+        ".model",
+    ),
+    **dict.fromkeys(("TrackingResult", "compute_metrics"), ".results"),
+    **dict.fromkeys(("ReferenceLimitWarning", "RunSpec", "run", "run_many"), ".runs"),
+    **dict.fromkeys(
+        ("CallableReference", "MinimumJerkReference", "Plant", "Reference", "SampledReference",
+         "SineDisturbance", "SineReference", "UncertainPlant", "default_reference",
+         "reference_universes", "simulate"),
+        ".sim",
+    ),
+    "track": ".tracking",
+    "animate": ".views.meshcat",
+}  # fmt: skip
 
 __all__ = [
     "AFBDSC",
     "BAFC",
+    "CONTROLLERS",
     "AfbdscError",
     "AfbdscGains",
     "AfbdscSettings",
+    "AfbdscWarning",
     "CallableReference",
     "ComputedTorque",
     "Controller",
@@ -71,13 +121,17 @@ __all__ = [
     "NominalModel",
     "PDGravity",
     "Payload",
+    "Plant",
     "PrintedTwoLink",
     "Reference",
     "ReferenceLimitWarning",
     "ReferenceSample",
     "Robot",
     "RobotLoadError",
+    "RunSpec",
     "SampledReference",
+    "ScaledModel",
+    "ShortRunWarning",
     "SineDisturbance",
     "SineReference",
     "TrackingResult",
@@ -93,6 +147,22 @@ __all__ = [
     "make_controller",
     "nlink_chain_urdf",
     "reference_universes",
+    "run",
+    "run_many",
     "simulate",
     "track",
 ]
+
+
+def __getattr__(name: str) -> Any:
+    """Import a public name's module on first use (PEP 562)."""
+    where = _WHERE.get(name)
+    if where is None:
+        raise AttributeError(f"module 'afbdsc_nlink' has no attribute {name!r}")
+    value = getattr(importlib.import_module(where, __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

@@ -41,3 +41,11 @@ class DivergenceError(AfbdscError, RuntimeError):
 
 class MissingExtraError(AfbdscError, ImportError):
     """An optional dependency (an ``extra``) is not installed."""
+
+
+class AfbdscWarning(UserWarning):
+    """Base class of the warnings afbdsc-nlink issues."""
+
+
+class ShortRunWarning(AfbdscWarning):
+    """A run ends before the settling window of its metrics starts (those metrics are NaN)."""

@@ -1,0 +1,52 @@
+"""The ``afbdsc-nlink`` command line: one sub-command per module of this package.
+
+The parsers are built without importing the library (``--version`` and ``--help`` are
+instant); each sub-command imports what it needs when it runs.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from collections.abc import Sequence
+
+from .._version import __version__
+from ..errors import AfbdscError
+
+__all__ = ["main"]
+
+#: Sub-command modules; each has ``add_parser(subparsers)`` and ``run(args) -> int``.
+COMMANDS = ("track", "reproduce", "bench")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser with every sub-command registered."""
+    parser = argparse.ArgumentParser(
+        prog="afbdsc-nlink",
+        description="Adaptive fuzzy backstepping dynamic-surface control for any robot arm.",
+    )
+    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    for name in COMMANDS:
+        module = importlib.import_module(f".{name}", __package__)
+        module.add_parser(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the console script; returns the exit status."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args))
+    except AfbdscError as exc:
+        print(f"afbdsc-nlink {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"afbdsc-nlink {args.command}: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,94 @@
+"""``afbdsc-nlink reproduce``: regenerate the paper's Figs. 4, 5 and 6 with a report."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+from typing import Any
+
+
+__all__ = ["add_parser", "run"]
+
+#: The preset's horizon [s] and plant models (``paper.PAPER_HORIZON``, ``paper.MODELS``; a
+#: test checks they agree), here so that building the parser imports nothing heavy.
+PAPER_HORIZON = 20.0
+MODELS = ("printed", "physical")
+
+
+def add_parser(sub: Any) -> None:
+    """Register ``reproduce`` on the sub-parsers."""
+    p = sub.add_parser(
+        "reproduce",
+        help="regenerate the paper's Figs. 4, 5 and 6 with metrics and an honest report",
+        description=(
+            "Run the paper preset (SPEC section 3) on both plant models (printed, physical) for "
+            "every case (fig4 AFBDSC, fig5 BAFC, fig6a 40 %% model error, fig6b 40 %% and "
+            "k1 = 200, the printed adaptation sign of E1), a smooth boundary-layer variant and "
+            "two reruns nudged by 1e-12 rad that measure the sensitivity to rounding; "
+            "write fig4.png, fig5.png, fig6a.png, fig6b.png, tracking_error.png, "
+            "smooth_variant.png, metrics.json, smooth_variant.json, sensitivity.json, report.md, "
+            "runs/<model>/<case>.npz and fig4_two_link.html (if the viewer is installed) to --out."
+        ),
+    )
+    p.add_argument("--out", type=Path, default=Path("afbdsc-out/reproduce"), help="output folder")
+    p.add_argument(
+        "--horizon",
+        type=float,
+        default=PAPER_HORIZON,
+        help=f"simulated time of every run [s] (default {PAPER_HORIZON:g})",
+    )
+    p.add_argument(
+        "--models",
+        default=",".join(MODELS),
+        help=f"comma-separated plant models (default {','.join(MODELS)})",
+    )
+    p.add_argument(
+        "--workers",
+        type=int,
+        default=None,
+        help="worker processes for the runs (default 2, or 1 on one core)",
+    )
+    p.add_argument(
+        "--no-smooth", action="store_true", help="skip the boundary-layer (tanh) variant"
+    )
+    p.add_argument(
+        "--no-sensitivity",
+        action="store_true",
+        help="skip the reruns with q1(0) = 1e-12 rad that measure sensitivity to rounding",
+    )
+    p.add_argument(
+        "--no-html", action="store_true", help="do not write the fig4_two_link.html animation"
+    )
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``reproduce``; returns the exit status."""
+    from ..paper import reproduce
+    models = [m.strip() for m in args.models.split(",") if m.strip()]
+    report = reproduce(
+        args.out,
+        horizon=args.horizon,
+        models=models,
+        progress=not args.quiet,
+        workers=args.workers,
+        smooth=not args.no_smooth,
+        sensitivity=not args.no_sensitivity,
+        html=not args.no_html,
+    )
+    print(f"{'claim':<6}" + "".join(f"{m:>12}" for m in report.models))
+    for claim in ("C1", "C2", "C3", "C4", "E1"):
+        cells = []
+        for m in report.models:
+            cells.append(f"{'holds' if report.verdict(claim, m).holds else 'fails':>12}")
+        print(f"{claim:<6}" + "".join(cells))
+    for note in report.notes:
+        print(f"note: {note}", file=sys.stderr)
+    print(
+        f"wrote {report.out_dir}/ (report.md, metrics.json, fig4/5/6a/6b.png, ...) in "
+        f"{report.run_time_s:.1f} s",
+        file=sys.stderr,
+    )
+    return 0

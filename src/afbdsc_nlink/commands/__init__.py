@@ -1,1 +1,0 @@
-"""Sub-commands of the ``afbdsc-nlink`` command line, one module each."""

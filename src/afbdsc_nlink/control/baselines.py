@@ -1,0 +1,123 @@
+"""The baselines behind the same interface: computed torque and PD + gravity, nominal model."""
+
+from __future__ import annotations
+
+from typing import Any, ClassVar
+
+import numpy as np
+
+from .._validate import per_joint
+from ..model import NominalModel
+from .base import Controller, ReferenceSample, check_dt
+from .gains import GainValue, gain_tuple
+
+__all__ = ["ComputedTorque", "PDGravity"]
+
+
+class ComputedTorque(Controller):
+    """Computed torque with the nominal model: ``τ = M0 (q̈_d − kd ė − kp e) + h0``.
+
+    Parameters
+    ----------
+    model : NominalModel
+    kp, kd : float or (n,)
+        Gains [1/s², 1/s]; the defaults ``ω_n = 10 rad/s``, critically damped.
+    dt : float
+        Control period [s].
+    """
+
+    name: ClassVar[str] = "computed_torque"
+
+    def __init__(
+        self,
+        model: NominalModel,
+        kp: GainValue = 100.0,
+        kd: GainValue = 20.0,
+        dt: float = 1e-3,
+    ) -> None:
+        self.model = model
+        self.n = int(model.n)
+        self.dt = check_dt(dt)
+        self.kp = per_joint("kp", gain_tuple("kp", kp, allow_zero=False), self.n)
+        self.kd = per_joint("kd", gain_tuple("kd", kd, allow_zero=True), self.n)
+
+    def reset(self) -> None:
+        """Nothing to forget."""
+
+    def describe(self) -> dict[str, Any]:
+        """Controller and gains."""
+        return {"controller": self.name, "kp": self.kp.tolist(), "kd": self.kd.tolist()}
+
+    def step(
+        self, t: float, q: np.ndarray, dq: np.ndarray, reference: ReferenceSample
+    ) -> np.ndarray:
+        """``τ = rnea(q, q̇, q̈_d − kd ė − kp e)``, ``(n,)`` [N·m]."""
+        q, dq, q_d, dq_d, ddq_d = self._inputs(q, dq, reference)
+        a = ddq_d - self.kd * (dq - dq_d) - self.kp * (q - q_d)
+        return self.model.inverse_dynamics(q, dq, a)
+
+
+class PDGravity(Controller):
+    """PD plus nominal gravity compensation: ``τ = −Kp e − Kd ė + G0(q)``.
+
+    Parameters
+    ----------
+    model : NominalModel
+    kp, kd : float, (n,) or None
+        Gains [N·m/rad, N·m·s/rad]. ``None`` (default) scales them with the robot at the
+        first sample: ``Kp = ω² diag M0(q0)``, ``Kd = 2 ω diag M0(q0)`` with ``ω = 10 rad/s``,
+        i.e. the computed-torque gains in torque units, so that PD + G is comparable on
+        any arm without hand-tuning.
+    dt : float
+        Control period [s].
+    """
+
+    name: ClassVar[str] = "pd_gravity"
+    omega = 10.0
+
+    def __init__(
+        self,
+        model: NominalModel,
+        kp: GainValue | None = None,
+        kd: GainValue | None = None,
+        dt: float = 1e-3,
+    ) -> None:
+        self.model = model
+        self.n = int(model.n)
+        self.dt = check_dt(dt)
+        self._kp_given = (
+            None if kp is None else per_joint("kp", gain_tuple("kp", kp, allow_zero=False), self.n)
+        )
+        self._kd_given = (
+            None if kd is None else per_joint("kd", gain_tuple("kd", kd, allow_zero=True), self.n)
+        )
+        self._zeros = np.zeros(self.n)
+        self._zeros.setflags(write=False)
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget the gains scaled at the last first sample."""
+        self.kp: np.ndarray | None = self._kp_given
+        self.kd: np.ndarray | None = self._kd_given
+
+    def describe(self) -> dict[str, Any]:
+        """Controller and gains (``None``: scaled at the first sample)."""
+        return {
+            "controller": self.name,
+            "kp": None if self._kp_given is None else self._kp_given.tolist(),
+            "kd": None if self._kd_given is None else self._kd_given.tolist(),
+            "omega": self.omega,
+        }
+
+    def step(
+        self, t: float, q: np.ndarray, dq: np.ndarray, reference: ReferenceSample
+    ) -> np.ndarray:
+        """``τ = −Kp e − Kd ė + G0(q)``, ``(n,)`` [N·m]."""
+        q, dq, q_d, dq_d, _ = self._inputs(q, dq, reference)
+        kp, kd = self.kp, self.kd
+        if kp is None or kd is None:
+            m = np.diag(self.model.mass_matrix(q))
+            kp = self.kp = self.omega**2 * m if kp is None else kp
+            kd = self.kd = 2.0 * self.omega * m if kd is None else kd
+        g = self.model.inverse_dynamics(q, self._zeros, self._zeros)  # G0(q) = h0(q, 0)
+        return g - kp * (q - q_d) - kd * (dq - dq_d)

@@ -1,0 +1,143 @@
+"""Gains and structural settings of the AFBDSC and BAFC: frozen, validated, paper defaults."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+from typing import Any, Literal
+
+import numpy as np
+
+from .._validate import choice, number
+from ..errors import InvalidInputError
+from ..fuzzy import Universe
+
+__all__ = ["Acceleration", "AfbdscGains", "AfbdscSettings", "GainValue", "Robust", "gain_tuple"]
+
+GainValue = float | tuple[float, ...]
+
+
+def gain_tuple(name: str, value: Any, *, allow_zero: bool) -> GainValue:
+    if isinstance(value, bool | str | bytes) or value is None:
+        raise InvalidInputError(f"{name} must be a number or a 1-D sequence, got {value!r}")
+    try:
+        arr = np.atleast_1d(np.asarray(value, dtype=float))
+    except (TypeError, ValueError) as exc:
+        msg = f"{name} must be a number or a 1-D sequence, got {value!r}"
+        raise InvalidInputError(msg) from exc
+    if arr.ndim != 1 or arr.size == 0:
+        raise InvalidInputError(f"{name} must be a number or a 1-D sequence, got {value!r}")
+    ok = arr >= 0 if allow_zero else arr > 0
+    if not (np.all(np.isfinite(arr)) and np.all(ok)):
+        need = ">= 0" if allow_zero else "> 0"
+        raise InvalidInputError(f"{name} must be finite and {need}, got {value!r}")
+    return float(arr[0]) if arr.size == 1 and np.ndim(value) == 0 else tuple(arr.tolist())
+
+
+@dataclass(frozen=True)
+class AfbdscGains:
+    """Gains of eqs. 20–26; each is a number or one value per joint. Defaults: the paper's.
+
+    Parameters
+    ----------
+    k1 : float or (n,)
+        Virtual-control gain of eq. 20 [1/s], > 0.
+    k2 : float or (n,)
+        Surface gain of eq. 25 [1/s], > 0.
+    tau_f : float or (n,)
+        DSC filter time constant of eq. 21 [s], > 0 and not shorter than the control period.
+    gamma1, gamma2 : float or (n,)
+        Adaptation gains ``Γ_1i``, ``Γ_2i`` of eq. 26 (the law uses ``Γ⁻¹``), > 0.
+    d0 : float or (n,)
+        Disturbance bound of eq. 6 [rad/s²], >= 0.
+    sigma1, sigma2 : float or (n,)
+        Approximation-error bounds of eq. 14 [rad/s²], >= 0.
+    """
+
+    k1: GainValue = 100.0
+    k2: GainValue = 25.0
+    tau_f: GainValue = 0.04
+    gamma1: GainValue = 0.01
+    gamma2: GainValue = 0.01
+    d0: GainValue = 1.0
+    sigma1: GainValue = 2.0
+    sigma2: GainValue = 2.0
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            allow_zero = f.name in ("d0", "sigma1", "sigma2")
+            object.__setattr__(
+                self, f.name, gain_tuple(f.name, getattr(self, f.name), allow_zero=allow_zero)
+            )
+
+    def replace(self, **changes: object) -> AfbdscGains:
+        """A copy with some gains changed (unknown names are refused)."""
+        names = {f.name for f in fields(self)}
+        unknown = sorted(set(changes) - names)
+        if unknown:
+            raise InvalidInputError(f"Unknown gain(s) {unknown}; the gains are {sorted(names)}")
+        values = {f.name: getattr(self, f.name) for f in fields(self)}
+        values.update(changes)
+        return AfbdscGains(**values)  # type: ignore[arg-type]
+
+
+Robust = Literal["sign", "tanh", "sat"]
+Acceleration = Literal["finite_difference", "reference", "none"]
+
+
+@dataclass(frozen=True)
+class AfbdscSettings:
+    """Structural choices of the AFBDSC (and BAFC) that are not gains.
+
+    Parameters
+    ----------
+    structure : {"auto", "coupled", "per_joint"}
+        Fuzzy network structure; ``auto`` is ``coupled`` (the paper) for n <= 2 and
+        ``per_joint`` beyond.
+    universe : {"paper", "limits"} or tuple of three Universe
+        Fuzzy sets of the inputs ``(q, q̇, q̈)``: the paper's five sets on every input, sets
+        spread over the URDF position and velocity limits (``q̈`` keeps the paper's), or three
+        explicit ``Universe`` objects of ``n`` inputs each.
+    acceleration : {"finite_difference", "reference", "none"}
+        The ``q̈`` fed to φ̂²: ``(q̇_k − q̇_{k−1})/dt`` (0 at k = 0), ``q̈_d``, or no φ̂² network.
+    robust : {"sign", "tanh", "sat"}
+        The robust term of eq. 25: ``sgn(s)`` (the paper) or a boundary layer of width
+        ``epsilon``.
+    epsilon : float
+        Boundary-layer width [rad/s], > 0 (unused with ``sign``).
+    adaptation_sign : {"corrected", "printed"}
+        ``θ̇ = +Γ⁻¹ s ψ`` (corrected, erratum E1 in ``docs/errata.md``) or the printed ``−Γ⁻¹ s ψ`` of eq. 26.
+    leakage : float
+        σ-modification rate [1/s], >= 0: ``θ̇ = ±Γ⁻¹ s ψ − leakage · θ``.
+    theta_max : float or None
+        If set, each weight row ``θ_i`` is projected back onto the ball ``‖θ_i‖ <= theta_max``.
+    """
+
+    structure: Literal["auto", "coupled", "per_joint"] = "auto"
+    universe: str | tuple[Universe, Universe, Universe] = "paper"
+    acceleration: Acceleration = "finite_difference"
+    robust: Robust = "sign"
+    epsilon: float = 0.05
+    adaptation_sign: Literal["corrected", "printed"] = "corrected"
+    leakage: float = 0.0
+    theta_max: float | None = None
+
+    def __post_init__(self) -> None:
+        choice("structure", self.structure, ("auto", "coupled", "per_joint"))
+        if isinstance(self.universe, str):
+            choice("universe", self.universe, ("paper", "limits"))
+        elif not (
+            isinstance(self.universe, tuple)
+            and len(self.universe) == 3
+            and all(isinstance(u, Universe) for u in self.universe)
+        ):
+            raise InvalidInputError(
+                "universe must be 'paper', 'limits' or a tuple of three Universe objects "
+                f"(q, dq, ddq), got {self.universe!r}"
+            )
+        choice("acceleration", self.acceleration, ("finite_difference", "reference", "none"))
+        choice("robust", self.robust, ("sign", "tanh", "sat"))
+        choice("adaptation_sign", self.adaptation_sign, ("corrected", "printed"))
+        number("epsilon", self.epsilon, minimum=0.0, unit="rad/s")
+        number("leakage", self.leakage, minimum=0.0, strict=False, unit="1/s")
+        if self.theta_max is not None:
+            number("theta_max", self.theta_max, minimum=0.0)

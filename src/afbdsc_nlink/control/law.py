@@ -1,0 +1,241 @@
+"""The AFBDSC law, one function per equation, on arrays with a leading batch axis.
+
+Every function takes ``(..., n)`` arrays (one run: ``(n,)``; ``B`` runs: ``(B, n)``) and
+per-joint gains ``(n,)``, and computes each run's numbers by the same operations in the same
+order, so one run and a batch of one agree bit for bit. :func:`control` is one sample of
+eqs. 16–25 (pure); :func:`advance` moves the filter and the weights on by forward Euler
+(eqs. 21, 26). :class:`~afbdsc_nlink.control.afbdsc.AFBDSC` holds a :class:`LawState` and
+calls the two; a batched simulator calls the same two on ``(B, n)`` arrays.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+import numpy as np
+
+from ..fuzzy import Structure, adapt, bases, memberships, outputs, project
+from .gains import Acceleration, Robust
+
+__all__ = [
+    "LawParameters",
+    "LawState",
+    "advance",
+    "control",
+    "control_input",
+    "filter_derivative",
+    "robust_term",
+    "surface",
+    "tracking_error",
+    "virtual_control",
+    "virtual_control_derivative",
+]
+
+
+def tracking_error(q: np.ndarray, q_d: np.ndarray) -> np.ndarray:
+    """``e = q − q_d`` (eq. 16), ``(..., n)`` [rad]."""
+    return q - q_d
+
+
+def virtual_control(e: np.ndarray, dq_d: np.ndarray, k1: np.ndarray) -> np.ndarray:
+    """``x̄₂ = −k1 e + q̇_d`` (eq. 20), ``(..., n)`` [rad/s]."""
+    return dq_d - k1 * e
+
+
+def filter_derivative(xbar: np.ndarray, alpha: np.ndarray, tau_f: np.ndarray) -> np.ndarray:
+    """``α̇ = (x̄₂ − α) / τ_f``, the DSC filter ``τ_f α̇ + α = x̄₂`` (eq. 21), [rad/s²]."""
+    return (xbar - alpha) / tau_f
+
+
+def virtual_control_derivative(
+    dq: np.ndarray, dq_d: np.ndarray, ddq_d: np.ndarray, k1: np.ndarray
+) -> np.ndarray:
+    """``d x̄₂/dt = −k1 (q̇ − q̇_d) + q̈_d``, analytically (BAFC's ``α̇``, no filter) [rad/s²]."""
+    return ddq_d - k1 * (dq - dq_d)
+
+
+def surface(dq: np.ndarray, alpha: np.ndarray) -> np.ndarray:
+    """``s = q̇ − α`` (eq. 23), ``(..., n)`` [rad/s]."""
+    return dq - alpha
+
+
+def robust_term(s: np.ndarray, rho: np.ndarray, robust: Robust, inv_eps: float) -> np.ndarray:
+    """``(d0 + σ1 + σ2) sgn(s)`` of eq. 25, or a boundary layer ``tanh(s/ε)``, ``sat(s/ε)``.
+
+    The paper's ``sgn`` chatters at the sampling rate (erratum E5); ``sgn(0) = 0``.
+    """
+    if robust == "sign":
+        return rho * np.sign(s)
+    if robust == "tanh":
+        return rho * np.tanh(s * inv_eps)
+    return rho * np.clip(s * inv_eps, -1.0, 1.0)
+
+
+def control_input(
+    alpha_dot: np.ndarray,
+    e: np.ndarray,
+    s: np.ndarray,
+    k2: np.ndarray,
+    phi: np.ndarray,
+    robust: np.ndarray,
+) -> np.ndarray:
+    """``u = −φ̂¹ − φ̂² − (d0 + σ1 + σ2) sgn(s) + α̇ − e − k2 s`` (eq. 25), [rad/s²].
+
+    ``phi`` is ``(..., m, n)``, the outputs of the ``m`` networks (φ̂¹, and φ̂² if used).
+    """
+    u = alpha_dot - e - k2 * s - phi[..., 0, :]
+    for k in range(1, phi.shape[-2]):
+        u -= phi[..., k, :]
+    u -= robust
+    return u
+
+
+@dataclass(frozen=True, eq=False)
+class LawParameters:
+    """Everything the law needs that does not change during a run (per-joint ``(n,)`` arrays).
+
+    Built by :class:`~afbdsc_nlink.control.afbdsc.AFBDSC` from its gains, settings and model.
+    """
+
+    n: int
+    dt: float
+    k1: np.ndarray
+    k2: np.ndarray
+    tau_f: np.ndarray
+    rho: np.ndarray  # d0 + σ1 + σ2 of eq. 25
+    rates: np.ndarray  # (m, n): ±dt Γ⁻¹ per network and joint (eq. 26, forward Euler)
+    decay: float  # 1 − dt · leakage (σ-modification; 1 = none)
+    theta_max: float | None
+    robust: Robust
+    inv_eps: float
+    acceleration: Acceleration
+    structure: Structure
+    rules: int
+    centres_t: np.ndarray  # (L, (1 + m) n): the sets of [q, q̇, q̈]
+    inv_w: np.ndarray  # ((1 + m) n,)
+    filtered: bool  # True: the DSC filter (AFBDSC); False: analytic derivative (BAFC)
+
+    @property
+    def networks(self) -> int:
+        """``m``: 1 (φ̂¹ only) or 2 (φ̂¹ and φ̂²)."""
+        return int(self.rates.shape[0])
+
+
+@dataclass(eq=False)
+class LawState:
+    """What the law remembers between samples, for one run or a batch ``(...)``.
+
+    Attributes
+    ----------
+    k : int
+        The next sample's index (0 before the first).
+    alpha : (..., n)
+        DSC filter state α [rad/s].
+    dq_prev : (..., n)
+        Last measured velocity, for the finite-difference ``q̈`` [rad/s].
+    theta : (..., m, n, rules)
+        Fuzzy weights of φ̂¹ (and φ̂²).
+    s, u : (..., n)
+        Surface and control input of the last sample.
+    """
+
+    k: int
+    alpha: np.ndarray
+    dq_prev: np.ndarray
+    theta: np.ndarray
+    s: np.ndarray
+    u: np.ndarray
+
+    @classmethod
+    def zeros(cls, p: LawParameters, batch: tuple[int, ...] = ()) -> LawState:
+        """θ(0) = 0 and the filter restarted at the next sample."""
+        n = p.n
+        return cls(
+            k=0,
+            alpha=np.zeros((*batch, n)),
+            dq_prev=np.zeros((*batch, n)),
+            theta=np.zeros((*batch, p.networks, n, p.rules)),
+            s=np.zeros((*batch, n)),
+            u=np.zeros((*batch, n)),
+        )
+
+
+Step = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]
+
+
+def control(
+    p: LawParameters,
+    st: LawState,
+    q: np.ndarray,
+    dq: np.ndarray,
+    q_d: np.ndarray,
+    dq_d: np.ndarray,
+    ddq_d: np.ndarray,
+) -> Step:
+    """One sample of eqs. 16–25 (nothing is modified): ``(u, alpha, alpha_dot, s, psi)``.
+
+    ``u`` ``(..., n)`` is the acceleration-level input of eq. 3 (``τ = h0 + M0 u``); the
+    rest is what :func:`advance` needs.
+    """
+    e = tracking_error(q, q_d)  # eq. 16
+    xbar = virtual_control(e, dq_d, p.k1)  # eq. 20
+    if p.filtered:
+        alpha = xbar if st.k == 0 else st.alpha  # α(0) = x̄₂(0)
+        alpha_dot = filter_derivative(xbar, alpha, p.tau_f)  # eq. 21
+    else:  # BAFC: no filter, α = x̄₂ differentiated analytically
+        alpha, alpha_dot = xbar, virtual_control_derivative(dq, dq_d, ddq_d, p.k1)
+    s = surface(dq, alpha)  # eq. 23
+    psi = bases(memberships(_network_inputs(p, st, q, dq, ddq_d), p.centres_t, p.inv_w), p.n,
+                p.structure)  # ψ¹(q, q̇), ψ²(q, q̈): eq. 8  # fmt: skip
+    phi = outputs(st.theta, psi, p.structure)  # φ̂¹, φ̂²: eq. 11
+    u = control_input(alpha_dot, e, s, p.k2, phi, robust_term(s, p.rho, p.robust, p.inv_eps))
+    return u, alpha, alpha_dot, s, psi  # u: eq. 25
+
+
+def _network_inputs(
+    p: LawParameters, st: LawState, q: np.ndarray, dq: np.ndarray, ddq_d: np.ndarray
+) -> np.ndarray:
+    """``[q, q̇]`` or ``[q, q̇, q̈]``: the q̈ φ̂² sees is not measured (the paper is silent).
+
+    ``finite_difference``: ``(q̇_k − q̇_{k−1}) / dt``, 0 at k = 0; ``reference``: ``q̈_d``.
+    """
+    if p.networks == 1:
+        return np.concatenate((q, dq), axis=-1)
+    if p.acceleration == "reference":
+        ddq = ddq_d
+    elif st.k == 0:
+        ddq = np.zeros_like(dq)
+    else:
+        ddq = (dq - st.dq_prev) / p.dt
+    return np.concatenate((q, dq, ddq), axis=-1)
+
+
+def advance(
+    p: LawParameters,
+    st: LawState,
+    step: Step,
+    dq: np.ndarray,
+) -> None:
+    """Move the state on after ``u`` is computed: eq. 21's filter and eq. 26 by forward Euler.
+
+    ``θ̇ = +Γ⁻¹ s ψ`` (eq. 26 prints ``−``: erratum E1; ``rates`` carries the sign), with the
+    optional σ-modification (``θ ← (1 − dt·leakage) θ`` first) and norm projection, neither
+    in the paper.
+    """
+    u, alpha, alpha_dot, s, psi = step
+    if p.filtered:
+        st.alpha = alpha + p.dt * alpha_dot  # eq. 21
+    else:
+        st.alpha = alpha
+    if p.decay != 1.0:
+        st.theta *= p.decay  # σ-modification (not in the paper)
+    adapt(st.theta, p.rates * s[..., None, :], psi, p.structure)  # eq. 26 (sign: E1)
+    if p.theta_max is not None:
+        project(st.theta, p.theta_max)  # projection (not in the paper)
+    st.dq_prev = np.array(dq, dtype=float)
+    st.s = s
+    st.u = u
+    st.k += 1
+
+

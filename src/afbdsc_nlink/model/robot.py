@@ -1,0 +1,327 @@
+"""The nominal robot model: a fixed-base arm through Pinocchio (eq. 2's ``M0``, ``h0``).
+
+A :class:`Robot` gives the nominal ``M0(q)`` (CRBA) and ``h0(q, q̇)`` (RNEA at zero
+acceleration) of eq. 2, and the inverse and forward dynamics the controllers and the plant
+need; it implements :class:`~afbdsc_nlink.model.protocol.NominalModel` and pickles (the
+Pinocchio model crosses to a worker process; its ``Data`` is rebuilt there). Build one with
+:func:`~afbdsc_nlink.model.load.load_robot`.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import difflib
+import os
+import sys
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from ..errors import InvalidInputError, RobotLoadError
+
+__all__ = ["Payload", "Robot"]
+
+
+@dataclass(frozen=True)
+class Payload:
+    """A point mass rigidly attached to a frame of the robot (for perturbed plants).
+
+    Parameters
+    ----------
+    mass : float
+        Mass [kg], > 0.
+    frame : str or None
+        Name of the frame it is attached to; ``None`` means the last joint's link (the flange).
+    offset : sequence of 3 floats
+        Position of the mass in that frame [m].
+    """
+
+    mass: float
+    frame: str | None = None
+    offset: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+    def __post_init__(self) -> None:
+        if not (np.isfinite(self.mass) and self.mass > 0):
+            raise InvalidInputError(f"Payload mass must be a finite number > 0 kg, got {self.mass}")
+        off = tuple(float(x) for x in self.offset)
+        if len(off) != 3 or not all(np.isfinite(off)):
+            raise InvalidInputError(
+                f"Payload offset must be 3 finite numbers [m], got {self.offset}"
+            )
+        object.__setattr__(self, "offset", off)
+
+
+@dataclass
+class Robot:
+    """A fixed-base arm with ``n`` revolute or prismatic joints, backed by Pinocchio.
+
+    Build it with :func:`load_robot`. The methods are thin wrappers around Pinocchio's
+    algorithms on a private ``pin.Data``; they return new arrays.
+
+    Attributes
+    ----------
+    name : str
+        Short name (the built-in or example-robot-data name, or the URDF file stem).
+    model : pinocchio.Model
+        The (possibly reduced) kinematic and dynamic model.
+    urdf_path : Path or None
+        The URDF it came from (used by the visualiser to load meshes).
+    package_dirs : list of str
+        Where ``package://`` mesh URIs are resolved.
+    visual_model : pinocchio.GeometryModel or None
+        Visual geometry matching ``model``, loaded lazily by :meth:`load_visual_model`.
+    locked_joints : tuple of str
+        Joints that were locked at ``locked_configuration`` when the model was reduced.
+    """
+
+    name: str
+    model: pin.Model
+    urdf_path: Path | None = None
+    package_dirs: list[str] = field(default_factory=list)
+    visual_model: Any = None
+    locked_joints: tuple[str, ...] = ()
+    _full_model: Any = field(default=None, repr=False)
+    _locked_ids: tuple[int, ...] = field(default=(), repr=False)
+    _locked_q: Any = field(default=None, repr=False)
+
+    def __post_init__(self) -> None:
+        self._make_data()
+
+    def _make_data(self) -> None:
+        self.data = self.model.createData()
+        # Pinocchio 4's CRBA fills both triangles, older releases only the upper one: probe
+        # once at a generic configuration so that mass_matrix copies only when it must.
+        probe = np.array(pin.crba(self.model, self.data, 0.3 + 0.1 * np.arange(self.model.nq)))
+        self._crba_symmetric = self.model.nv == 1 or (
+            np.array_equal(probe, probe.T) and bool(np.tril(probe, -1).any())
+        )
+
+    def __getstate__(self) -> dict[str, Any]:
+        state = dict(self.__dict__)
+        state.pop("data", None)  # rebuilt from the model: a Data is scratch space
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+        self.data = self.model.createData()
+
+    # --- description -------------------------------------------------------------------
+    @property
+    def n(self) -> int:
+        """Number of joints (degrees of freedom)."""
+        return int(self.model.nv)
+
+    @property
+    def joint_names(self) -> list[str]:
+        """Names of the ``n`` actuated joints, in the order of q."""
+        return [self.model.names[i] for i in range(1, self.model.njoints)]
+
+    @property
+    def lower(self) -> np.ndarray:
+        """Lower position limits, ``(n,)`` [rad or m] (``-inf`` where the URDF sets none)."""
+        return np.array(self.model.lowerPositionLimit, dtype=float)
+
+    @property
+    def upper(self) -> np.ndarray:
+        """Upper position limits, ``(n,)`` [rad or m] (``+inf`` where the URDF sets none)."""
+        return np.array(self.model.upperPositionLimit, dtype=float)
+
+    @property
+    def effort_limit(self) -> np.ndarray:
+        """Effort limits from the URDF, ``(n,)`` [N·m or N]."""
+        return np.array(self.model.effortLimit, dtype=float)
+
+    @property
+    def velocity_limit(self) -> np.ndarray:
+        """Velocity limits from the URDF, ``(n,)`` [rad/s or m/s]."""
+        return np.array(self.model.velocityLimit, dtype=float)
+
+    @property
+    def gravity(self) -> np.ndarray:
+        """Gravity vector of the world, ``(3,)`` [m/s²]."""
+        return np.array(self.model.gravity.linear, dtype=float)
+
+    def set_gravity(self, gravity: float | Sequence[float]) -> None:
+        """Set gravity: a magnitude along −z [m/s²] or a 3-vector [m/s²]."""
+        self.model.gravity.linear = gravity_vector(gravity)
+
+    def __repr__(self) -> str:
+        return f"Robot(name={self.name!r}, n={self.n}, joints={self.joint_names})"
+
+    # --- dynamics (eq. 2 nominal terms) -------------------------------------------------
+    # Pinocchio checks sizes itself; on failure we re-raise with a message that names the
+    # argument and the expected shape (a try block costs nothing when nothing is raised).
+    def mass_matrix(self, q: np.ndarray) -> np.ndarray:
+        """``M0(q)`` by CRBA, ``(n, n)`` symmetric positive definite [kg·m²]."""
+        try:
+            M = pin.crba(self.model, self.data, q)
+        except (ValueError, TypeError) as exc:
+            raise self._argument_error("mass_matrix", exc, q=q) from None
+        return M if self._crba_symmetric else np.triu(M) + np.triu(M, 1).T
+
+    def nonlinear_effects(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
+        """``h0(q, q̇)`` (Coriolis, centrifugal and gravity), ``(n,)`` [N·m]."""
+        try:
+            return pin.nonLinearEffects(self.model, self.data, q, dq)
+        except (ValueError, TypeError) as exc:
+            raise self._argument_error("nonlinear_effects", exc, q=q, dq=dq) from None
+
+    def gravity_torque(self, q: np.ndarray) -> np.ndarray:
+        """``G(q) = h0(q, 0)``, ``(n,)`` [N·m]."""
+        try:
+            return pin.computeGeneralizedGravity(self.model, self.data, q)
+        except (ValueError, TypeError) as exc:
+            raise self._argument_error("gravity_torque", exc, q=q) from None
+
+    def inverse_dynamics(self, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray) -> np.ndarray:
+        """``M0(q) q̈ + h0(q, q̇)`` by RNEA, ``(n,)`` [N·m]."""
+        try:
+            return pin.rnea(self.model, self.data, q, dq, ddq)
+        except (ValueError, TypeError) as exc:
+            raise self._argument_error("inverse_dynamics", exc, q=q, dq=dq, ddq=ddq) from None
+
+    def forward_dynamics(self, q: np.ndarray, dq: np.ndarray, tau: np.ndarray) -> np.ndarray:
+        """``M0(q)⁻¹ (τ − h0)`` by ABA, ``(n,)`` [rad/s²]."""
+        try:
+            return pin.aba(self.model, self.data, q, dq, tau)
+        except (ValueError, TypeError) as exc:
+            raise self._argument_error("forward_dynamics", exc, q=q, dq=dq, tau=tau) from None
+
+    def _argument_error(self, method: str, exc: Exception, **args: object) -> InvalidInputError:
+        for label, value in args.items():
+            arr = np.asarray(value)
+            if not isinstance(value, np.ndarray) or arr.shape != (self.n,):
+                kind = f"{type(value).__name__} of shape {arr.shape}"
+                return InvalidInputError(
+                    f"Robot {self.name!r}.{method}: {label} must be a float numpy array of "
+                    f"shape ({self.n},), got a {kind}"
+                )
+        first = str(exc).strip().splitlines()
+        return InvalidInputError(
+            f"Robot {self.name!r}.{method}: Pinocchio refused the arguments: "
+            f"{first[-1] if first else type(exc).__name__}"
+        )
+
+    def frame_id(self, frame: str) -> int:
+        """Index of a frame by name, with an error naming close matches if it is unknown."""
+        names = [f.name for f in self.model.frames]
+        if frame not in names:
+            close = difflib.get_close_matches(frame, names, n=3)
+            hint = f"; close matches: {close}" if close else ""
+            raise InvalidInputError(f"Robot {self.name!r} has no frame {frame!r}{hint}")
+        return int(self.model.getFrameId(frame))
+
+    def end_effector_frame(self) -> str:
+        """Name of the frame furthest down the chain (the last frame attached to the last joint)."""
+        last = self.model.njoints - 1
+        frames = [f for f in self.model.frames if f.parentJoint == last]
+        return frames[-1].name
+
+    # --- perturbed copies (for uncertain plants) ---------------------------------------
+    def perturbed(
+        self,
+        inertia_scale: float = 1.0,
+        payload: Payload | None = None,
+    ) -> Robot:
+        """A copy whose every link inertia is scaled and which may carry a payload.
+
+        Parameters
+        ----------
+        inertia_scale : float
+            Factor (> 0) applied to every link's mass and rotational inertia. Scaling all
+            inertias by ``c`` scales ``M0`` and ``h0`` by exactly ``c``.
+        payload : Payload or None
+            A point mass added at a frame (default: at the last joint).
+
+        Returns
+        -------
+        Robot
+            A new robot; the visual model is shared.
+        """
+        if not (np.isfinite(inertia_scale) and inertia_scale > 0):
+            raise InvalidInputError(
+                f"inertia_scale must be a finite number > 0, got {inertia_scale}"
+            )
+        model = pin.Model(self.model)
+        for i in range(1, model.njoints):
+            inertia = model.inertias[i]
+            model.inertias[i] = pin.Inertia(
+                inertia.mass * inertia_scale, inertia.lever, inertia.inertia * inertia_scale
+            )
+        if payload is not None:
+            if payload.frame is None:
+                joint = model.njoints - 1
+                placement = pin.SE3.Identity()
+            else:
+                frame = model.frames[self.frame_id(payload.frame)]
+                joint = frame.parentJoint
+                placement = frame.placement
+            lever = placement.act(np.array(payload.offset))
+            model.appendBodyToJoint(
+                joint, pin.Inertia(payload.mass, lever, np.zeros((3, 3))), pin.SE3.Identity()
+            )
+        return Robot(
+            name=f"{self.name}(perturbed)",
+            model=model,
+            urdf_path=self.urdf_path,
+            package_dirs=self.package_dirs,
+            visual_model=self.visual_model,
+            locked_joints=self.locked_joints,
+        )
+
+    # --- visuals ----------------------------------------------------------------------
+    def load_visual_model(self) -> Any:
+        """The visual ``GeometryModel`` of this robot (loaded once from the URDF)."""
+        if self.visual_model is None:
+            if self.urdf_path is None:
+                raise RobotLoadError(f"Robot {self.name!r} has no URDF to load visuals from")
+            full = self._full_model if self._full_model is not None else self.model
+            with quiet_stderr():
+                geom = pin.buildGeomFromUrdf(
+                    full,
+                    str(self.urdf_path),
+                    pin.GeometryType.VISUAL,
+                    package_dirs=self.package_dirs,
+                )
+            if self._locked_ids:
+                _, geom = pin.buildReducedModel(full, geom, list(self._locked_ids), self._locked_q)
+            self.visual_model = geom
+        return self.visual_model
+
+
+# --- helpers shared with the loader -----------------------------------------------------
+def gravity_vector(gravity: float | Sequence[float]) -> np.ndarray:
+    try:
+        g = np.atleast_1d(np.asarray(gravity, dtype=float))
+    except (TypeError, ValueError):
+        g = np.full(4, np.nan)  # refused below with the value in the message
+    if g.shape == (1,):
+        g = np.array([0.0, 0.0, -g[0]])
+    if g.shape != (3,) or not np.all(np.isfinite(g)):
+        raise InvalidInputError(
+            f"gravity must be a finite magnitude [m/s²] or a 3-vector, got {gravity!r}"
+        )
+    return g
+
+
+@contextlib.contextmanager
+def quiet_stderr() -> Iterator[None]:
+    """Silence the C++ parser's stderr; our own error says what went wrong."""
+    try:
+        fd = sys.stderr.fileno()
+    except (AttributeError, OSError, ValueError):
+        yield
+        return
+    sys.stderr.flush()
+    saved = os.dup(fd)
+    try:
+        with open(os.devnull, "w") as devnull:
+            os.dup2(devnull.fileno(), fd)
+            yield
+    finally:
+        os.dup2(saved, fd)
+        os.close(saved)

@@ -1,0 +1,183 @@
+"""The metrics of a run (``docs/protocol.md``), computed from every sample, not from the log.
+
+Per joint: RMSE and max ``|e|`` over ``t ≥ t_settle`` [rad]; max ``|τ|`` over the whole run
+[N·m]; the total variation ``Σ|τ_{k+1} − τ_k|`` over consecutive samples both in the window
+[N·m] (chattering); the fraction of samples whose torque was clipped; and the final ``‖θ‖``.
+
+:class:`MetricsStream` accumulates them while a simulation runs, a block of samples at a time,
+so they are the same whatever is logged; :func:`compute_metrics` computes them from arrays.
+Both sum in sample order, so they agree bit for bit on the same samples.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from typing import Any
+
+import numpy as np
+
+from ..errors import InvalidInputError, ShortRunWarning
+
+__all__ = ["MetricsStream", "compute_metrics", "metric_names"]
+
+#: Samples at t >= t_settle − this fraction of a period count as "after t_settle" (float slack).
+TIME_SLACK = 1e-6
+
+
+def _suffix(t_settle: float) -> str:
+    return f"after_{float(t_settle):g}s"
+
+
+def metric_names(t_settle: float = 1.0) -> tuple[str, ...]:
+    """The keys of the per-joint metrics for a settling time (``rmse_after_1s``, ...)."""
+    sfx = _suffix(t_settle)
+    return (f"rmse_{sfx}", f"max_abs_error_{sfx}", "max_abs_tau", f"tau_total_variation_{sfx}")
+
+
+def _empty_window(t_settle: float, t_end: float) -> None:
+    warnings.warn(
+        f"The run ends at t = {t_end:g} s, before the metrics window t >= {t_settle:g} s "
+        "starts: the error and chattering metrics are NaN",
+        ShortRunWarning,
+        stacklevel=4,
+    )
+
+
+class MetricsStream:
+    """Accumulates the metrics of ``n`` joints over samples ``k = 0, 1, …`` at ``t_k = k dt``.
+
+    Parameters
+    ----------
+    n : int
+        Number of joints.
+    dt : float
+        Sample period [s].
+    t_settle : float
+        Start of the error and chattering window [s].
+    saturation : bool
+        Whether the fraction of clipped samples is tracked.
+    """
+
+    def __init__(self, n: int, dt: float, t_settle: float = 1.0, saturation: bool = False) -> None:
+        self.n = n
+        self.dt = float(dt)
+        self.t_settle = float(t_settle)
+        threshold = self.t_settle - TIME_SLACK * self.dt
+        k = max(0, math.ceil(threshold / self.dt))
+        while k > 0 and (k - 1) * self.dt >= threshold:
+            k -= 1
+        while k * self.dt < threshold:
+            k += 1
+        #: First sample index in the window (``k dt >= t_settle`` up to the slack).
+        self.k_settle = k
+        self.samples = 0
+        self.window_samples = 0
+        self._sumsq = np.zeros(n)
+        self._max_e = np.zeros(n)
+        self._max_tau = np.zeros(n)
+        self._tv = np.zeros(n)
+        self._last_tau: np.ndarray | None = None  # last sample of the window so far
+        self._sat = np.zeros(n) if saturation else None
+
+    def add(
+        self, k0: int, e: np.ndarray, tau: np.ndarray, saturated: np.ndarray | None = None
+    ) -> None:
+        """Samples ``k0 … k0 + len(e) − 1``: errors ``e`` and torques ``tau``, ``(c, n)``."""
+        count = e.shape[0]
+        if count == 0:
+            return
+        np.maximum(self._max_tau, np.max(np.abs(tau), axis=0), out=self._max_tau)
+        if self._sat is not None and saturated is not None:
+            self._sat = np.add.reduce(np.concatenate((self._sat[None], saturated)), axis=0)
+        self.samples += count
+        first = max(0, self.k_settle - k0)
+        if first >= count:
+            return
+        ew = e[first:]
+        tw = tau[first:]
+        self.window_samples += ew.shape[0]
+        # Sums in sample order, starting from what came before (as a sum over all samples).
+        self._sumsq = np.add.reduce(np.concatenate((self._sumsq[None], ew * ew)), axis=0)
+        np.maximum(self._max_e, np.max(np.abs(ew), axis=0), out=self._max_e)
+        if self._last_tau is not None:
+            tw_pairs = np.concatenate((self._last_tau[None], tw))
+        else:
+            tw_pairs = tw
+        if tw_pairs.shape[0] > 1:
+            steps = np.abs(np.diff(tw_pairs, axis=0))
+            self._tv = np.add.reduce(np.concatenate((self._tv[None], steps)), axis=0)
+        self._last_tau = tw[-1].copy()
+
+    def result(self, theta_norm_final: float) -> dict[str, Any]:
+        """The metrics so far (see :func:`compute_metrics`), NaN (and a warning) without a window."""
+        if self.samples == 0:
+            raise InvalidInputError("Cannot compute metrics of an empty run")
+        rmse, emax, tmax, tv = metric_names(self.t_settle)
+        if self.window_samples:
+            window = {
+                rmse: np.sqrt(self._sumsq / self.window_samples).tolist(),
+                emax: self._max_e.tolist(),
+                tv: self._tv.tolist(),
+            }
+        else:
+            _empty_window(self.t_settle, (self.samples - 1) * self.dt)
+            nan = [float("nan")] * self.n
+            window = {rmse: nan, emax: list(nan), tv: list(nan)}
+        out: dict[str, Any] = {
+            rmse: window[rmse],
+            emax: window[emax],
+            tmax: self._max_tau.tolist(),
+            tv: window[tv],
+            "theta_norm_final": float(theta_norm_final),
+        }
+        if self._sat is not None:
+            out["saturated_fraction"] = (self._sat / self.samples).tolist()
+        return out
+
+
+def compute_metrics(
+    t: np.ndarray,
+    e: np.ndarray,
+    tau: np.ndarray,
+    theta_norm: np.ndarray,
+    t_settle: float = 1.0,
+    saturated: np.ndarray | None = None,
+) -> dict[str, Any]:
+    """The metrics of samples ``t`` ``(K,)``, ``e`` and ``tau`` ``(K, n)``, ``theta_norm`` ``(K,)``.
+
+    The window is ``t ≥ t_settle`` (inclusive, with a slack of 1e-6 of a sample period for
+    rounding); keys are named after ``t_settle`` (``rmse_after_1s``, ``rmse_after_0.5s``).
+    A window with no sample gives NaN and a :class:`~afbdsc_nlink.errors.ShortRunWarning`.
+
+    Returns
+    -------
+    dict
+        ``rmse_after_Xs``, ``max_abs_error_after_Xs`` [rad]; ``max_abs_tau`` over the whole
+        run [N·m]; ``tau_total_variation_after_Xs`` [N·m]; ``theta_norm_final``; and
+        ``saturated_fraction`` per joint when ``saturated`` is given.
+    """
+    t = np.asarray(t, dtype=float)
+    if t.size == 0:
+        raise InvalidInputError("Cannot compute metrics of an empty result")
+    dt = float(t[1] - t[0]) if t.size > 1 else 1.0
+    window = t >= t_settle - TIME_SLACK * dt
+    rmse, emax, tmax, tv = metric_names(t_settle)
+    n = e.shape[1]
+    out: dict[str, Any] = {}
+    if window.any():
+        ew, tw = e[window], tau[window]
+        out[rmse] = np.sqrt(np.mean(ew * ew, axis=0)).tolist()
+        out[emax] = np.max(np.abs(ew), axis=0).tolist()
+        tv_value = np.sum(np.abs(np.diff(tw, axis=0)), axis=0).tolist()
+    else:
+        _empty_window(t_settle, float(t[-1]))
+        out[rmse] = [float("nan")] * n
+        out[emax] = [float("nan")] * n
+        tv_value = [float("nan")] * n
+    out[tmax] = np.max(np.abs(tau), axis=0).tolist()
+    out[tv] = tv_value
+    out["theta_norm_final"] = float(theta_norm[-1])
+    if saturated is not None:
+        out["saturated_fraction"] = np.mean(saturated, axis=0).tolist()
+    return out

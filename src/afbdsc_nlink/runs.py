@@ -1,0 +1,341 @@
+"""Runs as data: a frozen :class:`RunSpec`, ``run(spec)``, and ``run_many`` on any executor.
+
+A spec holds everything a closed-loop run is made of (the robot or its source, the reference,
+the controller and its parameters, the model error, the disturbance, the periods, the horizon,
+the initial state) and pickles, so that it crosses to a worker process or a Dask cluster
+unchanged; ``run(spec)`` there gives the same numbers as here (a run is deterministic).
+:func:`~afbdsc_nlink.tracking.track` is ``run(RunSpec(...))``.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import math
+import os
+import warnings
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from dataclasses import dataclass, field, replace
+from typing import Any, Literal
+
+import numpy as np
+
+from ._validate import choice, integer, number
+from .control import CONTROLLERS, AfbdscGains, AfbdscSettings, Controller, make_controller
+from .errors import DivergenceError, InvalidInputError
+from .model import NominalModel, load_robot
+from .results import TrackingResult
+from .sim import Plant, Reference, SineDisturbance, UncertainPlant, as_reference, simulate
+from .sim.reference import default_reference
+
+__all__ = ["ReferenceLimitWarning", "RunSpec", "build_plant", "run", "run_many"]
+
+#: Samples of the reference checked against the joint limits before a run.
+_LIMIT_CHECK_SAMPLES = 501
+
+ModelError = float | tuple[float, float] | NominalModel | None
+DisturbanceSpec = float | Callable[[float], np.ndarray] | None
+
+
+class ReferenceLimitWarning(UserWarning):
+    """The reference leaves a joint's position limits."""
+
+
+@dataclass(frozen=True, eq=False)
+class RunSpec:
+    """Everything one closed-loop run is made of; ``run(spec)`` simulates it.
+
+    Parameters
+    ----------
+    robot : str, path or NominalModel
+        What :func:`~afbdsc_nlink.model.load_robot` accepts (``"two_link"``, ``"ur5"``, a
+        URDF path), or a model object (a :class:`~afbdsc_nlink.model.Robot` pickles).
+    reference : Reference, callable, (t, q) samples, constant (n,) or None
+        ``q_d``; None: :func:`~afbdsc_nlink.sim.reference.default_reference` of the robot. A
+        plain function pickles only with cloudpickle (Dask uses it); a ``Reference`` object
+        pickles anywhere.
+    duration : float
+        Horizon [s]; a whole number of control periods.
+    controller : str or Controller
+        A name of :data:`~afbdsc_nlink.control.CONTROLLERS`, or a controller object.
+    gains, settings : AfbdscGains, AfbdscSettings, optional
+        For ``afbdsc`` and ``bafc``.
+    controller_options : mapping
+        Keyword options of the other controllers (``kp``, ``kd``).
+    model_error : float, (δM, δh) or NominalModel, optional
+        ``ΔM = δM M0``, ``Δh = δh h0``, or the true model.
+    disturbance : float or callable, optional
+        ``d(t)``; a number is the amplitude of the paper's ``sin 2t`` on every joint.
+    disturbance_level : {"acceleration", "torque"}
+    plant : Plant, optional
+        A plant to drive instead of building one from ``model_error`` and ``disturbance``.
+    dt, plant_dt : float
+        Control period and plant step [s] (default ``dt = 1 ms``, ``plant_dt = dt``).
+    q0, dq0 : (n,), optional
+        Initial state (default on the reference).
+    torque_limit : (n,), "urdf" or None
+    log_every : int
+    t_settle : float
+        Start of the metrics window [s].
+    seed : int or None
+        For the randomised parts of a study (which plant a sweep samples); a run itself is
+        deterministic. Stored in ``result.info``.
+    label : str
+        A name for the run (stored in ``result.info``).
+    info : mapping
+        Extra JSON-able entries for ``result.info``.
+    """
+
+    robot: str | os.PathLike[str] | NominalModel
+    reference: Any = None
+    duration: float = 10.0
+    controller: str | Controller = "afbdsc"
+    gains: AfbdscGains | None = None
+    settings: AfbdscSettings | None = None
+    controller_options: Mapping[str, Any] = field(default_factory=dict)
+    model_error: ModelError = None
+    disturbance: DisturbanceSpec = None
+    disturbance_level: Literal["acceleration", "torque"] = "acceleration"
+    plant: Plant | None = None
+    dt: float | None = None
+    plant_dt: float | None = None
+    q0: Sequence[float] | np.ndarray | None = None
+    dq0: Sequence[float] | np.ndarray | None = None
+    torque_limit: Sequence[float] | np.ndarray | Literal["urdf"] | None = None
+    log_every: int = 1
+    t_settle: float = 1.0
+    seed: int | None = None
+    label: str = ""
+    info: Mapping[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        number("duration", self.duration, minimum=0.0, unit="s")
+        if self.dt is not None:
+            number("dt", self.dt, minimum=0.0, unit="s")
+        integer("log_every", self.log_every, minimum=1)
+        number("t_settle", self.t_settle, minimum=0.0, strict=False, unit="s")
+        choice("disturbance_level", self.disturbance_level, ("acceleration", "torque"))
+        if self.seed is not None:
+            integer("seed", self.seed)
+        if not isinstance(self.controller, str | Controller):
+            raise InvalidInputError(
+                f"controller must be a name {list(CONTROLLERS)} or a Controller, got "
+                f"{type(self.controller).__name__}"
+            )
+        if isinstance(self.controller, str) and self.controller not in CONTROLLERS:
+            raise InvalidInputError(
+                f"Unknown controller {self.controller!r}; choose one of {list(CONTROLLERS)}"
+            )
+        if self.plant is not None and (self.model_error is not None or self.disturbance is not None):
+            raise InvalidInputError(
+                "Give either plant= or model_error/disturbance (which build the plant), not both"
+            )
+        object.__setattr__(self, "controller_options", dict(self.controller_options))
+        object.__setattr__(self, "info", dict(self.info))
+
+    def replace(self, **changes: Any) -> RunSpec:
+        """A copy with some fields changed."""
+        return replace(self, **changes)
+
+
+def build_plant(
+    model: NominalModel,
+    model_error: ModelError,
+    disturbance: DisturbanceSpec,
+    disturbance_level: Literal["acceleration", "torque"] = "acceleration",
+) -> UncertainPlant:
+    """The uncertain plant that ``model_error`` and ``disturbance`` describe (see RunSpec)."""
+    n = model.n
+    dist: Callable[[float], np.ndarray] | None
+    if disturbance is None:
+        dist = None
+    elif callable(disturbance):
+        dist = disturbance
+    elif isinstance(disturbance, int | float) and not isinstance(disturbance, bool):
+        dist = SineDisturbance(float(number("disturbance", disturbance)), 2.0, n=n)
+    else:
+        raise InvalidInputError(
+            "disturbance must be None, an amplitude (a sine at 2 rad/s as in the paper) or a "
+            f"callable t -> ({n},), got {disturbance!r}"
+        )
+    level = disturbance_level
+    if model_error is None:
+        return UncertainPlant(model, disturbance=dist, disturbance_level=level)
+    if isinstance(model_error, int | float) and not isinstance(model_error, bool):
+        delta = number("model_error", model_error, minimum=-1.0)
+        return UncertainPlant(model, delta, delta, disturbance=dist, disturbance_level=level)
+    if isinstance(model_error, tuple) and len(model_error) == 2:
+        dm = number("model_error[0] (δM)", model_error[0], minimum=-1.0)
+        dh = number("model_error[1] (δh)", model_error[1], minimum=-1.0)
+        return UncertainPlant(model, dm, dh, disturbance=dist, disturbance_level=level)
+    if isinstance(model_error, NominalModel):
+        return UncertainPlant(
+            model, true_model=model_error, disturbance=dist, disturbance_level=level
+        )
+    raise InvalidInputError(
+        "model_error must be None, δ (ΔM = δ M0, Δh = δ h0), a pair (δM, δh) or a true model "
+        f"(e.g. robot.perturbed(1.3)), got {model_error!r}"
+    )
+
+
+def _check_reference(model: NominalModel, ref: Reference, duration: float) -> None:
+    """Refuse a reference that is not finite; warn where it leaves the joint limits."""
+    times = np.linspace(0.0, duration, _LIMIT_CHECK_SAMPLES)
+    names = model.joint_names
+    q, dq, ddq = ref.samples(times)
+    for label, arr in (("q_d", q), ("dq_d", dq), ("ddq_d", ddq)):
+        arr = np.asarray(arr, dtype=float)
+        if arr.shape != (times.size, model.n):
+            raise InvalidInputError(
+                f"The reference gives {label} of shape {arr.shape[1:]}, expected ({model.n},)"
+            )
+        bad = ~np.isfinite(arr)
+        if bad.any():
+            k, i = (int(v) for v in np.argwhere(bad)[0])
+            raise InvalidInputError(
+                f"The reference is not finite at t = {times[k]:.3f} s: {label} of joint "
+                f"{names[i]!r} is {arr[k, i]}"
+            )
+    lower, upper = np.asarray(model.lower), np.asarray(model.upper)
+    outside = (q < lower) | (q > upper)
+    if outside.any():
+        k, i = (int(v) for v in np.argwhere(outside)[0])
+        warnings.warn(
+            f"The reference leaves the limits of joint {names[i]!r} at t = {times[k]:.3f} s: "
+            f"q_d = {q[k, i]:.4f} outside [{lower[i]:.4f}, {upper[i]:.4f}]",
+            ReferenceLimitWarning,
+            stacklevel=4,
+        )
+
+
+def run(spec: RunSpec, *, progress: Callable[[float], None] | None = None) -> TrackingResult:
+    """Simulate one :class:`RunSpec`; the result's ``info`` records what it was.
+
+    Raises
+    ------
+    DivergenceError
+        With the partial result (``exc.result``).
+    """
+    if not isinstance(spec, RunSpec):
+        raise InvalidInputError(f"run needs a RunSpec, got {type(spec).__name__}")
+    model = spec.robot if isinstance(spec.robot, NominalModel) else load_robot(spec.robot)
+    n = model.n
+    duration = float(spec.duration)
+    ref = default_reference(model) if spec.reference is None else as_reference(spec.reference, n)
+    _check_reference(model, ref, duration)
+    ctrl_spec = spec.controller
+    if isinstance(ctrl_spec, Controller):
+        ctrl = ctrl_spec
+        if spec.gains is not None or spec.settings is not None:
+            raise InvalidInputError("Pass gains and settings to the controller object itself")
+        if spec.dt is not None and not math.isclose(ctrl.dt, spec.dt):
+            raise InvalidInputError(f"controller.dt = {ctrl.dt} s differs from dt = {spec.dt} s")
+        if ctrl.n != n:
+            raise InvalidInputError(f"The controller has n = {ctrl.n} joints, the robot has {n}")
+    else:
+        ctrl = make_controller(
+            ctrl_spec, model, gains=spec.gains, settings=spec.settings,
+            dt=1e-3 if spec.dt is None else spec.dt, **spec.controller_options,
+        )  # fmt: skip
+    periods = duration / ctrl.dt
+    if abs(periods - round(periods)) > 1e-9 * max(1.0, periods):
+        raise InvalidInputError(
+            f"duration {duration} s is not a whole number of control periods dt = {ctrl.dt} s "
+            f"({periods:.6g} periods)"
+        )
+    plant = spec.plant
+    if plant is None:
+        plant = build_plant(model, spec.model_error, spec.disturbance, spec.disturbance_level)
+    elif not isinstance(plant, Plant):
+        raise InvalidInputError(
+            f"plant must implement the Plant protocol (n, state, reset, step), got "
+            f"{type(plant).__name__}"
+        )
+    limit: Any = spec.torque_limit
+    if isinstance(limit, str):
+        if limit != "urdf":
+            raise InvalidInputError(f"torque_limit must be limits, 'urdf' or None, got {limit!r}")
+        effort = np.asarray(model.effort_limit, dtype=float)
+        if not np.all((effort > 0) & np.isfinite(effort)):
+            raise InvalidInputError(
+                f"torque_limit='urdf' needs finite effort limits > 0 in the URDF, got {effort}"
+            )
+        limit = effort
+    info: dict[str, Any] = {
+        "robot": model.name,
+        "joint_names": list(model.joint_names),
+        "n": n,
+        "reference": repr(ref),
+        "model_error": repr(spec.model_error),
+        "disturbance": repr(getattr(plant, "disturbance", spec.disturbance)),
+        "disturbance_level": spec.disturbance_level,
+    }
+    info.update({k: v for k, v in ctrl.describe().items() if k != "controller"})
+    if spec.seed is not None:
+        info["seed"] = spec.seed
+    if spec.label:
+        info["label"] = spec.label
+    info.update(spec.info)
+    return simulate(
+        plant, ctrl, ref, duration, q0=spec.q0, dq0=spec.dq0, plant_dt=spec.plant_dt,
+        torque_limit=limit, log_every=spec.log_every, progress=progress, info=info,
+        t_settle=spec.t_settle,
+    )  # fmt: skip
+
+
+def _run_keep_partial(spec: RunSpec) -> TrackingResult:
+    try:
+        return run(spec)
+    except DivergenceError as exc:
+        result = exc.result
+        result.info["diverged_at"] = exc.time
+        return result
+
+
+def run_many(
+    specs: Iterable[RunSpec],
+    executor: cf.Executor | None = None,
+    *,
+    on_divergence: Literal["partial", "raise"] = "partial",
+    progress: Callable[[float], None] | None = None,
+) -> list[TrackingResult]:
+    """Run every spec, here or on an executor; the results in the order of ``specs``.
+
+    Parameters
+    ----------
+    specs : iterable of RunSpec
+    executor : concurrent.futures.Executor, optional
+        Where to run them (a ``ProcessPoolExecutor``, a Dask ``Client.get_executor()``, …);
+        None runs them one after the other here. Every run is deterministic and
+        independent, so the results are the same bits either way.
+    on_divergence : {"partial", "raise"}
+        ``partial``: a diverging run gives its partial result with ``info["diverged_at"]``
+        [s]; ``raise``: its :class:`~afbdsc_nlink.errors.DivergenceError` propagates.
+    progress : callable(fraction), optional
+        Called as runs finish.
+    """
+    items = list(specs)
+    for i, spec in enumerate(items):
+        if not isinstance(spec, RunSpec):
+            raise InvalidInputError(f"specs[{i}] must be a RunSpec, got {type(spec).__name__}")
+    choice("on_divergence", on_divergence, ("partial", "raise"))
+    fn = _run_keep_partial if on_divergence == "partial" else run
+    total = len(items)
+    results: list[TrackingResult | None] = [None] * total
+    if executor is None:
+        for i, spec in enumerate(items):
+            results[i] = fn(spec)
+            if progress is not None:
+                progress((i + 1) / total)
+    else:
+        futures = {executor.submit(fn, spec): i for i, spec in enumerate(items)}
+        done = 0
+        try:
+            for future in cf.as_completed(futures):
+                results[futures[future]] = future.result()
+                done += 1
+                if progress is not None:
+                    progress(done / total)
+        finally:
+            for future in futures:
+                future.cancel()
+    return [r for r in results if r is not None]

@@ -1,0 +1,34 @@
+"""The simulation layer: references, disturbances, the plant protocol, integrators, the loop."""
+
+from .disturbance import Disturbance, SineDisturbance
+from .integrators import RK4
+from .plant import Plant, UncertainPlant
+from .reference import (
+    CallableReference,
+    MinimumJerkReference,
+    Reference,
+    SampledReference,
+    SineReference,
+    as_reference,
+    default_reference,
+    reference_universes,
+)
+from .simulate import plant_substeps, simulate
+
+__all__ = [
+    "RK4",
+    "CallableReference",
+    "Disturbance",
+    "MinimumJerkReference",
+    "Plant",
+    "Reference",
+    "SampledReference",
+    "SineDisturbance",
+    "SineReference",
+    "UncertainPlant",
+    "as_reference",
+    "default_reference",
+    "plant_substeps",
+    "reference_universes",
+    "simulate",
+]

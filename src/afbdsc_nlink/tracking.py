@@ -1,0 +1,111 @@
+"""``track``: load a robot, give a reference, get the closed-loop result in one call.
+
+The one-call facade over :mod:`afbdsc_nlink.runs`: ``track(robot, q_d, duration, ...)`` is
+``run(RunSpec(robot, q_d, duration, ...))``.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable, Sequence
+from typing import Any, Literal
+
+import numpy as np
+
+from .control import CONTROLLERS, AfbdscGains, AfbdscSettings, Controller, make_controller
+from .model import NominalModel, Robot
+from .results import TrackingResult
+from .runs import ReferenceLimitWarning, RunSpec, run
+from .sim import Plant, Reference
+from .sim.reference import default_reference, reference_universes
+
+__all__ = [
+    "CONTROLLERS",
+    "ReferenceLimitWarning",
+    "default_reference",
+    "make_controller",
+    "reference_universes",
+    "track",
+]
+
+
+def track(
+    robot: Robot | NominalModel | str | os.PathLike[str],
+    q_d: Reference | Callable[[float], Any] | tuple[np.ndarray, np.ndarray] | Sequence[float],
+    duration: float,
+    *,
+    controller: str | Controller = "afbdsc",
+    gains: AfbdscGains | None = None,
+    settings: AfbdscSettings | None = None,
+    model_error: float | tuple[float, float] | NominalModel | None = None,
+    disturbance: float | Callable[[float], np.ndarray] | None = None,
+    disturbance_level: Literal["acceleration", "torque"] = "acceleration",
+    dt: float | None = None,
+    plant_dt: float | None = None,
+    q0: Sequence[float] | np.ndarray | None = None,
+    dq0: Sequence[float] | np.ndarray | None = None,
+    torque_limit: Sequence[float] | np.ndarray | Literal["urdf"] | None = None,
+    log_every: int = 1,
+    progress: Callable[[float], None] | None = None,
+    plant: Plant | None = None,
+) -> TrackingResult:
+    """Track ``q_d`` with a controller on a (possibly uncertain) plant; return the result.
+
+    Parameters
+    ----------
+    robot : Robot, NominalModel, str or path
+        A loaded robot, or anything :func:`load_robot` accepts (``"two_link"``, ``"ur5"``,
+        a URDF path).
+    q_d : Reference, callable, (t, q) samples or constant (n,)
+        The reference; see :func:`as_reference`.
+    duration : float
+        Horizon [s].
+    controller : str or Controller
+        ``"afbdsc"`` (default), ``"bafc"``, ``"computed_torque"``, ``"pd_gravity"``, or a
+        controller object built on the nominal model.
+    gains, settings : AfbdscGains, AfbdscSettings, optional
+        For ``afbdsc`` and ``bafc``; default: the paper's gains, ``per_joint`` networks for
+        n > 2 and ``coupled`` for n <= 2.
+    model_error : float, (δM, δh) or NominalModel, optional
+        Plant uncertainty: ``ΔM = δM M0``, ``Δh = δh h0``, or a true model such as
+        ``robot.perturbed(inertia_scale=1.3, payload=Payload(2.0))``. Default: none.
+    disturbance : float or callable, optional
+        ``d(t)``; a number is the amplitude of the paper's ``sin 2t`` on every joint.
+    disturbance_level : {"acceleration", "torque"}
+        Whether ``d`` is an acceleration (``f = M0 d``, the paper) or a torque.
+    dt : float, optional
+        Control period [s] (default 1 ms, or the controller object's own ``dt``).
+    plant_dt : float, optional
+        Plant RK4 step [s], a whole fraction of ``dt`` (default ``dt``).
+    q0, dq0 : (n,), optional
+        Initial state (default: on the reference, ``q_d(0)``, ``q̇_d(0)``).
+    torque_limit : (n,), "urdf" or None
+        Actuator saturation: given limits [N·m], the URDF effort limits, or none.
+    log_every : int
+        Keep every ``log_every``-th sample.
+    progress : callable(fraction), optional
+        Progress callback.
+
+    plant : Plant, optional
+        Drive this plant (another engine, a plant of your own) instead of building one from
+        ``model_error`` and ``disturbance``.
+
+    Returns
+    -------
+    TrackingResult
+        With ``result.metrics`` (over every sample) and ``result.save(path)``.
+
+    Raises
+    ------
+    DivergenceError
+        With the partial result (``exc.result``).
+    """
+    return run(
+        RunSpec(
+            robot=robot, reference=q_d, duration=duration, controller=controller, gains=gains,
+            settings=settings, model_error=model_error, disturbance=disturbance,
+            disturbance_level=disturbance_level, plant=plant, dt=dt, plant_dt=plant_dt, q0=q0,
+            dq0=dq0, torque_limit=torque_limit, log_every=log_every,
+        ),
+        progress=progress,
+    )  # fmt: skip
