@@ -117,7 +117,7 @@ CASES = [
         "bad-epsilon",
         A.InvalidInputError,
         lambda p, r, u: A.AfbdscSettings(epsilon=0.0),
-        "epsilon must be finite and > 0",
+        "epsilon must be a finite number > 0 rad/s",
     ),
     (
         "plant-step-ratio",
@@ -177,7 +177,7 @@ CASES = [
         "disturbance-shape",
         A.InvalidInputError,
         lambda p, r, u: A.track(r, REF2, 0.05, disturbance=lambda t: np.zeros(3)),
-        "disturbance(t) must return shape (2,), got (3,)",
+        "disturbance(t) must return shape (2,) of real numbers, got (3,)",
     ),
     (
         "torque-limit-shape",
@@ -249,7 +249,7 @@ CASES = [
         "step-shape",
         A.InvalidInputError,
         lambda p, r, u: A.AFBDSC(r).step(0.0, np.zeros(2), np.zeros(3), REF2(0.0)),
-        "dq must have shape (2,), got (3,)",
+        "dq must be 2 real numbers (shape (2,)), got shape (3,)",
     ),
 ]
 

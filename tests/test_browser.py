@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 import afbdsc_nlink as A
-from afbdsc_nlink import viz
+from afbdsc_nlink.views import meshcat as viz
 
 pytest.importorskip("meshcat")
 mpimg = pytest.importorskip("matplotlib.image")

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import afbdsc_nlink as A
-from afbdsc_nlink.reference import ReferenceSample
+from afbdsc_nlink.control import ReferenceSample
 
 PAPER_REF = A.SineReference([0.3, 0.5], 1.0)
 
@@ -96,14 +96,14 @@ def test_reset_restores_initial_state(two_link):
 
 def test_step_rejects_wrong_shape(two_link):
     ctrl = A.AFBDSC(two_link)
-    with pytest.raises(A.InvalidInputError, match=r"q must have shape \(2,\), got \(3,\)"):
+    with pytest.raises(A.InvalidInputError, match=r"q must be 2 real numbers \(shape \(2,\)\)"):
         ctrl.step(0.0, np.zeros(3), np.zeros(2), PAPER_REF(0.0))
 
 
 def test_step_rejects_nan(two_link):
     ctrl = A.ComputedTorque(two_link)
     ref = ReferenceSample(np.array([np.nan, 0]), np.zeros(2), np.zeros(2))
-    with pytest.raises(A.InvalidInputError, match="q_d is not finite"):
+    with pytest.raises(A.InvalidInputError, match=r"q_d\[0\] = nan is not finite"):
         ctrl.step(0.0, np.zeros(2), np.zeros(2), ref)
 
 

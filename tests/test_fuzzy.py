@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 import afbdsc_nlink as A
-from afbdsc_nlink.fuzzy import PAPER_CENTRES, normalised_memberships, rule_loop_basis
+from afbdsc_nlink.fuzzy import PAPER_CENTRES, normalised_memberships
+from oracles import rule_loop_basis
 
 #: Products of a few O(1) floats, normalised: agreement to a few ulps.
 TOL_BASIS = 1e-13

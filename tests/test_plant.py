@@ -50,5 +50,5 @@ def test_printed_model_forward_inverts_inverse(rng):
 def test_plant_rejects_impossible_error(two_link):
     import pytest
 
-    with pytest.raises(A.InvalidInputError, match="delta_m must be finite and > -1"):
+    with pytest.raises(A.InvalidInputError, match="delta_m must be a finite number > -1"):
         A.UncertainPlant(two_link, -1.5)

@@ -40,7 +40,7 @@ def test_torque_saturation_clips_and_reports_fraction(two_link):
 
 
 def test_urdf_effort_limits_as_torque_limit(two_link):
-    res = A.track(two_link, REF2, 0.2, torque_limit="urdf")
+    res = A.track(two_link, REF2, 1.2, torque_limit="urdf")
     assert res.info["torque_limit"] == [200.0, 100.0]
     assert res.metrics["saturated_fraction"] == [0.0, 0.0]
 

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import afbdsc_nlink as A
-from afbdsc_nlink.two_link import TABLE1, physical_h0, printed_h0, printed_m0
+from afbdsc_nlink.model.two_link import TABLE1, physical_h0, printed_h0, printed_m0
 
 #: Closed form vs Pinocchio: both are a handful of float operations on O(1) numbers.
 TOL_CLOSED_FORM = 1e-12

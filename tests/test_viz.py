@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 import afbdsc_nlink as A
-from afbdsc_nlink import viz
+from afbdsc_nlink.views import meshcat as viz
 
 pytest.importorskip("meshcat")
 umsgpack = pytest.importorskip("umsgpack")
@@ -162,7 +162,7 @@ def test_track_command_writes_html(tmp_path):
 
     out = tmp_path / "out"
     html = tmp_path / "anim.html"
-    rc = main(["track", "--robot", "two_link", "--duration", "0.3", "--controller", "afbdsc",
+    rc = main(["track", "--robot", "two_link", "--duration", "1.1", "--controller", "afbdsc",
                "--out", str(out), "--html", str(html)])  # fmt: skip
     assert rc == 0 and html.is_file() and animation_of(page_commands(html))
 
@@ -279,7 +279,7 @@ LIVE_SCRIPT = textwrap.dedent(
     """
     import sys, numpy as np
     import afbdsc_nlink as A
-    from afbdsc_nlink import viz
+    from afbdsc_nlink.views import meshcat as viz
     robot = A.load_robot("two_link")
     t = np.linspace(0, 1, 11); q = np.zeros((11, 2))
     res = A.TrackingResult(t, q, q, q, q, q, np.zeros(11), info={"robot": "two_link"})

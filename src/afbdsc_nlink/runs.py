@@ -110,7 +110,7 @@ class RunSpec:
     def __post_init__(self) -> None:
         number("duration", self.duration, minimum=0.0, unit="s")
         if self.dt is not None:
-            number("dt", self.dt, minimum=0.0, unit="s")
+            number("control period dt", self.dt, minimum=0.0, unit="s")
         integer("log_every", self.log_every, minimum=1)
         number("t_settle", self.t_settle, minimum=0.0, strict=False, unit="s")
         choice("disturbance_level", self.disturbance_level, ("acceleration", "torque"))

@@ -51,6 +51,14 @@ class FuzzyNetwork:
         self._theta = np.zeros((1, n, self.rules))
 
     @property
+    def universe(self) -> Universe:
+        """The sets of all ``2n`` inputs ``(q, x)`` stacked (rule order: first input slowest)."""
+        return Universe(
+            np.vstack([self.universe_q.centres, self.universe_x.centres]),
+            np.concatenate([self.universe_q.widths, self.universe_x.widths]),
+        )
+
+    @property
     def theta(self) -> np.ndarray:
         """The adaptive weights ``(n, rules)``."""
         return self._theta[0]

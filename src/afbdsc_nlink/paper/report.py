@@ -228,7 +228,7 @@ def render_report(
 
 
 def _version() -> str:
-    from . import __version__
+    from .._version import __version__
 
     return __version__
 

@@ -35,12 +35,13 @@ def metric_names(t_settle: float = 1.0) -> tuple[str, ...]:
     return (f"rmse_{sfx}", f"max_abs_error_{sfx}", "max_abs_tau", f"tau_total_variation_{sfx}")
 
 
-def _empty_window(t_settle: float, t_end: float) -> None:
+def warn_empty_window(t_settle: float, t_end: float) -> None:
+    """Say that a run ended before its metrics window (its error metrics are NaN)."""
     warnings.warn(
         f"The run ends at t = {t_end:g} s, before the metrics window t >= {t_settle:g} s "
         "starts: the error and chattering metrics are NaN",
         ShortRunWarning,
-        stacklevel=4,
+        stacklevel=3,
     )
 
 
@@ -120,8 +121,7 @@ class MetricsStream:
                 emax: self._max_e.tolist(),
                 tv: self._tv.tolist(),
             }
-        else:
-            _empty_window(self.t_settle, (self.samples - 1) * self.dt)
+        else:  # no warning here: TrackingResult.metrics warns when they are read
             nan = [float("nan")] * self.n
             window = {rmse: nan, emax: list(nan), tv: list(nan)}
         out: dict[str, Any] = {
@@ -171,7 +171,7 @@ def compute_metrics(
         out[emax] = np.max(np.abs(ew), axis=0).tolist()
         tv_value = np.sum(np.abs(np.diff(tw, axis=0)), axis=0).tolist()
     else:
-        _empty_window(t_settle, float(t[-1]))
+        warn_empty_window(t_settle, float(t[-1]))
         out[rmse] = [float("nan")] * n
         out[emax] = [float("nan")] * n
         tv_value = [float("nan")] * n

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -11,7 +12,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import InvalidInputError
-from .metrics import compute_metrics
+from .metrics import compute_metrics, warn_empty_window
 
 __all__ = ["TrackingResult"]
 
@@ -78,7 +79,10 @@ class TrackingResult:
     def metrics(self) -> dict[str, Any]:
         """The metrics of window t >= 1 s over every control sample (``docs/protocol.md``)."""
         if self.summary is not None:
-            return dict(self.summary)
+            summary = dict(self.summary)
+            if any(math.isnan(v) for v in summary.get("rmse_after_1s", [])):
+                warn_empty_window(1.0, float(self.t[-1]) if self.t.size else 0.0)
+            return summary
         return self.metrics_at(1.0)
 
     def save(self, path: str | os.PathLike[str]) -> Path:

@@ -111,7 +111,8 @@ class UncertainPlant:
             d0 = np.asarray(disturbance(0.0))
             if d0.dtype.kind not in "iuf" or d0.shape != (self._n,):
                 raise InvalidInputError(
-                    f"disturbance(t) must return {self._n} real numbers, got {d0!r} at t = 0"
+                    f"disturbance(t) must return shape ({self._n},) of real numbers, got "
+                    f"{d0.shape} ({d0.dtype}) at t = 0: {d0!r}"
                 )
         self._integrator = RK4(self._n)
         self._x = np.zeros(2 * self._n)
