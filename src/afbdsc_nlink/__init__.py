@@ -154,8 +154,16 @@ __all__ = [
 ]
 
 
+#: The layers, importable as attributes (``afbdsc_nlink.paper.reproduce``).
+_SUBPACKAGES = frozenset(
+    ("model", "fuzzy", "control", "results", "sim", "runs", "tracking", "views", "paper", "cli")
+)
+
+
 def __getattr__(name: str) -> Any:
     """Import a public name's module on first use (PEP 562)."""
+    if name in _SUBPACKAGES:
+        return importlib.import_module(f".{name}", __name__)
     where = _WHERE.get(name)
     if where is None:
         raise AttributeError(f"module 'afbdsc_nlink' has no attribute {name!r}")

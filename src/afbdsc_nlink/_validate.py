@@ -42,11 +42,11 @@ def number(
         bound = f" {'>' if strict else '>='} {minimum:g}"
     expected = f"a finite number{bound}{' ' + unit if unit else ''}"
     if not _is_real(value):
-        raise InvalidInputError(f"{name} must be {expected}, got {value!r} ({type(value).__name__})")
+        raise InvalidInputError(
+            f"{name} must be {expected}, got {value!r} ({type(value).__name__})"
+        )
     x = float(value)
-    if not math.isfinite(x) or (
-        minimum is not None and (x <= minimum if strict else x < minimum)
-    ):
+    if not math.isfinite(x) or (minimum is not None and (x <= minimum if strict else x < minimum)):
         raise InvalidInputError(f"{name} must be {expected}, got {value!r}")
     return x
 
@@ -71,9 +71,7 @@ def vector(name: str, value: Any, n: int | None = None, *, broadcast: bool = Tru
     except (TypeError, ValueError) as exc:
         raise InvalidInputError(f"{name} must be a number or numbers, got {value!r}") from exc
     if arr.dtype.kind not in "iuf":
-        raise InvalidInputError(
-            f"{name} must be real numbers, got {value!r} (dtype {arr.dtype})"
-        )
+        raise InvalidInputError(f"{name} must be real numbers, got {value!r} (dtype {arr.dtype})")
     arr = arr.astype(float)
     if arr.ndim != 1:
         raise InvalidInputError(f"{name} must be a scalar or a 1-D array, got shape {arr.shape}")

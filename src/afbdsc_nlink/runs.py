@@ -125,7 +125,9 @@ class RunSpec:
             raise InvalidInputError(
                 f"Unknown controller {self.controller!r}; choose one of {list(CONTROLLERS)}"
             )
-        if self.plant is not None and (self.model_error is not None or self.disturbance is not None):
+        if self.plant is not None and (
+            self.model_error is not None or self.disturbance is not None
+        ):
             raise InvalidInputError(
                 "Give either plant= or model_error/disturbance (which build the plant), not both"
             )
@@ -245,7 +247,9 @@ def run(spec: RunSpec, *, progress: Callable[[float], None] | None = None) -> Tr
     plant = spec.plant
     if plant is None:
         plant = build_plant(model, spec.model_error, spec.disturbance, spec.disturbance_level)
-    elif not isinstance(plant, Plant):
+    elif not all(callable(getattr(type(plant), m, None)) for m in ("reset", "step")) or not (
+        hasattr(type(plant), "state") and hasattr(plant, "n")
+    ):
         raise InvalidInputError(
             f"plant must implement the Plant protocol (n, state, reset, step), got "
             f"{type(plant).__name__}"

@@ -28,6 +28,7 @@ TARGETS = {
     "panda_closed_loop_steps_per_s_min": 15_000.0,
     "step_n30_over_n2_max": 6.0,
     "plain_over_ours_min": 3.0,
+    "callable_over_sine_min": 0.9,
 }
 
 
@@ -38,7 +39,8 @@ def add_parser(sub: Any) -> None:
         help="benchmark the controller step, the closed loop and memory; print and write JSON",
         description=(
             "Time the AFBDSC step for n = 2 .. 30 against Pinocchio's crba + nonLinearEffects, "
-            "the 1 kHz closed loop of the two-link arm, UR5 and Panda, a plain numpy + "
+            "the 1 kHz closed loop of the two-link arm, UR5 and Panda, a plain q_d(t) function "
+            "against a SineReference, a plain numpy + "
             "Pinocchio implementation of the same workload, and the memory of a 600 s run."
         ),
     )
@@ -46,8 +48,8 @@ def add_parser(sub: Any) -> None:
     p.add_argument("--out", type=Path, default=Path("afbdsc-out/bench.json"), help="JSON file")
     p.add_argument(
         "--only",
-        default="step,closed_loop,memory",
-        help="comma-separated subset of step, closed_loop, memory",
+        default="step,closed_loop,reference,memory",
+        help="comma-separated subset of step, closed_loop, reference, memory",
     )
     p.add_argument(
         "--benchmarks-dir", type=Path, default=_DEFAULT_DIR, help="the benchmarks/ folder"
@@ -66,6 +68,7 @@ def _modules(folder: Path) -> dict[str, Any]:
     return {
         "step": importlib.import_module("bench_step"),
         "closed_loop": importlib.import_module("bench_closed_loop"),
+        "reference": importlib.import_module("bench_reference"),
         "memory": importlib.import_module("bench_memory"),
     }
 
@@ -98,6 +101,12 @@ def _verdicts(results: dict[str, list[dict]]) -> dict[str, Any]:
             "value": worst, "target": f">= {TARGETS['plain_over_ours_min']:g}",
             "met": worst >= TARGETS["plain_over_ours_min"],
         }  # fmt: skip
+    for r in results.get("reference", []):
+        ratio = r["callable_over_sine"]
+        out["callable_over_sine_reference"] = {
+            "value": ratio, "target": f">= {TARGETS['callable_over_sine_min']:g}",
+            "met": ratio >= TARGETS["callable_over_sine_min"],
+        }  # fmt: skip
     return out
 
 
@@ -119,7 +128,7 @@ def run(args: argparse.Namespace) -> int:
     if verdicts:
         print("== targets ==")
         for key, v in verdicts.items():
-            print(f"{key:>34}: {v['value']:10.1f}  (target {v['target']}) "
+            print(f"{key:>34}: {v['value']:10.3g}  (target {v['target']}) "
                   f"{'met' if v['met'] else 'MISSED'}")  # fmt: skip
     doc = {
         "quick": args.quick,

@@ -7,7 +7,6 @@ import sys
 from pathlib import Path
 from typing import Any
 
-
 __all__ = ["add_parser", "run"]
 
 #: The preset's horizon [s] and plant models (``paper.PAPER_HORIZON``, ``paper.MODELS``; a
@@ -67,6 +66,7 @@ def add_parser(sub: Any) -> None:
 def run(args: argparse.Namespace) -> int:
     """Run ``reproduce``; returns the exit status."""
     from ..paper import reproduce
+
     models = [m.strip() for m in args.models.split(",") if m.strip()]
     report = reproduce(
         args.out,

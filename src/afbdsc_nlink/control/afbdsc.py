@@ -238,11 +238,16 @@ class AFBDSC(Controller):
         }
 
     # --- the control law --------------------------------------------------------------
-    def step(
-        self, t: float, q: np.ndarray, dq: np.ndarray, reference: ReferenceSample
+    def torque(
+        self,
+        t: float,
+        q: np.ndarray,
+        dq: np.ndarray,
+        q_d: np.ndarray,
+        dq_d: np.ndarray,
+        ddq_d: np.ndarray,
     ) -> np.ndarray:
         """One control period: returns ``τ = h0 + M0 u`` ``(n,)`` [N·m] (eqs. 3, 16–26)."""
-        q, dq, q_d, dq_d, ddq_d = self._inputs(q, dq, reference)
         sample = control(self.params, self.state, q, dq, q_d, dq_d, ddq_d)  # eqs. 16–25
         tau = self.model.inverse_dynamics(q, dq, sample[0])  # eq. 3: h0 + M0 u
         advance(self.params, self.state, sample, dq)  # eqs. 21, 26 by forward Euler

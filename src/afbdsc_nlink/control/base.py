@@ -47,23 +47,59 @@ class Controller(ABC):
     """Base class of the discrete-time controllers (``reset`` then ``step`` every ``dt``).
 
     Subclasses set ``name``, ``n``, ``dt`` and ``model`` and implement :meth:`reset` and
-    :meth:`step`. Everything a controller holds pickles, mid-run included.
+    :meth:`torque`, the law on checked inputs; :meth:`step` checks the inputs and calls it (the
+    simulator, which checks its own state and reference in bulk, calls ``torque`` directly).
+    Everything a controller holds pickles, mid-run included.
     """
 
     name: ClassVar[str] = "controller"
     n: int
     dt: float
     model: NominalModel
+    _zeros5: np.ndarray | None = None  # (5n,) zeros for the finiteness check
 
     @abstractmethod
     def reset(self) -> None:
         """Forget all internal state; the next ``step`` is sample k = 0."""
 
-    @abstractmethod
     def step(
         self, t: float, q: np.ndarray, dq: np.ndarray, reference: ReferenceSample
     ) -> np.ndarray:
-        """Return the torque ``(n,)`` [N·m] to hold over the next control period."""
+        """Return the torque ``(n,)`` [N·m] to hold over the next control period.
+
+        ``q``, ``dq`` and the three parts of ``reference`` must be ``(n,)`` real and finite;
+        otherwise :class:`~afbdsc_nlink.errors.InvalidInputError` names the culprit and the
+        controller's state is left as it was. The check is one concatenation and one dot
+        product with zeros (NaN iff something is not finite).
+        """
+        try:
+            q_d, dq_d, ddq_d = reference
+            x = np.concatenate((q, dq, q_d, dq_d, ddq_d))
+        except (TypeError, ValueError):
+            x = None
+        zeros = self._zeros5
+        if (
+            x is None
+            or zeros is None
+            or x.shape != zeros.shape
+            or x.dtype != np.float64
+            or math.isnan(x.dot(zeros))
+        ):
+            x = self._checked(q, dq, reference)
+        n = self.n
+        return self.torque(t, x[:n], x[n : 2 * n], x[2 * n : 3 * n], x[3 * n : 4 * n], x[4 * n :])
+
+    @abstractmethod
+    def torque(
+        self,
+        t: float,
+        q: np.ndarray,
+        dq: np.ndarray,
+        q_d: np.ndarray,
+        dq_d: np.ndarray,
+        ddq_d: np.ndarray,
+    ) -> np.ndarray:
+        """The law on checked float ``(n,)`` arrays: the torque ``(n,)`` [N·m] (state advances)."""
 
     def theta_norm(self) -> float:
         """Norm of all adaptive weights (0 for controllers that do not adapt)."""
@@ -73,40 +109,22 @@ class Controller(ABC):
         """What the controller is, JSON-able (stored in ``TrackingResult.info``)."""
         return {"controller": self.name}
 
-    def _inputs(
-        self, q: Any, dq: Any, reference: Any
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """``(q, q̇, q_d, q̇_d, q̈_d)`` as float arrays, checked in one pass (every step).
-
-        One concatenation and one dot product with zeros (NaN iff something is not finite)
-        on the good path; the slow path only runs to name what is wrong.
-        """
+    def _checked(self, q: Any, dq: Any, reference: Any) -> np.ndarray:
+        """The slow path of :meth:`step`: ``[q, q̇, q_d, q̇_d, q̈_d]`` as floats, or a clear error."""
         n = self.n
+        if self._zeros5 is None or self._zeros5.shape != (5 * n,):
+            self._zeros5 = np.zeros(5 * n)
         try:
             q_d, dq_d, ddq_d = reference
             x = np.concatenate((q, dq, q_d, dq_d, ddq_d))
-            good = x.shape == (5 * n,) and x.dtype.kind in "fiu"
-            if good:
-                good = not math.isnan(x.dot(self._zeros5))
         except (TypeError, ValueError):
-            good = False
-        if not good:
+            x = None
+        if x is None or x.shape != (5 * n,) or x.dtype.kind not in "fiu":
             self._refuse(q, dq, reference)
-        return (
-            np.asarray(q, dtype=float),
-            np.asarray(dq, dtype=float),
-            np.asarray(q_d, dtype=float),
-            np.asarray(dq_d, dtype=float),
-            np.asarray(ddq_d, dtype=float),
-        )
-
-    @property
-    def _zeros5(self) -> np.ndarray:
-        z = self.__dict__.get("_zeros5_cache")
-        if z is None or z.shape != (5 * self.n,):
-            z = np.zeros(5 * self.n)
-            self.__dict__["_zeros5_cache"] = z
-        return z
+        x = np.asarray(x, dtype=np.float64)
+        if not np.all(np.isfinite(x)):
+            self._refuse(q, dq, reference)
+        return x
 
     def _refuse(self, q: Any, dq: Any, reference: Any) -> None:
         n = self.n

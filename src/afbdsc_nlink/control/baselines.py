@@ -48,11 +48,16 @@ class ComputedTorque(Controller):
         """Controller and gains."""
         return {"controller": self.name, "kp": self.kp.tolist(), "kd": self.kd.tolist()}
 
-    def step(
-        self, t: float, q: np.ndarray, dq: np.ndarray, reference: ReferenceSample
+    def torque(
+        self,
+        t: float,
+        q: np.ndarray,
+        dq: np.ndarray,
+        q_d: np.ndarray,
+        dq_d: np.ndarray,
+        ddq_d: np.ndarray,
     ) -> np.ndarray:
         """``τ = rnea(q, q̇, q̈_d − kd ė − kp e)``, ``(n,)`` [N·m]."""
-        q, dq, q_d, dq_d, ddq_d = self._inputs(q, dq, reference)
         a = ddq_d - self.kd * (dq - dq_d) - self.kp * (q - q_d)
         return self.model.inverse_dynamics(q, dq, a)
 
@@ -109,11 +114,16 @@ class PDGravity(Controller):
             "omega": self.omega,
         }
 
-    def step(
-        self, t: float, q: np.ndarray, dq: np.ndarray, reference: ReferenceSample
+    def torque(
+        self,
+        t: float,
+        q: np.ndarray,
+        dq: np.ndarray,
+        q_d: np.ndarray,
+        dq_d: np.ndarray,
+        ddq_d: np.ndarray,
     ) -> np.ndarray:
         """``τ = −Kp e − Kd ė + G0(q)``, ``(n,)`` [N·m]."""
-        q, dq, q_d, dq_d, _ = self._inputs(q, dq, reference)
         kp, kd = self.kp, self.kd
         if kp is None or kd is None:
             m = np.diag(self.model.mass_matrix(q))

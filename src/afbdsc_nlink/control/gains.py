@@ -17,6 +17,7 @@ GainValue = float | tuple[float, ...]
 
 
 def gain_tuple(name: str, value: Any, *, allow_zero: bool) -> GainValue:
+    """A gain as a float or a tuple of per-joint floats, finite and > 0 (>= 0 if allowed)."""
     if isinstance(value, bool | str | bytes) or value is None:
         raise InvalidInputError(f"{name} must be a number or a 1-D sequence, got {value!r}")
     try:
@@ -105,7 +106,8 @@ class AfbdscSettings:
     epsilon : float
         Boundary-layer width [rad/s], > 0 (unused with ``sign``).
     adaptation_sign : {"corrected", "printed"}
-        ``θ̇ = +Γ⁻¹ s ψ`` (corrected, erratum E1 in ``docs/errata.md``) or the printed ``−Γ⁻¹ s ψ`` of eq. 26.
+        ``θ̇ = +Γ⁻¹ s ψ`` (corrected: erratum E1, ``docs/errata.md``) or the printed
+        ``−Γ⁻¹ s ψ`` of eq. 26.
     leakage : float
         σ-modification rate [1/s], >= 0: ``θ̇ = ±Γ⁻¹ s ψ − leakage · θ``.
     theta_max : float or None

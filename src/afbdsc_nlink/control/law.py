@@ -12,7 +12,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-
 import numpy as np
 
 from ..fuzzy import Structure, adapt, bases, memberships, outputs, project
@@ -84,9 +83,14 @@ def control_input(
 
     ``phi`` is ``(..., m, n)``, the outputs of the ``m`` networks (φ̂¹, and φ̂² if used).
     """
-    u = alpha_dot - e - k2 * s - phi[..., 0, :]
-    for k in range(1, phi.shape[-2]):
-        u -= phi[..., k, :]
+    if phi.ndim == 2:  # one run: (m, n)
+        u = alpha_dot - e - k2 * s - phi[0]
+        for k in range(1, phi.shape[0]):
+            u -= phi[k]
+    else:
+        u = alpha_dot - e - k2 * s - phi[..., 0, :]
+        for k in range(1, phi.shape[-2]):
+            u -= phi[..., k, :]
     u -= robust
     return u
 
@@ -230,12 +234,11 @@ def advance(
         st.alpha = alpha
     if p.decay != 1.0:
         st.theta *= p.decay  # σ-modification (not in the paper)
-    adapt(st.theta, p.rates * s[..., None, :], psi, p.structure)  # eq. 26 (sign: E1)
+    rates = p.rates * (s if s.ndim == 1 else s[..., None, :])  # ±dt Γ⁻¹ s, (..., m, n)
+    adapt(st.theta, rates, psi, p.structure)  # eq. 26 (sign: E1)
     if p.theta_max is not None:
         project(st.theta, p.theta_max)  # projection (not in the paper)
     st.dq_prev = np.array(dq, dtype=float)
     st.s = s
     st.u = u
     st.k += 1
-
-

@@ -80,7 +80,5 @@ def make_controller(
     """
     factory = CONTROLLERS.get(name) if isinstance(name, str) else None
     if factory is None:
-        raise InvalidInputError(
-            f"Unknown controller {name!r}; choose one of {list(CONTROLLERS)}"
-        )
+        raise InvalidInputError(f"Unknown controller {name!r}; choose one of {list(CONTROLLERS)}")
     return factory(model, dt, gains, settings, **options)

@@ -72,6 +72,14 @@ def memberships(x: np.ndarray, centres_t: np.ndarray, inv_w: np.ndarray) -> np.n
     exactly ``−z² − max_l(−z_l²)`` in IEEE arithmetic (negation is exact). The sums run
     over the sets in order.
     """
+    if x.ndim == 1:  # one run: the same operations without the batch indexing (faster)
+        z = x - centres_t
+        z *= inv_w
+        z *= z
+        np.subtract(np.minimum.reduce(z, axis=0), z, out=z)
+        mu = np.exp(z, out=z)
+        mu /= np.add.reduce(mu, axis=0)
+        return np.ascontiguousarray(mu.T)
     z = x[..., None, :] - centres_t
     z *= inv_w
     z *= z
@@ -98,15 +106,15 @@ def bases(mu: np.ndarray, n: int, structure: Structure) -> np.ndarray:
         ``(..., m, L^(2n))`` for ``coupled``, ``(..., m, n, L²)`` for ``per_joint``; the
         rules are ordered with the first input varying slowest (as ``np.kron`` orders them).
     """
-    batch = mu.shape[:-2]
     L = mu.shape[-1]
     m = mu.shape[-2] // n - 1
+    if mu.ndim == 2 and structure == "per_joint":  # one run, the common case: no batch indexing
+        return (mu[:n, :, None] * mu[n:].reshape(m, n, 1, L)).reshape(m, n, L * L)
+    batch = mu.shape[:-2]
     mu_q = mu[..., :n, :]
     mu_x = mu[..., n:, :].reshape(*batch, m, n, L)
     if structure == "per_joint":
-        return (mu_q[..., None, :, :, None] * mu_x[..., :, :, None, :]).reshape(
-            *batch, m, n, L * L
-        )
+        return (mu_q[..., None, :, :, None] * mu_x[..., :, :, None, :]).reshape(*batch, m, n, L * L)
     # coupled: the q part of the Kronecker product is shared, then each network's own x.
     psi = mu_q[..., 0, :]
     for j in range(1, n):
@@ -154,7 +162,7 @@ MAX_COUPLED_RULES = 100_000
 
 
 def rule_count(n: int, sets: int, structure: Structure) -> int:
-    """Rules per output: ``L^(2n)`` (coupled, refused beyond :data:`MAX_COUPLED_RULES`) or ``L²``."""
+    """Rules per output: ``L^(2n)`` (coupled; refused beyond :data:`MAX_COUPLED_RULES`), ``L²``."""
     if structure == "per_joint":
         return sets * sets
     rules = sets ** (2 * n)

@@ -95,7 +95,9 @@ class FuzzyNetwork:
 
     def adapt(self, rate: np.ndarray, psi: np.ndarray) -> None:
         """``θ_i += rate_i ψ_i`` (one forward-Euler step of eq. 26, ``rate = ±dt Γ⁻¹ s``)."""
-        adapt(self._theta, np.asarray(rate, dtype=float)[None], np.asarray(psi)[None], self.structure)
+        adapt(
+            self._theta, np.asarray(rate, dtype=float)[None], np.asarray(psi)[None], self.structure
+        )
 
     def __repr__(self) -> str:
         return f"FuzzyNetwork(n={self.n}, structure={self.structure!r}, rules={self.rules})"

@@ -226,5 +226,3 @@ def _check_model(model: pin.Model, urdf: Path) -> None:
                 f"URDF {urdf}: joint {model.names[i]!r} ({model.joints[i].shortname()}) has "
                 f"{model.joints[i].nv} degrees of freedom; only 1-dof joints are supported"
             )
-
-

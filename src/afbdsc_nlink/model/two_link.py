@@ -1,9 +1,9 @@
 """The paper's two-link arm (Table 1) in closed form: as printed, and as physics has it.
 
 The printed ``M0`` is that of point masses ``m1``, ``m2`` at the link tips and is right. The
-printed ``h0`` is not (erratum E3, ``docs/errata.md``): its Coriolis term on joint 1 has ``q̇2 (q̇1 + q̇2)`` where
-``q̇2 (2 q̇1 + q̇2)`` belongs, and its gravity is ``(m1 + m2) g cos q2`` on joint 1 and none on
-joint 2. :class:`PrintedTwoLink` keeps the printed terms (to reproduce the paper's numbers);
+printed ``h0`` is not (erratum E3, ``docs/errata.md``): its Coriolis term on joint 1 has
+``q̇2 (q̇1 + q̇2)`` where ``q̇2 (2 q̇1 + q̇2)`` belongs, and its gravity is
+``(m1 + m2) g cos q2`` on joint 1 and none on joint 2. :class:`PrintedTwoLink` keeps the printed terms (to reproduce the paper's numbers);
 :func:`physical_h0` gives what Pinocchio computes on ``robots/two_link.urdf``.
 """
 
@@ -51,7 +51,8 @@ def printed_m0(q: np.ndarray, p: TwoLinkParameters = TABLE1) -> np.ndarray:
 def printed_h0(q: np.ndarray, dq: np.ndarray, p: TwoLinkParameters = TABLE1) -> np.ndarray:
     """``h0(q, q̇)`` exactly as printed in Section IV, ``(2,)`` [N·m].
 
-    Not the dynamics of the Table 1 arm (erratum E3, ``docs/errata.md``); kept to reproduce the paper's numbers.
+    Not the dynamics of the Table 1 arm (erratum E3, ``docs/errata.md``); kept to reproduce
+    the paper's numbers.
     """
     s2 = math.sin(q[1])
     h1 = -p.m2 * p.l1 * p.l2 * s2 * dq[1] * (dq[0] + dq[1]) + (p.m1 + p.m2) * math.cos(q[1]) * p.g

@@ -105,8 +105,9 @@ def judge_claims(metrics: dict[str, dict[str, Any]], model: str) -> list[ClaimVe
             model,
             bool(np.all(tv4 <= C2_FRACTION * tv5)),
             CLAIMS["C2"][1],
-            f"TV(τ) AFBDSC {fmt_vector(tv4)} N·m vs BAFC {fmt_vector(tv5)} N·m (ratio {fmt_vector(tv4 / tv5)}); "
-            f"beside it, max |τ| {fmt_vector(tmax4)} vs {fmt_vector(tmax5)} N·m (ratio {fmt_vector(tmax4 / tmax5)})",
+            f"TV(τ) AFBDSC {fmt_vector(tv4)} N·m vs BAFC {fmt_vector(tv5)} N·m "
+            f"(ratio {fmt_vector(tv4 / tv5)}); beside it, max |τ| {fmt_vector(tmax4)} vs "
+            f"{fmt_vector(tmax5)} N·m (ratio {fmt_vector(tmax4 / tmax5)})",
         )  # fmt: skip
     )
     out.append(
@@ -127,8 +128,8 @@ def judge_claims(metrics: dict[str, dict[str, Any]], model: str) -> list[ClaimVe
             bool(np.all(rmse6b < rmse6a)),
             CLAIMS["C4"][1],
             f"RMSE k1 = 200 {fmt_vector(rmse6b)} rad vs k1 = 100 {fmt_vector(rmse6a)} rad "
-            f"(ratio {fmt_vector(rmse6b / rmse6a)}); back to the 20 % level {fmt_vector(rmse4)} on every "
-            f"joint: {'yes' if back else 'no'}",
+            f"(ratio {fmt_vector(rmse6b / rmse6a)}); back to the 20 % level {fmt_vector(rmse4)} "
+            f"on every joint: {'yes' if back else 'no'}",
         )  # fmt: skip
     )
     ratio = float(emax_e1.max() / emax4.max())

@@ -15,7 +15,15 @@ from ..errors import InvalidInputError
 from ..results import TrackingResult
 from .claims import C2_FRACTION, CLAIMS, E1_FACTOR, ClaimVerdict
 from .claims import fmt_vector as _vec
-from .preset import CASES, METRICS, MODELS, PAPER_DT, SENSITIVITY_OFFSET, SMOOTH_CASE, SMOOTH_EPSILON
+from .preset import (
+    CASES,
+    METRICS,
+    MODELS,
+    PAPER_DT,
+    SENSITIVITY_OFFSET,
+    SMOOTH_CASE,
+    SMOOTH_EPSILON,
+)
 
 __all__ = ["ReproductionReport", "render_report"]
 
@@ -80,7 +88,6 @@ class ReproductionReport:
             f"No verdict for claim {claim!r} on model {model!r}; claims {sorted(CLAIMS)}, "
             f"models {list(self.models)}"
         )
-
 
 
 _METRIC_LABELS = {

@@ -124,9 +124,10 @@ def reproduce(
     if n_workers == 1:
         done = run_many(specs, progress=bar)
     else:
-        with _one_blas_thread(), ProcessPoolExecutor(
-            n_workers, mp_context=multiprocessing.get_context("spawn")
-        ) as pool:
+        with (
+            _one_blas_thread(),
+            ProcessPoolExecutor(n_workers, mp_context=multiprocessing.get_context("spawn")) as pool,
+        ):
             done = run_many(specs, pool, progress=bar)
     for (m, c), res in zip(jobs, done, strict=True):
         results[(m, c.name)] = res
@@ -213,8 +214,10 @@ def _progress(enabled: bool, total: int) -> Callable[[float], None] | None:
 
 @contextlib.contextmanager
 def _one_blas_thread() -> Iterator[None]:
-    """Worker processes started meanwhile get one BLAS thread each (the matrices are tiny;
-    processes are the parallelism, and two workers' BLAS pools would oversubscribe two cores).
+    """Worker processes started meanwhile get one BLAS thread each.
+
+    The matrices are tiny; processes are the parallelism, and two workers' BLAS pools would
+    oversubscribe two cores.
     """
     names = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
     saved = {k: os.environ.get(k) for k in names}

@@ -111,7 +111,7 @@ class MetricsStream:
         self._last_tau = tw[-1].copy()
 
     def result(self, theta_norm_final: float) -> dict[str, Any]:
-        """The metrics so far (see :func:`compute_metrics`), NaN (and a warning) without a window."""
+        """The metrics so far (see :func:`compute_metrics`); NaN where the window is empty."""
         if self.samples == 0:
             raise InvalidInputError("Cannot compute metrics of an empty run")
         rmse, emax, tmax, tv = metric_names(self.t_settle)

@@ -16,6 +16,7 @@ from .metrics import compute_metrics, warn_empty_window
 
 __all__ = ["TrackingResult"]
 
+
 @dataclass
 class TrackingResult:
     """A closed-loop run, logged at the control samples (every ``log_every``-th one).

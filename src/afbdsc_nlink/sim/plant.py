@@ -123,7 +123,7 @@ class UncertainPlant:
         """Pick the acceleration for this configuration once (no branch per call)."""
         dist = self.disturbance
         # A pure function of t (ours): evaluated once per distinct time.
-        self._dist = RememberLast(dist) if isinstance(dist, SineDisturbance) else dist
+        self._dist: Any = RememberLast(dist) if isinstance(dist, SineDisturbance) else dist
         truth = self.truth
         if dist is None:
             self._accel = self._free

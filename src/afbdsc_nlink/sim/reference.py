@@ -9,6 +9,7 @@ given too.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
+
 import numpy as np
 from numpy.typing import ArrayLike
 
@@ -225,7 +226,8 @@ class CallableReference(Reference):
 
     Missing derivatives are taken by central differences with step ``h`` [s] (error
     ``O(h²)``; the default ``h = 1e-4`` s gives about 1e-8 relative error on smooth signals):
-    ``q̇_d = (q_d(t + h) − q_d(t − h)) / 2h`` and ``q̈_d = (q_d(t + h) − 2 q_d(t) + q_d(t − h)) / h²``.
+    ``q̇_d = (q_d(t + h) − q_d(t − h)) / 2h``,
+    ``q̈_d = (q_d(t + h) − 2 q_d(t) + q_d(t − h)) / h²``.
 
     :meth:`samples` calls the function once on an array of times when it accepts one (as a
     function written with numpy does) and gives the same numbers as one call per time; a

@@ -63,6 +63,25 @@ def _state(
     return arr.copy()
 
 
+def _checked_block(
+    reference: Reference, times: np.ndarray, n: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The reference at ``times``, each part ``(K, n)`` float and finite, or a clear error."""
+    parts = tuple(np.asarray(p, dtype=float) for p in reference.samples(times))
+    for label, arr in zip(("q_d", "dq_d", "ddq_d"), parts, strict=True):
+        if arr.shape != (times.size, n):
+            raise InvalidInputError(
+                f"The reference gives {label} of shape {arr.shape[1:]}, expected ({n},)"
+            )
+        bad = ~np.isfinite(arr)
+        if bad.any():
+            k, i = (int(v) for v in np.argwhere(bad)[0])
+            raise InvalidInputError(
+                f"The reference is not finite at t = {times[k]:.6g} s: {label}[{i}] = {arr[k, i]}"
+            )
+    return parts[0], parts[1], parts[2]
+
+
 def simulate(
     plant: Plant,
     controller: Controller,
@@ -169,10 +188,12 @@ def simulate(
         meta.update(info)
 
     stream = MetricsStream(n, dt, t_settle, saturation=limit is not None)
-    E_blk, TAU_blk = np.empty((2, BLOCK, n))
+    Q_blk, TAU_blk = np.empty((2, BLOCK, n))
     SAT_blk = np.zeros((BLOCK, n), dtype=bool)
     controller.reset()
     plant.reset(q, dq)
+    # Our controllers' step() is "check, then torque()": the loop checks in bulk instead.
+    law = controller.torque if type(controller).step is Controller.step else None
     started = _time.perf_counter()
     every_progress = max(1, steps // 50)
     row = 0
@@ -181,7 +202,8 @@ def simulate(
     zeros = np.zeros(n)
     for k0 in range(0, steps + 1, BLOCK):
         count = min(BLOCK, steps + 1 - k0)
-        QDb, DQDb, DDQDb = reference.samples(np.arange(k0, k0 + count) * dt)
+        times = np.arange(k0, k0 + count) * dt
+        QDb, DQDb, DDQDb = _checked_block(reference, times, n)
         for j in range(count):
             k = k0 + j
             t = k * dt
@@ -190,11 +212,13 @@ def simulate(
             q = x[:n]
             dq = x[n:]
             sane = np.maximum.reduce(np.abs(x)) < bound  # False for NaN too
-            if sane:
-                tau = controller.step(t, q, dq, ref)
+            if sane:  # the state is finite and the block of references was checked
+                tau = (
+                    law(t, q, dq, ref.q, ref.dq, ref.ddq) if law else controller.step(t, q, dq, ref)
+                )
                 sane = not math.isnan(tau.dot(zeros))  # 0·τ_i is NaN iff τ_i isn't finite
             if not sane:
-                stream.add(k0, E_blk[:j], TAU_blk[:j], SAT_blk[:j])
+                stream.add(k0, Q_blk[:j] - QDb[:j], TAU_blk[:j], SAT_blk[:j])
                 meta["diverged_at"] = t
                 partial = TrackingResult(T, Q, DQ, QD, DQD, TAU, TH, SAT, meta)
                 summary = stream.result(controller.theta_norm()) if stream.samples else None
@@ -210,7 +234,7 @@ def simulate(
                 sat_k = clipped != tau
                 SAT_blk[j] = sat_k
                 tau = clipped
-            np.subtract(q, ref.q, out=E_blk[j])
+            Q_blk[j] = q
             TAU_blk[j] = tau
             if k == next_log:
                 Q[row] = q
@@ -230,7 +254,7 @@ def simulate(
                 plant.step(t + i * h, tau, h)
             if progress is not None and k % every_progress == 0:
                 progress(k / steps)
-        stream.add(k0, E_blk[:count], TAU_blk[:count], SAT_blk[:count])
+        stream.add(k0, Q_blk[:count] - QDb[:count], TAU_blk[:count], SAT_blk[:count])
     meta["wall_time_s"] = _time.perf_counter() - started
     if progress is not None:
         progress(1.0)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import os
 from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from matplotlib.figure import Figure
@@ -14,10 +15,12 @@ from ..results import TrackingResult
 __all__ = ["plot_errors", "plot_tracking", "subplots"]
 
 
-def subplots(rows: int, cols: int, figsize: tuple[float, float], **kwargs: object) -> tuple[Figure, np.ndarray]:
+def subplots(
+    rows: int, cols: int, figsize: tuple[float, float], **kwargs: Any
+) -> tuple[Figure, np.ndarray]:
     """A figure and its axes, without pyplot: no backend is selected and no window opens."""
     fig = Figure(figsize=figsize)
-    return fig, fig.subplots(rows, cols, **kwargs)  # type: ignore[arg-type]
+    return fig, fig.subplots(rows, cols, **kwargs)  # type: ignore[call-overload, no-any-return]
 
 
 def _joint_labels(result: TrackingResult) -> list[str]:

@@ -26,6 +26,7 @@ class SceneRecorder:
         self._slots: dict[tuple[str, str, str], int] = {}
 
     def send(self, command: Any) -> None:
+        """Keep a command (meshcat's ``ViewerWindow.send``)."""
         import umsgpack
 
         data = command.lower()

@@ -34,6 +34,7 @@ _CAMERA_FOV_DEG = 75.0
 
 
 def check_result(result: Any, robot: Robot) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(t, q, q_d)`` of a result that can be animated on ``robot``, or a clear error."""
     t = np.asarray(getattr(result, "t", None), dtype=float)
     q = np.asarray(getattr(result, "q", None), dtype=float)
     q_d = np.asarray(getattr(result, "q_d", None), dtype=float)
@@ -206,6 +207,7 @@ def _translation(p: np.ndarray) -> np.ndarray:
 
 
 def legend(robot: Robot, result: Any, duration: float, speed: float, ghost: bool) -> str:
+    """The one-line legend under the view."""
     ctrl = getattr(result, "info", {}).get("controller", "")
     parts = [f"afbdsc-nlink: {robot.name}" + (f", {ctrl}" if ctrl else "")]
     parts.append(f"{duration:.2f} s at {speed:g}x")
