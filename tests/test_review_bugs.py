@@ -68,3 +68,22 @@ def test_cli_constants_agree_with_the_library():
     assert tuple(A.CONTROLLERS) == cli_track.CONTROLLERS
     assert cli_reproduce.MODELS == A.paper.MODELS
     assert cli_reproduce.PAPER_HORIZON == A.paper.PAPER_HORIZON
+
+
+def test_track_all_goes_on_after_one_controller_diverges(tmp_path):
+    import json
+
+    from afbdsc_nlink.cli import main
+
+    out = tmp_path / "out"
+    # At dt = 20 ms BAFC's discrete loop is unstable on the two-link arm; the others track.
+    rc = main(["track", "--robot", "two_link", "--controller", "all", "--dt", "0.02",
+               "--duration", "1.2", "--out", str(out)])  # fmt: skip
+    assert rc == 3
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert set(metrics) == set(A.CONTROLLERS)
+    assert metrics["bafc"]["diverged_at"] > 0
+    for name in ("afbdsc", "computed_torque", "pd_gravity"):
+        assert "rmse_after_1s" in metrics[name]
+        assert (out / f"tracking_{name}.png").is_file() and (out / f"result_{name}.npz").is_file()
+    assert (out / "result_bafc_partial.npz").is_file() and (out / "errors.png").is_file()

@@ -19,7 +19,7 @@ from ..errors import InvalidInputError
 
 __all__ = ["add_parser", "run"]
 
-#: Where ``benchmarks/`` is in a source checkout (src/afbdsc_nlink/commands/bench.py).
+#: Where ``benchmarks/`` is in a source checkout (src/afbdsc_nlink/cli/bench.py).
 _DEFAULT_DIR = Path(__file__).resolve().parents[3] / "benchmarks"
 
 #: The targets of issue 5 on a 2-core machine.

@@ -21,7 +21,7 @@ def add_parser(sub: Any) -> None:
         "reproduce",
         help="regenerate the paper's Figs. 4, 5 and 6 with metrics and an honest report",
         description=(
-            "Run the paper preset (SPEC section 3) on both plant models (printed, physical) for "
+            "Run the paper preset (docs/protocol.md) on both plant models (printed, physical) for "
             "every case (fig4 AFBDSC, fig5 BAFC, fig6a 40 %% model error, fig6b 40 %% and "
             "k1 = 200, the printed adaptation sign of E1), a smooth boundary-layer variant and "
             "two reruns nudged by 1e-12 rad that measure the sensitivity to rounding; "

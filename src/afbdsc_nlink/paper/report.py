@@ -146,7 +146,7 @@ def render_report(
         f"process{'es' if report.workers > 1 else ''} ({os.cpu_count()} CPUs)."
     )
     add("")
-    add("## Protocol (SPEC section 3)")
+    add("## Protocol (docs/protocol.md)")
     add("")
     add(
         "Table 1 arm (l1 = 1 m, l2 = 0.5 m, m1 = 1 kg, m2 = 0.5 kg, g = 9.8 m/s², point masses "
