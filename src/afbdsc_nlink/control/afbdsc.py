@@ -25,7 +25,7 @@ from ..errors import InvalidInputError
 from ..fuzzy import FuzzyNetwork, Structure, Universe
 from ..fuzzy.basis import rule_count, stacked_sets
 from ..model import NominalModel
-from .base import Controller, ReferenceSample, check_dt
+from .base import Controller, check_dt
 from .gains import AfbdscGains, AfbdscSettings
 from .law import LawParameters, LawState, advance, control
 
@@ -217,12 +217,9 @@ class AFBDSC(Controller):
         return net
 
     def theta_norm(self) -> float:
-        """``sqrt(‖θ¹‖_F² + ‖θ²‖_F²)``, the norm of all adaptive weights."""
+        """``sqrt(‖θ¹‖_F² + ‖θ²‖_F²)``, the norm of all adaptive weights (one dot product)."""
         theta = self.state.theta
-        total = 0.0
-        for k in range(theta.shape[0]):
-            total += float(np.vdot(theta[k], theta[k]))
-        return math.sqrt(total)
+        return math.sqrt(float(np.vdot(theta, theta)))
 
     def describe(self) -> dict[str, Any]:
         """Controller, gains, settings, structure and rule count (JSON-able)."""

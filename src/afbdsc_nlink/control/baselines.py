@@ -8,7 +8,7 @@ import numpy as np
 
 from .._validate import per_joint
 from ..model import NominalModel
-from .base import Controller, ReferenceSample, check_dt
+from .base import Controller, check_dt
 from .gains import GainValue, gain_tuple
 
 __all__ = ["ComputedTorque", "PDGravity"]

@@ -10,7 +10,7 @@ calls the two; a batched simulator calls the same two on ``(B, n)`` arrays.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -24,6 +24,7 @@ __all__ = [
     "control",
     "control_input",
     "filter_derivative",
+    "network_acceleration",
     "robust_term",
     "surface",
     "tracking_error",
@@ -119,11 +120,10 @@ class LawParameters:
     centres_t: np.ndarray  # (L, (1 + m) n): the sets of [q, q̇, q̈]
     inv_w: np.ndarray  # ((1 + m) n,)
     filtered: bool  # True: the DSC filter (AFBDSC); False: analytic derivative (BAFC)
+    networks: int = field(init=False)  # m: 1 (φ̂¹ only) or 2 (φ̂¹ and φ̂²)
 
-    @property
-    def networks(self) -> int:
-        """``m``: 1 (φ̂¹ only) or 2 (φ̂¹ and φ̂²)."""
-        return int(self.rates.shape[0])
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "networks", int(self.rates.shape[0]))
 
 
 @dataclass(eq=False)
@@ -182,7 +182,7 @@ def control(
     ``u`` ``(..., n)`` is the acceleration-level input of eq. 3 (``τ = h0 + M0 u``); the
     rest is what :func:`advance` needs.
     """
-    e = tracking_error(q, q_d)  # eq. 16
+    e = q - q_d  # eq. 16 (tracking_error, inline: this is the hot path)
     xbar = virtual_control(e, dq_d, p.k1)  # eq. 20
     if p.filtered:
         alpha = xbar if st.k == 0 else st.alpha  # α(0) = x̄₂(0)
@@ -190,29 +190,28 @@ def control(
     else:  # BAFC: no filter, α = x̄₂ differentiated analytically
         alpha, alpha_dot = xbar, virtual_control_derivative(dq, dq_d, ddq_d, p.k1)
     s = surface(dq, alpha)  # eq. 23
-    psi = bases(memberships(_network_inputs(p, st, q, dq, ddq_d), p.centres_t, p.inv_w), p.n,
-                p.structure)  # ψ¹(q, q̇), ψ²(q, q̈): eq. 8  # fmt: skip
+    if p.networks == 1:
+        x = np.concatenate((q, dq), axis=-1)
+    else:  # q̈ is not measured (the paper is silent): see network_acceleration
+        x = np.concatenate((q, dq, network_acceleration(p, st, dq, ddq_d)), axis=-1)
+    psi = bases(memberships(x, p.centres_t, p.inv_w), p.n, p.structure)  # ψ¹, ψ²: eq. 8
     phi = outputs(st.theta, psi, p.structure)  # φ̂¹, φ̂²: eq. 11
     u = control_input(alpha_dot, e, s, p.k2, phi, robust_term(s, p.rho, p.robust, p.inv_eps))
     return u, alpha, alpha_dot, s, psi  # u: eq. 25
 
 
-def _network_inputs(
-    p: LawParameters, st: LawState, q: np.ndarray, dq: np.ndarray, ddq_d: np.ndarray
+def network_acceleration(
+    p: LawParameters, st: LawState, dq: np.ndarray, ddq_d: np.ndarray
 ) -> np.ndarray:
-    """``[q, q̇]`` or ``[q, q̇, q̈]``: the q̈ φ̂² sees is not measured (the paper is silent).
+    """The ``q̈`` φ̂²(q, q̈) sees: it is not measured, and the paper is silent on it.
 
     ``finite_difference``: ``(q̇_k − q̇_{k−1}) / dt``, 0 at k = 0; ``reference``: ``q̈_d``.
     """
-    if p.networks == 1:
-        return np.concatenate((q, dq), axis=-1)
     if p.acceleration == "reference":
-        ddq = ddq_d
-    elif st.k == 0:
-        ddq = np.zeros_like(dq)
-    else:
-        ddq = (dq - st.dq_prev) / p.dt
-    return np.concatenate((q, dq, ddq), axis=-1)
+        return ddq_d
+    if st.k == 0:
+        return np.zeros_like(dq)
+    return (dq - st.dq_prev) / p.dt
 
 
 def advance(

@@ -3,8 +3,9 @@
 The printed ``M0`` is that of point masses ``m1``, ``m2`` at the link tips and is right. The
 printed ``h0`` is not (erratum E3, ``docs/errata.md``): its Coriolis term on joint 1 has
 ``q̇2 (q̇1 + q̇2)`` where ``q̇2 (2 q̇1 + q̇2)`` belongs, and its gravity is
-``(m1 + m2) g cos q2`` on joint 1 and none on joint 2. :class:`PrintedTwoLink` keeps the printed terms (to reproduce the paper's numbers);
-:func:`physical_h0` gives what Pinocchio computes on ``robots/two_link.urdf``.
+``(m1 + m2) g cos q2`` on joint 1 and none on joint 2. :class:`PrintedTwoLink` keeps the
+printed terms (to reproduce the paper's numbers); :func:`physical_h0` gives what Pinocchio
+computes on ``robots/two_link.urdf``.
 """
 
 from __future__ import annotations

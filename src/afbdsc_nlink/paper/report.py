@@ -203,7 +203,7 @@ def render_report(
         add("")
         add(_sensitivity(report))
         add("")
-    add("## Choices the specification does not fix")
+    add("## Choices the paper leaves open")
     add("")
     for choice in _choices(report):
         add(f"- {choice}")

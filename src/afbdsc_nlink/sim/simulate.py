@@ -207,15 +207,16 @@ def simulate(
         for j in range(count):
             k = k0 + j
             t = k * dt
-            ref = ReferenceSample(QDb[j], DQDb[j], DDQDb[j])
+            qd_j = QDb[j]
             x = plant.state
             q = x[:n]
             dq = x[n:]
             sane = np.maximum.reduce(np.abs(x)) < bound  # False for NaN too
             if sane:  # the state is finite and the block of references was checked
-                tau = (
-                    law(t, q, dq, ref.q, ref.dq, ref.ddq) if law else controller.step(t, q, dq, ref)
-                )
+                if law is not None:
+                    tau = law(t, q, dq, qd_j, DQDb[j], DDQDb[j])
+                else:
+                    tau = controller.step(t, q, dq, ReferenceSample(qd_j, DQDb[j], DDQDb[j]))
                 sane = not math.isnan(tau.dot(zeros))  # 0·τ_i is NaN iff τ_i isn't finite
             if not sane:
                 stream.add(k0, Q_blk[:j] - QDb[:j], TAU_blk[:j], SAT_blk[:j])
@@ -239,8 +240,8 @@ def simulate(
             if k == next_log:
                 Q[row] = q
                 DQ[row] = dq
-                QD[row] = ref.q
-                DQD[row] = ref.dq
+                QD[row] = qd_j
+                DQD[row] = DQDb[j]
                 TAU[row] = tau
                 TH[row] = controller.theta_norm()
                 if SAT is not None:
