@@ -183,7 +183,7 @@ CASES = [
         "torque-limit-shape",
         A.InvalidInputError,
         lambda p, r, u: A.track(r, REF2, 0.05, torque_limit=[1.0, 2.0, 3.0]),
-        "torque_limit must be 2 values > 0",
+        "torque_limit must have shape (2,), got (3,)",
     ),
     (
         "torque-limit-name",

@@ -24,10 +24,11 @@ def test_cli_divergence_saves_partial_result_and_exits_nonzero(tmp_path, capsys)
 
 
 def test_divergence_bound_is_a_sane_bound_not_only_nan(two_link):
-    with pytest.raises(A.DivergenceError, match="exceeded 0.5"):
+    # q2 follows 0.5 sin t past 0.4 rad at t ≈ 0.93 s: a sane state, but outside the bound.
+    with pytest.raises(A.DivergenceError, match="exceeded 0.4"):
         A.simulate(A.UncertainPlant(two_link), A.ComputedTorque(two_link),
-                   A.SineReference([0.3, 0.5]), 1.0, q0=[0.6, 0.0],
-                   divergence_bound=0.5)  # fmt: skip
+                   A.SineReference([0.3, 0.5]), 1.5, q0=[0.0, 0.0], dq0=[0.0, 0.0],
+                   divergence_bound=0.4)  # fmt: skip
 
 
 def test_torque_saturation_clips_and_reports_fraction(two_link):

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import math
+import numbers
 import os
 import warnings
 from collections.abc import Callable, Iterable, Mapping, Sequence
@@ -152,7 +153,7 @@ def build_plant(
         dist = None
     elif callable(disturbance):
         dist = disturbance
-    elif isinstance(disturbance, int | float) and not isinstance(disturbance, bool):
+    elif isinstance(disturbance, numbers.Real) and not isinstance(disturbance, bool | np.bool_):
         dist = SineDisturbance(float(number("disturbance", disturbance)), 2.0, n=n)
     else:
         raise InvalidInputError(
@@ -162,7 +163,7 @@ def build_plant(
     level = disturbance_level
     if model_error is None:
         return UncertainPlant(model, disturbance=dist, disturbance_level=level)
-    if isinstance(model_error, int | float) and not isinstance(model_error, bool):
+    if isinstance(model_error, numbers.Real) and not isinstance(model_error, bool | np.bool_):
         delta = number("model_error", model_error, minimum=-1.0)
         return UncertainPlant(model, delta, delta, disturbance=dist, disturbance_level=level)
     if isinstance(model_error, tuple) and len(model_error) == 2:
@@ -239,7 +240,9 @@ def run(spec: RunSpec, *, progress: Callable[[float], None] | None = None) -> Tr
             dt=1e-3 if spec.dt is None else spec.dt, **spec.controller_options,
         )  # fmt: skip
     periods = duration / ctrl.dt
-    if abs(periods - round(periods)) > 1e-9 * max(1.0, periods):
+    # 1e-6 of a period per period: far below any horizon a user means (0.6 s at dt = 1 s is
+    # 0.6 periods), above float32 rounding of the duration (np.float32(0.05) is 0.05 + 7e-10).
+    if abs(periods - round(periods)) > 1e-6 * max(1.0, periods):
         raise InvalidInputError(
             f"duration {duration} s is not a whole number of control periods dt = {ctrl.dt} s "
             f"({periods:.6g} periods)"

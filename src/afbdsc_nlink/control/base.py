@@ -56,7 +56,7 @@ class Controller(ABC):
     n: int
     dt: float
     model: NominalModel
-    _zeros5: np.ndarray | None = None  # (5n,) zeros for the finiteness check
+    _shape5: tuple[int] | None = None  # (5n,): the stacked inputs, known after one check
 
     @abstractmethod
     def reset(self) -> None:
@@ -70,20 +70,18 @@ class Controller(ABC):
         ``q``, ``dq`` and the three parts of ``reference`` must be ``(n,)`` real and finite;
         otherwise :class:`~afbdsc_nlink.errors.InvalidInputError` names the culprit and the
         controller's state is left as it was. The check is one concatenation and one dot
-        product with zeros (NaN iff something is not finite).
+        product (``x·x`` is inf or NaN iff some ``x_i`` is).
         """
         try:
             q_d, dq_d, ddq_d = reference
             x = np.concatenate((q, dq, q_d, dq_d, ddq_d))
         except (TypeError, ValueError):
             x = None
-        zeros = self._zeros5
         if (
             x is None
-            or zeros is None
-            or x.shape != zeros.shape
+            or x.shape != self._shape5
             or x.dtype != np.float64
-            or math.isnan(x.dot(zeros))
+            or not math.isfinite(x.dot(x))  # inf or NaN iff an x_i is (and no FP warning)
         ):
             x = self._checked(q, dq, reference)
         n = self.n
@@ -112,8 +110,7 @@ class Controller(ABC):
     def _checked(self, q: Any, dq: Any, reference: Any) -> np.ndarray:
         """The slow path of :meth:`step`: ``[q, q̇, q_d, q̇_d, q̈_d]`` as floats, or a clear error."""
         n = self.n
-        if self._zeros5 is None or self._zeros5.shape != (5 * n,):
-            self._zeros5 = np.zeros(5 * n)
+        self._shape5 = (5 * n,)
         try:
             q_d, dq_d, ddq_d = reference
             x = np.concatenate((q, dq, q_d, dq_d, ddq_d))

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
+from .._validate import vector
 from ..errors import InvalidInputError
 
 __all__ = ["PAPER_CENTRES", "PAPER_WIDTH", "Universe"]
@@ -71,8 +72,8 @@ class Universe:
 
         Half the spacing is the paper's ratio (spacing π/12, width π/24).
         """
-        lo = np.asarray(lower, dtype=float)
-        hi = np.asarray(upper, dtype=float)
+        lo = vector("lower", lower)
+        hi = vector("upper", upper)
         if lo.shape != hi.shape or lo.ndim != 1:
             raise InvalidInputError(
                 f"lower and upper must be 1-D of equal shape, got {lo.shape} and {hi.shape}"

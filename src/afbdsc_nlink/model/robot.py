@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
+from .._validate import number, vector
 from ..errors import InvalidInputError, RobotLoadError
 
 __all__ = ["Payload", "Robot"]
@@ -45,10 +46,12 @@ class Payload:
     offset: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
     def __post_init__(self) -> None:
-        if not (np.isfinite(self.mass) and self.mass > 0):
-            raise InvalidInputError(f"Payload mass must be a finite number > 0 kg, got {self.mass}")
-        off = tuple(float(x) for x in self.offset)
-        if len(off) != 3 or not all(np.isfinite(off)):
+        object.__setattr__(self, "mass", number("Payload mass", self.mass, minimum=0.0, unit="kg"))
+        try:
+            off = tuple(float(x) for x in vector("Payload offset", self.offset))
+        except InvalidInputError:
+            off = ()
+        if len(off) != 3:
             raise InvalidInputError(
                 f"Payload offset must be 3 finite numbers [m], got {self.offset}"
             )
@@ -242,10 +245,7 @@ class Robot:
         Robot
             A new robot; the visual model is shared.
         """
-        if not (np.isfinite(inertia_scale) and inertia_scale > 0):
-            raise InvalidInputError(
-                f"inertia_scale must be a finite number > 0, got {inertia_scale}"
-            )
+        inertia_scale = number("inertia_scale", inertia_scale, minimum=0.0)
         model = pin.Model(self.model)
         for i in range(1, model.njoints):
             inertia = model.inertias[i]
@@ -295,9 +295,10 @@ class Robot:
 
 # --- helpers shared with the loader -----------------------------------------------------
 def gravity_vector(gravity: float | Sequence[float]) -> np.ndarray:
+    """Gravity as a 3-vector [m/s²]: a magnitude along −z, or a vector."""
     try:
-        g = np.atleast_1d(np.asarray(gravity, dtype=float))
-    except (TypeError, ValueError):
+        g = vector("gravity", gravity)
+    except InvalidInputError:
         g = np.full(4, np.nan)  # refused below with the value in the message
     if g.shape == (1,):
         g = np.array([0.0, 0.0, -g[0]])
@@ -308,20 +309,63 @@ def gravity_vector(gravity: float | Sequence[float]) -> np.ndarray:
     return g
 
 
+class CapturedStderr:
+    """What the C/C++ code wrote to file descriptor 2 inside a :func:`captured_stderr` block.
+
+    Attributes
+    ----------
+    text : str
+        The captured text (at most the last 64 KiB); empty until the block has ended, and
+        empty if file descriptor 2 could not be redirected.
+    """
+
+    def __init__(self) -> None:
+        self.text = ""
+
+
+#: Most bytes of captured C++ stderr kept (the end, where the parser's last reason is).
+_MAX_CAPTURED_BYTES = 65536
+
+
+@contextlib.contextmanager
+def captured_stderr() -> Iterator[CapturedStderr]:
+    """Capture file descriptor 2 (the C++ stderr of Pinocchio/urdfdom) instead of printing it.
+
+    fd 2 is ``dup2``-ed onto a temporary file for the duration of the block and restored
+    afterwards, also on error; read ``.text`` of the yielded object after the block. Nothing
+    captured is printed. The redirection is process-wide: whatever another thread writes to
+    fd 2 during the block is captured too, so keep the block short.
+
+    Yields
+    ------
+    CapturedStderr
+    """
+    import tempfile
+
+    captured = CapturedStderr()
+    with contextlib.suppress(AttributeError, OSError, ValueError):
+        sys.stderr.flush()  # Python's pending output goes where it was meant to go
+    try:
+        saved = os.dup(2)
+    except OSError:  # no fd 2 at all: nothing to capture
+        yield captured
+        return
+    try:
+        with tempfile.TemporaryFile() as tmp:
+            os.dup2(tmp.fileno(), 2)
+            try:
+                yield captured
+            finally:
+                os.dup2(saved, 2)
+                size = tmp.seek(0, os.SEEK_END)
+                tmp.seek(max(0, size - _MAX_CAPTURED_BYTES))
+                captured.text = tmp.read().decode("utf-8", errors="replace")
+    finally:
+        os.close(saved)
+
+
 @contextlib.contextmanager
 def quiet_stderr() -> Iterator[None]:
     """Silence the C++ parser's stderr; our own error says what went wrong."""
-    try:
-        fd = sys.stderr.fileno()
-    except (AttributeError, OSError, ValueError):
+    with captured_stderr():
         yield
-        return
-    sys.stderr.flush()
-    saved = os.dup(fd)
-    try:
-        with open(os.devnull, "w") as devnull:
-            os.dup2(devnull.fileno(), fd)
-            yield
-    finally:
-        os.dup2(saved, fd)
-        os.close(saved)

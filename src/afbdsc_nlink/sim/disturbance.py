@@ -7,9 +7,10 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
+from .._validate import number, vector
 from ..errors import InvalidInputError
 
-__all__ = ["Disturbance", "RememberLast", "SineDisturbance"]
+__all__ = ["CheckedDisturbance", "Disturbance", "RememberLast", "SineDisturbance"]
 
 Disturbance = Callable[[float], np.ndarray]
 
@@ -36,8 +37,9 @@ class SineDisturbance:
         phase: float | Sequence[float] = 0.0,
         n: int | None = None,
     ) -> None:
-        amp = np.atleast_1d(np.asarray(amplitude, dtype=float))
-        ph = np.atleast_1d(np.asarray(phase, dtype=float))
+        amp = vector("disturbance amplitude", amplitude)
+        ph = vector("disturbance phase", phase)
+        frequency = number("disturbance frequency", frequency, unit="rad/s")
         size = n if n is not None else max(amp.size, ph.size)
         if amp.size not in (1, size) or ph.size not in (1, size):
             raise InvalidInputError(
@@ -78,6 +80,43 @@ class RememberLast:
             self._d = self.fn(t)
             self._t = t
         return self._d
+
+    def __repr__(self) -> str:
+        return repr(self.fn)
+
+
+class CheckedDisturbance:
+    """A user's ``d(t)``, checked at every call: ``(n,)`` real and finite, or a clear error.
+
+    A disturbance that returns NaN is bad input, not a diverging closed loop: the error
+    names the disturbance and the time instead of reporting divergence one step later.
+    """
+
+    def __init__(self, fn: Disturbance, n: int) -> None:
+        self.fn = fn
+        self.n = n
+
+    def __call__(self, t: float) -> np.ndarray:
+        """``fn(t)`` as a float ``(n,)`` array."""
+        try:
+            raw = self.fn(t)
+        except TypeError as exc:
+            if "positional argument" in str(exc) or "takes" in str(exc):
+                raise InvalidInputError(
+                    f"disturbance must be a function of one argument t [s]: {exc}"
+                ) from exc
+            raise
+        d = np.asarray(raw)
+        if d.dtype.kind not in "iuf" or d.shape != (self.n,):
+            raise InvalidInputError(
+                f"disturbance(t) must return shape ({self.n},) of real numbers, got "
+                f"{d.shape} ({d.dtype}) at t = {t} s: {raw!r}"
+            )
+        if d.dtype.kind != "f" or d.dtype != np.float64:
+            d = d.astype(np.float64)
+        if not math.isfinite(d.dot(d)):
+            raise InvalidInputError(f"disturbance(t) returned a non-finite value {d} at t = {t} s")
+        return d
 
     def __repr__(self) -> str:
         return repr(self.fn)

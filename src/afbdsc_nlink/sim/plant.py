@@ -27,7 +27,7 @@ import numpy as np
 from .._validate import choice, vector
 from ..errors import InvalidInputError
 from ..model import NominalModel, ScaledModel
-from .disturbance import Disturbance, RememberLast, SineDisturbance
+from .disturbance import CheckedDisturbance, Disturbance, RememberLast, SineDisturbance
 from .integrators import RK4
 
 __all__ = ["Plant", "UncertainPlant"]
@@ -108,12 +108,7 @@ class UncertainPlant:
         self.disturbance = disturbance
         self.disturbance_level = disturbance_level
         if disturbance is not None:
-            d0 = np.asarray(disturbance(0.0))
-            if d0.dtype.kind not in "iuf" or d0.shape != (self._n,):
-                raise InvalidInputError(
-                    f"disturbance(t) must return shape ({self._n},) of real numbers, got "
-                    f"{d0.shape} ({d0.dtype}) at t = 0: {d0!r}"
-                )
+            CheckedDisturbance(disturbance, self._n)(0.0)  # the shape, type and arity, now
         self._integrator = RK4(self._n)
         self._x = np.zeros(2 * self._n)
         self._bind()
@@ -122,8 +117,13 @@ class UncertainPlant:
     def _bind(self) -> None:
         """Pick the acceleration for this configuration once (no branch per call)."""
         dist = self.disturbance
-        # A pure function of t (ours): evaluated once per distinct time.
-        self._dist: Any = RememberLast(dist) if isinstance(dist, SineDisturbance) else dist
+        # Ours is a pure, validated function of t: evaluated once per distinct time. A user's
+        # function is checked at every call (shape, type, finite), naming it when it fails.
+        self._dist: Any = (
+            RememberLast(dist)
+            if isinstance(dist, SineDisturbance)
+            else (None if dist is None else CheckedDisturbance(dist, self._n))
+        )
         truth = self.truth
         if dist is None:
             self._accel = self._free

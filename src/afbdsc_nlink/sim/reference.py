@@ -13,7 +13,7 @@ from collections.abc import Callable, Sequence
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .._validate import number
+from .._validate import number, vector
 from ..control import ReferenceSample
 from ..errors import InvalidInputError
 from ..fuzzy import Universe
@@ -55,20 +55,7 @@ class Reference:
 
 
 def _vector(name: str, value: ArrayLike, n: int | None) -> np.ndarray:
-    try:
-        arr = np.atleast_1d(np.asarray(value, dtype=float))
-    except (TypeError, ValueError) as exc:
-        raise InvalidInputError(f"{name} must be a number or numbers, got {value!r}") from exc
-    if arr.ndim != 1:
-        raise InvalidInputError(f"{name} must be a scalar or a 1-D array, got shape {arr.shape}")
-    if n is not None:
-        if arr.shape == (1,):
-            arr = np.full(n, arr[0])
-        elif arr.shape != (n,):
-            raise InvalidInputError(f"{name} must have shape ({n},), got {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        raise InvalidInputError(f"{name} must be finite, got {arr}")
-    return arr
+    return vector(name, value, n)
 
 
 class SineReference(Reference):

@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from .._validate import integer, number
+from .._validate import integer, number, vector
 from ..control import Controller, ReferenceSample
 from ..errors import DivergenceError, InvalidInputError
 from ..results import MetricsStream, TrackingResult
@@ -51,16 +51,21 @@ def plant_substeps(control_dt: float, plant_dt: float | None) -> int:
 
 
 def _state(
-    name: str, value: Sequence[float] | np.ndarray | None, default: np.ndarray
+    name: str, value: Sequence[float] | np.ndarray | None, default: np.ndarray, bound: float
 ) -> np.ndarray:
-    if value is None:
-        return np.array(default, dtype=float)
-    arr = np.asarray(value, dtype=float)
-    if arr.shape != default.shape:
-        raise InvalidInputError(f"{name} must have shape {default.shape}, got {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        raise InvalidInputError(f"{name} must be finite, got {arr}")
-    return arr.copy()
+    """An initial ``q0`` or ``dq0``: given or the reference's, finite and inside ``bound``."""
+    arr = (
+        np.array(default, dtype=float)
+        if value is None
+        else vector(name, value, default.shape[0], broadcast=False)
+    )
+    if np.max(np.abs(arr), initial=0.0) >= bound:
+        i = int(np.argmax(np.abs(arr)))
+        raise InvalidInputError(
+            f"{name}[{i}] = {arr[i]:g} is outside the divergence bound |{name}| < {bound:g}: "
+            "the run would be reported as diverged at t = 0 (raise divergence_bound if meant)"
+        )
+    return arr
 
 
 def _checked_block(
@@ -151,10 +156,8 @@ def simulate(
     h = dt / sub
     limit = None
     if torque_limit is not None:
-        limit = np.asarray(torque_limit, dtype=float)
-        if limit.shape == ():
-            limit = np.full(n, float(limit))
-        if limit.shape != (n,) or not np.all(limit > 0):
+        limit = vector("torque_limit", torque_limit, n)
+        if not np.all(limit > 0):
             raise InvalidInputError(
                 f"torque_limit must be {n} values > 0 N·m, got {np.asarray(torque_limit)}"
             )
@@ -162,9 +165,20 @@ def simulate(
     steps = int(round(duration / dt))
     if steps < 1:
         raise InvalidInputError(f"duration {duration} s is shorter than one period dt = {dt} s")
+    if progress is not None:
+        if not callable(progress):
+            raise InvalidInputError(
+                f"progress must be a callable f(fraction), got {type(progress).__name__}"
+            )
+        try:
+            progress(0.0)
+        except TypeError as exc:
+            raise InvalidInputError(
+                f"progress must be a function of one argument, the fraction done: {exc}"
+            ) from exc
     r0 = reference(0.0)
-    q = _state("q0", q0, np.asarray(r0.q, dtype=float))
-    dq = _state("dq0", dq0, np.asarray(r0.dq, dtype=float))
+    q = _state("q0", q0, np.asarray(r0.q, dtype=float), bound)
+    dq = _state("dq0", dq0, np.asarray(r0.dq, dtype=float), bound)
 
     kept = np.arange(0, steps + 1, log_every)
     if kept[-1] != steps:
@@ -199,7 +213,6 @@ def simulate(
     row = 0
     next_log = 0
     sat_k = None
-    zeros = np.zeros(n)
     for k0 in range(0, steps + 1, BLOCK):
         count = min(BLOCK, steps + 1 - k0)
         times = np.arange(k0, k0 + count) * dt
@@ -217,7 +230,7 @@ def simulate(
                     tau = law(t, q, dq, qd_j, DQDb[j], DDQDb[j])
                 else:
                     tau = controller.step(t, q, dq, ReferenceSample(qd_j, DQDb[j], DDQDb[j]))
-                sane = not math.isnan(tau.dot(zeros))  # 0·τ_i is NaN iff τ_i isn't finite
+                sane = math.isfinite(tau.dot(tau))  # τ·τ: inf or NaN iff a τ_i is, no warning
             if not sane:
                 stream.add(k0, Q_blk[:j] - QDb[:j], TAU_blk[:j], SAT_blk[:j])
                 meta["diverged_at"] = t
