@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import InvalidInputError
+from .outputs import check_file_target, write_text_atomic
 
 __all__ = ["add_parser", "run"]
 
@@ -45,7 +46,12 @@ def add_parser(sub: Any) -> None:
         ),
     )
     p.add_argument("--quick", action="store_true", help="tiny sizes (seconds, for CI)")
-    p.add_argument("--out", type=Path, default=Path("afbdsc-out/bench.json"), help="JSON file")
+    p.add_argument(
+        "--out",
+        type=Path,
+        default=Path("afbdsc-out/bench.json"),
+        help="JSON file (default afbdsc-out/bench.json), checked before the runs",
+    )
     p.add_argument(
         "--only",
         default="step,closed_loop,reference,memory",
@@ -113,6 +119,7 @@ def _verdicts(results: dict[str, list[dict]]) -> dict[str, Any]:
 def run(args: argparse.Namespace) -> int:
     """Run ``bench``; returns the exit status (0 even when a target is missed)."""
     wanted = [w.strip() for w in args.only.split(",") if w.strip()]
+    out = check_file_target(args.out, "--out")  # before the benchmarks, not after
     mods = _modules(args.benchmarks_dir)
     unknown = sorted(set(wanted) - set(mods))
     if unknown or not wanted:
@@ -137,7 +144,6 @@ def run(args: argparse.Namespace) -> int:
         "results": results,
         "targets": verdicts,
     }
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(json.dumps(doc, indent=2))
-    print(f"wrote {args.out}", file=sys.stderr)
+    write_text_atomic(out, json.dumps(doc, indent=2) + "\n")
+    print(f"wrote {out}", file=sys.stderr)
     return 0

@@ -14,7 +14,7 @@ from collections.abc import Sequence
 from .._version import __version__
 from ..errors import AfbdscError
 
-__all__ = ["main"]
+__all__ = ["main", "os_error_message"]
 
 #: Sub-command modules; each has ``add_parser(subparsers)`` and ``run(args) -> int``.
 COMMANDS = ("track", "reproduce", "bench")
@@ -43,9 +43,31 @@ def main(argv: Sequence[str] | None = None) -> int:
     except AfbdscError as exc:
         print(f"afbdsc-nlink {args.command}: error: {exc}", file=sys.stderr)
         return 2
+    except OSError as exc:  # a path or a resource of the machine, never a bug of ours
+        print(f"afbdsc-nlink {args.command}: error: {os_error_message(exc)}", file=sys.stderr)
+        return 2
+    except MemoryError:
+        print(
+            f"afbdsc-nlink {args.command}: error: out of memory; a shorter run (or, for "
+            "track, a larger --log-every) needs less",
+            file=sys.stderr,
+        )
+        return 2
     except KeyboardInterrupt:
         print(f"afbdsc-nlink {args.command}: interrupted", file=sys.stderr)
         return 130
+
+
+def os_error_message(exc: OSError) -> str:
+    """``exc`` on one line: the path(s) it concerns, then the system's reason."""
+    reason = exc.strerror or str(exc) or type(exc).__name__
+    if exc.filename is None:
+        text = reason
+    elif exc.filename2 is None:
+        text = f"{exc.filename}: {reason}"
+    else:
+        text = f"{exc.filename} -> {exc.filename2}: {reason}"
+    return " ".join(text.split())
 
 
 if __name__ == "__main__":  # pragma: no cover

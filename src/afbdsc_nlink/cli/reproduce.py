@@ -3,9 +3,13 @@
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from pathlib import Path
 from typing import Any
+
+from ..errors import InvalidInputError
+from .outputs import MANIFEST, RunFolder, check_log_fits
 
 __all__ = ["add_parser", "run"]
 
@@ -13,6 +17,9 @@ __all__ = ["add_parser", "run"]
 #: test checks they agree), here so that building the parser imports nothing heavy.
 PAPER_HORIZON = 20.0
 MODELS = ("printed", "physical")
+
+#: The animation ``reproduce`` writes into its folder.
+HTML_NAME = "fig4_two_link.html"
 
 
 def add_parser(sub: Any) -> None:
@@ -22,15 +29,31 @@ def add_parser(sub: Any) -> None:
         help="regenerate the paper's Figs. 4, 5 and 6 with metrics and an honest report",
         description=(
             "Run the paper preset (docs/protocol.md) on both plant models (printed, physical) for "
-            "every case (fig4 AFBDSC, fig5 BAFC, fig6a 40 %% model error, fig6b 40 %% and "
+            "every case (fig4 AFBDSC, fig5 BAFC, fig6a 40 % model error, fig6b 40 % and "
             "k1 = 200, the printed adaptation sign of E1), a smooth boundary-layer variant and "
             "two reruns nudged by 1e-12 rad that measure the sensitivity to rounding; "
             "write fig4.png, fig5.png, fig6a.png, fig6b.png, tracking_error.png, "
             "smooth_variant.png, metrics.json, smooth_variant.json, sensitivity.json, report.md, "
-            "runs/<model>/<case>.npz and fig4_two_link.html (if the viewer is installed) to --out."
+            "runs/<model>/<case>.npz and fig4_two_link.html (if the viewer is installed) to --out. "
+            "The folder is written aside and then replaces --out as a whole: an interrupted or "
+            "failed run leaves the previous outputs as they were."
         ),
     )
-    p.add_argument("--out", type=Path, default=Path("afbdsc-out/reproduce"), help="output folder")
+    p.add_argument(
+        "--out",
+        type=Path,
+        default=Path("afbdsc-out/reproduce"),
+        help=(
+            "output folder (default afbdsc-out/reproduce); a run replaces it as a whole and "
+            f"lists what it wrote in {MANIFEST}; a non-empty folder with other files is refused "
+            "unless --overwrite"
+        ),
+    )
+    p.add_argument(
+        "--overwrite",
+        action="store_true",
+        help="replace --out even if it holds files this tool did not write (they are deleted)",
+    )
     p.add_argument(
         "--horizon",
         type=float,
@@ -63,21 +86,57 @@ def add_parser(sub: Any) -> None:
     p.set_defaults(func=run)
 
 
+def _check_memory(horizon: float, runs: int, dt: float) -> None:
+    """Refuse a horizon whose logs (every run is kept for the figures) would not fit."""
+    samples = round(horizon / dt) + 2
+    per_sample = 8 * (5 * 2 + 3) + 2  # the two-link arm, saturation flags
+    need = float(runs) * samples * per_sample
+
+    def hint(factor: float) -> str:
+        return f"choose a --horizon of at most {horizon / factor:.4g} s"
+
+    check_log_fits(need, f"{runs} runs x {samples:,} samples x {per_sample} bytes", hint)
+
+
 def run(args: argparse.Namespace) -> int:
     """Run ``reproduce``; returns the exit status."""
-    from ..paper import reproduce
+    if not (math.isfinite(args.horizon) and args.horizon > 1.0):
+        raise InvalidInputError(
+            f"--horizon must be a finite number > 1 s (metrics start at 1 s), got {args.horizon:g}"
+        )
+    if args.workers is not None and args.workers < 1:
+        raise InvalidInputError(f"--workers must be an integer >= 1, got {args.workers}")
+    folder = RunFolder(
+        args.out,
+        "reproduce",
+        {k: v for k, v in vars(args).items() if k not in ("func", "command")},
+        overwrite=args.overwrite,
+    )
+
+    from ..paper import CASES as PAPER_CASES
+    from ..paper import PAPER_DT, SENSITIVITY_CASES, reproduce
 
     models = [m.strip() for m in args.models.split(",") if m.strip()]
-    report = reproduce(
-        args.out,
-        horizon=args.horizon,
-        models=models,
-        progress=not args.quiet,
-        workers=args.workers,
-        smooth=not args.no_smooth,
-        sensitivity=not args.no_sensitivity,
-        html=not args.no_html,
+    per_model = (
+        len(PAPER_CASES)
+        + (not args.no_smooth)
+        + (0 if args.no_sensitivity else len(SENSITIVITY_CASES))
     )
+    _check_memory(args.horizon, max(1, len(models)) * per_model, PAPER_DT)
+    with folder as out:
+        report = reproduce(
+            out,
+            horizon=args.horizon,
+            models=models,
+            progress=not args.quiet,
+            workers=args.workers,
+            smooth=not args.no_smooth,
+            sensitivity=not args.no_sensitivity,
+            html=not args.no_html,
+        )
+        if report.html is None:
+            # a viewer that failed half-way may have left part of a page
+            (out / HTML_NAME).unlink(missing_ok=True)
     print(f"{'claim':<6}" + "".join(f"{m:>12}" for m in report.models))
     for claim in ("C1", "C2", "C3", "C4", "E1"):
         cells = []
@@ -87,7 +146,7 @@ def run(args: argparse.Namespace) -> int:
     for note in report.notes:
         print(f"note: {note}", file=sys.stderr)
     print(
-        f"wrote {report.out_dir}/ (report.md, metrics.json, fig4/5/6a/6b.png, ...) in "
+        f"wrote {folder.out}/ (report.md, metrics.json, fig4/5/6a/6b.png, ...) in "
         f"{report.run_time_s:.1f} s",
         file=sys.stderr,
     )

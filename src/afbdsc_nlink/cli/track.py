@@ -4,11 +4,15 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
+import os
+import re
 import sys
 from pathlib import Path
 from typing import Any
 
 from ..errors import DivergenceError, InvalidInputError
+from .outputs import MANIFEST, RunFolder, atomic_file, check_file_target, check_log_fits
 
 #: The controllers' names (``control.CONTROLLERS``; a test checks they agree), here so that
 #: building the parser imports nothing heavy.
@@ -25,7 +29,9 @@ def add_parser(sub: Any) -> None:
         description=(
             "Track a sine per joint (about the middle of each joint's range) with one or several "
             "controllers on a possibly uncertain plant; write result_<controller>.npz, "
-            "metrics.json, tracking_<controller>.png and errors.png to --out."
+            "metrics.json, tracking_<controller>.png and errors.png to --out. The folder is "
+            "written aside and then replaces --out as a whole: an interrupted or failed run "
+            "leaves the previous outputs as they were."
         ),
     )
     p.add_argument(
@@ -76,11 +82,37 @@ def add_parser(sub: Any) -> None:
         default=None,
         help="saturate the torque at the URDF effort limits",
     )
-    p.add_argument("--log-every", type=int, default=1, help="keep every k-th sample")
-    p.add_argument("--out", type=Path, default=Path("afbdsc-out/track"), help="output folder")
+    p.add_argument(
+        "--log-every",
+        type=int,
+        default=1,
+        help="keep every k-th sample in the saved results (the metrics use every sample)",
+    )
+    p.add_argument(
+        "--out",
+        type=Path,
+        default=Path("afbdsc-out/track"),
+        help=(
+            "output folder (default afbdsc-out/track); a run replaces it as a whole and lists "
+            f"what it wrote in {MANIFEST}; a non-empty folder with other "
+            "files is refused unless --overwrite"
+        ),
+    )
+    p.add_argument(
+        "--overwrite",
+        action="store_true",
+        help="replace --out even if it holds files this tool did not write (they are deleted)",
+    )
     p.add_argument("--view", action="store_true", help="animate the AFBDSC run live in meshcat")
     p.add_argument(
-        "--html", type=Path, default=None, help="write the animation as one offline HTML file"
+        "--html",
+        default=None,
+        metavar="FILE",
+        help=(
+            "write the animation as one offline HTML file; a bare file name (no folder, e.g. "
+            "anim.html) goes into --out with the run's other outputs, a path with a folder "
+            "(./anim.html, /tmp/anim.html) is written there"
+        ),
     )
     p.set_defaults(func=run)
 
@@ -95,8 +127,139 @@ def _controllers(text: str) -> list[str]:
     return names
 
 
+def _check_numbers(args: argparse.Namespace) -> None:
+    """Refuse the numbers no run can use, naming the option (before anything is loaded)."""
+    for flag, value in (("--duration", args.duration), ("--dt", args.dt)):
+        if not (math.isfinite(value) and value > 0):
+            raise InvalidInputError(f"{flag} must be a finite number > 0 s, got {value:g}")
+    if args.log_every < 1:
+        raise InvalidInputError(f"--log-every must be an integer >= 1, got {args.log_every}")
+    if args.inertia_scale is not None and not (
+        math.isfinite(args.inertia_scale) and args.inertia_scale > 0
+    ):
+        raise InvalidInputError(
+            "--inertia-scale must be a finite number > 0 (the factor on every link inertia), "
+            f"got {args.inertia_scale:g}"
+        )
+    if args.payload is not None and not (math.isfinite(args.payload) and args.payload > 0):
+        raise InvalidInputError(f"--payload must be a finite mass > 0 kg, got {args.payload:g}")
+    if args.duration / args.dt > _MAX_STEPS:
+        raise InvalidInputError(
+            f"--duration {args.duration:g} s at --dt {args.dt:g} s is "
+            f"{args.duration / args.dt:.3g} control periods, more than {_MAX_STEPS:.3g}"
+        )
+
+
+#: The most control periods one run may count (far beyond any feasible run).
+_MAX_STEPS = 2.0**53
+
+
+def _check_memory(args: argparse.Namespace, n: int, runs: int) -> None:
+    """Refuse a horizon whose logs (all the controllers' results at once) would not fit."""
+    steps = round(args.duration / args.dt)
+    samples = steps // args.log_every + 2
+    per_sample = 8 * (5 * n + 3) + (n if args.torque_limit is not None else 0)
+    need = float(runs) * samples * per_sample
+
+    def hint(factor: float) -> str:
+        every = math.ceil(args.log_every * factor)
+        return (
+            f"keep fewer samples with --log-every {every} or more (the metrics still cover "
+            "every control sample), or a shorter --duration"
+        )
+
+    check_log_fits(
+        need,
+        f"{runs} controller(s) x {samples:,} samples x {per_sample} bytes for n = {n} joints",
+        hint,
+    )
+
+
+def _html_target(args: argparse.Namespace, folder: RunFolder) -> tuple[Path | None, Path | None]:
+    """Where ``--html`` goes: ``(path in the run's folder, None)`` or ``(None, path)``.
+
+    A bare file name (no folder part) or a path inside ``--out`` is part of the run's
+    folder; any other path is written on its own (atomically), checked here.
+    """
+    if args.html is None:
+        return None, None
+    text = str(args.html)
+    if not text or text.endswith(("/", os.sep)):
+        raise InvalidInputError(f"--html {text!r} must name a file, e.g. animation.html")
+    if os.path.dirname(text) == "":
+        inside: Path | None = Path(text)
+    else:
+        real = Path(os.path.realpath(text))
+        try:
+            inside = real.relative_to(folder.target)
+        except ValueError:
+            inside = None
+    if inside is not None:
+        if inside.as_posix() in (MANIFEST, "metrics.json", "errors.png") or re.fullmatch(
+            r"(result_.*\.npz|tracking_.*\.png)", inside.as_posix()
+        ):
+            raise InvalidInputError(
+                f"--html {text} would overwrite an output of the run ({inside}); choose "
+                "another name, e.g. animation.html"
+            )
+        if Path(os.path.realpath(folder.target / inside)).is_dir():
+            raise InvalidInputError(f"--html {text} is a folder, expected a file name")
+        return inside, None
+    return None, check_file_target(Path(text), "--html")
+
+
 def run(args: argparse.Namespace) -> int:
     """Run ``track``; returns the exit status (3 if a controller diverged)."""
+    names = _controllers(args.controller)
+    _check_numbers(args)
+    folder = RunFolder(
+        args.out,
+        "track",
+        {k: v for k, v in vars(args).items() if k not in ("func", "command")},
+        overwrite=args.overwrite,
+    )
+    html_inside, html_alone = _html_target(args, folder)
+    if args.view or args.html is not None:
+        from ..views.meshcat._imports import import_meshcat
+
+        import_meshcat()  # the viewer is missing: say so now, not after the runs
+    with folder as out:  # created now: a folder that cannot be written fails before the runs
+        done = _track_all(args, names, out, folder, html_inside, html_alone)
+    results, metrics, diverged, html_written, robot = done
+    _print_table({k: v for k, v in metrics.items() if k in results})
+    print(
+        f"wrote {folder.out}/ (metrics.json, errors.png, tracking_*.png, result_*.npz)",
+        file=sys.stderr,
+    )
+    if html_written is not None:
+        print(f"wrote the animation to {html_written}", file=sys.stderr)
+    if results and args.view:
+        from ..views.meshcat import animate
+
+        shown = results.get("afbdsc", next(iter(results.values())))
+        try:
+            animate(shown, robot, live=True)
+        except KeyboardInterrupt:
+            print("afbdsc-nlink track: interrupted; the meshcat server is stopped", file=sys.stderr)
+            return 130
+    if diverged:
+        print(f"afbdsc-nlink track: diverged: {', '.join(diverged)}", file=sys.stderr)
+        return 3
+    return 0
+
+
+def _track_all(
+    args: argparse.Namespace,
+    names: list[str],
+    out: Path,
+    folder: RunFolder,
+    html_inside: Path | None,
+    html_alone: Path | None,
+) -> tuple[dict[str, Any], dict[str, Any], list[str], Path | None, Any]:
+    """Run every controller and write the outputs into ``out`` (the run's new folder).
+
+    Returns ``(results, metrics, diverged, html_written, robot)``.
+    """
     from ..control import AfbdscSettings
     from ..model import Payload, load_robot
     from ..progress import progress_bar
@@ -104,7 +267,6 @@ def run(args: argparse.Namespace) -> int:
     from ..tracking import default_reference, track
     from ..views.plots import plot_errors, plot_tracking
 
-    names = _controllers(args.controller)
     robot = load_robot(args.robot)
     ref = default_reference(robot, args.amplitude, args.frequency)
     model_error: Any = args.model_error
@@ -116,8 +278,7 @@ def run(args: argparse.Namespace) -> int:
             1.0 if args.inertia_scale is None else args.inertia_scale, payload
         )
     settings = AfbdscSettings(structure=args.structure, robust=args.robust)
-    out: Path = args.out
-    out.mkdir(parents=True, exist_ok=True)
+    _check_memory(args, robot.n, len(names))
     print(f"robot {robot.name}: n = {robot.n} joints {robot.joint_names}", file=sys.stderr)
     results: dict[str, TrackingResult] = {}
     metrics: dict[str, Any] = {}
@@ -136,8 +297,8 @@ def run(args: argparse.Namespace) -> int:
             path = exc.result.save(out / f"result_{name}_partial.npz")
             print(
                 f"afbdsc-nlink track: {name} diverged at t = {exc.time:.4f} s; the "
-                f"{exc.result.t.size} samples computed are saved in {path}; the other "
-                "controllers go on",
+                f"{exc.result.t.size} samples computed are saved in {folder.final(path)}; "
+                "the other controllers go on",
                 file=sys.stderr,
             )
             diverged.append(name)
@@ -149,29 +310,21 @@ def run(args: argparse.Namespace) -> int:
         plot_tracking(res, out / f"tracking_{name}.png", title=f"{robot.name}: {name}")
     if results:
         plot_errors(results, out / "errors.png", title=f"{robot.name}: tracking error")
-    (out / "metrics.json").write_text(json.dumps(metrics, indent=2))
-    _print_table({k: v for k, v in metrics.items() if k in results})
-    print(f"wrote {out}/ (metrics.json, errors.png, tracking_*.png, result_*.npz)", file=sys.stderr)
-    if results and (args.view or args.html is not None):
+    (out / "metrics.json").write_text(json.dumps(metrics, indent=2), encoding="utf-8")
+    html_written: Path | None = None
+    if results and (html_inside is not None or html_alone is not None):
         from ..views.meshcat import animate
 
         shown = results.get("afbdsc", next(iter(results.values())))
-        if args.html is not None:
-            path = animate(shown, robot, html=args.html)
-            print(f"wrote the animation to {path}", file=sys.stderr)
-        if args.view:
-            try:
-                animate(shown, robot, live=True)
-            except KeyboardInterrupt:
-                print(
-                    "afbdsc-nlink track: interrupted; the meshcat server is stopped",
-                    file=sys.stderr,
-                )
-                return 130
-    if diverged:
-        print(f"afbdsc-nlink track: diverged: {', '.join(diverged)}", file=sys.stderr)
-        return 3
-    return 0
+        if html_inside is not None:
+            animate(shown, robot, html=out / html_inside)
+            html_written = folder.out / html_inside
+        else:
+            assert html_alone is not None
+            with atomic_file(html_alone) as tmp:
+                animate(shown, robot, html=tmp)
+            html_written = html_alone
+    return results, metrics, diverged, html_written, robot
 
 
 def _print_table(metrics: dict[str, Any]) -> None:

@@ -2,12 +2,17 @@
 
 from __future__ import annotations
 
+import contextlib
+import errno
 import json
 import math
 import os
+import secrets
+import zipfile
+import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import IO, Any
 
 import numpy as np
 
@@ -15,6 +20,17 @@ from ..errors import InvalidInputError
 from .metrics import compute_metrics, warn_empty_window
 
 __all__ = ["TrackingResult"]
+
+#: How a ``.npz`` (a zip archive) and a single ``.npy`` array start.
+_ZIP_MAGIC = b"PK"
+_NPY_MAGIC = b"\x93NUMPY"
+
+#: What numpy, zipfile and zlib raise on a truncated or corrupt archive (an encrypted
+#: member is a RuntimeError, an unknown compression a NotImplementedError).
+_READ_ERRORS = (
+    OSError, EOFError, ValueError, KeyError, zipfile.BadZipFile, zlib.error, RuntimeError,
+    NotImplementedError,
+)  # fmt: skip
 
 
 @dataclass
@@ -87,33 +103,119 @@ class TrackingResult:
         return self.metrics_at(1.0)
 
     def save(self, path: str | os.PathLike[str]) -> Path:
-        """Write every array and ``info`` to ``.npz``; :meth:`load` returns them bit for bit."""
+        """Write every array and ``info`` to ``.npz``; :meth:`load` returns them bit for bit.
+
+        The file is written to a temporary file in the same folder, then renamed into place:
+        a save that fails half-way (disk full, a file-size limit, Ctrl-C) leaves a previous
+        file of that name intact and removes the temporary file.
+
+        Returns
+        -------
+        Path
+            The file written (``.npz`` is appended when ``path`` has another suffix).
+
+        Raises
+        ------
+        InvalidInputError
+            An array holds no numbers (objects, text): :meth:`load` would refuse the file.
+        OSError
+            The file cannot be written; of the same class and ``errno`` as the operating
+            system's error, with ``filename`` the target path and a message that says so.
+        """
         p = Path(path)
         if p.suffix != ".npz":
             p = p.with_suffix(p.suffix + ".npz") if p.suffix else p.with_suffix(".npz")
-        p.parent.mkdir(parents=True, exist_ok=True)
-        arrays = {name: getattr(self, name) for name in self._ARRAYS}
+        arrays: dict[str, Any] = {name: getattr(self, name) for name in self._ARRAYS}
         if self.saturated is not None:
             arrays["saturated"] = self.saturated
+        for name, value in arrays.items():  # what load would refuse is not written
+            kind = np.asarray(value).dtype.kind
+            if kind not in ("b" if name == "saturated" else "fiu"):
+                raise InvalidInputError(
+                    f"cannot save the result to {p}: {name} must hold "
+                    f"{'booleans' if name == 'saturated' else 'real numbers'}, got dtype "
+                    f"{np.asarray(value).dtype}"
+                )
         if self.summary is not None:
             arrays["summary"] = np.array(json.dumps(self.summary))
-        np.savez(p, **arrays, info=np.array(json.dumps(self.info, default=_json_default)))
+        arrays["info"] = np.array(json.dumps(self.info, default=_json_default))
+        if p.is_dir():
+            raise IsADirectoryError(
+                errno.EISDIR, "cannot save a result: the path is a folder, expected a file", str(p)
+            )
+        tmp: Path | None = None
+        try:
+            p.parent.mkdir(parents=True, exist_ok=True)
+            tmp, f = _temp_file(p)
+            with f:
+                np.savez(f, **arrays)
+                f.flush()
+                os.fsync(f.fileno())
+            os.replace(tmp, p)
+            tmp = None
+        except OSError as exc:
+            raise _save_error(exc, p) from exc
+        finally:
+            if tmp is not None:
+                with contextlib.suppress(OSError):
+                    tmp.unlink()
         return p
 
     @classmethod
     def load(cls, path: str | os.PathLike[str]) -> TrackingResult:
-        """Read a result written by :meth:`save`."""
+        """Read a result written by :meth:`save`.
+
+        Only numbers and JSON text are read (never pickled objects), and the file is checked:
+        every array is there, with the shape that matches ``t`` and the other arrays.
+
+        Raises
+        ------
+        InvalidInputError
+            Naming the file and what is wrong: missing, a folder, empty, not an ``.npz``
+            archive (text, a single ``.npy`` array, random bytes), truncated or corrupt, a
+            missing or inconsistent array, ``info`` or ``summary`` that is not a JSON object.
+        """
         p = Path(path)
-        if not p.is_file():
+        if p.is_dir():
+            raise InvalidInputError(f"{p} is a folder, not a result file (.npz)")
+        if not p.exists():
             raise InvalidInputError(f"No result file {p}")
-        with np.load(p, allow_pickle=False) as data:
-            missing = [k for k in (*cls._ARRAYS, "info") if k not in data]
-            if missing:
-                raise InvalidInputError(f"{p} is not a TrackingResult file: missing {missing}")
-            arrays = {k: data[k] for k in cls._ARRAYS}
-            saturated = data["saturated"] if "saturated" in data else None
-            info = json.loads(str(data["info"]))
-            summary = json.loads(str(data["summary"])) if "summary" in data else None
+        if not p.is_file():
+            raise InvalidInputError(f"{p} is not a regular file, expected a result file (.npz)")
+        try:
+            with open(p, "rb") as f:
+                head = f.read(len(_NPY_MAGIC))
+        except OSError as exc:
+            raise InvalidInputError(
+                f"cannot read the result file {p}: {exc.strerror or exc}"
+            ) from exc
+        if not head.startswith(_ZIP_MAGIC):
+            raise InvalidInputError(_not_npz(p, head))
+        try:  # our own file object: numpy leaks the one it opens when the archive is bad
+            with open(p, "rb") as f, np.load(f, allow_pickle=False) as data:
+                keys = set(data.files)
+                missing = [k for k in (*cls._ARRAYS, "info") if k not in keys]
+                if missing:
+                    raise InvalidInputError(
+                        f"{p} is not a TrackingResult file: missing {missing} "
+                        f"(it holds {sorted(keys)})"
+                    )
+                arrays = {k: _member(p, data, k) for k in cls._ARRAYS}
+                saturated = _member(p, data, "saturated") if "saturated" in keys else None
+                info_text = _member(p, data, "info")
+                summary_text = _member(p, data, "summary") if "summary" in keys else None
+        except InvalidInputError:
+            raise
+        except _READ_ERRORS as exc:
+            raise InvalidInputError(_unreadable(p, "the archive", exc)) from exc
+        _check_arrays(p, arrays, saturated)
+        info = _json_object(p, "info", info_text)
+        summary = None if summary_text is None else _json_object(p, "summary", summary_text)
+        if isinstance(info.get("n"), int) and arrays["q"].shape[1] != info["n"]:
+            raise InvalidInputError(
+                f"{p} is inconsistent: q has {arrays['q'].shape[1]} columns but info says "
+                f"n = {info['n']} joints"
+            )
         return cls(**arrays, saturated=saturated, info=info, summary=summary)
 
     def truncated(self, count: int, summary: dict[str, Any] | None = None) -> TrackingResult:
@@ -146,3 +248,110 @@ def _json_default(obj: object) -> object:
     if isinstance(obj, Path):
         return str(obj)
     return repr(obj)
+
+
+def _save_error(exc: OSError, p: Path) -> OSError:
+    """``exc`` of the same class and errno, naming ``p`` and saying nothing was replaced."""
+    message = (
+        f"could not save the result ({exc.strerror or exc}); "
+        "a previous file of that name is left unchanged"
+    )
+    try:
+        return type(exc)(exc.errno, message, str(p))
+    except TypeError:  # an OSError subclass with a constructor of its own
+        return OSError(exc.errno, message, str(p))
+
+
+def _temp_file(target: Path) -> tuple[Path, IO[bytes]]:
+    """A new file ``.<name>.<random>.tmp`` next to ``target``, opened for writing.
+
+    Created with the permissions a plain ``open`` would give (mode 0o666 less the umask).
+    """
+    flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0)
+    while True:
+        tmp = target.with_name(f".{target.name}.{secrets.token_hex(4)}.tmp")
+        try:
+            fd = os.open(tmp, flags, 0o666)
+        except FileExistsError:
+            continue
+        return tmp, os.fdopen(fd, "wb")
+
+
+def _unreadable(p: Path, what: str, exc: BaseException) -> str:
+    """Why ``what`` of the file ``p`` cannot be read, from the error numpy or zipfile gave."""
+    text = str(exc).strip() or type(exc).__name__
+    if "pickle" in text.lower():  # numpy's message advises allow_pickle=True: never do that
+        return (
+            f"{p}: {what} holds Python objects (pickled data), which are never loaded; "
+            "a result file holds only numbers and JSON text"
+        )
+    return f"{p}: {what} cannot be read (a truncated or corrupt .npz archive?): {text}"
+
+
+def _not_npz(p: Path, head: bytes) -> str:
+    """Why a file that does not start like a zip archive is not a result file."""
+    if not head:
+        return f"{p} is empty (0 bytes), not a result file (.npz)"
+    if head.startswith(_NPY_MAGIC):
+        return f"{p} is a single numpy array (.npy), not a result file (.npz archive)"
+    try:
+        head.decode("utf-8")
+    except UnicodeDecodeError:
+        kind = "does not start like a zip archive"
+    else:
+        kind = "looks like a text file" if head.isascii() and head.strip() else "is not a zip"
+    return f"{p} is not a result file (.npz archive written by TrackingResult.save): it {kind}"
+
+
+def _member(p: Path, data: Any, key: str) -> np.ndarray:
+    """The array ``key`` of the archive; a member that fails to read names itself."""
+    try:
+        return np.asarray(data[key])
+    except _READ_ERRORS as exc:
+        raise InvalidInputError(_unreadable(p, f"the array {key!r}", exc)) from exc
+
+
+def _check_arrays(p: Path, arrays: dict[str, np.ndarray], saturated: np.ndarray | None) -> None:
+    """Every array has the shape ``(K,)`` or ``(K, n)`` of the others, and holds numbers."""
+    t = arrays["t"]
+    if t.ndim != 1:
+        raise InvalidInputError(f"{p} is inconsistent: t must be 1-D (K,), got shape {t.shape}")
+    k = t.shape[0]
+    q = arrays["q"]
+    if q.ndim != 2 or q.shape[0] != k or q.shape[1] < 1:
+        raise InvalidInputError(
+            f"{p} is inconsistent: q must have shape (K, n) with K = {k} rows like t, "
+            f"got shape {q.shape}"
+        )
+    n = q.shape[1]
+    for name, arr in (*arrays.items(), ("saturated", saturated)):
+        if arr is None:
+            continue
+        want = (k,) if name in ("t", "theta_norm") else (k, n)
+        if arr.shape != want:
+            raise InvalidInputError(
+                f"{p} is inconsistent: {name} must have shape {want} (K = {k} samples of t, "
+                f"n = {n} joints of q), got {arr.shape}"
+            )
+        kinds = "b" if name == "saturated" else "fiu"
+        if arr.dtype.kind not in kinds:
+            what = "booleans" if name == "saturated" else "real numbers"
+            raise InvalidInputError(
+                f"{p} is inconsistent: {name} must hold {what}, got dtype {arr.dtype}"
+            )
+
+
+def _json_object(p: Path, name: str, arr: np.ndarray) -> dict[str, Any]:
+    """The JSON object stored as the 0-d text array ``name``."""
+    if arr.shape != () or arr.dtype.kind != "U":
+        raise InvalidInputError(
+            f"{p}: {name} must be one JSON text, got an array of shape {arr.shape} "
+            f"and dtype {arr.dtype}"
+        )
+    try:
+        value = json.loads(str(arr))
+    except ValueError as exc:
+        raise InvalidInputError(f"{p}: {name} is not valid JSON ({exc})") from exc
+    if not isinstance(value, dict):
+        raise InvalidInputError(f"{p}: {name} must be a JSON object, got {type(value).__name__}")
+    return value
