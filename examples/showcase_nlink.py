@@ -5,7 +5,9 @@ at the flange, plus the paper's disturbance d = 0.5 sin 2t on every joint. The r
 sine per joint inside the joint limits (``default_reference``). All gains are the library's
 defaults: the paper's AFBDSC gains (its ``u`` is an acceleration, so they carry over to any
 arm), computed torque at ω_n = 10 rad/s, and PD + gravity with its gains scaled by the
-diagonal of M0(q0). Writes a metrics table and ``showcase_errors.png``.
+diagonal of M0(q0). Every run is done on both plants when MuJoCo is installed (the ``mujoco``
+extra): our RK4 on Pinocchio, and MuJoCo's model compiled from the same URDF. Writes a metrics
+table (worst-joint max |e| after 1 s per engine) and ``showcase_errors.png`` (our plant).
 
 Run: ``python examples/showcase_nlink.py [--duration 10] [--out afbdsc-out/showcase]``.
 """
@@ -13,6 +15,7 @@ Run: ``python examples/showcase_nlink.py [--duration 10] [--out afbdsc-out/showc
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import json
 from pathlib import Path
 
@@ -24,8 +27,10 @@ import numpy as np  # noqa: E402
 
 import afbdsc_nlink as A  # noqa: E402
 
-CONTROLLERS = ("afbdsc", "computed_torque", "pd_gravity")
-STYLE = {"afbdsc": "tab:red", "computed_torque": "tab:blue", "pd_gravity": "tab:gray"}
+CONTROLLERS = tuple(A.CONTROLLERS)
+STYLE = {"afbdsc": "tab:red", "bafc": "tab:orange", "computed_torque": "tab:blue",
+         "pd_gravity": "tab:gray"}  # fmt: skip
+ENGINES = ("pinocchio", "mujoco") if importlib.util.find_spec("mujoco") else ("pinocchio",)
 
 
 def run(duration: float, out: Path) -> dict:
@@ -38,11 +43,15 @@ def run(duration: float, out: Path) -> dict:
         ref = A.default_reference(robot)
         metrics[name] = {}
         for ctrl in CONTROLLERS:
-            res = A.track(robot, ref, duration, controller=ctrl, model_error=truth,
-                          disturbance=0.5)  # fmt: skip
-            metrics[name][ctrl] = res.metrics
-            err = np.linalg.norm(res.e, axis=1)
-            ax.semilogy(res.t, np.maximum(err, 1e-7), color=STYLE[ctrl], lw=1.0, label=ctrl)
+            metrics[name][ctrl] = {}
+            for engine in ENGINES:
+                res = A.track(robot, ref, duration, controller=ctrl, model_error=truth,
+                              disturbance=0.5, engine=engine)  # fmt: skip
+                metrics[name][ctrl][engine] = res.metrics
+                if engine == "pinocchio":
+                    err = np.linalg.norm(res.e, axis=1)
+                    ax.semilogy(res.t, np.maximum(err, 1e-7), color=STYLE[ctrl], lw=1.0,
+                                label=ctrl)  # fmt: skip
         ax.set_title(f"{name} (n = {robot.n}): inertias ×1.3, 2 kg payload, d = 0.5 sin 2t")
         ax.set_ylabel("‖q − q_d‖ [rad]")
         ax.grid(True, which="both", alpha=0.3)
@@ -56,13 +65,16 @@ def run(duration: float, out: Path) -> dict:
 
 
 def print_table(metrics: dict) -> None:
-    print(f"{'robot':>6} {'controller':>16} {'RMSE after 1 s':>15} {'max|e| after 1 s':>17} "
-          f"{'max|τ| [N·m]':>13}")  # fmt: skip
+    print("| robot | controller | RMSE after 1 s | " + " | ".join(
+        f"max \\|e\\| after 1 s, {e}" for e in ENGINES) + " | max \\|τ\\| [N·m] |")  # fmt: skip
+    print("|---|---|---|" + "---|" * len(ENGINES) + "---|")
     for robot, rows in metrics.items():
-        for ctrl, m in rows.items():
-            rmse, emax = max(m["rmse_after_1s"]), max(m["max_abs_error_after_1s"])
-            print(f"{robot:>6} {ctrl:>16} {rmse:15.2e} {emax:17.2e} {max(m['max_abs_tau']):13.1f}")
-    print("(worst joint; errors in rad)")
+        for ctrl, by_engine in rows.items():
+            m = by_engine["pinocchio"]
+            emax = " | ".join(f"{max(by_engine[e]['max_abs_error_after_1s']):.2e}" for e in ENGINES)
+            print(f"| {robot} | {ctrl} | {max(m['rmse_after_1s']):.2e} | {emax} | "
+                  f"{max(m['max_abs_tau']):.1f} |")  # fmt: skip
+    print("(worst joint; errors in rad; RMSE and max |τ| on our plant)")
 
 
 if __name__ == "__main__":

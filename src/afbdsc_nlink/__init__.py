@@ -74,6 +74,7 @@ if TYPE_CHECKING:
         reference_universes,
         simulate,
     )
+    from .sim.mujoco_plant import MujocoPlant
     from .tracking import track
     from .views.meshcat import animate
 
@@ -98,6 +99,7 @@ _WHERE = {
          "reference_universes", "simulate"),
         ".sim",
     ),
+    "MujocoPlant": ".sim.mujoco_plant",  # imports mujoco: the mujoco extra
     "track": ".tracking",
     "animate": ".views.meshcat",
 }  # fmt: skip
@@ -118,6 +120,7 @@ __all__ = [
     "InvalidInputError",
     "MinimumJerkReference",
     "MissingExtraError",
+    "MujocoPlant",
     "NominalModel",
     "PDGravity",
     "Payload",

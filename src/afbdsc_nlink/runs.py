@@ -23,12 +23,15 @@ import numpy as np
 from ._validate import choice, integer, number
 from .control import CONTROLLERS, AfbdscGains, AfbdscSettings, Controller, make_controller
 from .errors import DivergenceError, InvalidInputError
-from .model import NominalModel, load_robot
+from .model import NominalModel, Robot, load_robot
 from .results import TrackingResult
 from .sim import Plant, Reference, SineDisturbance, UncertainPlant, as_reference, simulate
 from .sim.reference import default_reference
 
-__all__ = ["ReferenceLimitWarning", "RunSpec", "build_plant", "run", "run_many"]
+__all__ = ["ENGINES", "ReferenceLimitWarning", "RunSpec", "build_plant", "run", "run_many"]
+
+#: The physics engines a run can build its plant with.
+ENGINES = ("pinocchio", "mujoco")
 
 #: Samples of the reference checked against the joint limits before a run.
 _LIMIT_CHECK_SAMPLES = 501
@@ -69,6 +72,11 @@ class RunSpec:
     disturbance_level : {"acceleration", "torque"}
     plant : Plant, optional
         A plant to drive instead of building one from ``model_error`` and ``disturbance``.
+    engine : {"pinocchio", "mujoco"}
+        The physics engine of the plant built from ``model_error`` and ``disturbance``:
+        ``pinocchio`` (:class:`~afbdsc_nlink.sim.UncertainPlant`, our RK4) or ``mujoco``
+        (:class:`~afbdsc_nlink.sim.mujoco_plant.MujocoPlant`, the ``mujoco`` extra: MuJoCo's
+        RK4 on a model compiled from the same URDF; needs a Robot, and ``δM = δh``).
     dt, plant_dt : float
         Control period and plant step [s] (default ``dt = 1 ms``, ``plant_dt = dt``).
     q0, dq0 : (n,), optional
@@ -107,6 +115,7 @@ class RunSpec:
     seed: int | None = None
     label: str = ""
     info: Mapping[str, Any] = field(default_factory=dict)
+    engine: Literal["pinocchio", "mujoco"] = "pinocchio"
 
     def __post_init__(self) -> None:
         number("duration", self.duration, minimum=0.0, unit="s")
@@ -115,6 +124,7 @@ class RunSpec:
         integer("log_every", self.log_every, minimum=1)
         number("t_settle", self.t_settle, minimum=0.0, strict=False, unit="s")
         choice("disturbance_level", self.disturbance_level, ("acceleration", "torque"))
+        choice("engine", self.engine, ENGINES)
         if self.seed is not None:
             integer("seed", self.seed)
         if not isinstance(self.controller, str | Controller):
@@ -131,6 +141,10 @@ class RunSpec:
         ):
             raise InvalidInputError(
                 "Give either plant= or model_error/disturbance (which build the plant), not both"
+            )
+        if self.plant is not None and self.engine != "pinocchio":
+            raise InvalidInputError(
+                f"Give either plant= or engine={self.engine!r} (which builds the plant), not both"
             )
         object.__setattr__(self, "controller_options", dict(self.controller_options))
         object.__setattr__(self, "info", dict(self.info))
@@ -178,6 +192,23 @@ def build_plant(
         "model_error must be None, δ (ΔM = δ M0, Δh = δ h0), a pair (δM, δh) or a true model "
         f"(e.g. robot.perturbed(1.3)), got {model_error!r}"
     )
+
+
+def _mujoco_plant(
+    model: NominalModel,
+    model_error: ModelError,
+    disturbance: DisturbanceSpec,
+    disturbance_level: Literal["acceleration", "torque"],
+) -> Plant:
+    """The MuJoCo plant of a run, its module (and MuJoCo) imported only now."""
+    from .sim.mujoco_plant import MujocoPlant  # MissingExtraError without the mujoco extra
+
+    if not isinstance(model, Robot):
+        raise InvalidInputError(
+            "engine='mujoco' compiles MuJoCo's model from the robot's URDF: it needs a Robot "
+            f"(load_robot), got {type(model).__name__}; use engine='pinocchio' for this model"
+        )
+    return MujocoPlant(model, model_error, disturbance, disturbance_level)
 
 
 def _check_reference(model: NominalModel, ref: Reference, duration: float) -> None:
@@ -248,7 +279,9 @@ def run(spec: RunSpec, *, progress: Callable[[float], None] | None = None) -> Tr
             f"({periods:.6g} periods)"
         )
     plant = spec.plant
-    if plant is None:
+    if plant is None and spec.engine == "mujoco":
+        plant = _mujoco_plant(model, spec.model_error, spec.disturbance, spec.disturbance_level)
+    elif plant is None:
         plant = build_plant(model, spec.model_error, spec.disturbance, spec.disturbance_level)
     elif not all(callable(getattr(type(plant), m, None)) for m in ("reset", "step")) or not (
         hasattr(type(plant), "state") and hasattr(plant, "n")
@@ -275,6 +308,7 @@ def run(spec: RunSpec, *, progress: Callable[[float], None] | None = None) -> Tr
         "model_error": repr(spec.model_error),
         "disturbance": repr(getattr(plant, "disturbance", spec.disturbance)),
         "disturbance_level": spec.disturbance_level,
+        "engine": spec.engine if spec.plant is None else f"plant: {type(plant).__name__}",
     }
     info.update({k: v for k, v in ctrl.describe().items() if k != "controller"})
     if spec.seed is not None:

@@ -48,6 +48,7 @@ def track(
     log_every: int = 1,
     progress: Callable[[float], None] | None = None,
     plant: Plant | None = None,
+    engine: Literal["pinocchio", "mujoco"] = "pinocchio",
 ) -> TrackingResult:
     """Track ``q_d`` with a controller on a (possibly uncertain) plant; return the result.
 
@@ -89,6 +90,10 @@ def track(
     plant : Plant, optional
         Drive this plant (another engine, a plant of your own) instead of building one from
         ``model_error`` and ``disturbance``.
+    engine : {"pinocchio", "mujoco"}
+        The physics engine of the plant built from ``model_error`` and ``disturbance``:
+        ``pinocchio`` (our RK4, default) or ``mujoco`` (MuJoCo's RK4 on the same URDF; the
+        ``mujoco`` extra, ``pip install "afbdsc-nlink[mujoco]"``).
 
     Returns
     -------
@@ -105,7 +110,7 @@ def track(
             robot=robot, reference=q_d, duration=duration, controller=controller, gains=gains,
             settings=settings, model_error=model_error, disturbance=disturbance,
             disturbance_level=disturbance_level, plant=plant, dt=dt, plant_dt=plant_dt, q0=q0,
-            dq0=dq0, torque_limit=torque_limit, log_every=log_every,
+            dq0=dq0, torque_limit=torque_limit, log_every=log_every, engine=engine,
         ),
         progress=progress,
     )  # fmt: skip

@@ -41,7 +41,7 @@ def add_parser(sub: Any) -> None:
         description=(
             "Time the AFBDSC step for n = 2 .. 30 against Pinocchio's crba + nonLinearEffects, "
             "the 1 kHz closed loop of the two-link arm, UR5 and Panda, a plain q_d(t) function "
-            "against a SineReference, a plain numpy + "
+            "against a SineReference, Panda on our plant and on MuJoCo, a plain numpy + "
             "Pinocchio implementation of the same workload, and the memory of a 600 s run."
         ),
     )
@@ -54,8 +54,8 @@ def add_parser(sub: Any) -> None:
     )
     p.add_argument(
         "--only",
-        default="step,closed_loop,reference,memory",
-        help="comma-separated subset of step, closed_loop, reference, memory",
+        default="step,closed_loop,reference,engines,memory",
+        help="comma-separated subset of step, closed_loop, reference, engines, memory",
     )
     p.add_argument(
         "--benchmarks-dir", type=Path, default=_DEFAULT_DIR, help="the benchmarks/ folder"
@@ -75,6 +75,7 @@ def _modules(folder: Path) -> dict[str, Any]:
         "step": importlib.import_module("bench_step"),
         "closed_loop": importlib.import_module("bench_closed_loop"),
         "reference": importlib.import_module("bench_reference"),
+        "engines": importlib.import_module("bench_engines"),
         "memory": importlib.import_module("bench_memory"),
     }
 

@@ -77,6 +77,13 @@ def add_parser(sub: Any) -> None:
     p.add_argument("--structure", choices=("auto", "coupled", "per_joint"), default="auto")
     p.add_argument("--robust", choices=("sign", "tanh", "sat"), default="sign")
     p.add_argument(
+        "--engine",
+        choices=("pinocchio", "mujoco"),
+        default="pinocchio",
+        help="the plant: our RK4 on Pinocchio (default) or MuJoCo compiled from the same URDF "
+        '(needs pip install "afbdsc-nlink[mujoco]")',
+    )
+    p.add_argument(
         "--torque-limit",
         choices=("urdf",),
         default=None,
@@ -291,7 +298,8 @@ def _track_all(
             res = track(
                 robot, ref, args.duration, controller=name, model_error=model_error,
                 disturbance=args.disturbance, dt=args.dt, torque_limit=args.torque_limit,
-                log_every=args.log_every, progress=progress_bar(f"{name:>16}"), **kwargs,
+                log_every=args.log_every, progress=progress_bar(f"{name:>16}"),
+                engine=args.engine, **kwargs,
             )  # fmt: skip
         except DivergenceError as exc:
             path = exc.result.save(out / f"result_{name}_partial.npz")

@@ -144,6 +144,17 @@ class Robot:
         return np.array(self.model.velocityLimit, dtype=float)
 
     @property
+    def locked_positions(self) -> dict[str, float]:
+        """Position of each locked joint [rad or m], by name (0, neutral, if not recorded)."""
+        full, q_lock = self._full_model, self._locked_q
+        if full is None or q_lock is None:
+            return dict.fromkeys(self.locked_joints, 0.0)
+        q = np.asarray(q_lock, dtype=float)
+        return {
+            name: float(q[full.joints[full.getJointId(name)].idx_q]) for name in self.locked_joints
+        }
+
+    @property
     def gravity(self) -> np.ndarray:
         """Gravity vector of the world, ``(3,)`` [m/s²]."""
         return np.array(self.model.gravity.linear, dtype=float)
@@ -271,6 +282,9 @@ class Robot:
             package_dirs=self.package_dirs,
             visual_model=self.visual_model,
             locked_joints=self.locked_joints,
+            _full_model=self._full_model,
+            _locked_ids=self._locked_ids,
+            _locked_q=self._locked_q,
         )
 
     # --- visuals ----------------------------------------------------------------------

@@ -1,4 +1,8 @@
-"""The simulation layer: references, disturbances, the plant protocol, integrators, the loop."""
+"""The simulation layer: references, disturbances, the plant protocol, integrators, the loop.
+
+``sim.mujoco_plant`` (``MujocoPlant``, MuJoCo as the plant) is not imported here: it imports
+``mujoco``, the ``mujoco`` extra; ``run`` imports it for ``engine="mujoco"``.
+"""
 
 from .disturbance import Disturbance, SineDisturbance
 from .integrators import RK4
