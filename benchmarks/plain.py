@@ -45,7 +45,7 @@ class PlainAFBDSC:
         out = []
         for xi in x:
             z = -(((xi - CENTRES) / WIDTH) ** 2)
-            mu = np.exp(z - np.max(z))  # stable, as SPEC section 1 asks
+            mu = np.exp(z - np.max(z))  # stable (docs/method.md)
             out.append(mu / np.sum(mu))
         return out
 

@@ -77,3 +77,57 @@ def test_a_bad_run_input_is_refused_as_bad_input(run, culprit, two_link):
 def test_a_disturbance_nan_in_the_paper_preset_is_named_with_its_time(two_link):
     with pytest.raises(A.InvalidInputError, match=r"at t = 0\.02\d* s"):
         A.track(two_link, REF2, 0.1, disturbance=nan_after(0.02))
+
+
+class _ShortReference(A.Reference):
+    n = 2
+
+    def __call__(self, t):
+        return A.ReferenceSample(np.zeros(3), np.zeros(3), np.zeros(3))
+
+
+class _BadStatePlant:
+    n = 2
+    state = np.zeros(3)
+
+    def reset(self, q0, dq0):
+        pass
+
+    def step(self, t, tau, dt):
+        pass
+
+
+MORE = [
+    ("inputs-of-mixed-lengths",
+     lambda r: A.AFBDSC(r).step(0.0, [0.1, 0.2, 0.3], [0.0], (np.zeros(2),) * 3),
+     "q must be 2 real numbers"),
+    ("unknown-baseline-option", lambda r: A.make_controller("computed_torque", r, kq=1.0),
+     "'kq'"),
+    ("option-for-the-afbdsc", lambda r: A.make_controller("afbdsc", r, kp=1.0), "'kp'"),
+    ("baseline-on-a-string", lambda r: A.ComputedTorque("two_link"), "model must be a"),
+    ("leakage-beyond-1-over-dt",
+     lambda r: A.AFBDSC(r, settings=A.AfbdscSettings(leakage=2000.0)), "leakage"),
+    ("plant-state-of-the-wrong-size",
+     lambda r: A.track(r, REF2, 0.1, plant=_BadStatePlant()), "_BadStatePlant.state"),
+    ("t-settle-nan", lambda r: A.simulate(A.UncertainPlant(r), A.ComputedTorque(r), REF2, 0.1,
+                                          t_settle=float("nan")), "t_settle"),
+    ("reference-of-the-wrong-size", lambda r: A.track(r, _ShortReference(), 0.1),
+     "_ShortReference"),
+    ("locked-joints-as-a-string",
+     lambda r: A.load_robot("panda", locked_joints="panda_finger_joint1"), "locked_joints"),
+    ("locked-configuration-strings",
+     lambda r: A.load_robot("two_link", locked_joints=["joint2"], locked_configuration="ab"),
+     "locked_configuration"),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize(("run", "culprit"), [c[1:] for c in MORE], ids=[c[0] for c in MORE])
+def test_more_bad_inputs_found_in_review(run, culprit, two_link):
+    with pytest.raises(A.InvalidInputError) as info:
+        run(two_link)
+    assert culprit in str(info.value), str(info.value)
+
+
+def test_a_model_without_limits_gets_a_default_reference_without_warnings():
+    res = A.run(A.RunSpec(A.PrintedTwoLink(), None, 1.2))
+    assert np.all(np.isfinite(res.q))

@@ -41,7 +41,7 @@ def test_adaptation_moves_theta_along_plus_s_psi(two_link):
 
 
 def test_printed_adaptation_sign_does_clearly_worse_on_printed_model():
-    # SPEC E1: with θ̇ = −Γ⁻¹ s ψ the weights grow without bound and tracking is lost.
+    # Erratum E1 (docs/errata.md): with θ̇ = −Γ⁻¹ s ψ the weights grow and tracking is lost.
     model = A.PrintedTwoLink()
     good = paper_track(model, duration=20.0).metrics
     bad = paper_track(model, duration=20.0,

@@ -22,7 +22,7 @@ import numpy as np
 
 from ._validate import choice, integer, number
 from .control import CONTROLLERS, AfbdscGains, AfbdscSettings, Controller, make_controller
-from .errors import DivergenceError, InvalidInputError
+from .errors import AfbdscWarning, DivergenceError, InvalidInputError
 from .model import NominalModel, Robot, load_robot
 from .results import TrackingResult
 from .sim import Plant, Reference, SineDisturbance, UncertainPlant, as_reference, simulate
@@ -40,7 +40,7 @@ ModelError = float | tuple[float, float] | NominalModel | None
 DisturbanceSpec = float | Callable[[float], np.ndarray] | None
 
 
-class ReferenceLimitWarning(UserWarning):
+class ReferenceLimitWarning(AfbdscWarning):
     """The reference leaves a joint's position limits."""
 
 
@@ -229,8 +229,9 @@ def _check_reference(model: NominalModel, ref: Reference, duration: float) -> No
                 f"The reference is not finite at t = {times[k]:.3f} s: {label} of joint "
                 f"{names[i]!r} is {arr[k, i]}"
             )
-    lower, upper = np.asarray(model.lower), np.asarray(model.upper)
-    outside = (q < lower) | (q > upper)
+    lower, upper = np.asarray(model.lower, float), np.asarray(model.upper, float)
+    limited = upper > lower  # a <limit> without lower/upper reads 0..0: no position limit
+    outside = limited & ((q < lower) | (q > upper))
     if outside.any():
         k, i = (int(v) for v in np.argwhere(outside)[0])
         warnings.warn(
@@ -259,8 +260,10 @@ def run(spec: RunSpec, *, progress: Callable[[float], None] | None = None) -> Tr
     ctrl_spec = spec.controller
     if isinstance(ctrl_spec, Controller):
         ctrl = ctrl_spec
-        if spec.gains is not None or spec.settings is not None:
-            raise InvalidInputError("Pass gains and settings to the controller object itself")
+        if spec.gains is not None or spec.settings is not None or spec.controller_options:
+            raise InvalidInputError(
+                "Pass gains, settings and options to the controller object itself"
+            )
         if spec.dt is not None and not math.isclose(ctrl.dt, spec.dt):
             raise InvalidInputError(f"controller.dt = {ctrl.dt} s differs from dt = {spec.dt} s")
         if ctrl.n != n:

@@ -49,6 +49,8 @@ def track(
     progress: Callable[[float], None] | None = None,
     plant: Plant | None = None,
     engine: Literal["pinocchio", "mujoco"] = "pinocchio",
+    controller_options: dict[str, Any] | None = None,
+    t_settle: float = 1.0,
 ) -> TrackingResult:
     """Track ``q_d`` with a controller on a (possibly uncertain) plant; return the result.
 
@@ -94,6 +96,10 @@ def track(
         The physics engine of the plant built from ``model_error`` and ``disturbance``:
         ``pinocchio`` (our RK4, default) or ``mujoco`` (MuJoCo's RK4 on the same URDF; the
         ``mujoco`` extra, ``pip install "afbdsc-nlink[mujoco]"``).
+    controller_options : dict, optional
+        Options of a baseline controller by name (``kp``, ``kd``).
+    t_settle : float
+        Start of the metrics window [s] (default 1 s; the keys say ``after_1s``).
 
     Returns
     -------
@@ -111,6 +117,7 @@ def track(
             settings=settings, model_error=model_error, disturbance=disturbance,
             disturbance_level=disturbance_level, plant=plant, dt=dt, plant_dt=plant_dt, q0=q0,
             dq0=dq0, torque_limit=torque_limit, log_every=log_every, engine=engine,
+            controller_options=controller_options or {}, t_settle=t_settle,
         ),
         progress=progress,
     )  # fmt: skip

@@ -94,6 +94,11 @@ class AFBDSC(Controller):
                 f"tau_f = {g.tau_f} s is shorter than the control period dt = {dt} s; the "
                 "forward-Euler DSC filter needs tau_f >= dt"
             )
+        if dt * s.leakage >= 1.0:
+            raise InvalidInputError(
+                f"leakage = {s.leakage} 1/s with dt = {dt} s: the forward-Euler decay "
+                f"1 − dt·leakage = {1 - dt * s.leakage:g} must stay > 0 (leakage < 1/dt)"
+            )
         structure: Structure = (
             ("coupled" if n <= 2 else "per_joint") if s.structure == "auto" else s.structure
         )
@@ -161,18 +166,18 @@ class AFBDSC(Controller):
 
     @property
     def alpha(self) -> np.ndarray:
-        """DSC filter state α ``(n,)`` [rad/s] (BAFC: the last x̄₂)."""
-        return self.state.alpha
+        """DSC filter state α ``(n,)`` [rad/s] (BAFC: the last x̄₂), read-only."""
+        return _read_only(self.state.alpha)
 
     @property
     def s(self) -> np.ndarray:
-        """Surface ``s = q̇ − α`` of the last sample ``(n,)`` [rad/s]."""
-        return self.state.s
+        """Surface ``s = q̇ − α`` of the last sample ``(n,)`` [rad/s], read-only."""
+        return _read_only(self.state.s)
 
     @property
     def u(self) -> np.ndarray:
-        """Control input ``u`` of the last sample ``(n,)`` [rad/s²]."""
-        return self.state.u
+        """Control input ``u`` of the last sample ``(n,)`` [rad/s²], read-only."""
+        return _read_only(self.state.u)
 
     @property
     def structure(self) -> Structure:
@@ -266,3 +271,9 @@ class BAFC(AFBDSC):
 
     name: ClassVar[str] = "bafc"
     filtered: ClassVar[bool] = False
+
+
+def _read_only(a: np.ndarray) -> np.ndarray:
+    view = a.view()
+    view.setflags(write=False)
+    return view

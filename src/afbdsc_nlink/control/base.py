@@ -24,7 +24,7 @@ from .._validate import number
 from ..errors import InvalidInputError
 from ..model import NominalModel
 
-__all__ = ["Controller", "ReferenceSample", "check_dt"]
+__all__ = ["Controller", "ReferenceSample", "check_dt", "check_model"]
 
 
 class ReferenceSample(NamedTuple):
@@ -36,6 +36,17 @@ class ReferenceSample(NamedTuple):
 
 
 _LABELS = ("q", "dq", "q_d", "dq_d", "ddq_d")
+_F64 = np.dtype(np.float64)
+
+
+def check_model(name: str, model: Any) -> NominalModel:
+    """``model`` if it is a :class:`~afbdsc_nlink.model.NominalModel`, else a clear error."""
+    if not isinstance(model, NominalModel):
+        raise InvalidInputError(
+            f"{name}: model must be a NominalModel (e.g. load_robot(...)), got "
+            f"{type(model).__name__}"
+        )
+    return model
 
 
 def check_dt(dt: Any) -> float:
@@ -56,7 +67,7 @@ class Controller(ABC):
     n: int
     dt: float
     model: NominalModel
-    _shape5: tuple[int] | None = None  # (5n,): the stacked inputs, known after one check
+    _shape1: tuple[int] | None = None  # (n,), set by the first (slow) check
 
     @abstractmethod
     def reset(self) -> None:
@@ -72,17 +83,36 @@ class Controller(ABC):
         controller's state is left as it was. The check is one concatenation and one dot
         product (``x·x`` is inf or NaN iff some ``x_i`` is).
         """
+        x: np.ndarray | None = None
+        q_d: Any
+        dq_d: Any
+        ddq_d: Any
         try:
             q_d, dq_d, ddq_d = reference
-            x = np.concatenate((q, dq, q_d, dq_d, ddq_d))
         except (TypeError, ValueError):
-            x = None
-        if (
-            x is None
-            or x.shape != self._shape5
-            or x.dtype != np.float64
-            or not math.isfinite(x.dot(x))  # inf or NaN iff an x_i is (and no FP warning)
+            q_d = dq_d = ddq_d = None
+        s1, f8, nd = self._shape1, _F64, np.ndarray
+        if (  # the fast path: five float64 (n,) arrays (anything else takes the slow one)
+            type(q) is nd
+            and type(dq) is nd
+            and type(q_d) is nd
+            and type(dq_d) is nd
+            and type(ddq_d) is nd
+            and q.shape == s1
+            and dq.shape == s1
+            and q_d.shape == s1
+            and dq_d.shape == s1
+            and ddq_d.shape == s1
+            and q.dtype is f8
+            and dq.dtype is f8
+            and q_d.dtype is f8
+            and dq_d.dtype is f8
+            and ddq_d.dtype is f8
         ):
+            x = np.concatenate((q, dq, q_d, dq_d, ddq_d))
+            if not math.isfinite(x.dot(x)):  # inf or NaN iff an x_i is (no FP warning)
+                x = None
+        if x is None:
             x = self._checked(q, dq, reference)
         n = self.n
         return self.torque(t, x[:n], x[n : 2 * n], x[2 * n : 3 * n], x[3 * n : 4 * n], x[4 * n :])
@@ -110,18 +140,17 @@ class Controller(ABC):
     def _checked(self, q: Any, dq: Any, reference: Any) -> np.ndarray:
         """The slow path of :meth:`step`: ``[q, q̇, q_d, q̇_d, q̈_d]`` as floats, or a clear error."""
         n = self.n
-        self._shape5 = (5 * n,)
+        self._shape1 = (n,)
         try:
-            q_d, dq_d, ddq_d = reference
-            x = np.concatenate((q, dq, q_d, dq_d, ddq_d))
+            parts = [np.asarray(v) for v in (q, dq, *reference)]
         except (TypeError, ValueError):
-            x = None
-        if x is None or x.shape != (5 * n,) or x.dtype.kind not in "fiu":
+            parts = []
+        if len(parts) != 5 or any(
+            p.shape != (n,) or p.dtype.kind not in "fiu" or not np.all(np.isfinite(p))
+            for p in parts
+        ):
             self._refuse(q, dq, reference)
-        x = np.asarray(x, dtype=np.float64)
-        if not np.all(np.isfinite(x)):
-            self._refuse(q, dq, reference)
-        return x
+        return np.concatenate(parts).astype(np.float64, copy=False)
 
     def _refuse(self, q: Any, dq: Any, reference: Any) -> None:
         n = self.n

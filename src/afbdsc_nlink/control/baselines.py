@@ -8,7 +8,7 @@ import numpy as np
 
 from .._validate import per_joint
 from ..model import NominalModel
-from .base import Controller, check_dt
+from .base import Controller, check_dt, check_model
 from .gains import GainValue, gain_tuple
 
 __all__ = ["ComputedTorque", "PDGravity"]
@@ -35,7 +35,7 @@ class ComputedTorque(Controller):
         kd: GainValue = 20.0,
         dt: float = 1e-3,
     ) -> None:
-        self.model = model
+        self.model = check_model(self.name, model)
         self.n = int(model.n)
         self.dt = check_dt(dt)
         self.kp = per_joint("kp", gain_tuple("kp", kp, allow_zero=False), self.n)
@@ -87,7 +87,7 @@ class PDGravity(Controller):
         kd: GainValue | None = None,
         dt: float = 1e-3,
     ) -> None:
-        self.model = model
+        self.model = check_model(self.name, model)
         self.n = int(model.n)
         self.dt = check_dt(dt)
         self._kp_given = (

@@ -28,7 +28,12 @@ def _adaptive(cls: type[AFBDSC]) -> Factory:
         dt: float,
         gains: AfbdscGains | None = None,
         settings: AfbdscSettings | None = None,
+        **options: Any,
     ) -> Controller:
+        if options:
+            raise InvalidInputError(
+                f"{cls.name} takes gains= and settings=, not options {sorted(options)}"
+            )
         return cls(model, gains, settings, dt)
 
     build.__doc__ = f"{cls.__name__}(model, gains, settings, dt)"
@@ -46,6 +51,11 @@ def _baseline(cls: type[ComputedTorque] | type[PDGravity]) -> Factory:
         if gains is not None or settings is not None:
             raise InvalidInputError(
                 f"gains and settings are AFBDSC/BAFC options, not {cls.name!r}'s"
+            )
+        unknown = sorted(set(options) - {"kp", "kd"})
+        if unknown:
+            raise InvalidInputError(
+                f"{cls.name} has no option(s) {unknown}; its options are ['kd', 'kp']"
             )
         return cls(model, dt=dt, **options)
 

@@ -150,6 +150,10 @@ def adapt(theta: np.ndarray, rates: np.ndarray, psi: np.ndarray, structure: Stru
 
 def project(theta: np.ndarray, theta_max: float) -> None:
     """Scale every weight row ``θ^k_i`` back onto the ball of radius ``theta_max``, in place."""
+    if not theta.flags.c_contiguous:  # a slice of a batch: no flat view to scale in place
+        norms = np.sqrt(np.einsum("...j,...j->...", theta, theta))
+        theta *= np.where(norms > theta_max, theta_max / np.maximum(norms, 1e-300), 1.0)[..., None]
+        return
     rows = theta.reshape(-1, theta.shape[-1])  # a view: theta is contiguous
     norms = np.sqrt(np.einsum("ij,ij->i", rows, rows))
     over = norms > theta_max

@@ -25,6 +25,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
+from .._validate import vector
 from ..errors import InvalidInputError, RobotLoadError
 from .robot import Robot, captured_stderr, gravity_vector
 
@@ -125,6 +126,11 @@ def load_robot(
     """
     name, urdf, pkg_dirs, default_locked = _resolve_source(source)
     pkg_dirs = [*pkg_dirs, *map(str, package_dirs)]
+    if isinstance(locked_joints, str | bytes):
+        raise InvalidInputError(
+            f"locked_joints must be a sequence of joint names, got the string {locked_joints!r} "
+            f"(write locked_joints=[{locked_joints!r}])"
+        )
     lock = tuple(default_locked if locked_joints is None else locked_joints)
     _check_urdf_text(urdf, set(lock))
     full_model = _build_model(urdf)
@@ -139,7 +145,7 @@ def load_robot(
                 f"Cannot lock joints {unknown}: robot {name!r} has joints {names}"
             )
         if locked_configuration is not None:
-            q_lock = np.asarray(locked_configuration, dtype=float)
+            q_lock = vector("locked_configuration", locked_configuration, broadcast=False)
             if q_lock.shape != (full_model.nq,):
                 raise InvalidInputError(
                     f"locked_configuration must have shape ({full_model.nq},), got {q_lock.shape}"

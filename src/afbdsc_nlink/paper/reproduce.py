@@ -78,8 +78,8 @@ def reproduce(
     smooth : bool
         Also run the boundary-layer variant :data:`SMOOTH_CASE`.
     html : bool
-        Write the fig4 physical run as ``fig4_two_link.html`` when ``afbdsc_nlink.viz`` and
-        meshcat are importable.
+        Write the fig4 physical run as ``fig4_two_link.html`` when meshcat is importable
+        (the ``viz`` extra; ``afbdsc_nlink.views.meshcat``).
     figures : bool
         Draw the PNG figures (False: numbers, runs and report only).
     sensitivity : bool

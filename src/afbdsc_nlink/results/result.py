@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import copy
 import errno
 import json
 import math
@@ -94,11 +95,18 @@ class TrackingResult:
 
     @property
     def metrics(self) -> dict[str, Any]:
-        """The metrics of window t >= 1 s over every control sample (``docs/protocol.md``)."""
+        """The metrics over every control sample (``docs/protocol.md``), a copy.
+
+        The window is the run's ``t_settle`` (1 s unless the run chose another; the keys say
+        which: ``rmse_after_1s``). A run that ended before its window gives NaN there and a
+        :class:`~afbdsc_nlink.errors.ShortRunWarning`.
+        """
         if self.summary is not None:
-            summary = dict(self.summary)
-            if any(math.isnan(v) for v in summary.get("rmse_after_1s", [])):
-                warn_empty_window(1.0, float(self.t[-1]) if self.t.size else 0.0)
+            summary = copy.deepcopy(self.summary)
+            for key, values in summary.items():
+                if key.startswith("rmse_after_") and any(math.isnan(v) for v in values):
+                    t_settle = float(key.removeprefix("rmse_after_").removesuffix("s"))
+                    warn_empty_window(t_settle, float(self.t[-1]) if self.t.size else 0.0)
             return summary
         return self.metrics_at(1.0)
 

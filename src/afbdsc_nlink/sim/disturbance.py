@@ -114,7 +114,7 @@ class CheckedDisturbance:
             )
         if d.dtype.kind != "f" or d.dtype != np.float64:
             d = d.astype(np.float64)
-        if not math.isfinite(d.dot(d)):
+        if not math.isfinite(d.dot(d)) and not np.all(np.isfinite(d)):  # (d·d may overflow)
             raise InvalidInputError(f"disturbance(t) returned a non-finite value {d} at t = {t} s")
         return d
 

@@ -50,7 +50,14 @@ class Reference:
         """``(q_d, q̇_d, q̈_d)`` at ``times`` ``(K,)``, each ``(K, n)``."""
         out = np.empty((3, len(times), self.n))
         for k, t in enumerate(times):
-            out[:, k] = self(float(t))
+            sample = self(float(t))
+            try:
+                out[:, k] = sample
+            except (TypeError, ValueError) as exc:
+                raise InvalidInputError(
+                    f"{type(self).__name__}({float(t)}) must give (q_d, dq_d, ddq_d) of shape "
+                    f"({self.n},) each, got {sample!r}"
+                ) from exc
         return out[0], out[1], out[2]
 
 
@@ -392,10 +399,11 @@ def default_reference(
     The amplitude is capped at a quarter of each joint's range so that the reference stays
     inside the limits; joint i is phase-shifted by i·π/4 so that joints do not move in lockstep.
     """
-    lower, upper = robot.lower, robot.upper
+    lower, upper = np.asarray(robot.lower, float), np.asarray(robot.upper, float)
     finite = np.isfinite(lower) & np.isfinite(upper) & (upper > lower)
-    centre = np.where(finite, 0.5 * (lower + upper), 0.0)
-    span = np.where(finite, upper - lower, np.inf)
+    lo, hi = np.where(finite, lower, 0.0), np.where(finite, upper, 0.0)  # no inf arithmetic
+    centre = np.where(finite, 0.5 * (lo + hi), 0.0)
+    span = np.where(finite, hi - lo, np.inf)
     amp = np.minimum(amplitude, 0.25 * span)
     phase = np.arange(robot.n) * np.pi / 4
     return SineReference(amp, frequency, phase, centre, n=robot.n)

@@ -87,6 +87,16 @@ def _checked_block(
     return parts[0], parts[1], parts[2]
 
 
+def _first_torque(tau: object, n: int, controller: Controller) -> np.ndarray:
+    """The first torque of a run, checked once: a float ``(n,)`` array."""
+    if not (isinstance(tau, np.ndarray) and tau.shape == (n,) and tau.dtype.kind == "f"):
+        raise InvalidInputError(
+            f"{type(controller).__name__}.torque must return a float array of shape ({n},), got "
+            f"{type(tau).__name__} {getattr(tau, 'shape', '')}"
+        )
+    return tau
+
+
 def simulate(
     plant: Plant,
     controller: Controller,
@@ -201,11 +211,18 @@ def simulate(
     if info:
         meta.update(info)
 
+    t_settle = number("t_settle", t_settle, minimum=0.0, strict=False, unit="s")
     stream = MetricsStream(n, dt, t_settle, saturation=limit is not None)
     Q_blk, TAU_blk = np.empty((2, BLOCK, n))
     SAT_blk = np.zeros((BLOCK, n), dtype=bool)
     controller.reset()
     plant.reset(q, dq)
+    x0 = plant.state
+    if not (isinstance(x0, np.ndarray) and x0.shape == (2 * n,) and x0.dtype == np.float64):
+        raise InvalidInputError(
+            f"{type(plant).__name__}.state must be [q; dq], a float array of shape ({2 * n},), "
+            f"got {type(x0).__name__} {getattr(x0, 'shape', '')}"
+        )
     # Our controllers' step() is "check, then torque()": the loop checks in bulk instead.
     law = controller.torque if type(controller).step is Controller.step else None
     started = _time.perf_counter()
@@ -230,12 +247,21 @@ def simulate(
                     tau = law(t, q, dq, qd_j, DQDb[j], DDQDb[j])
                 else:
                     tau = controller.step(t, q, dq, ReferenceSample(qd_j, DQDb[j], DDQDb[j]))
-                sane = math.isfinite(tau.dot(tau))  # τ·τ: inf or NaN iff a τ_i is, no warning
+                if k == 0:
+                    tau = _first_torque(tau, n, controller)
+                # τ·τ is inf or NaN iff a τ_i is (no FP warning); a finite overflow (|τ| >
+                # 1e154) counts as divergence too.
+                sane = math.isfinite(tau.dot(tau))
             if not sane:
                 stream.add(k0, Q_blk[:j] - QDb[:j], TAU_blk[:j], SAT_blk[:j])
                 meta["diverged_at"] = t
+                meta["wall_time_s"] = _time.perf_counter() - started
                 partial = TrackingResult(T, Q, DQ, QD, DQD, TAU, TH, SAT, meta)
-                summary = stream.result(controller.theta_norm()) if stream.samples else None
+                # A bad τ's sample has already adapted θ: then the last logged ‖θ‖.
+                theta = controller.theta_norm()
+                if not math.isfinite(theta):
+                    theta = float(TH[row - 1]) if row else 0.0
+                summary = stream.result(theta) if stream.samples else None
                 raise DivergenceError(
                     f"The closed loop diverged at t = {t:.4f} s ({controller.name}): |q| or "
                     f"|dq| exceeded {bound:g} or became non-finite; the partial result holds "
@@ -266,7 +292,7 @@ def simulate(
                 break
             for i in range(sub):
                 plant.step(t + i * h, tau, h)
-            if progress is not None and k % every_progress == 0:
+            if progress is not None and k and k % every_progress == 0:
                 progress(k / steps)
         stream.add(k0, Q_blk[:count] - QDb[:count], TAU_blk[:count], SAT_blk[:count])
     meta["wall_time_s"] = _time.perf_counter() - started
