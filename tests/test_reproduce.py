@@ -21,7 +21,14 @@ from afbdsc_nlink.paper import (
 HORIZON = 4.0
 #: E1 at 4 s: the printed sign is at least this many times worse (≈ 6.7× here, ≈ 2000× at 20 s).
 E1_FACTOR_SHORT = 3.0
-FIGURES = ("fig4.png", "fig5.png", "fig6a.png", "fig6b.png", "tracking_error.png")
+FIGURES = (
+    "fig4.png",
+    "fig5.png",
+    "fig6a.png",
+    "fig6b.png",
+    "afbdsc_vs_bafc.png",
+    "tracking_error.png",
+)
 CASE_KEYS = {
     "fig4_afbdsc",
     "fig5_bafc",
@@ -61,6 +68,22 @@ def test_figures_report_and_runs_are_written(short):
     for model in MODELS:
         for case in (*CASES, SMOOTH_CASE):
             assert (short.out_dir / "runs" / model / f"{case.name}.npz").is_file()
+
+
+def test_report_embeds_the_figures_and_cites_the_docs(short):
+    text = (short.out_dir / "report.md").read_text()
+    for name in (*FIGURES, "smooth_variant.png"):
+        assert f"]({name})" in text, name  # a relative link, next to its numbers
+    assert "![Fig. 4](fig4.png)" in text
+    assert "spec" not in text.lower()
+    assert "docs/protocol.md" in text and "docs/errata.md" in text
+    # The sensitivity table holds relative changes: no units in its header.
+    sens = text.split("## Sensitivity")[1].split("\n\n")[1:3]
+    header = next(line for part in sens for line in part.splitlines() if line.startswith("|"))
+    assert "[rad]" not in header and "N·m" not in header
+    # C3 carries its margin, computed: "+x.x % / +y.y %" on every model.
+    c3 = text.split("### C3")[1].split("###")[0]
+    assert c3.count(" %)") >= len(MODELS)
 
 
 def test_saved_run_reloads_to_the_reported_metrics(short):

@@ -14,7 +14,6 @@ import numpy as np
 from ..errors import InvalidInputError
 from ..results import TrackingResult
 from .claims import C2_FRACTION, CLAIMS, E1_FACTOR, ClaimVerdict
-from .claims import fmt_vector as _vec
 from .preset import (
     CASES,
     METRICS,
@@ -90,19 +89,68 @@ class ReproductionReport:
         )
 
 
-_METRIC_LABELS = {
-    "rmse_after_1s": "RMSE, t ≥ 1 s [rad]",
-    "max_abs_error_after_1s": "max \\|e\\|, t ≥ 1 s [rad]",
-    "max_abs_tau": "max \\|τ\\|, whole run [N·m]",
-    "tau_total_variation_after_1s": "TV(τ), t ≥ 1 s [N·m]",
+#: What each metric is, without its unit (for tables of ratios or relative changes).
+_METRIC_NAMES = {
+    "rmse_after_1s": "RMSE, t ≥ 1 s",
+    "max_abs_error_after_1s": "max \\|e\\|, t ≥ 1 s",
+    "max_abs_tau": "max \\|τ\\|, whole run",
+    "tau_total_variation_after_1s": "TV(τ), t ≥ 1 s",
     "theta_norm_final": "final ‖θ‖",
 }
+_METRIC_UNITS = {
+    "rmse_after_1s": " [rad]",
+    "max_abs_error_after_1s": " [rad]",
+    "max_abs_tau": " [N·m]",
+    "tau_total_variation_after_1s": " [N·m]",
+    "theta_norm_final": "",
+}
+#: What each metric is, with its unit (for tables of values).
+_METRIC_LABELS = {k: _METRIC_NAMES[k] + _METRIC_UNITS[k] for k in _METRIC_NAMES}
+#: C3 "holds, barely" when the 40 % / 20 % RMSE ratio is below this on some joint.
+C3_BARELY = 1.1
+#: Every figure the report can embed: ``{file: (alt text, what it shows)}``.
+_FIGURES = {
+    "fig4.png": ("Fig. 4", "Fig. 4, AFBDSC: tracking, |e|, τ and τ zoomed"),
+    "fig5.png": ("Fig. 5", "Fig. 5, BAFC: tracking, |e|, τ and τ zoomed"),
+    "fig6a.png": ("Fig. 6(a)", "Fig. 6(a), AFBDSC with 40 % model error"),
+    "fig6b.png": ("Fig. 6(b)", "Fig. 6(b), AFBDSC with 40 % model error and k1 = 200"),
+    "afbdsc_vs_bafc.png": ("AFBDSC vs BAFC", "Figs. 4 and 5 overlaid: |e|, start-up and zoomed τ"),
+    "tracking_error.png": ("Tracking error", "|e| of every case, log scale"),
+    "smooth_variant.png": ("sgn vs tanh", "sgn(s) against tanh(s/ε): τ zoomed and |e|"),
+}
+
+
+def _num(value: float) -> str:
+    """The report's one number format: 3 significant digits, ``1.23e-04`` outside [0.01, 1e4)."""
+    v = float(value)
+    if v == 0.0 or not np.isfinite(v):
+        return f"{v:g}"
+    if 0.01 <= abs(v) < 1e4:
+        return f"{v:#.3g}".rstrip(".")
+    return f"{v:.2e}"
+
+
+def _vec(values: Sequence[float] | np.ndarray) -> str:
+    """``[1.23e-04, 5.60]``: a per-joint vector in :func:`_num`'s format."""
+    return "[" + ", ".join(_num(v) for v in np.atleast_1d(values)) + "]"
+
+
+def _pct(ratios: Sequence[float] | np.ndarray) -> str:
+    """``+3.4 % / +4.9 %``: per-joint ratios as relative changes."""
+    return " / ".join(f"{100.0 * (float(r) - 1.0):+.1f} %" for r in np.atleast_1d(ratios))
 
 
 def _cell(value: Any) -> str:
     if isinstance(value, list):
-        return " / ".join(f"{v:.3e}" if abs(v) < 0.01 else f"{v:.4g}" for v in value)
-    return f"{value:.4g}"
+        return " / ".join(_num(v) for v in value)
+    return _num(value)
+
+
+def _figure(report: ReproductionReport, *names: str) -> str:
+    """Relative Markdown image links to the figures among ``names`` that were written."""
+    return "\n\n".join(
+        f"![{_FIGURES[n][0]}]({n})" for n in names if n in report.files and n in _FIGURES
+    )
 
 
 def _metrics_table(metrics: dict[str, dict[str, dict[str, Any]]], cases: Sequence[str]) -> str:
@@ -139,10 +187,10 @@ def render_report(
     )
     add("")
     add(
-        f"**Run time:** {report.run_time_s:.1f} s for the whole reproduction "
+        f"**Run time:** {_num(report.run_time_s)} s for the whole reproduction "
         f"({len(report.models) * len(next(iter(report.run_times_s.values())))} runs of "
         f"{report.horizon:g} s at 1 kHz, figures and files), of which "
-        f"{report.simulation_time_s:.1f} s of simulation on {report.workers} worker "
+        f"{_num(report.simulation_time_s)} s of simulation on {report.workers} worker "
         f"process{'es' if report.workers > 1 else ''} ({os.cpu_count()} CPUs)."
     )
     add("")
@@ -170,6 +218,14 @@ def render_report(
     add("")
     add(_metrics_table(m, [c.name for c in CASES]))
     add("")
+    if "tracking_error.png" in report.files:
+        add(
+            "The tracking error of every case above (log scale, metrics window right of the "
+            "vertical line at t = 1 s):"
+        )
+        add("")
+        add(_figure(report, "tracking_error.png"))
+        add("")
     add("## The paper's claims")
     add("")
     add(
@@ -183,13 +239,15 @@ def render_report(
         add(f"Criterion: {CLAIMS[claim][1]}.")
         add("")
         for model in models:
-            v = report.verdict(claim, model)
-            word = "**holds**" if v.holds else "**does not hold**"
-            add(f"- {model}: {word}. {v.evidence}.")
+            add(f"- {model}: {_claim_line(report, claim, model)}.")
         add("")
+        figs = _figure(report, *_CLAIM_FIGURES[claim])
+        if figs:
+            add(figs)
+            add("")
     add(_claims_comment(report))
     add("")
-    add("## Errata and what each does to the numbers")
+    add("## Errata (docs/errata.md) and what each does to the numbers")
     add("")
     add(_errata(report, results))
     add("")
@@ -213,7 +271,9 @@ def render_report(
     for label, path in report.files.items():
         if label.count("/") == 1 and not label.endswith(".json"):
             continue  # the npz files, listed once below
-        add(f"- `{Path(path).relative_to(report.out_dir)}`")
+        rel = Path(path).relative_to(report.out_dir).as_posix()
+        what = _FIGURES[rel][1] if rel in _FIGURES else _FILE_NOTES.get(rel, "")
+        add(f"- [`{rel}`]({rel})" + (f": {what}" if what else ""))
     add("- `runs/<model>/<case>.npz`: every run (`TrackingResult.load`), cases " +
         ", ".join(f"`{c}`" for c in next(iter(report.run_times_s.values()))))  # fmt: skip
     if report.notes:
@@ -228,10 +288,92 @@ def render_report(
     add("| case | " + " | ".join(models) + " |")
     add("|---|" + "---|" * len(models))
     for case in next(iter(report.run_times_s.values())):
-        add(f"| `{case}` | " + " | ".join(f"{report.run_times_s[x][case]:.2f}" for x in models)
+        add(f"| `{case}` | " + " | ".join(f"{_num(report.run_times_s[x][case])}" for x in models)
             + " |")  # fmt: skip
     add("")
     return "\n".join(lines)
+
+
+#: What the other files hold.
+_FILE_NOTES = {
+    "metrics.json": "every metric of the table above, full precision",
+    "smooth_variant.json": "the metrics of the smooth variant and of fig4 beside it",
+    "sensitivity.json": "the metrics of the nudged reruns",
+    "report.md": "this report",
+    "fig4_two_link.html": "the fig4 physical run, animated (meshcat)",
+}
+#: The figures beside each claim's numbers.
+_CLAIM_FIGURES = {
+    "C1": ("afbdsc_vs_bafc.png", "fig4.png", "fig5.png"),
+    "C2": (),  # the overlay above shows both (zoomed τ and start-up τ rows)
+    "C3": ("fig6a.png",),
+    "C4": ("fig6b.png",),
+}
+
+
+def _claim_line(report: ReproductionReport, claim: str, model: str) -> str:
+    """``**holds** (+3.4 % / +4.9 %). RMSE …``: the verdict, its margin and its numbers.
+
+    The verdict is :func:`~afbdsc_nlink.paper.claims.judge_claims`'; the numbers are printed
+    here, in the report's format, from the same metrics.
+    """
+    v = report.verdict(claim, model)
+    mm = report.metrics[model]
+
+    def a(case: str, key: str) -> np.ndarray:
+        return np.asarray(mm[case][key], dtype=float)
+
+    rmse4, rmse5 = a("fig4_afbdsc", "rmse_after_1s"), a("fig5_bafc", "rmse_after_1s")
+    rmse6a = a("fig6a_afbdsc_40", "rmse_after_1s")
+    rmse6b = a("fig6b_afbdsc_40_k1_200", "rmse_after_1s")
+    word = "**holds**" if v.holds else "**does not hold**"
+    if claim == "C1":
+        ratio = rmse4 / rmse5
+        return (
+            f"{word} (AFBDSC/BAFC {_vec(ratio)}). RMSE AFBDSC {_vec(rmse4)} rad vs BAFC "
+            f"{_vec(rmse5)} rad"
+        )
+    if claim == "C2":
+        tv4, tv5 = (
+            a("fig4_afbdsc", "tau_total_variation_after_1s"),
+            a("fig5_bafc", "tau_total_variation_after_1s"),
+        )
+        t4, t5 = a("fig4_afbdsc", "max_abs_tau"), a("fig5_bafc", "max_abs_tau")
+        return (
+            f"{word} (TV ratio AFBDSC/BAFC {_vec(tv4 / tv5)}). TV(τ) AFBDSC {_vec(tv4)} N·m vs "
+            f"BAFC {_vec(tv5)} N·m; beside it, max |τ| {_vec(t4)} vs {_vec(t5)} N·m (ratio "
+            f"{_vec(t4 / t5)})"
+        )
+    if claim == "C3":
+        ratio = rmse6a / rmse4
+        if v.holds and float(ratio.min()) < C3_BARELY:
+            word = "**holds, barely**"
+        return (
+            f"{word} ({_pct(ratio)}). RMSE 40 % {_vec(rmse6a)} rad vs 20 % {_vec(rmse4)} rad "
+            f"(ratio {_vec(ratio)})"
+        )
+    if claim == "C4":
+        ratio = rmse6b / rmse6a
+        back = bool(np.all(rmse6b <= rmse4))
+        return (
+            f"{word} ({_pct(ratio)}). RMSE k1 = 200 {_vec(rmse6b)} rad vs k1 = 100 "
+            f"{_vec(rmse6a)} rad; back to the 20 % level {_vec(rmse4)} rad on every joint: "
+            f"{'yes' if back else 'no'}"
+        )
+    return f"{word}. {v.evidence}"  # pragma: no cover - every claim is handled above
+
+
+def _e1_evidence(report: ReproductionReport, model: str) -> str:
+    mm = report.metrics[model]
+    bad, good = mm["printed_adaptation_sign"], mm["fig4_afbdsc"]
+    emax_bad = np.asarray(bad["max_abs_error_after_1s"], dtype=float)
+    emax_good = np.asarray(good["max_abs_error_after_1s"], dtype=float)
+    ratio = float(emax_bad.max() / emax_good.max())
+    return (
+        f"max |e| printed sign {_vec(emax_bad)} rad vs corrected {_vec(emax_good)} rad, "
+        f"worst-joint ratio {_num(ratio)}; final ‖θ‖ {_num(bad['theta_norm_final'])} vs "
+        f"{_num(good['theta_norm_final'])}"
+    )
 
 
 def _version() -> str:
@@ -247,8 +389,11 @@ def _claims_comment(report: ReproductionReport) -> str:
     }
     parts = []
     for c, ok in held.items():
+        barely = [mm for mm in ok if "barely" in _claim_line(report, c, mm)]
         if len(ok) == len(report.models):
             parts.append(f"{c} holds on every model")
+            if barely:
+                parts[-1] += f" (barely on {', '.join(barely)})"
         elif ok:
             parts.append(f"{c} holds only on {', '.join(ok)}")
         else:
@@ -283,7 +428,7 @@ def _errata(report: ReproductionReport, results: dict[tuple[str, str], TrackingR
     for model in models:
         v = report.verdict("E1", model)
         word = "clearly worse" if v.holds else "not clearly worse"
-        e1.append(f"{model}: {word} ({v.evidence})")
+        e1.append(f"{model}: {word} ({_e1_evidence(report, model)})")
     out.append(
         "- **E1, adaptation sign.** Eq. 26 prints θ̇ = −Γ⁻¹ s ψ; with θ̃ = θ* − θ (eq. 15) and "
         "u = −φ̂ … (eq. 25) the Lyapunov argument (eq. 32) needs θ̇ = +Γ⁻¹ s ψ, which every "
@@ -305,8 +450,8 @@ def _errata(report: ReproductionReport, results: dict[tuple[str, str], TrackingR
             "nominal model, the physical column the real arm. On fig4 it changes RMSE from "
             f"{_vec(p['rmse_after_1s'])} (printed) to {_vec(f['rmse_after_1s'])} rad "
             f"(physical), max |τ| from {_vec(p['max_abs_tau'])} to {_vec(f['max_abs_tau'])} "
-            f"N·m and the final ‖θ‖ from {p['theta_norm_final']:.4g} to "
-            f"{f['theta_norm_final']:.4g}. E1's loss of tracking shows on the printed model "
+            f"N·m and the final ‖θ‖ from {_num(p['theta_norm_final'])} to "
+            f"{_num(f['theta_norm_final'])}. E1's loss of tracking shows on the printed model "
             "only (see E1)."
         )
     else:
@@ -315,8 +460,8 @@ def _errata(report: ReproductionReport, results: dict[tuple[str, str], TrackingR
             "effect side by side."
         )
     peaks = ", ".join(
-        f"{model}: at t = {_tau_peak_time(results[(model, 'fig4_afbdsc')]):.3f} s "
-        f"(fig4), {_tau_peak_time(results[(model, 'fig5_bafc')]):.3f} s (fig5)"
+        f"{model}: at t = {_num(_tau_peak_time(results[(model, 'fig4_afbdsc')]))} s "
+        f"(fig4), {_num(_tau_peak_time(results[(model, 'fig5_bafc')]))} s (fig5)"
         for model in models
     )
     out.append(
@@ -347,7 +492,7 @@ def _smooth(report: ReproductionReport) -> str:
         f"`{SMOOTH_CASE.name}`: fig4 with tanh(s/ε), ε = {SMOOTH_EPSILON} rad/s, in place of "
         "sgn(s); everything else identical. ε is chosen, not tuned: with ρ = 5 rad/s² the "
         f"linearised surface loop contracts s by dt·(k2 + ρ/ε) = "
-        f"{PAPER_DT * (25.0 + 5.0 / SMOOTH_EPSILON):.3f} per period (< 1: no overshoot).",
+        f"{_num(PAPER_DT * (25.0 + 5.0 / SMOOTH_EPSILON))} per period (< 1: no overshoot).",
         "",
         "| model | metric (joint 1 / joint 2) | sgn(s) (fig4) | tanh(s/ε) | ratio tanh/sgn |",
         "|---|---|---|---|---|",
@@ -374,6 +519,9 @@ def _smooth(report: ReproductionReport) -> str:
         )
     out.append("")
     out.append("; ".join(verdicts) + ".")
+    figs = _figure(report, "smooth_variant.png")
+    if figs:
+        out += ["", figs]
     return "\n".join(out)
 
 
@@ -384,7 +532,7 @@ def _sensitivity(report: ReproductionReport) -> str:
         "differently (another order of sums, a linear solve instead of ABA). The relative "
         "change of each metric, |nudged − original| / |original|, per joint:",
         "",
-        "| model | case | " + " | ".join(_METRIC_LABELS[k] for k in METRICS) + " |",
+        "| model | case | " + " | ".join(_METRIC_NAMES[k] for k in METRICS) + " |",
         "|---|---|" + "---|" * len(METRICS),
     ]
     pairs = (
@@ -398,7 +546,7 @@ def _sensitivity(report: ReproductionReport) -> str:
             for key in METRICS:
                 x, y = np.atleast_1d(a[key]), np.atleast_1d(b[key])
                 rel = np.abs(y - x) / np.maximum(np.abs(x), 1e-300)
-                cells.append(" / ".join(f"{r:.1e}" for r in rel))
+                cells.append(" / ".join(_num(r) for r in rel))
             out.append(f"| {model} | `{base}` | " + " | ".join(cells) + " |")
     out.append("")
     growth = []
@@ -410,7 +558,7 @@ def _sensitivity(report: ReproductionReport) -> str:
                              / np.maximum(np.abs(np.atleast_1d(a[k])), 1e-300)))
                 for k in METRICS
             )  # fmt: skip
-            growth.append(f"{model}/{base}: {rel:.1e}")
+            growth.append(f"{model}/{base}: {_num(rel)}")
     out.append(
         f"Largest relative change per run: {'; '.join(growth)}. Where it stays near "
         f"{SENSITIVITY_OFFSET:g} the loop forgets small differences and two implementations "

@@ -63,7 +63,7 @@ def reproduce(
     out_dir : path
         Output folder (created). Written: ``fig4.png``, ``fig5.png``, ``fig6a.png``,
         ``fig6b.png`` ((a) tracking, (b) control input, per joint, both models),
-        ``tracking_error.png``, ``smooth_variant.png``, ``metrics.json``,
+        ``tracking_error.png``, ``afbdsc_vs_bafc.png``, ``smooth_variant.png``, ``metrics.json``,
         ``smooth_variant.json``, ``report.md``, ``runs/<model>/<case>.npz`` and, if the
         viewer is available, ``fig4_two_link.html``.
     horizon : float
