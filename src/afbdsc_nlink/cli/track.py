@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import math
 import os
@@ -19,6 +20,28 @@ from .outputs import MANIFEST, RunFolder, atomic_file, check_file_target, check_
 CONTROLLERS = ("afbdsc", "bafc", "computed_torque", "pd_gravity")
 
 __all__ = ["add_parser", "run"]
+
+#: The gain options: flag -> (fields set, the paper's default, help with the unit). The defaults
+#: are those of ``control.AfbdscGains``/``AfbdscSettings`` (a test checks they agree), here
+#: so that building the parser imports nothing heavy.
+GAIN_FLAGS: dict[str, tuple[tuple[str, ...], float, str]] = {
+    "--k1": (("k1",), 100.0, "virtual-control gain k1 of eq. 20 [1/s], > 0"),
+    "--k2": (("k2",), 25.0, "surface gain k2 of eq. 25 [1/s], > 0"),
+    "--tau-f": (("tau_f",), 0.04, "DSC filter time constant of eq. 21 [s], >= --dt"),
+    "--gamma": (
+        ("gamma1", "gamma2"),
+        0.01,
+        "adaptation gains gamma1 = gamma2 of eq. 26 (the law uses their inverse; no unit "
+        "of their own), > 0",
+    ),
+    "--d0": (("d0",), 1.0, "disturbance bound d0 of eq. 6 [rad/s²], >= 0"),
+    "--epsilon": (
+        ("epsilon",),
+        0.05,
+        "boundary-layer width of --robust tanh or sat [rad/s], > 0; unused with sign (the "
+        "paper's sgn(s), which has none)",
+    ),
+}
 
 
 def add_parser(sub: Any) -> None:
@@ -76,6 +99,21 @@ def add_parser(sub: Any) -> None:
     )
     p.add_argument("--structure", choices=("auto", "coupled", "per_joint"), default="auto")
     p.add_argument("--robust", choices=("sign", "tanh", "sat"), default="sign")
+    gains = p.add_argument_group(
+        "AFBDSC/BAFC gains",
+        "the gains of the afbdsc and bafc runs (the other controllers ignore them); each "
+        "defaults to the paper's value. The paper's Fig. 6(b) is --k1 200 with the others at "
+        "their defaults (and 40 % model error, --model-error 0.4)",
+    )
+    for flag, (_, default, what) in GAIN_FLAGS.items():
+        source = "the library's " if flag == "--epsilon" else "the paper's "
+        gains.add_argument(
+            flag,
+            type=float,
+            default=None,
+            metavar="X",
+            help=f"{what} (default: {source}{default:g})",
+        )
     p.add_argument(
         "--engine",
         choices=("pinocchio", "mujoco"),
@@ -132,6 +170,50 @@ def _controllers(text: str) -> list[str]:
     if unknown or not names:
         raise InvalidInputError(f"Unknown controller(s) {unknown}; choose from {list(CONTROLLERS)}")
     return names
+
+
+def _gains(args: argparse.Namespace) -> tuple[Any, float | None]:
+    """``(AfbdscGains or None, epsilon or None)`` from the gain options given.
+
+    Each value is checked by ``AfbdscGains``/``AfbdscSettings``; a refused one is reported
+    with the option's name.
+    """
+    from ..control import AfbdscGains, AfbdscSettings
+
+    changes: dict[str, float] = {}
+    epsilon: float | None = None
+    for flag, (names, _, _) in GAIN_FLAGS.items():
+        value = getattr(args, flag[2:].replace("-", "_"))
+        if value is None:
+            continue
+        try:
+            if names == ("epsilon",):
+                AfbdscSettings(epsilon=value)
+                epsilon = value
+            else:
+                AfbdscGains(**dict.fromkeys(names, value))
+                changes.update(dict.fromkeys(names, value))
+        except InvalidInputError as exc:
+            raise InvalidInputError(f"{flag} {value:g} is refused: {exc}") from exc
+        if flag == "--tau-f" and value < args.dt:
+            raise InvalidInputError(
+                f"--tau-f {value:g} s is shorter than the control period --dt {args.dt:g} s; "
+                "the forward-Euler DSC filter needs tau_f >= dt"
+            )
+    given = [flag for flag in GAIN_FLAGS if getattr(args, flag[2:].replace("-", "_")) is not None]
+    if given and not set(_controllers(args.controller)) & {"afbdsc", "bafc"}:
+        print(
+            f"afbdsc-nlink track: note: {', '.join(given)} only apply to the afbdsc and bafc "
+            "controllers, which this run does not include",
+            file=sys.stderr,
+        )
+    if epsilon is not None and args.robust == "sign":
+        print(
+            "afbdsc-nlink track: note: --epsilon is unused with --robust sign (the paper's "
+            "sgn(s)); it sets the boundary layer of --robust tanh or sat",
+            file=sys.stderr,
+        )
+    return (AfbdscGains(**changes) if changes else None), epsilon
 
 
 def _check_numbers(args: argparse.Namespace) -> None:
@@ -219,6 +301,7 @@ def run(args: argparse.Namespace) -> int:
     """Run ``track``; returns the exit status (3 if a controller diverged)."""
     names = _controllers(args.controller)
     _check_numbers(args)
+    gains, epsilon = _gains(args)  # refused values fail here, before anything is written
     folder = RunFolder(
         args.out,
         "track",
@@ -231,9 +314,11 @@ def run(args: argparse.Namespace) -> int:
 
         import_meshcat()  # the viewer is missing: say so now, not after the runs
     with folder as out:  # created now: a folder that cannot be written fails before the runs
-        done = _track_all(args, names, out, folder, html_inside, html_alone)
+        done = _track_all(args, names, out, folder, html_inside, html_alone, gains, epsilon)
     results, metrics, diverged, html_written, robot = done
     _print_table({k: v for k, v in metrics.items() if k in results})
+    if args.torque_limit is None:
+        _warn_effort(robot, results)
     print(
         f"wrote {folder.out}/ (metrics.json, errors.png, tracking_*.png, result_*.npz)",
         file=sys.stderr,
@@ -262,8 +347,13 @@ def _track_all(
     folder: RunFolder,
     html_inside: Path | None,
     html_alone: Path | None,
+    gains: Any = None,
+    epsilon: float | None = None,
 ) -> tuple[dict[str, Any], dict[str, Any], list[str], Path | None, Any]:
     """Run every controller and write the outputs into ``out`` (the run's new folder).
+
+    ``gains`` (an ``AfbdscGains``) and ``epsilon`` (the boundary layer of
+    ``AfbdscSettings``) go to the afbdsc and bafc runs; ``None``: the defaults.
 
     Returns ``(results, metrics, diverged, html_written, robot)``.
     """
@@ -285,6 +375,8 @@ def _track_all(
             1.0 if args.inertia_scale is None else args.inertia_scale, payload
         )
     settings = AfbdscSettings(structure=args.structure, robust=args.robust)
+    if epsilon is not None:
+        settings = dataclasses.replace(settings, epsilon=epsilon)
     _check_memory(args, robot.n, len(names))
     print(f"robot {robot.name}: n = {robot.n} joints {robot.joint_names}", file=sys.stderr)
     results: dict[str, TrackingResult] = {}
@@ -294,6 +386,8 @@ def _track_all(
         kwargs: dict[str, Any] = {}
         if name in ("afbdsc", "bafc"):
             kwargs["settings"] = settings
+            if gains is not None:
+                kwargs["gains"] = gains
         try:
             res = track(
                 robot, ref, args.duration, controller=name, model_error=model_error,
@@ -335,6 +429,64 @@ def _track_all(
     return results, metrics, diverged, html_written, robot
 
 
+def _warn_effort(robot: Any, results: dict[str, Any]) -> None:
+    """One stderr line if a run commanded more torque than the URDF's effort limits.
+
+    Without ``--torque-limit`` the limits are not applied, so such a run asks for a torque
+    the real robot cannot give; for each controller the line names the joint most beyond
+    its limit, the peak and the limit. Peaks come from the metrics (every control sample)
+    and the saved ``result.tau``.
+    """
+    import numpy as np
+
+    limit = np.asarray(robot.effort_limit, dtype=float)
+    known = np.isfinite(limit) & (limit > 0)
+    if not known.any():
+        return
+    over: list[str] = []
+    for name, res in results.items():
+        peak = np.max(np.abs(np.asarray(res.tau, dtype=float)), axis=0, initial=0.0)
+        peak = np.maximum(peak, np.asarray(res.metrics.get("max_abs_tau", peak), dtype=float))
+        ratio = np.where(known, peak / np.where(known, limit, 1.0), 0.0)
+        j = int(np.argmax(ratio))
+        if ratio[j] > 1.0:
+            unit = _effort_unit(robot, j)
+            more = int(np.sum(ratio > 1.0)) - 1
+            also = f", {more} other joint(s) over their limits too" if more else ""
+            over.append(
+                f"{name} asks {peak[j]:.4g} {unit} of joint {robot.joint_names[j]} (limit "
+                f"{limit[j]:.4g} {unit}){also}"
+            )
+    if over:
+        print(
+            "afbdsc-nlink track: warning: the commanded torque exceeds the URDF effort limits, "
+            f"which this run does not apply: {'; '.join(over)}; --torque-limit urdf saturates "
+            "the torque at them",
+            file=sys.stderr,
+        )
+
+
+def _effort_unit(robot: Any, j: int) -> str:
+    """``N`` for a prismatic joint ``j``, else ``N·m``."""
+    try:
+        kind = str(robot.model.joints[j + 1].shortname())
+    except (AttributeError, IndexError, TypeError):
+        return "N·m"
+    return "N" if "Prismatic" in kind or re.fullmatch(r"JointModelP[XYZ]", kind) else "N·m"
+
+
+#: What the columns of the metrics table are (printed under it).
+_TABLE_MEANING = (
+    "  e = q - q_d is the tracking error; 'after 1 s' leaves the start-up transient out.",
+    "  RMSE after 1 s: root mean square of e over t >= 1 s, of the worst joint [rad or m].",
+    "  max|e| after 1 s: the largest |e| over t >= 1 s, of the worst joint [rad or m].",
+    "  max|τ|: the largest commanded |torque| over the whole run, of the worst joint.",
+    "  TV(τ) after 1 s: total variation sum |τ(k+1) - τ(k)| over t >= 1 s, summed over the "
+    "joints [N·m]: how much the torque chatters.",
+    "  Per-joint values are in metrics.json.",
+)
+
+
 def _print_table(metrics: dict[str, Any]) -> None:
     header = (
         f"{'controller':>16} {'RMSE after 1 s [rad]':>22} {'max|e| after 1 s':>18} "
@@ -349,4 +501,4 @@ def _print_table(metrics: dict[str, Any]) -> None:
         tmax = max(m["max_abs_tau"])
         tv = sum(m["tau_total_variation_after_1s"])
         print(f"{name:>16} {rmse:22.3e} {emax:18.3e} {tmax:14.2f} {tv:16.3g}")
-    print("(worst joint for errors and max|τ|, sum over joints for TV)")
+    print("\n".join(_TABLE_MEANING))

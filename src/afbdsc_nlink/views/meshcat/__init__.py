@@ -1,8 +1,9 @@
 """Browser view: a tracked trajectory animated in meshcat, live or as one offline HTML file.
 
 :func:`animate` shows the robot following the measured ``q(t)`` of a
-:class:`~afbdsc_nlink.results.TrackingResult` at real speed, a translucent *ghost* of the
-robot at the reference ``q_d(t)`` beside it and the end-effector paths of both (orange:
+:class:`~afbdsc_nlink.results.TrackingResult` at real speed, a green wireframe *ghost* of
+the robot at the reference ``q_d(t)`` over it (a wireframe, so that it does not z-fight with
+the robot where the tracking is good) and the end-effector paths of both (orange:
 actual, green: reference), with the camera framing the whole motion. It either
 
 - writes **one self-contained HTML file** (``html=path``, :mod:`.html`): nothing is fetched
@@ -56,7 +57,7 @@ def animate(
     """Animate a tracked trajectory in meshcat: offline HTML file or live browser view.
 
     The robot follows the measured ``result.q`` at ``speed`` times real time; with
-    ``ghost`` a translucent green copy follows the reference ``result.q_d``; with ``paths``
+    ``ghost`` a green wireframe copy follows the reference ``result.q_d``; with ``paths``
     the end-effector paths of both are drawn (orange measured, green reference). The camera
     frames everything the robot sweeps through.
 
@@ -69,8 +70,9 @@ def animate(
         for the built-in and example-robot-data robots loaded by name.
     html : path, optional
         Write one self-contained HTML file here (parent folders are created). It inlines
-        the viewer and the meshes, fetches nothing and plays the animation on load; append
-        ``#t=<seconds>`` to its URL to see it paused at that animation time.
+        the viewer and the meshes, fetches nothing and plays the animation on load, with the
+        simulated time shown in its top left corner; append ``#t=<seconds>`` to its URL to
+        see it paused at that animation time.
     live : bool
         Serve the animation from a meshcat server on 127.0.0.1 and print its URL.
     speed : float
@@ -79,7 +81,7 @@ def animate(
         Animation frame rate [frames/s] in [1, 120]; the run is resampled (linear
         interpolation of q) to ``duration / speed * fps`` frames.
     ghost : bool
-        Show the translucent robot at ``q_d``.
+        Show the robot at ``q_d`` as a green wireframe.
     paths : bool
         Draw the end-effector paths of ``q`` and ``q_d``.
     repetitions : int
@@ -139,7 +141,13 @@ def animate(
         path.parent.mkdir(parents=True, exist_ok=True)
         title = f"afbdsc-nlink: {robot.name}"
         path.write_text(
-            recorder.html(title, legend(robot, result, duration, speed, ghost)),
+            recorder.html(
+                title,
+                legend(robot, result, duration, speed, ghost),
+                start=float(t[0]),
+                speed=float(speed),
+                end=float(t[-1]),
+            ),
             encoding="utf-8",
         )
         return path

@@ -1,7 +1,9 @@
 """The offline view: the scene recorded in memory and written as one self-contained HTML page.
 
 The page inlines meshcat's viewer, the meshes and the animation, fetches nothing and plays
-once on load; ``#t=2.5`` in its URL shows it paused at 2.5 s of animation time.
+once on load; ``#t=2.5`` in its URL shows it paused at 2.5 s of animation time. A clock in
+the top left corner (``<div id="clock">``) shows the simulated time of the frame on screen,
+read from meshcat's ``viewer.animator.time`` (animation seconds) at every browser frame.
 """
 
 from __future__ import annotations
@@ -40,8 +42,22 @@ class SceneRecorder:
             self._slots[key] = len(self._commands)
         self._commands.append(packed)
 
-    def html(self, title: str, legend: str) -> str:
-        """The page: meshcat's viewer, the recorded commands and the ``#t=`` seek."""
+    def html(
+        self, title: str, legend: str, *, start: float = 0.0, speed: float = 1.0, end: float = 0.0
+    ) -> str:
+        """The page: meshcat's viewer, the recorded commands, the clock and the ``#t=`` seek.
+
+        Parameters
+        ----------
+        title, legend : str
+            The page's title and the one-line legend under the view.
+        start : float
+            Simulated time [s] of the first frame.
+        speed : float
+            Playback speed: one animation second is ``speed`` simulated seconds.
+        end : float
+            Simulated time [s] of the last frame (the clock stops there).
+        """
         import meshcat
 
         js_path = Path(str(meshcat.__file__)).resolve().parent / "viewer" / "dist" / "main.min.js"
@@ -52,6 +68,9 @@ class SceneRecorder:
             legend=_html_escape(legend),
             viewer_js=viewer_js,
             commands=commands,
+            start=repr(float(start)),
+            speed=repr(float(speed)),
+            end=repr(float(max(end, start))),
         )
 
 
@@ -69,11 +88,14 @@ _PAGE = """<!DOCTYPE html>
   #meshcat-pane {{ width: 100vw; height: 100vh; overflow: hidden; }}
   #legend {{ position: absolute; left: 8px; bottom: 8px; padding: 4px 8px;
             font: 12px sans-serif; color: #222; background: rgba(255, 255, 255, 0.75); }}
+  #clock {{ position: absolute; left: 8px; top: 8px; padding: 4px 10px;
+           font: bold 16px monospace; color: #222; background: rgba(255, 255, 255, 0.8); }}
 </style>
 </head>
 <body>
 <div id="meshcat-pane"></div>
 <div id="legend">{legend}</div>
+<div id="clock" title="simulated time of the frame on screen">t = {start} s</div>
 <script>
 {viewer_js}
 </script>
@@ -98,6 +120,20 @@ var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
     viewer.animator.seek(t);
     viewer.animator.display_progress(t);
   }}
+}})();
+// The clock: simulated time = start + speed * animation time, shown at every frame.
+(function () {{
+  var start = {start}, speed = {speed}, end = {end};
+  var clock = document.getElementById("clock");
+  var shown = null;
+  function tick() {{
+    var a = viewer.animator && isFinite(viewer.animator.time) ? viewer.animator.time : 0;
+    var t = Math.min(Math.max(start + speed * a, start), end);
+    var text = "t = " + t.toFixed(2) + " s";
+    if (text !== shown) {{ clock.textContent = text; shown = text; }}
+    window.requestAnimationFrame(tick);
+  }}
+  tick();
 }})();
 </script>
 </body>

@@ -7,6 +7,7 @@ the scene is moved to put the motion's centre there.
 
 from __future__ import annotations
 
+import copy
 import math
 import warnings
 from typing import TYPE_CHECKING, Any
@@ -21,8 +22,8 @@ if TYPE_CHECKING:
 
 __all__ = ["build_scene", "check_result", "frames", "legend"]
 
-#: RGBA of the ghost robot at q_d, and RGB of the end-effector paths.
-GHOST_COLOR = (0.15, 0.75, 0.35, 0.3)
+#: RGBA of the ghost robot at q_d (drawn as a wireframe), and RGB of the end-effector paths.
+GHOST_COLOR = (0.10, 0.65, 0.30, 0.15)
 ACTUAL_PATH_COLOR = 0xE8590C
 REFERENCE_PATH_COLOR = 0x2B9348
 
@@ -128,6 +129,40 @@ def _ghost_geometry(robot: Robot) -> Any:
     return geom
 
 
+class _WireframeWindow:
+    """A meshcat window proxy that draws every mesh it sends as a wireframe.
+
+    The ghost at ``q_d`` goes through it: a solid translucent copy z-fights with the robot
+    at ``q`` wherever the tracking is good, while a wireframe stays readable on top of it.
+    Pinocchio's ``loadViewerModel`` only takes a colour, hence the material is changed here,
+    on the way out, before the command is sent (live) or recorded (offline page).
+    """
+
+    def __init__(self, window: Any) -> None:
+        self._window = window
+
+    def send(self, command: Any) -> None:
+        """Send ``command`` with a wireframe copy of its mesh's material, if it has one."""
+        for holder in (getattr(command, "object", None), command):
+            material = getattr(holder, "material", None)
+            if holder is not None and material is not None and hasattr(material, "wireframe"):
+                material = copy.copy(material)  # meshcat shares a default material object
+                material.wireframe = True
+                holder.material = material
+                break
+        self._window.send(command)
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._window, name)
+
+
+def _wireframe_view(meshcat: Any, vis: Any) -> Any:
+    """A visualiser on the same window and path as ``vis`` whose meshes are wireframes."""
+    view = meshcat.Visualizer(window=_WireframeWindow(vis.window))
+    view.path = vis.path
+    return view
+
+
 def build_scene(
     vis: Any,
     robot: Robot,
@@ -156,7 +191,7 @@ def build_scene(
         views.append((actual, qs))
         if ghost:
             shadow = MeshcatVisualizer(robot.model, None, _ghost_geometry(robot))
-            shadow.initViewer(viewer=vis)
+            shadow.initViewer(viewer=_wireframe_view(meshcat, vis))
             shadow.loadViewerModel(rootNodeName="reference", visual_color=list(GHOST_COLOR))
             views.append((shadow, qds))
 
@@ -207,12 +242,12 @@ def _translation(p: np.ndarray) -> np.ndarray:
 
 
 def legend(robot: Robot, result: Any, duration: float, speed: float, ghost: bool) -> str:
-    """The one-line legend under the view."""
+    """The one-line legend under the view (the clock ``t = ... s`` is drawn beside it)."""
     ctrl = getattr(result, "info", {}).get("controller", "")
     parts = [f"afbdsc-nlink: {robot.name}" + (f", {ctrl}" if ctrl else "")]
     parts.append(f"{duration:.2f} s at {speed:g}x")
     parts.append("solid: measured q")
     if ghost:
-        parts.append("translucent green: reference q_d")
+        parts.append("green wireframe: reference q_d")
     parts.append("lines: end-effector path (orange measured, green reference)")
     return " | ".join(parts)
