@@ -137,12 +137,19 @@ def run(args: argparse.Namespace) -> int:
         if report.html is None:
             # a viewer that failed half-way may have left part of a page
             (out / HTML_NAME).unlink(missing_ok=True)
-    print(f"{'claim':<6}" + "".join(f"{m:>12}" for m in report.models))
+    # The report's words: a claim "holds" or "does not hold"; the printed sign of eq. 26 (E1)
+    # is "clearly worse" or "not clearly worse" than the corrected one.
+    print(f"{'claim':<8}" + "".join(f"{m:>20}" for m in report.models))
     for claim in ("C1", "C2", "C3", "C4", "E1"):
         cells = []
         for m in report.models:
-            cells.append(f"{'holds' if report.verdict(claim, m).holds else 'fails':>12}")
-        print(f"{claim:<6}" + "".join(cells))
+            holds = report.verdict(claim, m).holds
+            if claim == "E1":
+                word = "clearly worse" if holds else "not clearly worse"
+            else:
+                word = "holds" if holds else "does not hold"
+            cells.append(f"{word:>20}")
+        print(f"{claim:<8}" + "".join(cells))
     for note in report.notes:
         print(f"note: {note}", file=sys.stderr)
     print(

@@ -97,8 +97,20 @@ def add_parser(sub: Any) -> None:
         default=None,
         help="amplitude of d = a sin(2t) on every joint [rad/s²] (default: none)",
     )
-    p.add_argument("--structure", choices=("auto", "coupled", "per_joint"), default="auto")
-    p.add_argument("--robust", choices=("sign", "tanh", "sat"), default="sign")
+    p.add_argument(
+        "--structure",
+        choices=("auto", "coupled", "per_joint"),
+        default="auto",
+        help="fuzzy networks: coupled (the paper's, 5^(2n) rules), per_joint (25 rules per joint) "
+        "or auto (coupled for n <= 2, per_joint beyond; default)",
+    )
+    p.add_argument(
+        "--robust",
+        choices=("sign", "tanh", "sat"),
+        default="sign",
+        help="robust term of eq. 25: sign (the paper's sgn(s); chatters at the sampling rate) or "
+        "a boundary layer tanh(s/epsilon) / sat(s/epsilon) (default sign)",
+    )
     gains = p.add_argument_group(
         "AFBDSC/BAFC gains",
         "the gains of the afbdsc and bafc runs (the other controllers ignore them); each "
