@@ -34,7 +34,9 @@ def test_ur5_from_off_reference_start_converges(ur5):
     # The 50 mrad start transient is learnt by the weights (‖θ‖ ≈ 35 instead of ≈ 2), which
     # leaves short blips of up to ~2e-3 rad later on; the RMSE stays at the on-reference level.
     ref = A.default_reference(ur5)
-    res = A.track(ur5, ref, 3.0, q0=ref(0.0).q + 0.05)
+    # The start transient asks more than the wrist's 28 N·m (not applied here): said, once.
+    with pytest.warns(A.TorqueLimitWarning, match="wrist_1_joint"):
+        res = A.track(ur5, ref, 3.0, q0=ref(0.0).q + 0.05)
     assert np.max(np.abs(res.e[0])) == pytest.approx(0.05)
     assert max(res.metrics["rmse_after_1s"]) < ERROR_BOUND / 2
     assert max(res.metrics["max_abs_error_after_1s"]) < 0.05 / 10

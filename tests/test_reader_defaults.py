@@ -171,3 +171,33 @@ def test_page_has_a_clock_and_a_wireframe_ghost(name, request, tmp_path):
     assert all(c["object"]["materials"][0]["wireframe"] for c in ghost)
     for c in robot_parts:  # the robot itself stays solid
         assert not any(m.get("wireframe") for m in c["object"].get("materials", []))
+
+
+def test_track_warns_once_when_the_torque_exceeds_the_effort_limits(panda):
+    import warnings
+
+    import afbdsc_nlink as A
+
+    ref = A.default_reference(panda)
+    start = ref(0.0).q + 0.05  # a 50 mrad start: the transient asks more than the URDF allows
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        A.track(panda, ref, 1.2, q0=start)
+    over = [w for w in caught if issubclass(w.category, A.TorqueLimitWarning)]
+    assert len(over) == 1 and "effort limit" in str(over[0].message)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", A.TorqueLimitWarning)
+        A.track(panda, ref, 1.2, q0=start, torque_limit="urdf")
+
+
+def test_a_reference_that_jumps_warns_about_its_acceleration(two_link):
+    import numpy as np
+    import pytest
+
+    import afbdsc_nlink as A
+
+    def step(t):
+        return np.array([0.0 if t < 0.5 else 0.1, 0.0])
+
+    with pytest.warns(A.ReferenceAccelerationWarning, match="is q_d smooth"):
+        A.track(two_link, step, 1.2, torque_limit=[1e6, 1e6])

@@ -30,8 +30,10 @@ from .errors import (
     DivergenceError,
     InvalidInputError,
     MissingExtraError,
+    ReferenceAccelerationWarning,
     RobotLoadError,
     ShortRunWarning,
+    TorqueLimitWarning,
 )
 
 if TYPE_CHECKING:
@@ -127,6 +129,7 @@ __all__ = [
     "Plant",
     "PrintedTwoLink",
     "Reference",
+    "ReferenceAccelerationWarning",
     "ReferenceLimitWarning",
     "ReferenceSample",
     "Robot",
@@ -137,6 +140,7 @@ __all__ = [
     "ShortRunWarning",
     "SineDisturbance",
     "SineReference",
+    "TorqueLimitWarning",
     "TrackingResult",
     "UncertainPlant",
     "Universe",

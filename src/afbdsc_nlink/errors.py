@@ -49,3 +49,11 @@ class AfbdscWarning(UserWarning):
 
 class ShortRunWarning(AfbdscWarning):
     """A run ends before the settling window of its metrics starts (those metrics are NaN)."""
+
+
+class TorqueLimitWarning(AfbdscWarning):
+    """The commanded torque exceeded the robot's effort limits, which the run did not apply."""
+
+
+class ReferenceAccelerationWarning(AfbdscWarning):
+    """A reference's finite-difference acceleration is implausibly large (is ``q_d`` smooth?)."""

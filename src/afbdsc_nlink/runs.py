@@ -22,10 +22,22 @@ import numpy as np
 
 from ._validate import choice, integer, number
 from .control import CONTROLLERS, AfbdscGains, AfbdscSettings, Controller, make_controller
-from .errors import AfbdscWarning, DivergenceError, InvalidInputError
+from .errors import (
+    AfbdscWarning,
+    DivergenceError,
+    InvalidInputError,
+    TorqueLimitWarning,
+)
 from .model import NominalModel, Robot, load_robot
 from .results import TrackingResult
-from .sim import Plant, Reference, SineDisturbance, UncertainPlant, as_reference, simulate
+from .sim import (
+    Plant,
+    Reference,
+    SineDisturbance,
+    UncertainPlant,
+    as_reference,
+    simulate,
+)
 from .sim.reference import default_reference
 
 __all__ = ["ENGINES", "ReferenceLimitWarning", "RunSpec", "build_plant", "run", "run_many"]
@@ -319,11 +331,36 @@ def run(spec: RunSpec, *, progress: Callable[[float], None] | None = None) -> Tr
     if spec.label:
         info["label"] = spec.label
     info.update(spec.info)
-    return simulate(
+    result = simulate(
         plant, ctrl, ref, duration, q0=spec.q0, dq0=spec.dq0, plant_dt=spec.plant_dt,
         torque_limit=limit, log_every=spec.log_every, progress=progress, info=info,
         t_settle=spec.t_settle,
     )  # fmt: skip
+    if limit is None:
+        _warn_over_effort(model, result, ctrl.name)
+    return result
+
+
+def _warn_over_effort(model: NominalModel, result: TrackingResult, controller: str) -> None:
+    """Warn once if the run asked more torque than the model's effort limits (not applied)."""
+    effort = np.asarray(model.effort_limit, dtype=float)
+    known = np.isfinite(effort) & (effort > 0)
+    if not known.any():
+        return
+    summary = result.summary if result.summary is not None else {}
+    if "max_abs_tau" not in summary:
+        return
+    peak = np.asarray(summary["max_abs_tau"], dtype=float)  # every sample, no window needed
+    over = known & (peak > effort)
+    if over.any():
+        i = int(np.argmax(np.where(over, peak / np.where(known, effort, 1.0), 0.0)))
+        warnings.warn(
+            f"{controller} asked {peak[i]:.4g} N·m of joint {model.joint_names[i]!r}, above its "
+            f"effort limit {effort[i]:.4g} N·m (not applied; torque_limit='urdf' saturates at "
+            f"the limits){f', and {int(over.sum()) - 1} more joint(s)' if over.sum() > 1 else ''}",
+            TorqueLimitWarning,
+            stacklevel=4,
+        )
 
 
 def _run_keep_partial(spec: RunSpec) -> TrackingResult:

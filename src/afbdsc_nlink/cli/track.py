@@ -9,10 +9,11 @@ import math
 import os
 import re
 import sys
+import warnings
 from pathlib import Path
 from typing import Any
 
-from ..errors import DivergenceError, InvalidInputError
+from ..errors import DivergenceError, InvalidInputError, TorqueLimitWarning
 from .outputs import MANIFEST, RunFolder, atomic_file, check_file_target, check_log_fits
 
 #: The controllers' names (``control.CONTROLLERS``; a test checks they agree), here so that
@@ -37,7 +38,7 @@ GAIN_FLAGS: dict[str, tuple[tuple[str, ...], float, str]] = {
     "--d0": (("d0",), 1.0, "disturbance bound d0 of eq. 6 [rad/s²], >= 0"),
     "--epsilon": (
         ("epsilon",),
-        0.05,
+        0.01,
         "boundary-layer width of --robust tanh or sat [rad/s], > 0; unused with sign (the "
         "paper's sgn(s), which has none)",
     ),
@@ -401,12 +402,15 @@ def _track_all(
             if gains is not None:
                 kwargs["gains"] = gains
         try:
-            res = track(
-                robot, ref, args.duration, controller=name, model_error=model_error,
-                disturbance=args.disturbance, dt=args.dt, torque_limit=args.torque_limit,
-                log_every=args.log_every, progress=progress_bar(f"{name:>16}"),
-                engine=args.engine, **kwargs,
-            )  # fmt: skip
+            with warnings.catch_warnings():
+                # The command reports the effort limits in one line of its own after the runs.
+                warnings.simplefilter("ignore", TorqueLimitWarning)
+                res = track(
+                    robot, ref, args.duration, controller=name, model_error=model_error,
+                    disturbance=args.disturbance, dt=args.dt, torque_limit=args.torque_limit,
+                    log_every=args.log_every, progress=progress_bar(f"{name:>16}"),
+                    engine=args.engine, **kwargs,
+                )  # fmt: skip
         except DivergenceError as exc:
             path = exc.result.save(out / f"result_{name}_partial.npz")
             print(

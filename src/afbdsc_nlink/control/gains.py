@@ -104,7 +104,10 @@ class AfbdscSettings:
         The robust term of eq. 25: ``sgn(s)`` (the paper) or a boundary layer of width
         ``epsilon``.
     epsilon : float
-        Boundary-layer width [rad/s], > 0 (unused with ``sign``).
+        Boundary-layer width [rad/s], > 0 (unused with ``sign``). Default 0.01, the report's
+        smooth variant: with ρ = d0 + σ1 + σ2 = 5 the surface loop then contracts s by
+        dt·(k2 + ρ/ε) = 0.525 < 1 per 1 ms period, the thinnest layer without overshoot
+        (``docs/method.md``).
     adaptation_sign : {"corrected", "printed"}
         ``θ̇ = +Γ⁻¹ s ψ`` (corrected: erratum E1, ``docs/errata.md``) or the printed
         ``−Γ⁻¹ s ψ`` of eq. 26.
@@ -118,7 +121,7 @@ class AfbdscSettings:
     universe: str | tuple[Universe, Universe, Universe] = "paper"
     acceleration: Acceleration = "finite_difference"
     robust: Robust = "sign"
-    epsilon: float = 0.05
+    epsilon: float = 0.01
     adaptation_sign: Literal["corrected", "printed"] = "corrected"
     leakage: float = 0.0
     theta_max: float | None = None

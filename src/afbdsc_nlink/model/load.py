@@ -16,6 +16,7 @@ of the terminal.
 from __future__ import annotations
 
 import difflib
+import math
 import os
 import xml.etree.ElementTree as ET
 from collections.abc import Sequence
@@ -39,6 +40,12 @@ _BUILTIN_GRAVITY = {"two_link": 9.8}
 
 #: Joints locked by default when an example-robot-data arm is loaded by name.
 _DEFAULT_LOCKED = {"panda": ("panda_finger_joint1", "panda_finger_joint2")}
+
+#: A working pose of arms loaded by name, for the default reference [rad]: UR's elbow-up pose
+#: (upper arm up, forearm level, tool down), so the motion stays above the table. At q = 0 a
+#: UR arm lies stretched at shoulder height and a sine about it dips below the base plane.
+_UR_HOME = (0.0, -math.pi / 2, math.pi / 2, -math.pi / 2, -math.pi / 2, 0.0)
+_DEFAULT_HOME = {"ur3": _UR_HOME, "ur5": _UR_HOME, "ur10": _UR_HOME}
 
 #: Relative tolerance of the principal-moment checks of an inertia tensor (scale: the sum of
 #: the absolute principal moments). URDF files store inertias as decimal text, often with 4
@@ -169,6 +176,7 @@ def load_robot(
         _full_model=full_model if lock else None,
         _locked_ids=locked_ids,
         _locked_q=q_lock if lock else None,
+        home=_DEFAULT_HOME.get(name) if model.nv == 6 else None,
     )
     # After building the Robot, to reuse its Data (createData costs more than the check).
     _check_mass_matrix(model, robot.data, urdf, lock)

@@ -79,6 +79,9 @@ class Robot:
         Visual geometry matching ``model``, loaded lazily by :meth:`load_visual_model`.
     locked_joints : tuple of str
         Joints that were locked at ``locked_configuration`` when the model was reduced.
+    home : tuple of float or None
+        A working pose ``(n,)`` [rad or m] for the default reference (UR arms: elbow up, tool
+        above the table); None: the middle of the joint limits.
     """
 
     name: str
@@ -87,6 +90,7 @@ class Robot:
     package_dirs: list[str] = field(default_factory=list)
     visual_model: Any = None
     locked_joints: tuple[str, ...] = ()
+    home: tuple[float, ...] | None = None
     _full_model: Any = field(default=None, repr=False)
     _locked_ids: tuple[int, ...] = field(default=(), repr=False)
     _locked_q: Any = field(default=None, repr=False)
@@ -282,6 +286,7 @@ class Robot:
             package_dirs=self.package_dirs,
             visual_model=self.visual_model,
             locked_joints=self.locked_joints,
+            home=self.home,
             _full_model=self._full_model,
             _locked_ids=self._locked_ids,
             _locked_q=self._locked_q,

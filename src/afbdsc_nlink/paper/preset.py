@@ -113,7 +113,7 @@ class PaperCase:
     model_error: float = 0.2
     k1: float = 100.0
     robust: Literal["sign", "tanh", "sat"] = "sign"
-    epsilon: float = 0.05
+    epsilon: float = 0.01
     adaptation_sign: Literal["corrected", "printed"] = "corrected"
     figure: str | None = None
     q1_offset: float = 0.0

@@ -17,7 +17,7 @@ from .._validate import number, vector
 from ..control import ReferenceSample
 from ..errors import InvalidInputError
 from ..fuzzy import Universe
-from ..model import NominalModel
+from ..model import NominalModel, Robot
 
 __all__ = [
     "CallableReference",
@@ -243,6 +243,8 @@ class CallableReference(Reference):
             raise InvalidInputError(f"finite-difference step h must be a number > 0 s, got {h!r}")
         self._q, self._dq, self._ddq, self.h = q, dq, ddq, float(h)
         self._vectorised: bool | None = None  # decided at the first block of samples
+        #: Whether q̈_d (and maybe q̇_d) come from central differences of the user's function.
+        self.finite_difference = ddq is None
         first = self._eval(q, 0.0, "q_d", n)
         self.n = int(first.shape[0])
 
@@ -394,10 +396,13 @@ def as_reference(q_d: object, n: int) -> Reference:
 def default_reference(
     robot: NominalModel, amplitude: float = 0.3, frequency: float = 1.0
 ) -> SineReference:
-    """A sine per joint about the middle of its limits (0 where a limit is infinite).
+    """A sine per joint about the robot's working pose, or the middle of its limits.
 
-    The amplitude is capped at a quarter of each joint's range so that the reference stays
-    inside the limits; joint i is phase-shifted by i·π/4 so that joints do not move in lockstep.
+    The centre is :attr:`Robot.home <afbdsc_nlink.model.Robot.home>` where the robot has one
+    (UR arms loaded by name: elbow up, the tool above the table), otherwise the middle of each
+    joint's limits (0 where a limit is infinite). The amplitude is capped at a quarter of each
+    joint's range and at the distance from the centre to its limits, so that the reference stays
+    inside them; joint i is phase-shifted by i·π/4 so that joints do not move in lockstep.
     """
     lower, upper = np.asarray(robot.lower, float), np.asarray(robot.upper, float)
     finite = np.isfinite(lower) & np.isfinite(upper) & (upper > lower)
@@ -405,6 +410,11 @@ def default_reference(
     centre = np.where(finite, 0.5 * (lo + hi), 0.0)
     span = np.where(finite, hi - lo, np.inf)
     amp = np.minimum(amplitude, 0.25 * span)
+    home = robot.home if isinstance(robot, Robot) else None
+    if home is not None:
+        centre = np.asarray(home, dtype=float)
+        room = np.where(finite, np.minimum(centre - lo, hi - centre), np.inf)
+        amp = np.minimum(amp, np.maximum(room, 0.0))
     phase = np.arange(robot.n) * np.pi / 4
     return SineReference(amp, frequency, phase, centre, n=robot.n)
 

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import math
 import time as _time
+import warnings
 from collections.abc import Callable, Sequence
 from typing import Any
 
@@ -21,10 +22,10 @@ import numpy as np
 
 from .._validate import integer, number, vector
 from ..control import Controller, ReferenceSample
-from ..errors import DivergenceError, InvalidInputError
+from ..errors import DivergenceError, InvalidInputError, ReferenceAccelerationWarning
 from ..results import MetricsStream, TrackingResult
 from .plant import Plant
-from .reference import Reference
+from .reference import CallableReference, Reference
 
 __all__ = ["BLOCK", "plant_substeps", "simulate"]
 
@@ -85,6 +86,27 @@ def _checked_block(
                 f"The reference is not finite at t = {times[k]:.6g} s: {label}[{i}] = {arr[k, i]}"
             )
     return parts[0], parts[1], parts[2]
+
+
+#: A finite-difference q̈_d above this [rad/s²] is not a motion an arm makes but a q_d that is
+#: not smooth (a jump of 1 mrad differenced with h = 1e-4 s already gives 1e5 rad/s²).
+HUGE_ACCELERATION = 1e4
+
+
+def _warn_huge_acceleration(ddq: np.ndarray, times: np.ndarray) -> bool:
+    """Warn (once per run: returns True) if a block's q̈_d exceeds :data:`HUGE_ACCELERATION`."""
+    peak = float(np.max(np.abs(ddq)))
+    if peak <= HUGE_ACCELERATION:
+        return False
+    k, i = (int(v) for v in np.unravel_index(np.argmax(np.abs(ddq)), ddq.shape))
+    warnings.warn(
+        f"q_d's finite-difference acceleration reaches {peak:.3g} rad/s² on joint {i} at "
+        f"t = {times[k]:.4g} s: is q_d smooth there? (if it is, give its derivatives: "
+        "CallableReference(q, dq, ddq))",
+        ReferenceAccelerationWarning,
+        stacklevel=4,
+    )
+    return True
 
 
 def _first_torque(tau: object, n: int, controller: Controller) -> np.ndarray:
@@ -223,6 +245,8 @@ def simulate(
             f"{type(plant).__name__}.state must be [q; dq], a float array of shape ({2 * n},), "
             f"got {type(x0).__name__} {getattr(x0, 'shape', '')}"
         )
+    fd_reference = isinstance(reference, CallableReference) and reference.finite_difference
+    warned_acceleration = False
     # Our controllers' step() is "check, then torque()": the loop checks in bulk instead.
     law = controller.torque if type(controller).step is Controller.step else None
     started = _time.perf_counter()
@@ -234,6 +258,8 @@ def simulate(
         count = min(BLOCK, steps + 1 - k0)
         times = np.arange(k0, k0 + count) * dt
         QDb, DQDb, DDQDb = _checked_block(reference, times, n)
+        if fd_reference and not warned_acceleration:
+            warned_acceleration = _warn_huge_acceleration(DDQDb, times)
         for j in range(count):
             k = k0 + j
             t = k * dt
