@@ -133,7 +133,8 @@ class LawState:
     Attributes
     ----------
     k : int
-        The next sample's index (0 before the first).
+        The next sample's index (0 before the first), shared by a batch: the runs of a batch
+        start together (one cannot be restarted alone).
     alpha : (..., n)
         DSC filter state α [rad/s].
     dq_prev : (..., n)

@@ -128,7 +128,8 @@ def bases(mu: np.ndarray, n: int, structure: Structure) -> np.ndarray:
 def outputs(theta: np.ndarray, psi: np.ndarray, structure: Structure) -> np.ndarray:
     """``φ̂^k_i = θ^k_iᵀ ψ^k_i`` (eq. 11) of every network and joint, ``(..., m, n)``.
 
-    ``theta`` is ``(..., m, n, rules)``; ``psi`` as returned by :func:`bases`.
+    ``theta`` is ``(..., m, n, rules)``; ``psi`` as returned by :func:`bases`, with the same
+    batch shape (they are not broadcast against each other).
     """
     if structure == "per_joint":
         rules = theta.shape[-1]
