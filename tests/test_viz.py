@@ -220,6 +220,18 @@ def test_server_listens_on_loopback_only_and_is_gone_after_close():
     assert not first.alive and not second.alive
 
 
+def test_the_live_page_shows_the_animation_time():
+    import urllib.request
+
+    with viz.ViewerServer() as srv:
+        with urllib.request.urlopen(srv.url, timeout=10) as response:
+            page = response.read().decode("utf-8")
+        with urllib.request.urlopen(srv.url.rstrip("/") + "/main.min.js", timeout=10) as js:
+            assert len(js.read()) > 100_000  # the rest is served as it was
+    assert 'id="afbdsc-clock"' in page and "v.animator.time" in page
+    assert page.index("afbdsc-clock") > page.index("new MeshCat.Viewer")  # after the viewer
+
+
 def websocket_client(url: str, received: list[int]) -> None:
     """Connect like a browser and count the scene messages the server sends."""
     import asyncio

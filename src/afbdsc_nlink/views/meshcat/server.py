@@ -52,6 +52,31 @@ def _listen_on_loopback(self, port, address="", **kwargs):
     return _listen(self, port, address="127.0.0.1", **kwargs)
 tornado.web.Application.listen = _listen_on_loopback
 from meshcat.servers import zmqserver
+# The page meshcat serves gets a clock (animation time, top left), as our offline page has.
+_CLOCK = (
+    b'<div id="afbdsc-clock" style="position:absolute;left:8px;top:8px;padding:4px 10px;'
+    b'font:bold 16px monospace;color:#222;background:rgba(255,255,255,0.85);z-index:10" '
+    b'title="animation time">t = 0.00 s</div><script>(function(){'
+    b'var c=document.getElementById("afbdsc-clock"),s=null;function k(){'
+    b'var v=window.viewer,a=(v&&v.animator&&isFinite(v.animator.time))?v.animator.time:0;'
+    b'var x="t = "+a.toFixed(2)+" s";if(x!==s){c.textContent=x;s=x;}'
+    b'window.requestAnimationFrame(k);}k();})();</script>'
+)
+_Handler = zmqserver.StaticFileHandlerNoCache
+_base_content = tornado.web.StaticFileHandler.get_content.__func__
+def _page(abspath):
+    with open(abspath, "rb") as f:
+        return f.read().replace(b"</body>", _CLOCK + b"</body>", 1)
+def _get_content(cls, abspath, start=None, end=None):
+    if abspath.endswith("index.html"):
+        return [_page(abspath)[start:end]]
+    return _base_content(cls, abspath, start, end)
+def _get_content_size(self):
+    if self.absolute_path.endswith("index.html"):
+        return len(_page(self.absolute_path))
+    return tornado.web.StaticFileHandler.get_content_size(self)
+_Handler.get_content = classmethod(_get_content)
+_Handler.get_content_size = _get_content_size
 sys.argv = ["meshcat-server"]
 zmqserver.main()
 """
