@@ -15,7 +15,7 @@ import numpy as np
 
 from .errors import InvalidInputError
 
-__all__ = ["choice", "integer", "number", "per_joint", "vector"]
+__all__ = ["call_of_time", "choice", "integer", "number", "per_joint", "vector"]
 
 
 def _is_real(value: object) -> bool:
@@ -101,3 +101,15 @@ def choice(name: str, value: object, allowed: Sequence[str]) -> None:
     """Refuse ``value`` unless it is one of ``allowed`` (the message lists them)."""
     if not isinstance(value, str) or value not in allowed:
         raise InvalidInputError(f"{name} must be one of {list(allowed)}, got {value!r}")
+
+
+def call_of_time(label: str, fn: Any, t: float) -> Any:
+    """``fn(t)``; a function that does not take one argument is named as ``label``."""
+    try:
+        return fn(t)
+    except TypeError as exc:
+        if "positional argument" in str(exc) or "takes" in str(exc):
+            raise InvalidInputError(
+                f"{label} must be a function of one argument t [s]: {exc}"
+            ) from exc
+        raise

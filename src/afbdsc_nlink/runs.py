@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import math
-import numbers
 import os
 import warnings
 from collections.abc import Callable, Iterable, Mapping, Sequence
@@ -33,12 +32,17 @@ from .results import TrackingResult
 from .sim import (
     Plant,
     Reference,
-    SineDisturbance,
     UncertainPlant,
     as_reference,
     simulate,
 )
-from .sim.reference import default_reference
+from .sim.reference import checked_samples, default_reference
+from .sim.uncertainty import (
+    DisturbanceSpec,
+    ModelError,
+    disturbance_function,
+    model_error_parts,
+)
 
 __all__ = ["ENGINES", "ReferenceLimitWarning", "RunSpec", "build_plant", "run", "run_many"]
 
@@ -47,9 +51,6 @@ ENGINES = ("pinocchio", "mujoco")
 
 #: Samples of the reference checked against the joint limits before a run.
 _LIMIT_CHECK_SAMPLES = 501
-
-ModelError = float | tuple[float, float] | NominalModel | None
-DisturbanceSpec = float | Callable[[float], np.ndarray] | None
 
 
 class ReferenceLimitWarning(AfbdscWarning):
@@ -173,36 +174,14 @@ def build_plant(
     disturbance_level: Literal["acceleration", "torque"] = "acceleration",
 ) -> UncertainPlant:
     """The uncertain plant that ``model_error`` and ``disturbance`` describe (see RunSpec)."""
-    n = model.n
-    dist: Callable[[float], np.ndarray] | None
-    if disturbance is None:
-        dist = None
-    elif callable(disturbance):
-        dist = disturbance
-    elif isinstance(disturbance, numbers.Real) and not isinstance(disturbance, bool | np.bool_):
-        dist = SineDisturbance(float(number("disturbance", disturbance)), 2.0, n=n)
-    else:
-        raise InvalidInputError(
-            "disturbance must be None, an amplitude (a sine at 2 rad/s as in the paper) or a "
-            f"callable t -> ({n},), got {disturbance!r}"
-        )
-    level = disturbance_level
-    if model_error is None:
-        return UncertainPlant(model, disturbance=dist, disturbance_level=level)
-    if isinstance(model_error, numbers.Real) and not isinstance(model_error, bool | np.bool_):
-        delta = number("model_error", model_error, minimum=-1.0)
-        return UncertainPlant(model, delta, delta, disturbance=dist, disturbance_level=level)
-    if isinstance(model_error, tuple) and len(model_error) == 2:
-        dm = number("model_error[0] (δM)", model_error[0], minimum=-1.0)
-        dh = number("model_error[1] (δh)", model_error[1], minimum=-1.0)
-        return UncertainPlant(model, dm, dh, disturbance=dist, disturbance_level=level)
-    if isinstance(model_error, NominalModel):
-        return UncertainPlant(
-            model, true_model=model_error, disturbance=dist, disturbance_level=level
-        )
-    raise InvalidInputError(
-        "model_error must be None, δ (ΔM = δ M0, Δh = δ h0), a pair (δM, δh) or a true model "
-        f"(e.g. robot.perturbed(1.3)), got {model_error!r}"
+    dist = disturbance_function(disturbance, model.n)
+    error = model_error_parts(model_error)
+    if error is None:
+        return UncertainPlant(model, disturbance=dist, disturbance_level=disturbance_level)
+    if isinstance(error, tuple):
+        return UncertainPlant(model, *error, disturbance=dist, disturbance_level=disturbance_level)
+    return UncertainPlant(
+        model, true_model=error, disturbance=dist, disturbance_level=disturbance_level
     )
 
 
@@ -227,20 +206,7 @@ def _check_reference(model: NominalModel, ref: Reference, duration: float) -> No
     """Refuse a reference that is not finite; warn where it leaves the joint limits."""
     times = np.linspace(0.0, duration, _LIMIT_CHECK_SAMPLES)
     names = model.joint_names
-    q, dq, ddq = ref.samples(times)
-    for label, arr in (("q_d", q), ("dq_d", dq), ("ddq_d", ddq)):
-        arr = np.asarray(arr, dtype=float)
-        if arr.shape != (times.size, model.n):
-            raise InvalidInputError(
-                f"The reference gives {label} of shape {arr.shape[1:]}, expected ({model.n},)"
-            )
-        bad = ~np.isfinite(arr)
-        if bad.any():
-            k, i = (int(v) for v in np.argwhere(bad)[0])
-            raise InvalidInputError(
-                f"The reference is not finite at t = {times[k]:.3f} s: {label} of joint "
-                f"{names[i]!r} is {arr[k, i]}"
-            )
+    q, _, _ = checked_samples(ref, times, model.n, names)
     lower, upper = np.asarray(model.lower, float), np.asarray(model.upper, float)
     limited = upper > lower  # a <limit> without lower/upper reads 0..0: no position limit
     outside = limited & ((q < lower) | (q > upper))

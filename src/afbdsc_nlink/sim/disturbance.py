@@ -7,7 +7,7 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
-from .._validate import number, vector
+from .._validate import call_of_time, number, vector
 from ..errors import InvalidInputError
 
 __all__ = ["CheckedDisturbance", "Disturbance", "RememberLast", "SineDisturbance"]
@@ -98,14 +98,7 @@ class CheckedDisturbance:
 
     def __call__(self, t: float) -> np.ndarray:
         """``fn(t)`` as a float ``(n,)`` array."""
-        try:
-            raw = self.fn(t)
-        except TypeError as exc:
-            if "positional argument" in str(exc) or "takes" in str(exc):
-                raise InvalidInputError(
-                    f"disturbance must be a function of one argument t [s]: {exc}"
-                ) from exc
-            raise
+        raw = call_of_time("disturbance", self.fn, t)
         d = np.asarray(raw)
         if d.dtype.kind not in "iuf" or d.shape != (self.n,):
             raise InvalidInputError(

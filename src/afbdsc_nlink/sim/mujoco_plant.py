@@ -35,7 +35,6 @@ Importing this module imports ``mujoco`` (the ``mujoco`` extra); without it the 
 from __future__ import annotations
 
 import math
-import numbers
 import xml.etree.ElementTree as ET
 from collections.abc import Callable
 from pathlib import Path
@@ -44,10 +43,11 @@ from typing import Any, Literal
 import numpy as np
 import pinocchio as pin
 
-from .._validate import choice, number, vector
+from .._validate import choice, vector
 from ..errors import InvalidInputError, MissingExtraError, RobotLoadError
-from ..model import NominalModel, Robot
+from ..model import Robot
 from .disturbance import CheckedDisturbance, SineDisturbance
+from .uncertainty import ModelError, disturbance_function, model_error_parts
 
 try:
     import mujoco
@@ -65,7 +65,6 @@ if int(str(mujoco.__version__).split(".")[0]) < 4:  # pragma: no cover - the ext
 
 __all__ = ["MujocoPlant", "mujoco_urdf"]
 
-ModelError = float | tuple[float, float] | NominalModel | None
 
 #: Relative tolerance of the check, at construction, that MuJoCo's compiled arm is the true
 #: arm (``M(q)`` and ``h(q, q̇)`` against Pinocchio's): the two codes agree to ~1e-14 of the
@@ -273,17 +272,6 @@ def _principal(inertia: Any) -> tuple[float, np.ndarray, np.ndarray, np.ndarray]
     return float(inertia.mass), np.asarray(inertia.lever, dtype=float), quat, moments
 
 
-def _as_disturbance(disturbance: Any, n: int) -> Callable[[float], np.ndarray] | None:
-    if disturbance is None or callable(disturbance):
-        return disturbance
-    if isinstance(disturbance, numbers.Real) and not isinstance(disturbance, bool | np.bool_):
-        return SineDisturbance(number("disturbance", disturbance), 2.0, n=n)
-    raise InvalidInputError(
-        "disturbance must be None, an amplitude (a sine at 2 rad/s as in the paper) or a "
-        f"callable t -> ({n},), got {disturbance!r}"
-    )
-
-
 class MujocoPlant:
     """The true arm simulated by MuJoCo, compiled from the robot's URDF (a :class:`Plant`).
 
@@ -377,7 +365,7 @@ class MujocoPlant:
         #: The arm simulated: the true robot, or the nominal one (scaled by ``scale``).
         self.truth = truth
         self.scale = scale
-        self.disturbance = _as_disturbance(disturbance, n)
+        self.disturbance = disturbance_function(disturbance, n)
         self.disturbance_level = disturbance_level
         self._dist: Any = (
             self.disturbance
@@ -423,13 +411,11 @@ class MujocoPlant:
     @staticmethod
     def _truth(robot: Robot, model_error: ModelError) -> tuple[Robot, float]:
         """(the robot MuJoCo compiles, the factor of its inertias) for a model error."""
-        if model_error is None:
+        error = model_error_parts(model_error)
+        if error is None:
             return robot, 1.0
-        if isinstance(model_error, numbers.Real) and not isinstance(model_error, bool | np.bool_):
-            return robot, 1.0 + number("model_error", model_error, minimum=-1.0)
-        if isinstance(model_error, tuple) and len(model_error) == 2:
-            dm = number("model_error[0] (δM)", model_error[0], minimum=-1.0)
-            dh = number("model_error[1] (δh)", model_error[1], minimum=-1.0)
+        if isinstance(error, tuple):
+            dm, dh = error
             if dm != dh:
                 raise InvalidInputError(
                     f"model_error = (δM, δh) = ({dm:g}, {dh:g}) scales M0 and h0 differently, "
@@ -438,23 +424,18 @@ class MujocoPlant:
                     "(UncertainPlant)"
                 )
             return robot, 1.0 + dm
-        if isinstance(model_error, Robot):
-            if model_error.joint_names != robot.joint_names:
-                raise InvalidInputError(
-                    f"The true model has joints {model_error.joint_names}, the robot has "
-                    f"{robot.joint_names}; expected the same joints in the same order"
-                )
-            return model_error, 1.0
-        if isinstance(model_error, NominalModel):
+        if not isinstance(error, Robot):
             raise InvalidInputError(
                 "The MuJoCo plant takes a true model that is a Robot loaded from a URDF (e.g. "
-                f"robot.perturbed(1.3)), got {type(model_error).__name__}; use "
+                f"robot.perturbed(1.3)), got {type(error).__name__}; use "
                 "engine='pinocchio' for other models"
             )
-        raise InvalidInputError(
-            "model_error must be None, δ (ΔM = δ M0, Δh = δ h0), a pair (δM, δh) with δM = δh "
-            f"or a true Robot (e.g. robot.perturbed(1.3)), got {model_error!r}"
-        )
+        if error.joint_names != robot.joint_names:
+            raise InvalidInputError(
+                f"The true model has joints {error.joint_names}, the robot has "
+                f"{robot.joint_names}; expected the same joints in the same order"
+            )
+        return error, 1.0
 
     def _map_joints(self, model: Any) -> None:
         """Our joint i -> MuJoCo's joint, qpos and dof, by name; refuse what is not ours."""

@@ -13,7 +13,7 @@ from collections.abc import Callable, Sequence
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .._validate import number, vector
+from .._validate import call_of_time, number, vector
 from ..control import ReferenceSample
 from ..errors import InvalidInputError
 from ..fuzzy import Universe
@@ -27,6 +27,7 @@ __all__ = [
     "SampledReference",
     "SineReference",
     "as_reference",
+    "checked_samples",
     "default_reference",
     "reference_universes",
 ]
@@ -61,10 +62,6 @@ class Reference:
         return out[0], out[1], out[2]
 
 
-def _vector(name: str, value: ArrayLike, n: int | None) -> np.ndarray:
-    return vector(name, value, n)
-
-
 class SineReference(Reference):
     """``q_d,i(t) = offset_i + amplitude_i sin(ω_i t + phase_i)``, exact derivatives.
 
@@ -95,10 +92,10 @@ class SineReference(Reference):
         if n is None:
             n = max(np.size(a) for a in (amplitude, frequency, phase, offset))
         self.n = int(n)
-        self.amplitude = _vector("amplitude", amplitude, self.n)
-        self.frequency = _vector("frequency", frequency, self.n)
-        self.phase = _vector("phase", phase, self.n)
-        self.offset = _vector("offset", offset, self.n)
+        self.amplitude = vector("amplitude", amplitude, self.n)
+        self.frequency = vector("frequency", frequency, self.n)
+        self.phase = vector("phase", phase, self.n)
+        self.offset = vector("offset", offset, self.n)
         # Read-only, and the constant factors of the derivatives computed once, in the order
         # the products a·ω·cos and −a·ω·ω·sin would evaluate them (the same numbers).
         for arr in (self.amplitude, self.frequency, self.phase, self.offset):
@@ -249,14 +246,7 @@ class CallableReference(Reference):
         self.n = int(first.shape[0])
 
     def _eval(self, fn: Callable, t: float, label: str, n: int | None = None) -> np.ndarray:
-        try:
-            raw = fn(t)
-        except TypeError as exc:
-            if "positional argument" in str(exc) or "takes" in str(exc):
-                raise InvalidInputError(
-                    f"{label} must be a function of one argument t [s]: {exc}"
-                ) from exc
-            raise
+        raw = call_of_time(label, fn, t)
         value = np.atleast_1d(np.asarray(raw))
         expected = n if n is not None else getattr(self, "n", None)
         if value.dtype.kind not in "iuf":
@@ -441,3 +431,27 @@ def reference_universes(
         mid, half = 0.5 * (lo + hi), np.maximum(0.5 * (hi - lo) * (1 + 2 * margin), 0.05)
         out.append(Universe.from_ranges(mid - half, mid + half))
     return out[0], out[1], out[2]
+
+
+def checked_samples(
+    reference: Reference, times: np.ndarray, n: int, names: Sequence[str] | None = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The reference at ``times``: each part ``(K, n)`` float and finite, or a clear error.
+
+    ``names`` (the joints') make the message say which joint; otherwise its index.
+    """
+    parts = tuple(np.asarray(p, dtype=float) for p in reference.samples(times))
+    for label, arr in zip(("q_d", "dq_d", "ddq_d"), parts, strict=True):
+        if arr.shape != (times.size, n):
+            raise InvalidInputError(
+                f"The reference gives {label} of shape {arr.shape[1:]}, expected ({n},)"
+            )
+        bad = ~np.isfinite(arr)
+        if bad.any():
+            k, i = (int(v) for v in np.argwhere(bad)[0])
+            joint = f"joint {names[i]!r}" if names is not None else f"joint {i}"
+            raise InvalidInputError(
+                f"The reference is not finite at t = {times[k]:.6g} s: {label} of {joint} is "
+                f"{arr[k, i]}"
+            )
+    return parts[0], parts[1], parts[2]

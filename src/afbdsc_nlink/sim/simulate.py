@@ -25,7 +25,7 @@ from ..control import Controller, ReferenceSample
 from ..errors import DivergenceError, InvalidInputError, ReferenceAccelerationWarning
 from ..results import MetricsStream, TrackingResult
 from .plant import Plant
-from .reference import CallableReference, Reference
+from .reference import CallableReference, Reference, checked_samples
 
 __all__ = ["BLOCK", "plant_substeps", "simulate"]
 
@@ -67,25 +67,6 @@ def _state(
             "the run would be reported as diverged at t = 0 (raise divergence_bound if meant)"
         )
     return arr
-
-
-def _checked_block(
-    reference: Reference, times: np.ndarray, n: int
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The reference at ``times``, each part ``(K, n)`` float and finite, or a clear error."""
-    parts = tuple(np.asarray(p, dtype=float) for p in reference.samples(times))
-    for label, arr in zip(("q_d", "dq_d", "ddq_d"), parts, strict=True):
-        if arr.shape != (times.size, n):
-            raise InvalidInputError(
-                f"The reference gives {label} of shape {arr.shape[1:]}, expected ({n},)"
-            )
-        bad = ~np.isfinite(arr)
-        if bad.any():
-            k, i = (int(v) for v in np.argwhere(bad)[0])
-            raise InvalidInputError(
-                f"The reference is not finite at t = {times[k]:.6g} s: {label}[{i}] = {arr[k, i]}"
-            )
-    return parts[0], parts[1], parts[2]
 
 
 #: A finite-difference q̈_d above this [rad/s²] is not a motion an arm makes but a q_d that is
@@ -257,7 +238,7 @@ def simulate(
     for k0 in range(0, steps + 1, BLOCK):
         count = min(BLOCK, steps + 1 - k0)
         times = np.arange(k0, k0 + count) * dt
-        QDb, DQDb, DDQDb = _checked_block(reference, times, n)
+        QDb, DQDb, DDQDb = checked_samples(reference, times, n)
         if fd_reference and not warned_acceleration:
             warned_acceleration = _warn_huge_acceleration(DDQDb, times)
         for j in range(count):
