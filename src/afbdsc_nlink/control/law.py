@@ -27,15 +27,9 @@ __all__ = [
     "network_acceleration",
     "robust_term",
     "surface",
-    "tracking_error",
     "virtual_control",
     "virtual_control_derivative",
 ]
-
-
-def tracking_error(q: np.ndarray, q_d: np.ndarray) -> np.ndarray:
-    """``e = q − q_d`` (eq. 16), ``(..., n)`` [rad]."""
-    return q - q_d
 
 
 def virtual_control(e: np.ndarray, dq_d: np.ndarray, k1: np.ndarray) -> np.ndarray:
@@ -183,7 +177,7 @@ def control(
     ``u`` ``(..., n)`` is the acceleration-level input of eq. 3 (``τ = h0 + M0 u``); the
     rest is what :func:`advance` needs.
     """
-    e = q - q_d  # eq. 16 (tracking_error, inline: this is the hot path)
+    e = q - q_d  # eq. 16, the tracking error [rad]
     xbar = virtual_control(e, dq_d, p.k1)  # eq. 20
     if p.filtered:
         alpha = xbar if st.k == 0 else st.alpha  # α(0) = x̄₂(0)
