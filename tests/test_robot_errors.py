@@ -51,20 +51,28 @@ def test_floating_joint_refused(tmp_path):
         A.load_robot(write(tmp_path, "floating"))
 
 
-def test_floating_base_example_robot_refused():
-    with pytest.raises(A.RobotLoadError, match="floating-base"):
+def test_floating_base_example_robot_refused_with_chain_and_candidates():
+    with pytest.raises(
+        A.RobotLoadError, match=r"floating-base.*chain=\(root_link, tip_link\).*candidate root"
+    ):
         A.load_robot("solo12")
 
 
-def test_mimic_joint_refused(tmp_path):
+def test_floating_base_refusal_suggests_our_chain():
+    with pytest.raises(A.RobotLoadError, match=r"e\.g\. load_robot\('talos', chain=\("):
+        A.load_robot("talos")
+
+
+def test_an_arm_of_one_mimic_joint_has_nothing_left(tmp_path):
+    # Its only joint is a mimic one: locked (tests/test_any_urdf.py: the warning).
     path = write(tmp_path, extra='<mimic joint="j0" multiplier="1"/>')
-    with pytest.raises(A.RobotLoadError, match=r"joint 'j1' mimics another joint"):
+    with pytest.raises(A.RobotLoadError, match="no joint left to control"):
         A.load_robot(path)
 
 
-def test_continuous_joint_refused(tmp_path):
-    with pytest.raises(A.RobotLoadError, match=r"joint 'j1' is continuous.*nq = 2, nv = 1"):
-        A.load_robot(write(tmp_path, "continuous"))
+def test_continuous_joint_loads(tmp_path):
+    robot = A.load_robot(write(tmp_path, "continuous"))
+    assert (robot.n, robot.nq, robot.continuous_joints) == (1, 2, ["j1"])
 
 
 def test_unknown_locked_joint_lists_joints():

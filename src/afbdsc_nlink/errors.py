@@ -57,3 +57,7 @@ class TorqueLimitWarning(AfbdscWarning):
 
 class ReferenceAccelerationWarning(AfbdscWarning):
     """A reference's finite-difference acceleration is implausibly large (is ``q_d`` smooth?)."""
+
+
+class MimicJointWarning(AfbdscWarning):
+    """A URDF's mimic joints were locked at load (they are not controlled as joints)."""

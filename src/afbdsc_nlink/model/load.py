@@ -1,9 +1,13 @@
 """Loading a robot: a URDF path, an example-robot-data name or the built-in Table 1 arm.
 
-``load_robot`` turns a source into a :class:`~afbdsc_nlink.model.robot.Robot`. Every model
-here has ``nq == nv == n``: revolute and prismatic joints only. Continuous joints
-(``nq = 2``, ``nv = 1`` in Pinocchio), floating bases and mimic joints are refused with an
-error that names the file and the joint.
+``load_robot`` turns a source into a :class:`~afbdsc_nlink.model.robot.Robot` of revolute,
+prismatic and continuous joints (a continuous joint is ``nq = 2``, ``nv = 1`` in Pinocchio and
+one unwrapped angle for the rest of the library). ``chain=(root_link, tip_link)`` cuts an arm
+out of a bigger robot (a humanoid, a legged or mobile manipulator): the joints on the path
+stay, every other one is locked, ``root_link`` is welded to the world. Mimic joints are locked
+with one warning. A floating base without ``chain`` is refused with the candidate links.
+Robots are found by example-robot-data name without building its ``RobotWrapper``
+(:mod:`~afbdsc_nlink.model.erd`).
 
 Physically impossible models are refused at load, with a :class:`RobotLoadError` that names
 the file, the link or joint and what was expected: a zero joint axis, a negative or
@@ -15,9 +19,11 @@ of the terminal.
 
 from __future__ import annotations
 
+import contextlib
 import difflib
 import math
 import os
+import warnings
 import xml.etree.ElementTree as ET
 from collections.abc import Sequence
 from importlib import resources
@@ -27,8 +33,10 @@ import numpy as np
 import pinocchio as pin
 
 from .._validate import vector
-from ..errors import InvalidInputError, RobotLoadError
+from ..errors import InvalidInputError, MimicJointWarning, RobotLoadError
+from .erd import erd_names, resolve_erd
 from .robot import Robot, captured_stderr, gravity_vector
+from .tree import UrdfTree, weld_root
 
 __all__ = ["BUILTIN_ROBOTS", "builtin_urdf_path", "load_robot"]
 
@@ -39,13 +47,20 @@ BUILTIN_ROBOTS: dict[str, str] = {"two_link": "two_link.urdf"}
 _BUILTIN_GRAVITY = {"two_link": 9.8}
 
 #: Joints locked by default when an example-robot-data arm is loaded by name.
-_DEFAULT_LOCKED = {"panda": ("panda_finger_joint1", "panda_finger_joint2")}
+_DEFAULT_LOCKED = {
+    "panda": ("panda_finger_joint1", "panda_finger_joint2"),
+    "panda_collision": ("panda_finger_joint1", "panda_finger_joint2"),
+}
 
 #: A working pose of arms loaded by name, for the default reference [rad]: UR's elbow-up pose
 #: (upper arm up, forearm level, tool down), so the motion stays above the table. At q = 0 a
 #: UR arm lies stretched at shoulder height and a sine about it dips below the base plane.
 _UR_HOME = (0.0, -math.pi / 2, math.pi / 2, -math.pi / 2, -math.pi / 2, 0.0)
-_DEFAULT_HOME = {"ur3": _UR_HOME, "ur5": _UR_HOME, "ur10": _UR_HOME}
+_DEFAULT_HOME = dict.fromkeys(
+    ("ur3", "ur5", "ur10", "ur3_limited", "ur5_limited", "ur10_limited", "ur3_gripper",
+     "ur5_gripper"),
+    _UR_HOME,
+)  # fmt: skip
 
 #: Relative tolerance of the principal-moment checks of an inertia tensor (scale: the sum of
 #: the absolute principal moments). URDF files store inertias as decimal text, often with 4
@@ -97,49 +112,101 @@ def load_robot(
     locked_configuration: Sequence[float] | None = None,
     gravity: float | Sequence[float] | None = None,
     package_dirs: Sequence[str] = (),
+    chain: tuple[str, str] | None = None,
+    flange: str | None = None,
 ) -> Robot:
-    """Load a fixed-base arm as the nominal model of eq. 2.
+    """Load a fixed-base arm (or an arm cut out of a bigger robot) as the nominal model of eq. 2.
 
     Parameters
     ----------
     source : str or path
         ``"two_link"`` (the paper's Table 1 arm, shipped with the package), an
-        example-robot-data name (``"ur5"``, ``"panda"``, ...), or a path to a URDF file.
+        example-robot-data name (``"ur5"``, ``"panda"``, ...), or a path to a URDF file
+        (any extension, or none).
     locked_joints : sequence of str, optional
         Joints to lock (remove from the model) at ``locked_configuration``. Default: none,
-        except Panda's two finger joints when Panda is loaded by name.
+        except Panda's two finger joints when Panda is loaded by name. Mimic joints are
+        always locked (one :class:`~afbdsc_nlink.errors.MimicJointWarning` names those the
+        caller did not list).
     locked_configuration : sequence of float, optional
-        Full configuration ``(nq,)`` of the unreduced model at which joints are locked
-        (default: Pinocchio's neutral configuration).
+        Positions of the unreduced model at which joints are locked: joint angles ``(nv,)``
+        (a continuous joint's angle) or Pinocchio's configuration ``(nq,)``. Default:
+        Pinocchio's neutral configuration.
     gravity : float or sequence of 3 floats, optional
-        Magnitude along −z [m/s²] or a vector. Default: 9.8 for the built-in arm (Table 1),
-        otherwise 9.81 (Pinocchio's default).
+        Magnitude along −z [m/s²] or a vector, in the URDF's world (with ``chain``, it is
+        re-expressed in the frame of ``root_link``). Default: 9.8 for the built-in arm
+        (Table 1), otherwise 9.81 (Pinocchio's default).
     package_dirs : sequence of str
         Extra folders where ``package://`` URIs of a user URDF are resolved.
+    chain : (str, str), optional
+        ``(root_link, tip_link)``: keep only the moving joints on the path from
+        ``root_link`` down to ``tip_link``, lock every other joint at
+        ``locked_configuration``, and weld ``root_link`` to the world (its placement at the
+        locked configuration becomes the fixed base). What hangs off the chain (a gripper
+        beyond the tip, a camera on a link) stays rigidly attached to the link it is on.
+        Needed for floating-base robots (humanoids, legged and mobile manipulators).
+    flange : str, optional
+        The frame a payload without a frame goes to and the viewer traces (default: the tip
+        link of ``chain``, else the last joint's frame).
 
     Returns
     -------
     Robot
+        ``n`` = Pinocchio's ``nv`` joints, in joint angles (see :meth:`Robot.configuration`).
 
     Raises
     ------
     RobotLoadError
-        The source is unknown, missing, a directory, URDF text instead of a path, malformed,
-        refused by the URDF parser (its reason is in the message), floating-base, has mimic
-        joints or continuous joints, or is physically impossible: a zero joint axis, a
-        negative or non-finite mass, an inertia tensor that is not positive semidefinite or
-        breaks the triangle inequality, a non-finite origin or axis, or a joint that moves
-        no mass (``M0`` singular at every tested configuration).
+        The source is unknown, missing, a directory, URDF text instead of a path, SDF,
+        malformed, refused by the URDF parser (its reason is in the message), floating-base
+        without ``chain`` (candidate links listed), or physically impossible: a zero joint
+        axis, a negative or non-finite mass, an inertia tensor that is not positive
+        semidefinite or breaks the triangle inequality, a non-finite origin or axis, or a
+        joint that moves no mass (``M0`` singular at every tested configuration; the
+        massless link named).
+    InvalidInputError
+        An unknown joint to lock, a chain link that is not in the URDF or a root link that is
+        not above the tip, a ``locked_configuration`` of the wrong size, an unknown flange.
     """
-    name, urdf, pkg_dirs, default_locked = _resolve_source(source)
+    name, urdf, pkg_dirs, default_locked, floating = _resolve_source(source)
     pkg_dirs = [*pkg_dirs, *map(str, package_dirs)]
     if isinstance(locked_joints, str | bytes):
         raise InvalidInputError(
             f"locked_joints must be a sequence of joint names, got the string {locked_joints!r} "
             f"(write locked_joints=[{locked_joints!r}])"
         )
-    lock = tuple(default_locked if locked_joints is None else locked_joints)
-    _check_urdf_text(urdf, set(lock))
+    if chain is not None and not (
+        isinstance(chain, tuple | list)
+        and len(chain) == 2
+        and all(isinstance(c, str) for c in chain)
+    ):
+        raise InvalidInputError(
+            f"chain must be (root_link, tip_link), two link names, got {chain!r}"
+        )
+    if flange is not None and not isinstance(flange, str):
+        raise InvalidInputError(f"flange must be a frame name, got {type(flange).__name__}")
+    root = _parse_urdf(urdf)
+    tree = UrdfTree.from_root(root)
+    lock = list(default_locked if locked_joints is None else locked_joints)
+    cut: tuple[str, str] | None = None
+    if chain is not None:
+        cut = (str(chain[0]), str(chain[1]))
+        path = set(tree.path(cut[0], cut[1], urdf))
+        lock += [j for j in tree.joints if tree.moving(j) and j not in path and j not in lock]
+    elif floating:
+        raise RobotLoadError(
+            f"example-robot-data robot {name!r} is floating-base; afbdsc-nlink controls "
+            f"fixed-base arms: cut an arm out of it with chain=(root_link, tip_link)"
+            f"{_chain_hint(name, tree)}"
+        )
+    mimics = [
+        j.get("name", "?")
+        for j in root.findall("joint")
+        if j.find("mimic") is not None and j.get("type", "fixed") != "fixed"
+    ]
+    unlisted = [j for j in mimics if j not in lock]
+    lock += unlisted
+    _check_urdf_text(urdf, set(lock), root, tree)
     full_model = _build_model(urdf)
     model = full_model
     locked_ids: tuple[int, ...] = ()
@@ -152,11 +219,7 @@ def load_robot(
                 f"Cannot lock joints {unknown}: robot {name!r} has joints {names}"
             )
         if locked_configuration is not None:
-            q_lock = vector("locked_configuration", locked_configuration, broadcast=False)
-            if q_lock.shape != (full_model.nq,):
-                raise InvalidInputError(
-                    f"locked_configuration must have shape ({full_model.nq},), got {q_lock.shape}"
-                )
+            q_lock = _locked_configuration(full_model, locked_configuration)
         locked_ids = tuple(int(full_model.getJointId(j)) for j in lock)
         model = pin.buildReducedModel(full_model, list(locked_ids), q_lock)
     _check_model(model, urdf)
@@ -164,35 +227,107 @@ def load_robot(
         raise RobotLoadError(f"Robot {name!r} ({urdf}) has no joint left to control")
 
     grav = gravity if gravity is not None else _BUILTIN_GRAVITY.get(name, 9.81)
-    model.gravity.linear = gravity_vector(grav)
-    if lock:
-        full_model.gravity.linear = model.gravity.linear
+    full_model.gravity.linear = gravity_vector(grav)
+    model.gravity.linear = full_model.gravity.linear
+    base: pin.SE3 | None = None
+    if cut is not None:
+        full_data = full_model.createData()
+        pin.framesForwardKinematics(full_model, full_data, q_lock)
+        base = pin.SE3(full_data.oMf[full_model.getFrameId(cut[0], pin.FrameType.BODY)])
+        weld_root(model, base)
+    notes = _notes(model, unlisted)
+    if unlisted:
+        at = "their neutral position" if locked_configuration is None else "locked_configuration"
+        warnings.warn(
+            f"Robot {name!r}: mimic joint(s) {unlisted} locked at {at} (mimic joints are not "
+            "controlled; pass them in locked_joints to silence this)",
+            MimicJointWarning,
+            stacklevel=2,
+        )
     robot = Robot(
         name=name,
         model=model,
         urdf_path=urdf,
         package_dirs=pkg_dirs,
-        locked_joints=lock,
+        locked_joints=tuple(lock),
         _full_model=full_model if lock else None,
         _locked_ids=locked_ids,
         _locked_q=q_lock if lock else None,
-        home=_DEFAULT_HOME.get(name) if model.nv == 6 else None,
+        home=_DEFAULT_HOME.get(name) if model.nv == 6 and cut is None else None,
+        flange=flange if flange is not None else (cut[1] if cut is not None else None),
+        chain=cut,
+        notes=notes,
+        _base=base,
     )
     # After building the Robot, to reuse its Data (createData costs more than the check).
-    _check_mass_matrix(model, robot.data, urdf, lock)
+    _check_mass_matrix(robot, urdf, tuple(lock), tree)
     return robot
 
 
-def _erd_names() -> list[str]:
-    try:
-        from example_robot_data.robots_loader import ROBOTS
-    except ImportError:  # pragma: no cover - a runtime dependency
-        return []
-    return sorted(ROBOTS)
+def _locked_configuration(model: pin.Model, value: Sequence[float]) -> np.ndarray:
+    """``locked_configuration`` as Pinocchio's ``(nq,)``: given as such, or as angles ``(nv,)``."""
+    q = vector("locked_configuration", value, broadcast=False)
+    if q.shape == (model.nq,):
+        return q
+    if q.shape == (model.nv,):
+        out = pin.neutral(model)
+        for i in range(1, model.njoints):
+            joint = model.joints[i]
+            if joint.nq == joint.nv:
+                out[joint.idx_q : joint.idx_q + joint.nq] = q[joint.idx_v : joint.idx_v + joint.nv]
+            elif joint.nq == 2 and joint.nv == 1:
+                out[joint.idx_q : joint.idx_q + 2] = np.cos(q[joint.idx_v]), np.sin(q[joint.idx_v])
+            elif np.any(q[joint.idx_v : joint.idx_v + joint.nv]):
+                raise InvalidInputError(
+                    f"locked_configuration: joint {model.names[i]!r} ({joint.shortname()}) "
+                    "cannot be given as angles; give Pinocchio's configuration of shape "
+                    f"({model.nq},)"
+                )
+        return out
+    shapes = (
+        f"({model.nv},) joint angles or ({model.nq},)" if model.nq != model.nv else f"({model.nq},)"
+    )
+    raise InvalidInputError(f"locked_configuration must have shape {shapes}, got {q.shape}")
 
 
-def _resolve_source(source: str | os.PathLike[str]) -> tuple[str, Path, list[str], tuple[str, ...]]:
-    """Return (name, urdf path, package dirs, default locked joints) for a source."""
+def _chain_hint(name: str, tree: UrdfTree) -> str:
+    """A suggested chain (ours, for robots we list) and the candidate links of a tree."""
+    from .catalog import default_chain
+
+    known = default_chain(name)
+    example = f"; e.g. load_robot({name!r}, chain={known!r})" if known is not None else ""
+    roots, tips = tree.candidates()
+    return (
+        f"{example}; candidate root links (where the tree branches): {roots}; candidate tip "
+        f"links (ends of moving joints): {tips}"
+    )
+
+
+def _notes(model: pin.Model, mimics: list[str]) -> tuple[str, ...]:
+    """What the loader assumed: mimic joints locked, limits 0..0 read as no position limit."""
+    notes: list[str] = []
+    if mimics:
+        notes.append(f"mimic joints {mimics} are locked")
+    lower = np.asarray(model.lowerPositionLimit, dtype=float)
+    upper = np.asarray(model.upperPositionLimit, dtype=float)
+    unlimited = [
+        str(model.names[i])
+        for i in range(1, model.njoints)
+        if model.joints[i].nq == 1
+        and lower[model.joints[i].idx_q] == 0.0 == upper[model.joints[i].idx_q]
+    ]
+    if unlimited:
+        notes.append(
+            f"joints {unlimited} have position limits 0..0 (a <limit> without lower/upper, or "
+            "written so): read as no position limit"
+        )
+    return tuple(notes)
+
+
+def _resolve_source(
+    source: str | os.PathLike[str],
+) -> tuple[str, Path, list[str], tuple[str, ...], bool]:
+    """Return (name, urdf path, package dirs, default locked joints, floating) for a source."""
     if not isinstance(source, str | os.PathLike):
         raise InvalidInputError(
             f"Robot source must be a name or a URDF path, got {type(source).__name__}"
@@ -203,7 +338,7 @@ def _resolve_source(source: str | os.PathLike[str]) -> tuple[str, Path, list[str
             f"Robot source must be a name or a URDF path, got a bytes path {text!r}"
         )
     if text in BUILTIN_ROBOTS:
-        return text, builtin_urdf_path(text), [], ()
+        return text, builtin_urdf_path(text), [], (), False
     if not text.strip():
         raise RobotLoadError(
             f"Robot source is {text!r}; expected a robot name such as 'two_link' or 'ur5', or "
@@ -221,7 +356,11 @@ def _resolve_source(source: str | os.PathLike[str]) -> tuple[str, Path, list[str
             "expected a robot name or the path of a URDF file (a file or folder name has at "
             f"most {_NAME_MAX} characters)"
         )
-    looks_like_path = text.endswith((".urdf", ".xml")) or os.sep in text or "/" in text
+    looks_like_path = text.lower().endswith((".urdf", ".xml")) or os.sep in text or "/" in text
+    erd = erd_names()
+    if not looks_like_path and text not in erd and text not in BUILTIN_ROBOTS:
+        with contextlib.suppress(OSError):
+            looks_like_path = Path(text).expanduser().is_file()  # a file without extension
     if looks_like_path:
         path = Path(text).expanduser()
         _refuse_directory(path)
@@ -234,36 +373,20 @@ def _resolve_source(source: str | os.PathLike[str]) -> tuple[str, Path, list[str
             ) from exc
         if not is_file:
             raise RobotLoadError(f"URDF file {path} does not exist")
-        return path.stem, path.resolve(), [str(path.resolve().parent)], ()
-    erd = _erd_names()
+        return path.stem, path.resolve(), [str(path.resolve().parent)], (), False
     if text in erd:
-        from example_robot_data.robots_loader import ROBOTS
-
-        loader = ROBOTS[text]()
-        if getattr(loader, "free_flyer", False):
-            raise RobotLoadError(
-                f"example-robot-data robot {text!r} is floating-base; afbdsc-nlink controls "
-                "fixed-base arms only"
-            )
-        urdf = Path(loader.df_path)
-        dirs = _erd_package_dirs(urdf)
-        return text, urdf, dirs, _DEFAULT_LOCKED.get(text, ())
+        found = resolve_erd(text)
+        locked = _DEFAULT_LOCKED.get(text, ())
+        return text, found.urdf, list(found.package_dirs), locked, found.free_flyer
     _refuse_directory(Path(text))
     candidates = [*BUILTIN_ROBOTS, *erd]
     close = difflib.get_close_matches(text, candidates, n=3, cutoff=0.5)
     hint = f"; did you mean {close}?" if close else ""
     raise RobotLoadError(
         f"Unknown robot {text!r}: not a built-in robot {sorted(BUILTIN_ROBOTS)}, not an "
-        f"example-robot-data name and not a URDF file{hint}"
+        f"example-robot-data name and not a URDF file{hint} (afbdsc_nlink.list_robots() "
+        "lists the names that load)"
     )
-
-
-def _erd_package_dirs(urdf: Path) -> list[str]:
-    """Folders that resolve example-robot-data's ``package://`` URIs."""
-    for parent in urdf.parents:
-        if parent.name == "robots":
-            return [str(parent), str(parent.parent), str(parent.parent.parent)]
-    return [str(urdf.parent)]
 
 
 def _shorten(text: str, keep: int = 60) -> str:
@@ -307,37 +430,25 @@ def _parse_urdf(urdf: Path) -> ET.Element:
     return root
 
 
-def _check_urdf_text(urdf: Path, locked: set[str]) -> None:
+def _check_urdf_text(urdf: Path, locked: set[str], root: ET.Element, tree: UrdfTree) -> None:
     """Refuse, by reading the XML, what the model cannot be or what is physically impossible.
 
-    Malformed XML, floating and planar joints, mimic and continuous joints, non-finite
-    origins and axes, zero axes of moving joints, and impossible masses or inertias of the
-    links a moving joint carries. Joints in ``locked`` are removed from the model, so their
-    type and axis do not matter (their origin does: it stays in the model).
+    Floating and planar joints, non-finite origins and axes, zero axes of moving joints,
+    and impossible masses or inertias of the links a moving joint carries. Joints in
+    ``locked`` are removed from the model, so their type and axis do not matter (their
+    origin does: it stays in the model). Mimic joints are in ``locked`` already.
     """
-    root = _parse_urdf(urdf)
     joints = root.findall("joint")  # direct children: not a <transmission>'s <joint>
     for joint in joints:
         jname = joint.get("name", "?")
         jtype = joint.get("type", "?")
         if jname in locked:
             continue
-        if jtype == "floating":
+        if jtype in ("floating", "planar"):
             raise RobotLoadError(
-                f"URDF {urdf}: joint {jname!r} is floating; afbdsc-nlink controls fixed-base "
-                "arms only"
-            )
-        if jtype == "planar":
-            raise RobotLoadError(f"URDF {urdf}: joint {jname!r} is planar, which is not supported")
-        if jtype == "continuous":
-            raise RobotLoadError(
-                f"URDF {urdf}: joint {jname!r} is continuous (Pinocchio gives it nq = 2, nv = 1); "
-                "give it a 'revolute' type with limits to use it here"
-            )
-        if joint.find("mimic") is not None:
-            raise RobotLoadError(
-                f"URDF {urdf}: joint {jname!r} mimics another joint; mimic joints are not "
-                "supported (lock it or remove the mimic tag)"
+                f"URDF {urdf}: joint {jname!r} is {jtype}; afbdsc-nlink controls fixed-base "
+                "arms of revolute, continuous and prismatic joints: cut an arm out with "
+                f"chain=(root_link, tip_link) (which locks the rest){_tree_candidates(tree)}"
             )
     for child, via in _link_parents(joints).items():
         if len(via) > 1:  # urdfdom keeps one of them silently
@@ -358,6 +469,11 @@ def _check_urdf_text(urdf: Path, locked: set[str]) -> None:
     for link in links:
         if link.get("name") in carried:
             _check_inertial(link, urdf)
+
+
+def _tree_candidates(tree: UrdfTree) -> str:
+    roots, tips = tree.candidates()
+    return f"; candidate root links: {roots}; candidate tip links: {tips}"
 
 
 def _number(raw: str | None) -> float | None:
@@ -572,36 +688,36 @@ def _parser_reason(text: str, keep: int = 3) -> str:
     return "; ".join(specific[-keep:])
 
 
-def _configurations(model: pin.Model) -> list[np.ndarray]:
-    """Neutral and seeded random configurations inside the joint limits."""
-    lower = np.asarray(model.lowerPositionLimit, dtype=float)
-    upper = np.asarray(model.upperPositionLimit, dtype=float)
+def _configurations(robot: Robot) -> list[np.ndarray]:
+    """Joint angles ``(n,)``: neutral and seeded random ones inside the limits (±π without)."""
+    lower, upper = robot.lower, robot.upper
     finite = np.isfinite(lower) & np.isfinite(upper) & (upper >= lower)
     finite &= (upper - lower) < 1e6  # Pinocchio's "no limit" is ±max float
     lower = np.where(finite, lower, -np.pi)
     upper = np.where(finite, upper, np.pi)
     rng = np.random.default_rng(_CONFIGURATION_SEED)
     return [
-        pin.neutral(model),
+        robot.angles(pin.neutral(robot.model)),
         *(rng.uniform(lower, upper) for _ in range(_N_RANDOM_CONFIGURATIONS)),
     ]
 
 
-def _check_mass_matrix(model: pin.Model, data: pin.Data, urdf: Path, locked: Sequence[str]) -> None:
+def _check_mass_matrix(robot: Robot, urdf: Path, locked: Sequence[str], tree: UrdfTree) -> None:
     """Refuse a model whose ``M0`` is singular at every tested configuration.
 
     Singular everywhere means that some joint (or combination of joints) moves no mass: the
     forward dynamics ``M0⁻¹ (τ − h0)`` do not exist. A singularity at some tested
     configurations only (an idealised point mass on a joint axis at one pose) is a property
-    of that pose, not of the model, and is accepted.
+    of that pose, not of the model, and is accepted. A joint that moves no mass is named
+    with the massless link it carries (e.g. a gripper finger without ``<inertial>``).
     """
-    names = [model.names[i] for i in range(1, model.njoints)]  # one dof per joint (checked)
-    small_diagonal = np.ones(model.nv, dtype=bool)
+    names = robot.joint_names
+    small_diagonal = np.ones(robot.n, dtype=bool)
     ratios: list[float] = []
     matrices: list[np.ndarray] = []
-    for q in _configurations(model):
-        upper = np.triu(pin.crba(model, data, q))
-        mass = upper + np.triu(upper, 1).T
+    for q in _configurations(robot):
+        mass = robot.mass_matrix(q)
+        mass = np.triu(mass) + np.triu(mass, 1).T
         if not np.all(np.isfinite(mass)):
             raise RobotLoadError(
                 f"URDF {urdf}: the mass matrix M0 has non-finite entries at q = {q.round(3)}; "
@@ -614,16 +730,31 @@ def _check_mass_matrix(model: pin.Model, data: pin.Data, urdf: Path, locked: Seq
         small_diagonal &= np.diag(mass) <= _MASS_MATRIX_RTOL * scale
         ratios.append(float(eig[0]) / scale if scale > 0.0 else 0.0)
         matrices.append(mass)
+    chain_hint = ""
     if small_diagonal.any():
         culprits = [names[i] for i in np.flatnonzero(small_diagonal)]
+        links = [tree.joints[j][2] for j in culprits if j in tree.joints]
         one = len(culprits) == 1
         what = f"joint {culprits[0]!r} moves" if one else f"joints {culprits} move"
-        cause = "its M0 diagonal entry is ~0" if one else "their M0 diagonal entries are ~0"
+        cause = (
+            f"the link{'' if len(links) == 1 else 's'} {links[0] if len(links) == 1 else links!r}"
+            f" {'it carries is' if one else 'they carry are'} massless: "
+            f"{'its M0 diagonal entry is' if one else 'their M0 diagonal entries are'} ~0"
+            if links
+            else ("its M0 diagonal entry is ~0" if one else "their M0 diagonal entries are ~0")
+        )
         expected = (
             "expected every moving joint to carry a link with mass > 0 and a proper inertia; "
             f"give {'it' if one else 'them'} one, or lock {'it' if one else 'them'}"
         )
         suggestion = culprits
+        parent = tree.joints[culprits[0]][1] if culprits[0] in tree.joints else None
+        if parent is not None and robot.chain is None:
+            top = tree.root_link()
+            if top is not None and top != parent:
+                chain_hint = (
+                    f", or keep the arm up to the link they hang from: chain=({top!r}, {parent!r})"
+                )
     else:  # no zero diagonal: several joints produce the same motion
         null = np.abs(np.linalg.eigh(matrices[0])[1][:, 0])
         culprits = [names[i] for i in np.flatnonzero(null > 0.1 * null.max())]
@@ -636,16 +767,11 @@ def _check_mass_matrix(model: pin.Model, data: pin.Data, urdf: Path, locked: Seq
         f"URDF {urdf}: {what} no mass ({cause}): the mass matrix M0 is singular at the neutral "
         f"configuration and at {_N_RANDOM_CONFIGURATIONS} random ones inside the limits "
         f"(smallest/largest eigenvalue {max(ratios):.2g} <= {_MASS_MATRIX_RTOL:g}); {expected}: "
-        f"load_robot(..., locked_joints={lock!r})"
+        f"load_robot(..., locked_joints={lock!r}){chain_hint}"
     )
 
 
 def _check_model(model: pin.Model, urdf: Path) -> None:
-    if model.nq != model.nv:
-        raise RobotLoadError(
-            f"URDF {urdf}: model has nq = {model.nq} != nv = {model.nv} (continuous or "
-            "floating joints); only revolute and prismatic joints are supported"
-        )
     for i in range(1, model.njoints):
         if model.joints[i].nv != 1:
             raise RobotLoadError(

@@ -5,6 +5,13 @@ acceleration) of eq. 2, and the inverse and forward dynamics the controllers and
 need; it implements :class:`~afbdsc_nlink.model.protocol.NominalModel` and pickles (the
 Pinocchio model crosses to a worker process; its ``Data`` is rebuilt there). Build one with
 :func:`~afbdsc_nlink.model.load.load_robot`.
+
+Everything public is in joint angles: ``q`` has ``n = nv`` entries, one per joint. A
+continuous joint (Pinocchio's ``JointModelRUB*``: ``nq = 2`` entries ``(cos θ, sin θ)``,
+``nv = 1``) is its unwrapped angle ``θ`` here; :meth:`Robot.configuration` maps angles to
+Pinocchio's configuration. When every joint has ``nq = nv`` (revolute and prismatic joints
+only) that map is the identity and the dynamics pass ``q`` straight to Pinocchio; otherwise
+they are bound, per robot, to versions that convert first.
 """
 
 from __future__ import annotations
@@ -36,7 +43,9 @@ class Payload:
     mass : float
         Mass [kg], > 0.
     frame : str or None
-        Name of the frame it is attached to; ``None`` means the last joint's link (the flange).
+        Name of the frame it is attached to; ``None`` means the robot's flange
+        (:attr:`Robot.flange`: the tip of ``chain``, the frame named by ``flange=``, or the
+        last joint's frame).
     offset : sequence of 3 floats
         Position of the mass in that frame [m].
     """
@@ -60,10 +69,11 @@ class Payload:
 
 @dataclass
 class Robot:
-    """A fixed-base arm with ``n`` revolute or prismatic joints, backed by Pinocchio.
+    """A fixed-base arm with ``n`` revolute, continuous or prismatic joints, backed by Pinocchio.
 
     Build it with :func:`load_robot`. The methods are thin wrappers around Pinocchio's
-    algorithms on a private ``pin.Data``; they return new arrays.
+    algorithms on a private ``pin.Data``; they return new arrays. They take joint angles
+    ``(n,)`` (a continuous joint's angle unwrapped); see :meth:`configuration`.
 
     Attributes
     ----------
@@ -82,6 +92,16 @@ class Robot:
     home : tuple of float or None
         A working pose ``(n,)`` [rad or m] for the default reference (UR arms: elbow up, tool
         above the table); None: the middle of the joint limits.
+    flange : str or None
+        The frame a :class:`Payload` without a frame is attached to and the viewer traces:
+        the tip link of ``chain``, a frame named at load, or (None at construction) the
+        frame of the last joint. Always a frame name after construction.
+    chain : tuple of (str, str) or None
+        ``(root_link, tip_link)`` if the arm was cut out of a bigger robot (``root_link`` is
+        welded to the world), else None.
+    notes : tuple of str
+        What the loader changed or assumed (mimic joints locked, a ``<limit>`` without
+        lower/upper read as no position limit), one sentence each.
     """
 
     name: str
@@ -91,36 +111,171 @@ class Robot:
     visual_model: Any = None
     locked_joints: tuple[str, ...] = ()
     home: tuple[float, ...] | None = None
+    flange: str | None = None
+    chain: tuple[str, str] | None = None
+    notes: tuple[str, ...] = ()
     _full_model: Any = field(default=None, repr=False)
     _locked_ids: tuple[int, ...] = field(default=(), repr=False)
     _locked_q: Any = field(default=None, repr=False)
+    #: Placement of the welded root link in the full model's world (a cut-out chain), or None.
+    _base: Any = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
+        self._flange_named = self.flange is not None
+        if self.flange is None:
+            self.flange = str(self.model.names[self.model.njoints - 1])
+            self._flange_id = int(self.model.getFrameId(self.flange, pin.FrameType.JOINT))
+        else:  # an unknown frame is named with close matches
+            self._flange_id = self.frame_id(self.flange)
         self._make_data()
 
     def _make_data(self) -> None:
-        self.data = self.model.createData()
+        model = self.model
+        self.data = model.createData()
+        self._index_joints()
         # Pinocchio 4's CRBA fills both triangles, older releases only the upper one: probe
         # once at a generic configuration so that mass_matrix copies only when it must.
-        probe = np.array(pin.crba(self.model, self.data, 0.3 + 0.1 * np.arange(self.model.nq)))
-        self._crba_symmetric = self.model.nv == 1 or (
+        probe_q = self.configuration(0.3 + 0.1 * np.arange(model.nv))
+        probe = np.array(pin.crba(model, self.data, probe_q))
+        self._crba_symmetric = model.nv == 1 or (
             np.array_equal(probe, probe.T) and bool(np.tril(probe, -1).any())
         )
+        if model.nq != model.nv:
+            # Per instance, so that a model without continuous joints pays nothing.
+            for name in _CONVERTING:
+                self.__dict__[name] = getattr(self, f"_{name}_angles")
+
+    def _index_joints(self) -> None:
+        """Where each joint's angle goes in Pinocchio's configuration (nq = nv: identity)."""
+        model = self.model
+        plain_v: list[int] = []
+        plain_q: list[int] = []
+        cont_v: list[int] = []
+        cont_q: list[int] = []
+        for i in range(1, model.njoints):
+            joint = model.joints[i]
+            if joint.nq == joint.nv:
+                plain_v.extend(range(joint.idx_v, joint.idx_v + joint.nv))
+                plain_q.extend(range(joint.idx_q, joint.idx_q + joint.nq))
+            elif joint.nq == 2 and joint.nv == 1:
+                cont_v.append(joint.idx_v)
+                cont_q.append(joint.idx_q)
+            else:
+                raise RobotLoadError(
+                    f"Robot {self.name!r}: joint {model.names[i]!r} ({joint.shortname()}) has "
+                    f"nq = {joint.nq}, nv = {joint.nv}; expected revolute, prismatic or "
+                    "continuous joints (lock it, or cut the arm out with chain=)"
+                )
+        self._plain_v = np.array(plain_v, dtype=np.intp)
+        self._plain_q = np.array(plain_q, dtype=np.intp)
+        self._cont_v = np.array(cont_v, dtype=np.intp)
+        self._cos_q = np.array(cont_q, dtype=np.intp)
+        self._sin_q = self._cos_q + 1
 
     def __getstate__(self) -> dict[str, Any]:
         state = dict(self.__dict__)
         state.pop("data", None)  # rebuilt from the model: a Data is scratch space
+        for name in _CONVERTING:
+            state.pop(name, None)  # bound methods: bound again on unpickling
         return state
 
     def __setstate__(self, state: dict[str, Any]) -> None:
         self.__dict__.update(state)
-        self.data = self.model.createData()
+        self._make_data()
 
     # --- description -------------------------------------------------------------------
     @property
     def n(self) -> int:
-        """Number of joints (degrees of freedom)."""
+        """Number of joints (degrees of freedom): the length of ``q``, Pinocchio's ``nv``."""
         return int(self.model.nv)
+
+    @property
+    def nq(self) -> int:
+        """Length of Pinocchio's configuration (``n`` plus one per continuous joint)."""
+        return int(self.model.nq)
+
+    @property
+    def continuous_joints(self) -> list[str]:
+        """Names of the continuous joints (unbounded angles, ``(cos, sin)`` in Pinocchio)."""
+        model = self.model
+        return [
+            str(model.names[i])
+            for i in range(1, model.njoints)
+            if model.joints[i].nq != model.joints[i].nv
+        ]
+
+    def configuration(self, q: np.ndarray) -> np.ndarray:
+        """Pinocchio's configuration of joint angles: a continuous angle θ -> (cos θ, sin θ).
+
+        Parameters
+        ----------
+        q : array_like, shape (..., n)
+            Joint positions [rad or m], any leading batch shape.
+
+        Returns
+        -------
+        numpy.ndarray, shape (..., nq)
+            A new float array; a copy of ``q`` when ``nq == n`` (no continuous joint).
+
+        Raises
+        ------
+        InvalidInputError
+            ``q`` is not numeric or its last axis is not ``n`` long.
+        """
+        try:
+            arr = np.asarray(q, dtype=float)
+        except (TypeError, ValueError):
+            arr = np.empty(0)
+        n = self.n
+        if arr.ndim == 0 or arr.shape[-1] != n:
+            raise InvalidInputError(
+                f"Robot {self.name!r}.configuration: q must be joint positions of shape "
+                f"(..., {n}), got {np.asarray(q, dtype=object).shape}"
+            )
+        if self.model.nq == n:
+            return arr.copy()
+        out = np.empty((*arr.shape[:-1], self.model.nq))
+        out[..., self._plain_q] = arr[..., self._plain_v]
+        angles = arr[..., self._cont_v]
+        out[..., self._cos_q] = np.cos(angles)
+        out[..., self._sin_q] = np.sin(angles)
+        return out
+
+    def angles(self, configuration: np.ndarray) -> np.ndarray:
+        """Joint angles of Pinocchio configurations, the inverse of :meth:`configuration`.
+
+        Parameters
+        ----------
+        configuration : array_like, shape (..., nq)
+
+        Returns
+        -------
+        numpy.ndarray, shape (..., n)
+            A continuous joint's angle is ``atan2(sin, cos)``, in (−π, π] [rad].
+        """
+        arr = np.asarray(configuration, dtype=float)
+        if arr.ndim == 0 or arr.shape[-1] != self.nq:
+            raise InvalidInputError(
+                f"Robot {self.name!r}.angles: expected configurations of shape (..., "
+                f"{self.nq}), got {arr.shape}"
+            )
+        if self.model.nq == self.n:
+            return arr.copy()
+        out = np.empty((*arr.shape[:-1], self.n))
+        out[..., self._plain_v] = arr[..., self._plain_q]
+        out[..., self._cont_v] = np.arctan2(arr[..., self._sin_q], arr[..., self._cos_q])
+        return out
+
+    def _config1(self, method: str, label: str, q: np.ndarray) -> np.ndarray:
+        """One ``(n,)`` angle vector as Pinocchio's configuration, for the converting methods."""
+        if not isinstance(q, np.ndarray) or q.shape != (self.n,):
+            raise self._argument_error(method, TypeError(label), **{label: q})
+        out = np.empty(self.model.nq)
+        out[self._plain_q] = q[self._plain_v]
+        angles = q[self._cont_v]
+        out[self._cos_q] = np.cos(angles)
+        out[self._sin_q] = np.sin(angles)
+        return out
 
     @property
     def joint_names(self) -> list[str]:
@@ -129,13 +284,27 @@ class Robot:
 
     @property
     def lower(self) -> np.ndarray:
-        """Lower position limits, ``(n,)`` [rad or m] (``-inf`` where the URDF sets none)."""
-        return np.array(self.model.lowerPositionLimit, dtype=float)
+        """Lower position limits, ``(n,)`` [rad or m] (``-inf`` where there is none).
+
+        None: a continuous joint, and a ``<limit>`` without ``lower``/``upper`` (the URDF's
+        default 0..0, which Pinocchio reads as a joint that cannot move).
+        """
+        return self._limits()[0]
 
     @property
     def upper(self) -> np.ndarray:
-        """Upper position limits, ``(n,)`` [rad or m] (``+inf`` where the URDF sets none)."""
-        return np.array(self.model.upperPositionLimit, dtype=float)
+        """Upper position limits, ``(n,)`` [rad or m] (``+inf`` where there is none)."""
+        return self._limits()[1]
+
+    def _limits(self) -> tuple[np.ndarray, np.ndarray]:
+        model = self.model
+        lo = np.full(self.n, -np.inf)
+        hi = np.full(self.n, np.inf)
+        lo[self._plain_v] = np.asarray(model.lowerPositionLimit, dtype=float)[self._plain_q]
+        hi[self._plain_v] = np.asarray(model.upperPositionLimit, dtype=float)[self._plain_q]
+        none = (lo == 0.0) & (hi == 0.0)  # URDF <limit> without lower/upper
+        lo[none], hi[none] = -np.inf, np.inf
+        return lo, hi
 
     @property
     def effort_limit(self) -> np.ndarray:
@@ -149,14 +318,23 @@ class Robot:
 
     @property
     def locked_positions(self) -> dict[str, float]:
-        """Position of each locked joint [rad or m], by name (0, neutral, if not recorded)."""
+        """Position of each locked joint [rad or m], by name (0, neutral, if not recorded).
+
+        A continuous joint's is its angle ``atan2(sin, cos)``; a joint of more than one
+        degree of freedom (a floating base locked by ``chain``) is left out.
+        """
         full, q_lock = self._full_model, self._locked_q
         if full is None or q_lock is None:
             return dict.fromkeys(self.locked_joints, 0.0)
         q = np.asarray(q_lock, dtype=float)
-        return {
-            name: float(q[full.joints[full.getJointId(name)].idx_q]) for name in self.locked_joints
-        }
+        out: dict[str, float] = {}
+        for name in self.locked_joints:
+            joint = full.joints[full.getJointId(name)]
+            if joint.nq == joint.nv == 1:
+                out[name] = float(q[joint.idx_q])
+            elif joint.nq == 2 and joint.nv == 1:
+                out[name] = float(np.arctan2(q[joint.idx_q + 1], q[joint.idx_q]))
+        return out
 
     @property
     def gravity(self) -> np.ndarray:
@@ -169,6 +347,41 @@ class Robot:
 
     def __repr__(self) -> str:
         return f"Robot(name={self.name!r}, n={self.n}, joints={self.joint_names})"
+
+    # --- the same dynamics on joint angles, for models with continuous joints -----------
+    # Bound per instance by _make_data when nq != nv (the methods below keep the fast path).
+    def _mass_matrix_angles(self, q: np.ndarray) -> np.ndarray:
+        M = pin.crba(self.model, self.data, self._config1("mass_matrix", "q", q))
+        return M if self._crba_symmetric else np.triu(M) + np.triu(M, 1).T
+
+    def _nonlinear_effects_angles(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
+        c = self._config1("nonlinear_effects", "q", q)
+        try:
+            return pin.nonLinearEffects(self.model, self.data, c, dq)
+        except (ValueError, TypeError) as exc:
+            raise self._argument_error("nonlinear_effects", exc, q=q, dq=dq) from None
+
+    def _gravity_torque_angles(self, q: np.ndarray) -> np.ndarray:
+        c = self._config1("gravity_torque", "q", q)
+        return pin.computeGeneralizedGravity(self.model, self.data, c)
+
+    def _inverse_dynamics_angles(
+        self, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray
+    ) -> np.ndarray:
+        c = self._config1("inverse_dynamics", "q", q)
+        try:
+            return pin.rnea(self.model, self.data, c, dq, ddq)
+        except (ValueError, TypeError) as exc:
+            raise self._argument_error("inverse_dynamics", exc, q=q, dq=dq, ddq=ddq) from None
+
+    def _forward_dynamics_angles(
+        self, q: np.ndarray, dq: np.ndarray, tau: np.ndarray
+    ) -> np.ndarray:
+        c = self._config1("forward_dynamics", "q", q)
+        try:
+            return pin.aba(self.model, self.data, c, dq, tau)
+        except (ValueError, TypeError) as exc:
+            raise self._argument_error("forward_dynamics", exc, q=q, dq=dq, tau=tau) from None
 
     # --- dynamics (eq. 2 nominal terms) -------------------------------------------------
     # Pinocchio checks sizes itself; on failure we re-raise with a message that names the
@@ -226,18 +439,28 @@ class Robot:
 
     def frame_id(self, frame: str) -> int:
         """Index of a frame by name, with an error naming close matches if it is unknown."""
-        names = [f.name for f in self.model.frames]
-        if frame not in names:
+        frames = list(self.model.frames)
+        matches = [i for i, f in enumerate(frames) if f.name == frame]
+        if not matches:
+            names = [f.name for f in frames]
             close = difflib.get_close_matches(frame, names, n=3)
             hint = f"; close matches: {close}" if close else ""
             raise InvalidInputError(f"Robot {self.name!r} has no frame {frame!r}{hint}")
-        return int(self.model.getFrameId(frame))
+        # A link and a joint may share a name: the link's (BODY) frame is the one meant.
+        bodies = [i for i in matches if frames[i].type == pin.FrameType.BODY]
+        return (bodies or matches)[0]
 
     def end_effector_frame(self) -> str:
-        """Name of the frame furthest down the chain (the last frame attached to the last joint)."""
-        last = self.model.njoints - 1
-        frames = [f for f in self.model.frames if f.parentJoint == last]
-        return frames[-1].name
+        """Name of the frame the viewer traces: the flange if one was named (or ``chain``'s tip).
+
+        Without either, the last frame attached to the flange's joint (the tool frame a URDF
+        usually ends with, e.g. ``tool0`` on UR arms).
+        """
+        if self._flange_named:
+            return str(self.flange)
+        joint = self.model.frames[self._flange_id].parentJoint
+        frames = [f for f in self.model.frames if f.parentJoint == joint]
+        return str(frames[-1].name)
 
     # --- perturbed copies (for uncertain plants) ---------------------------------------
     def perturbed(
@@ -253,7 +476,7 @@ class Robot:
             Factor (> 0) applied to every link's mass and rotational inertia. Scaling all
             inertias by ``c`` scales ``M0`` and ``h0`` by exactly ``c``.
         payload : Payload or None
-            A point mass added at a frame (default: at the last joint).
+            A point mass added at a frame (default: at :attr:`flange`).
 
         Returns
         -------
@@ -268,13 +491,10 @@ class Robot:
                 inertia.mass * inertia_scale, inertia.lever, inertia.inertia * inertia_scale
             )
         if payload is not None:
-            if payload.frame is None:
-                joint = model.njoints - 1
-                placement = pin.SE3.Identity()
-            else:
-                frame = model.frames[self.frame_id(payload.frame)]
-                joint = frame.parentJoint
-                placement = frame.placement
+            fid = self._flange_id if payload.frame is None else self.frame_id(payload.frame)
+            frame = model.frames[fid]
+            joint = frame.parentJoint
+            placement = frame.placement
             lever = placement.act(np.array(payload.offset))
             model.appendBodyToJoint(
                 joint, pin.Inertia(payload.mass, lever, np.zeros((3, 3))), pin.SE3.Identity()
@@ -287,9 +507,13 @@ class Robot:
             visual_model=self.visual_model,
             locked_joints=self.locked_joints,
             home=self.home,
+            flange=self.flange if self._flange_named else None,
+            chain=self.chain,
+            notes=self.notes,
             _full_model=self._full_model,
             _locked_ids=self._locked_ids,
             _locked_q=self._locked_q,
+            _base=self._base,
         )
 
     # --- visuals ----------------------------------------------------------------------
@@ -308,8 +532,23 @@ class Robot:
                 )
             if self._locked_ids:
                 _, geom = pin.buildReducedModel(full, geom, list(self._locked_ids), self._locked_q)
+            if self._base is not None:  # a cut-out chain: the world is its root link
+                world = self._base.inverse()
+                for obj in geom.geometryObjects:
+                    if obj.parentJoint == 0:
+                        obj.placement = world * obj.placement
             self.visual_model = geom
         return self.visual_model
+
+
+#: The dynamics methods that a model with continuous joints binds to their ``_angles`` versions.
+_CONVERTING = (
+    "mass_matrix",
+    "nonlinear_effects",
+    "gravity_torque",
+    "inverse_dynamics",
+    "forward_dynamics",
+)
 
 
 # --- helpers shared with the loader -----------------------------------------------------

@@ -153,6 +153,23 @@ def _bake_locked(joint: ET.Element, position: float, urdf: object) -> None:
             joint.remove(element)
 
 
+def _bake_locked_base(robot: Robot, joint: ET.Element, urdf: object) -> None:
+    """Make a locked floating or planar joint fixed, at its neutral pose only."""
+    full, q_lock = robot._full_model, robot._locked_q
+    jname = joint.get("name", "?")
+    if full is not None and q_lock is not None:
+        j = full.joints[full.getJointId(jname)]
+        part = np.asarray(q_lock, dtype=float)[j.idx_q : j.idx_q + j.nq]
+        neutral = np.asarray(pin.neutral(full), dtype=float)[j.idx_q : j.idx_q + j.nq]
+        if not np.allclose(part, neutral, rtol=0.0, atol=1e-12):
+            raise RobotLoadError(
+                f"URDF {urdf}: locked joint {jname!r} ({joint.get('type')}) is away from its "
+                "neutral pose in locked_configuration; the MuJoCo plant fixes such a joint at "
+                "its neutral pose only (use engine='pinocchio')"
+            )
+    _bake_locked(joint, 0.0, urdf)
+
+
 def _resolve_meshes(root: ET.Element, package_dirs: list[str], base: Path) -> None:
     """Turn ``package://`` and relative mesh file names into absolute paths MuJoCo can open."""
     for mesh in root.iter("mesh"):
@@ -199,8 +216,9 @@ def mujoco_urdf(robot: Robot, *, keep_geometry: bool = False, bound_inertia: boo
     Raises
     ------
     RobotLoadError
-        The robot has no URDF, the URDF is not readable XML, a moving joint is continuous,
-        floating, planar or a mimic joint, or a locked joint cannot be fixed.
+        The robot has no URDF, the URDF is not readable XML, a moving joint is floating,
+        planar or a mimic joint, or a locked joint cannot be fixed. A continuous joint is
+        MuJoCo's hinge without range (its ``qpos`` is the unwrapped angle, as our ``q``).
     """
     if not isinstance(robot, Robot):
         raise InvalidInputError(
@@ -227,10 +245,16 @@ def mujoco_urdf(robot: Robot, *, keep_geometry: bool = False, bound_inertia: boo
         jtype = joint.get("type", "?")
         if jname in locked:
             _bake_locked(joint, locked[jname], urdf)
-        elif jtype in ("continuous", "floating", "planar"):
+        elif jname in robot.locked_joints and jtype in ("floating", "planar"):
+            _bake_locked_base(robot, joint, urdf)
+        elif jtype == "fixed":
+            for element in joint.findall("mimic"):  # a mimic tag on a fixed joint moves nothing
+                joint.remove(element)
+        elif jtype in ("floating", "planar"):
             raise RobotLoadError(
                 f"URDF {urdf}: joint {jname!r} is {jtype}; the MuJoCo plant, like the "
-                "Pinocchio one, takes revolute and prismatic joints only"
+                "Pinocchio one, takes revolute, continuous and prismatic joints only (lock "
+                "it, or cut the arm out with chain=)"
             )
         elif joint.find("mimic") is not None:
             raise RobotLoadError(
@@ -403,7 +427,10 @@ class MujocoPlant:
         model.dof_armature[:] = 0.0
         model.dof_armature[self.dof_index] = arm
         self._fields = {f: np.array(getattr(model, f)) for f in _MODEL_FIELDS}
-        self._gravity = np.array(truth.gravity, dtype=float)
+        gravity = np.array(truth.gravity, dtype=float)
+        if truth._base is not None:  # a cut-out chain: ours is in the root link's frame
+            gravity = np.asarray(truth._base.rotation, dtype=float) @ gravity
+        self._gravity = gravity  # MuJoCo's world is the URDF's
         self._build()
         self._check_against_pinocchio()
 

@@ -177,6 +177,7 @@ def build_scene(
 ) -> None:
     """Send the robot, the ghost, the paths, the camera and the animation to ``vis``."""
     meshcat, MeshcatVisualizer = import_meshcat()
+    qs, qds = robot.configuration(qs), robot.configuration(qds)  # angles -> Pinocchio's q
     g = meshcat.geometry
     vis["/Background"].set_property("top_color", list(_BACKGROUND[0]))
     vis["/Background"].set_property("bottom_color", list(_BACKGROUND[1]))
@@ -195,7 +196,7 @@ def build_scene(
             shadow.loadViewerModel(rootNodeName="reference", visual_color=list(GHOST_COLOR))
             views.append((shadow, qds))
 
-    frame_id = robot.model.getFrameId(robot.end_effector_frame())
+    frame_id = robot.frame_id(robot.end_effector_frame())
     ee, points = _kinematics(robot, qs, frame_id)
     ee_d, points_d = _kinematics(robot, qds, frame_id)
     if paths and len(times) > 1:

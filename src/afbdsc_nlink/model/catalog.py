@@ -1,0 +1,129 @@
+"""The robots that load by name: how many joints, and the arm cut out of the bigger ones.
+
+:func:`list_robots` is the catalog of the names :func:`~afbdsc_nlink.model.load.load_robot`
+takes that are arms a user would reach for: the built-in Table 1 arm, example-robot-data's
+fixed-base arms, and an arm cut out (``chain``) of its humanoids, legged and mobile
+manipulators and of the trees with two arms. ``tests/test_any_urdf_catalog.py`` loads every
+entry and checks its ``n``; ``examples/robots_table.py`` tracks each one.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from .robot import Robot
+
+__all__ = ["DEFAULT_CHAINS", "RobotInfo", "default_chain", "list_robots"]
+
+
+@dataclass(frozen=True)
+class RobotInfo:
+    """One robot of the catalog.
+
+    Attributes
+    ----------
+    name : str
+        What :func:`load_robot` takes.
+    n : int
+        Joints of the loaded arm.
+    chain : (str, str) or None
+        The ``(root_link, tip_link)`` it needs (a floating base or a tree of several arms),
+        None if it loads as it is.
+    locked_joints : tuple of str
+        Joints locked besides what the chain locks (mimic fingers), passed with ``chain``.
+    continuous : int
+        How many of its joints are continuous.
+    """
+
+    name: str
+    n: int
+    chain: tuple[str, str] | None = None
+    locked_joints: tuple[str, ...] = ()
+    continuous: int = 0
+
+    @property
+    def needs_chain(self) -> bool:
+        """Whether ``load_robot(name)`` alone refuses it (or loads a whole tree)."""
+        return self.chain is not None
+
+    def load(self) -> Robot:
+        """``load_robot`` with this entry's chain and locked joints."""
+        from .load import load_robot
+
+        if self.chain is None:
+            return load_robot(self.name)
+        return load_robot(self.name, chain=self.chain, locked_joints=self.locked_joints)
+
+
+#: The arm we cut out of each floating-base robot (or tree of several arms) we list.
+DEFAULT_CHAINS: dict[str, tuple[str, str]] = {
+    "talos": ("torso_2_link", "arm_left_7_link"),
+    "g1": ("torso_link", "left_wrist_yaw_link"),
+    "anymal_kinova": ("j2s6s200_link_base", "j2s6s200_link_6"),
+    "b1_z1": ("link00", "link06"),
+    "pr2": ("torso_lift_link", "l_wrist_roll_link"),
+    "tiago": ("torso_lift_link", "arm_7_link"),
+    "baxter": ("right_arm_mount", "right_wrist"),
+    "bravo7_gripper": ("link1", "link7"),
+    "so100": ("base", "gripper"),
+}
+
+_CATALOG: tuple[RobotInfo, ...] = (
+    RobotInfo("two_link", 2),
+    RobotInfo("double_pendulum", 2),
+    RobotInfo("double_pendulum_simple", 2),
+    RobotInfo("double_pendulum_continuous", 2, continuous=2),
+    RobotInfo("finger_edu", 3),
+    RobotInfo("ur3", 6),
+    RobotInfo("ur3_limited", 6),
+    RobotInfo("ur3_gripper", 6),
+    RobotInfo("ur5", 6),
+    RobotInfo("ur5_limited", 6),
+    RobotInfo("ur5_gripper", 6),
+    RobotInfo("ur10", 6),
+    RobotInfo("ur10_limited", 6),
+    RobotInfo("kinova", 6, continuous=3),
+    RobotInfo("bravo7_no_ee", 6, continuous=3),
+    RobotInfo("bravo7_gripper", 6, DEFAULT_CHAINS["bravo7_gripper"], continuous=3),
+    RobotInfo("panda", 7),
+    RobotInfo("panda_collision", 7),
+    RobotInfo("xarm7", 7),
+    RobotInfo("z1", 7),
+    RobotInfo("talos_arm", 7),
+    RobotInfo("talos", 7, DEFAULT_CHAINS["talos"]),
+    RobotInfo("g1", 7, DEFAULT_CHAINS["g1"]),
+    RobotInfo("anymal_kinova", 6, DEFAULT_CHAINS["anymal_kinova"]),
+    RobotInfo("b1_z1", 6, DEFAULT_CHAINS["b1_z1"]),
+    RobotInfo("pr2", 7, DEFAULT_CHAINS["pr2"], continuous=2),
+    RobotInfo("tiago", 7, DEFAULT_CHAINS["tiago"]),
+    RobotInfo(
+        "baxter",
+        7,
+        DEFAULT_CHAINS["baxter"],
+        locked_joints=("l_gripper_r_finger_joint", "r_gripper_r_finger_joint"),
+    ),
+    RobotInfo("so100", 5, DEFAULT_CHAINS["so100"]),
+)
+
+
+def default_chain(name: str) -> tuple[str, str] | None:
+    """Our chain for robot ``name`` (None if we list none)."""
+    return DEFAULT_CHAINS.get(name)
+
+
+def list_robots() -> tuple[RobotInfo, ...]:
+    """The robots that load by name, with ``n`` and the chain they need.
+
+    Returns
+    -------
+    tuple of RobotInfo
+        In order of ``n``; ``info.load()`` loads one (with its chain).
+
+    Examples
+    --------
+    >>> [r.name for r in list_robots() if r.needs_chain][:2]
+    ['bravo7_gripper', 'talos']
+    """
+    return _CATALOG
