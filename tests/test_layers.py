@@ -17,6 +17,7 @@ LAYERS: list[tuple[str, tuple[str, ...]]] = [
     ("results", ("results",)),
     ("sim", ("sim",)),
     ("runs", ("runs", "tracking")),
+    ("study", ("study",)),
     ("views", ("views",)),
     ("paper", ("paper",)),
     ("cli", ("cli",)),

@@ -39,6 +39,7 @@ from .sim import (
 from .sim.reference import checked_samples, default_reference
 from .sim.uncertainty import (
     DisturbanceSpec,
+    Friction,
     ModelError,
     disturbance_function,
     model_error_parts,
@@ -83,6 +84,9 @@ class RunSpec:
     disturbance : float or callable, optional
         ``d(t)``; a number is the amplitude of the paper's ``sin 2t`` on every joint.
     disturbance_level : {"acceleration", "torque"}
+    friction : Friction or (viscous, coulomb), optional
+        Joint friction of the plant, ``−b q̇ − f_c sgn(q̇)`` [N·m·s/rad, N·m]; the nominal
+        model lacks it.
     plant : Plant, optional
         A plant to drive instead of building one from ``model_error`` and ``disturbance``.
     engine : {"pinocchio", "mujoco"}
@@ -117,6 +121,7 @@ class RunSpec:
     model_error: ModelError = None
     disturbance: DisturbanceSpec = None
     disturbance_level: Literal["acceleration", "torque"] = "acceleration"
+    friction: Friction | tuple[float, float] | None = None
     plant: Plant | None = None
     dt: float | None = None
     plant_dt: float | None = None
@@ -150,10 +155,18 @@ class RunSpec:
                 f"Unknown controller {self.controller!r}; choose one of {list(CONTROLLERS)}"
             )
         if self.plant is not None and (
-            self.model_error is not None or self.disturbance is not None
+            self.model_error is not None
+            or self.disturbance is not None
+            or self.friction is not None
         ):
             raise InvalidInputError(
-                "Give either plant= or model_error/disturbance (which build the plant), not both"
+                "Give either plant= or model_error/disturbance/friction (which build the "
+                "plant), not both"
+            )
+        if self.friction is not None and self.engine == "mujoco":
+            raise InvalidInputError(
+                "friction is modelled by the pinocchio engine's plant only; use "
+                "engine='pinocchio' (MuJoCo's own dof_damping/frictionloss are not mapped)"
             )
         if self.plant is not None and self.engine != "pinocchio":
             raise InvalidInputError(
@@ -172,17 +185,21 @@ def build_plant(
     model_error: ModelError,
     disturbance: DisturbanceSpec,
     disturbance_level: Literal["acceleration", "torque"] = "acceleration",
+    friction: Friction | tuple[float, float] | None = None,
 ) -> UncertainPlant:
-    """The uncertain plant that ``model_error`` and ``disturbance`` describe (see RunSpec)."""
+    """The uncertain plant that ``model_error``, ``disturbance`` and ``friction`` describe."""
     dist = disturbance_function(disturbance, model.n)
     error = model_error_parts(model_error)
+    common: dict[str, Any] = {
+        "disturbance": dist,
+        "disturbance_level": disturbance_level,
+        "friction": friction,
+    }
     if error is None:
-        return UncertainPlant(model, disturbance=dist, disturbance_level=disturbance_level)
+        return UncertainPlant(model, **common)
     if isinstance(error, tuple):
-        return UncertainPlant(model, *error, disturbance=dist, disturbance_level=disturbance_level)
-    return UncertainPlant(
-        model, true_model=error, disturbance=dist, disturbance_level=disturbance_level
-    )
+        return UncertainPlant(model, *error, **common)
+    return UncertainPlant(model, true_model=error, **common)
 
 
 def _mujoco_plant(
@@ -263,7 +280,9 @@ def run(spec: RunSpec, *, progress: Callable[[float], None] | None = None) -> Tr
     if plant is None and spec.engine == "mujoco":
         plant = _mujoco_plant(model, spec.model_error, spec.disturbance, spec.disturbance_level)
     elif plant is None:
-        plant = build_plant(model, spec.model_error, spec.disturbance, spec.disturbance_level)
+        plant = build_plant(
+            model, spec.model_error, spec.disturbance, spec.disturbance_level, spec.friction
+        )
     elif not all(callable(getattr(type(plant), m, None)) for m in ("reset", "step")) or not (
         hasattr(type(plant), "state") and hasattr(plant, "n")
     ):
@@ -289,6 +308,7 @@ def run(spec: RunSpec, *, progress: Callable[[float], None] | None = None) -> Tr
         "model_error": repr(spec.model_error),
         "disturbance": repr(getattr(plant, "disturbance", spec.disturbance)),
         "disturbance_level": spec.disturbance_level,
+        "friction": repr(spec.friction),
         "engine": spec.engine if spec.plant is None else f"plant: {type(plant).__name__}",
     }
     info.update({k: v for k, v in ctrl.describe().items() if k != "controller"})

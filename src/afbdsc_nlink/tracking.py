@@ -18,6 +18,7 @@ from .results import TrackingResult
 from .runs import ReferenceLimitWarning, RunSpec, run
 from .sim import Plant, Reference
 from .sim.reference import default_reference, reference_universes
+from .sim.uncertainty import Friction
 
 __all__ = [
     "CONTROLLERS",
@@ -40,6 +41,7 @@ def track(
     model_error: float | tuple[float, float] | NominalModel | None = None,
     disturbance: float | Callable[[float], np.ndarray] | None = None,
     disturbance_level: Literal["acceleration", "torque"] = "acceleration",
+    friction: Friction | tuple[float, float] | None = None,
     dt: float | None = None,
     plant_dt: float | None = None,
     q0: Sequence[float] | np.ndarray | None = None,
@@ -76,6 +78,9 @@ def track(
         ``d(t)``; a number is the amplitude of the paper's ``sin 2t`` on every joint.
     disturbance_level : {"acceleration", "torque"}
         Whether ``d`` is an acceleration (``f = M0 d``, the paper) or a torque.
+    friction : Friction or (viscous, coulomb), optional
+        Joint friction of the plant ``−b q̇ − f_c sgn(q̇)`` [N·m·s/rad, N·m], unknown to the
+        controllers' nominal model. Default: none.
     dt : float, optional
         Control period [s] (default 1 ms, or the controller object's own ``dt``).
     plant_dt : float, optional
@@ -115,9 +120,9 @@ def track(
         RunSpec(
             robot=robot, reference=q_d, duration=duration, controller=controller, gains=gains,
             settings=settings, model_error=model_error, disturbance=disturbance,
-            disturbance_level=disturbance_level, plant=plant, dt=dt, plant_dt=plant_dt, q0=q0,
-            dq0=dq0, torque_limit=torque_limit, log_every=log_every, engine=engine,
-            controller_options=controller_options or {}, t_settle=t_settle,
+            disturbance_level=disturbance_level, friction=friction, plant=plant, dt=dt,
+            plant_dt=plant_dt, q0=q0, dq0=dq0, torque_limit=torque_limit, log_every=log_every,
+            engine=engine, controller_options=controller_options or {}, t_settle=t_settle,
         ),
         progress=progress,
     )  # fmt: skip

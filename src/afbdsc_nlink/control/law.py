@@ -202,8 +202,8 @@ def network_acceleration(
 
     ``finite_difference``: ``(q̇_k − q̇_{k−1}) / dt``, 0 at k = 0; ``reference``: ``q̈_d``.
     """
-    if p.acceleration == "reference":
-        return ddq_d
+    if p.acceleration == "reference":  # one q̈_d (n,) for a whole batch (..., n)
+        return ddq_d if ddq_d.shape == dq.shape else np.broadcast_to(ddq_d, dq.shape)
     if st.k == 0:
         return np.zeros_like(dq)
     return (dq - st.dq_prev) / p.dt

@@ -19,7 +19,7 @@ import numpy as np
 
 from ..errors import InvalidInputError, ShortRunWarning
 
-__all__ = ["MetricsStream", "compute_metrics", "metric_names"]
+__all__ = ["BatchMetricsStream", "MetricsStream", "compute_metrics", "metric_names"]
 
 #: Samples at t >= t_settle − this fraction of a period count as "after t_settle" (float slack).
 TIME_SLACK = 1e-6
@@ -134,6 +134,74 @@ class MetricsStream:
         if self._sat is not None:
             out["saturated_fraction"] = (self._sat / self.samples).tolist()
         return out
+
+
+class BatchMetricsStream:
+    """:class:`MetricsStream` for ``B`` runs sampled together; a run may stop (diverge) early.
+
+    Blocks are ``(c, R, n)`` for the ``R`` runs still going, named by their indices ``rows``
+    into the batch; runs leave, none join. The sums run in sample order as in
+    :class:`MetricsStream`.
+
+    Parameters
+    ----------
+    batch, n : int
+        Runs and joints.
+    dt, t_settle : float
+        Sample period and start of the window [s].
+    """
+
+    def __init__(self, batch: int, n: int, dt: float, t_settle: float = 1.0) -> None:
+        self.k_settle = MetricsStream(n, dt, t_settle).k_settle
+        self.batch, self.n, self.dt, self.t_settle = batch, n, float(dt), float(t_settle)
+        self.samples = np.zeros(batch, dtype=np.int64)
+        self.window_samples = np.zeros(batch, dtype=np.int64)
+        self._sumsq = np.zeros((batch, n))
+        self._max_e = np.zeros((batch, n))
+        self._max_tau = np.zeros((batch, n))
+        self._tv = np.zeros((batch, n))
+        self._last_tau = np.zeros((batch, n))
+        self._window_started = False
+
+    def add(self, k0: int, e: np.ndarray, tau: np.ndarray, rows: np.ndarray) -> None:
+        """Samples ``k0 … k0 + c − 1`` of the runs ``rows``: ``e``, ``tau`` ``(c, R, n)``."""
+        count = e.shape[0]
+        if count == 0:
+            return
+        self._max_tau[rows] = np.maximum(self._max_tau[rows], np.max(np.abs(tau), axis=0))
+        self.samples[rows] += count
+        first = max(0, self.k_settle - k0)
+        if first >= count:
+            return
+        ew = e[first:]
+        tw = tau[first:]
+        self.window_samples[rows] += ew.shape[0]
+        self._sumsq[rows] = np.add.reduce(
+            np.concatenate((self._sumsq[rows][None], ew * ew)), axis=0
+        )
+        self._max_e[rows] = np.maximum(self._max_e[rows], np.max(np.abs(ew), axis=0))
+        pairs = np.concatenate((self._last_tau[rows][None], tw)) if self._window_started else tw
+        if pairs.shape[0] > 1:
+            steps = np.abs(np.diff(pairs, axis=0))
+            self._tv[rows] = np.add.reduce(np.concatenate((self._tv[rows][None], steps)), axis=0)
+        self._last_tau[rows] = tw[-1]
+        self._window_started = True
+
+    def result(self, theta_norm_final: np.ndarray) -> dict[str, np.ndarray]:
+        """The metrics of every run: per-joint ``(B, n)`` arrays and ``theta_norm_final`` ``(B,)``.
+
+        NaN where a run's window is empty (it ended, or diverged, before ``t_settle``).
+        """
+        rmse, emax, tmax, tv = metric_names(self.t_settle)
+        empty = (self.window_samples == 0)[:, None]
+        count = np.maximum(self.window_samples, 1)[:, None]
+        return {
+            rmse: np.where(empty, np.nan, np.sqrt(self._sumsq / count)),
+            emax: np.where(empty, np.nan, self._max_e),
+            tmax: np.where((self.samples == 0)[:, None], np.nan, self._max_tau),
+            tv: np.where(empty, np.nan, self._tv),
+            "theta_norm_final": np.asarray(theta_norm_final, dtype=float),
+        }
 
 
 def compute_metrics(

@@ -18,11 +18,13 @@ from .reference import (
     reference_universes,
 )
 from .simulate import plant_substeps, simulate
+from .uncertainty import Friction
 
 __all__ = [
     "RK4",
     "CallableReference",
     "Disturbance",
+    "Friction",
     "MinimumJerkReference",
     "Plant",
     "Reference",

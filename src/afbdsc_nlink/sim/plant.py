@@ -15,7 +15,8 @@ Two kinds of model error:
 * **any true model**, e.g. ``robot.perturbed(inertia_scale=1.3, payload=Payload(2.0))``.
 
 The disturbance is at the acceleration level as in the paper (``d(t)``, so ``f = M0(q) d``
-with the *nominal* ``M0``, evaluated at every RK4 stage), or a torque ``f(t)`` [N·m].
+with the *nominal* ``M0``, evaluated at every RK4 stage), or a torque ``f(t)`` [N·m]; the
+joints may have viscous and Coulomb friction (:class:`~afbdsc_nlink.sim.uncertainty.Friction`).
 """
 
 from __future__ import annotations
@@ -29,6 +30,7 @@ from ..errors import InvalidInputError
 from ..model import NominalModel, ScaledModel
 from .disturbance import CheckedDisturbance, Disturbance, RememberLast, SineDisturbance
 from .integrators import RK4
+from .uncertainty import Friction, friction_parts
 
 __all__ = ["Plant", "UncertainPlant"]
 
@@ -72,6 +74,8 @@ class UncertainPlant:
         External disturbance.
     disturbance_level : {"acceleration", "torque"}
         ``acceleration``: ``f = M0(q) d(t)`` (the paper's ``d = M0⁻¹ f``); ``torque``: ``f = d(t)``.
+    friction : Friction or (viscous, coulomb), optional
+        Joint friction ``−b q̇ − f_c sgn(q̇)`` added to the torque at every RK4 stage.
     """
 
     def __init__(
@@ -82,6 +86,7 @@ class UncertainPlant:
         true_model: NominalModel | None = None,
         disturbance: Disturbance | None = None,
         disturbance_level: Literal["acceleration", "torque"] = "acceleration",
+        friction: Friction | tuple[float, float] | None = None,
     ) -> None:
         choice("disturbance_level", disturbance_level, ("acceleration", "torque"))
         if disturbance is not None and not callable(disturbance):
@@ -107,6 +112,8 @@ class UncertainPlant:
         self.truth = truth
         self.disturbance = disturbance
         self.disturbance_level = disturbance_level
+        self.friction = friction
+        self._friction = friction_parts(friction, self._n)
         if disturbance is not None:
             CheckedDisturbance(disturbance, self._n)(0.0)  # the shape, type and arity, now
         self._integrator = RK4(self._n)
@@ -137,6 +144,15 @@ class UncertainPlant:
             self._accel = self._scaled_disturbed
         else:
             self._accel = self._disturbed  # any true model: f = M0(q) d through its ABA
+        if self._friction is not None:
+            self._rigid = self._accel
+            self._accel = self._with_friction
+
+    def _with_friction(
+        self, t: float, q: np.ndarray, dq: np.ndarray, tau: np.ndarray
+    ) -> np.ndarray:
+        b, fc = self._friction  # type: ignore[misc]
+        return self._rigid(t, q, dq, tau - b * dq - fc * np.sign(dq))
 
     def _free(self, t: float, q: np.ndarray, dq: np.ndarray, tau: np.ndarray) -> np.ndarray:
         return self.truth.forward_dynamics(q, dq, tau)
@@ -183,7 +199,8 @@ class UncertainPlant:
 
     def __getstate__(self) -> dict[str, Any]:
         state = dict(self.__dict__)
-        state.pop("_accel", None)  # a bound method: chosen again on unpickling
+        state.pop("_accel", None)  # bound methods: chosen again on unpickling
+        state.pop("_rigid", None)
         return state
 
     def __setstate__(self, state: dict[str, Any]) -> None:
@@ -198,4 +215,5 @@ class UncertainPlant:
             if self.true_model is not None
             else f"delta_m={self.delta_m}, delta_h={self.delta_h}"
         )
-        return f"UncertainPlant({truth}, disturbance={self.disturbance!r})"
+        extra = "" if self.friction is None else f", friction={self.friction!r}"
+        return f"UncertainPlant({truth}, disturbance={self.disturbance!r}{extra})"

@@ -2,24 +2,33 @@
 
 ``model_error`` is None, a number δ (``ΔM = δ M0``, ``Δh = δ h0``), a pair ``(δM, δh)`` or a
 true :class:`~afbdsc_nlink.model.NominalModel`; ``disturbance`` is None, an amplitude (the
-paper's ``a sin 2t`` on every joint) or a function ``t -> (n,)``. Our RK4 plant and the MuJoCo
-plant both read them here, so the options mean the same thing on either engine.
+paper's ``a sin 2t`` on every joint) or a function ``t -> (n,)``; ``friction`` is None or a
+:class:`Friction` of the plant's joints (which the nominal model lacks). Our RK4 plant and
+the MuJoCo plant both read them here, so the options mean the same thing on either engine.
 """
 
 from __future__ import annotations
 
 import numbers
 from collections.abc import Callable
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from .._validate import number
+from .._validate import number, vector
 from ..errors import InvalidInputError
 from ..model import NominalModel
 from .disturbance import SineDisturbance
 
-__all__ = ["DisturbanceSpec", "ModelError", "disturbance_function", "model_error_parts"]
+__all__ = [
+    "DisturbanceSpec",
+    "Friction",
+    "ModelError",
+    "disturbance_function",
+    "friction_parts",
+    "model_error_parts",
+]
 
 ModelError = float | tuple[float, float] | NominalModel | None
 DisturbanceSpec = float | Callable[[float], np.ndarray] | None
@@ -56,3 +65,68 @@ def disturbance_function(disturbance: Any, n: int) -> Callable[[float], np.ndarr
         "disturbance must be None, an amplitude (a sine at 2 rad/s as in the paper) or a "
         f"callable t -> ({n},), got {disturbance!r}"
     )
+
+
+@dataclass(frozen=True)
+class Friction:
+    """Joint friction of the true arm: ``τ_f = −b q̇ − f_c sgn(q̇)`` (not in the paper).
+
+    The plant's joints feel it; the nominal model the controllers use does not know it, so it
+    is one more unmodelled term (``sgn(0) = 0``: no stiction model).
+
+    Parameters
+    ----------
+    viscous : float or (n,)
+        ``b`` [N·m·s/rad or N·s/m], >= 0.
+    coulomb : float or (n,)
+        ``f_c`` [N·m or N], >= 0.
+    """
+
+    viscous: float | tuple[float, ...] = 0.0
+    coulomb: float | tuple[float, ...] = 0.0
+
+    def __post_init__(self) -> None:
+        for label in ("viscous", "coulomb"):
+            raw = getattr(self, label)
+            values = vector(f"friction {label}", raw)
+            if not (np.all(np.isfinite(values)) and np.all(values >= 0.0)):
+                raise InvalidInputError(
+                    f"friction {label} must be finite and >= 0 (N·m·s/rad, N·m), got {raw!r}"
+                )
+            value: float | tuple[float, ...] = (
+                float(values[0]) if values.size == 1 else tuple(float(v) for v in values)
+            )
+            object.__setattr__(self, label, value)
+
+    def coefficients(self, n: int) -> tuple[np.ndarray, np.ndarray]:
+        """``(b, f_c)`` as ``(n,)`` arrays; a clear error if a per-joint value has another size."""
+        out = []
+        for label in ("viscous", "coulomb"):
+            values = np.atleast_1d(np.asarray(getattr(self, label), dtype=float))
+            if values.size not in (1, n):
+                raise InvalidInputError(
+                    f"friction {label} has {values.size} values; the robot has n = {n} joints"
+                )
+            out.append(np.broadcast_to(values, (n,)).copy())
+        return out[0], out[1]
+
+    @property
+    def zero(self) -> bool:
+        """Whether both coefficients are 0 everywhere."""
+        return not (np.any(np.asarray(self.viscous)) or np.any(np.asarray(self.coulomb)))
+
+
+def friction_parts(friction: Any, n: int) -> tuple[np.ndarray, np.ndarray] | None:
+    """``None`` (no friction) or ``(b, f_c)`` ``(n,)`` from a :class:`Friction` or a pair."""
+    if friction is None:
+        return None
+    if isinstance(friction, tuple | list) and len(friction) == 2:
+        friction = Friction(*friction)
+    if not isinstance(friction, Friction):
+        raise InvalidInputError(
+            "friction must be None, Friction(viscous, coulomb) or a pair (viscous [N·m·s/rad], "
+            f"coulomb [N·m]), got {friction!r}"
+        )
+    if friction.zero:
+        return None
+    return friction.coefficients(n)

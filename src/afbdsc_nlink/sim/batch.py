@@ -1,0 +1,378 @@
+"""``B`` closed-loop runs of one robot stepped together: the batched plant and loop of a sweep.
+
+Every run of a batch has the same robot, controller (law and gains), reference, periods and
+horizon; they differ in their plant, a :class:`PlantDraw` each (inertia scale, payload,
+disturbance amplitude, friction, initial error). The state is two ``(B, n)`` arrays; one
+control sample computes every run's torque with the batched controller
+(:func:`~afbdsc_nlink.control.batch.batched`) and advances every plant by RK4 with
+Pinocchio's batched ABA. The numbers of each run are those of
+:func:`~afbdsc_nlink.runs.run` on :meth:`PlantDraw.run_changes`, up to rounding.
+
+How each uncertainty enters the true arm, exactly:
+
+* **inertia scale** ``c`` (every link's mass and rotational inertia × c): ``M = c M0`` and
+  ``h = c h0``, so ``q̈ = ABA0(q, q̇, τ/c)``, one batched ABA of the nominal model;
+* **payload** ``m`` [kg] at the flange: the true arm is ``c (M0 + (m/c) P)``, the nominal
+  model carrying ``m/c`` at the flange, scaled by ``c``. Such a run has a model of its own, so
+  it is stepped with its own ABA call (Pinocchio's pool gives every thread the same model);
+  runs without a payload share the batched call;
+* **disturbance** ``a`` (the paper's ``d = a sin 2t`` on every joint, acceleration level:
+  ``f = M0(q) d``): ``+ d/c`` without a payload, ``M0 d`` by a batched RNEA with one;
+* **friction** ``−b q̇ − f_c sgn(q̇)``, added to ``τ`` at every RK4 stage;
+* **initial error**: ``q(0) = q_d(0) + e0`` on every joint.
+
+A run whose state leaves ``divergence_bound`` or whose torque is not finite is dropped from
+the batch at that sample (its metrics so far are kept, with the time); the others go on.
+"""
+
+from __future__ import annotations
+
+import math
+import time as _time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from .._validate import number
+from ..control import Controller
+from ..control.batch import BatchController, batched
+from ..errors import InvalidInputError
+from ..model import Payload, Robot
+from ..model.batch import BatchDynamics
+from ..results.metrics import BatchMetricsStream
+from .reference import Reference, checked_samples
+from .simulate import BLOCK
+
+__all__ = ["BatchPlant", "BatchResult", "PlantDraw", "simulate_batch"]
+
+#: Angular frequency of the paper's disturbance ``a sin 2t`` [rad/s].
+DISTURBANCE_FREQUENCY = 2.0
+
+
+@dataclass(frozen=True)
+class PlantDraw:
+    """One sampled plant: how it differs from the nominal robot.
+
+    Attributes
+    ----------
+    inertia_scale : float
+        Every link's mass and rotational inertia × this (> 0).
+    payload : float
+        Point mass at the flange [kg] (>= 0).
+    disturbance : float
+        Amplitude of the paper's ``d = a sin 2t`` on every joint [rad/s²].
+    viscous_friction, coulomb_friction : float
+        ``b`` [N·m·s/rad] and ``f_c`` [N·m] of every joint (>= 0).
+    q0_error : float
+        Initial error on every joint [rad]: ``q(0) = q_d(0) + q0_error``.
+    """
+
+    inertia_scale: float = 1.0
+    payload: float = 0.0
+    disturbance: float = 0.0
+    viscous_friction: float = 0.0
+    coulomb_friction: float = 0.0
+    q0_error: float = 0.0
+
+    def __post_init__(self) -> None:
+        number("inertia_scale", self.inertia_scale, minimum=0.0)
+        number("payload", self.payload, minimum=0.0, strict=False, unit="kg")
+        number("disturbance", self.disturbance)
+        number("viscous_friction", self.viscous_friction, minimum=0.0, strict=False)
+        number("coulomb_friction", self.coulomb_friction, minimum=0.0, strict=False)
+        number("q0_error", self.q0_error, unit="rad")
+
+    def run_changes(self, robot: Robot, q_d0: np.ndarray) -> dict[str, Any]:
+        """The :class:`~afbdsc_nlink.runs.RunSpec` fields of this plant, for ``run`` / ``track``.
+
+        ``q_d0`` is the reference at ``t = 0`` ``(n,)``.
+        """
+        c, m = float(self.inertia_scale), float(self.payload)
+        if m > 0.0:
+            model_error: Any = robot.perturbed(c, Payload(m))
+        else:
+            model_error = None if c == 1.0 else c - 1.0  # M = c M0, h = c h0
+        friction = (
+            None
+            if self.viscous_friction == 0.0 == self.coulomb_friction
+            else (self.viscous_friction, self.coulomb_friction)
+        )
+        return {
+            "model_error": model_error,
+            "disturbance": None if self.disturbance == 0.0 else float(self.disturbance),
+            "friction": friction,
+            "q0": None if self.q0_error == 0.0 else np.asarray(q_d0, float) + self.q0_error,
+        }
+
+
+class BatchPlant:
+    """``B`` true arms (one :class:`PlantDraw` each) of one robot, integrated by RK4 together.
+
+    The state is ``q``, ``q̇`` ``(R, n)`` for the ``R`` runs still going; :meth:`keep` drops
+    runs.
+    """
+
+    def __init__(self, robot: Robot, draws: Sequence[PlantDraw], dynamics: BatchDynamics) -> None:
+        self.n = robot.n
+        self.dynamics = dynamics
+        c = np.array([d.inertia_scale for d in draws], dtype=float)
+        self._inv_c = (1.0 / c)[:, None]
+        self._amp = np.array([d.disturbance for d in draws], dtype=float)[:, None]
+        self._b = np.array([d.viscous_friction for d in draws], dtype=float)[:, None]
+        self._fc = np.array([d.coulomb_friction for d in draws], dtype=float)[:, None]
+        self._disturbed = bool(np.any(self._amp))
+        self._friction = bool(np.any(self._b) or np.any(self._fc))
+        # Runs with a payload: the nominal arm carrying m/c at the flange, their own ABA.
+        self._own: list[tuple[pin.Model, pin.Data] | None] = []
+        for d in draws:
+            if d.payload > 0.0:
+                model = robot.perturbed(1.0, Payload(d.payload / d.inertia_scale)).model
+                self._own.append((model, model.createData()))
+            else:
+                self._own.append(None)
+        self._index()
+        self.q = np.zeros((len(draws), self.n))
+        self.dq = np.zeros((len(draws), self.n))
+
+    def _index(self) -> None:
+        self._loaded = np.array([o is not None for o in self._own], dtype=bool)
+        self._free = ~self._loaded
+        self._all_free = bool(self._free.all())
+
+    def reset(self, q0: np.ndarray, dq0: np.ndarray) -> None:
+        """Put every arm at ``q0``, ``dq0`` ``(B, n)``."""
+        self.q = np.array(q0, dtype=float)
+        self.dq = np.array(dq0, dtype=float)
+
+    def keep(self, rows: np.ndarray) -> None:
+        """Keep the runs at ``rows`` only."""
+        self._inv_c = self._inv_c[rows]
+        self._amp = self._amp[rows]
+        self._b = self._b[rows]
+        self._fc = self._fc[rows]
+        self._own = [self._own[i] for i in rows]
+        self._index()
+        self.q = self.q[rows]
+        self.dq = self.dq[rows]
+
+    def acceleration(self, t: float, q: np.ndarray, dq: np.ndarray, tau: np.ndarray) -> np.ndarray:
+        """``q̈`` of every true arm ``(R, n)`` at ``(q, q̇)`` under ``τ``, at time ``t``."""
+        if self._friction:
+            tau = tau - self._b * dq - self._fc * np.sign(dq)
+        d = self._amp * math.sin(DISTURBANCE_FREQUENCY * t) if self._disturbed else None
+        dyn = self.dynamics
+        if self._all_free:
+            a = dyn.forward_dynamics(q, dq, self._inv_c * tau)
+            if d is not None:
+                a += self._inv_c * d
+            return a
+        a = np.empty(q.shape)
+        free, loaded = self._free, self._loaded
+        if free.any():
+            qf, vf = np.ascontiguousarray(q[free]), np.ascontiguousarray(dq[free])
+            a[free] = dyn.forward_dynamics(qf, vf, self._inv_c[free] * tau[free])
+            if d is not None:
+                a[free] += self._inv_c[free] * d[free]
+        idx = np.flatnonzero(loaded)
+        ql, vl = np.ascontiguousarray(q[idx]), np.ascontiguousarray(dq[idx])
+        force = tau[idx]
+        if d is not None:  # f = M0(q) d with the nominal M0
+            force = force + dyn.mass_times(ql, np.broadcast_to(d[idx], ql.shape).copy())
+        force = self._inv_c[idx] * force
+        for j, i in enumerate(idx):
+            model, data = self._own[i]  # type: ignore[misc]
+            a[i] = pin.aba(model, data, ql[j], vl[j], force[j])
+        return a
+
+    def step(self, t: float, tau: np.ndarray, h: float) -> None:
+        """One RK4 step of ``h`` from ``t``, ``tau`` ``(R, n)`` held (the formulas of ``RK4``)."""
+        half = 0.5 * h
+        q, v = self.q, self.dq
+        a1 = self.acceleration(t, q, v, tau)
+        q2 = q + half * v
+        v2 = v + half * a1
+        a2 = self.acceleration(t + half, q2, v2, tau)
+        q3 = q + half * v2
+        v3 = v + half * a2
+        a3 = self.acceleration(t + half, q3, v3, tau)
+        q4 = q + h * v3
+        v4 = v + h * a3
+        a4 = self.acceleration(t + h, q4, v4, tau)
+        sixth = h / 6.0
+        self.q = q + sixth * (v + 2.0 * (v2 + v3) + v4)
+        self.dq = v + sixth * (a1 + 2.0 * (a2 + a3) + a4)
+
+
+@dataclass
+class BatchResult:
+    """What a batch of runs leaves: per-run metrics, divergence times and (optionally) a log.
+
+    Attributes
+    ----------
+    metrics : dict
+        Per-joint metrics ``(B, n)`` and ``theta_norm_final`` ``(B,)`` (as
+        :class:`~afbdsc_nlink.results.MetricsStream`); a diverged run's are over its samples
+        before it diverged (NaN if none fell in the window).
+    diverged_at : (B,)
+        Time of divergence [s], NaN for a run that did not diverge.
+    wall_time_s : float
+        Wall time of the whole batch [s].
+    t, q, tau : arrays or None
+        The decimated log when asked for: ``t`` ``(K,)``, ``q`` and ``tau`` ``(B, K, n)``
+        (NaN after a run diverged).
+    """
+
+    metrics: dict[str, np.ndarray]
+    diverged_at: np.ndarray
+    wall_time_s: float
+    t: np.ndarray | None = None
+    q: np.ndarray | None = None
+    tau: np.ndarray | None = None
+
+
+def simulate_batch(
+    robot: Robot,
+    controller: Controller,
+    reference: Reference,
+    duration: float,
+    draws: Sequence[PlantDraw],
+    *,
+    t_settle: float = 1.0,
+    divergence_bound: float = 1e4,
+    log_every: int | None = None,
+    progress: Callable[[int], None] | None = None,
+) -> BatchResult:
+    """Run ``len(draws)`` closed loops of ``controller`` on their plants together.
+
+    Parameters
+    ----------
+    robot : Robot
+        The nominal model (the controller's) and the base of every plant.
+    controller : Controller
+        One of the four, built on ``robot`` (its gains and period are the batch's).
+    reference : Reference
+        ``q_d`` of every run.
+    duration : float
+        Horizon [s], a whole number of periods.
+    draws : sequence of PlantDraw
+        One plant per run.
+    t_settle, divergence_bound : float
+        As :func:`~afbdsc_nlink.sim.simulate`.
+    log_every : int, optional
+        Keep every ``log_every``-th sample of ``q`` and ``τ`` (default: no log, only metrics).
+    progress : callable(samples), optional
+        Called with the number of control samples done, about 20 times.
+
+    Returns
+    -------
+    BatchResult
+    """
+    if not draws:
+        raise InvalidInputError("simulate_batch needs at least one PlantDraw")
+    n, dt = robot.n, controller.dt
+    if controller.n != n or reference.n != n:
+        raise InvalidInputError(
+            f"controller (n = {controller.n}) and reference (n = {reference.n}) must match the "
+            f"robot's n = {n}"
+        )
+    steps = int(round(number("duration", duration, minimum=0.0, unit="s") / dt))
+    if steps < 1:
+        raise InvalidInputError(f"duration {duration} s is shorter than one period dt = {dt} s")
+    bound = number("divergence_bound", divergence_bound, minimum=0.0)
+    B = len(draws)
+    dynamics = BatchDynamics(robot)
+    ctrl: BatchController = batched(controller, dynamics)
+    plant = BatchPlant(robot, draws, dynamics)
+    r0 = reference(0.0)
+    q0 = np.asarray(r0.q, dtype=float) + np.array([d.q0_error for d in draws])[:, None]
+    dq0 = np.broadcast_to(np.asarray(r0.dq, dtype=float), (B, n))
+    if not np.all(np.abs(q0) < bound):
+        raise InvalidInputError(f"an initial state is outside the divergence bound {bound:g}")
+    plant.reset(q0, dq0)
+    ctrl.reset(B)
+
+    stream = BatchMetricsStream(B, n, dt, t_settle)
+    diverged_at = np.full(B, np.nan)
+    theta_final = np.zeros(B)
+    active = np.arange(B)
+    log_t = log_q = log_tau = None
+    if log_every is not None:
+        kept = np.arange(0, steps + 1, int(log_every))
+        if kept[-1] != steps:
+            kept = np.append(kept, steps)
+        log_t = kept * dt
+        log_q = np.full((B, kept.size, n), np.nan)
+        log_tau = np.full((B, kept.size, n), np.nan)
+        log_row = {int(k): i for i, k in enumerate(kept)}
+    every = max(1, steps // 20)
+    started = _time.perf_counter()
+    for k0 in range(0, steps + 1, BLOCK):
+        count = min(BLOCK, steps + 1 - k0)
+        times = np.arange(k0, k0 + count) * dt
+        QDb, DQDb, DDQDb = checked_samples(reference, times, n)
+        E = np.empty((count, active.size, n))
+        TAU = np.empty((count, active.size, n))
+        first = 0  # first sample of the current chunk in this block
+
+        def drop(ok: np.ndarray, j: int, t: float, k0: int = k0) -> None:
+            nonlocal active, E, TAU, first
+            stream.add(k0 + first, E[first:j], TAU[first:j], active)
+            gone = active[~ok]
+            diverged_at[gone] = t
+            theta_final[gone] = ctrl.theta_norm()[~ok]
+            rows = np.flatnonzero(ok)
+            ctrl.keep(rows)
+            plant.keep(rows)
+            active = active[rows]
+            E = np.ascontiguousarray(E[:, rows])
+            TAU = np.ascontiguousarray(TAU[:, rows])
+            first = j
+
+        for j in range(count):
+            k = k0 + j
+            t = k * dt
+            if active.size == 0:
+                break
+            q, dq = plant.q, plant.dq
+            sane = np.maximum(np.max(np.abs(q), axis=1), np.max(np.abs(dq), axis=1)) < bound
+            if not sane.all():
+                drop(sane, j, t)
+                if active.size == 0:
+                    break
+                q, dq = plant.q, plant.dq
+            qd = QDb[j]
+            tau = ctrl.torque(q, dq, qd, DQDb[j], DDQDb[j])
+            finite = np.isfinite(np.einsum("ij,ij->i", tau, tau))
+            if not finite.all():
+                drop(finite, j, t)
+                tau = tau[finite]
+                if active.size == 0:
+                    break
+                q, dq = plant.q, plant.dq
+            np.subtract(q, qd, out=E[j])
+            TAU[j] = tau
+            if log_q is not None and k in log_row:
+                log_q[active, log_row[k]] = q
+                log_tau[active, log_row[k]] = tau  # type: ignore[index]
+            if k == steps:
+                break
+            plant.step(t, tau, dt)
+            if progress is not None and k and k % every == 0:
+                progress(k)
+        stream.add(k0 + first, E[first:count], TAU[first:count], active)
+        if active.size == 0:
+            break
+    theta_final[active] = ctrl.theta_norm()
+    if progress is not None:
+        progress(steps)
+    return BatchResult(
+        metrics=stream.result(theta_final),
+        diverged_at=diverged_at,
+        wall_time_s=_time.perf_counter() - started,
+        t=log_t,
+        q=log_q,
+        tau=log_tau,
+    )

@@ -1,0 +1,13 @@
+"""Robustness studies: :func:`sweep` over an :class:`Uncertainty`, a :class:`Study` table.
+
+The batched simulation is :mod:`afbdsc_nlink.sim.batch`; this layer samples the plants, cuts
+the runs into batches, runs them here, in processes or on Dask, and gathers the table. The
+table needs the ``sweep`` extra (pandas, pyarrow, tqdm; dask[distributed] for a cluster).
+"""
+
+from .batches import BatchTask, run_batch
+from .study import Study
+from .sweep import sweep
+from .uncertainty import Uncertainty
+
+__all__ = ["BatchTask", "Study", "Uncertainty", "run_batch", "sweep"]

@@ -1,0 +1,122 @@
+"""One batch of a study as data: :class:`BatchTask`, and :func:`run_batch` that a worker calls.
+
+A task is everything a worker needs (the robot or its name, the reference, one controller and
+its parameters, the plants of some runs) and pickles; ``run_batch(task)`` returns plain numpy
+columns, one row per run, so a worker needs neither pandas nor the parent's state. A batch's
+numbers depend only on the task, not on where it runs: the same bits on this machine, in a
+process pool or on a Dask worker.
+"""
+
+from __future__ import annotations
+
+import functools
+import os
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ..control import AfbdscGains, AfbdscSettings, make_controller
+from ..errors import InvalidInputError
+from ..model import NominalModel, Robot, load_robot
+from ..results.metrics import metric_names
+from ..sim.batch import PlantDraw, simulate_batch
+from ..sim.reference import Reference
+from .uncertainty import FIELDS
+
+__all__ = ["BatchTask", "run_batch"]
+
+
+@dataclass(frozen=True, eq=False)
+class BatchTask:
+    """The runs ``runs`` of one controller on their plants ``draws``.
+
+    Attributes
+    ----------
+    batch : int
+        Index of the batch in its study (the store's file name).
+    robot : str, path or Robot
+        A name or URDF path is loaded on the worker (once per process).
+    reference : Reference
+    controller : str
+        A name of the four.
+    gains, settings, controller_options
+        As for :func:`~afbdsc_nlink.tracking.track`.
+    dt, duration, t_settle : float
+    runs : tuple of int
+        The study's run numbers of the rows.
+    draws : tuple of PlantDraw
+    log_every : int or None
+    """
+
+    batch: int
+    robot: str | os.PathLike[str] | Robot
+    reference: Reference
+    controller: str
+    gains: AfbdscGains | None
+    settings: AfbdscSettings | None
+    controller_options: Mapping[str, Any]
+    dt: float
+    duration: float
+    t_settle: float
+    runs: tuple[int, ...]
+    draws: tuple[PlantDraw, ...]
+    log_every: int | None = None
+    divergence_bound: float = 1e4
+    extra: Mapping[str, Any] = field(default_factory=dict)
+
+
+@functools.lru_cache(maxsize=8)
+def _load(source: str) -> Robot:
+    return load_robot(source)
+
+
+def task_robot(task: BatchTask) -> Robot:
+    """The task's robot (a name or path is loaded once per process)."""
+    if isinstance(task.robot, NominalModel):
+        if not isinstance(task.robot, Robot):
+            raise InvalidInputError(
+                f"a sweep needs a Robot (load_robot), got {type(task.robot).__name__}"
+            )
+        return task.robot
+    return _load(os.fspath(task.robot))
+
+
+def run_batch(task: BatchTask) -> dict[str, np.ndarray]:
+    """Simulate a batch; its table rows as columns of ``(runs,)`` arrays.
+
+    Columns: ``run``, each uncertainty field, each metric as its worst joint's value,
+    ``theta_norm_final``, ``diverged``, ``diverged_at_s`` and ``wall_time_s`` (the batch's
+    wall time shared equally by its runs); with ``log_every``, also ``log_t`` ``(K,)``,
+    ``log_q`` and ``log_tau`` ``(runs, K, n)`` (not table columns).
+    """
+    robot = task_robot(task)
+    ctrl = make_controller(
+        task.controller, robot, gains=task.gains, settings=task.settings, dt=task.dt,
+        **dict(task.controller_options),
+    )  # fmt: skip
+    result = simulate_batch(
+        robot, ctrl, task.reference, task.duration, task.draws, t_settle=task.t_settle,
+        divergence_bound=task.divergence_bound, log_every=task.log_every,
+    )  # fmt: skip
+    count = len(task.runs)
+    columns: dict[str, np.ndarray] = {"run": np.asarray(task.runs, dtype=np.int64)}
+    for name, *_ in FIELDS:
+        columns[name] = np.array([getattr(d, name) for d in task.draws], dtype=float)
+    for name in metric_names(task.t_settle):
+        values = result.metrics[name]
+        # The worst joint; NaN only where every joint is NaN (an empty window).
+        worst = np.full(count, np.nan)
+        have = ~np.all(np.isnan(values), axis=1)
+        worst[have] = np.nanmax(values[have], axis=1)
+        columns[name] = worst
+    columns["theta_norm_final"] = result.metrics["theta_norm_final"]
+    columns["diverged"] = np.isfinite(result.diverged_at)
+    columns["diverged_at_s"] = result.diverged_at
+    columns["wall_time_s"] = np.full(count, result.wall_time_s / count)
+    if result.q is not None:
+        columns["log_t"] = result.t  # type: ignore[assignment]
+        columns["log_q"] = result.q
+        columns["log_tau"] = result.tau  # type: ignore[assignment]
+    return columns

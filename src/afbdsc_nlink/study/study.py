@@ -1,0 +1,158 @@
+"""A finished robustness study: its table, what it was, a summary, and Parquet files.
+
+Needs the ``sweep`` extra (pandas, pyarrow).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import secrets
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..errors import InvalidInputError, MissingExtraError
+
+__all__ = ["Study", "require_sweep_extra"]
+
+#: The key of the study's description in the Parquet file's metadata.
+_META_KEY = b"afbdsc_nlink.study"
+
+
+def require_sweep_extra() -> Any:
+    """``pandas``, or a :class:`MissingExtraError` naming the extra to install."""
+    try:
+        import pandas as pd
+        import pyarrow  # noqa: F401
+    except ImportError as exc:
+        raise MissingExtraError(
+            f"sweeps need the 'sweep' extra ({exc.name} is missing): "
+            'pip install "afbdsc-nlink[sweep]"'
+        ) from exc
+    return pd
+
+
+@dataclass(eq=False)
+class Study:
+    """The result of :func:`~afbdsc_nlink.study.sweep`.
+
+    Attributes
+    ----------
+    table : pandas.DataFrame
+        One row per (run, controller): ``run``, ``controller``, the uncertainty fields,
+        the metrics (each the worst joint's value), ``theta_norm_final``, ``diverged``,
+        ``diverged_at_s``, ``wall_time_s``.
+    info : dict
+        What the study was (robot, reference, controllers, uncertainty, seed, horizon, …).
+    logs : dict
+        With ``log_every``: ``(controller, run) -> (t, q, tau)`` decimated logs.
+    """
+
+    table: Any
+    info: dict[str, Any] = field(default_factory=dict)
+    logs: dict[tuple[str, int], tuple[np.ndarray, np.ndarray, np.ndarray]] = field(
+        default_factory=dict
+    )
+
+    @property
+    def t_settle(self) -> float:
+        """Start of the metrics window [s]."""
+        return float(self.info.get("t_settle", 1.0))
+
+    @property
+    def error_column(self) -> str:
+        """The column of the worst joint's max |e| after ``t_settle``."""
+        return f"max_abs_error_after_{self.t_settle:g}s"
+
+    def summary(self, tolerance: float = 1e-2) -> Any:
+        """Per controller: median, 95th percentile and worst max |e|, and the fraction within.
+
+        A run that diverged counts as outside the tolerance and as an infinite error in the
+        quantiles. Returns a DataFrame indexed by controller.
+        """
+        pd = require_sweep_extra()
+        tolerance = float(tolerance)
+        rows = []
+        col = self.error_column
+        for name, group in self.table.groupby("controller", sort=False):
+            err = group[col].to_numpy(dtype=float).copy()
+            err[group["diverged"].to_numpy(dtype=bool) | np.isnan(err)] = np.inf
+            rows.append(
+                {
+                    "controller": name,
+                    "runs": int(err.size),
+                    "median": float(np.median(err)),
+                    "p95": float(np.quantile(err, 0.95, method="higher")),
+                    "worst": float(np.max(err)),
+                    "within_tolerance": float(np.mean(err <= tolerance)),
+                    "diverged": int(group["diverged"].sum()),
+                }
+            )
+        return pd.DataFrame(rows).set_index("controller")
+
+    # --- files ---------------------------------------------------------------------
+    def save(self, path: str | os.PathLike[str]) -> Path:
+        """Write the table and ``info`` to one Parquet file, atomically (``.parquet``)."""
+        require_sweep_extra()
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
+        p = Path(path)
+        if p.suffix != ".parquet":
+            raise InvalidInputError(f"Study.save writes Parquet: name a .parquet file, got {p}")
+        if p.is_dir():
+            raise InvalidInputError(f"Study.save: {p} is a folder; name a .parquet file")
+        table = pa.Table.from_pandas(self.table, preserve_index=False)
+        meta = dict(table.schema.metadata or {})
+        meta[_META_KEY] = json.dumps(self.info, default=_json_default).encode()
+        table = table.replace_schema_metadata(meta)
+        write_parquet_atomic(table, p, pq)
+        return p
+
+    @classmethod
+    def load(cls, path: str | os.PathLike[str]) -> Study:
+        """Read a study written by :meth:`save`."""
+        require_sweep_extra()
+        import pyarrow.parquet as pq
+
+        p = Path(path)
+        if not p.is_file():
+            raise InvalidInputError(f"No study file {p}")
+        try:
+            table = pq.read_table(p)
+        except Exception as exc:  # pyarrow raises its own ArrowInvalid, OSError, ...
+            raise InvalidInputError(f"{p} is not a Parquet file: {exc}") from exc
+        meta = table.schema.metadata or {}
+        if _META_KEY not in meta:
+            raise InvalidInputError(f"{p} is a Parquet file but not a study (no description)")
+        info = json.loads(meta[_META_KEY])
+        return cls(table.to_pandas(), info)
+
+    def __repr__(self) -> str:
+        controllers = list(dict.fromkeys(self.table["controller"])) if len(self.table) else []
+        return (
+            f"Study(robot={self.info.get('robot')!r}, runs={self.info.get('runs')}, "
+            f"controllers={controllers}, rows={len(self.table)})"
+        )
+
+
+def write_parquet_atomic(table: Any, path: Path, pq: Any) -> None:
+    """Write a pyarrow table to ``path`` through a temporary file and ``os.replace``."""
+    tmp = path.with_name(f".{path.name}.{secrets.token_hex(4)}.tmp")
+    try:
+        pq.write_table(table, tmp)
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+
+
+def _json_default(obj: object) -> object:
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    if isinstance(obj, np.generic):
+        return obj.item()
+    return repr(obj)

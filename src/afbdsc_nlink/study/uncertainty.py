@@ -1,0 +1,172 @@
+"""What a robustness study varies: :class:`Uncertainty`, a distribution over plants.
+
+Each field is a constant, a range ``(low, high)`` sampled uniformly, or an explicit array of
+one value per run. Sampling is seeded per field (``default_rng([seed, field])``), so a study
+is reproducible bit for bit and changing one field's range leaves the others' draws alone.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, fields
+from typing import Any
+
+import numpy as np
+
+from .._validate import integer
+from ..errors import InvalidInputError
+from ..sim.batch import PlantDraw
+
+__all__ = ["FIELDS", "Uncertainty"]
+
+#: The fields, in table order: (name, default, lower bound, unit).
+FIELDS: tuple[tuple[str, float, float | None, str], ...] = (
+    ("inertia_scale", 1.0, 0.0, "×"),
+    ("payload", 0.0, 0.0, "kg"),
+    ("disturbance", 0.0, None, "rad/s²"),
+    ("viscous_friction", 0.0, 0.0, "N·m·s/rad"),
+    ("coulomb_friction", 0.0, 0.0, "N·m"),
+    ("q0_error", 0.0, None, "rad"),
+)
+
+Spec = float | tuple[float, float] | Sequence[float] | np.ndarray
+
+
+@dataclass(frozen=True, eq=False)
+class Uncertainty:
+    """A distribution over true plants of one robot (the nominal model is the controllers').
+
+    Every field is a number (the same for every run), a tuple ``(low, high)`` (uniform), or
+    a list/array with one value per run.
+
+    Parameters
+    ----------
+    inertia_scale : default 1
+        Every link's mass and rotational inertia × this (> 0); ``M = c M0``, ``h = c h0``.
+    payload : default 0
+        Point mass at the flange [kg], >= 0.
+    disturbance : default 0
+        Amplitude ``a`` of the paper's ``d = a sin 2t`` on every joint [rad/s², acceleration
+        level].
+    viscous_friction, coulomb_friction : default 0
+        Joint friction of the plant, ``−b q̇ − f_c sgn(q̇)`` [N·m·s/rad, N·m], >= 0; the
+        nominal model has none.
+    q0_error : default 0
+        Initial error on every joint [rad]: ``q(0) = q_d(0) + q0_error``.
+    """
+
+    inertia_scale: Spec = 1.0
+    payload: Spec = 0.0
+    disturbance: Spec = 0.0
+    viscous_friction: Spec = 0.0
+    coulomb_friction: Spec = 0.0
+    q0_error: Spec = 0.0
+
+    def __post_init__(self) -> None:
+        for name, _, low, unit in FIELDS:
+            value = getattr(self, name)
+            if isinstance(value, tuple):
+                if len(value) != 2:
+                    raise InvalidInputError(
+                        f"Uncertainty {name}: a tuple is a range (low, high), got {value!r}; "
+                        "give explicit values as a list or an array"
+                    )
+                lo, hi = (_finite(name, v) for v in value)
+                if hi < lo:
+                    raise InvalidInputError(f"Uncertainty {name}: range {value!r} has high < low")
+                values = np.array([lo, hi])
+            elif isinstance(value, list | np.ndarray):
+                values = np.asarray(value, dtype=float).ravel()
+                if values.size == 0 or not np.all(np.isfinite(values)):
+                    raise InvalidInputError(
+                        f"Uncertainty {name}: explicit values must be finite numbers, got {value!r}"
+                    )
+                object.__setattr__(self, name, values.copy())
+            else:
+                values = np.array([_finite(name, value)])
+            if low is not None and np.any(values < low if name != "inertia_scale" else values <= 0):
+                bound = "> 0" if name == "inertia_scale" else f">= {low:g}"
+                raise InvalidInputError(
+                    f"Uncertainty {name} must be {bound} {unit}, got {value!r}".rstrip()
+                )
+
+    def kind(self, name: str) -> str:
+        """``constant``, ``range`` or ``values``."""
+        value = getattr(self, name)
+        if isinstance(value, tuple):
+            return "range"
+        return "values" if isinstance(value, np.ndarray) else "constant"
+
+    def varied(self) -> list[str]:
+        """The fields that differ between runs (ranges with low < high, or explicit values)."""
+        out = []
+        for name, *_ in FIELDS:
+            value = getattr(self, name)
+            if (isinstance(value, tuple) and value[1] > value[0]) or (
+                isinstance(value, np.ndarray) and np.ptp(value) > 0
+            ):
+                out.append(name)
+        return out
+
+    def sample(self, runs: int, seed: int) -> dict[str, np.ndarray]:
+        """Every field's value for each of ``runs`` runs, ``(runs,)`` arrays, seeded."""
+        runs = integer("runs", runs, minimum=1)
+        seed = integer("seed", seed, minimum=0)
+        out: dict[str, np.ndarray] = {}
+        for index, (name, *_) in enumerate(FIELDS):
+            value = getattr(self, name)
+            if isinstance(value, tuple):
+                rng = np.random.default_rng([seed, index])
+                out[name] = rng.uniform(float(value[0]), float(value[1]), size=runs)
+            elif isinstance(value, np.ndarray):
+                if value.size != runs:
+                    raise InvalidInputError(
+                        f"Uncertainty {name} has {value.size} explicit values; the study has "
+                        f"runs = {runs}"
+                    )
+                out[name] = value.astype(float)
+            else:
+                out[name] = np.full(runs, float(value))
+        return out
+
+    def draws(self, runs: int, seed: int) -> list[PlantDraw]:
+        """The sampled plants, one :class:`~afbdsc_nlink.sim.batch.PlantDraw` per run."""
+        values = self.sample(runs, seed)
+        return [PlantDraw(**{name: float(values[name][i]) for name in values}) for i in range(runs)]
+
+    def describe(self) -> dict[str, Any]:
+        """JSON-able: each field's kind and value(s)."""
+        out: dict[str, Any] = {}
+        for f in fields(self):
+            value = getattr(self, f.name)
+            out[f.name] = (
+                value.tolist()
+                if isinstance(value, np.ndarray)
+                else list(value)
+                if isinstance(value, tuple)
+                else value
+            )
+        return out
+
+    def __repr__(self) -> str:
+        parts = []
+        for name, default, *_ in FIELDS:
+            value = getattr(self, name)
+            if isinstance(value, np.ndarray):
+                parts.append(f"{name}=<{value.size} values>")
+            elif value != default:
+                parts.append(f"{name}={value!r}")
+        return f"Uncertainty({', '.join(parts)})"
+
+
+def _finite(name: str, value: Any) -> float:
+    try:
+        out = float(value)
+    except (TypeError, ValueError):
+        raise InvalidInputError(
+            f"Uncertainty {name} must be a number, a (low, high) range or a list of values, got "
+            f"{value!r}"
+        ) from None
+    if isinstance(value, bool) or not np.isfinite(out):
+        raise InvalidInputError(f"Uncertainty {name} must be a finite number, got {value!r}")
+    return out
