@@ -62,6 +62,28 @@ def add_parser(sub: Any) -> None:
         "--robot", default="two_link", help="two_link, an example-robot-data name or a URDF path"
     )
     p.add_argument(
+        "--lock",
+        default=None,
+        metavar="JOINT,...",
+        help="joints to lock at their neutral position, comma-separated (default: none, "
+        "Panda's fingers by name; mimic joints are always locked)",
+    )
+    p.add_argument(
+        "--chain",
+        default=None,
+        metavar="ROOT,TIP",
+        help="cut an arm out of a bigger robot: keep the joints from link ROOT down to link "
+        "TIP, lock the rest and weld ROOT to the world (floating-base robots need it; "
+        "afbdsc-nlink robots lists ours)",
+    )
+    p.add_argument(
+        "--package-dir",
+        action="append",
+        default=[],
+        metavar="DIR",
+        help="a folder where package:// URIs of the URDF are resolved (repeatable)",
+    )
+    p.add_argument(
         "--controller",
         default="afbdsc",
         help=f"one of {', '.join(CONTROLLERS)}, comma-separated for a comparison, or 'all'",
@@ -377,7 +399,9 @@ def _track_all(
     from ..tracking import default_reference, track
     from ..views.plots import plot_errors, plot_tracking
 
-    robot = load_robot(args.robot)
+    robot = load_robot(args.robot, **_load_options(args))
+    for note in robot.notes:
+        print(f"afbdsc-nlink track: note: robot {robot.name}: {note}", file=sys.stderr)
     ref = default_reference(robot, args.amplitude, args.frequency)
     model_error: Any = args.model_error
     if args.inertia_scale is not None or args.payload is not None:
@@ -443,6 +467,22 @@ def _track_all(
                 animate(shown, robot, html=tmp)
             html_written = html_alone
     return results, metrics, diverged, html_written, robot
+
+
+def _load_options(args: argparse.Namespace) -> dict[str, Any]:
+    """``load_robot`` options of ``--lock``, ``--chain`` and ``--package-dir``."""
+    options: dict[str, Any] = {"package_dirs": list(args.package_dir)}
+    if args.lock is not None:
+        options["locked_joints"] = [j.strip() for j in args.lock.split(",") if j.strip()]
+    if args.chain is not None:
+        links = [link.strip() for link in args.chain.split(",")]
+        if len(links) != 2 or not all(links):
+            raise InvalidInputError(
+                f"--chain {args.chain!r} must be two link names ROOT,TIP, e.g. "
+                "--chain torso_2_link,arm_left_7_link"
+            )
+        options["chain"] = (links[0], links[1])
+    return options
 
 
 def _warn_effort(robot: Any, results: dict[str, Any]) -> None:

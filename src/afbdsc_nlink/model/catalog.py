@@ -5,6 +5,13 @@ takes that are arms a user would reach for: the built-in Table 1 arm, example-ro
 fixed-base arms, and an arm cut out (``chain``) of its humanoids, legged and mobile
 manipulators and of the trees with two arms. ``tests/test_any_urdf_catalog.py`` loads every
 entry and checks its ``n``; ``examples/robots_table.py`` tracks each one.
+
+Left out, with the reason: the hands and the whole trees (Allegro hands and
+``alex_psyonic_hands`` are refused for inertias that break the triangle inequality;
+``alex_*_hands``, ``tiago_dual``, ``tiago_pro`` load but are not one arm: cut one out with
+``chain``), ``so100``/``so101`` (a joint and a link share the name ``gripper``, which
+Pinocchio's ``buildReducedModel`` refuses), the legged robots without an arm, the SDF-only
+``cassie``.
 """
 
 from __future__ import annotations
@@ -67,7 +74,6 @@ DEFAULT_CHAINS: dict[str, tuple[str, str]] = {
     "tiago": ("torso_lift_link", "arm_7_link"),
     "baxter": ("right_arm_mount", "right_wrist"),
     "bravo7_gripper": ("link1", "link7"),
-    "so100": ("base", "gripper"),
 }
 
 _CATALOG: tuple[RobotInfo, ...] = (
@@ -104,7 +110,6 @@ _CATALOG: tuple[RobotInfo, ...] = (
         DEFAULT_CHAINS["baxter"],
         locked_joints=("l_gripper_r_finger_joint", "r_gripper_r_finger_joint"),
     ),
-    RobotInfo("so100", 5, DEFAULT_CHAINS["so100"]),
 )
 
 

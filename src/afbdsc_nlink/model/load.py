@@ -205,7 +205,7 @@ def load_robot(
         if j.find("mimic") is not None and j.get("type", "fixed") != "fixed"
     ]
     unlisted = [j for j in mimics if j not in lock]
-    lock += unlisted
+    lock = list(dict.fromkeys([*lock, *unlisted]))  # each joint once
     _check_urdf_text(urdf, set(lock), root, tree)
     full_model = _build_model(urdf)
     model = full_model

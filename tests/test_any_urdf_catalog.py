@@ -1,0 +1,59 @@
+"""``list_robots()`` and ``afbdsc-nlink robots``: every name listed loads, with the n listed."""
+
+import warnings
+
+import pytest
+
+import afbdsc_nlink as A
+from afbdsc_nlink.cli.main import main
+
+
+@pytest.mark.parametrize("info", A.list_robots(), ids=lambda info: info.name)
+def test_every_listed_robot_loads_with_its_n_and_no_warning(info):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        robot = info.load()
+    assert robot.n == info.n
+    assert len(robot.continuous_joints) == info.continuous
+    if info.chain is not None:
+        assert robot.chain == info.chain and robot.flange == info.chain[1]
+
+
+def test_floating_base_robots_listed_need_their_chain():
+    floating = [i for i in A.list_robots() if i.name in ("talos", "g1", "b1_z1", "pr2")]
+    assert len(floating) == 4
+    for info in floating:
+        assert info.needs_chain
+        with pytest.raises(A.RobotLoadError, match=r"floating-base.*chain="):
+            A.load_robot(info.name)
+
+
+def test_the_robots_command_prints_every_name_and_its_chain(capsys):
+    assert main(["robots"]) == 0
+    out = capsys.readouterr().out
+    for info in A.list_robots():
+        assert info.name in out
+    assert "--chain torso_2_link,arm_left_7_link" in out
+
+
+def test_track_takes_chain_lock_and_package_dir(tmp_path, capsys):
+    code = main(
+        ["track", "--robot", "talos", "--chain", "torso_2_link,arm_left_7_link",
+         "--lock", "arm_left_7_joint", "--package-dir", str(tmp_path), "--duration", "1.05",
+         "--out", str(tmp_path / "out")]
+    )  # fmt: skip
+    assert code == 0
+    assert "n = 6 joints" in capsys.readouterr().err
+
+
+def test_track_refuses_a_chain_that_is_not_two_links(tmp_path, capsys):
+    code = main(["track", "--robot", "talos", "--chain", "torso_2_link", "--out", str(tmp_path)])
+    assert code == 2
+    assert "--chain 'torso_2_link' must be two link names ROOT,TIP" in capsys.readouterr().err
+
+
+def test_track_prints_the_loaders_note_once(tmp_path, capsys):
+    code = main(["track", "--robot", "double_pendulum", "--duration", "1.05",
+                 "--out", str(tmp_path / "out")])  # fmt: skip
+    assert code == 0
+    assert capsys.readouterr().err.count("read as no position limit") == 1
