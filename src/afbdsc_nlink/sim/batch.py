@@ -133,6 +133,8 @@ class BatchPlant:
                 self._own.append((model, model.createData()))
             else:
                 self._own.append(None)
+        self._continuous = robot.nq != robot.n
+        self._configuration = robot.configuration
         self._index()
         self.q = np.zeros((len(draws), self.n))
         self.dq = np.zeros((len(draws), self.n))
@@ -141,6 +143,9 @@ class BatchPlant:
         self._loaded = np.array([o is not None for o in self._own], dtype=bool)
         self._free = ~self._loaded
         self._all_free = bool(self._free.all())
+        self._all_loaded = bool(self._loaded.all())
+        self._models = [o[0] if o is not None else None for o in self._own]
+        self._datas = [o[1] if o is not None else None for o in self._own]
 
     def reset(self, q0: np.ndarray, dq0: np.ndarray) -> None:
         """Put every arm at ``q0``, ``dq0`` ``(B, n)``."""
@@ -169,23 +174,45 @@ class BatchPlant:
             if d is not None:
                 a += self._inv_c * d
             return a
+        if self._all_loaded:
+            return self._loaded_acceleration(q, dq, tau, d)
         a = np.empty(q.shape)
         free, loaded = self._free, self._loaded
-        if free.any():
-            qf, vf = np.ascontiguousarray(q[free]), np.ascontiguousarray(dq[free])
-            a[free] = dyn.forward_dynamics(qf, vf, self._inv_c[free] * tau[free])
-            if d is not None:
-                a[free] += self._inv_c[free] * d[free]
-        idx = np.flatnonzero(loaded)
-        ql, vl = np.ascontiguousarray(q[idx]), np.ascontiguousarray(dq[idx])
-        force = tau[idx]
-        if d is not None:  # f = M0(q) d with the nominal M0
-            force = force + dyn.mass_times(ql, np.broadcast_to(d[idx], ql.shape).copy())
-        force = self._inv_c[idx] * force
-        for j, i in enumerate(idx):
-            model, data = self._own[i]  # type: ignore[misc]
-            a[i] = pin.aba(model, data, ql[j], vl[j], force[j])
+        a[free] = dyn.forward_dynamics(
+            np.ascontiguousarray(q[free]), np.ascontiguousarray(dq[free]),
+            self._inv_c[free] * tau[free],
+        )  # fmt: skip
+        if d is not None:
+            a[free] += self._inv_c[free] * d[free]
+        a[loaded] = self._loaded_acceleration(
+            np.ascontiguousarray(q[loaded]), np.ascontiguousarray(dq[loaded]), tau[loaded],
+            None if d is None else d[loaded], rows=loaded,
+        )  # fmt: skip
         return a
+
+    def _loaded_acceleration(
+        self,
+        q: np.ndarray,
+        dq: np.ndarray,
+        tau: np.ndarray,
+        d: np.ndarray | None,
+        rows: np.ndarray | None = None,
+    ) -> np.ndarray:
+        """Runs with a payload: each its own ABA, of ``(τ + M0 d) / c`` (see the module)."""
+        inv_c = self._inv_c if rows is None else self._inv_c[rows]
+        models, datas = (self._models, self._datas) if rows is None else self._subset(rows)
+        if d is not None:  # f = M0(q) d with the nominal M0, by one batched RNEA
+            tau = tau + self.dynamics.mass_times(
+                q, np.ascontiguousarray(np.broadcast_to(d, q.shape))
+            )
+        force = inv_c * tau
+        if self._continuous:
+            q = self._configuration(q)
+        return np.array(list(map(pin.aba, models, datas, q, dq, force)))
+
+    def _subset(self, rows: np.ndarray) -> tuple[list[Any], list[Any]]:
+        index = np.flatnonzero(rows)
+        return [self._models[i] for i in index], [self._datas[i] for i in index]
 
     def step(self, t: float, tau: np.ndarray, h: float) -> None:
         """One RK4 step of ``h`` from ``t``, ``tau`` ``(R, n)`` held (the formulas of ``RK4``)."""

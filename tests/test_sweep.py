@@ -1,0 +1,263 @@
+"""Batched runs and sweep(): equal to track(), masked divergence, seeded sampling, files, resume."""
+
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+import warnings
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import afbdsc_nlink as A
+from afbdsc_nlink.errors import InvalidInputError
+from afbdsc_nlink.results.metrics import metric_names
+from afbdsc_nlink.sim.batch import PlantDraw, simulate_batch
+from afbdsc_nlink.sim.reference import default_reference
+from afbdsc_nlink.study import Study, Uncertainty, sweep
+
+#: Batched and one-by-one runs take different rounding paths (Pinocchio's batched ABA is not
+#: the single-state one, a few ulps apart). With a smooth robust term and q̈_d for φ̂² the
+#: loop does not amplify that (measured: ≤ 6e-12 relative on Panda over 1.5 s), so 1e-9.
+#: With sgn(s) or the finite-difference q̈ it does: a 1e-15 change of q0 moves max |e| by
+#: about 1 % on Panda (docs/robustness.md), so the equivalence is only defined here.
+EQUIVALENCE_RTOL = 1e-9
+
+SMOOTH = A.AfbdscSettings(robust="tanh", acceleration="reference")
+
+DRAWS = [
+    PlantDraw(),
+    PlantDraw(inertia_scale=1.3),
+    PlantDraw(inertia_scale=1.2, payload=2.0, disturbance=0.5),
+    PlantDraw(0.9, 0.0, 0.7, viscous_friction=0.3, coulomb_friction=0.1, q0_error=0.02),
+    PlantDraw(1.1, 1.5, 0.0, viscous_friction=0.2, coulomb_friction=0.2, q0_error=-0.01),
+]
+
+
+@pytest.fixture(scope="module")
+def panda():
+    return A.load_robot("panda")
+
+
+def _relative(a, b):
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    return float(np.max(np.abs(a - b) / np.maximum(np.abs(a), 1e-300)))
+
+
+@pytest.mark.parametrize("name", ["afbdsc", "bafc", "computed_torque", "pd_gravity"])
+def test_each_batched_run_equals_track(panda, name):
+    ref = default_reference(panda)
+    kw = {"settings": SMOOTH} if name in ("afbdsc", "bafc") else {}
+    ctrl = A.make_controller(name, panda, **kw)
+    batch = simulate_batch(panda, ctrl, ref, 1.5, DRAWS)
+    for i, draw in enumerate(DRAWS):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", A.TorqueLimitWarning)
+            one = A.track(panda, ref, 1.5, controller=name, **kw,
+                          **draw.run_changes(panda, ref(0.0).q))  # fmt: skip
+        for key, value in one.summary.items():
+            assert _relative(value, batch.metrics[key][i]) < EQUIVALENCE_RTOL, (i, key)
+
+
+def test_friction_slows_a_free_joint():
+    robot = A.load_robot("two_link")
+    plant = A.UncertainPlant(robot, friction=A.sim.Friction(viscous=2.0))
+    q = np.zeros(2)
+    dq = np.array([1.0, 0.0])
+    tau = robot.inverse_dynamics(q, np.zeros(2), np.zeros(2))  # holds gravity, not motion
+    free = A.UncertainPlant(robot).acceleration(0.0, q, dq, tau)
+    damped = plant.acceleration(0.0, q, dq, tau)
+    expected = robot.forward_dynamics(q, dq, tau - np.array([2.0, 0.0]))
+    np.testing.assert_allclose(damped, expected, rtol=1e-14)
+    assert damped[0] < free[0]
+
+
+def test_a_diverging_run_is_masked_and_the_others_go_on(panda):
+    ref = default_reference(panda)
+    draws = [PlantDraw(), PlantDraw(disturbance=1e9), PlantDraw(1.2)]
+    ctrl = A.make_controller("computed_torque", panda)
+    batch = simulate_batch(panda, ctrl, ref, 1.2, draws)
+    assert np.isnan(batch.diverged_at[[0, 2]]).all()
+    assert 0.0 < batch.diverged_at[1] < 1.2
+    emax = metric_names()[1]
+    for i in (0, 2):
+        one = A.track(panda, ref, 1.2, controller="computed_torque",
+                      **draws[i].run_changes(panda, ref(0.0).q))  # fmt: skip
+        assert _relative(one.summary[emax], batch.metrics[emax][i]) < EQUIVALENCE_RTOL
+    assert np.isfinite(batch.metrics["max_abs_tau"][1]).all()  # its samples before it diverged
+
+
+def test_uncertainty_sampling_is_seeded_and_per_field():
+    u = Uncertainty(inertia_scale=(0.8, 1.5), payload=(0.0, 3.0))
+    a, b = u.sample(50, seed=3), u.sample(50, seed=3)
+    assert all(np.array_equal(a[k], b[k]) for k in a)
+    assert not np.array_equal(a["inertia_scale"], u.sample(50, seed=4)["inertia_scale"])
+    assert a["inertia_scale"].min() >= 0.8 and a["inertia_scale"].max() <= 1.5
+    other = Uncertainty(inertia_scale=(0.8, 1.5), payload=(0.0, 1.0)).sample(50, seed=3)
+    assert np.array_equal(other["inertia_scale"], a["inertia_scale"])  # one field's own stream
+    assert np.array_equal(Uncertainty(payload=[0.0, 1.0, 2.0]).sample(3, 0)["payload"], [0, 1, 2])
+    assert u.varied() == ["inertia_scale", "payload"]
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "words"),
+    [
+        ({"inertia_scale": (1.0, 2.0, 3.0)}, "a tuple is a range"),
+        ({"inertia_scale": 0.0}, "inertia_scale must be > 0"),
+        ({"payload": (-1.0, 1.0)}, "payload must be >= 0"),
+        ({"disturbance": (1.0, 0.0)}, "high < low"),
+        ({"q0_error": "big"}, "must be a number"),
+    ],
+)
+def test_bad_uncertainty_is_refused_by_name(kwargs, words):
+    with pytest.raises(InvalidInputError, match=words):
+        Uncertainty(**kwargs)
+
+
+def test_explicit_values_must_match_runs():
+    with pytest.raises(InvalidInputError, match="3 explicit values; the study has runs = 4"):
+        Uncertainty(payload=[0.0, 1.0, 2.0]).sample(4, 0)
+
+
+SMALL = {
+    "duration": 0.3,
+    "runs": 6,
+    "seed": 1,
+    "uncertainty": Uncertainty(inertia_scale=(0.8, 1.5), payload=(0.0, 3.0), disturbance=(0, 1)),
+    "controllers": ("afbdsc", "computed_torque"),
+    "batch_size": 4,
+    "progress": False,
+    "t_settle": 0.1,
+}
+
+
+@pytest.fixture(scope="module")
+def small_study():
+    return sweep("panda", None, workers=1, **SMALL)
+
+
+def test_the_table_has_a_row_per_run_and_controller(small_study):
+    table = small_study.table
+    assert len(table) == 12
+    assert list(table.columns[:2]) == ["run", "controller"]
+    for column in ("inertia_scale", "payload", "disturbance", "viscous_friction",
+                   "coulomb_friction", "q0_error", *metric_names(0.1), "theta_norm_final",
+                   "diverged", "diverged_at_s", "wall_time_s"):  # fmt: skip
+        assert column in table.columns
+    a = table[table.controller == "afbdsc"]
+    c = table[table.controller == "computed_torque"]
+    assert np.array_equal(a["payload"].to_numpy(), c["payload"].to_numpy())  # the same plants
+    assert not table["diverged"].any()
+
+
+def test_process_pool_gives_the_same_table(small_study):
+    other = sweep("panda", None, workers=2, **SMALL)
+    _same(small_study.table, other.table)
+
+
+def test_study_saves_and_loads(small_study, tmp_path):
+    path = small_study.save(tmp_path / "study.parquet")
+    back = Study.load(path)
+    pd.testing.assert_frame_equal(back.table, small_study.table)
+    assert back.info["runs"] == 6 and back.info["controllers"] == ["afbdsc", "computed_torque"]
+    summary = back.summary(tolerance=1e-2)
+    assert list(summary.index) == ["afbdsc", "computed_torque"]
+    assert set(summary.columns) >= {"median", "p95", "worst", "within_tolerance", "diverged"}
+
+
+def test_a_parquet_file_that_is_not_a_study_is_refused(tmp_path):
+    path = tmp_path / "other.parquet"
+    pd.DataFrame({"x": [1, 2]}).to_parquet(path)
+    with pytest.raises(InvalidInputError, match="not a study"):
+        Study.load(path)
+
+
+def test_store_refuses_another_study(tmp_path):
+    sweep("two_link", None, store=tmp_path / "s", workers=1, **{**SMALL, "runs": 2})
+    with pytest.raises(InvalidInputError, match="holds another study"):
+        sweep("two_link", None, store=tmp_path / "s", workers=1, **{**SMALL, "runs": 3})
+
+
+def test_a_rerun_with_a_store_reads_the_batches_back(tmp_path):
+    first = sweep("two_link", None, store=tmp_path / "s", workers=1, **SMALL)
+    again = sweep("two_link", None, store=tmp_path / "s", workers=1, **SMALL)
+    assert again.info["resumed_batches"] == 4
+    pd.testing.assert_frame_equal(first.table, again.table)
+
+
+RESUMABLE = textwrap.dedent(
+    """
+    import sys
+    from afbdsc_nlink.study import Uncertainty, sweep
+    if __name__ == "__main__":
+        sweep("two_link", None, 2.0, runs=8, seed=5, batch_size=1, workers=1, progress=False,
+              uncertainty=Uncertainty(inertia_scale=(0.8, 1.5), disturbance=(0, 1)),
+              controllers=("afbdsc",), store=sys.argv[1])
+    """
+)
+
+
+def test_resume_after_a_kill(tmp_path):
+    script = tmp_path / "job.py"
+    script.write_text(RESUMABLE)
+    store = tmp_path / "store"
+    proc = subprocess.Popen([sys.executable, str(script), str(store)])
+    try:
+        deadline = time.monotonic() + 120
+        while len(list(store.glob("batch-*.parquet"))) < 2:
+            assert proc.poll() is None, "the job ended before it could be killed"
+            assert time.monotonic() < deadline
+            time.sleep(0.05)
+        os.kill(proc.pid, signal.SIGKILL)
+    finally:
+        proc.wait()
+    written = len(list(store.glob("batch-*.parquet")))
+    assert 2 <= written < 8
+    kwargs = {"runs": 8, "seed": 5, "batch_size": 1, "workers": 1, "progress": False,
+              "uncertainty": Uncertainty(inertia_scale=(0.8, 1.5), disturbance=(0, 1)),
+              "controllers": ("afbdsc",)}  # fmt: skip
+    resumed = sweep("two_link", None, 2.0, store=store, **kwargs)
+    assert resumed.info["resumed_batches"] == written
+    fresh = sweep("two_link", None, 2.0, **kwargs)
+    _same(fresh.table, resumed.table)
+
+
+def test_dask_local_cluster_gives_the_same_table_bit_for_bit(small_study):
+    distributed = pytest.importorskip("distributed")
+    with (
+        distributed.LocalCluster(
+            n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
+            host="127.0.0.1",
+        ) as cluster,
+        distributed.Client(cluster) as client,
+    ):  # fmt: skip
+        on_dask = sweep("panda", None, executor=client, **SMALL)
+        by_address = sweep("panda", None, executor=cluster.scheduler_address, **SMALL)
+    _same(small_study.table, on_dask.table)
+    _same(small_study.table, by_address.table)
+
+
+def test_a_robot_that_is_not_a_robot_is_refused():
+    with pytest.raises(InvalidInputError, match="sweep needs a robot name"):
+        sweep(A.PrintedTwoLink(), None, **SMALL)
+
+
+def test_unknown_controllers_are_refused():
+    with pytest.raises(InvalidInputError, match="Unknown controller 'lqr'"):
+        sweep("two_link", None, **{**SMALL, "controllers": ("lqr",)})
+
+
+def _same(a, b):
+    """Equal to the last bit, but for the wall time."""
+    pd.testing.assert_frame_equal(
+        a.drop(columns="wall_time_s"), b.drop(columns="wall_time_s"), check_exact=True
+    )
+
+
+def test_without_the_extra_the_error_names_it(monkeypatch):
+    monkeypatch.setitem(sys.modules, "pandas", None)  # import pandas now raises ImportError
+    with pytest.raises(A.MissingExtraError, match=r'pip install "afbdsc-nlink\[sweep\]"'):
+        sweep("two_link", None, **SMALL)
