@@ -10,11 +10,13 @@ The public API in five lines::
 
 Controllers (``AFBDSC``, ``BAFC``, ``ComputedTorque``, ``PDGravity``) also work on their own:
 ``ctrl.reset()`` then ``tau = ctrl.step(t, q, dq, (q_d, dq_d, ddq_d))`` every control period.
-Runs are data: ``run(RunSpec(...))``, ``run_many(specs, executor)``.
+Runs are data: ``run(RunSpec(...))``, ``run_many(specs, executor)``. Robustness over many
+plants: ``sweep(robot, q_d, duration, runs=..., uncertainty=Uncertainty(...))`` gives a
+``Study`` table (the ``sweep`` extra).
 
 The layers, each importing only those before it: ``model`` → ``fuzzy`` → ``control`` →
-``results`` → ``sim`` → ``runs``, ``tracking`` → ``views`` → ``paper`` → ``cli``. The names
-below are loaded on first use, so ``import afbdsc_nlink`` (and ``afbdsc-nlink --version``)
+``results`` → ``sim`` → ``runs``, ``tracking`` → ``study`` → ``views`` → ``paper`` → ``cli``.
+The names below are loaded on first use, so ``import afbdsc_nlink`` (and ``afbdsc-nlink --version``)
 imports nothing heavy.
 """
 
@@ -78,6 +80,8 @@ if TYPE_CHECKING:
         simulate,
     )
     from .sim.mujoco_plant import MujocoPlant
+    from .sim.uncertainty import Friction
+    from .study import Study, Uncertainty, sweep
     from .tracking import track
     from .views.meshcat import animate
 
@@ -103,6 +107,8 @@ _WHERE = {
         ".sim",
     ),
     "MujocoPlant": ".sim.mujoco_plant",  # imports mujoco: the mujoco extra
+    "Friction": ".sim.uncertainty",
+    **dict.fromkeys(("Study", "Uncertainty", "sweep"), ".study"),  # tables: the sweep extra
     "track": ".tracking",
     "animate": ".views.meshcat",
 }  # fmt: skip
@@ -119,6 +125,7 @@ __all__ = [
     "ComputedTorque",
     "Controller",
     "DivergenceError",
+    "Friction",
     "FuzzyNetwork",
     "InvalidInputError",
     "MinimumJerkReference",
@@ -141,9 +148,11 @@ __all__ = [
     "ShortRunWarning",
     "SineDisturbance",
     "SineReference",
+    "Study",
     "TorqueLimitWarning",
     "TrackingResult",
     "UncertainPlant",
+    "Uncertainty",
     "Universe",
     "__version__",
     "animate",
@@ -159,13 +168,26 @@ __all__ = [
     "run",
     "run_many",
     "simulate",
+    "sweep",
     "track",
 ]
 
 
 #: The layers, importable as attributes (``afbdsc_nlink.paper.reproduce``).
 _SUBPACKAGES = frozenset(
-    ("model", "fuzzy", "control", "results", "sim", "runs", "tracking", "views", "paper", "cli")
+    (
+        "model",
+        "fuzzy",
+        "control",
+        "results",
+        "sim",
+        "runs",
+        "tracking",
+        "study",
+        "views",
+        "paper",
+        "cli",
+    )
 )
 
 

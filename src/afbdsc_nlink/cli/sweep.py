@@ -1,0 +1,175 @@
+"""``afbdsc-nlink sweep``: a robustness study over sampled plants, with a table and figures."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+from typing import Any
+
+from ..errors import InvalidInputError
+from .outputs import MANIFEST, RunFolder, write_text_atomic
+
+__all__ = ["add_parser", "run"]
+
+#: The uncertainty options: (flag, Uncertainty field, unit).
+RANGES = (
+    ("--inertia-scale", "inertia_scale", "x"),
+    ("--payload", "payload", "kg at the flange"),
+    ("--disturbance", "disturbance", "rad/s², amplitude of the paper's sine"),
+    ("--viscous-friction", "viscous_friction", "N·m·s/rad"),
+    ("--coulomb-friction", "coulomb_friction", "N·m"),
+    ("--q0-error", "q0_error", "rad on every joint"),
+)
+
+CONTROLLER_NAMES = ("afbdsc", "bafc", "computed_torque", "pd_gravity")
+
+
+def add_parser(sub: Any) -> None:
+    """Register ``sweep`` on the sub-parsers."""
+    p = sub.add_parser(
+        "sweep",
+        help="robustness study: every controller on many sampled plants (needs the sweep extra)",
+        description=(
+            "Sample --runs plants of --robot (inertia scale, payload, disturbance, friction, "
+            "initial error: each LOW,HIGH sampled uniformly, or one value), run every "
+            "controller on each, batched, in worker processes or on a Dask scheduler; write "
+            "study.parquet (one row per run and controller), summary.json and summary.md (per "
+            "controller: median, 95th percentile and worst of max |e| after 1 s, the fraction "
+            "within --tolerance), error_distribution.png and robustness_curve.png to --out."
+        ),
+    )
+    p.add_argument("--robot", default="panda", help="a name or URDF path (default panda)")
+    p.add_argument("--runs", type=int, default=100, help="sampled plants (default 100)")
+    p.add_argument("--duration", type=float, default=10.0, help="horizon [s] (default 10)")
+    p.add_argument(
+        "--controllers",
+        default="all",
+        help=f"comma-separated of {','.join(CONTROLLER_NAMES)}, or all (default)",
+    )
+    for flag, _, unit in RANGES:
+        p.add_argument(flag, default=None, metavar="LOW,HIGH", help=f"range or value [{unit}]")
+    p.add_argument("--seed", type=int, default=0, help="seed of the sampling (default 0)")
+    p.add_argument(
+        "--tolerance", type=float, default=1e-2, help="max |e| counted as tracking [rad] (1e-2)"
+    )
+    p.add_argument(
+        "--curve",
+        default=None,
+        metavar="FIELD",
+        help="the parameter of the robustness curve (default: the first that varies)",
+    )
+    p.add_argument(
+        "--scheduler",
+        default=None,
+        metavar="ADDRESS",
+        help="a Dask scheduler (tcp://HOST:8786): batches run as tasks on its workers",
+    )
+    p.add_argument("--workers", type=int, default=None, help="local worker processes")
+    p.add_argument("--batch-size", type=int, default=64, help="runs stepped together (64)")
+    p.add_argument(
+        "--store", type=Path, default=None, help="folder of finished batches: a rerun resumes"
+    )
+    p.add_argument(
+        "--out",
+        type=Path,
+        default=Path("afbdsc-out/sweep"),
+        help=f"output folder (default afbdsc-out/sweep), replaced as a whole; lists {MANIFEST}",
+    )
+    p.add_argument(
+        "--overwrite",
+        action="store_true",
+        help="replace --out even if it holds files this tool did not write",
+    )
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=run)
+
+
+def _range(flag: str, text: str | None) -> Any:
+    if text is None:
+        return None
+    parts = [s.strip() for s in text.split(",") if s.strip()]
+    try:
+        values = [float(s) for s in parts]
+    except ValueError:
+        values = []
+    if len(values) not in (1, 2) or not all(math.isfinite(v) for v in values):
+        raise InvalidInputError(f"{flag} takes LOW,HIGH or one value, got {text!r}")
+    return values[0] if len(values) == 1 else (values[0], values[1])
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``sweep``; returns the exit status."""
+    names = (
+        list(CONTROLLER_NAMES)
+        if args.controllers.strip() == "all"
+        else [c.strip() for c in args.controllers.split(",") if c.strip()]
+    )
+    given = {field: _range(flag, getattr(args, field)) for flag, field, _ in RANGES}
+    if not (math.isfinite(args.tolerance) and args.tolerance > 0):
+        raise InvalidInputError(f"--tolerance must be a number > 0 rad, got {args.tolerance:g}")
+    folder = RunFolder(
+        args.out,
+        "sweep",
+        {k: v for k, v in vars(args).items() if k not in ("func", "command")},
+        overwrite=args.overwrite,
+    )
+
+    from ..study import Uncertainty, sweep
+    from ..views.study import plot_error_distribution, plot_robustness_curve
+
+    uncertainty = Uncertainty(**{k: v for k, v in given.items() if v is not None})
+    if args.curve is not None and args.curve not in uncertainty.varied():
+        raise InvalidInputError(
+            f"--curve {args.curve}: choose a field that varies: {uncertainty.varied() or 'none'}"
+        )
+    study = sweep(
+        args.robot, None, args.duration, runs=args.runs, seed=args.seed,
+        uncertainty=uncertainty, controllers=names, executor=args.scheduler,
+        workers=args.workers, batch_size=args.batch_size, store=args.store,
+        progress=not args.quiet,
+    )  # fmt: skip
+    summary = study.summary(args.tolerance)
+    with folder as out:
+        study.save(out / "study.parquet")
+        rows = {c: {k: _plain(v) for k, v in r.items()} for c, r in summary.iterrows()}
+        write_text_atomic(
+            out / "summary.json",
+            json.dumps({"tolerance": args.tolerance, "controllers": rows, "study": study.info},
+                       indent=2, default=repr),
+        )  # fmt: skip
+        write_text_atomic(out / "summary.md", _markdown(study, summary, args.tolerance))
+        plot_error_distribution(study, out / "error_distribution.png", args.tolerance)
+        if uncertainty.varied():
+            plot_robustness_curve(study, out / "robustness_curve.png", args.curve)
+    print(_markdown(study, summary, args.tolerance))
+    print(f"wrote {folder.out}/ (study.parquet, summary.md, figures)", file=sys.stderr)
+    return 0
+
+
+def _plain(value: Any) -> Any:
+    try:
+        return value.item()
+    except AttributeError:
+        return value
+
+
+def _markdown(study: Any, summary: Any, tolerance: float) -> str:
+    info = study.info
+    head = (
+        f"# Sweep: {info['robot']}, {info['runs']} plants, {info['duration']:g} s, "
+        f"seed {info['seed']}\n\n"
+        f"Uncertainty: {', '.join(f'{k} = {v}' for k, v in info['uncertainty'].items())}.\n\n"
+        f"max |e| after {study.t_settle:g} s of the worst joint [rad]; a diverged run counts "
+        f"as an infinite error.\n\n"
+        f"| controller | median | p95 | worst | within {tolerance:g} rad | diverged |\n"
+        "|---|---|---|---|---|---|\n"
+    )
+    lines = [
+        f"| {c} | {r['median']:.3g} | {r['p95']:.3g} | {r['worst']:.3g} | "
+        f"{100 * r['within_tolerance']:.1f} % | {int(r['diverged'])} |"
+        for c, r in summary.iterrows()
+    ]
+    return head + "\n".join(lines) + "\n"

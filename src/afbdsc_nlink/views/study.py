@@ -1,0 +1,137 @@
+"""Figures of a robustness study: the error distribution and a robustness curve per controller.
+
+Both read a :class:`~afbdsc_nlink.study.Study`'s table (matplotlib's object API, no backend).
+A diverged run is drawn at the top of the distribution (an infinite error) and counted in
+the legend.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..errors import InvalidInputError
+from .plots import subplots
+
+__all__ = ["plot_error_distribution", "plot_robustness_curve"]
+
+_COLOURS = {
+    "afbdsc": "tab:blue",
+    "bafc": "tab:orange",
+    "computed_torque": "tab:green",
+    "pd_gravity": "tab:red",
+}
+
+
+def _errors(study: Any, controller: str) -> tuple[Any, np.ndarray]:
+    rows = study.table[study.table["controller"] == controller]
+    err = rows[study.error_column].to_numpy(dtype=float).copy()
+    err[rows["diverged"].to_numpy(dtype=bool) | np.isnan(err)] = np.inf
+    return rows, err
+
+
+def plot_error_distribution(
+    study: Any, path: str | os.PathLike[str], tolerance: float | None = None
+) -> Path:
+    """The empirical distribution of the worst joint's max |e| after ``t_settle``, per controller.
+
+    A cumulative curve per controller on a log axis: the height at an error is the fraction
+    of plants whose error stays below it; the dashed line is ``tolerance``.
+    """
+    fig, axes = subplots(1, 1, figsize=(7.5, 4.6), squeeze=False)
+    ax = axes[0, 0]
+    finite_all = []
+    for controller in study.info.get("controllers", []):
+        _, err = _errors(study, controller)
+        finite = np.sort(err[np.isfinite(err)])
+        finite_all.append(finite)
+        if finite.size == 0:
+            continue
+        frac = np.arange(1, finite.size + 1) / err.size
+        diverged = int(np.sum(~np.isfinite(err)))
+        label = controller + (f" ({diverged} diverged)" if diverged else "")
+        ax.step(finite, frac, where="post", label=label, color=_COLOURS.get(controller))
+    values = np.concatenate(finite_all) if finite_all else np.array([])
+    positive = values[values > 0]
+    if positive.size:
+        ax.set_xscale("log")
+    if tolerance is not None:
+        ax.axvline(
+            tolerance, color="k", linestyle="--", linewidth=1, label=f"tolerance {tolerance:g} rad"
+        )
+    ax.set_xlabel(f"worst joint's max |e| after {study.t_settle:g} s [rad]")
+    ax.set_ylabel("fraction of plants")
+    ax.set_ylim(0.0, 1.02)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(loc="center left", fontsize=8)
+    return _save(fig, path, _title(study, "tracking error over the sampled plants"))
+
+
+def plot_robustness_curve(
+    study: Any, path: str | os.PathLike[str], parameter: str | None = None, bins: int = 8
+) -> Path:
+    """Median and 95th percentile of max |e| against one swept parameter, per controller.
+
+    The runs are binned by ``parameter`` (default: the first varied field); each point is
+    the quantile of the runs in its bin (a diverged run is an infinite error).
+    """
+    varied = list(study.info.get("varied", []))
+    if parameter is None:
+        if not varied:
+            raise InvalidInputError("the study varies no parameter; there is no curve to draw")
+        parameter = varied[0]
+    if parameter not in study.table.columns:
+        raise InvalidInputError(f"the study has no column {parameter!r}; varied: {varied}")
+    values = study.table[parameter].to_numpy(dtype=float)
+    lo, hi = float(np.min(values)), float(np.max(values))
+    if not hi > lo:
+        raise InvalidInputError(f"{parameter} does not vary in this study (all {lo:g})")
+    edges = np.linspace(lo, hi, bins + 1)
+    centres = 0.5 * (edges[1:] + edges[:-1])
+    fig, axes = subplots(1, 1, figsize=(7.5, 4.6), squeeze=False)
+    ax = axes[0, 0]
+    top = 0.0
+    for controller in study.info.get("controllers", []):
+        rows, err = _errors(study, controller)
+        x = rows[parameter].to_numpy(dtype=float)
+        which = np.clip(np.searchsorted(edges, x, side="right") - 1, 0, bins - 1)
+        median = np.full(bins, np.nan)
+        p95 = np.full(bins, np.nan)
+        for b in range(bins):
+            e = err[which == b]
+            if e.size:
+                median[b] = np.quantile(e, 0.5)
+                p95[b] = np.quantile(e, 0.95, method="higher")
+        colour = _COLOURS.get(controller)
+        ok = np.isfinite(median)
+        ax.plot(centres[ok], median[ok], "o-", color=colour, label=f"{controller} median")
+        ok95 = np.isfinite(p95)
+        ax.plot(centres[ok95], p95[ok95], "--", color=colour, alpha=0.7, label=f"{controller} p95")
+        finite = np.concatenate((median[ok], p95[ok95]))
+        if finite.size:
+            top = max(top, float(np.max(finite)))
+    ax.set_yscale("log")
+    ax.set_xlabel(parameter)
+    ax.set_ylabel(f"max |e| after {study.t_settle:g} s [rad]")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(loc="best", fontsize=7, ncol=2)
+    return _save(fig, path, _title(study, f"robustness against {parameter}"))
+
+
+def _title(study: Any, what: str) -> str:
+    info = study.info
+    return (
+        f"{info.get('robot')}: {what} ({info.get('runs')} plants, "
+        f"{info.get('duration'):g} s, seed {info.get('seed')})"
+    )
+
+
+def _save(fig: Any, path: str | os.PathLike[str], title: str) -> Path:
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    p = Path(path)
+    fig.savefig(p, dpi=120)
+    return p
