@@ -67,7 +67,7 @@ CASES = [
                 ),
             )
         ),
-        "joint 'j' mimics another joint",
+        "has no joint left to control",  # its only joint, a mimic one, is locked
     ),
     (
         "pinocchio-refuses-urdf",
