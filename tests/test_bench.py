@@ -37,6 +37,18 @@ def test_bench_cli_quick_prints_tables_and_writes_json(tmp_path, capsys):
     assert set(doc["targets"]) >= {"panda_step_over_crba_nle", "panda_closed_loop_steps_per_s"}
 
 
+def test_bench_sweep_quick_compares_the_study_with_one_by_one_and_dask(tmp_path, capsys):
+    out = tmp_path / "bench.json"
+    assert main(["bench", "--quick", "--only", "sweep", "--out", str(out)]) == 0
+    doc = json.loads(out.read_text())
+    cases = [r["case"] for r in doc["results"]["sweep"]]
+    assert cases[0].startswith("study") and "one by one, track()" in cases
+    assert {"dask 1 worker(s)", "dask 2 worker(s)"} <= set(cases)
+    assert all(r["run_steps_per_s"] > 0 for r in doc["results"]["sweep"])
+    assert set(doc["targets"]) >= {"sweep_run_steps_per_s", "sweep_over_one_by_one"}
+    assert "run-steps/s" in capsys.readouterr().out
+
+
 def test_bench_rejects_unknown_benchmark(tmp_path, capsys):
     assert main(["bench", "--quick", "--only", "nope", "--out", str(tmp_path / "b.json")]) == 2
     assert "Unknown benchmark(s) ['nope']" in capsys.readouterr().err

@@ -144,8 +144,8 @@ def test_the_table_has_a_row_per_run_and_controller(small_study):
     assert len(table) == 12
     assert list(table.columns[:2]) == ["run", "controller"]
     for column in ("inertia_scale", "payload", "disturbance", "viscous_friction",
-                   "coulomb_friction", "q0_error", *metric_names(0.1), "theta_norm_final",
-                   "diverged", "diverged_at_s", "wall_time_s"):  # fmt: skip
+                   "coulomb_friction", "q0_error", *metric_names(0.1), "effort_ratio",
+                   "theta_norm_final", "diverged", "diverged_at_s", "wall_time_s"):  # fmt: skip
         assert column in table.columns
     a = table[table.controller == "afbdsc"]
     c = table[table.controller == "computed_torque"]

@@ -30,6 +30,8 @@ TARGETS = {
     "step_n30_over_n2_max": 6.0,
     "plain_over_ours_min": 3.0,
     "callable_over_sine_min": 0.9,
+    "sweep_run_steps_per_s_min": 100_000.0,  # issue 12: 256 Panda runs, 2 cores
+    "sweep_over_one_by_one_min": 5.0,
 }
 
 
@@ -42,7 +44,8 @@ def add_parser(sub: Any) -> None:
             "Time the AFBDSC step for n = 2 .. 30 against Pinocchio's crba + nonLinearEffects, "
             "the 1 kHz closed loop of the two-link arm, UR5 and Panda, a plain q_d(t) function "
             "against a SineReference, Panda on our plant and on MuJoCo, a plain numpy + "
-            "Pinocchio implementation of the same workload, and the memory of a 600 s run."
+            "Pinocchio implementation of the same workload, the memory of a 600 s run, and a "
+            "256-run Panda study (sweep) against the same runs one by one and on Dask."
         ),
     )
     p.add_argument("--quick", action="store_true", help="tiny sizes (seconds, for CI)")
@@ -54,8 +57,8 @@ def add_parser(sub: Any) -> None:
     )
     p.add_argument(
         "--only",
-        default="step,closed_loop,reference,engines,memory",
-        help="comma-separated subset of step, closed_loop, reference, engines, memory",
+        default="step,closed_loop,reference,engines,memory,sweep",
+        help="comma-separated subset of step, closed_loop, reference, engines, memory, sweep",
     )
     p.add_argument(
         "--benchmarks-dir", type=Path, default=_DEFAULT_DIR, help="the benchmarks/ folder"
@@ -77,6 +80,7 @@ def _modules(folder: Path) -> dict[str, Any]:
         "reference": importlib.import_module("bench_reference"),
         "engines": importlib.import_module("bench_engines"),
         "memory": importlib.import_module("bench_memory"),
+        "sweep": importlib.import_module("bench_sweep"),
     }
 
 
@@ -114,6 +118,19 @@ def _verdicts(results: dict[str, list[dict]]) -> dict[str, Any]:
             "value": ratio, "target": f">= {TARGETS['callable_over_sine_min']:g}",
             "met": ratio >= TARGETS["callable_over_sine_min"],
         }  # fmt: skip
+    sweep = results.get("sweep", [])
+    if sweep:
+        study = sweep[0]
+        out["sweep_run_steps_per_s"] = {
+            "value": study["run_steps_per_s"],
+            "target": f">= {TARGETS['sweep_run_steps_per_s_min']:g}",
+            "met": study["run_steps_per_s"] >= TARGETS["sweep_run_steps_per_s_min"],
+        }
+        out["sweep_over_one_by_one"] = {
+            "value": study["over_one_by_one"],
+            "target": f">= {TARGETS['sweep_over_one_by_one_min']:g}",
+            "met": study["over_one_by_one"] >= TARGETS["sweep_over_one_by_one_min"],
+        }
     return out
 
 

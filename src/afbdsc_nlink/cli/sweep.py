@@ -163,13 +163,15 @@ def _markdown(study: Any, summary: Any, tolerance: float) -> str:
         f"seed {info['seed']}\n\n"
         f"Uncertainty: {', '.join(f'{k} = {v}' for k, v in info['uncertainty'].items())}.\n\n"
         f"max |e| after {study.t_settle:g} s of the worst joint [rad]; a diverged run counts "
-        f"as an infinite error.\n\n"
-        f"| controller | median | p95 | worst | within {tolerance:g} rad | diverged |\n"
-        "|---|---|---|---|---|---|\n"
+        f"as an infinite error; over effort: the runs that asked a joint more than its URDF "
+        "effort limit (a sweep does not saturate).\n\n"
+        f"| controller | median | p95 | worst | within {tolerance:g} rad | over effort | "
+        "diverged |\n|---|---|---|---|---|---|---|\n"
     )
     lines = [
         f"| {c} | {r['median']:.3g} | {r['p95']:.3g} | {r['worst']:.3g} | "
-        f"{100 * r['within_tolerance']:.1f} % | {int(r['diverged'])} |"
+        f"{100 * r['within_tolerance']:.1f} % | {100 * r['over_effort']:.1f} % | "
+        f"{int(r['diverged'])} |"
         for c, r in summary.iterrows()
     ]
     return head + "\n".join(lines) + "\n"

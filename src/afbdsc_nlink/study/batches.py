@@ -87,8 +87,9 @@ def run_batch(task: BatchTask) -> dict[str, np.ndarray]:
     """Simulate a batch; its table rows as columns of ``(runs,)`` arrays.
 
     Columns: ``run``, each uncertainty field, each metric as its worst joint's value,
-    ``theta_norm_final``, ``diverged``, ``diverged_at_s`` and ``wall_time_s`` (the batch's
-    wall time shared equally by its runs); with ``log_every``, also ``log_t`` ``(K,)``,
+    ``effort_ratio`` (the largest ``max |τ_i| / effort_i``), ``theta_norm_final``,
+    ``diverged``, ``diverged_at_s`` and ``wall_time_s`` (the batch's wall time shared
+    equally by its runs); with ``log_every``, also ``log_t`` ``(K,)``,
     ``log_q`` and ``log_tau`` ``(runs, K, n)`` (not table columns).
     """
     robot = task_robot(task)
@@ -111,6 +112,14 @@ def run_batch(task: BatchTask) -> dict[str, np.ndarray]:
         have = ~np.all(np.isnan(values), axis=1)
         worst[have] = np.nanmax(values[have], axis=1)
         columns[name] = worst
+    # The largest max |τ_i| / effort_i over the joints with an effort limit (NaN: none): > 1
+    # means the controller asked more than the arm's actuators give (the sweep does not clip).
+    effort = np.asarray(robot.effort_limit, dtype=float)
+    known = np.isfinite(effort) & (effort > 0)
+    ratio = np.full(count, np.nan)
+    if known.any():
+        ratio = np.max(result.metrics["max_abs_tau"][:, known] / effort[known], axis=1)
+    columns["effort_ratio"] = ratio
     columns["theta_norm_final"] = result.metrics["theta_norm_final"]
     columns["diverged"] = np.isfinite(result.diverged_at)
     columns["diverged_at_s"] = result.diverged_at

@@ -43,7 +43,9 @@ class Study:
     ----------
     table : pandas.DataFrame
         One row per (run, controller): ``run``, ``controller``, the uncertainty fields,
-        the metrics (each the worst joint's value), ``theta_norm_final``, ``diverged``,
+        the metrics (each the worst joint's value), ``effort_ratio`` (the largest
+        ``max |τ_i| / effort_i`` over joints with an effort limit), ``theta_norm_final``,
+        ``diverged``,
         ``diverged_at_s``, ``wall_time_s``.
     info : dict
         What the study was (robot, reference, controllers, uncertainty, seed, horizon, …).
@@ -70,8 +72,10 @@ class Study:
     def summary(self, tolerance: float = 1e-2) -> Any:
         """Per controller: median, 95th percentile and worst max |e|, and the fraction within.
 
-        A run that diverged counts as outside the tolerance and as an infinite error in the
-        quantiles. Returns a DataFrame indexed by controller.
+        Also ``over_effort``, the fraction of runs that asked a joint more torque than its
+        effort limit (not applied: a sweep does not saturate). A run that diverged counts as
+        outside the tolerance and as an infinite error in the quantiles. Returns a DataFrame
+        indexed by controller.
         """
         pd = require_sweep_extra()
         tolerance = float(tolerance)
@@ -88,6 +92,7 @@ class Study:
                     "p95": float(np.quantile(err, 0.95, method="higher")),
                     "worst": float(np.max(err)),
                     "within_tolerance": float(np.mean(err <= tolerance)),
+                    "over_effort": float(np.mean(group["effort_ratio"].to_numpy(float) > 1.0)),
                     "diverged": int(group["diverged"].sum()),
                 }
             )

@@ -42,6 +42,10 @@ BATCH_SIZE = 64
 
 _STORE_FILE = "study.json"
 
+#: The layout of a stored batch; part of the store's key, so that batches written by a
+#: release with other columns are never mixed into this one's table.
+_STORE_FORMAT = 2
+
 
 def sweep(
     robot: Robot | str | os.PathLike[str],
@@ -260,7 +264,7 @@ def _frame(
             logs[(task.controller, int(r))] = (t, q[i], tau[i])
     order = [
         "run", *(f[0] for f in FIELDS), *metric_names(t_settle),
-        "theta_norm_final", "diverged", "diverged_at_s", "wall_time_s",
+        "effort_ratio", "theta_norm_final", "diverged", "diverged_at_s", "wall_time_s",
     ]  # fmt: skip
     frame = pd.DataFrame({k: columns[k] for k in order})
     frame.insert(1, "controller", task.controller)
@@ -391,7 +395,7 @@ def _on_dask_address(
 def _key(info: Mapping[str, Any], tasks: Iterable[BatchTask]) -> str:
     """A digest of what the study computes (not of where or how fast)."""
     described = {k: v for k, v in info.items() if k not in ("version",)}
-    text = json.dumps(described, sort_keys=True, default=repr)
+    text = json.dumps({"format": _STORE_FORMAT, **described}, sort_keys=True, default=repr)
     text += repr([(t.controller, t.runs, t.draws) for t in tasks])
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 

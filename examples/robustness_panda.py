@@ -1,0 +1,55 @@
+"""The README's robustness study: Panda, the four controllers, 200 plants heavier than the model.
+
+Every link's inertia × 1–2, a 0–3 kg payload at the flange, the paper's disturbance with an
+amplitude 0–1 rad/s², 10 s, the paper's gains (the defaults). Writes
+``docs/figures/robustness_panda.png`` (error quantiles against the inertia scale),
+``docs/figures/robustness_panda_distribution.png``, the table as
+``afbdsc-out/robustness_panda.parquet`` and prints the summary. About 5 minutes on 2 cores.
+
+Run: ``python examples/robustness_panda.py [--runs N] [--duration S]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import afbdsc_nlink as A
+from afbdsc_nlink.views.study import plot_error_distribution, plot_robustness_curve
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--runs", type=int, default=200)
+    parser.add_argument("--duration", type=float, default=10.0)
+    parser.add_argument("--tolerance", type=float, default=1e-2)
+    args = parser.parse_args()
+    study = A.sweep(
+        "panda", None, args.duration, runs=args.runs, seed=0, controllers="all",
+        uncertainty=A.Uncertainty(inertia_scale=(1.0, 2.0), payload=(0.0, 3.0),
+                                  disturbance=(0.0, 1.0)),
+        store=ROOT / "afbdsc-out" / "robustness_panda.store",
+    )  # fmt: skip
+    out = ROOT / "afbdsc-out"
+    out.mkdir(exist_ok=True)
+    study.save(out / "robustness_panda.parquet")
+    figures = ROOT / "docs" / "figures"
+    figures.mkdir(parents=True, exist_ok=True)
+    plot_robustness_curve(study, figures / "robustness_panda.png", "inertia_scale")
+    plot_error_distribution(study, figures / "robustness_panda_distribution.png", args.tolerance)
+    print(study.summary(args.tolerance).to_string(float_format=lambda v: f"{v:.3g}"))
+    table = study.table
+    for name in ("afbdsc", "bafc"):
+        rows = table[table.controller == name]
+        worst = rows.loc[rows[study.error_column].idxmax()]
+        print(f"{name}: worst plant inertia x{worst.inertia_scale:.2f}, payload "
+              f"{worst.payload:.2f} kg, d {worst.disturbance:.2f}: "
+              f"{worst[study.error_column]:.3g} rad; max |tau| up to "
+              f"{rows.max_abs_tau.max():.0f} N·m")  # fmt: skip
+    print(f"wall time {table.wall_time_s.sum():.0f} s of batches")
+
+
+if __name__ == "__main__":
+    main()
