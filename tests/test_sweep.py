@@ -7,6 +7,7 @@ import sys
 import textwrap
 import time
 import warnings
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 import pandas as pd
@@ -18,6 +19,10 @@ from afbdsc_nlink.results.metrics import metric_names
 from afbdsc_nlink.sim.batch import PlantDraw, simulate_batch
 from afbdsc_nlink.sim.reference import default_reference
 from afbdsc_nlink.study import Study, Uncertainty, sweep
+
+#: Panda's default reference asks more than its 87 N·m on some sampled plants; that warning
+#: has its own test (test_over_effort_is_one_warning_for_the_study).
+pytestmark = pytest.mark.filterwarnings("ignore::afbdsc_nlink.errors.TorqueLimitWarning")
 
 #: Batched and one-by-one runs take different rounding paths (Pinocchio's batched ABA is not
 #: the single-state one, a few ulps apart). With a smooth robust term and q̈_d for φ̂² the
@@ -236,8 +241,16 @@ def test_dask_local_cluster_gives_the_same_table_bit_for_bit(small_study):
     ):  # fmt: skip
         on_dask = sweep("panda", None, executor=client, **SMALL)
         by_address = sweep("panda", None, executor=cluster.scheduler_address, **SMALL)
+        # Two studies at once on one client: each gets its own tasks back.
+        other = {**SMALL, "uncertainty": Uncertainty(inertia_scale=2.0)}
+        with ThreadPoolExecutor(2) as threads:
+            first = threads.submit(sweep, "panda", None, executor=client, **SMALL)
+            second = threads.submit(sweep, "panda", None, executor=client, **other)
+            together = first.result(), second.result()
     _same(small_study.table, on_dask.table)
     _same(small_study.table, by_address.table)
+    _same(small_study.table, together[0].table)
+    assert (together[1].table["inertia_scale"] == 2.0).all()
 
 
 def test_a_robot_that_is_not_a_robot_is_refused():
@@ -261,3 +274,92 @@ def test_without_the_extra_the_error_names_it(monkeypatch):
     monkeypatch.setitem(sys.modules, "pandas", None)  # import pandas now raises ImportError
     with pytest.raises(A.MissingExtraError, match=r'pip install "afbdsc-nlink\[sweep\]"'):
         sweep("two_link", None, **SMALL)
+
+
+def test_torque_limit_clips_as_track_does(panda):
+    ref = default_reference(panda)
+    limit = 0.5 * np.asarray(panda.effort_limit)
+    ctrl = A.make_controller("computed_torque", panda)
+    batch = simulate_batch(panda, ctrl, ref, 1.2, DRAWS[:3], torque_limit=limit)
+    for i, draw in enumerate(DRAWS[:3]):
+        one = A.track(panda, ref, 1.2, controller="computed_torque", torque_limit=limit,
+                      **draw.run_changes(panda, ref(0.0).q))  # fmt: skip
+        for key in ("saturated_fraction", "max_abs_tau", metric_names()[1]):
+            assert _relative(one.summary[key], batch.metrics[key][i]) < EQUIVALENCE_RTOL, key
+    assert np.all(batch.metrics["max_abs_tau"] <= limit)
+
+
+@pytest.mark.filterwarnings("default::afbdsc_nlink.errors.TorqueLimitWarning")
+def test_over_effort_is_one_warning_for_the_study():
+    with pytest.warns(A.TorqueLimitWarning, match="more torque than their URDF effort") as got:
+        study = sweep("panda", None, workers=1, **{**SMALL, "uncertainty": Uncertainty(
+            inertia_scale=2.0, payload=3.0)})  # fmt: skip
+    assert len([w for w in got if issubclass(w.category, A.TorqueLimitWarning)]) == 1
+    assert (study.table["effort_ratio"] > 1).any()
+    clipped = sweep("panda", None, workers=1, torque_limit="urdf", **{**SMALL, "uncertainty":
+                    Uncertainty(inertia_scale=2.0, payload=3.0)})  # fmt: skip
+    assert (clipped.table["effort_ratio"] <= 1 + 1e-12).all()
+    assert (clipped.table["saturated_fraction"] > 0).any()
+
+
+def test_t_settle_at_or_after_the_end_is_refused():
+    with pytest.raises(InvalidInputError, match="t_settle = 0.3 s is not before the end"):
+        sweep("two_link", None, **{**SMALL, "t_settle": 0.3})
+
+
+@pytest.mark.parametrize(
+    ("changes", "words"),
+    [
+        ({"controllers": None}, "controllers must be names"),
+        ({"controllers": 5}, "controllers must be names"),
+        ({"controller_options": {"afbdsc": 3}}, "must be a mapping of options"),
+        ({"controller_options": {"bafc": {}}}, "not among the controllers"),
+        ({"executor": "notanaddress"}, "is not a scheduler address"),
+        ({"executor": 3}, "executor must be None"),
+        ({"controllers": ("pd_gravity",), "gains": A.AfbdscGains()}, "gains and settings are"),
+        ({"torque_limit": [1.0, 2.0, 3.0]}, "torque_limit"),
+        ({"torque_limit": -1.0}, "torque_limit must be 2 values > 0"),
+        ({"uncertainty": Uncertainty(q0_error=2e4)}, "run 0: q0_error = 20000 rad"),
+    ],
+)
+def test_bad_sweep_arguments_are_refused_before_anything_runs(tmp_path, changes, words):
+    store = tmp_path / "store"
+    with pytest.raises(InvalidInputError, match=words):
+        sweep("two_link", None, store=store, **{**SMALL, **changes})
+    assert not store.exists()
+
+
+def test_the_store_knows_the_reference_and_the_robot(tmp_path):
+    robot = A.load_robot("two_link")
+    base = A.SineReference([0.3, 0.5], 1.0)
+    shifted = A.SineReference([0.3, 0.5], 1.0, offset=[0.2, 0.0])
+    sweep(robot, base, store=tmp_path / "a", workers=1, **SMALL)
+    with pytest.raises(InvalidInputError, match="holds another study"):
+        sweep(robot, shifted, store=tmp_path / "a", workers=1, **SMALL)
+    with pytest.raises(InvalidInputError, match="holds another study"):
+        sweep(robot.perturbed(1.5), base, store=tmp_path / "a", workers=1, **SMALL)
+
+
+def test_a_plain_function_reference_resumes(tmp_path):
+    def q_d(t):
+        return np.array([0.3 * np.sin(t), 0.5 * np.sin(t)])
+
+    first = sweep("two_link", q_d, store=tmp_path / "f", workers=1, **SMALL)
+    again = sweep("two_link", q_d, store=tmp_path / "f", workers=1, **SMALL)
+    assert again.info["resumed_batches"] == 4
+    _same(first.table, again.table)
+
+
+def test_a_curve_where_every_run_diverged_is_drawn(tmp_path):
+    table = pd.DataFrame({
+        "run": [0, 1, 2, 3], "controller": ["afbdsc"] * 4, "inertia_scale": [1.0, 1.1, 1.9, 2.0],
+        "max_abs_error_after_1s": [1e-3, 2e-3, np.nan, np.nan],
+        "diverged": [False, False, True, True],
+    })  # fmt: skip
+    study = Study(table, {"controllers": ["afbdsc"], "varied": ["inertia_scale"], "runs": 4,
+                          "robot": "x", "duration": 2.0, "seed": 0})  # fmt: skip
+    from afbdsc_nlink.views.study import plot_robustness_curve
+
+    path = plot_robustness_curve(study, tmp_path / "c.png", bins=2)
+    assert path.read_bytes()[:4] == b"\x89PNG"
+    assert np.isinf(study.summary()["worst"]["afbdsc"])

@@ -38,7 +38,8 @@ def add_parser(sub: Any) -> None:
             "controller on each, batched, in worker processes or on a Dask scheduler; write "
             "study.parquet (one row per run and controller), summary.json and summary.md (per "
             "controller: median, 95th percentile and worst of max |e| after 1 s, the fraction "
-            "within --tolerance), error_distribution.png and robustness_curve.png to --out."
+            "within --tolerance), error_distribution.png and robustness_curve.png to --out. "
+            "A range with a negative LOW is written with '=': --q0-error=-0.05,0.05."
         ),
     )
     p.add_argument("--robot", default="panda", help="a name or URDF path (default panda)")
@@ -51,6 +52,15 @@ def add_parser(sub: Any) -> None:
     )
     for flag, _, unit in RANGES:
         p.add_argument(flag, default=None, metavar="LOW,HIGH", help=f"range or value [{unit}]")
+    p.add_argument(
+        "--t-settle", type=float, default=1.0, help="start of the metrics window [s] (default 1)"
+    )
+    p.add_argument(
+        "--torque-limit",
+        default=None,
+        metavar="urdf|T1,...,Tn",
+        help="clip the torque at the URDF's effort limits or at these [N·m] (default: no clip)",
+    )
     p.add_argument("--seed", type=int, default=0, help="seed of the sampling (default 0)")
     p.add_argument(
         "--tolerance", type=float, default=1e-2, help="max |e| counted as tracking [rad] (1e-2)"
@@ -108,6 +118,16 @@ def run(args: argparse.Namespace) -> int:
         else [c.strip() for c in args.controllers.split(",") if c.strip()]
     )
     given = {field: _range(flag, getattr(args, field)) for flag, field, _ in RANGES}
+    limit: Any = args.torque_limit
+    if limit is not None and limit.strip() != "urdf":
+        try:
+            limit = [float(v) for v in limit.split(",") if v.strip()]
+        except ValueError:
+            raise InvalidInputError(
+                f"--torque-limit takes urdf or n comma-separated values [N·m], got {limit!r}"
+            ) from None
+    elif limit is not None:
+        limit = "urdf"
     if not (math.isfinite(args.tolerance) and args.tolerance > 0):
         raise InvalidInputError(f"--tolerance must be a number > 0 rad, got {args.tolerance:g}")
     folder = RunFolder(
@@ -129,7 +149,7 @@ def run(args: argparse.Namespace) -> int:
         args.robot, None, args.duration, runs=args.runs, seed=args.seed,
         uncertainty=uncertainty, controllers=names, executor=args.scheduler,
         workers=args.workers, batch_size=args.batch_size, store=args.store,
-        progress=not args.quiet,
+        progress=not args.quiet, t_settle=args.t_settle, torque_limit=limit,
     )  # fmt: skip
     summary = study.summary(args.tolerance)
     with folder as out:

@@ -151,7 +151,9 @@ class BatchMetricsStream:
         Sample period and start of the window [s].
     """
 
-    def __init__(self, batch: int, n: int, dt: float, t_settle: float = 1.0) -> None:
+    def __init__(
+        self, batch: int, n: int, dt: float, t_settle: float = 1.0, saturation: bool = False
+    ) -> None:
         self.k_settle = MetricsStream(n, dt, t_settle).k_settle
         self.batch, self.n, self.dt, self.t_settle = batch, n, float(dt), float(t_settle)
         self.samples = np.zeros(batch, dtype=np.int64)
@@ -162,13 +164,26 @@ class BatchMetricsStream:
         self._tv = np.zeros((batch, n))
         self._last_tau = np.zeros((batch, n))
         self._window_started = False
+        self._sat = np.zeros((batch, n)) if saturation else None
 
-    def add(self, k0: int, e: np.ndarray, tau: np.ndarray, rows: np.ndarray) -> None:
-        """Samples ``k0 … k0 + c − 1`` of the runs ``rows``: ``e``, ``tau`` ``(c, R, n)``."""
+    def add(
+        self,
+        k0: int,
+        e: np.ndarray,
+        tau: np.ndarray,
+        rows: np.ndarray,
+        saturated: np.ndarray | None = None,
+    ) -> None:
+        """Samples ``k0 … k0 + c − 1`` of the runs ``rows``: ``e``, ``tau`` ``(c, R, n)``.
+
+        ``saturated`` ``(c, R, n)``: where the torque was clipped (with ``saturation``).
+        """
         count = e.shape[0]
         if count == 0:
             return
         self._max_tau[rows] = np.maximum(self._max_tau[rows], np.max(np.abs(tau), axis=0))
+        if self._sat is not None and saturated is not None:
+            self._sat[rows] += np.count_nonzero(saturated, axis=0)
         self.samples[rows] += count
         first = max(0, self.k_settle - k0)
         if first >= count:
@@ -195,13 +210,18 @@ class BatchMetricsStream:
         rmse, emax, tmax, tv = metric_names(self.t_settle)
         empty = (self.window_samples == 0)[:, None]
         count = np.maximum(self.window_samples, 1)[:, None]
-        return {
+        none = (self.samples == 0)[:, None]
+        out = {
             rmse: np.where(empty, np.nan, np.sqrt(self._sumsq / count)),
             emax: np.where(empty, np.nan, self._max_e),
-            tmax: np.where((self.samples == 0)[:, None], np.nan, self._max_tau),
+            tmax: np.where(none, np.nan, self._max_tau),
             tv: np.where(empty, np.nan, self._tv),
             "theta_norm_final": np.asarray(theta_norm_final, dtype=float),
         }
+        if self._sat is not None:
+            samples = np.maximum(self.samples, 1)[:, None]
+            out["saturated_fraction"] = np.where(none, np.nan, self._sat / samples)
+        return out
 
 
 def compute_metrics(

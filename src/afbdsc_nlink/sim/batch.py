@@ -270,6 +270,7 @@ def simulate_batch(
     t_settle: float = 1.0,
     divergence_bound: float = 1e4,
     log_every: int | None = None,
+    torque_limit: np.ndarray | None = None,
     progress: Callable[[int], None] | None = None,
 ) -> BatchResult:
     """Run ``len(draws)`` closed loops of ``controller`` on their plants together.
@@ -290,6 +291,9 @@ def simulate_batch(
         As :func:`~afbdsc_nlink.sim.simulate`.
     log_every : int, optional
         Keep every ``log_every``-th sample of ``q`` and ``τ`` (default: no log, only metrics).
+    torque_limit : (n,), optional
+        Symmetric actuator limits [N·m]: the torque is clipped, and ``saturated_fraction``
+        (per joint, the fraction of samples clipped) joins the metrics, as in ``simulate``.
     progress : callable(samples), optional
         Called with the number of control samples done, about 20 times.
 
@@ -309,6 +313,13 @@ def simulate_batch(
     if steps < 1:
         raise InvalidInputError(f"duration {duration} s is shorter than one period dt = {dt} s")
     bound = number("divergence_bound", divergence_bound, minimum=0.0)
+    limit = None
+    if torque_limit is not None:
+        limit = np.asarray(torque_limit, dtype=float)
+        if limit.shape != (n,) or not np.all(limit > 0):
+            raise InvalidInputError(
+                f"torque_limit must be {n} values > 0 N·m, got {np.asarray(torque_limit)}"
+            )
     B = len(draws)
     dynamics = BatchDynamics(robot)
     ctrl: BatchController = batched(controller, dynamics)
@@ -321,7 +332,7 @@ def simulate_batch(
     plant.reset(q0, dq0)
     ctrl.reset(B)
 
-    stream = BatchMetricsStream(B, n, dt, t_settle)
+    stream = BatchMetricsStream(B, n, dt, t_settle, saturation=limit is not None)
     diverged_at = np.full(B, np.nan)
     theta_final = np.zeros(B)
     active = np.arange(B)
@@ -342,20 +353,25 @@ def simulate_batch(
         QDb, DQDb, DDQDb = checked_samples(reference, times, n)
         E = np.empty((count, active.size, n))
         TAU = np.empty((count, active.size, n))
+        SAT = np.zeros((count, active.size, n), dtype=bool) if limit is not None else None
         first = 0  # first sample of the current chunk in this block
 
         def drop(ok: np.ndarray, j: int, t: float, k0: int = k0) -> None:
-            nonlocal active, E, TAU, first
-            stream.add(k0 + first, E[first:j], TAU[first:j], active)
+            nonlocal active, E, TAU, SAT, first
+            sat = None if SAT is None else SAT[first:j]
+            stream.add(k0 + first, E[first:j], TAU[first:j], active, sat)
             gone = active[~ok]
             diverged_at[gone] = t
-            theta_final[gone] = ctrl.theta_norm()[~ok]
+            theta = ctrl.theta_norm()[~ok]
+            theta_final[gone] = np.where(np.isfinite(theta), theta, np.nan)
             rows = np.flatnonzero(ok)
             ctrl.keep(rows)
             plant.keep(rows)
             active = active[rows]
             E = np.ascontiguousarray(E[:, rows])
             TAU = np.ascontiguousarray(TAU[:, rows])
+            if SAT is not None:
+                SAT = np.ascontiguousarray(SAT[:, rows])
             first = j
 
         for j in range(count):
@@ -379,6 +395,10 @@ def simulate_batch(
                 if active.size == 0:
                     break
                 q, dq = plant.q, plant.dq
+            if limit is not None:
+                clipped = np.clip(tau, -limit, limit)
+                SAT[j] = clipped != tau  # type: ignore[index]
+                tau = clipped
             np.subtract(q, qd, out=E[j])
             TAU[j] = tau
             if log_q is not None and k in log_row:
@@ -389,7 +409,8 @@ def simulate_batch(
             plant.step(t, tau, dt)
             if progress is not None and k and k % every == 0:
                 progress(k)
-        stream.add(k0 + first, E[first:count], TAU[first:count], active)
+        stream.add(k0 + first, E[first:count], TAU[first:count], active,
+                   None if SAT is None else SAT[first:count])  # fmt: skip
         if active.size == 0:
             break
     theta_final[active] = ctrl.theta_norm()

@@ -48,6 +48,9 @@ class BatchTask:
         The study's run numbers of the rows.
     draws : tuple of PlantDraw
     log_every : int or None
+    torque_limit : tuple of n floats or None
+        Actuator limits [N·m]; the torque is clipped (``saturated_fraction`` is then a column).
+    divergence_bound : float
     """
 
     batch: int
@@ -63,24 +66,31 @@ class BatchTask:
     runs: tuple[int, ...]
     draws: tuple[PlantDraw, ...]
     log_every: int | None = None
+    torque_limit: tuple[float, ...] | None = None
     divergence_bound: float = 1e4
     extra: Mapping[str, Any] = field(default_factory=dict)
 
 
 @functools.lru_cache(maxsize=8)
-def _load(source: str) -> Robot:
+def _load(source: str, stamp: tuple[int, int] | None) -> Robot:
     return load_robot(source)
 
 
 def task_robot(task: BatchTask) -> Robot:
-    """The task's robot (a name or path is loaded once per process)."""
+    """The task's robot (a name or path is loaded once per process, again if the file changed)."""
     if isinstance(task.robot, NominalModel):
         if not isinstance(task.robot, Robot):
             raise InvalidInputError(
                 f"a sweep needs a Robot (load_robot), got {type(task.robot).__name__}"
             )
         return task.robot
-    return _load(os.fspath(task.robot))
+    source = os.fspath(task.robot)
+    try:
+        info = os.stat(source)
+        stamp: tuple[int, int] | None = (info.st_mtime_ns, info.st_size)
+    except OSError:
+        stamp = None  # a name, not a file
+    return _load(source, stamp)
 
 
 def run_batch(task: BatchTask) -> dict[str, np.ndarray]:
@@ -100,6 +110,7 @@ def run_batch(task: BatchTask) -> dict[str, np.ndarray]:
     result = simulate_batch(
         robot, ctrl, task.reference, task.duration, task.draws, t_settle=task.t_settle,
         divergence_bound=task.divergence_bound, log_every=task.log_every,
+        torque_limit=None if task.torque_limit is None else np.asarray(task.torque_limit),
     )  # fmt: skip
     count = len(task.runs)
     columns: dict[str, np.ndarray] = {"run": np.asarray(task.runs, dtype=np.int64)}
@@ -120,6 +131,8 @@ def run_batch(task: BatchTask) -> dict[str, np.ndarray]:
     if known.any():
         ratio = np.max(result.metrics["max_abs_tau"][:, known] / effort[known], axis=1)
     columns["effort_ratio"] = ratio
+    if "saturated_fraction" in result.metrics:
+        columns["saturated_fraction"] = np.max(result.metrics["saturated_fraction"], axis=1)
     columns["theta_norm_final"] = result.metrics["theta_norm_final"]
     columns["diverged"] = np.isfinite(result.diverged_at)
     columns["diverged_at_s"] = result.diverged_at

@@ -92,7 +92,7 @@ class Study:
                     "p95": float(np.quantile(err, 0.95, method="higher")),
                     "worst": float(np.max(err)),
                     "within_tolerance": float(np.mean(err <= tolerance)),
-                    "over_effort": float(np.mean(group["effort_ratio"].to_numpy(float) > 1.0)),
+                    "over_effort": _over_effort(group),
                     "diverged": int(group["diverged"].sum()),
                 }
             )
@@ -142,6 +142,13 @@ class Study:
             f"Study(robot={self.info.get('robot')!r}, runs={self.info.get('runs')}, "
             f"controllers={controllers}, rows={len(self.table)})"
         )
+
+
+def _over_effort(group: Any) -> float:
+    """The fraction of a controller's runs with ``effort_ratio > 1`` (NaN: no such column)."""
+    if "effort_ratio" not in group:
+        return float("nan")
+    return float(np.mean(group["effort_ratio"].to_numpy(dtype=float) > 1.0))
 
 
 def write_parquet_atomic(table: Any, path: Path, pq: Any) -> None:

@@ -16,16 +16,18 @@ import json
 import multiprocessing
 import os
 import pickle
+import uuid
+import warnings
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from .._validate import integer, number
+from .._validate import integer, number, vector
 from .._version import __version__
 from ..control import CONTROLLERS, AfbdscGains, AfbdscSettings, make_controller
-from ..errors import InvalidInputError
+from ..errors import InvalidInputError, TorqueLimitWarning
 from ..model import NominalModel, Robot, load_robot
 from ..results.metrics import metric_names
 from ..sim.reference import as_reference, checked_samples, default_reference
@@ -66,6 +68,7 @@ def sweep(
     dt: float | None = None,
     t_settle: float = 1.0,
     log_every: int | None = None,
+    torque_limit: Sequence[float] | np.ndarray | str | None = None,
     progress: bool | Callable[[int, int], None] = True,
 ) -> Study:
     """Run every controller on ``runs`` sampled plants; return the table of their metrics.
@@ -106,6 +109,11 @@ def sweep(
     log_every : int, optional
         Also keep every ``log_every``-th sample of ``q`` and ``τ`` of every run
         (``study.logs``); default: metrics only, so a large study fits in memory.
+    torque_limit : (n,), "urdf" or None
+        Actuator saturation as in ``track``: the torque is clipped and the table gains a
+        ``saturated_fraction`` column. Default none: the torque is not clipped, the table's
+        ``effort_ratio`` says how far it went past the URDF's effort limits, and one
+        :class:`~afbdsc_nlink.errors.TorqueLimitWarning` says how many runs did.
     progress : bool or callable(done, total)
         A progress bar over runs on stderr (default), none, or your callback.
 
@@ -134,19 +142,34 @@ def sweep(
             f"dt = {period} s"
         )
     t_settle = number("t_settle", t_settle, minimum=0.0, strict=False, unit="s")
+    if t_settle >= duration:
+        raise InvalidInputError(
+            f"t_settle = {t_settle:g} s is not before the end of the runs ({duration:g} s): "
+            "every error metric would be empty; give a longer duration or a smaller t_settle"
+        )
     if log_every is not None:
         log_every = integer("log_every", log_every, minimum=1)
-    options = {k: dict(v) for k, v in (controller_options or {}).items()}
-    unknown = sorted(set(options) - set(names))
-    if unknown:
+    options = _options(controller_options, names)
+    if (gains is not None or settings is not None) and not {"afbdsc", "bafc"} & set(names):
         raise InvalidInputError(
-            f"controller_options names {unknown}, which are not among the controllers {names}"
+            f"gains and settings are the AFBDSC's and BAFC's; the controllers are {names}"
         )
+    limit = _torque_limit(torque_limit, model)
+    _check_executor(executor)
     reference = default_reference(model) if q_d is None else as_reference(q_d, n)
-    checked_samples(reference, np.linspace(0.0, duration, 501), n, model.joint_names)
+    times = np.arange(round(periods) + 1) * period
+    seen = checked_samples(reference, times, n, model.joint_names)  # every sample the runs see
     for name in names:  # refuse bad gains and options here, not in a worker
         make_controller(name, model, **_controller_kwargs(name, gains, settings, options, period))
     draws = uncertainty.draws(runs, seed)
+    offsets = np.array([d.q0_error for d in draws])
+    start_q = np.abs(seen[0][0][None, :] + offsets[:, None])
+    if np.any(start_q >= _DIVERGENCE_BOUND):
+        i = int(np.argmax(np.max(start_q, axis=1)))
+        raise InvalidInputError(
+            f"run {i}: q0_error = {offsets[i]:g} rad puts q(0) outside the divergence bound "
+            f"|q| < {_DIVERGENCE_BOUND:g}"
+        )
 
     tasks: list[BatchTask] = []
     for name in names:
@@ -161,7 +184,8 @@ def sweep(
                                         if k not in ("gains", "settings", "dt")},
                     dt=period, duration=duration, t_settle=t_settle,
                     runs=tuple(range(start, stop)), draws=tuple(draws[start:stop]),
-                    log_every=log_every,
+                    log_every=log_every, torque_limit=limit,
+                    divergence_bound=_DIVERGENCE_BOUND,
                 )
             )  # fmt: skip
     info: dict[str, Any] = {
@@ -180,10 +204,15 @@ def sweep(
         "gains": None if gains is None else dict(vars(gains)),
         "settings": None if settings is None else {k: repr(v) for k, v in vars(settings).items()},
         "controller_options": {k: {o: repr(v) for o, v in d.items()} for k, d in options.items()},
+        "torque_limit": None if limit is None else list(limit),
+        "log_every": log_every,
         "batch_size": batch_size,
         "version": __version__,
     }
-    folder = _open_store(store, info, tasks) if store is not None else None
+    folder = None
+    if store is not None:
+        key = _key(info, tasks, model, seen, (gains, settings, options))
+        folder = _open_store(store, info, key)
     done: dict[int, Any] = {}
     if folder is not None:
         done = _stored_batches(folder, tasks, pd)
@@ -202,7 +231,91 @@ def sweep(
     report(-1)
     table = pd.concat([done[t.batch] for t in tasks], ignore_index=True)
     info["resumed_batches"] = len(tasks) - len(pending)
+    if limit is None:
+        _warn_over_effort(table, model.name)
     return Study(table, info, logs)
+
+
+#: Largest |q| [rad] or |q̇| [rad/s] of a sane run (as ``simulate``'s default).
+_DIVERGENCE_BOUND = 1e4
+
+
+def _warn_over_effort(table: Any, robot: str) -> None:
+    """One warning for the study if any run asked more torque than the effort limits."""
+    over = table["effort_ratio"].to_numpy(dtype=float) > 1.0
+    if not over.any():
+        return
+    parts = []
+    for name, group in table.groupby("controller", sort=False):
+        ratio = group["effort_ratio"].to_numpy(dtype=float)
+        if np.any(ratio > 1.0):
+            parts.append(f"{name} {int(np.sum(ratio > 1.0))}/{ratio.size} (up to "
+                         f"{np.nanmax(ratio):.2g}x)")  # fmt: skip
+    warnings.warn(
+        f"runs asked {robot}'s joints more torque than their URDF effort limits (not applied; "
+        f"torque_limit='urdf' saturates, column effort_ratio): {', '.join(parts)}",
+        TorqueLimitWarning,
+        stacklevel=3,
+    )
+
+
+def _options(
+    controller_options: Mapping[str, Mapping[str, Any]] | None, names: Sequence[str]
+) -> dict[str, dict[str, Any]]:
+    if controller_options is None:
+        return {}
+    if not isinstance(controller_options, Mapping):
+        raise InvalidInputError(
+            "controller_options must map a controller name to its options, e.g. "
+            f"{{'computed_torque': {{'kp': 50.0}}}}, got {type(controller_options).__name__}"
+        )
+    out = {}
+    for name, value in controller_options.items():
+        if name not in names:
+            raise InvalidInputError(
+                f"controller_options names {name!r}, which is not among the controllers {names}"
+            )
+        if not isinstance(value, Mapping):
+            raise InvalidInputError(
+                f"controller_options[{name!r}] must be a mapping of options (kp=..., kd=...), "
+                f"got {value!r}"
+            )
+        out[name] = dict(value)
+    return out
+
+
+def _torque_limit(value: Any, model: Robot) -> tuple[float, ...] | None:
+    if value is None:
+        return None
+    if isinstance(value, str):
+        if value != "urdf":
+            raise InvalidInputError(f"torque_limit must be limits, 'urdf' or None, got {value!r}")
+        effort = np.asarray(model.effort_limit, dtype=float)
+        if not np.all((effort > 0) & np.isfinite(effort)):
+            raise InvalidInputError(
+                f"torque_limit='urdf' needs finite effort limits > 0 in the URDF, got {effort}"
+            )
+        return tuple(float(v) for v in effort)
+    limit = vector("torque_limit", value, model.n)
+    if not np.all(limit > 0):
+        raise InvalidInputError(f"torque_limit must be {model.n} values > 0 N·m, got {value!r}")
+    return tuple(float(v) for v in limit)
+
+
+def _check_executor(executor: Any) -> None:
+    """Refuse an executor of the wrong kind before anything is written."""
+    if executor is None or isinstance(executor, cf.Executor) or _is_dask_client(executor):
+        return
+    if isinstance(executor, str):
+        if "://" not in executor:
+            raise InvalidInputError(
+                f"executor {executor!r} is not a scheduler address (tcp://host:8786)"
+            )
+        return
+    raise InvalidInputError(
+        "executor must be None, a concurrent.futures.Executor, a dask.distributed Client or a "
+        f"scheduler address, got {type(executor).__name__}"
+    )
 
 
 # --- the pieces ------------------------------------------------------------------------
@@ -210,7 +323,9 @@ def _robot(robot: Any) -> tuple[Robot, str | Robot]:
     """The robot here, and what a task carries (its name or path, or the object)."""
     if isinstance(robot, str | os.PathLike):
         model = load_robot(robot)
-        return model, os.fspath(robot)
+        text = os.fspath(robot)
+        # A file goes to the workers by its absolute path (a Dask worker has another cwd).
+        return model, os.path.abspath(text) if os.path.isfile(text) else text
     if isinstance(robot, Robot):
         return robot, robot
     kind = "a NominalModel that is not a Robot" if isinstance(robot, NominalModel) else ""
@@ -225,6 +340,10 @@ def _controllers(controllers: Sequence[str] | str) -> list[str]:
         return list(CONTROLLERS)
     if isinstance(controllers, str):
         controllers = [controllers]
+    if not isinstance(controllers, Iterable) or not all(isinstance(c, str) for c in controllers):
+        raise InvalidInputError(
+            f"controllers must be names of {list(CONTROLLERS)} or 'all', got {controllers!r}"
+        )
     names = list(controllers)
     if not names:
         raise InvalidInputError("controllers is empty; name at least one")
@@ -262,8 +381,9 @@ def _frame(
         q, tau = columns.pop("log_q"), columns.pop("log_tau")
         for i, r in enumerate(columns["run"]):
             logs[(task.controller, int(r))] = (t, q[i], tau[i])
+    saturation = ["saturated_fraction"] if "saturated_fraction" in columns else []
     order = [
-        "run", *(f[0] for f in FIELDS), *metric_names(t_settle),
+        "run", *(f[0] for f in FIELDS), *metric_names(t_settle), *saturation,
         "effort_ratio", "theta_norm_final", "diverged", "diverged_at_s", "wall_time_s",
     ]  # fmt: skip
     frame = pd.DataFrame({k: columns[k] for k in order})
@@ -364,8 +484,9 @@ def _on_dask(
     from distributed import as_completed
 
     futures = {}
+    token = uuid.uuid4().hex[:12]  # two studies on one scheduler never share a task
     for task in tasks:
-        future = client.submit(run_batch, task, pure=False, key=f"afbdsc-batch-{task.batch}")
+        future = client.submit(run_batch, task, pure=False, key=f"afbdsc-{token}-{task.batch}")
         futures[future.key] = (future, task)
     try:
         for future in as_completed([f for f, _ in futures.values()]):
@@ -385,28 +506,64 @@ def _on_dask_address(
         raise
     try:
         client = Client(address, timeout=30)
-    except OSError as exc:
+    except (OSError, ValueError, TimeoutError) as exc:
         raise InvalidInputError(f"Cannot reach the Dask scheduler at {address!r}: {exc}") from exc
     with client:
         yield from _on_dask(tasks, client)
 
 
 # --- the store: finished batches on disk -----------------------------------------------
-def _key(info: Mapping[str, Any], tasks: Iterable[BatchTask]) -> str:
-    """A digest of what the study computes (not of where or how fast)."""
-    described = {k: v for k, v in info.items() if k not in ("version",)}
-    text = json.dumps({"format": _STORE_FORMAT, **described}, sort_keys=True, default=repr)
-    text += repr([(t.controller, t.runs, t.draws) for t in tasks])
-    return hashlib.sha256(text.encode()).hexdigest()[:16]
+def _key(
+    info: Mapping[str, Any],
+    tasks: Sequence[BatchTask],
+    model: Robot,
+    samples: tuple[np.ndarray, np.ndarray, np.ndarray],
+    parameters: tuple[Any, ...],
+) -> str:
+    """A digest of what the study computes, not of where or how fast.
+
+    The scalar description, the robot's dynamic parameters (every inertia, joint placement,
+    limit and the gravity, exact bits), every reference sample the runs see, the controllers'
+    parameters (pickled) and every sampled plant (exact float reprs).
+    """
+    digest = hashlib.sha256()
+    described = {k: v for k, v in info.items() if k not in ("version", "reference")}
+    digest.update(json.dumps({"format": _STORE_FORMAT, **described}, sort_keys=True,
+                             default=repr).encode())  # fmt: skip
+    digest.update(_model_bytes(model))
+    for array in samples:
+        digest.update(np.ascontiguousarray(array, dtype=float).tobytes())
+    digest.update(pickle.dumps(parameters, protocol=4))
+    digest.update(repr([(t.controller, t.runs, t.draws) for t in tasks]).encode())
+    return digest.hexdigest()[:20]
 
 
-def _open_store(store: str | os.PathLike[str], info: Mapping[str, Any],
-                tasks: Sequence[BatchTask]) -> Path:  # fmt: skip
+def _model_bytes(model: Robot) -> bytes:
+    pm = model.model
+    parts = [
+        np.asarray(v, dtype=float)
+        for v in (model.gravity, pm.effortLimit, pm.lowerPositionLimit, pm.upperPositionLimit)
+    ]
+    for i in range(1, pm.njoints):
+        inertia = pm.inertias[i]
+        parts += [
+            np.array([inertia.mass]),
+            np.asarray(inertia.lever, dtype=float),
+            np.asarray(inertia.inertia, dtype=float),
+            np.asarray(pm.jointPlacements[i].homogeneous, dtype=float),
+        ]
+    text = f"{model.name}|{list(model.joint_names)}|{pm.nq}|{pm.nv}|{model.flange}".encode()
+    return text + b"".join(np.ascontiguousarray(p).tobytes() for p in parts)
+
+
+def _open_store(store: str | os.PathLike[str], info: Mapping[str, Any], key: str) -> Path:
     folder = Path(store)
-    key = _key(info, tasks)
     marker = folder / _STORE_FILE
     if folder.exists() and not folder.is_dir():
         raise InvalidInputError(f"store {folder} is a file; name a folder")
+    if folder.is_dir():
+        for stale in folder.glob(".*.tmp"):  # a write that a kill interrupted
+            stale.unlink(missing_ok=True)
     if marker.is_file():
         try:
             saved = json.loads(marker.read_text(encoding="utf-8"))

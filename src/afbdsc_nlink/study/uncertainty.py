@@ -7,6 +7,7 @@ is reproducible bit for bit and changing one field's range leaves the others' dr
 
 from __future__ import annotations
 
+import numbers
 from collections.abc import Sequence
 from dataclasses import dataclass, fields
 from typing import Any
@@ -75,15 +76,11 @@ class Uncertainty:
                 if hi < lo:
                     raise InvalidInputError(f"Uncertainty {name}: range {value!r} has high < low")
                 values = np.array([lo, hi])
-            elif isinstance(value, list | np.ndarray):
-                values = np.asarray(value, dtype=float).ravel()
-                if values.size == 0 or not np.all(np.isfinite(values)):
-                    raise InvalidInputError(
-                        f"Uncertainty {name}: explicit values must be finite numbers, got {value!r}"
-                    )
-                object.__setattr__(self, name, values.copy())
-            else:
+            elif _real(value):
                 values = np.array([_finite(name, value)])
+            else:  # explicit values: a list, an array, a pandas Series, ...
+                values = _explicit(name, value)
+                object.__setattr__(self, name, values.copy())
             if low is not None and np.any(values < low if name != "inertia_scale" else values <= 0):
                 bound = "> 0" if name == "inertia_scale" else f">= {low:g}"
                 raise InvalidInputError(
@@ -159,14 +156,37 @@ class Uncertainty:
         return f"Uncertainty({', '.join(parts)})"
 
 
+def _real(value: Any) -> bool:
+    return isinstance(value, numbers.Real) and not isinstance(value, bool | np.bool_)
+
+
 def _finite(name: str, value: Any) -> float:
-    try:
-        out = float(value)
-    except (TypeError, ValueError):
+    if not _real(value):
         raise InvalidInputError(
             f"Uncertainty {name} must be a number, a (low, high) range or a list of values, got "
             f"{value!r}"
-        ) from None
-    if isinstance(value, bool) or not np.isfinite(out):
+        )
+    out = float(value)
+    if not np.isfinite(out):
         raise InvalidInputError(f"Uncertainty {name} must be a finite number, got {value!r}")
     return out
+
+
+def _explicit(name: str, value: Any) -> np.ndarray:
+    """One value per run: a 1-D sequence of finite numbers."""
+    bad = InvalidInputError(
+        f"Uncertainty {name} must be a number, a (low, high) tuple or one finite number per "
+        f"run (a list or a 1-D array), got {value!r}"
+    )
+    if isinstance(value, str | bytes):
+        raise bad
+    try:
+        values = np.asarray(value)
+    except (TypeError, ValueError):
+        raise bad from None
+    if values.ndim != 1 or values.size == 0 or values.dtype.kind not in "iuf":
+        raise bad
+    values = values.astype(float)
+    if not np.all(np.isfinite(values)):
+        raise bad
+    return values

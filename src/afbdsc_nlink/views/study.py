@@ -93,7 +93,7 @@ def plot_robustness_curve(
     centres = 0.5 * (edges[1:] + edges[:-1])
     fig, axes = subplots(1, 1, figsize=(7.5, 4.6), squeeze=False)
     ax = axes[0, 0]
-    top = 0.0
+    curves = []
     for controller in study.info.get("controllers", []):
         rows, err = _errors(study, controller)
         x = rows[parameter].to_numpy(dtype=float)
@@ -102,17 +102,29 @@ def plot_robustness_curve(
         p95 = np.full(bins, np.nan)
         for b in range(bins):
             e = err[which == b]
-            if e.size:
-                median[b] = np.quantile(e, 0.5)
+            if e.size:  # quantiles that are samples: an infinite error stays infinite
+                median[b] = np.quantile(e, 0.5, method="inverted_cdf")
                 p95[b] = np.quantile(e, 0.95, method="higher")
+        curves.append((controller, median, p95))
+    finite = np.concatenate([np.concatenate((m, p)) for _, m, p in curves] or [np.array([])])
+    finite = finite[np.isfinite(finite)]
+    top = 2.0 * float(np.max(finite)) if finite.size else 1.0  # where a diverged bin is drawn
+    failed = False
+    for controller, median, p95 in curves:
         colour = _COLOURS.get(controller)
-        ok = np.isfinite(median)
-        ax.plot(centres[ok], median[ok], "o-", color=colour, label=f"{controller} median")
-        ok95 = np.isfinite(p95)
-        ax.plot(centres[ok95], p95[ok95], "--", color=colour, alpha=0.7, label=f"{controller} p95")
-        finite = np.concatenate((median[ok], p95[ok95]))
-        if finite.size:
-            top = max(top, float(np.max(finite)))
+        for values, style, what in ((median, "o-", "median"), (p95, "--", "p95")):
+            shown = np.where(np.isinf(values), top, values)
+            ok = ~np.isnan(shown)
+            ax.plot(centres[ok], shown[ok], style, color=colour, label=f"{controller} {what}",
+                    alpha=1.0 if what == "median" else 0.7)  # fmt: skip
+            gone = np.isinf(values)
+            if gone.any():
+                failed = True
+                ax.plot(centres[gone], np.full(int(gone.sum()), top), "x", color=colour, ms=9)
+    if failed:
+        ax.axhline(top, color="k", linewidth=0.8, linestyle=":")
+        ax.annotate("x: the quantile diverged", (0.01, 0.98), xycoords="axes fraction",
+                    va="top", fontsize=8)  # fmt: skip
     ax.set_yscale("log")
     ax.set_xlabel(parameter)
     ax.set_ylabel(f"max |e| after {study.t_settle:g} s [rad]")
