@@ -29,8 +29,11 @@ UNCERTAINTY = {"inertia_scale": (0.8, 1.5), "payload": (0.0, 3.0), "disturbance"
 
 def _study(runs: int, duration: float, uncertainty: dict, **kwargs) -> tuple[float, float]:
     started = time.perf_counter()
-    A.sweep(ROBOT, None, duration, runs=runs, seed=0, controllers=("afbdsc",),
-            uncertainty=A.Uncertainty(**uncertainty), progress=False, **kwargs)  # fmt: skip
+    with warnings.catch_warnings():  # some sampled plants ask more than Panda's 87 N·m
+        warnings.simplefilter("ignore", A.TorqueLimitWarning)
+        A.sweep(ROBOT, None, duration, runs=runs, seed=0, controllers=("afbdsc",),
+                uncertainty=A.Uncertainty(**uncertainty), progress=False,
+                t_settle=min(1.0, duration / 2), **kwargs)  # fmt: skip
     wall = time.perf_counter() - started
     return runs * round(duration / 1e-3) / wall, wall
 
