@@ -4,7 +4,9 @@ Every link's inertia × 1–2, a 0–3 kg payload at the flange, the paper's dis
 amplitude 0–1 rad/s², 10 s, the paper's gains (the defaults). Writes
 ``docs/figures/robustness_panda.png`` (error quantiles against the inertia scale),
 ``docs/figures/robustness_panda_distribution.png``, the table as
-``afbdsc-out/robustness_panda.parquet`` and prints the summary. About 5 minutes on 2 cores.
+``afbdsc-out/robustness_panda.parquet`` and prints the summary; then the same study with the
+torque clipped at Panda's URDF effort limits (``torque_limit="urdf"``), as a real arm would,
+and its summary. About 6 minutes on 2 cores.
 
 Run: ``python examples/robustness_panda.py [--runs N] [--duration S]``.
 """
@@ -49,6 +51,18 @@ def main() -> None:
               f"{worst[study.error_column]:.3g} rad; max |tau| up to "
               f"{rows.max_abs_tau.max():.0f} N·m")  # fmt: skip
     print(f"wall time {table.wall_time_s.sum():.0f} s of batches")
+    clipped = A.sweep(
+        "panda", None, args.duration, runs=args.runs, seed=0, controllers="all",
+        uncertainty=A.Uncertainty(inertia_scale=(1.0, 2.0), payload=(0.0, 3.0),
+                                  disturbance=(0.0, 1.0)),
+        torque_limit="urdf", store=ROOT / "afbdsc-out" / "robustness_panda_clipped.store",
+    )  # fmt: skip
+    clipped.save(out / "robustness_panda_clipped.parquet")
+    plot_robustness_curve(clipped, figures / "robustness_panda_clipped.png", "inertia_scale")
+    print("torque clipped at the URDF effort limits:")
+    print(clipped.summary(args.tolerance).to_string(float_format=lambda v: f"{v:.3g}"))
+    sat = clipped.table.groupby("controller", sort=False)["saturated_fraction"].median()
+    print("median fraction of samples saturated (worst joint):", sat.round(4).to_dict())
 
 
 if __name__ == "__main__":
