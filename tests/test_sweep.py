@@ -95,6 +95,20 @@ def test_a_diverging_run_is_masked_and_the_others_go_on(panda):
     assert np.isfinite(batch.metrics["max_abs_tau"][1]).all()  # its samples before it diverged
 
 
+def test_dropping_a_run_keeps_the_others_own_payload_models(panda):
+    ref = default_reference(panda)
+    draws = [PlantDraw(payload=1.0), PlantDraw(payload=2.0, disturbance=1e9),
+             PlantDraw(1.2), PlantDraw(0.9, payload=0.5, disturbance=0.3)]  # fmt: skip
+    ctrl = A.make_controller("computed_torque", panda)
+    batch = simulate_batch(panda, ctrl, ref, 1.2, draws)
+    assert np.isfinite(batch.diverged_at[1]) and np.isnan(batch.diverged_at[[0, 2, 3]]).all()
+    emax = metric_names()[1]
+    for i in (0, 2, 3):
+        one = A.track(panda, ref, 1.2, controller="computed_torque",
+                      **draws[i].run_changes(panda, ref(0.0).q))  # fmt: skip
+        assert _relative(one.summary[emax], batch.metrics[emax][i]) < EQUIVALENCE_RTOL
+
+
 def test_uncertainty_sampling_is_seeded_and_per_field():
     u = Uncertainty(inertia_scale=(0.8, 1.5), payload=(0.0, 3.0))
     a, b = u.sample(50, seed=3), u.sample(50, seed=3)
