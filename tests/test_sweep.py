@@ -129,6 +129,7 @@ def test_uncertainty_sampling_is_seeded_and_per_field():
         ({"payload": (-1.0, 1.0)}, "payload must be >= 0"),
         ({"disturbance": (1.0, 0.0)}, "high < low"),
         ({"q0_error": "big"}, "must be a number"),
+        ({"friction": (0.0, 1.0)}, "two friction fields"),
     ],
 )
 def test_bad_uncertainty_is_refused_by_name(kwargs, words):

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numbers
 from collections.abc import Sequence
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, field, fields
 from typing import Any
 
 import numpy as np
@@ -62,8 +62,15 @@ class Uncertainty:
     viscous_friction: Spec = 0.0
     coulomb_friction: Spec = 0.0
     q0_error: Spec = 0.0
+    #: Not a field: friction has two coefficients of different units (refused with a hint).
+    friction: None = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
+        if self.friction is not None:
+            raise InvalidInputError(
+                "Uncertainty has two friction fields, of different units: viscous_friction= "
+                f"[N·m·s/rad] and coulomb_friction= [N·m]; got friction={self.friction!r}"
+            )
         for name, _, low, unit in FIELDS:
             value = getattr(self, name)
             if isinstance(value, tuple):
@@ -135,6 +142,8 @@ class Uncertainty:
         """JSON-able: each field's kind and value(s)."""
         out: dict[str, Any] = {}
         for f in fields(self):
+            if f.name == "friction":
+                continue
             value = getattr(self, f.name)
             out[f.name] = (
                 value.tolist()
