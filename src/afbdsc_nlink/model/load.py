@@ -35,7 +35,7 @@ import pinocchio as pin
 from .._validate import vector
 from ..errors import InvalidInputError, MimicJointWarning, RobotLoadError
 from .erd import erd_names, resolve_erd
-from .robot import Robot, captured_stderr, gravity_vector
+from .robot import Robot, captured_stderr, gravity_vector, reduce_model
 from .tree import UrdfTree, weld_root
 
 __all__ = ["BUILTIN_ROBOTS", "builtin_urdf_path", "load_robot"]
@@ -187,17 +187,20 @@ def load_robot(
         raise InvalidInputError(f"flange must be a frame name, got {type(flange).__name__}")
     root = _parse_urdf(urdf)
     tree = UrdfTree.from_root(root)
+    tree.check_tree(urdf)
     lock = list(default_locked if locked_joints is None else locked_joints)
     cut: tuple[str, str] | None = None
     if chain is not None:
         cut = (str(chain[0]), str(chain[1]))
-        path = set(tree.path(cut[0], cut[1], urdf))
+        on_path = tree.path(cut[0], cut[1], urdf)
+        _refuse_floating_on_path(cut, on_path, tree, urdf)
+        path = set(on_path)
         lock += [j for j in tree.joints if tree.moving(j) and j not in path and j not in lock]
     elif floating:
         raise RobotLoadError(
             f"example-robot-data robot {name!r} is floating-base; afbdsc-nlink controls "
             f"fixed-base arms: cut an arm out of it with chain=(root_link, tip_link)"
-            f"{_chain_hint(name, tree)}"
+            f"{_chain_hint(name, tree, urdf)}"
         )
     mimics = [
         j.get("name", "?")
@@ -208,9 +211,11 @@ def load_robot(
     lock = list(dict.fromkeys([*lock, *unlisted]))  # each joint once
     _check_urdf_text(urdf, set(lock), root, tree)
     full_model = _build_model(urdf)
-    model = full_model
+    model = full_model if cut is None else pin.Model(full_model)  # welded below: a copy
     locked_ids: tuple[int, ...] = ()
     q_lock = pin.neutral(full_model)
+    if locked_configuration is not None:
+        q_lock = _locked_configuration(full_model, locked_configuration)
     if lock:
         unknown = [j for j in lock if not full_model.existJointName(j)]
         if unknown:
@@ -218,10 +223,8 @@ def load_robot(
             raise InvalidInputError(
                 f"Cannot lock joints {unknown}: robot {name!r} has joints {names}"
             )
-        if locked_configuration is not None:
-            q_lock = _locked_configuration(full_model, locked_configuration)
         locked_ids = tuple(int(full_model.getJointId(j)) for j in lock)
-        model = pin.buildReducedModel(full_model, list(locked_ids), q_lock)
+        model, _ = reduce_model(full_model, locked_ids, q_lock)
     _check_model(model, urdf)
     if model.nv == 0:
         raise RobotLoadError(f"Robot {name!r} ({urdf}) has no joint left to control")
@@ -250,9 +253,10 @@ def load_robot(
         urdf_path=urdf,
         package_dirs=pkg_dirs,
         locked_joints=tuple(lock),
-        _full_model=full_model if lock else None,
+        # The unwelded, unreduced model, for the visuals (and MuJoCo's locked joints).
+        _full_model=full_model if lock or cut is not None else None,
         _locked_ids=locked_ids,
-        _locked_q=q_lock if lock else None,
+        _locked_q=q_lock if lock or cut is not None else None,
         home=_DEFAULT_HOME.get(name) if model.nv == 6 and cut is None else None,
         flange=flange if flange is not None else (cut[1] if cut is not None else None),
         chain=cut,
@@ -268,7 +272,7 @@ def _locked_configuration(model: pin.Model, value: Sequence[float]) -> np.ndarra
     """``locked_configuration`` as Pinocchio's ``(nq,)``: given as such, or as angles ``(nv,)``."""
     q = vector("locked_configuration", value, broadcast=False)
     if q.shape == (model.nq,):
-        return q
+        return _check_unit_parts(model, q)
     if q.shape == (model.nv,):
         out = pin.neutral(model)
         for i in range(1, model.njoints):
@@ -290,13 +294,79 @@ def _locked_configuration(model: pin.Model, value: Sequence[float]) -> np.ndarra
     raise InvalidInputError(f"locked_configuration must have shape {shapes}, got {q.shape}")
 
 
-def _chain_hint(name: str, tree: UrdfTree) -> str:
+def _refuse_floating_on_path(
+    cut: tuple[str, str], path: list[str], tree: UrdfTree, urdf: Path
+) -> None:
+    """Refuse a chain whose own path holds a floating or planar joint (it would stay moving)."""
+    bases = [j for j in path if tree.joints[j][0] in ("floating", "planar")]
+    if bases:
+        joint = bases[-1]
+        jtype, parent, child = tree.joints[joint]
+        raise RobotLoadError(
+            f"URDF {urdf}: the path of chain={cut!r} contains {jtype} joint {joint!r} "
+            f"(from {parent!r} to {child!r}); a chain keeps the joints on its path moving and "
+            f"afbdsc-nlink controls revolute, continuous and prismatic joints: take a root "
+            f"link below it, e.g. chain=({child!r}, {cut[1]!r})"
+        )
+
+
+#: Where the unit-norm parts of a joint's configuration are, by Pinocchio's short name:
+#: (offset in the joint's ``nq`` entries, length, what it is). Continuous joints are the
+#: ``RUB*`` ones (``(cos θ, sin θ)``).
+_UNIT_PARTS = {
+    "JointModelFreeFlyer": (3, 4, "quaternion (x, y, z, w)"),
+    "JointModelSpherical": (0, 4, "quaternion (x, y, z, w)"),
+    "JointModelPlanar": (2, 2, "(cos θ, sin θ) pair"),
+}
+_PAIR = (0, 2, "(cos θ, sin θ) pair")
+_UNIT_EXAMPLE = {
+    "quaternion (x, y, z, w)": "(0, 0, 0, 1) is no rotation",
+    _PAIR[2]: "an angle θ is (cos θ, sin θ), (1, 0) at 0",
+}
+
+#: How far from 1 the norm of a ``(cos, sin)`` pair or a quaternion may be (decimal text
+#: with 7 significant digits is within ~1e-7; a zero pair or quaternion is at 1).
+_UNIT_NORM_TOL = 1e-6
+
+
+def _check_unit_parts(model: pin.Model, q: np.ndarray) -> np.ndarray:
+    """Refuse a ``(cos, sin)`` pair or quaternion of norm not ≈ 1 in a configuration ``(nq,)``.
+
+    Pinocchio takes any such pair as given: a pair ``(0, 0)`` (``np.zeros(nq)``) or a zero
+    quaternion gives a degenerate rotation and wrong locked inertias without any error.
+    Accepted parts are normalised exactly.
+    """
+    out = np.array(q, dtype=float)
+    for i in range(1, model.njoints):
+        joint = model.joints[i]
+        short = joint.shortname()
+        if short.startswith("JointModelRUB"):
+            part = _PAIR
+        elif short in _UNIT_PARTS:
+            part = _UNIT_PARTS[short]
+        else:
+            continue
+        start = joint.idx_q + part[0]
+        values = out[start : start + part[1]]
+        norm = float(np.linalg.norm(values))
+        if not abs(norm - 1.0) <= _UNIT_NORM_TOL:
+            raise InvalidInputError(
+                f"locked_configuration: joint {model.names[i]!r} ({short}) has the {part[2]} "
+                f"{values.tolist()} (entries {start}..{start + part[1] - 1}) of norm {norm:.6g}; "
+                f"expected norm 1 ({_UNIT_EXAMPLE[part[2]]}), or give joint angles of shape "
+                f"({model.nv},)"
+            )
+        out[start : start + part[1]] = values / norm
+    return out
+
+
+def _chain_hint(name: str, tree: UrdfTree, urdf: Path) -> str:
     """A suggested chain (ours, for robots we list) and the candidate links of a tree."""
     from .catalog import default_chain
 
     known = default_chain(name)
     example = f"; e.g. load_robot({name!r}, chain={known!r})" if known is not None else ""
-    roots, tips = tree.candidates()
+    roots, tips = tree.candidates(urdf=urdf)
     return (
         f"{example}; candidate root links (where the tree branches): {roots}; candidate tip "
         f"links (ends of moving joints): {tips}"
@@ -448,7 +518,7 @@ def _check_urdf_text(urdf: Path, locked: set[str], root: ET.Element, tree: UrdfT
             raise RobotLoadError(
                 f"URDF {urdf}: joint {jname!r} is {jtype}; afbdsc-nlink controls fixed-base "
                 "arms of revolute, continuous and prismatic joints: cut an arm out with "
-                f"chain=(root_link, tip_link) (which locks the rest){_tree_candidates(tree)}"
+                f"chain=(root_link, tip_link) (which locks the rest){_tree_candidates(tree, urdf)}"
             )
     for child, via in _link_parents(joints).items():
         if len(via) > 1:  # urdfdom keeps one of them silently
@@ -471,8 +541,8 @@ def _check_urdf_text(urdf: Path, locked: set[str], root: ET.Element, tree: UrdfT
             _check_inertial(link, urdf)
 
 
-def _tree_candidates(tree: UrdfTree) -> str:
-    roots, tips = tree.candidates()
+def _tree_candidates(tree: UrdfTree, urdf: Path) -> str:
+    roots, tips = tree.candidates(urdf=urdf)
     return f"; candidate root links: {roots}; candidate tip links: {tips}"
 
 

@@ -338,12 +338,26 @@ class Robot:
 
     @property
     def gravity(self) -> np.ndarray:
-        """Gravity vector of the world, ``(3,)`` [m/s²]."""
+        """Gravity vector of the model's world, ``(3,)`` [m/s²].
+
+        The model's world is the URDF's world, except for an arm cut out with ``chain``:
+        its world is the welded root link, and this is the URDF world's gravity expressed
+        in the root link's frame (``Rᵀ g``, ``R`` the root link's rotation at the locked
+        configuration). :meth:`set_gravity` and ``load_robot(gravity=)`` take the URDF
+        world's.
+        """
         return np.array(self.model.gravity.linear, dtype=float)
 
     def set_gravity(self, gravity: float | Sequence[float]) -> None:
-        """Set gravity: a magnitude along −z [m/s²] or a 3-vector [m/s²]."""
-        self.model.gravity.linear = gravity_vector(gravity)
+        """Set gravity in the URDF's world: a magnitude along −z [m/s²] or a 3-vector [m/s²].
+
+        As ``load_robot(gravity=)``: for an arm cut out with ``chain``, the vector is
+        re-expressed in the frame of the root link (what :attr:`gravity` then reports).
+        """
+        g = gravity_vector(gravity)
+        if self._base is not None:  # a cut-out chain: the model's world is its root link
+            g = np.asarray(self._base.rotation, dtype=float).T @ g
+        self.model.gravity.linear = g
 
     def __repr__(self) -> str:
         return f"Robot(name={self.name!r}, n={self.n}, joints={self.joint_names})"
@@ -531,7 +545,7 @@ class Robot:
                     package_dirs=self.package_dirs,
                 )
             if self._locked_ids:
-                _, geom = pin.buildReducedModel(full, geom, list(self._locked_ids), self._locked_q)
+                _, geom = reduce_model(full, self._locked_ids, self._locked_q, geom)
             if self._base is not None:  # a cut-out chain: the world is its root link
                 world = self._base.inverse()
                 for obj in geom.geometryObjects:
@@ -552,6 +566,51 @@ _CONVERTING = (
 
 
 # --- helpers shared with the loader -----------------------------------------------------
+def reduce_model(
+    full: pin.Model, locked_ids: Sequence[int], q_lock: np.ndarray, geom: Any = None
+) -> tuple[pin.Model, Any]:
+    """``pin.buildReducedModel`` that also takes a URDF whose joint and link share a name.
+
+    ``buildReducedModel`` finds the frame of each joint by the joint's name alone; a link
+    (BODY frame) or fixed joint of the same name makes that look-up ambiguous ("Several
+    frames match the filter", e.g. example-robot-data's ``so100``: joint and link
+    ``gripper``). Such frames (and any other duplicated frame name) are renamed to unique
+    names in a copy of ``full`` for the reduction, and their names restored in the reduced
+    model (and geometry) afterwards; frame indices of ``full`` are unchanged, so a geometry
+    built on ``full`` reduces with it.
+
+    Returns
+    -------
+    (pinocchio.Model, GeometryModel or None)
+        The reduced model, and the reduced geometry if ``geom`` was given.
+    """
+    joint_names = {str(name) for name in full.names}
+    counts: dict[str, int] = {}
+    for frame in full.frames:
+        counts[frame.name] = counts.get(frame.name, 0) + 1
+    work = full
+    renamed: dict[str, str] = {}
+    for i, frame in enumerate(full.frames):
+        own = frame.type == pin.FrameType.JOINT and full.names[frame.parentJoint] == frame.name
+        if i == 0 or own or (frame.name not in joint_names and counts[frame.name] == 1):
+            continue
+        if work is full:
+            work = pin.Model(full)  # a copy: the caller's model keeps its names
+        temporary = f"__afbdsc_nlink_frame_{i}__"
+        renamed[temporary] = frame.name
+        work.frames[i].name = temporary
+    ids = list(locked_ids)
+    if geom is None:
+        reduced, reduced_geom = pin.buildReducedModel(work, ids, q_lock), None
+    else:
+        reduced, reduced_geom = pin.buildReducedModel(work, geom, ids, q_lock)
+    if renamed:
+        for frame in reduced.frames:
+            if frame.name in renamed:
+                frame.name = renamed[frame.name]
+    return reduced, reduced_geom
+
+
 def gravity_vector(gravity: float | Sequence[float]) -> np.ndarray:
     """Gravity as a 3-vector [m/s²]: a magnitude along −z, or a vector."""
     try:

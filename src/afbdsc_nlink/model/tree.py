@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from ..errors import InvalidInputError
+from ..errors import InvalidInputError, RobotLoadError
 
 __all__ = ["UrdfTree", "weld_root"]
 
@@ -72,6 +72,8 @@ class UrdfTree:
         InvalidInputError
             A link is unknown (close matches named), or ``root_link`` is not an ancestor
             of ``tip_link``.
+        RobotLoadError
+            The links above ``tip_link`` form a cycle (the URDF is not a tree).
         """
         for label, link in (("root_link", root_link), ("tip_link", tip_link)):
             if link not in self.links:
@@ -83,6 +85,7 @@ class UrdfTree:
         via = self.parent_joint()
         path: list[str] = []
         link = tip_link
+        seen = {link}
         while link != root_link:
             joint = via.get(link)
             if joint is None:
@@ -96,7 +99,50 @@ class UrdfTree:
                 )
             path.append(joint)
             link = self.joints[joint][1]
+            if link in seen:
+                raise self.cycle_error(link, urdf)
+            seen.add(link)
         return path[::-1]
+
+    def cycle_error(self, link: str, urdf: Path | None) -> RobotLoadError:
+        """The refusal of a URDF in which the links above ``link`` come back to ``link``."""
+        via = self.parent_joint()
+        cycle, joints = [link], []
+        current = link
+        while current in via and len(cycle) <= len(self.links):
+            joints.append(via[current])
+            current = self.joints[via[current]][1]
+            cycle.append(current)
+            if current == link:
+                break
+        where = f"URDF {urdf}" if urdf is not None else "URDF"
+        return RobotLoadError(
+            f"{where}: joints {joints} form a cycle of links {' <- '.join(cycle)}; expected a "
+            "tree (each link carried by at most one joint, none above itself)"
+        )
+
+    def check_tree(self, urdf: Path | None) -> None:
+        """Refuse joints that form a cycle of links, attached to the root link or not.
+
+        A cycle apart from the root is not refused by the URDF parser (it drops the links
+        it cannot reach), and would make every walk up the tree loop.
+
+        Raises
+        ------
+        RobotLoadError
+            Naming the joints and links of the cycle.
+        """
+        via = self.parent_joint()
+        done: set[str] = set()
+        for start in self.links:
+            walk: set[str] = set()
+            link = start
+            while link in via and link not in done:
+                if link in walk:
+                    raise self.cycle_error(link, urdf)
+                walk.add(link)
+                link = self.joints[via[link]][1]
+            done |= walk
 
     def ancestors(self, link: str) -> list[str]:
         """The links above ``link``, nearest first."""
@@ -107,23 +153,35 @@ class UrdfTree:
             out.append(link)
         return out
 
-    def candidates(self, keep: int = 8) -> tuple[list[str], list[str]]:
+    def candidates(self, keep: int = 8, urdf: Path | None = None) -> tuple[list[str], list[str]]:
         """``(root candidates, tip candidates)``: links where the tree branches, and leaves.
 
         A leaf carried by a fixed joint (a sensor or tool frame) stands for the moving link
-        above it, so the tips listed end moving joints.
+        above it, so the tips listed end moving joints. A tree that does not branch (a
+        single arm on a floating base) has its root link as the root candidate.
+
+        Raises
+        ------
+        RobotLoadError
+            Fixed joints form a cycle of links (the URDF is not a tree).
         """
         children: dict[str, list[str]] = {}
         for name, (_, parent, _child) in self.joints.items():
             children.setdefault(parent, []).append(name)
         branches = [link for link in self.links if len(children.get(link, ())) > 1]
+        top = self.root_link()
+        if not branches and top is not None:
+            branches = [top]
         leaves = [link for link in self.links if link not in children]
         via = self.parent_joint()
         tips = []
         for leaf in leaves:
-            link = leaf
+            link, seen = leaf, {leaf}
             while link in via and not self.moving(via[link]):
                 link = self.joints[via[link]][1]
+                if link in seen:
+                    raise self.cycle_error(link, urdf)
+                seen.add(link)
             if link in via and link not in tips:
                 tips.append(link)
         return branches[:keep], tips[:keep]
