@@ -9,9 +9,11 @@ entry and checks its ``n``; ``examples/robots_table.py`` tracks each one.
 Left out, with the reason: the hands and the whole trees (Allegro hands and
 ``alex_psyonic_hands`` are refused for inertias that break the triangle inequality;
 ``alex_*_hands``, ``tiago_dual``, ``tiago_pro`` load but are not one arm: cut one out with
-``chain``), ``so100``/``so101`` (a joint and a link share the name ``gripper``, which
-Pinocchio's ``buildReducedModel`` refuses), the legged robots without an arm, the SDF-only
-``cassie``.
+``chain``), the legged robots without an arm, the SDF-only ``cassie``.
+
+``so100`` and ``so101`` are floating-base in example-robot-data: their 5-joint arm is cut out
+up to the gripper link, the jaw joint locked. ``so100``'s jaw joint and gripper link share the
+name ``gripper``, a clash the loader resolves (:func:`~afbdsc_nlink.model.robot.reduce_model`).
 """
 
 from __future__ import annotations
@@ -74,6 +76,8 @@ DEFAULT_CHAINS: dict[str, tuple[str, str]] = {
     "tiago": ("torso_lift_link", "arm_7_link"),
     "baxter": ("right_arm_mount", "right_wrist"),
     "bravo7_gripper": ("link1", "link7"),
+    "so100": ("base", "gripper"),
+    "so101": ("base_link", "gripper_link"),
 }
 
 _CATALOG: tuple[RobotInfo, ...] = (
@@ -82,6 +86,8 @@ _CATALOG: tuple[RobotInfo, ...] = (
     RobotInfo("double_pendulum_simple", 2),
     RobotInfo("double_pendulum_continuous", 2, continuous=2),
     RobotInfo("finger_edu", 3),
+    RobotInfo("so100", 5, DEFAULT_CHAINS["so100"]),
+    RobotInfo("so101", 5, DEFAULT_CHAINS["so101"]),
     RobotInfo("ur3", 6),
     RobotInfo("ur3_limited", 6),
     RobotInfo("ur3_gripper", 6),
@@ -93,6 +99,8 @@ _CATALOG: tuple[RobotInfo, ...] = (
     RobotInfo("kinova", 6, continuous=3),
     RobotInfo("bravo7_no_ee", 6, continuous=3),
     RobotInfo("bravo7_gripper", 6, DEFAULT_CHAINS["bravo7_gripper"], continuous=3),
+    RobotInfo("anymal_kinova", 6, DEFAULT_CHAINS["anymal_kinova"]),
+    RobotInfo("b1_z1", 6, DEFAULT_CHAINS["b1_z1"]),
     RobotInfo("panda", 7),
     RobotInfo("panda_collision", 7),
     RobotInfo("xarm7", 7),
@@ -100,16 +108,9 @@ _CATALOG: tuple[RobotInfo, ...] = (
     RobotInfo("talos_arm", 7),
     RobotInfo("talos", 7, DEFAULT_CHAINS["talos"]),
     RobotInfo("g1", 7, DEFAULT_CHAINS["g1"]),
-    RobotInfo("anymal_kinova", 6, DEFAULT_CHAINS["anymal_kinova"]),
-    RobotInfo("b1_z1", 6, DEFAULT_CHAINS["b1_z1"]),
     RobotInfo("pr2", 7, DEFAULT_CHAINS["pr2"], continuous=2),
     RobotInfo("tiago", 7, DEFAULT_CHAINS["tiago"]),
-    RobotInfo(
-        "baxter",
-        7,
-        DEFAULT_CHAINS["baxter"],
-        locked_joints=("l_gripper_r_finger_joint", "r_gripper_r_finger_joint"),
-    ),
+    RobotInfo("baxter", 7, DEFAULT_CHAINS["baxter"]),
 )
 
 
@@ -124,11 +125,12 @@ def list_robots() -> tuple[RobotInfo, ...]:
     Returns
     -------
     tuple of RobotInfo
-        In order of ``n``; ``info.load()`` loads one (with its chain).
+        In order of ``n``, those of one ``n`` by family (an arm loaded as it is before the
+        arms cut out of bigger robots); ``info.load()`` loads one (with its chain).
 
     Examples
     --------
-    >>> [r.name for r in list_robots() if r.needs_chain][:2]
-    ['bravo7_gripper', 'talos']
+    >>> [r.name for r in list_robots() if r.needs_chain][:3]
+    ['so100', 'so101', 'bravo7_gripper']
     """
     return _CATALOG
