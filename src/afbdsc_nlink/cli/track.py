@@ -13,7 +13,7 @@ import warnings
 from pathlib import Path
 from typing import Any
 
-from ..errors import DivergenceError, InvalidInputError, TorqueLimitWarning
+from ..errors import DivergenceError, InvalidInputError, MimicJointWarning, TorqueLimitWarning
 from .outputs import MANIFEST, RunFolder, atomic_file, check_file_target, check_log_fits
 
 #: The controllers' names (``control.CONTROLLERS``; a test checks they agree), here so that
@@ -112,7 +112,8 @@ def add_parser(sub: Any) -> None:
         "--payload",
         type=float,
         default=None,
-        help="plant carries a point mass [kg] at the last joint",
+        help="plant carries a point mass [kg] at the flange (the --chain tip, else the last "
+        "joint's frame)",
     )
     p.add_argument(
         "--disturbance",
@@ -399,7 +400,10 @@ def _track_all(
     from ..tracking import default_reference, track
     from ..views.plots import plot_errors, plot_tracking
 
-    robot = load_robot(args.robot, **_load_options(args))
+    with warnings.catch_warnings():
+        # The mimic joints locked are in the robot's notes, printed once below.
+        warnings.simplefilter("ignore", MimicJointWarning)
+        robot = load_robot(args.robot, **_load_options(args))
     for note in robot.notes:
         print(f"afbdsc-nlink track: note: robot {robot.name}: {note}", file=sys.stderr)
     ref = default_reference(robot, args.amplitude, args.frequency)

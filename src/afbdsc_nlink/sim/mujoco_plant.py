@@ -170,6 +170,23 @@ def _bake_locked_base(robot: Robot, joint: ET.Element, urdf: object) -> None:
     _bake_locked(joint, 0.0, urdf)
 
 
+def _drop_zero_limits(joint: ET.Element) -> None:
+    """Remove ``lower``/``upper`` of a ``<limit>`` that is 0..0, read as no position limit.
+
+    MuJoCo ignores such a limit as we do (:attr:`Robot.lower`), but prints a warning on
+    every compile; a ``<limit>`` without them is unlimited for both, silently.
+    """
+    for limit in joint.findall("limit"):
+        try:
+            lower = float(limit.get("lower", "0"))
+            upper = float(limit.get("upper", "0"))
+        except ValueError:  # pragma: no cover - refused by the URDF parser at load
+            continue
+        if lower == 0.0 == upper:
+            limit.attrib.pop("lower", None)
+            limit.attrib.pop("upper", None)
+
+
 def _resolve_meshes(root: ET.Element, package_dirs: list[str], base: Path) -> None:
     """Turn ``package://`` and relative mesh file names into absolute paths MuJoCo can open."""
     for mesh in root.iter("mesh"):
@@ -193,7 +210,9 @@ def mujoco_urdf(robot: Robot, *, keep_geometry: bool = False, bound_inertia: boo
 
     The robot's URDF with every ``<visual>`` (and, unless ``keep_geometry``, ``<collision>``)
     removed, each locked joint made ``fixed`` at its locked position (its rotation or
-    translation baked into the origin: Pinocchio's reduced model), and the compiler settings
+    translation baked into the origin: Pinocchio's reduced model), a ``<limit>`` 0..0 without
+    its ``lower``/``upper`` (no position limit, as :attr:`Robot.lower` reads it, without
+    MuJoCo's warning at every compile), and the compiler settings
     ``discardvisual``, ``fusestatic``, ``balanceinertia="false"`` and
     ``inertiafromgeom="false"`` (the inertias exactly as the URDF writes them).
 
@@ -261,6 +280,8 @@ def mujoco_urdf(robot: Robot, *, keep_geometry: bool = False, bound_inertia: boo
                 f"URDF {urdf}: joint {jname!r} mimics another joint; mimic joints are not "
                 "supported (lock it)"
             )
+        else:
+            _drop_zero_limits(joint)
     for element in root.findall("mujoco"):
         root.remove(element)
     if keep_geometry:

@@ -21,10 +21,13 @@ import math
 import os
 import sys
 import time
+import warnings
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from ...errors import InvalidInputError
+import numpy as np
+
+from ...errors import InvalidInputError, MimicJointWarning, RobotLoadError
 from ._imports import import_meshcat
 from .html import SceneRecorder
 from .scene import build_scene, check_result, frames, legend
@@ -181,8 +184,21 @@ def _robot_of(result: Any) -> Robot:
             "animate needs robot=...: result.info has no 'robot' name to load it from"
         )
     try:
-        return load_robot(name)
-    except InvalidInputError as exc:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", MimicJointWarning)  # said when the run loaded it
+            robot = load_robot(name)
+    except (InvalidInputError, RobotLoadError) as exc:
         raise InvalidInputError(
-            f"animate could not load robot {name!r} named in result.info ({exc}); pass robot="
+            f"animate could not load robot {name!r} named in result.info ({exc}); pass "
+            "robot= (the Robot the run was on)"
         ) from exc
+    q = np.asarray(getattr(result, "q", None), dtype=float)
+    if q.ndim == 2 and q.shape[1] != robot.n:
+        # result.info names the robot, not its chain, flange or locked joints.
+        raise InvalidInputError(
+            f"animate: result.q has {q.shape[1]} joints but load_robot({name!r}) (the name in "
+            f"result.info) has {robot.n}; the run was on an arm cut out with chain= or with "
+            "joints locked, which result.info does not record: pass robot= (the Robot the run "
+            "was on)"
+        )
+    return robot
