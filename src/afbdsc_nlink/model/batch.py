@@ -52,6 +52,7 @@ class BatchDynamics:
         weightless = pin.Model(model)
         weightless.gravity.linear = np.zeros(3)
         self._pool0 = pin.ModelPool(weightless, self.threads)  # M0 a = rnea(q, 0, a) without g
+        self._zero_cache: dict[tuple[int, ...], np.ndarray] = {}
 
     def __getstate__(self) -> dict[str, Any]:
         return {"robot": self.robot, "threads": self.threads}
@@ -71,16 +72,25 @@ class BatchDynamics:
         pin.rneaInParallel(self.threads, self._pool, self._q(q), dq.T, ddq.T, out.T)
         return out
 
+    def _zeros(self, shape: tuple[int, ...]) -> np.ndarray:
+        """A read-only array of zeros of ``shape``, made once per shape."""
+        zero = self._zero_cache.get(shape)
+        if zero is None:
+            zero = np.zeros(shape)
+            zero.setflags(write=False)
+            self._zero_cache[shape] = zero
+        return zero
+
     def gravity_torque(self, q: np.ndarray) -> np.ndarray:
         """``G0(q) = h0(q, 0)``, ``(B, n)`` [N·m]."""
-        zero = np.zeros(q.shape)
+        zero = self._zeros(q.shape)
         out = np.empty(q.shape)
         pin.rneaInParallel(self.threads, self._pool, self._q(q), zero.T, zero.T, out.T)
         return out
 
     def mass_times(self, q: np.ndarray, a: np.ndarray) -> np.ndarray:
         """``M0(q) a`` (RNEA at zero velocity and gravity), ``(B, n)``."""
-        zero = np.zeros(q.shape)
+        zero = self._zeros(q.shape)
         out = np.empty(q.shape)
         pin.rneaInParallel(self.threads, self._pool0, self._q(q), zero.T, a.T, out.T)
         return out
