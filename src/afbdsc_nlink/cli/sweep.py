@@ -78,7 +78,7 @@ def add_parser(sub: Any) -> None:
         help="a Dask scheduler (tcp://HOST:8786): batches run as tasks on its workers",
     )
     p.add_argument("--workers", type=int, default=None, help="local worker processes")
-    p.add_argument("--batch-size", type=int, default=64, help="runs stepped together (64)")
+    p.add_argument("--batch-size", type=int, default=128, help="runs stepped together (128)")
     p.add_argument(
         "--store", type=Path, default=None, help="folder of finished batches: a rerun resumes"
     )

@@ -37,10 +37,10 @@ from .uncertainty import FIELDS, Uncertainty
 
 __all__ = ["sweep"]
 
-#: Runs per batch by default: large enough that the per-sample Python overhead is shared,
-#: small enough that a batch's arrays stay in cache (measured: the law costs least per run
-#: at B = 64–128 on this machine's kind).
-BATCH_SIZE = 64
+#: Runs per batch by default. Measured on Panda, AFBDSC, a payload on every plant, 256 runs
+#: on 2 worker processes: 73k run-steps/s with 64, 84k with 128 (the per-sample Python
+#: overhead is shared by more runs; beyond 128 the law's arrays leave the cache).
+BATCH_SIZE = 128
 
 _STORE_FILE = "study.json"
 
