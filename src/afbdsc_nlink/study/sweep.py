@@ -39,7 +39,7 @@ __all__ = ["sweep"]
 
 #: Runs per batch by default. Measured on Panda, AFBDSC, a payload on every plant, 256 runs
 #: on 2 worker processes: 73k run-steps/s with 64, 84k with 128 (the per-sample Python
-#: overhead is shared by more runs; beyond 128 the law's arrays leave the cache).
+#: overhead is shared by more runs, and such a study still gives both workers a batch).
 BATCH_SIZE = 128
 
 _STORE_FILE = "study.json"
