@@ -378,3 +378,4 @@ def test_a_curve_where_every_run_diverged_is_drawn(tmp_path):
     path = plot_robustness_curve(study, tmp_path / "c.png", bins=2)
     assert path.read_bytes()[:4] == b"\x89PNG"
     assert np.isinf(study.summary()["worst"]["afbdsc"])
+    assert np.isnan(study.summary()["over_effort"]["afbdsc"])  # no effort limits known

@@ -24,6 +24,7 @@ def test_sweep_writes_table_summary_and_figures(tmp_path, capsys):
         assert (out / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     printed = capsys.readouterr().out
     assert "| afbdsc |" in printed and "within 0.05 rad" in printed
+    assert "| 0.0 % |" in printed  # within the two-link URDF's 200 and 100 N·m
 
 
 @pytest.mark.parametrize(

@@ -176,6 +176,10 @@ def _plain(value: Any) -> Any:
         return value
 
 
+def _percent(value: float) -> str:
+    return "n/a" if math.isnan(value) else f"{100 * value:.1f} %"
+
+
 def _markdown(study: Any, summary: Any, tolerance: float) -> str:
     info = study.info
     head = (
@@ -190,7 +194,7 @@ def _markdown(study: Any, summary: Any, tolerance: float) -> str:
     )
     lines = [
         f"| {c} | {r['median']:.3g} | {r['p95']:.3g} | {r['worst']:.3g} | "
-        f"{100 * r['within_tolerance']:.1f} % | {100 * r['over_effort']:.1f} % | "
+        f"{100 * r['within_tolerance']:.1f} % | {_percent(r['over_effort'])} | "
         f"{int(r['diverged'])} |"
         for c, r in summary.iterrows()
     ]

@@ -145,10 +145,13 @@ class Study:
 
 
 def _over_effort(group: Any) -> float:
-    """The fraction of a controller's runs with ``effort_ratio > 1`` (NaN: no such column)."""
+    """The fraction of a controller's runs with ``effort_ratio > 1`` (NaN: no effort limits)."""
     if "effort_ratio" not in group:
         return float("nan")
-    return float(np.mean(group["effort_ratio"].to_numpy(dtype=float) > 1.0))
+    ratio = group["effort_ratio"].to_numpy(dtype=float)
+    if np.all(np.isnan(ratio)):  # the URDF gives no effort limit
+        return float("nan")
+    return float(np.mean(ratio > 1.0))
 
 
 def write_parquet_atomic(table: Any, path: Path, pq: Any) -> None:
