@@ -2,17 +2,19 @@
 
 :func:`batched` turns a controller object (built by
 :func:`~afbdsc_nlink.control.make_controller` exactly as for one run) into a
-:class:`BatchController` of the same law and parameters: the AFBDSC and BAFC call the array
-functions of :mod:`~afbdsc_nlink.control.law` with a batch axis, the baselines their own
-formula; the nominal dynamics come from a batched model (``M0 q̈ + h0`` for ``B`` states, e.g.
+:class:`BatchController` of the same law and parameters. The AFBDSC, BAFC and computed torque
+run their own ``torque`` on ``(B, n)`` arrays (the law's functions of
+:mod:`~afbdsc_nlink.control.law` have a batch axis); PD + gravity scales its gains per run.
+The nominal dynamics come from a batched model (``M0 q̈ + h0`` for ``B`` states, e.g.
 :class:`~afbdsc_nlink.model.batch.BatchDynamics`). Every run of a batch sees the same
 reference and starts at the same time; a run that diverges is dropped with :meth:`keep`.
 """
 
 from __future__ import annotations
 
+import copy
 from abc import ABC, abstractmethod
-from typing import Protocol
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -20,7 +22,7 @@ from ..errors import InvalidInputError
 from .afbdsc import AFBDSC
 from .base import Controller
 from .baselines import ComputedTorque, PDGravity
-from .law import LawParameters, LawState, advance, control
+from .law import LawState
 
 __all__ = ["BatchController", "BatchModel", "batched"]
 
@@ -70,20 +72,35 @@ class BatchController(ABC):
     _batch: int = 0
 
 
+def _on_batches(controller: Controller, model: BatchModel) -> Any:
+    """A shallow copy of ``controller`` whose nominal model is the batched one.
+
+    Its own ``torque`` then runs on ``(B, n)`` arrays: the same code, the same law, as one run
+    (the AFBDSC's equations and the computed torque are array functions of the state).
+    """
+    single = copy.copy(controller)
+    single.model = model  # type: ignore[attr-defined, assignment]
+    return single
+
+
 class _BatchLaw(BatchController):
-    """AFBDSC / BAFC: :func:`~afbdsc_nlink.control.law.control` and ``advance`` on ``(B, n)``."""
+    """AFBDSC / BAFC: the controller's own ``torque`` with a ``(B, ...)`` law state."""
 
     def __init__(self, controller: AFBDSC, model: BatchModel) -> None:
         self.name = controller.name
         self.n = controller.n
         self.dt = controller.dt
-        self.params: LawParameters = controller.params
-        self.model = model
-        self.state = LawState.zeros(self.params, (0,))
+        self._law: AFBDSC = _on_batches(controller, model)
+        self._law.state = LawState.zeros(controller.params, (0,))
+
+    @property
+    def state(self) -> LawState:
+        """The law's state of every run of the batch."""
+        return self._law.state
 
     def reset(self, batch: int) -> None:
         self._batch = batch
-        self.state = LawState.zeros(self.params, (batch,))
+        self._law.state = LawState.zeros(self._law.params, (batch,))
 
     def torque(
         self,
@@ -93,13 +110,10 @@ class _BatchLaw(BatchController):
         dq_d: np.ndarray,
         ddq_d: np.ndarray,
     ) -> np.ndarray:
-        sample = control(self.params, self.state, q, dq, q_d, dq_d, ddq_d)  # eqs. 16–25
-        tau = self.model.inverse_dynamics(q, dq, sample[0])  # eq. 3: h0 + M0 u
-        advance(self.params, self.state, sample, dq)  # eqs. 21, 26
-        return tau
+        return self._law.torque(0.0, q, dq, q_d, dq_d, ddq_d)  # eqs. 3, 16–26 (t unused)
 
     def keep(self, rows: np.ndarray) -> None:
-        st = self.state
+        st = self._law.state
         st.alpha = st.alpha[rows]
         st.dq_prev = st.dq_prev[rows]
         st.theta = np.ascontiguousarray(st.theta[rows])
@@ -108,17 +122,16 @@ class _BatchLaw(BatchController):
         self._batch = len(rows)
 
     def theta_norm(self) -> np.ndarray:
-        theta = self.state.theta.reshape(self._batch, -1)
+        theta = self._law.state.theta.reshape(self._batch, -1)
         return np.sqrt(np.einsum("ij,ij->i", theta, theta))
 
 
 class _BatchComputedTorque(BatchController):
-    """``τ = M0 (q̈_d − kd ė − kp e) + h0`` for every run."""
+    """``τ = M0 (q̈_d − kd ė − kp e) + h0`` for every run: ComputedTorque's own ``torque``."""
 
     def __init__(self, controller: ComputedTorque, model: BatchModel) -> None:
         self.name, self.n, self.dt = controller.name, controller.n, controller.dt
-        self.kp, self.kd = controller.kp, controller.kd
-        self.model = model
+        self._single: ComputedTorque = _on_batches(controller, model)
 
     def reset(self, batch: int) -> None:
         self._batch = batch
@@ -131,8 +144,7 @@ class _BatchComputedTorque(BatchController):
         dq_d: np.ndarray,
         ddq_d: np.ndarray,
     ) -> np.ndarray:
-        a = ddq_d - self.kd * (dq - dq_d) - self.kp * (q - q_d)
-        return self.model.inverse_dynamics(q, dq, a)
+        return self._single.torque(0.0, q, dq, q_d, dq_d, ddq_d)
 
     def keep(self, rows: np.ndarray) -> None:
         self._batch = len(rows)
