@@ -19,7 +19,7 @@ from typing import Any, Literal
 
 import numpy as np
 
-from ._validate import choice, integer, number
+from ._validate import choice, integer, number, vector
 from .control import CONTROLLERS, AfbdscGains, AfbdscSettings, Controller, make_controller
 from .errors import (
     AfbdscWarning,
@@ -45,7 +45,15 @@ from .sim.uncertainty import (
     model_error_parts,
 )
 
-__all__ = ["ENGINES", "ReferenceLimitWarning", "RunSpec", "build_plant", "run", "run_many"]
+__all__ = [
+    "ENGINES",
+    "ReferenceLimitWarning",
+    "RunSpec",
+    "build_plant",
+    "run",
+    "run_many",
+    "torque_limit_of",
+]
 
 #: The physics engines a run can build its plant with.
 ENGINES = ("pinocchio", "mujoco")
@@ -219,6 +227,34 @@ def _mujoco_plant(
     return MujocoPlant(model, model_error, disturbance, disturbance_level)
 
 
+def torque_limit_of(model: NominalModel, torque_limit: Any) -> np.ndarray | None:
+    """The actuator limits ``(n,)`` [N·m] that ``torque_limit`` names, or None.
+
+    ``None``: no saturation; ``"urdf"``: the model's effort limits (finite and > 0); values:
+    one per joint (or one for all), each > 0.
+    """
+    if torque_limit is None:
+        return None
+    n = model.n
+    if isinstance(torque_limit, str):
+        if torque_limit != "urdf":
+            raise InvalidInputError(
+                f"torque_limit must be limits, 'urdf' or None, got {torque_limit!r}"
+            )
+        effort = np.asarray(model.effort_limit, dtype=float)
+        if not np.all((effort > 0) & np.isfinite(effort)):
+            raise InvalidInputError(
+                f"torque_limit='urdf' needs finite effort limits > 0 in the URDF, got {effort}"
+            )
+        return effort
+    limit = vector("torque_limit", torque_limit, n)
+    if not np.all(limit > 0):
+        raise InvalidInputError(
+            f"torque_limit must be {n} values > 0 N·m, got {np.asarray(torque_limit)}"
+        )
+    return limit
+
+
 def _check_reference(model: NominalModel, ref: Reference, duration: float) -> None:
     """Refuse a reference that is not finite; warn where it leaves the joint limits."""
     times = np.linspace(0.0, duration, _LIMIT_CHECK_SAMPLES)
@@ -290,16 +326,7 @@ def run(spec: RunSpec, *, progress: Callable[[float], None] | None = None) -> Tr
             f"plant must implement the Plant protocol (n, state, reset, step), got "
             f"{type(plant).__name__}"
         )
-    limit: Any = spec.torque_limit
-    if isinstance(limit, str):
-        if limit != "urdf":
-            raise InvalidInputError(f"torque_limit must be limits, 'urdf' or None, got {limit!r}")
-        effort = np.asarray(model.effort_limit, dtype=float)
-        if not np.all((effort > 0) & np.isfinite(effort)):
-            raise InvalidInputError(
-                f"torque_limit='urdf' needs finite effort limits > 0 in the URDF, got {effort}"
-            )
-        limit = effort
+    limit = torque_limit_of(model, spec.torque_limit)
     info: dict[str, Any] = {
         "robot": model.name,
         "joint_names": list(model.joint_names),

@@ -114,6 +114,15 @@ class PDGravity(Controller):
             "omega": self.omega,
         }
 
+    def scaled_gains(self, mass_diagonal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``(Kp, Kd)``: the given gains, or ``ω² m`` and ``2 ω m`` of ``m = diag M0(q0)``.
+
+        ``mass_diagonal`` is ``(..., n)`` [kg·m²] (a batch of runs gives a batch of gains).
+        """
+        kp = self.omega**2 * mass_diagonal if self._kp_given is None else self._kp_given
+        kd = 2.0 * self.omega * mass_diagonal if self._kd_given is None else self._kd_given
+        return kp, kd
+
     def torque(
         self,
         t: float,
@@ -126,8 +135,6 @@ class PDGravity(Controller):
         """``τ = −Kp e − Kd ė + G0(q)``, ``(n,)`` [N·m]."""
         kp, kd = self.kp, self.kd
         if kp is None or kd is None:
-            m = np.diag(self.model.mass_matrix(q))
-            kp = self.kp = self.omega**2 * m if kp is None else kp
-            kd = self.kd = 2.0 * self.omega * m if kd is None else kd
+            kp, kd = self.kp, self.kd = self.scaled_gains(np.diag(self.model.mass_matrix(q)))
         g = self.model.inverse_dynamics(q, self._zeros, self._zeros)  # G0(q) = h0(q, 0)
         return g - kp * (q - q_d) - kd * (dq - dq_d)

@@ -155,17 +155,14 @@ class _BatchPDGravity(BatchController):
 
     def __init__(self, controller: PDGravity, model: BatchModel) -> None:
         self.name, self.n, self.dt = controller.name, controller.n, controller.dt
-        self.omega = controller.omega
-        self._kp_given = controller._kp_given
-        self._kd_given = controller._kd_given
-        self._nominal = controller.model
+        self._single = controller
         self.model = model
         self.kp: np.ndarray | None = None
         self.kd: np.ndarray | None = None
 
     def reset(self, batch: int) -> None:
         self._batch = batch
-        self.kp, self.kd = self._kp_given, self._kd_given
+        self.kp = self.kd = None
 
     def torque(
         self,
@@ -177,9 +174,8 @@ class _BatchPDGravity(BatchController):
     ) -> np.ndarray:
         kp, kd = self.kp, self.kd
         if kp is None or kd is None:  # as PDGravity: diag M0(q0) of each run, by CRBA
-            m = np.array([np.diag(self._nominal.mass_matrix(row)) for row in q])
-            kp = self.kp = self.omega**2 * m if kp is None else kp
-            kd = self.kd = 2.0 * self.omega * m if kd is None else kd
+            m = np.array([np.diag(self._single.model.mass_matrix(row)) for row in q])
+            kp, kd = self.kp, self.kd = self._single.scaled_gains(m)
         return self.model.gravity_torque(q) - kp * (q - q_d) - kd * (dq - dq_d)
 
     def keep(self, rows: np.ndarray) -> None:

@@ -46,10 +46,21 @@ from ..results.metrics import BatchMetricsStream
 from .reference import Reference, checked_samples
 from .simulate import BLOCK
 
-__all__ = ["BatchPlant", "BatchResult", "PlantDraw", "simulate_batch"]
+__all__ = ["DRAW_FIELDS", "BatchPlant", "BatchResult", "PlantDraw", "simulate_batch"]
 
 #: Angular frequency of the paper's disturbance ``a sin 2t`` [rad/s].
 DISTURBANCE_FREQUENCY = 2.0
+
+#: The fields of a :class:`PlantDraw`, in table order: (name, default, lower bound or None,
+#: whether the bound is strict, unit).
+DRAW_FIELDS: tuple[tuple[str, float, float | None, bool, str], ...] = (
+    ("inertia_scale", 1.0, 0.0, True, "×"),
+    ("payload", 0.0, 0.0, False, "kg"),
+    ("disturbance", 0.0, None, False, "rad/s²"),
+    ("viscous_friction", 0.0, 0.0, False, "N·m·s/rad"),
+    ("coulomb_friction", 0.0, 0.0, False, "N·m"),
+    ("q0_error", 0.0, None, False, "rad"),
+)
 
 
 @dataclass(frozen=True)
@@ -78,12 +89,8 @@ class PlantDraw:
     q0_error: float = 0.0
 
     def __post_init__(self) -> None:
-        number("inertia_scale", self.inertia_scale, minimum=0.0)
-        number("payload", self.payload, minimum=0.0, strict=False, unit="kg")
-        number("disturbance", self.disturbance)
-        number("viscous_friction", self.viscous_friction, minimum=0.0, strict=False)
-        number("coulomb_friction", self.coulomb_friction, minimum=0.0, strict=False)
-        number("q0_error", self.q0_error, unit="rad")
+        for name, _, low, strict, unit in DRAW_FIELDS:
+            number(name, getattr(self, name), minimum=low, strict=strict, unit=unit)
 
     def run_changes(self, robot: Robot, q_d0: np.ndarray) -> dict[str, Any]:
         """The :class:`~afbdsc_nlink.runs.RunSpec` fields of this plant, for ``run`` / ``track``.

@@ -24,12 +24,13 @@ from typing import Any
 
 import numpy as np
 
-from .._validate import integer, number, vector
+from .._validate import integer, number
 from .._version import __version__
 from ..control import CONTROLLERS, AfbdscGains, AfbdscSettings, make_controller
 from ..errors import InvalidInputError, TorqueLimitWarning
 from ..model import NominalModel, Robot, load_robot
 from ..results.metrics import metric_names
+from ..runs import torque_limit_of
 from ..sim.reference import as_reference, checked_samples, default_reference
 from .batches import BatchTask, run_batch
 from .study import Study, require_sweep_extra, write_parquet_atomic
@@ -154,7 +155,8 @@ def sweep(
         raise InvalidInputError(
             f"gains and settings are the AFBDSC's and BAFC's; the controllers are {names}"
         )
-    limit = _torque_limit(torque_limit, model)
+    clip = torque_limit_of(model, torque_limit)
+    limit = None if clip is None else tuple(float(v) for v in clip)
     _check_executor(executor)
     reference = default_reference(model) if q_d is None else as_reference(q_d, n)
     times = np.arange(round(periods) + 1) * period
@@ -282,24 +284,6 @@ def _options(
             )
         out[name] = dict(value)
     return out
-
-
-def _torque_limit(value: Any, model: Robot) -> tuple[float, ...] | None:
-    if value is None:
-        return None
-    if isinstance(value, str):
-        if value != "urdf":
-            raise InvalidInputError(f"torque_limit must be limits, 'urdf' or None, got {value!r}")
-        effort = np.asarray(model.effort_limit, dtype=float)
-        if not np.all((effort > 0) & np.isfinite(effort)):
-            raise InvalidInputError(
-                f"torque_limit='urdf' needs finite effort limits > 0 in the URDF, got {effort}"
-            )
-        return tuple(float(v) for v in effort)
-    limit = vector("torque_limit", value, model.n)
-    if not np.all(limit > 0):
-        raise InvalidInputError(f"torque_limit must be {model.n} values > 0 N·m, got {value!r}")
-    return tuple(float(v) for v in limit)
 
 
 def _check_executor(executor: Any) -> None:

@@ -16,19 +16,13 @@ import numpy as np
 
 from .._validate import integer
 from ..errors import InvalidInputError
-from ..sim.batch import PlantDraw
+from ..sim.batch import DRAW_FIELDS, PlantDraw
 
 __all__ = ["FIELDS", "Uncertainty"]
 
-#: The fields, in table order: (name, default, lower bound, unit).
-FIELDS: tuple[tuple[str, float, float | None, str], ...] = (
-    ("inertia_scale", 1.0, 0.0, "×"),
-    ("payload", 0.0, 0.0, "kg"),
-    ("disturbance", 0.0, None, "rad/s²"),
-    ("viscous_friction", 0.0, 0.0, "N·m·s/rad"),
-    ("coulomb_friction", 0.0, 0.0, "N·m"),
-    ("q0_error", 0.0, None, "rad"),
-)
+#: The fields, in table order: (name, default, lower bound or None, strict, unit), those of
+#: the plant a run gets (:class:`~afbdsc_nlink.sim.batch.PlantDraw`).
+FIELDS = DRAW_FIELDS
 
 Spec = float | tuple[float, float] | Sequence[float] | np.ndarray
 
@@ -71,7 +65,7 @@ class Uncertainty:
                 "Uncertainty has two friction fields, of different units: viscous_friction= "
                 f"[N·m·s/rad] and coulomb_friction= [N·m]; got friction={self.friction!r}"
             )
-        for name, _, low, unit in FIELDS:
+        for name, _, low, strict, unit in FIELDS:
             value = getattr(self, name)
             if isinstance(value, tuple):
                 if len(value) != 2:
@@ -88,8 +82,8 @@ class Uncertainty:
             else:  # explicit values: a list, an array, a pandas Series, ...
                 values = _explicit(name, value)
                 object.__setattr__(self, name, values.copy())
-            if low is not None and np.any(values < low if name != "inertia_scale" else values <= 0):
-                bound = "> 0" if name == "inertia_scale" else f">= {low:g}"
+            if low is not None and np.any(values <= low if strict else values < low):
+                bound = f"> {low:g}" if strict else f">= {low:g}"
                 raise InvalidInputError(
                     f"Uncertainty {name} must be {bound} {unit}, got {value!r}".rstrip()
                 )
