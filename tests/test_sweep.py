@@ -379,3 +379,8 @@ def test_a_curve_where_every_run_diverged_is_drawn(tmp_path):
     assert path.read_bytes()[:4] == b"\x89PNG"
     assert np.isinf(study.summary()["worst"]["afbdsc"])
     assert np.isnan(study.summary()["over_effort"]["afbdsc"])  # no effort limits known
+
+
+def test_the_batch_size_does_not_change_the_bits(small_study):
+    other = sweep("panda", None, workers=1, **{**SMALL, "batch_size": 6})
+    _same(small_study.table, other.table)
