@@ -21,7 +21,7 @@ import time
 import warnings
 
 import afbdsc_nlink as A
-from afbdsc_nlink.sim.batch import simulate_batch
+from afbdsc_nlink.study.batches import simulate_draws
 
 ROBOT = "panda"
 UNCERTAINTY = {"inertia_scale": (0.8, 1.5), "payload": (0.0, 3.0), "disturbance": (0.0, 1.0)}
@@ -56,17 +56,16 @@ def run(quick: bool = False) -> list[dict]:
     for size in sizes:
         ctrl = A.make_controller("afbdsc", robot)
         started = time.perf_counter()
-        simulate_batch(robot, ctrl, ref, duration, draws[:size])
+        simulate_draws(robot, ctrl, ref, duration, draws[:size])
         wall = time.perf_counter() - started
         rows.append({"case": f"batch {size}, 1 process", "runs": size,
                      "run_steps_per_s": size * steps / wall, "wall_s": wall})  # fmt: skip
 
-    q_d0 = ref(0.0).q
     started = time.perf_counter()
     for draw in draws[:single]:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", A.TorqueLimitWarning)
-            A.track(robot, ref, duration, **draw.run_changes(robot, q_d0))
+            A.track(robot, ref, duration, uncertainty=A.Uncertainty(**vars(draw)))
     wall = time.perf_counter() - started
     rows.append({"case": "one by one, track()", "runs": single,
                  "run_steps_per_s": single * steps / wall, "wall_s": wall})  # fmt: skip

@@ -71,7 +71,7 @@ def test_the_disturbance_is_held_over_the_step(ur5):
     class HeldPlant(A.UncertainPlant):
         def step(self, t, tau, dt):
             f = self.nominal.mass_matrix(self.state[: self.n]) @ sine(t)
-            self._x = self._integrator.step(self._free, t, self._x, dt, tau + f)
+            super().step(t, tau + f, dt)  # a plant without disturbance: f held over the step
 
     ref = A.default_reference(ur5)
     mj = A.track(ur5, ref, 1.0, controller="computed_torque", disturbance=0.5, engine="mujoco")

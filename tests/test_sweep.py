@@ -16,22 +16,14 @@ import pytest
 import afbdsc_nlink as A
 from afbdsc_nlink.errors import InvalidInputError
 from afbdsc_nlink.results.metrics import metric_names
-from afbdsc_nlink.sim.batch import PlantDraw, simulate_batch
 from afbdsc_nlink.sim.reference import default_reference
+from afbdsc_nlink.sim.uncertainty import PlantDraw
 from afbdsc_nlink.study import Study, Uncertainty, sweep
+from afbdsc_nlink.study.batches import simulate_draws
 
 #: Panda's default reference asks more than its 87 N·m on some sampled plants; that warning
 #: has its own test (test_over_effort_is_one_warning_for_the_study).
 pytestmark = pytest.mark.filterwarnings("ignore::afbdsc_nlink.errors.TorqueLimitWarning")
-
-#: Batched and one-by-one runs take different rounding paths (Pinocchio's batched ABA is not
-#: the single-state one, a few ulps apart). With a smooth robust term and q̈_d for φ̂² the
-#: loop does not amplify that (measured: ≤ 6e-12 relative on Panda over 1.5 s), so 1e-9.
-#: With sgn(s) or the finite-difference q̈ it does: a 1e-15 change of q0 moves max |e| by
-#: about 1 % on Panda (docs/robustness.md), so the equivalence is only defined here.
-EQUIVALENCE_RTOL = 1e-9
-
-SMOOTH = A.AfbdscSettings(robust="tanh", acceleration="reference")
 
 DRAWS = [
     PlantDraw(),
@@ -47,24 +39,39 @@ def panda():
     return A.load_robot("panda")
 
 
-def _relative(a, b):
-    a, b = np.asarray(a, float), np.asarray(b, float)
-    return float(np.max(np.abs(a - b) / np.maximum(np.abs(a), 1e-300)))
+def _one(robot, ref, duration, draw, **kw):
+    """``track`` of one draw: the same plant as the batch's row."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", A.TorqueLimitWarning)
+        return A.track(robot, ref, duration, uncertainty=Uncertainty(**vars(draw)), **kw)
+
+
+def _assert_row(one, batch, i):
+    """A run of a batch is the same bits as the run alone: every metric of it."""
+    for key, value in one.summary.items():
+        assert np.array_equal(np.asarray(value), batch.metrics[key][i], equal_nan=True), (i, key)
 
 
 @pytest.mark.parametrize("name", ["afbdsc", "bafc", "computed_torque", "pd_gravity"])
-def test_each_batched_run_equals_track(panda, name):
+def test_each_batched_run_is_track_to_the_last_bit(panda, name):
+    # The default settings (sgn(s), finite-difference q̈), where the loop amplifies any
+    # last-bit difference: equal metrics here mean equal arithmetic all along.
     ref = default_reference(panda)
-    kw = {"settings": SMOOTH} if name in ("afbdsc", "bafc") else {}
-    ctrl = A.make_controller(name, panda, **kw)
-    batch = simulate_batch(panda, ctrl, ref, 1.5, DRAWS)
+    batch = simulate_draws(panda, A.make_controller(name, panda), ref, 1.5, DRAWS)
     for i, draw in enumerate(DRAWS):
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", A.TorqueLimitWarning)
-            one = A.track(panda, ref, 1.5, controller=name, **kw,
-                          **draw.run_changes(panda, ref(0.0).q))  # fmt: skip
-        for key, value in one.summary.items():
-            assert _relative(value, batch.metrics[key][i]) < EQUIVALENCE_RTOL, (i, key)
+        _assert_row(_one(panda, ref, 1.5, draw, controller=name), batch, i)
+
+
+def test_a_batch_row_logs_the_trajectory_of_track(two_link):
+    ref = default_reference(two_link)
+    draws = [PlantDraw(1.2, 0.5, 0.4), PlantDraw(0.9, 0.0, 0.0, 0.1, 0.05, 0.01)]
+    ctrl = A.make_controller("afbdsc", two_link)  # coupled networks (n = 2)
+    batch = simulate_draws(two_link, ctrl, ref, 1.2, draws, log_every=1)
+    for i, draw in enumerate(draws):
+        one = _one(two_link, ref, 1.2, draw)
+        assert np.array_equal(one.q, batch.log.q[:, i]) and np.array_equal(
+            one.tau, batch.log.tau[:, i]
+        )
 
 
 def test_friction_slows_a_free_joint():
@@ -84,15 +91,16 @@ def test_a_diverging_run_is_masked_and_the_others_go_on(panda):
     ref = default_reference(panda)
     draws = [PlantDraw(), PlantDraw(disturbance=1e9), PlantDraw(1.2)]
     ctrl = A.make_controller("computed_torque", panda)
-    batch = simulate_batch(panda, ctrl, ref, 1.2, draws)
+    batch = simulate_draws(panda, ctrl, ref, 1.2, draws)
     assert np.isnan(batch.diverged_at[[0, 2]]).all()
     assert 0.0 < batch.diverged_at[1] < 1.2
-    emax = metric_names()[1]
     for i in (0, 2):
-        one = A.track(panda, ref, 1.2, controller="computed_torque",
-                      **draws[i].run_changes(panda, ref(0.0).q))  # fmt: skip
-        assert _relative(one.summary[emax], batch.metrics[emax][i]) < EQUIVALENCE_RTOL
+        _assert_row(_one(panda, ref, 1.2, draws[i], controller="computed_torque"), batch, i)
     assert np.isfinite(batch.metrics["max_abs_tau"][1]).all()  # its samples before it diverged
+    with pytest.raises(A.DivergenceError) as err:
+        _one(panda, ref, 1.2, draws[1], controller="computed_torque")
+    assert err.value.time == batch.diverged_at[1]
+    _assert_row(err.value.result, batch, 1)  # the partial metrics too
 
 
 def test_dropping_a_run_keeps_the_others_own_payload_models(panda):
@@ -100,13 +108,10 @@ def test_dropping_a_run_keeps_the_others_own_payload_models(panda):
     draws = [PlantDraw(payload=1.0), PlantDraw(payload=2.0, disturbance=1e9),
              PlantDraw(1.2), PlantDraw(0.9, payload=0.5, disturbance=0.3)]  # fmt: skip
     ctrl = A.make_controller("computed_torque", panda)
-    batch = simulate_batch(panda, ctrl, ref, 1.2, draws)
+    batch = simulate_draws(panda, ctrl, ref, 1.2, draws)
     assert np.isfinite(batch.diverged_at[1]) and np.isnan(batch.diverged_at[[0, 2, 3]]).all()
-    emax = metric_names()[1]
     for i in (0, 2, 3):
-        one = A.track(panda, ref, 1.2, controller="computed_torque",
-                      **draws[i].run_changes(panda, ref(0.0).q))  # fmt: skip
-        assert _relative(one.summary[emax], batch.metrics[emax][i]) < EQUIVALENCE_RTOL
+        _assert_row(_one(panda, ref, 1.2, draws[i], controller="computed_torque"), batch, i)
 
 
 def test_uncertainty_sampling_is_seeded_and_per_field():
@@ -294,13 +299,10 @@ def test_without_the_extra_the_error_names_it(monkeypatch):
 def test_torque_limit_clips_as_track_does(panda):
     ref = default_reference(panda)
     limit = 0.5 * np.asarray(panda.effort_limit)
-    ctrl = A.make_controller("computed_torque", panda)
-    batch = simulate_batch(panda, ctrl, ref, 1.2, DRAWS[:3], torque_limit=limit)
+    ctrl = A.make_controller("afbdsc", panda)
+    batch = simulate_draws(panda, ctrl, ref, 1.2, DRAWS[:3], torque_limit=limit)
     for i, draw in enumerate(DRAWS[:3]):
-        one = A.track(panda, ref, 1.2, controller="computed_torque", torque_limit=limit,
-                      **draw.run_changes(panda, ref(0.0).q))  # fmt: skip
-        for key in ("saturated_fraction", "max_abs_tau", metric_names()[1]):
-            assert _relative(one.summary[key], batch.metrics[key][i]) < EQUIVALENCE_RTOL, key
+        _assert_row(_one(panda, ref, 1.2, draw, torque_limit=limit), batch, i)
     assert np.all(batch.metrics["max_abs_tau"] <= limit)
 
 

@@ -21,28 +21,31 @@ import numpy as np
 
 from ._validate import choice, integer, number, vector
 from .control import CONTROLLERS, AfbdscGains, AfbdscSettings, Controller, make_controller
+from .control.spec import ControllerSpec, as_spec
 from .errors import (
     AfbdscWarning,
     DivergenceError,
     InvalidInputError,
     TorqueLimitWarning,
 )
-from .model import NominalModel, Robot, load_robot
+from .model import NominalModel, Payload, Robot, load_robot
 from .results import TrackingResult
 from .sim import (
+    BatchPlant,
     Plant,
     Reference,
-    UncertainPlant,
     as_reference,
+    plant_of,
     simulate,
 )
 from .sim.reference import checked_samples, default_reference
+from .sim.timing import Timing
 from .sim.uncertainty import (
     DisturbanceSpec,
     Friction,
     ModelError,
-    disturbance_function,
-    model_error_parts,
+    PlantDraw,
+    Uncertainty,
 )
 
 __all__ = [
@@ -50,6 +53,7 @@ __all__ = [
     "ReferenceLimitWarning",
     "RunSpec",
     "build_plant",
+    "mujoco_plant",
     "run",
     "run_many",
     "torque_limit_of",
@@ -81,17 +85,24 @@ class RunSpec:
         pickles anywhere.
     duration : float
         Horizon [s]; a whole number of control periods.
-    controller : str or Controller
-        A name of :data:`~afbdsc_nlink.control.CONTROLLERS`, or a controller object.
+    controller : str, ControllerSpec or Controller
+        A name of :data:`~afbdsc_nlink.control.CONTROLLERS`, a
+        :class:`~afbdsc_nlink.control.spec.ControllerSpec` (the name with its gains, settings
+        and options), or a controller object.
     gains, settings : AfbdscGains, AfbdscSettings, optional
-        For ``afbdsc`` and ``bafc``.
+        Shorthands of a name's spec: for ``afbdsc`` and ``bafc``.
     controller_options : mapping
-        Keyword options of the other controllers (``kp``, ``kd``).
+        Shorthand of a name's spec: the other controllers' options (``kp``, ``kd``).
     model_error : float, (δM, δh) or NominalModel, optional
         ``ΔM = δM M0``, ``Δh = δh h0``, or the true model.
     disturbance : float or callable, optional
         ``d(t)``; a number is the amplitude of the paper's ``sin 2t`` on every joint.
     disturbance_level : {"acceleration", "torque"}
+    uncertainty : Uncertainty, optional
+        The plant in the fields a study samples, each a constant
+        (``Uncertainty(inertia_scale=1.3, payload=2.0, disturbance=0.5, ...)``): the same plant
+        as a row of ``sweep`` with those fields, to the last bit. ``model_error``,
+        ``disturbance`` and ``friction`` are shorthands beside it (one of each kind).
     friction : Friction or (viscous, coulomb), optional
         Joint friction of the plant, ``−b q̇ − f_c sgn(q̇)`` [N·m·s/rad, N·m]; the nominal
         model lacks it.
@@ -102,6 +113,10 @@ class RunSpec:
         ``pinocchio`` (:class:`~afbdsc_nlink.sim.UncertainPlant`, our RK4) or ``mujoco``
         (:class:`~afbdsc_nlink.sim.mujoco_plant.MujocoPlant`, the ``mujoco`` extra: MuJoCo's
         RK4 on a model compiled from the same URDF; needs a Robot, and ``δM = δh``).
+    timing : Timing, optional
+        The control period, plant step, metrics window and log
+        (:class:`~afbdsc_nlink.sim.timing.Timing`); ``dt``, ``plant_dt``, ``t_settle`` and
+        ``log_every`` are its shorthands.
     dt, plant_dt : float
         Control period and plant step [s] (default ``dt = 1 ms``, ``plant_dt = dt``).
     q0, dq0 : (n,), optional
@@ -122,7 +137,7 @@ class RunSpec:
     robot: str | os.PathLike[str] | NominalModel
     reference: Any = None
     duration: float = 10.0
-    controller: str | Controller = "afbdsc"
+    controller: str | ControllerSpec | Controller = "afbdsc"
     gains: AfbdscGains | None = None
     settings: AfbdscSettings | None = None
     controller_options: Mapping[str, Any] = field(default_factory=dict)
@@ -131,6 +146,7 @@ class RunSpec:
     disturbance_level: Literal["acceleration", "torque"] = "acceleration"
     friction: Friction | tuple[float, float] | None = None
     plant: Plant | None = None
+    uncertainty: Uncertainty | None = None
     dt: float | None = None
     plant_dt: float | None = None
     q0: Sequence[float] | np.ndarray | None = None
@@ -142,9 +158,38 @@ class RunSpec:
     label: str = ""
     info: Mapping[str, Any] = field(default_factory=dict)
     engine: Literal["pinocchio", "mujoco"] = "pinocchio"
+    timing: Timing | None = None
 
     def __post_init__(self) -> None:
         number("duration", self.duration, minimum=0.0, unit="s")
+        if self.timing is not None:
+            if not isinstance(self.timing, Timing):
+                raise InvalidInputError(
+                    f"timing must be a Timing(...), got {type(self.timing).__name__}"
+                )
+            if (
+                self.dt is not None
+                or self.plant_dt is not None
+                or self.log_every != 1
+                or self.t_settle != 1.0
+            ):
+                raise InvalidInputError(
+                    "Give either timing= or its shorthands dt, plant_dt, t_settle, log_every, "
+                    "not both"
+                )
+            timing = self.timing
+            object.__setattr__(self, "dt", timing.dt)
+            object.__setattr__(self, "plant_dt", timing.plant_dt)
+            object.__setattr__(self, "t_settle", timing.t_settle)
+            object.__setattr__(
+                self, "log_every", 1 if timing.log_every is None else timing.log_every
+            )
+        if isinstance(self.controller, ControllerSpec):
+            spec = as_spec(self.controller, self.gains, self.settings, self.controller_options)
+            object.__setattr__(self, "controller", spec.name)
+            object.__setattr__(self, "gains", spec.gains)
+            object.__setattr__(self, "settings", spec.settings)
+            object.__setattr__(self, "controller_options", spec.options)
         if self.dt is not None:
             number("control period dt", self.dt, minimum=0.0, unit="s")
         integer("log_every", self.log_every, minimum=1)
@@ -155,21 +200,30 @@ class RunSpec:
             integer("seed", self.seed)
         if not isinstance(self.controller, str | Controller):
             raise InvalidInputError(
-                f"controller must be a name {list(CONTROLLERS)} or a Controller, got "
+                f"controller must be a name {list(CONTROLLERS)}, a ControllerSpec or a "
+                "Controller, got "
                 f"{type(self.controller).__name__}"
             )
         if isinstance(self.controller, str) and self.controller not in CONTROLLERS:
             raise InvalidInputError(
                 f"Unknown controller {self.controller!r}; choose one of {list(CONTROLLERS)}"
             )
+        if self.uncertainty is not None:
+            if not isinstance(self.uncertainty, Uncertainty):
+                raise InvalidInputError(
+                    "uncertainty must be an Uncertainty(...) of constants, got "
+                    f"{type(self.uncertainty).__name__}"
+                )
+            self.uncertainty.draw()  # constants only: one plant
         if self.plant is not None and (
             self.model_error is not None
             or self.disturbance is not None
             or self.friction is not None
+            or self.uncertainty is not None
         ):
             raise InvalidInputError(
-                "Give either plant= or model_error/disturbance/friction (which build the "
-                "plant), not both"
+                "Give either plant= or model_error/disturbance/friction/uncertainty (which "
+                "build the plant), not both"
             )
         if self.friction is not None and self.engine == "mujoco":
             raise InvalidInputError(
@@ -194,29 +248,26 @@ def build_plant(
     disturbance: DisturbanceSpec,
     disturbance_level: Literal["acceleration", "torque"] = "acceleration",
     friction: Friction | tuple[float, float] | None = None,
-) -> UncertainPlant:
-    """The uncertain plant that ``model_error``, ``disturbance`` and ``friction`` describe."""
-    dist = disturbance_function(disturbance, model.n)
-    error = model_error_parts(model_error)
-    common: dict[str, Any] = {
-        "disturbance": dist,
-        "disturbance_level": disturbance_level,
-        "friction": friction,
-    }
-    if error is None:
-        return UncertainPlant(model, **common)
-    if isinstance(error, tuple):
-        return UncertainPlant(model, *error, **common)
-    return UncertainPlant(model, true_model=error, **common)
+    uncertainty: Uncertainty | None = None,
+) -> BatchPlant:
+    """Our plant of one arm that the uncertainty and the shorthands describe."""
+    draw = None if uncertainty is None else uncertainty.draw()
+    return plant_of(model, model_error, disturbance, disturbance_level, friction, draw)
 
 
-def _mujoco_plant(
+def mujoco_plant(
     model: NominalModel,
-    model_error: ModelError,
-    disturbance: DisturbanceSpec,
-    disturbance_level: Literal["acceleration", "torque"],
+    model_error: ModelError = None,
+    disturbance: DisturbanceSpec = None,
+    disturbance_level: Literal["acceleration", "torque"] = "acceleration",
+    draw: PlantDraw | None = None,
 ) -> Plant:
-    """The MuJoCo plant of a run, its module (and MuJoCo) imported only now."""
+    """The MuJoCo plant of a run (the ``mujoco`` engine), its module imported only now.
+
+    A :class:`~afbdsc_nlink.sim.uncertainty.PlantDraw` becomes the same arm compiled by
+    MuJoCo: its inertia scale and payload a perturbed copy of the robot, its amplitude the
+    paper's ``a sin 2t``. MuJoCo's plant has no friction model of ours (refused).
+    """
     from .sim.mujoco_plant import MujocoPlant  # MissingExtraError without the mujoco extra
 
     if not isinstance(model, Robot):
@@ -224,7 +275,45 @@ def _mujoco_plant(
             "engine='mujoco' compiles MuJoCo's model from the robot's URDF: it needs a Robot "
             f"(load_robot), got {type(model).__name__}; use engine='pinocchio' for this model"
         )
+    if draw is not None:
+        if draw.viscous_friction or draw.coulomb_friction:
+            raise InvalidInputError(
+                "friction is modelled by the pinocchio engine's plant only; use "
+                "engine='pinocchio' (MuJoCo's own dof_damping/frictionloss are not mapped)"
+            )
+        c, m = draw.inertia_scale, draw.payload
+        if (c != 1.0 or m != 0.0) and model_error is not None:
+            raise InvalidInputError(
+                "Give either model_error or the uncertainty's inertia_scale/payload, not both"
+            )
+        if m > 0.0:
+            model_error = model.perturbed(c, Payload(m))
+        elif c != 1.0:
+            model_error = model.perturbed(c)
+        if draw.disturbance != 0.0:
+            if disturbance is not None and not callable(disturbance):
+                raise InvalidInputError(
+                    "Give either disturbance or the uncertainty's disturbance, not both"
+                )
+            disturbance = (
+                float(draw.disturbance)
+                if disturbance is None
+                else _scaled(disturbance, float(draw.disturbance))
+            )
     return MujocoPlant(model, model_error, disturbance, disturbance_level)
+
+
+class _scaled:  # noqa: N801 - a function object: a * d(t), picklable
+    """``a d(t)``: a study's amplitude times a disturbance function."""
+
+    def __init__(self, fn: Callable[[float], np.ndarray], amplitude: float) -> None:
+        self.fn, self.amplitude = fn, amplitude
+
+    def __call__(self, t: float) -> np.ndarray:
+        return self.amplitude * np.asarray(self.fn(t), dtype=float)
+
+    def __repr__(self) -> str:
+        return f"{self.amplitude!r} * {self.fn!r}"
 
 
 def torque_limit_of(model: NominalModel, torque_limit: Any) -> np.ndarray | None:
@@ -301,7 +390,7 @@ def run(spec: RunSpec, *, progress: Callable[[float], None] | None = None) -> Tr
             raise InvalidInputError(f"The controller has n = {ctrl.n} joints, the robot has {n}")
     else:
         ctrl = make_controller(
-            ctrl_spec, model, gains=spec.gains, settings=spec.settings,
+            str(ctrl_spec), model, gains=spec.gains, settings=spec.settings,
             dt=1e-3 if spec.dt is None else spec.dt, **spec.controller_options,
         )  # fmt: skip
     periods = duration / ctrl.dt
@@ -312,20 +401,25 @@ def run(spec: RunSpec, *, progress: Callable[[float], None] | None = None) -> Tr
             f"duration {duration} s is not a whole number of control periods dt = {ctrl.dt} s "
             f"({periods:.6g} periods)"
         )
-    plant = spec.plant
+    plant: Any = spec.plant
+    draw = None if spec.uncertainty is None else spec.uncertainty.draw()
     if plant is None and spec.engine == "mujoco":
-        plant = _mujoco_plant(model, spec.model_error, spec.disturbance, spec.disturbance_level)
+        plant = mujoco_plant(
+            model, spec.model_error, spec.disturbance, spec.disturbance_level, draw
+        )
     elif plant is None:
         plant = build_plant(
-            model, spec.model_error, spec.disturbance, spec.disturbance_level, spec.friction
-        )
-    elif not all(callable(getattr(type(plant), m, None)) for m in ("reset", "step")) or not (
-        hasattr(type(plant), "state") and hasattr(plant, "n")
-    ):
-        raise InvalidInputError(
-            f"plant must implement the Plant protocol (n, state, reset, step), got "
-            f"{type(plant).__name__}"
-        )
+            model, spec.model_error, spec.disturbance, spec.disturbance_level, spec.friction,
+            spec.uncertainty,
+        )  # fmt: skip
+    else:
+        missing = [m for m in ("reset", "step") if not callable(getattr(plant, m, None))]
+        missing += [m for m in ("n", "state") if not hasattr(plant, m)]
+        if missing:  # by behaviour: instance attributes count as well as properties
+            raise InvalidInputError(
+                f"plant must implement the Plant protocol (n, state, reset, step); "
+                f"{type(plant).__name__} has no {', '.join(missing)}"
+            )
     limit = torque_limit_of(model, spec.torque_limit)
     info: dict[str, Any] = {
         "robot": model.name,
@@ -336,6 +430,7 @@ def run(spec: RunSpec, *, progress: Callable[[float], None] | None = None) -> Tr
         "disturbance": repr(getattr(plant, "disturbance", spec.disturbance)),
         "disturbance_level": spec.disturbance_level,
         "friction": repr(spec.friction),
+        "uncertainty": None if spec.uncertainty is None else spec.uncertainty.describe(),
         "engine": spec.engine if spec.plant is None else f"plant: {type(plant).__name__}",
     }
     info.update({k: v for k, v in ctrl.describe().items() if k != "controller"})
@@ -344,8 +439,13 @@ def run(spec: RunSpec, *, progress: Callable[[float], None] | None = None) -> Tr
     if spec.label:
         info["label"] = spec.label
     info.update(spec.info)
+    q0 = spec.q0
+    if draw is not None and draw.q0_error != 0.0:
+        if q0 is not None:
+            raise InvalidInputError("Give either q0 or the uncertainty's q0_error, not both")
+        q0 = np.asarray(ref(0.0).q, dtype=float) + draw.q0_error
     result = simulate(
-        plant, ctrl, ref, duration, q0=spec.q0, dq0=spec.dq0, plant_dt=spec.plant_dt,
+        plant, ctrl, ref, duration, q0=q0, dq0=spec.dq0, plant_dt=spec.plant_dt,
         torque_limit=limit, log_every=spec.log_every, progress=progress, info=info,
         t_settle=spec.t_settle,
     )  # fmt: skip

@@ -13,12 +13,15 @@ from typing import Any, Literal
 import numpy as np
 
 from .control import CONTROLLERS, AfbdscGains, AfbdscSettings, Controller, make_controller
+from .control.spec import ControllerSpec
+from .errors import InvalidInputError
 from .model import NominalModel, Robot
 from .results import TrackingResult
 from .runs import ReferenceLimitWarning, RunSpec, run
 from .sim import Plant, Reference
 from .sim.reference import default_reference, reference_universes
-from .sim.uncertainty import Friction
+from .sim.timing import Timing
+from .sim.uncertainty import Friction, Uncertainty
 
 __all__ = [
     "CONTROLLERS",
@@ -35,24 +38,26 @@ def track(
     q_d: Reference | Callable[[float], Any] | tuple[np.ndarray, np.ndarray] | Sequence[float],
     duration: float,
     *,
-    controller: str | Controller = "afbdsc",
+    controller: str | ControllerSpec | Controller = "afbdsc",
     gains: AfbdscGains | None = None,
     settings: AfbdscSettings | None = None,
+    uncertainty: Uncertainty | None = None,
     model_error: float | tuple[float, float] | NominalModel | None = None,
     disturbance: float | Callable[[float], np.ndarray] | None = None,
     disturbance_level: Literal["acceleration", "torque"] = "acceleration",
     friction: Friction | tuple[float, float] | None = None,
+    timing: Timing | None = None,
     dt: float | None = None,
     plant_dt: float | None = None,
     q0: Sequence[float] | np.ndarray | None = None,
     dq0: Sequence[float] | np.ndarray | None = None,
     torque_limit: Sequence[float] | np.ndarray | Literal["urdf"] | None = None,
-    log_every: int = 1,
+    log_every: int | None = None,
     progress: Callable[[float], None] | None = None,
     plant: Plant | None = None,
     engine: Literal["pinocchio", "mujoco"] = "pinocchio",
     controller_options: dict[str, Any] | None = None,
-    t_settle: float = 1.0,
+    t_settle: float | None = None,
 ) -> TrackingResult:
     """Track ``q_d`` with a controller on a (possibly uncertain) plant; return the result.
 
@@ -65,12 +70,18 @@ def track(
         The reference; see :func:`as_reference`.
     duration : float
         Horizon [s].
-    controller : str or Controller
-        ``"afbdsc"`` (default), ``"bafc"``, ``"computed_torque"``, ``"pd_gravity"``, or a
-        controller object built on the nominal model.
+    controller : str, ControllerSpec or Controller
+        ``"afbdsc"`` (default), ``"bafc"``, ``"computed_torque"``, ``"pd_gravity"``; a
+        ``ControllerSpec(name, gains=..., settings=..., options=...)``; or a controller
+        object built on the nominal model.
     gains, settings : AfbdscGains, AfbdscSettings, optional
-        For ``afbdsc`` and ``bafc``; default: the paper's gains, ``per_joint`` networks for
-        n > 2 and ``coupled`` for n <= 2.
+        Shorthands for a name's spec (``afbdsc`` and ``bafc``); default: the paper's gains,
+        ``per_joint`` networks for n > 2 and ``coupled`` for n <= 2.
+    uncertainty : Uncertainty, optional
+        The plant, in the fields a study samples, each a constant:
+        ``Uncertainty(inertia_scale=1.3, payload=2.0, disturbance=0.5, viscous_friction=0.1,
+        coulomb_friction=0.05, q0_error=0.01)``; the same plant as a row of ``sweep`` with
+        those values, to the last bit. The three below are shorthands beside it.
     model_error : float, (δM, δh) or NominalModel, optional
         Plant uncertainty: ``ΔM = δM M0``, ``Δh = δh h0``, or a true model such as
         ``robot.perturbed(inertia_scale=1.3, payload=Payload(2.0))``. Default: none.
@@ -81,6 +92,10 @@ def track(
     friction : Friction or (viscous, coulomb), optional
         Joint friction of the plant ``−b q̇ − f_c sgn(q̇)`` [N·m·s/rad, N·m], unknown to the
         controllers' nominal model. Default: none.
+    timing : Timing, optional
+        ``Timing(dt=1e-3, plant_dt=None, t_settle=1.0, log_every=1)``: the control period,
+        the plant step, the metrics window and the log; ``dt``, ``plant_dt``, ``t_settle`` and
+        ``log_every`` below are its shorthands.
     dt : float, optional
         Control period [s] (default 1 ms, or the controller object's own ``dt``).
     plant_dt : float, optional
@@ -116,13 +131,21 @@ def track(
     DivergenceError
         With the partial result (``exc.result``).
     """
+    shorthands = {"dt": dt, "plant_dt": plant_dt, "t_settle": t_settle, "log_every": log_every}
+    given = [k for k, v in shorthands.items() if v is not None]
+    if timing is not None and given:
+        raise InvalidInputError(
+            f"Give either timing= or its shorthands {', '.join(given)}, not both"
+        )
     return run(
         RunSpec(
             robot=robot, reference=q_d, duration=duration, controller=controller, gains=gains,
-            settings=settings, model_error=model_error, disturbance=disturbance,
-            disturbance_level=disturbance_level, friction=friction, plant=plant, dt=dt,
-            plant_dt=plant_dt, q0=q0, dq0=dq0, torque_limit=torque_limit, log_every=log_every,
-            engine=engine, controller_options=controller_options or {}, t_settle=t_settle,
+            settings=settings, uncertainty=uncertainty, model_error=model_error,
+            disturbance=disturbance, disturbance_level=disturbance_level, friction=friction,
+            plant=plant, dt=dt, plant_dt=plant_dt, q0=q0, dq0=dq0, torque_limit=torque_limit,
+            log_every=1 if log_every is None else log_every, timing=timing, engine=engine,
+            controller_options=controller_options or {},
+            t_settle=1.0 if t_settle is None else t_settle,
         ),
         progress=progress,
     )  # fmt: skip

@@ -79,6 +79,8 @@ class PDGravity(Controller):
 
     name: ClassVar[str] = "pd_gravity"
     omega = 10.0
+    #: Attributes holding one row per run in a batch (gains scaled at each first sample).
+    batch_state: ClassVar[tuple[str, ...]] = ("kp", "kd")
 
     def __init__(
         self,
@@ -88,6 +90,7 @@ class PDGravity(Controller):
         dt: float = 1e-3,
     ) -> None:
         self.model = check_model(self.name, model)
+        self._nominal = model  # diag M0(q0) by CRBA, also when a batch replaces ``model``
         self.n = int(model.n)
         self.dt = check_dt(dt)
         self._kp_given = (
@@ -132,9 +135,15 @@ class PDGravity(Controller):
         dq_d: np.ndarray,
         ddq_d: np.ndarray,
     ) -> np.ndarray:
-        """``τ = −Kp e − Kd ė + G0(q)``, ``(n,)`` [N·m]."""
+        """``τ = −Kp e − Kd ė + G0(q)``, ``(..., n)`` [N·m] (a batch of runs: ``(B, n)``)."""
         kp, kd = self.kp, self.kd
         if kp is None or kd is None:
-            kp, kd = self.kp, self.kd = self.scaled_gains(np.diag(self.model.mass_matrix(q)))
-        g = self.model.inverse_dynamics(q, self._zeros, self._zeros)  # G0(q) = h0(q, 0)
+            m = (
+                np.diag(self._nominal.mass_matrix(q))
+                if q.ndim == 1
+                else np.array([np.diag(self._nominal.mass_matrix(row)) for row in q])
+            )
+            kp, kd = self.kp, self.kd = self.scaled_gains(m)
+        zero = self._zeros if q.ndim == 1 else np.zeros(q.shape)
+        g = self.model.inverse_dynamics(q, zero, zero)  # G0(q) = h0(q, 0)
         return g - kp * (q - q_d) - kd * (dq - dq_d)

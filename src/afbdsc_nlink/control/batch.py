@@ -4,7 +4,9 @@
 :func:`~afbdsc_nlink.control.make_controller` exactly as for one run) into a
 :class:`BatchController` of the same law and parameters. The AFBDSC, BAFC and computed torque
 run their own ``torque`` on ``(B, n)`` arrays (the law's functions of
-:mod:`~afbdsc_nlink.control.law` have a batch axis); PD + gravity scales its gains per run.
+:mod:`~afbdsc_nlink.control.law` have a batch axis), and so does PD + gravity (its gains
+scaled per run). :class:`SingleController` is a controller object as a batch of one: the
+simulation loop steps one run or many the same way.
 The nominal dynamics come from a batched model (``M0 q̈ + h0`` for ``B`` states, e.g.
 :class:`~afbdsc_nlink.model.batch.BatchDynamics`). Every run of a batch sees the same
 reference and starts at the same time; a run that diverges is dropped with :meth:`keep`.
@@ -13,6 +15,7 @@ reference and starts at the same time; a run that diverges is dropped with :meth
 from __future__ import annotations
 
 import copy
+import math
 from abc import ABC, abstractmethod
 from typing import Any, Protocol
 
@@ -20,11 +23,11 @@ import numpy as np
 
 from ..errors import InvalidInputError
 from .afbdsc import AFBDSC
-from .base import Controller
+from .base import Controller, ReferenceSample
 from .baselines import ComputedTorque, PDGravity
 from .law import LawState
 
-__all__ = ["BatchController", "BatchModel", "batched"]
+__all__ = ["BatchController", "BatchModel", "SingleController", "batched"]
 
 
 class BatchModel(Protocol):
@@ -53,6 +56,7 @@ class BatchController(ABC):
     @abstractmethod
     def torque(
         self,
+        t: float,
         q: np.ndarray,
         dq: np.ndarray,
         q_d: np.ndarray,
@@ -104,13 +108,14 @@ class _BatchLaw(BatchController):
 
     def torque(
         self,
+        t: float,
         q: np.ndarray,
         dq: np.ndarray,
         q_d: np.ndarray,
         dq_d: np.ndarray,
         ddq_d: np.ndarray,
     ) -> np.ndarray:
-        return self._law.torque(0.0, q, dq, q_d, dq_d, ddq_d)  # eqs. 3, 16–26 (t unused)
+        return self._law.torque(t, q, dq, q_d, dq_d, ddq_d)  # eqs. 3, 16–26
 
     def keep(self, rows: np.ndarray) -> None:
         st = self._law.state
@@ -122,68 +127,100 @@ class _BatchLaw(BatchController):
         self._batch = len(rows)
 
     def theta_norm(self) -> np.ndarray:
-        theta = self._law.state.theta.reshape(self._batch, -1)
-        return np.sqrt(np.einsum("ij,ij->i", theta, theta))
+        theta = self._law.state.theta.reshape(self._law.state.theta.shape[0], -1)
+        # One dot product per run, as AFBDSC.theta_norm: the same bits as the run alone.
+        return np.array([math.sqrt(float(np.vdot(row, row))) for row in theta])
 
 
-class _BatchComputedTorque(BatchController):
-    """``τ = M0 (q̈_d − kd ė − kp e) + h0`` for every run: ComputedTorque's own ``torque``."""
+class _BatchBaseline(BatchController):
+    """Computed torque, PD + gravity: the controller's own ``torque`` on ``(B, n)`` arrays.
 
-    def __init__(self, controller: ComputedTorque, model: BatchModel) -> None:
+    Per-run state (PD + gravity's gains scaled at each run's first sample) lives in the
+    attributes the class names in ``batch_state``, ``(B, n)`` once set.
+    """
+
+    def __init__(self, controller: ComputedTorque | PDGravity, model: BatchModel) -> None:
         self.name, self.n, self.dt = controller.name, controller.n, controller.dt
-        self._single: ComputedTorque = _on_batches(controller, model)
+        self._single: Any = _on_batches(controller, model)
+        self._rows = tuple(getattr(controller, "batch_state", ()))
 
     def reset(self, batch: int) -> None:
         self._batch = batch
+        self._single.reset()
 
     def torque(
         self,
+        t: float,
         q: np.ndarray,
         dq: np.ndarray,
         q_d: np.ndarray,
         dq_d: np.ndarray,
         ddq_d: np.ndarray,
     ) -> np.ndarray:
-        return self._single.torque(0.0, q, dq, q_d, dq_d, ddq_d)
+        return self._single.torque(t, q, dq, q_d, dq_d, ddq_d)
 
     def keep(self, rows: np.ndarray) -> None:
         self._batch = len(rows)
+        for name in self._rows:
+            value = getattr(self._single, name)
+            if isinstance(value, np.ndarray) and value.ndim == 2:
+                setattr(self._single, name, value[rows])
 
 
-class _BatchPDGravity(BatchController):
-    """``τ = −Kp e − Kd ė + G0(q)``; gains scaled per run at its first sample when not given."""
+class SingleController(BatchController):
+    """One controller object as a batch of one: how a single run enters the loop.
 
-    def __init__(self, controller: PDGravity, model: BatchModel) -> None:
+    Its own ``torque`` runs on the ``(n,)`` state (``step``, with its checks, if a subclass
+    overrides it), so after the run the object holds the run's final state, as on a real
+    arm. The first torque is checked once: a float ``(n,)`` array.
+    """
+
+    def __init__(self, controller: Controller) -> None:
+        self.controller = controller
         self.name, self.n, self.dt = controller.name, controller.n, controller.dt
-        self._single = controller
-        self.model = model
-        self.kp: np.ndarray | None = None
-        self.kd: np.ndarray | None = None
+        # Ours are "check, then torque()": the loop checks its state and reference in bulk.
+        self._law = controller.torque if type(controller).step is Controller.step else None
+        self._checked = False
 
     def reset(self, batch: int) -> None:
-        self._batch = batch
-        self.kp = self.kd = None
+        """Reset the controller object (one run)."""
+        if batch != 1:
+            raise InvalidInputError(f"a controller object steps one run, not {batch}")
+        self._batch = 1
+        self._checked = False
+        self.controller.reset()
 
     def torque(
         self,
+        t: float,
         q: np.ndarray,
         dq: np.ndarray,
         q_d: np.ndarray,
         dq_d: np.ndarray,
         ddq_d: np.ndarray,
     ) -> np.ndarray:
-        kp, kd = self.kp, self.kd
-        if kp is None or kd is None:  # as PDGravity: diag M0(q0) of each run, by CRBA
-            m = np.array([np.diag(self._single.model.mass_matrix(row)) for row in q])
-            kp, kd = self.kp, self.kd = self._single.scaled_gains(m)
-        return self.model.gravity_torque(q) - kp * (q - q_d) - kd * (dq - dq_d)
+        """The object's torque of the one run, ``(1, n)``."""
+        if self._law is not None:
+            tau = self._law(t, q[0], dq[0], q_d, dq_d, ddq_d)
+        else:
+            tau = self.controller.step(t, q[0], dq[0], ReferenceSample(q_d, dq_d, ddq_d))
+        if not self._checked:
+            n = self.n
+            if not (isinstance(tau, np.ndarray) and tau.shape == (n,) and tau.dtype.kind == "f"):
+                raise InvalidInputError(
+                    f"{type(self.controller).__name__}.torque must return a float array of "
+                    f"shape ({n},), got {type(tau).__name__} {getattr(tau, 'shape', '')}"
+                )
+            self._checked = True
+        return tau[None]
 
     def keep(self, rows: np.ndarray) -> None:
+        """Drop the run (``rows`` empty) or keep it."""
         self._batch = len(rows)
-        if self.kp is not None and self.kp.ndim == 2:
-            self.kp = self.kp[rows]
-        if self.kd is not None and self.kd.ndim == 2:
-            self.kd = self.kd[rows]
+
+    def theta_norm(self) -> np.ndarray:
+        """``‖θ‖`` of the object, ``(1,)`` (``(0,)`` once dropped)."""
+        return np.array([self.controller.theta_norm()]) if self._batch else np.zeros(0)
 
 
 def batched(controller: Controller, model: BatchModel) -> BatchController:
@@ -203,10 +240,8 @@ def batched(controller: Controller, model: BatchModel) -> BatchController:
     """
     if isinstance(controller, AFBDSC):
         return _BatchLaw(controller, model)
-    if isinstance(controller, ComputedTorque):
-        return _BatchComputedTorque(controller, model)
-    if isinstance(controller, PDGravity):
-        return _BatchPDGravity(controller, model)
+    if isinstance(controller, ComputedTorque | PDGravity):
+        return _BatchBaseline(controller, model)
     raise InvalidInputError(
         f"{type(controller).__name__} has no batched form; a sweep runs afbdsc, bafc, "
         "computed_torque and pd_gravity"

@@ -7,8 +7,10 @@ C-ordered ``(B, n)``; their transpose is the F-ordered ``(n, B)`` batch Pinocchi
 copy is made. One thread by default: a sweep parallelises over processes, which scales on this
 kind of machine where OpenMP threads on two cores do not.
 
-Each run's numbers are those of the one-state algorithms up to rounding: RNEA bit for bit,
-ABA within a few ulps (Pinocchio's batched ABA is a different code path).
+Each run's numbers are those of the one-state algorithms bit for bit: RNEA, and ABA in the
+convention :data:`ABA_CONVENTION` (Pinocchio's batched ABA works in the world frame; its
+one-state ``pin.aba`` defaults to the local one, which rounds differently). One state
+(``B = 1``) takes the one-state calls, which cost less than a parallel loop of one.
 """
 
 from __future__ import annotations
@@ -21,7 +23,11 @@ import pinocchio as pin
 from ..errors import InvalidInputError
 from .robot import Robot
 
-__all__ = ["BatchDynamics"]
+__all__ = ["ABA_CONVENTION", "BatchDynamics"]
+
+#: The frame convention of every ABA the plants evaluate: the one ``abaInParallel`` uses, so
+#: that one state and a batch of states give the same bits.
+ABA_CONVENTION = pin.Convention.WORLD
 
 
 class BatchDynamics:
@@ -52,6 +58,7 @@ class BatchDynamics:
         weightless = pin.Model(model)
         weightless.gravity.linear = np.zeros(3)
         self._pool0 = pin.ModelPool(weightless, self.threads)  # M0 a = rnea(q, 0, a) without g
+        self._model, self._data = model, model.createData()
         self._zero_cache: dict[tuple[int, ...], np.ndarray] = {}
 
     def __getstate__(self) -> dict[str, Any]:
@@ -97,6 +104,9 @@ class BatchDynamics:
 
     def forward_dynamics(self, q: np.ndarray, dq: np.ndarray, tau: np.ndarray) -> np.ndarray:
         """``M0(q)⁻¹ (τ − h0(q, q̇))`` by ABA, ``(B, n)`` [rad/s²]."""
+        if q.shape[0] == 1:  # one state: pin.aba (the same bits, less overhead)
+            qc = self._q(q).T
+            return pin.aba(self._model, self._data, qc[0], dq[0], tau[0], ABA_CONVENTION)[None]
         out = np.empty(q.shape)
         pin.abaInParallel(self.threads, self._pool, self._q(q), dq.T, tau.T, out.T)
         return out

@@ -19,7 +19,7 @@ import numpy as np
 
 from ..errors import InvalidInputError, ShortRunWarning
 
-__all__ = ["BatchMetricsStream", "MetricsStream", "compute_metrics", "metric_names"]
+__all__ = ["MetricsStream", "compute_metrics", "first_window_sample", "metric_names"]
 
 #: Samples at t >= t_settle − this fraction of a period count as "after t_settle" (float slack).
 TIME_SLACK = 1e-6
@@ -45,103 +45,25 @@ def warn_empty_window(t_settle: float, t_end: float) -> None:
     )
 
 
+def first_window_sample(dt: float, t_settle: float) -> int:
+    """The first sample index ``k`` with ``k dt >= t_settle`` (up to :data:`TIME_SLACK`)."""
+    dt, t_settle = float(dt), float(t_settle)
+    threshold = t_settle - TIME_SLACK * dt
+    k = max(0, math.ceil(threshold / dt))
+    while k > 0 and (k - 1) * dt >= threshold:
+        k -= 1
+    while k * dt < threshold:
+        k += 1
+    return k
+
+
 class MetricsStream:
-    """Accumulates the metrics of ``n`` joints over samples ``k = 0, 1, …`` at ``t_k = k dt``.
-
-    Parameters
-    ----------
-    n : int
-        Number of joints.
-    dt : float
-        Sample period [s].
-    t_settle : float
-        Start of the error and chattering window [s].
-    saturation : bool
-        Whether the fraction of clipped samples is tracked.
-    """
-
-    def __init__(self, n: int, dt: float, t_settle: float = 1.0, saturation: bool = False) -> None:
-        self.n = n
-        self.dt = float(dt)
-        self.t_settle = float(t_settle)
-        threshold = self.t_settle - TIME_SLACK * self.dt
-        k = max(0, math.ceil(threshold / self.dt))
-        while k > 0 and (k - 1) * self.dt >= threshold:
-            k -= 1
-        while k * self.dt < threshold:
-            k += 1
-        #: First sample index in the window (``k dt >= t_settle`` up to the slack).
-        self.k_settle = k
-        self.samples = 0
-        self.window_samples = 0
-        self._sumsq = np.zeros(n)
-        self._max_e = np.zeros(n)
-        self._max_tau = np.zeros(n)
-        self._tv = np.zeros(n)
-        self._last_tau: np.ndarray | None = None  # last sample of the window so far
-        self._sat = np.zeros(n) if saturation else None
-
-    def add(
-        self, k0: int, e: np.ndarray, tau: np.ndarray, saturated: np.ndarray | None = None
-    ) -> None:
-        """Samples ``k0 … k0 + len(e) − 1``: errors ``e`` and torques ``tau``, ``(c, n)``."""
-        count = e.shape[0]
-        if count == 0:
-            return
-        np.maximum(self._max_tau, np.max(np.abs(tau), axis=0), out=self._max_tau)
-        if self._sat is not None and saturated is not None:
-            self._sat = np.add.reduce(np.concatenate((self._sat[None], saturated)), axis=0)
-        self.samples += count
-        first = max(0, self.k_settle - k0)
-        if first >= count:
-            return
-        ew = e[first:]
-        tw = tau[first:]
-        self.window_samples += ew.shape[0]
-        # Sums in sample order, starting from what came before (as a sum over all samples).
-        self._sumsq = np.add.reduce(np.concatenate((self._sumsq[None], ew * ew)), axis=0)
-        np.maximum(self._max_e, np.max(np.abs(ew), axis=0), out=self._max_e)
-        if self._last_tau is not None:
-            tw_pairs = np.concatenate((self._last_tau[None], tw))
-        else:
-            tw_pairs = tw
-        if tw_pairs.shape[0] > 1:
-            steps = np.abs(np.diff(tw_pairs, axis=0))
-            self._tv = np.add.reduce(np.concatenate((self._tv[None], steps)), axis=0)
-        self._last_tau = tw[-1].copy()
-
-    def result(self, theta_norm_final: float) -> dict[str, Any]:
-        """The metrics so far (see :func:`compute_metrics`); NaN where the window is empty."""
-        if self.samples == 0:
-            raise InvalidInputError("Cannot compute metrics of an empty run")
-        rmse, emax, tmax, tv = metric_names(self.t_settle)
-        if self.window_samples:
-            window = {
-                rmse: np.sqrt(self._sumsq / self.window_samples).tolist(),
-                emax: self._max_e.tolist(),
-                tv: self._tv.tolist(),
-            }
-        else:  # no warning here: TrackingResult.metrics warns when they are read
-            nan = [float("nan")] * self.n
-            window = {rmse: nan, emax: list(nan), tv: list(nan)}
-        out: dict[str, Any] = {
-            rmse: window[rmse],
-            emax: window[emax],
-            tmax: self._max_tau.tolist(),
-            tv: window[tv],
-            "theta_norm_final": float(theta_norm_final),
-        }
-        if self._sat is not None:
-            out["saturated_fraction"] = (self._sat / self.samples).tolist()
-        return out
-
-
-class BatchMetricsStream:
-    """:class:`MetricsStream` for ``B`` runs sampled together; a run may stop (diverge) early.
+    """Accumulates the metrics of ``B`` runs sampled together; a run may stop (diverge) early.
 
     Blocks are ``(c, R, n)`` for the ``R`` runs still going, named by their indices ``rows``
-    into the batch; runs leave, none join. The sums run in sample order as in
-    :class:`MetricsStream`.
+    into the batch; runs leave, none join. Every sum runs in sample order, element by
+    element, so a run's metrics do not depend on the others (one run is ``B = 1``), and
+    :func:`compute_metrics` gives the same bits from the arrays.
 
     Parameters
     ----------
@@ -154,7 +76,7 @@ class BatchMetricsStream:
     def __init__(
         self, batch: int, n: int, dt: float, t_settle: float = 1.0, saturation: bool = False
     ) -> None:
-        self.k_settle = MetricsStream(n, dt, t_settle).k_settle
+        self.k_settle = first_window_sample(dt, t_settle)
         self.batch, self.n, self.dt, self.t_settle = batch, n, float(dt), float(t_settle)
         self.samples = np.zeros(batch, dtype=np.int64)
         self.window_samples = np.zeros(batch, dtype=np.int64)

@@ -4,9 +4,11 @@
 ``mujoco``, the ``mujoco`` extra; ``run`` imports it for ``engine="mujoco"``.
 """
 
+from .batch_plant import BatchPlant
 from .disturbance import Disturbance, SineDisturbance
 from .integrators import RK4
-from .plant import Plant, UncertainPlant
+from .loop import closed_loop
+from .plant import Plant, PlantRows, UncertainPlant, plant_of
 from .reference import (
     CallableReference,
     MinimumJerkReference,
@@ -18,22 +20,28 @@ from .reference import (
     reference_universes,
 )
 from .simulate import plant_substeps, simulate
-from .uncertainty import Friction
+from .uncertainty import Friction, PlantDraw, Uncertainty
 
 __all__ = [
     "RK4",
+    "BatchPlant",
     "CallableReference",
     "Disturbance",
     "Friction",
     "MinimumJerkReference",
     "Plant",
+    "PlantDraw",
+    "PlantRows",
     "Reference",
     "SampledReference",
     "SineDisturbance",
     "SineReference",
+    "Uncertainty",
     "UncertainPlant",
     "as_reference",
+    "closed_loop",
     "default_reference",
+    "plant_of",
     "plant_substeps",
     "reference_universes",
     "simulate",

@@ -1,4 +1,10 @@
-"""Integrators of the plant's state ``x = [q; q̇]`` over one step with the torque held."""
+"""The integrator of the plants' state ``x = [q; q̇]`` over one step with the torque held.
+
+The state of ``R`` arms is one ``(2, R, n)`` array: ``x[0]`` the positions, ``x[1]`` the
+velocities, each a C-ordered ``(R, n)`` block (what Pinocchio's batched algorithms take, with
+no copy). One arm is ``R = 1``; every operation is element-wise along the batch axis, so an
+arm's numbers do not depend on how many others are stepped with it.
+"""
 
 from __future__ import annotations
 
@@ -8,69 +14,53 @@ import numpy as np
 
 __all__ = ["RK4", "Acceleration"]
 
-#: ``(t, q, q̇) -> q̈``, the torque already bound.
-Acceleration = Callable[[float, np.ndarray, np.ndarray], np.ndarray]
+#: ``(t, q, q̇, τ) -> q̈``, each ``(R, n)``.
+Acceleration = Callable[[float, np.ndarray, np.ndarray, np.ndarray], np.ndarray]
 
 
 class RK4:
-    """Classic fourth-order Runge–Kutta on ``x = [q; q̇]`` ``(2n,)`` (``nq == nv``).
+    """Classic fourth-order Runge–Kutta on ``x = [q; q̇]`` ``(2, R, n)``.
 
     ``K1 = f(x)``, ``K2 = f(x + h/2 K1)``, ``K3 = f(x + h/2 K2)``, ``K4 = f(x + h K3)``,
     ``x ← x + h/6 (K1 + 2 (K2 + K3) + K4)`` with ``f(q, q̇) = [q̇; q̈(t, q, q̇)]``. The stage
-    states and slopes live in buffers allocated once; :meth:`step` returns a new array.
-
-    Parameters
-    ----------
-    n : int
-        Number of joints.
+    states and slopes live in buffers allocated once per batch size; :meth:`step` returns a
+    new array.
     """
 
-    def __init__(self, n: int) -> None:
-        self.n = n
-        self._make_buffers()
+    def __init__(self) -> None:
+        self._shape: tuple[int, ...] = ()
 
-    def _make_buffers(self) -> None:
-        n = self.n
-        x = np.empty((3, 2 * n))  # stage states x2, x3, x4
-        k = np.empty((4, 2 * n))  # slopes K1..K4
-        self._tmp = np.empty(2 * n)
-        self._x = tuple(x)
-        self._k = tuple(k)
-        # Their position and velocity halves, as views made once (a view costs a call).
-        self._xq = tuple(row[:n] for row in x)
-        self._xv = tuple(row[n:] for row in x)
-        self._kv = tuple(row[:n] for row in k)  # K's first half is a velocity
-        self._ka = tuple(row[n:] for row in k)  # and its second an acceleration
+    def _make_buffers(self, shape: tuple[int, ...]) -> None:
+        self._shape = shape
+        self._x = tuple(np.empty(shape) for _ in range(3))  # stage states x2, x3, x4
+        self._k = tuple(np.empty(shape) for _ in range(4))  # slopes K1..K4
+        self._tmp = np.empty(shape)
 
-    def __getstate__(self) -> dict[str, int]:
-        return {"n": self.n}  # scratch buffers and views are rebuilt
+    def __getstate__(self) -> dict[str, object]:
+        return {}  # scratch buffers are rebuilt
 
-    def __setstate__(self, state: dict[str, int]) -> None:
-        self.n = state["n"]
-        self._make_buffers()
+    def __setstate__(self, state: dict[str, object]) -> None:
+        self._shape = ()
 
-    def step(self, accel: Callable[..., np.ndarray], t: float, x: np.ndarray, h: float,
+    def step(self, accel: Acceleration, t: float, x: np.ndarray, h: float,
              tau: np.ndarray) -> np.ndarray:  # fmt: skip
-        """``x(t + h)`` from ``x(t)`` with ``q̈ = accel(t, q, q̇, tau)``, ``tau`` held."""
-        n = self.n
+        """``x(t + h)`` ``(2, R, n)`` from ``x(t)`` with ``q̈ = accel(t, q, q̇, tau)`` held."""
+        if x.shape != self._shape:
+            self._make_buffers(x.shape)
         x2, x3, x4 = self._x
-        q2, q3, q4 = self._xq
-        v2, v3, v4 = self._xv
         k1, k2, k3, k4 = self._k
-        k1v, k2v, k3v, k4v = self._kv
-        k1a, k2a, k3a, k4a = self._ka
         tmp = self._tmp
         half = 0.5 * h
-        dq = x[n:]
-        k1v[:] = dq
-        k1a[:] = accel(t, x[:n], dq, tau)
+        dq = x[1]
+        k1[0] = dq
+        k1[1] = accel(t, x[0], dq, tau)
         np.add(x, np.multiply(half, k1, out=tmp), out=x2)
-        k2v[:] = v2
-        k2a[:] = accel(t + half, q2, v2, tau)
+        k2[0] = x2[1]
+        k2[1] = accel(t + half, x2[0], x2[1], tau)
         np.add(x, np.multiply(half, k2, out=tmp), out=x3)
-        k3v[:] = v3
-        k3a[:] = accel(t + half, q3, v3, tau)
+        k3[0] = x3[1]
+        k3[1] = accel(t + half, x3[0], x3[1], tau)
         np.add(x, np.multiply(h, k3, out=tmp), out=x4)
-        k4v[:] = v4
-        k4a[:] = accel(t + h, q4, v4, tau)
+        k4[0] = x4[1]
+        k4[1] = accel(t + h, x4[0], x4[1], tau)
         return x + h / 6.0 * (k1 + 2.0 * (k2 + k3) + k4)

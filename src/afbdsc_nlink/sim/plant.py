@@ -1,17 +1,16 @@
 """The plant: the true arm of eq. 2 that a controller drives, behind one protocol.
 
 :class:`Plant` follows dm_control's ``Physics``: ``reset(q0, dq0)``, ``step(t, tau, dt)``
-(one integration step of ``dt`` with the torque held) and the ``state`` ``[q; q̇]``. The
-simulator owns the sub-steps and knows nothing else of the plant, so a second physics engine
-is one new module implementing it.
+(one integration step of ``dt`` with the torque held) and the ``state`` ``[q; q̇]``. A plant
+of another engine (MuJoCo, a user's, a real arm's) implements it and enters the simulation
+loop through :class:`PlantRows`, which steps one or more of them as a batch.
 
-:class:`UncertainPlant` is ours: a true :class:`~afbdsc_nlink.model.NominalModel`
-integrated by :class:`~afbdsc_nlink.sim.integrators.RK4`, plus an external disturbance.
-Two kinds of model error:
+Ours is :class:`~afbdsc_nlink.sim.batch_plant.BatchPlant`, ``R`` arms on Pinocchio's
+batched dynamics; :class:`UncertainPlant` is one of them as a :class:`Plant`, built from the
+shorthands of ``track`` (:func:`plant_of`):
 
-* **scaled nominal** (the paper's): ``ΔM = δM·M0`` and ``Δh = δh·h0``, the model
-  :class:`~afbdsc_nlink.model.ScaledModel`; with ``δM = δh = δ`` it is the same arm with every
-  inertia scaled by ``1 + δ`` and the forward dynamics is one ABA call;
+* **scaled nominal** (the paper's): ``ΔM = δM·M0`` and ``Δh = δh·h0``; with ``δM = δh = δ``
+  it is the same arm with every inertia scaled by ``1 + δ``;
 * **any true model**, e.g. ``robot.perturbed(inertia_scale=1.3, payload=Payload(2.0))``.
 
 The disturbance is at the acceleration level as in the paper (``d(t)``, so ``f = M0(q) d``
@@ -21,18 +20,27 @@ joints may have viscous and Coulomb friction (:class:`~afbdsc_nlink.sim.uncertai
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any, Literal, Protocol, runtime_checkable
 
 import numpy as np
 
 from .._validate import choice, vector
 from ..errors import InvalidInputError
-from ..model import NominalModel, ScaledModel
-from .disturbance import CheckedDisturbance, Disturbance, RememberLast, SineDisturbance
-from .integrators import RK4
-from .uncertainty import Friction, friction_parts
+from ..model import NominalModel, Robot, ScaledModel
+from .batch_plant import BatchPlant
+from .disturbance import CheckedDisturbance, Disturbance, SineDisturbance
+from .uncertainty import (
+    DisturbanceSpec,
+    Friction,
+    ModelError,
+    PlantDraw,
+    disturbance_function,
+    friction_parts,
+    model_error_parts,
+)
 
-__all__ = ["Plant", "UncertainPlant"]
+__all__ = ["Plant", "PlantRows", "UncertainPlant", "plant_of"]
 
 
 @runtime_checkable
@@ -56,6 +64,75 @@ class Plant(Protocol):
     def step(self, t: float, tau: np.ndarray, dt: float) -> None:
         """Advance from ``t`` to ``t + dt`` [s] with the torque ``tau`` ``(n,)`` [N·m] held."""
         ...
+
+
+def plant_of(
+    nominal: NominalModel,
+    model_error: ModelError = None,
+    disturbance: DisturbanceSpec | Disturbance = None,
+    disturbance_level: Literal["acceleration", "torque"] = "acceleration",
+    friction: Friction | tuple[float, float] | None = None,
+    draw: PlantDraw | None = None,
+) -> BatchPlant:
+    """The one plant (``R = 1``) that ``track``'s shorthands and/or a :class:`PlantDraw` describe.
+
+    ``model_error`` δ on a :class:`~afbdsc_nlink.model.Robot` is the draw's inertia scale
+    ``1 + δ`` (the pool's batched ABA, as a row of a study); ``(δM, δh)`` with ``δM ≠ δh``, a
+    true model, or any error of a model that is not a Robot is that arm's own model. A number
+    ``disturbance`` is the draw's amplitude of the paper's ``sin 2t``; a function is the
+    disturbance itself.
+    """
+    choice("disturbance_level", disturbance_level, ("acceleration", "torque"))
+    n = int(nominal.n)
+    fields: dict[str, float] = {} if draw is None else dict(vars(draw))
+    error = model_error_parts(model_error)
+    truth: NominalModel | None = None
+    if error is not None:
+        if fields.get("inertia_scale", 1.0) != 1.0 or fields.get("payload", 0.0) != 0.0:
+            raise InvalidInputError(
+                "Give either model_error or the uncertainty's inertia_scale/payload, not both"
+            )
+        if isinstance(error, NominalModel):
+            if int(error.n) != n:
+                raise InvalidInputError(
+                    f"true_model has n = {error.n} joints, the nominal model has {n}"
+                )
+            truth = error
+        else:
+            scaled = ScaledModel(nominal, *error)  # validates δM, δh > −1
+            if isinstance(nominal, Robot) and scaled.delta_m == scaled.delta_h:
+                fields["inertia_scale"] = 1.0 + scaled.delta_m
+            elif not scaled.delta_m == 0.0 == scaled.delta_h:
+                truth = scaled
+    if truth is None and not isinstance(nominal, Robot) and fields.get("inertia_scale", 1.0) == 1.0:
+        truth = nominal
+    function = None
+    if disturbance is not None:
+        if fields.get("disturbance", 0.0) != 0.0:
+            raise InvalidInputError(
+                "Give either disturbance or the uncertainty's disturbance amplitude, not both"
+            )
+        function = disturbance_function(disturbance, n)  # a number: the paper's sine
+        if isinstance(function, SineDisturbance) and not callable(disturbance):
+            fields["disturbance"] = float(function.amplitude[0])
+            function = None
+        else:
+            fields["disturbance"] = 1.0
+    parts = friction_parts(friction, n)
+    if parts is not None and (
+        fields.get("viscous_friction", 0.0) or fields.get("coulomb_friction", 0.0)
+    ):
+        raise InvalidInputError(
+            "Give either friction or the uncertainty's viscous/coulomb friction, not both"
+        )
+    return BatchPlant(
+        nominal,
+        [PlantDraw(**fields)],
+        truths=[truth],
+        disturbance=function,
+        disturbance_level=disturbance_level,
+        friction=parts,
+    )
 
 
 class UncertainPlant:
@@ -94,120 +171,54 @@ class UncertainPlant:
                 f"disturbance must be a callable t -> (n,), got {type(disturbance).__name__}"
             )
         self.nominal = nominal
-        self._n = int(nominal.n)
-        if true_model is not None and int(true_model.n) != self._n:
-            raise InvalidInputError(
-                f"true_model has n = {true_model.n} joints, the nominal model has {self._n}"
-            )
-        truth: NominalModel
-        if true_model is not None:
-            truth = true_model
-        else:
-            scaled = ScaledModel(nominal, delta_m, delta_h)  # validates δM, δh > −1
-            truth = nominal if scaled.delta_m == 0.0 == scaled.delta_h else scaled
         self.delta_m = float(delta_m)
         self.delta_h = float(delta_h)
         self.true_model = true_model
-        #: The model integrated: ``true_model``, the scaled nominal, or the nominal itself.
-        self.truth = truth
         self.disturbance = disturbance
         self.disturbance_level = disturbance_level
         self.friction = friction
-        self._friction = friction_parts(friction, self._n)
-        if disturbance is not None:
-            CheckedDisturbance(disturbance, self._n)(0.0)  # the shape, type and arity, now
-        self._integrator = RK4(self._n)
-        self._x = np.zeros(2 * self._n)
-        self._bind()
+        if disturbance is not None and not isinstance(disturbance, SineDisturbance):
+            CheckedDisturbance(disturbance, int(nominal.n))(0.0)  # shape, type, arity: now
+        if true_model is None:
+            ScaledModel(nominal, delta_m, delta_h)  # names δM, δh if one is not > −1
+        error: ModelError = true_model if true_model is not None else (delta_m, delta_h)
+        #: The plant of one arm this wraps (what the simulation loop steps).
+        self.rows = plant_of(nominal, error, disturbance, disturbance_level, friction)
 
-    # --- the acceleration q̈(t, q, q̇, τ) of the true arm ---------------------------------
-    def _bind(self) -> None:
-        """Pick the acceleration for this configuration once (no branch per call)."""
-        dist = self.disturbance
-        # Ours is a pure, validated function of t: evaluated once per distinct time. A user's
-        # function is checked at every call (shape, type, finite), naming it when it fails.
-        self._dist: Any = (
-            RememberLast(dist)
-            if isinstance(dist, SineDisturbance)
-            else (None if dist is None else CheckedDisturbance(dist, self._n))
-        )
-        truth = self.truth
-        if dist is None:
-            self._accel = self._free
-        elif self.disturbance_level == "torque":
-            self._accel = self._torque_disturbed
-        elif truth is self.nominal:
-            self._c = 1.0  # M⁻¹ M0 = 1: f = M0 d is q̈ += d exactly
-            self._accel = self._scaled_disturbed
-        elif isinstance(truth, ScaledModel) and truth.base is self.nominal:
-            self._c = truth.c  # M = (1 + δM) M0: M⁻¹ f = d / (1 + δM) exactly
-            self._accel = self._scaled_disturbed
-        else:
-            self._accel = self._disturbed  # any true model: f = M0(q) d through its ABA
-        if self._friction is not None:
-            self._rigid = self._accel
-            self._accel = self._with_friction
-
-    def _with_friction(
-        self, t: float, q: np.ndarray, dq: np.ndarray, tau: np.ndarray
-    ) -> np.ndarray:
-        b, fc = self._friction  # type: ignore[misc]
-        return self._rigid(t, q, dq, tau - b * dq - fc * np.sign(dq))
-
-    def _free(self, t: float, q: np.ndarray, dq: np.ndarray, tau: np.ndarray) -> np.ndarray:
-        return self.truth.forward_dynamics(q, dq, tau)
-
-    def _torque_disturbed(
-        self, t: float, q: np.ndarray, dq: np.ndarray, tau: np.ndarray
-    ) -> np.ndarray:
-        return self.truth.forward_dynamics(q, dq, tau + self._dist(t))
-
-    def _scaled_disturbed(
-        self, t: float, q: np.ndarray, dq: np.ndarray, tau: np.ndarray
-    ) -> np.ndarray:
-        return self.truth.forward_dynamics(q, dq, tau) + self._c * self._dist(t)
-
-    def _disturbed(self, t: float, q: np.ndarray, dq: np.ndarray, tau: np.ndarray) -> np.ndarray:
-        return self.truth.forward_dynamics(q, dq, tau + self.nominal.mass_matrix(q) @ self._dist(t))
+    @property
+    def truth(self) -> NominalModel:
+        """The model integrated: ``true_model``, the scaled nominal, or the nominal itself."""
+        if self.true_model is not None:
+            return self.true_model
+        if self.delta_m == 0.0 == self.delta_h:
+            return self.nominal
+        return ScaledModel(self.nominal, self.delta_m, self.delta_h)
 
     def acceleration(self, t: float, q: np.ndarray, dq: np.ndarray, tau: np.ndarray) -> np.ndarray:
-        """``q̈`` of the true arm at ``(q, q̇)`` under ``τ`` and the disturbance at ``t``."""
-        return self._accel(t, q, dq, tau)
+        """``q̈`` ``(n,)`` of the true arm at ``(q, q̇)`` under ``τ`` and the disturbance at ``t``."""
+        args = (np.asarray(v, dtype=float)[None] for v in (q, dq, tau))
+        return self.rows.acceleration(t, *args)[0]
 
     # --- the Plant protocol -----------------------------------------------------------
     @property
     def n(self) -> int:
         """Number of joints."""
-        return self._n
+        return self.rows.n
 
     @property
     def state(self) -> np.ndarray:
         """``[q; q̇]`` ``(2n,)``."""
-        return self._x
+        return self.rows.x.reshape(-1)
 
     def reset(self, q0: np.ndarray, dq0: np.ndarray) -> None:
         """Put the arm at ``q0``, ``q̇0``."""
-        n = self._n
-        self._x = np.concatenate((vector("q0", q0, n, broadcast=False),
-                                  vector("dq0", dq0, n, broadcast=False)))  # fmt: skip
-        if isinstance(self._dist, RememberLast):
-            self._dist = RememberLast(self._dist.fn)
+        n = self.n
+        self.rows.reset(vector("q0", q0, n, broadcast=False)[None],
+                        vector("dq0", dq0, n, broadcast=False)[None])  # fmt: skip
 
     def step(self, t: float, tau: np.ndarray, dt: float) -> None:
         """One RK4 step of ``dt`` from ``t`` with ``tau`` held."""
-        self._x = self._integrator.step(self._accel, t, self._x, dt, tau)
-
-    def __getstate__(self) -> dict[str, Any]:
-        state = dict(self.__dict__)
-        state.pop("_accel", None)  # bound methods: chosen again on unpickling
-        state.pop("_rigid", None)
-        return state
-
-    def __setstate__(self, state: dict[str, Any]) -> None:
-        self.__dict__.update(state)
-        dist = self._dist
-        self._bind()
-        self._dist = dist  # keep the cache as it was
+        self.rows.step(t, np.asarray(tau, dtype=float)[None], dt)
 
     def __repr__(self) -> str:
         truth = (
@@ -217,3 +228,62 @@ class UncertainPlant:
         )
         extra = "" if self.friction is None else f", friction={self.friction!r}"
         return f"UncertainPlant({truth}, disturbance={self.disturbance!r}{extra})"
+
+
+class PlantRows:
+    """Single-state plants (the :class:`Plant` protocol) stepped as one batch by the loop.
+
+    A foreign engine's plant (MuJoCo, a user's, a real arm's) enters the loop this way; a
+    study on such an engine steps one plant per run.
+    """
+
+    def __init__(self, plants: Sequence[Plant]) -> None:
+        self.plants = list(plants)
+        if not self.plants:
+            raise InvalidInputError("PlantRows needs at least one plant")
+        self.n = int(self.plants[0].n)
+
+    @property
+    def x(self) -> np.ndarray:
+        """``[q; q̇]`` ``(2, R, n)`` of every plant still going."""
+        n = self.n
+        if len(self.plants) == 1:
+            return self.plants[0].state.reshape(2, 1, n)
+        states = np.stack([p.state for p in self.plants])  # (R, 2n)
+        return np.ascontiguousarray(states.reshape(-1, 2, n).transpose(1, 0, 2))
+
+    def reset(self, q0: np.ndarray, dq0: np.ndarray) -> None:
+        """Reset plant ``i`` at ``q0[i]``, ``dq0[i]``; check the state it then reports."""
+        n = self.n
+        for i, plant in enumerate(self.plants):
+            plant.reset(q0[i], dq0[i])
+            x0 = plant.state
+            if not (isinstance(x0, np.ndarray) and x0.shape == (2 * n,) and x0.dtype == np.float64):
+                raise InvalidInputError(
+                    f"{type(plant).__name__}.state must be [q; dq], a float array of shape "
+                    f"({2 * n},), got {type(x0).__name__} {getattr(x0, 'shape', '')}"
+                )
+
+    def step(self, t: float, tau: np.ndarray, h: float) -> None:
+        """Step plant ``i`` with ``tau[i]``."""
+        for i, plant in enumerate(self.plants):
+            plant.step(t, tau[i], h)
+
+    def keep(self, rows: np.ndarray) -> None:
+        """Keep the plants at ``rows``."""
+        self.plants = [self.plants[i] for i in rows]
+
+    def __repr__(self) -> str:
+        inner = repr(self.plants[0]) if len(self.plants) == 1 else f"{len(self.plants)} plants"
+        return f"PlantRows({inner})"
+
+
+def rows_of(plant: Any) -> Any:
+    """What the loop steps for a single plant: ours unwrapped, any other through PlantRows."""
+    if type(plant) is UncertainPlant:  # a subclass may override step: it is stepped itself
+        return plant.rows
+    if isinstance(plant, BatchPlant):
+        if plant.size != 1:
+            raise InvalidInputError(f"simulate runs one plant; this BatchPlant has {plant.size}")
+        return plant
+    return PlantRows([plant])

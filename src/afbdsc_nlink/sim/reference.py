@@ -9,6 +9,7 @@ given too.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -283,21 +284,37 @@ class CallableReference(Reference):
         return ReferenceSample(q, dq, ddq)
 
     def _block(self, fn: Callable, times: np.ndarray) -> np.ndarray | None:
-        """``fn`` on an array of times as ``(K, n)``, or None if it does not vectorise."""
+        """``fn`` on an array of times as ``(K, n)``, or None if it does not vectorise.
+
+        A function written for a scalar ``t`` that broadcasts a column of times
+        (``0.2 * np.sin(t + np.arange(n))``) is called once on ``times[:, None]``; that form is
+        kept only if its first and last rows are the bits of one call per time.
+        """
+        K, n = times.shape[0], self.n
+        value = self._try(fn, times)
+        if value is not None and value.shape == (n, K) and K != n:
+            return np.ascontiguousarray(value.T, dtype=float)
+        if value is not None and value.shape == (K, n) and K != n:
+            return np.ascontiguousarray(value, dtype=float)
+        value = self._try(fn, times[:, None])
+        if value is None or value.shape != (K, n) or K == n:
+            return None
+        value = np.ascontiguousarray(value, dtype=float)
+        for k in (0, K - 1):
+            one = self._try(fn, float(times[k]))
+            if one is None or not np.array_equal(np.asarray(one, dtype=float), value[k]):
+                return None
+        return value
+
+    @staticmethod
+    def _try(fn: Callable, times: Any) -> np.ndarray | None:
+        """``fn(times)`` as a real array, or None if it fails or is not real."""
         try:
             with np.errstate(all="ignore"):
-                raw = fn(times)
-            value = np.asarray(raw)
+                value = np.asarray(fn(times))
         except Exception:  # noqa: BLE001 - any failure means "call it per time"
             return None
-        if value.dtype.kind not in "iuf":
-            return None
-        K, n = times.shape[0], self.n
-        if value.shape == (n, K) and K != n:
-            value = value.T
-        elif value.shape != (K, n) or K == n:
-            return None
-        return np.ascontiguousarray(value, dtype=float)
+        return value if value.dtype.kind in "iuf" else None
 
     def samples(self, times: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The reference at ``times`` ``(K,)``: ``(K, n)`` arrays, as ``__call__`` at each time."""

@@ -1,39 +1,35 @@
-"""Closed-loop simulation: a discrete controller on a continuous plant.
+"""``simulate``: one closed-loop run, the case ``B = 1`` of :mod:`~afbdsc_nlink.sim.loop`.
 
 At every control sample ``k`` (``t_k = k·dt``) the controller sees ``(q_k, q̇_k)`` and the
 reference, and returns ``τ_k``; the torque is held over the period while the plant advances by
-``substeps`` steps of ``dt/substeps`` (the paper preset: one RK4 step per period). The loop
-knows the plant only through the :class:`~afbdsc_nlink.sim.plant.Plant` protocol and the
-controller through :class:`~afbdsc_nlink.control.Controller`.
-
-The metrics are accumulated from every sample (:class:`~afbdsc_nlink.results.MetricsStream`),
-whatever ``log_every`` keeps for plots; the reference is evaluated a block of samples at a time.
+``substeps`` steps of ``dt/substeps`` (the paper preset: one RK4 step per period). The plant
+is ours (:class:`~afbdsc_nlink.sim.plant.UncertainPlant`, a batch plant of one arm) or any
+:class:`~afbdsc_nlink.sim.plant.Plant`; the controller object is stepped itself
+(:class:`~afbdsc_nlink.control.batch.SingleController`), so it holds the run's final state.
+This module checks the arguments, runs the loop and turns its arrays into a
+:class:`~afbdsc_nlink.results.TrackingResult`.
 """
 
 from __future__ import annotations
 
-import math
-import time as _time
-import warnings
 from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
 
 from .._validate import integer, number, vector
-from ..control import Controller, ReferenceSample
-from ..errors import DivergenceError, InvalidInputError, ReferenceAccelerationWarning
-from ..results import MetricsStream, TrackingResult
-from .plant import Plant
-from .reference import CallableReference, Reference, checked_samples
+from ..control import Controller
+from ..control.batch import SingleController
+from ..errors import DivergenceError, InvalidInputError
+from ..results import TrackingResult
+from .loop import BLOCK, HUGE_ACCELERATION, LoopResult, closed_loop
+from .plant import Plant, rows_of
+from .reference import Reference
 
-__all__ = ["BLOCK", "plant_substeps", "simulate"]
+__all__ = ["BLOCK", "HUGE_ACCELERATION", "plant_substeps", "run_summary", "simulate"]
 
 #: Relative tolerance when checking that the plant step divides the control period.
 _RATIO_TOL = 1e-9
-
-#: Control samples per block: the reference is evaluated and the metrics accumulated per block.
-BLOCK = 1024
 
 
 def plant_substeps(control_dt: float, plant_dt: float | None) -> int:
@@ -51,7 +47,7 @@ def plant_substeps(control_dt: float, plant_dt: float | None) -> int:
     return int(k)
 
 
-def _state(
+def initial_state(
     name: str, value: Sequence[float] | np.ndarray | None, default: np.ndarray, bound: float
 ) -> np.ndarray:
     """An initial ``q0`` or ``dq0``: given or the reference's, finite and inside ``bound``."""
@@ -69,35 +65,16 @@ def _state(
     return arr
 
 
-#: A finite-difference q̈_d above this [rad/s²] is not a motion an arm makes but a q_d that is
-#: not smooth (a jump of 1 mrad differenced with h = 1e-4 s already gives 1e5 rad/s²).
-HUGE_ACCELERATION = 1e4
-
-
-def _warn_huge_acceleration(ddq: np.ndarray, times: np.ndarray) -> bool:
-    """Warn (once per run: returns True) if a block's q̈_d exceeds :data:`HUGE_ACCELERATION`."""
-    peak = float(np.max(np.abs(ddq)))
-    if peak <= HUGE_ACCELERATION:
-        return False
-    k, i = (int(v) for v in np.unravel_index(np.argmax(np.abs(ddq)), ddq.shape))
-    warnings.warn(
-        f"q_d's finite-difference acceleration reaches {peak:.3g} rad/s² on joint {i} at "
-        f"t = {times[k]:.4g} s: is q_d smooth there? (if it is, give its derivatives: "
-        "CallableReference(q, dq, ddq))",
-        ReferenceAccelerationWarning,
-        stacklevel=4,
-    )
-    return True
-
-
-def _first_torque(tau: object, n: int, controller: Controller) -> np.ndarray:
-    """The first torque of a run, checked once: a float ``(n,)`` array."""
-    if not (isinstance(tau, np.ndarray) and tau.shape == (n,) and tau.dtype.kind == "f"):
-        raise InvalidInputError(
-            f"{type(controller).__name__}.torque must return a float array of shape ({n},), got "
-            f"{type(tau).__name__} {getattr(tau, 'shape', '')}"
-        )
-    return tau
+def run_summary(result: LoopResult, i: int, saturation: bool) -> dict[str, Any] | None:
+    """Run ``i``'s metrics as a ``TrackingResult`` holds them: per-joint lists, None if empty."""
+    if result.samples[i] == 0:
+        return None
+    out: dict[str, Any] = {}
+    for key, value in result.metrics.items():
+        out[key] = float(value[i]) if value.ndim == 1 else value[i].tolist()
+    if not saturation:
+        out.pop("saturated_fraction", None)
+    return out
 
 
 def simulate(
@@ -120,8 +97,9 @@ def simulate(
 
     Parameters
     ----------
-    plant : Plant
-        The true arm (:class:`~afbdsc_nlink.sim.plant.UncertainPlant` or another engine).
+    plant : Plant or BatchPlant
+        The true arm: ours (:class:`~afbdsc_nlink.sim.plant.UncertainPlant`, or a
+        :class:`~afbdsc_nlink.sim.batch_plant.BatchPlant` of one arm) or another engine's.
     controller : Controller
         Stepped once per ``controller.dt``; reset first.
     reference : Reference
@@ -166,7 +144,6 @@ def simulate(
     log_every = integer("log_every", log_every, minimum=1)
     bound = number("divergence_bound", divergence_bound, minimum=0.0)
     sub = plant_substeps(dt, plant_dt)
-    h = dt / sub
     limit = None
     if torque_limit is not None:
         limit = vector("torque_limit", torque_limit, n)
@@ -174,7 +151,6 @@ def simulate(
             raise InvalidInputError(
                 f"torque_limit must be {n} values > 0 N·m, got {np.asarray(torque_limit)}"
             )
-
     steps = int(round(duration / dt))
     if steps < 1:
         raise InvalidInputError(f"duration {duration} s is shorter than one period dt = {dt} s")
@@ -189,23 +165,14 @@ def simulate(
             raise InvalidInputError(
                 f"progress must be a function of one argument, the fraction done: {exc}"
             ) from exc
+    t_settle = number("t_settle", t_settle, minimum=0.0, strict=False, unit="s")
     r0 = reference(0.0)
-    q = _state("q0", q0, np.asarray(r0.q, dtype=float), bound)
-    dq = _state("dq0", dq0, np.asarray(r0.dq, dtype=float), bound)
-
-    kept = np.arange(0, steps + 1, log_every)
-    if kept[-1] != steps:
-        kept = np.append(kept, steps)
-    size = kept.size
-    T = kept * dt
-    Q, DQ, QD, DQD, TAU = np.empty((5, size, n))
-    TH = np.empty(size)
-    SAT = np.zeros((size, n), dtype=bool) if limit is not None else None
-
+    q = initial_state("q0", q0, np.asarray(r0.q, dtype=float), bound)
+    dq = initial_state("dq0", dq0, np.asarray(r0.dq, dtype=float), bound)
     meta: dict[str, Any] = {
         "controller": controller.name,
         "dt": dt,
-        "plant_dt": h,
+        "plant_dt": dt / sub,
         "duration": steps * dt,
         "log_every": log_every,
         "plant": repr(plant),
@@ -213,97 +180,28 @@ def simulate(
     }
     if info:
         meta.update(info)
-
-    t_settle = number("t_settle", t_settle, minimum=0.0, strict=False, unit="s")
-    stream = MetricsStream(n, dt, t_settle, saturation=limit is not None)
-    Q_blk, TAU_blk = np.empty((2, BLOCK, n))
-    SAT_blk = np.zeros((BLOCK, n), dtype=bool)
-    controller.reset()
-    plant.reset(q, dq)
-    x0 = plant.state
-    if not (isinstance(x0, np.ndarray) and x0.shape == (2 * n,) and x0.dtype == np.float64):
-        raise InvalidInputError(
-            f"{type(plant).__name__}.state must be [q; dq], a float array of shape ({2 * n},), "
-            f"got {type(x0).__name__} {getattr(x0, 'shape', '')}"
+    out = closed_loop(
+        rows_of(plant), SingleController(controller), reference, steps, q[None], dq[None],
+        substeps=sub, torque_limit=limit, log_every=log_every, full_log=True,
+        divergence_bound=bound, t_settle=t_settle, progress=progress,
+    )  # fmt: skip
+    meta["wall_time_s"] = out.wall_time_s
+    log = out.log
+    assert log is not None and log.dq is not None and log.theta_norm is not None
+    sat = None if log.saturated is None else log.saturated[:, 0]
+    result = TrackingResult(
+        log.t, log.q[:, 0], log.dq[:, 0], log.q_d, log.dq_d, log.tau[:, 0],  # type: ignore[arg-type]
+        log.theta_norm[:, 0], sat, meta, summary=run_summary(out, 0, limit is not None),
+    )  # fmt: skip
+    if np.isfinite(out.diverged_at[0]):
+        t = float(out.diverged_at[0])
+        row = int(log.rows[0])
+        meta["diverged_at"] = t
+        raise DivergenceError(
+            f"The closed loop diverged at t = {t:.4f} s ({controller.name}): |q| or |dq| "
+            f"exceeded {bound:g} or became non-finite; the partial result holds {row} samples "
+            f"up to t = {log.t[row - 1] if row else 0.0:.4f} s",
+            result.truncated(row, result.summary),
+            t,
         )
-    fd_reference = isinstance(reference, CallableReference) and reference.finite_difference
-    warned_acceleration = False
-    # Our controllers' step() is "check, then torque()": the loop checks in bulk instead.
-    law = controller.torque if type(controller).step is Controller.step else None
-    started = _time.perf_counter()
-    every_progress = max(1, steps // 50)
-    row = 0
-    next_log = 0
-    sat_k = None
-    for k0 in range(0, steps + 1, BLOCK):
-        count = min(BLOCK, steps + 1 - k0)
-        times = np.arange(k0, k0 + count) * dt
-        QDb, DQDb, DDQDb = checked_samples(reference, times, n)
-        if fd_reference and not warned_acceleration:
-            warned_acceleration = _warn_huge_acceleration(DDQDb, times)
-        for j in range(count):
-            k = k0 + j
-            t = k * dt
-            qd_j = QDb[j]
-            x = plant.state
-            q = x[:n]
-            dq = x[n:]
-            sane = np.maximum.reduce(np.abs(x)) < bound  # False for NaN too
-            if sane:  # the state is finite and the block of references was checked
-                if law is not None:
-                    tau = law(t, q, dq, qd_j, DQDb[j], DDQDb[j])
-                else:
-                    tau = controller.step(t, q, dq, ReferenceSample(qd_j, DQDb[j], DDQDb[j]))
-                if k == 0:
-                    tau = _first_torque(tau, n, controller)
-                # τ·τ is inf or NaN iff a τ_i is (no FP warning); a finite overflow (|τ| >
-                # 1e154) counts as divergence too.
-                sane = math.isfinite(tau.dot(tau))
-            if not sane:
-                stream.add(k0, Q_blk[:j] - QDb[:j], TAU_blk[:j], SAT_blk[:j])
-                meta["diverged_at"] = t
-                meta["wall_time_s"] = _time.perf_counter() - started
-                partial = TrackingResult(T, Q, DQ, QD, DQD, TAU, TH, SAT, meta)
-                # A bad τ's sample has already adapted θ: then the last logged ‖θ‖.
-                theta = controller.theta_norm()
-                if not math.isfinite(theta):
-                    theta = float(TH[row - 1]) if row else 0.0
-                summary = stream.result(theta) if stream.samples else None
-                raise DivergenceError(
-                    f"The closed loop diverged at t = {t:.4f} s ({controller.name}): |q| or "
-                    f"|dq| exceeded {bound:g} or became non-finite; the partial result holds "
-                    f"{row} samples up to t = {T[row - 1] if row else 0.0:.4f} s",
-                    partial.truncated(row, summary),
-                    t,
-                )
-            if limit is not None:
-                clipped = np.clip(tau, -limit, limit)
-                sat_k = clipped != tau
-                SAT_blk[j] = sat_k
-                tau = clipped
-            Q_blk[j] = q
-            TAU_blk[j] = tau
-            if k == next_log:
-                Q[row] = q
-                DQ[row] = dq
-                QD[row] = qd_j
-                DQD[row] = DQDb[j]
-                TAU[row] = tau
-                TH[row] = controller.theta_norm()
-                if SAT is not None:
-                    SAT[row] = sat_k
-                row += 1
-                if row < size:
-                    next_log = kept[row]
-            if k == steps:
-                break
-            for i in range(sub):
-                plant.step(t + i * h, tau, h)
-            if progress is not None and k and k % every_progress == 0:
-                progress(k / steps)
-        stream.add(k0, Q_blk[:count] - QDb[:count], TAU_blk[:count], SAT_blk[:count])
-    meta["wall_time_s"] = _time.perf_counter() - started
-    if progress is not None:
-        progress(1.0)
-    summary = stream.result(controller.theta_norm())
-    return TrackingResult(T, Q, DQ, QD, DQD, TAU, TH, SAT, meta, summary=summary)
+    return result

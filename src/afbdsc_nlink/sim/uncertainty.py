@@ -1,4 +1,11 @@
-"""What ``model_error`` and ``disturbance`` mean, parsed once for every plant.
+"""The vocabulary of a plant: how the true arm differs from the nominal model.
+
+:class:`Uncertainty` describes plants with the fields a study samples (each a constant, a
+range or one value per run); one sampled plant is a :class:`PlantDraw`. With constants, an
+``Uncertainty`` is one plant, the one ``track(..., uncertainty=...)`` runs: the same plant as
+a row of ``sweep`` with the same fields, to the last bit.
+
+The shorthands of ``track``:
 
 ``model_error`` is None, a number δ (``ΔM = δ M0``, ``Δh = δ h0``), a pair ``(δM, δh)`` or a
 true :class:`~afbdsc_nlink.model.NominalModel`; ``disturbance`` is None, an amplitude (the
@@ -10,21 +17,24 @@ the MuJoCo plant both read them here, so the options mean the same thing on eith
 from __future__ import annotations
 
 import numbers
-from collections.abc import Callable
-from dataclasses import dataclass
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field, fields
 from typing import Any
 
 import numpy as np
 
-from .._validate import number, vector
+from .._validate import integer, number, vector
 from ..errors import InvalidInputError
 from ..model import NominalModel
 from .disturbance import SineDisturbance
 
 __all__ = [
+    "DRAW_FIELDS",
     "DisturbanceSpec",
     "Friction",
     "ModelError",
+    "PlantDraw",
+    "Uncertainty",
     "disturbance_function",
     "friction_parts",
     "model_error_parts",
@@ -130,3 +140,222 @@ def friction_parts(friction: Any, n: int) -> tuple[np.ndarray, np.ndarray] | Non
     if friction.zero:
         return None
     return friction.coefficients(n)
+
+
+#: The fields of a :class:`PlantDraw`, in table order: (name, default, lower bound or None,
+#: whether the bound is strict, unit).
+DRAW_FIELDS: tuple[tuple[str, float, float | None, bool, str], ...] = (
+    ("inertia_scale", 1.0, 0.0, True, "×"),
+    ("payload", 0.0, 0.0, False, "kg"),
+    ("disturbance", 0.0, None, False, "rad/s²"),
+    ("viscous_friction", 0.0, 0.0, False, "N·m·s/rad"),
+    ("coulomb_friction", 0.0, 0.0, False, "N·m"),
+    ("q0_error", 0.0, None, False, "rad"),
+)
+
+
+@dataclass(frozen=True)
+class PlantDraw:
+    """One sampled plant: how it differs from the nominal robot.
+
+    Attributes
+    ----------
+    inertia_scale : float
+        Every link's mass and rotational inertia × this (> 0).
+    payload : float
+        Point mass at the flange [kg] (>= 0).
+    disturbance : float
+        Amplitude of the paper's ``d = a sin 2t`` on every joint [rad/s²].
+    viscous_friction, coulomb_friction : float
+        ``b`` [N·m·s/rad] and ``f_c`` [N·m] of every joint (>= 0).
+    q0_error : float
+        Initial error on every joint [rad]: ``q(0) = q_d(0) + q0_error``.
+    """
+
+    inertia_scale: float = 1.0
+    payload: float = 0.0
+    disturbance: float = 0.0
+    viscous_friction: float = 0.0
+    coulomb_friction: float = 0.0
+    q0_error: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name, _, low, strict, unit in DRAW_FIELDS:
+            number(name, getattr(self, name), minimum=low, strict=strict, unit=unit)
+
+
+Spec = float | tuple[float, float] | Sequence[float] | np.ndarray
+
+
+@dataclass(frozen=True, eq=False)
+class Uncertainty:
+    """A distribution over true plants of one robot (the nominal model is the controllers').
+
+    Every field is a number (the same for every run), a tuple ``(low, high)`` (uniform), or
+    a list/array with one value per run.
+
+    Parameters
+    ----------
+    inertia_scale : default 1
+        Every link's mass and rotational inertia × this (> 0); ``M = c M0``, ``h = c h0``.
+    payload : default 0
+        Point mass at the flange [kg], >= 0.
+    disturbance : default 0
+        Amplitude ``a`` of the paper's ``d = a sin 2t`` on every joint [rad/s², acceleration
+        level].
+    viscous_friction, coulomb_friction : default 0
+        Joint friction of the plant, ``−b q̇ − f_c sgn(q̇)`` [N·m·s/rad, N·m], >= 0; the
+        nominal model has none.
+    q0_error : default 0
+        Initial error on every joint [rad]: ``q(0) = q_d(0) + q0_error``.
+    """
+
+    inertia_scale: Spec = 1.0
+    payload: Spec = 0.0
+    disturbance: Spec = 0.0
+    viscous_friction: Spec = 0.0
+    coulomb_friction: Spec = 0.0
+    q0_error: Spec = 0.0
+    #: Not a field: friction has two coefficients of different units (refused with a hint).
+    friction: None = field(default=None, repr=False)
+
+    def __post_init__(self) -> None:
+        if self.friction is not None:
+            raise InvalidInputError(
+                "Uncertainty has two friction fields, of different units: viscous_friction= "
+                f"[N·m·s/rad] and coulomb_friction= [N·m]; got friction={self.friction!r}"
+            )
+        for name, _, low, strict, unit in DRAW_FIELDS:
+            value = getattr(self, name)
+            if isinstance(value, tuple):
+                if len(value) != 2:
+                    raise InvalidInputError(
+                        f"Uncertainty {name}: a tuple is a range (low, high), got {value!r}; "
+                        "give explicit values as a list or an array"
+                    )
+                lo, hi = (_finite(name, v) for v in value)
+                if hi < lo:
+                    raise InvalidInputError(f"Uncertainty {name}: range {value!r} has high < low")
+                values = np.array([lo, hi])
+            elif _real(value):
+                values = np.array([_finite(name, value)])
+            else:  # explicit values: a list, an array, a pandas Series, ...
+                values = _explicit(name, value)
+                object.__setattr__(self, name, values.copy())
+            if low is not None and np.any(values <= low if strict else values < low):
+                bound = f"> {low:g}" if strict else f">= {low:g}"
+                raise InvalidInputError(
+                    f"Uncertainty {name} must be {bound} {unit}, got {value!r}".rstrip()
+                )
+
+    def kind(self, name: str) -> str:
+        """``constant``, ``range`` or ``values``."""
+        value = getattr(self, name)
+        if isinstance(value, tuple):
+            return "range"
+        return "values" if isinstance(value, np.ndarray) else "constant"
+
+    def varied(self) -> list[str]:
+        """The fields that differ between runs (ranges with low < high, or explicit values)."""
+        out = []
+        for name, *_ in DRAW_FIELDS:
+            value = getattr(self, name)
+            if (isinstance(value, tuple) and value[1] > value[0]) or (
+                isinstance(value, np.ndarray) and np.ptp(value) > 0
+            ):
+                out.append(name)
+        return out
+
+    def sample(self, runs: int, seed: int) -> dict[str, np.ndarray]:
+        """Every field's value for each of ``runs`` runs, ``(runs,)`` arrays, seeded."""
+        runs = integer("runs", runs, minimum=1)
+        seed = integer("seed", seed, minimum=0)
+        out: dict[str, np.ndarray] = {}
+        for index, (name, *_) in enumerate(DRAW_FIELDS):
+            value = getattr(self, name)
+            if isinstance(value, tuple):
+                rng = np.random.default_rng([seed, index])
+                out[name] = rng.uniform(float(value[0]), float(value[1]), size=runs)
+            elif isinstance(value, np.ndarray):
+                if value.size != runs:
+                    raise InvalidInputError(
+                        f"Uncertainty {name} has {value.size} explicit values; the study has "
+                        f"runs = {runs}"
+                    )
+                out[name] = value.astype(float)
+            else:
+                out[name] = np.full(runs, float(value))
+        return out
+
+    def draws(self, runs: int, seed: int) -> list[PlantDraw]:
+        """The sampled plants, one :class:`PlantDraw` per run."""
+        values = self.sample(runs, seed)
+        return [PlantDraw(**{name: float(values[name][i]) for name in values}) for i in range(runs)]
+
+    def draw(self) -> PlantDraw:
+        """The one plant of constant fields (what ``track`` runs); ranges are refused."""
+        sampled = [name for name, *_ in DRAW_FIELDS if self.kind(name) != "constant"]
+        if sampled:
+            raise InvalidInputError(
+                f"track runs one plant: Uncertainty {', '.join(sampled)} must be a number, not "
+                f"a range or values ({self!r}); sweep samples ranges"
+            )
+        return PlantDraw(**{name: float(getattr(self, name)) for name, *_ in DRAW_FIELDS})
+
+    def describe(self) -> dict[str, Any]:
+        """JSON-able: each field's kind and value(s)."""
+        out: dict[str, Any] = {}
+        for f in fields(self):
+            if f.name == "friction":
+                continue
+            value = getattr(self, f.name)
+            out[f.name] = (
+                value.tolist()
+                if isinstance(value, np.ndarray)
+                else list(value)
+                if isinstance(value, tuple)
+                else value
+            )
+        return out
+
+    def __repr__(self) -> str:
+        parts = []
+        for name, default, *_ in DRAW_FIELDS:
+            value = getattr(self, name)
+            if isinstance(value, np.ndarray):
+                parts.append(f"{name}=<{value.size} values>")
+            elif value != default:
+                parts.append(f"{name}={value!r}")
+        return f"Uncertainty({', '.join(parts)})"
+
+
+def _finite(name: str, value: Any) -> float:
+    if not _real(value):
+        raise InvalidInputError(
+            f"Uncertainty {name} must be a number, a (low, high) range or a list of values, got "
+            f"{value!r}"
+        )
+    out = float(value)
+    if not np.isfinite(out):
+        raise InvalidInputError(f"Uncertainty {name} must be a finite number, got {value!r}")
+    return out
+
+
+def _explicit(name: str, value: Any) -> np.ndarray:
+    """One value per run: a 1-D sequence of finite numbers."""
+    bad = InvalidInputError(
+        f"Uncertainty {name} must be a number, a (low, high) tuple or one finite number per "
+        f"run (a list or a 1-D array), got {value!r}"
+    )
+    if isinstance(value, str | bytes):
+        raise bad
+    try:
+        values = np.asarray(value)
+    except (TypeError, ValueError):
+        raise bad from None
+    if values.ndim != 1 or values.size == 0 or values.dtype.kind not in "iuf":
+        raise bad
+    values = values.astype(float)
+    if not np.all(np.isfinite(values)):
+        raise bad
+    return values

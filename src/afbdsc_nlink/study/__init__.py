@@ -5,9 +5,9 @@ the runs into batches, runs them here, in processes or on Dask, and gathers the 
 table needs the ``sweep`` extra (pandas, pyarrow, tqdm; dask[distributed] for a cluster).
 """
 
+from ..sim.uncertainty import Uncertainty
 from .batches import BatchTask, run_batch
 from .study import Study
 from .sweep import sweep
-from .uncertainty import Uncertainty
 
 __all__ = ["BatchTask", "Study", "Uncertainty", "run_batch", "sweep"]

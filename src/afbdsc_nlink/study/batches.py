@@ -11,21 +11,25 @@ from __future__ import annotations
 
 import functools
 import os
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
-from ..control import AfbdscGains, AfbdscSettings, make_controller
+from ..control import AfbdscGains, AfbdscSettings, Controller, make_controller
+from ..control.batch import batched
 from ..errors import InvalidInputError
 from ..model import NominalModel, Robot, load_robot
+from ..model.batch import BatchDynamics
 from ..results.metrics import metric_names
-from ..sim.batch import PlantDraw, simulate_batch
+from ..runs import mujoco_plant
+from ..sim import BatchPlant, PlantRows, closed_loop
+from ..sim.loop import LoopResult
 from ..sim.reference import Reference
-from .uncertainty import FIELDS
+from ..sim.uncertainty import DRAW_FIELDS, PlantDraw
 
-__all__ = ["BatchTask", "run_batch"]
+__all__ = ["BatchTask", "run_batch", "simulate_draws"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -51,6 +55,13 @@ class BatchTask:
     torque_limit : tuple of n floats or None
         Actuator limits [N·m]; the torque is clipped (``saturated_fraction`` is then a column).
     divergence_bound : float
+    engine : {"pinocchio", "mujoco"}
+        Our batched plant, or one MuJoCo plant per run.
+    substeps : int
+        Plant steps per control period (``dt / plant_dt``).
+    disturbance : callable t -> (n,), optional
+        The disturbance's shape, scaled by each run's amplitude (default the paper's sine).
+    disturbance_level : {"acceleration", "torque"}
     """
 
     batch: int
@@ -68,6 +79,10 @@ class BatchTask:
     log_every: int | None = None
     torque_limit: tuple[float, ...] | None = None
     divergence_bound: float = 1e4
+    engine: str = "pinocchio"
+    substeps: int = 1
+    disturbance: Any = None
+    disturbance_level: str = "acceleration"
     extra: Mapping[str, Any] = field(default_factory=dict)
 
 
@@ -93,6 +108,50 @@ def task_robot(task: BatchTask) -> Robot:
     return _load(source, stamp)
 
 
+def simulate_draws(
+    robot: Robot,
+    controller: Controller,
+    reference: Reference,
+    duration: float,
+    draws: Sequence[PlantDraw],
+    *,
+    engine: str = "pinocchio",
+    substeps: int = 1,
+    disturbance: Callable[[float], np.ndarray] | None = None,
+    disturbance_level: str = "acceleration",
+    t_settle: float = 1.0,
+    divergence_bound: float = 1e4,
+    log_every: int | None = None,
+    torque_limit: np.ndarray | None = None,
+) -> LoopResult:
+    """Run ``controller`` (its batched form) on one plant per draw, together.
+
+    Each run is the run ``track(robot, reference, duration, controller=..., uncertainty=...)``
+    makes of its draw, to the last bit; the arguments are a study's, checked by ``sweep``.
+    """
+    plants: Any
+    if engine == "mujoco":
+        plants = PlantRows([
+            mujoco_plant(robot, None, disturbance, disturbance_level, d)  # type: ignore[arg-type]
+            for d in draws
+        ])  # fmt: skip
+        dynamics = BatchDynamics(robot)
+    else:
+        plants = BatchPlant(
+            robot, draws, disturbance=disturbance,
+            disturbance_level=disturbance_level,  # type: ignore[arg-type]
+        )  # fmt: skip
+        dynamics = plants.dynamics
+    r0 = reference(0.0)
+    q0 = np.asarray(r0.q, dtype=float) + np.array([d.q0_error for d in draws])[:, None]
+    dq0 = np.repeat(np.asarray(r0.dq, dtype=float)[None], len(draws), axis=0)
+    return closed_loop(
+        plants, batched(controller, dynamics), reference, int(round(duration / controller.dt)),
+        q0, dq0, substeps=substeps, torque_limit=torque_limit, log_every=log_every,
+        divergence_bound=divergence_bound, t_settle=t_settle,
+    )  # fmt: skip
+
+
 def run_batch(task: BatchTask) -> dict[str, np.ndarray]:
     """Simulate a batch; its table rows as columns of ``(runs,)`` arrays.
 
@@ -107,14 +166,16 @@ def run_batch(task: BatchTask) -> dict[str, np.ndarray]:
         task.controller, robot, gains=task.gains, settings=task.settings, dt=task.dt,
         **dict(task.controller_options),
     )  # fmt: skip
-    result = simulate_batch(
-        robot, ctrl, task.reference, task.duration, task.draws, t_settle=task.t_settle,
+    result = simulate_draws(
+        robot, ctrl, task.reference, task.duration, task.draws, engine=task.engine,
+        substeps=task.substeps, disturbance=task.disturbance,
+        disturbance_level=task.disturbance_level, t_settle=task.t_settle,
         divergence_bound=task.divergence_bound, log_every=task.log_every,
         torque_limit=None if task.torque_limit is None else np.asarray(task.torque_limit),
     )  # fmt: skip
     count = len(task.runs)
     columns: dict[str, np.ndarray] = {"run": np.asarray(task.runs, dtype=np.int64)}
-    for name, *_ in FIELDS:
+    for name, *_ in DRAW_FIELDS:
         columns[name] = np.array([getattr(d, name) for d in task.draws], dtype=float)
     for name in metric_names(task.t_settle):
         values = result.metrics[name]
@@ -137,8 +198,8 @@ def run_batch(task: BatchTask) -> dict[str, np.ndarray]:
     columns["diverged"] = np.isfinite(result.diverged_at)
     columns["diverged_at_s"] = result.diverged_at
     columns["wall_time_s"] = np.full(count, result.wall_time_s / count)
-    if result.q is not None:
-        columns["log_t"] = result.t  # type: ignore[assignment]
-        columns["log_q"] = result.q
-        columns["log_tau"] = result.tau  # type: ignore[assignment]
+    if result.log is not None:  # (K, B, n) -> (B, K, n), NaN after a run stopped
+        columns["log_t"] = result.log.t
+        columns["log_q"] = np.ascontiguousarray(result.log.q.transpose(1, 0, 2))
+        columns["log_tau"] = np.ascontiguousarray(result.log.tau.transpose(1, 0, 2))
     return columns

@@ -16,6 +16,7 @@ import json
 import multiprocessing
 import os
 import pickle
+import types
 import uuid
 import warnings
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
@@ -24,17 +25,20 @@ from typing import Any
 
 import numpy as np
 
-from .._validate import integer, number
+from .._validate import choice, integer, number
 from .._version import __version__
 from ..control import CONTROLLERS, AfbdscGains, AfbdscSettings, make_controller
 from ..errors import InvalidInputError, TorqueLimitWarning
 from ..model import NominalModel, Robot, load_robot
 from ..results.metrics import metric_names
-from ..runs import torque_limit_of
+from ..runs import ENGINES, torque_limit_of
+from ..sim.disturbance import CheckedDisturbance
 from ..sim.reference import as_reference, checked_samples, default_reference
+from ..sim.simulate import plant_substeps
+from ..sim.uncertainty import DRAW_FIELDS as FIELDS
+from ..sim.uncertainty import Uncertainty
 from .batches import BatchTask, run_batch
 from .study import Study, require_sweep_extra, write_parquet_atomic
-from .uncertainty import FIELDS, Uncertainty
 
 __all__ = ["sweep"]
 
@@ -67,6 +71,10 @@ def sweep(
     settings: AfbdscSettings | None = None,
     controller_options: Mapping[str, Mapping[str, Any]] | None = None,
     dt: float | None = None,
+    plant_dt: float | None = None,
+    engine: str = "pinocchio",
+    disturbance: Callable[[float], np.ndarray] | None = None,
+    disturbance_level: str = "acceleration",
     t_settle: float = 1.0,
     log_every: int | None = None,
     torque_limit: Sequence[float] | np.ndarray | str | None = None,
@@ -107,6 +115,17 @@ def sweep(
         Per controller name, its options: ``{"computed_torque": {"kp": 50.0}}``.
     dt, t_settle : float
         Control period (default 1 ms) and start of the metrics window [s].
+    plant_dt : float, optional
+        Plant step [s], a whole fraction of ``dt`` (default ``dt``), as in ``track``.
+    engine : {"pinocchio", "mujoco"}
+        The plants: our batched RK4 on Pinocchio (default), or one MuJoCo model per run (the
+        ``mujoco`` extra); a row equals ``track(engine=...)`` on the same plant.
+    disturbance : callable t -> (n,), optional
+        The disturbance's shape, in place of the paper's ``sin 2t``; each run's is its
+        ``uncertainty.disturbance`` amplitude times it (give ``Uncertainty(disturbance=1.0)``
+        to run it as it is).
+    disturbance_level : {"acceleration", "torque"}
+        As in ``track``: ``f = M0(q) d`` (the paper's) or ``f = d``.
     log_every : int, optional
         Also keep every ``log_every``-th sample of ``q`` and ``τ`` of every run
         (``study.logs``); default: metrics only, so a large study fits in memory.
@@ -135,6 +154,33 @@ def sweep(
             f"uncertainty must be an Uncertainty(...), got {type(uncertainty).__name__}"
         )
     period = 1e-3 if dt is None else number("dt", dt, minimum=0.0, unit="s")
+    substeps = plant_substeps(period, plant_dt)
+    choice("engine", engine, ENGINES)
+    choice("disturbance_level", disturbance_level, ("acceleration", "torque"))
+    if disturbance is not None:
+        if not callable(disturbance):
+            raise InvalidInputError(
+                f"disturbance must be a callable t -> ({n},) (its amplitude is the "
+                f"uncertainty's disturbance field), got {disturbance!r}"
+            )
+        CheckedDisturbance(disturbance, n)(0.0)  # the shape, type and arity, now
+        if uncertainty.kind("disturbance") == "constant" and uncertainty.disturbance == 0.0:
+            raise InvalidInputError(
+                "disturbance= is the shape of each run's disturbance, scaled by the "
+                "uncertainty's disturbance amplitude, which is 0 here: give "
+                "Uncertainty(disturbance=1.0) to run it as it is, or a range of amplitudes"
+            )
+    if engine == "mujoco":
+        if (
+            uncertainty.kind("viscous_friction") != "constant"
+            or uncertainty.viscous_friction
+            or (uncertainty.kind("coulomb_friction") != "constant" or uncertainty.coulomb_friction)
+        ):
+            raise InvalidInputError(
+                "friction is modelled by the pinocchio engine's plant only; use "
+                "engine='pinocchio' (MuJoCo's own dof_damping/frictionloss are not mapped)"
+            )
+        from ..sim.mujoco_plant import MujocoPlant  # noqa: F401 - the mujoco extra, now
     duration = number("duration", duration, minimum=0.0, unit="s")
     periods = duration / period
     if periods < 1 or abs(periods - round(periods)) > 1e-6 * max(1.0, periods):
@@ -187,7 +233,8 @@ def sweep(
                     dt=period, duration=duration, t_settle=t_settle,
                     runs=tuple(range(start, stop)), draws=tuple(draws[start:stop]),
                     log_every=log_every, torque_limit=limit,
-                    divergence_bound=_DIVERGENCE_BOUND,
+                    divergence_bound=_DIVERGENCE_BOUND, engine=engine, substeps=substeps,
+                    disturbance=disturbance, disturbance_level=disturbance_level,
                 )
             )  # fmt: skip
     info: dict[str, Any] = {
@@ -197,6 +244,10 @@ def sweep(
         "reference": repr(reference),
         "duration": duration,
         "dt": period,
+        "plant_dt": period / substeps,
+        "engine": engine,
+        "disturbance": None if disturbance is None else _describe(disturbance),
+        "disturbance_level": disturbance_level,
         "t_settle": t_settle,
         "runs": runs,
         "seed": seed,
@@ -213,7 +264,7 @@ def sweep(
     }
     folder = None
     if store is not None:
-        key = _key(info, tasks, model, seen, (gains, settings, options))
+        key = _key(info, tasks, model, seen, (gains, settings, options, disturbance))
         folder = _open_store(store, info, key)
     done: dict[int, Any] = {}
     if folder is not None:
@@ -240,6 +291,13 @@ def sweep(
 
 #: Largest |q| [rad] or |q̇| [rad/s] of a sane run (as ``simulate``'s default).
 _DIVERGENCE_BOUND = 1e4
+
+
+def _describe(fn: Any) -> str:
+    """A stable description of a function (its repr would hold an address)."""
+    if isinstance(fn, types.FunctionType):
+        return f"function {fn.__module__}.{fn.__qualname__}"
+    return repr(fn)
 
 
 def _warn_over_effort(table: Any, robot: str) -> None:
@@ -517,7 +575,13 @@ def _key(
     digest.update(_model_bytes(model))
     for array in samples:
         digest.update(np.ascontiguousarray(array, dtype=float).tobytes())
-    digest.update(pickle.dumps(parameters, protocol=4))
+    try:
+        import cloudpickle  # a lambda disturbance is hashed by its code
+
+        dumped = bytes(cloudpickle.dumps(parameters, protocol=4))
+    except ImportError:
+        dumped = pickle.dumps(parameters, protocol=4)
+    digest.update(dumped)
     digest.update(repr([(t.controller, t.runs, t.draws) for t in tasks]).encode())
     return digest.hexdigest()[:20]
 

@@ -1,0 +1,116 @@
+"""A controller as data: :class:`ControllerSpec`, a name with its gains, settings and options.
+
+``track`` and ``sweep`` take controllers in one vocabulary: a name of the registry, a
+``ControllerSpec`` (the name with its parameters), or (``track`` only) a controller object.
+A spec is frozen, validated when made, pickles, and builds the same controller anywhere:
+``spec.build(model, dt)``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+from ..errors import InvalidInputError
+from ..model import NominalModel
+from .base import Controller
+from .gains import AfbdscGains, AfbdscSettings
+from .registry import CONTROLLERS, make_controller
+
+__all__ = ["ControllerSpec", "as_spec"]
+
+
+@dataclass(frozen=True, eq=False)
+class ControllerSpec:
+    """A controller by name, with its parameters.
+
+    Parameters
+    ----------
+    name : str
+        A name of :data:`~afbdsc_nlink.control.CONTROLLERS` (``afbdsc``, ``bafc``,
+        ``computed_torque``, ``pd_gravity``).
+    gains, settings : AfbdscGains, AfbdscSettings, optional
+        For the controllers that take them (the AFBDSC and BAFC); default the paper's.
+    options : mapping
+        Keyword options of the others (``kp``, ``kd``).
+    """
+
+    name: str
+    gains: AfbdscGains | None = None
+    settings: AfbdscSettings | None = None
+    options: Mapping[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.name, str) or self.name not in CONTROLLERS:
+            raise InvalidInputError(
+                f"Unknown controller {self.name!r}; choose one of {list(CONTROLLERS)}"
+            )
+        if self.gains is not None and not isinstance(self.gains, AfbdscGains):
+            raise InvalidInputError(
+                f"gains must be AfbdscGains(...), got {type(self.gains).__name__}"
+            )
+        if self.settings is not None and not isinstance(self.settings, AfbdscSettings):
+            raise InvalidInputError(
+                f"settings must be AfbdscSettings(...), got {type(self.settings).__name__}"
+            )
+        if not isinstance(self.options, Mapping):
+            raise InvalidInputError(
+                f"options must be a mapping (kp=..., kd=...), got {type(self.options).__name__}"
+            )
+        object.__setattr__(self, "options", dict(self.options))
+
+    def build(self, model: NominalModel, dt: float = 1e-3) -> Controller:
+        """The controller on ``model`` with period ``dt`` [s] (refuses options it lacks)."""
+        return make_controller(
+            self.name, model, gains=self.gains, settings=self.settings, dt=dt, **self.options
+        )
+
+    def replace(self, **changes: Any) -> ControllerSpec:
+        """A copy with some fields changed."""
+        return replace(self, **changes)
+
+    def describe(self) -> dict[str, Any]:
+        """JSON-able: the name and the parameters given (None: the defaults)."""
+        return {
+            "controller": self.name,
+            "gains": None if self.gains is None else dict(vars(self.gains)),
+            "settings": None
+            if self.settings is None
+            else {k: repr(v) for k, v in vars(self.settings).items()},
+            "options": {k: repr(v) for k, v in self.options.items()},
+        }
+
+    def __repr__(self) -> str:
+        parts = [repr(self.name)]
+        for label in ("gains", "settings"):
+            if getattr(self, label) is not None:
+                parts.append(f"{label}={getattr(self, label)!r}")
+        if self.options:
+            parts.append(f"options={self.options!r}")
+        return f"ControllerSpec({', '.join(parts)})"
+
+
+def as_spec(
+    controller: str | ControllerSpec,
+    gains: AfbdscGains | None = None,
+    settings: AfbdscSettings | None = None,
+    options: Mapping[str, Any] | None = None,
+) -> ControllerSpec:
+    """A spec from a name (with the shorthands ``gains``, ``settings``, ``options``) or a spec.
+
+    A spec carries its own parameters: giving the shorthands beside one is refused.
+    """
+    if isinstance(controller, ControllerSpec):
+        if gains is not None or settings is not None or options:
+            raise InvalidInputError(
+                f"{controller!r} carries its own gains, settings and options; give them to "
+                "the ControllerSpec, not beside it"
+            )
+        return controller
+    if not isinstance(controller, str):
+        raise InvalidInputError(
+            f"controller must be a name {list(CONTROLLERS)}, a ControllerSpec or a Controller, "
+            f"got {type(controller).__name__}"
+        )
+    return ControllerSpec(controller, gains, settings, dict(options or {}))

@@ -1,0 +1,327 @@
+"""The closed loop of ``B`` runs: a discrete controller on continuous plants, one sample at a time.
+
+At every control sample ``k`` (``t_k = k·dt``) the controller sees every run's ``(q_k, q̇_k)``
+``(R, n)`` and the reference, and returns ``τ_k`` ``(R, n)``; the torque is held over the
+period while the plants advance by ``substeps`` steps of ``dt/substeps``. One run is ``B = 1``
+(:func:`~afbdsc_nlink.sim.simulate.simulate`); a study's batch is ``B`` runs of one robot,
+controller and reference (:mod:`afbdsc_nlink.study`). The loop knows the plants through four
+members (``x``, ``reset``, ``step``, ``keep``) and the controller through
+:class:`~afbdsc_nlink.control.batch.BatchController`.
+
+A run whose state leaves ``divergence_bound`` (or is not finite), or whose torque is not
+finite, is dropped at that sample: its metrics and log so far are kept, with the time; the
+others go on. The metrics use every sample (:class:`~afbdsc_nlink.results.MetricsStream`),
+whatever the log keeps; the reference is evaluated a block of samples at a time.
+"""
+
+from __future__ import annotations
+
+import math
+import time as _time
+import warnings
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+
+from ..control.batch import BatchController
+from ..errors import ReferenceAccelerationWarning
+from ..results.metrics import MetricsStream
+from .reference import CallableReference, Reference, checked_samples
+
+__all__ = ["BLOCK", "HUGE_ACCELERATION", "LoopLog", "LoopResult", "Plants", "closed_loop"]
+
+#: Control samples per block: the reference is evaluated and the metrics accumulated per block.
+BLOCK = 1024
+
+#: A finite-difference q̈_d above this [rad/s²] is not a motion an arm makes but a q_d that is
+#: not smooth (a jump of 1 mrad differenced with h = 1e-4 s already gives 1e5 rad/s²).
+HUGE_ACCELERATION = 1e4
+
+
+class Plants(Protocol):
+    """``R`` plants stepped together: the state ``x`` ``(2, R, n)`` (``[q; q̇]``)."""
+
+    @property
+    def x(self) -> np.ndarray:
+        """``[q; q̇]`` of the runs still going, ``(2, R, n)`` [rad, rad/s]."""
+        ...
+
+    def reset(self, q0: np.ndarray, dq0: np.ndarray) -> None:
+        """Put every plant at ``q0``, ``q̇0`` ``(B, n)``."""
+        ...
+
+    def step(self, t: float, tau: np.ndarray, h: float) -> None:
+        """Advance every plant from ``t`` by ``h`` [s] with ``tau`` ``(R, n)`` [N·m] held."""
+        ...
+
+    def keep(self, rows: np.ndarray) -> None:
+        """Keep only the plants at ``rows`` (indices into the current ones)."""
+        ...
+
+
+@dataclass
+class LoopLog:
+    """The decimated log of ``B`` runs at the ``K`` kept samples (NaN after a run stopped).
+
+    ``t`` ``(K,)``; ``q``, ``tau`` ``(K, B, n)``; with ``full``: ``dq`` ``(K, B, n)``,
+    ``q_d``, ``dq_d`` ``(K, n)``, ``theta_norm`` ``(K, B)`` and, with a torque limit,
+    ``saturated`` ``(K, B, n)``. ``rows`` ``(B,)``: how many samples each run logged.
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    tau: np.ndarray
+    rows: np.ndarray
+    dq: np.ndarray | None = None
+    q_d: np.ndarray | None = None
+    dq_d: np.ndarray | None = None
+    theta_norm: np.ndarray | None = None
+    saturated: np.ndarray | None = None
+
+
+@dataclass
+class LoopResult:
+    """What ``B`` runs leave: per-run metrics, when each stopped, and the log if kept.
+
+    Attributes
+    ----------
+    metrics : dict
+        Per-joint metrics ``(B, n)`` and ``theta_norm_final`` ``(B,)``
+        (:meth:`~afbdsc_nlink.results.MetricsStream.result`); a diverged run's are over its
+        samples before it diverged (NaN if none fell in the window).
+    diverged_at : (B,)
+        Time of divergence [s], NaN for a run that did not diverge.
+    samples : (B,)
+        Control samples each run computed.
+    wall_time_s : float
+        Wall time of the loop [s].
+    log : LoopLog or None
+    """
+
+    metrics: dict[str, np.ndarray]
+    diverged_at: np.ndarray
+    samples: np.ndarray
+    wall_time_s: float
+    log: LoopLog | None = None
+
+
+def _warn_huge_acceleration(ddq: np.ndarray, times: np.ndarray) -> bool:
+    """Warn (once per run: returns True) if a block's q̈_d exceeds :data:`HUGE_ACCELERATION`."""
+    peak = float(np.max(np.abs(ddq)))
+    if peak <= HUGE_ACCELERATION:
+        return False
+    k, i = (int(v) for v in np.unravel_index(np.argmax(np.abs(ddq)), ddq.shape))
+    warnings.warn(
+        f"q_d's finite-difference acceleration reaches {peak:.3g} rad/s² on joint {i} at "
+        f"t = {times[k]:.4g} s: is q_d smooth there? (if it is, give its derivatives: "
+        "CallableReference(q, dq, ddq))",
+        ReferenceAccelerationWarning,
+        stacklevel=5,
+    )
+    return True
+
+
+def closed_loop(
+    plants: Plants,
+    controller: BatchController,
+    reference: Reference,
+    steps: int,
+    q0: np.ndarray,
+    dq0: np.ndarray,
+    *,
+    substeps: int = 1,
+    torque_limit: np.ndarray | None = None,
+    log_every: int | None = None,
+    full_log: bool = False,
+    divergence_bound: float = 1e4,
+    t_settle: float = 1.0,
+    progress: Callable[[float], None] | None = None,
+) -> LoopResult:
+    """Run ``B`` closed loops for ``steps`` control periods of ``controller.dt``.
+
+    Every argument is checked by the callers (``simulate``, a study's batch); this is the loop
+    alone.
+
+    Parameters
+    ----------
+    plants : Plants
+        ``B`` plants (our :class:`~afbdsc_nlink.sim.batch_plant.BatchPlant`, or single-state
+        plants through :class:`~afbdsc_nlink.sim.plant.PlantRows`).
+    controller : BatchController
+        Reset to ``B`` runs first.
+    reference : Reference
+        ``q_d`` of every run.
+    steps : int
+        Samples ``k = 0 .. steps`` are computed (``steps`` periods).
+    q0, dq0 : (B, n)
+        Initial states.
+    substeps : int
+        Plant steps per control period.
+    torque_limit : (n,), optional
+        Symmetric actuator limits [N·m]: the torque is clipped, the clipping counted.
+    log_every : int, optional
+        Keep every ``log_every``-th sample (the last always); None: no log.
+    full_log : bool
+        Log ``q̇``, the reference, ``‖θ‖`` and the clipping too (what a ``TrackingResult``
+        holds), not only ``q`` and ``τ``.
+    divergence_bound : float
+        Largest ``|q|`` [rad] or ``|q̇|`` [rad/s] of a sane run.
+    t_settle : float
+        Start of the metrics window [s].
+    progress : callable(fraction), optional
+        Called about 50 times with the fraction done.
+    """
+    dt = controller.dt
+    B, n = q0.shape
+    bound = divergence_bound
+    limit = torque_limit
+    h = dt / substeps
+    stream = MetricsStream(B, n, dt, t_settle, saturation=limit is not None)
+    diverged_at = np.full(B, np.nan)
+    stopped_at = np.full(B, steps + 1, dtype=np.int64)
+    theta_final = np.full(B, np.nan)
+    active = np.arange(B)
+
+    log: LoopLog | None = None
+    next_log = steps + 1
+    row = 0
+    if log_every is not None:
+        kept = np.arange(0, steps + 1, log_every)
+        if kept[-1] != steps:
+            kept = np.append(kept, steps)
+        size = kept.size
+        log = LoopLog(
+            t=kept * dt,
+            q=np.full((size, B, n), np.nan),
+            tau=np.full((size, B, n), np.nan),
+            rows=np.zeros(B, dtype=np.int64),
+        )
+        if full_log:
+            log.dq = np.full((size, B, n), np.nan)
+            log.q_d = np.empty((size, n))
+            log.dq_d = np.empty((size, n))
+            log.theta_norm = np.full((size, B), np.nan)
+            if limit is not None:
+                log.saturated = np.zeros((size, B, n), dtype=bool)
+        next_log = 0
+
+    plants.reset(q0, dq0)
+    controller.reset(B)
+    fd_reference = isinstance(reference, CallableReference) and reference.finite_difference
+    warned_acceleration = False
+    every_progress = max(1, steps // 50)
+    started = _time.perf_counter()
+    for k0 in range(0, steps + 1, BLOCK):
+        count = min(BLOCK, steps + 1 - k0)
+        times = np.arange(k0, k0 + count) * dt
+        QDb, DQDb, DDQDb = checked_samples(reference, times, n)
+        if fd_reference and not warned_acceleration:
+            warned_acceleration = _warn_huge_acceleration(DDQDb, times)
+        E = np.empty((count, active.size, n))
+        TAU = np.empty((count, active.size, n))
+        SAT = np.zeros((count, active.size, n), dtype=bool) if limit is not None else None
+        first = 0  # first sample of the current chunk of this block (runs change at a drop)
+
+        def drop(ok: np.ndarray, j: int, k: int, row: int, k0: int = k0) -> None:
+            """Runs ``~ok`` stop at sample ``k`` (the ``j``-th of the block)."""
+            nonlocal active, E, TAU, SAT, first
+            sat = None if SAT is None else SAT[first:j]
+            stream.add(k0 + first, E[first:j], TAU[first:j], active, sat)
+            gone = active[~ok]
+            diverged_at[gone] = k * dt
+            stopped_at[gone] = k
+            theta = controller.theta_norm()[~ok]
+            if log is not None and log.theta_norm is not None:  # a bad τ has adapted θ: the
+                last = log.theta_norm[row - 1, gone] if row else np.zeros(gone.size)  # last log
+                theta = np.where(np.isfinite(theta), theta, last)
+            theta_final[gone] = np.where(np.isfinite(theta), theta, np.nan)
+            if log is not None:
+                log.rows[gone] = row
+            keep = np.flatnonzero(ok)
+            controller.keep(keep)
+            plants.keep(keep)
+            active = active[keep]
+            E = np.ascontiguousarray(E[:, keep])
+            TAU = np.ascontiguousarray(TAU[:, keep])
+            if SAT is not None:
+                SAT = np.ascontiguousarray(SAT[:, keep])
+            first = j
+
+        for j in range(count):
+            k = k0 + j
+            t = k * dt
+            x = plants.x
+            if not np.abs(x).max() < bound:  # False for NaN too
+                sane = np.max(np.abs(x), axis=(0, 2)) < bound
+                drop(sane, j, k, row)
+                if active.size == 0:
+                    break
+                x = plants.x
+            q = x[0]
+            dq = x[1]
+            qd = QDb[j]
+            tau = controller.torque(t, q, dq, qd, DQDb[j], DDQDb[j])
+            # τ·τ is inf or NaN iff a τ_i is (no FP warning); a finite overflow (|τ| > 1e154)
+            # counts as divergence too.
+            if active.size == 1:
+                finite = math.isfinite(tau[0].dot(tau[0]))
+            else:
+                norms = np.einsum("ij,ij->i", tau, tau)
+                finite = bool(np.isfinite(norms).all())
+            if not finite:
+                ok = np.isfinite(np.einsum("ij,ij->i", tau, tau))
+                drop(ok, j, k, row)
+                if active.size == 0:
+                    break
+                tau = tau[ok]
+                x = plants.x
+                q = x[0]
+                dq = x[1]
+            sat_k = None
+            if limit is not None:
+                clipped = np.clip(tau, -limit, limit)
+                sat_k = clipped != tau
+                SAT[j] = sat_k  # type: ignore[index]
+                tau = clipped
+            np.subtract(q, qd, out=E[j])
+            TAU[j] = tau
+            if k == next_log:
+                assert log is not None
+                whole = active.size == B
+                at = slice(None) if whole else active
+                log.q[row, at] = q
+                log.tau[row, at] = tau
+                if full_log:
+                    log.dq[row, at] = dq  # type: ignore[index]
+                    log.q_d[row] = qd  # type: ignore[index]
+                    log.dq_d[row] = DQDb[j]  # type: ignore[index]
+                    log.theta_norm[row, at] = controller.theta_norm()  # type: ignore[index]
+                    if log.saturated is not None:
+                        log.saturated[row, at] = sat_k
+                row += 1
+                next_log = int(kept[row]) if row < kept.size else steps + 1
+            if k == steps:
+                break
+            for i in range(substeps):
+                plants.step(t + i * h, tau, h)
+            if progress is not None and k and k % every_progress == 0:
+                progress(k / steps)
+        stream.add(k0 + first, E[first:count], TAU[first:count], active,
+                   None if SAT is None else SAT[first:count])  # fmt: skip
+        if active.size == 0:
+            break
+    if active.size:
+        theta_final[active] = controller.theta_norm()
+        if log is not None:
+            log.rows[active] = row
+    if progress is not None:
+        progress(1.0)
+    return LoopResult(
+        metrics=stream.result(theta_final),
+        diverged_at=diverged_at,
+        samples=np.minimum(stopped_at, steps + 1),
+        wall_time_s=_time.perf_counter() - started,
+        log=log,
+    )

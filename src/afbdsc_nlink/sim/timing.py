@@ -1,0 +1,58 @@
+"""The timing of a run as data: :class:`Timing`, the periods, the metrics window and the log."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from typing import Any
+
+from .._validate import integer, number
+from .simulate import plant_substeps
+
+__all__ = ["Timing"]
+
+
+@dataclass(frozen=True)
+class Timing:
+    """How a run is sampled, integrated, measured and logged (validated when made).
+
+    Parameters
+    ----------
+    dt : float
+        Control period [s] (default 1 ms, the paper's 1 kHz).
+    plant_dt : float, optional
+        Plant (RK4) step [s], a whole fraction of ``dt``; default ``dt``.
+    t_settle : float
+        Start of the metrics window [s] (default 1 s, the protocol's).
+    log_every : int, optional
+        Keep every ``log_every``-th sample; None: the caller's default (``track`` logs every
+        sample, ``sweep`` none, to keep a large study in memory).
+    """
+
+    dt: float = 1e-3
+    plant_dt: float | None = None
+    t_settle: float = 1.0
+    log_every: int | None = None
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "dt", number("control period dt", self.dt, minimum=0.0, unit="s"))
+        if self.plant_dt is not None:
+            object.__setattr__(self, "plant_dt", number("plant_dt", self.plant_dt, minimum=0.0,
+                                                        unit="s"))  # fmt: skip
+        plant_substeps(self.dt, self.plant_dt)  # a whole number of plant steps per period
+        object.__setattr__(self, "t_settle", number("t_settle", self.t_settle, minimum=0.0,
+                                                    strict=False, unit="s"))  # fmt: skip
+        if self.log_every is not None:
+            object.__setattr__(self, "log_every", integer("log_every", self.log_every, minimum=1))
+
+    @property
+    def substeps(self) -> int:
+        """Plant steps per control period."""
+        return plant_substeps(self.dt, self.plant_dt)
+
+    def replace(self, **changes: Any) -> Timing:
+        """A copy with some fields changed (validated again)."""
+        return replace(self, **changes)
+
+    def describe(self) -> dict[str, Any]:
+        """JSON-able fields."""
+        return dict(vars(self))
