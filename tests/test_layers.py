@@ -101,3 +101,74 @@ def test_no_private_numpy_imports():
     for _, _, path in modules():
         text = path.read_text(encoding="utf-8")
         assert "numpy._core" not in text and "numpy.core" not in text, path
+
+
+def _module_names():
+    """Dotted names (relative to the package) of every module, packages included."""
+    return {dotted for dotted, _, _ in modules()}
+
+
+def import_graph():
+    """Module -> the package's modules it imports, at module level or inside a function.
+
+    ``from .pkg import name`` is an edge to ``pkg.name`` if that is a module, else to ``pkg``.
+    Imports under ``if TYPE_CHECKING:`` are left out: they never run.
+    """
+    names = _module_names()
+    graph: dict[str, set[str]] = {}
+    for dotted, is_package, path in modules():
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        skipped = {  # the lines of the `if TYPE_CHECKING:` blocks
+            line
+            for node in ast.walk(tree)
+            if isinstance(node, ast.If) and "TYPE_CHECKING" in ast.unparse(node.test)
+            for stmt in node.body
+            for line in range(stmt.lineno, (stmt.end_lineno or stmt.lineno) + 1)
+        }
+        edges = graph.setdefault(dotted, set())
+        for target, node in imported(dotted, is_package, path):
+            if node.lineno in skipped or not target:
+                continue
+            while target and target not in names:  # an attribute of a module: that module
+                target = target.rpartition(".")[0]
+            if target and target != dotted:
+                edges.add(target)
+    return graph
+
+
+def find_cycle(graph):
+    """One import circle as a list of modules (first == last), or None."""
+    state: dict[str, int] = {}  # 1: on the current path, 2: done
+    path: list[str] = []
+
+    def visit(node):
+        state[node] = 1
+        path.append(node)
+        for nxt in sorted(graph.get(node, ())):
+            if state.get(nxt) == 1:
+                return [*path[path.index(nxt) :], nxt]
+            if nxt not in state:
+                found = visit(nxt)
+                if found:
+                    return found
+        path.pop()
+        state[node] = 2
+        return None
+
+    for start in sorted(graph):
+        if start not in state:
+            found = visit(start)
+            if found:
+                return found
+    return None
+
+
+def test_the_cycle_finder_finds_a_function_level_circle():
+    assert find_cycle({"a": {"b"}, "b": {"c"}, "c": {"a"}}) == ["a", "b", "c", "a"]
+    assert find_cycle({"a": {"b"}, "b": {"c"}, "c": set()}) is None
+
+
+def test_no_import_circle_inside_the_package():
+    # Function-level imports count: a circle there only moves the failure to call time.
+    cycle = find_cycle(import_graph())
+    assert cycle is None, "import circle: " + " -> ".join(cycle)

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 import afbdsc_nlink as A
-from afbdsc_nlink.model.robot import captured_stderr
+from afbdsc_nlink.model.stderr import captured_stderr
 
 LIMIT = '<limit lower="-1.5" upper="1.5" effort="10" velocity="2"/>'
 INERTIA = 'ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.005"'

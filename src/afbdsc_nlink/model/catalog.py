@@ -19,10 +19,10 @@ name ``gripper``, a clash the loader resolves (:func:`~afbdsc_nlink.model.robot.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
-if TYPE_CHECKING:
-    from .robot import Robot
+from .load import load_robot
+from .robot import Robot
+from .sources import DEFAULT_CHAINS, default_chain
 
 __all__ = ["DEFAULT_CHAINS", "RobotInfo", "default_chain", "list_robots"]
 
@@ -59,26 +59,10 @@ class RobotInfo:
 
     def load(self) -> Robot:
         """``load_robot`` with this entry's chain and locked joints."""
-        from .load import load_robot
-
         if self.chain is None:
             return load_robot(self.name)
         return load_robot(self.name, chain=self.chain, locked_joints=self.locked_joints)
 
-
-#: The arm we cut out of each floating-base robot (or tree of several arms) we list.
-DEFAULT_CHAINS: dict[str, tuple[str, str]] = {
-    "talos": ("torso_2_link", "arm_left_7_link"),
-    "g1": ("torso_link", "left_wrist_yaw_link"),
-    "anymal_kinova": ("j2s6s200_link_base", "j2s6s200_link_6"),
-    "b1_z1": ("link00", "link06"),
-    "pr2": ("torso_lift_link", "l_wrist_roll_link"),
-    "tiago": ("torso_lift_link", "arm_7_link"),
-    "baxter": ("right_arm_mount", "right_wrist"),
-    "bravo7_gripper": ("link1", "link7"),
-    "so100": ("base", "gripper"),
-    "so101": ("base_link", "gripper_link"),
-}
 
 _CATALOG: tuple[RobotInfo, ...] = (
     RobotInfo("two_link", 2),
@@ -112,11 +96,6 @@ _CATALOG: tuple[RobotInfo, ...] = (
     RobotInfo("tiago", 7, DEFAULT_CHAINS["tiago"]),
     RobotInfo("baxter", 7, DEFAULT_CHAINS["baxter"]),
 )
-
-
-def default_chain(name: str) -> tuple[str, str] | None:
-    """Our chain for robot ``name`` (None if we list none)."""
-    return DEFAULT_CHAINS.get(name)
 
 
 def list_robots() -> tuple[RobotInfo, ...]:

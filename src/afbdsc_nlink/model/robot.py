@@ -11,16 +11,13 @@ continuous joint (Pinocchio's ``JointModelRUB*``: ``nq = 2`` entries ``(cos θ, 
 ``nv = 1``) is its unwrapped angle ``θ`` here; :meth:`Robot.configuration` maps angles to
 Pinocchio's configuration. When every joint has ``nq = nv`` (revolute and prismatic joints
 only) that map is the identity and the dynamics pass ``q`` straight to Pinocchio; otherwise
-they are bound, per robot, to versions that convert first.
+each dynamics method converts ``q`` first (one flag per robot, set once, chooses).
 """
 
 from __future__ import annotations
 
-import contextlib
 import difflib
-import os
-import sys
-from collections.abc import Iterator, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -30,6 +27,7 @@ import pinocchio as pin
 
 from .._validate import number, vector
 from ..errors import InvalidInputError, RobotLoadError
+from .stderr import quiet_stderr
 
 __all__ = ["Payload", "Robot"]
 
@@ -140,10 +138,9 @@ class Robot:
         self._crba_symmetric = model.nv == 1 or (
             np.array_equal(probe, probe.T) and bool(np.tril(probe, -1).any())
         )
-        if model.nq != model.nv:
-            # Per instance, so that a model without continuous joints pays nothing.
-            for name in _CONVERTING:
-                self.__dict__[name] = getattr(self, f"_{name}_angles")
+        # Continuous joints: the dynamics convert q to Pinocchio's configuration first. A
+        # flag, not a call: a model without continuous joints pays one attribute read.
+        self._converts = model.nq != model.nv
 
     def _index_joints(self) -> None:
         """Where each joint's angle goes in Pinocchio's configuration (nq = nv: identity)."""
@@ -175,8 +172,6 @@ class Robot:
     def __getstate__(self) -> dict[str, Any]:
         state = dict(self.__dict__)
         state.pop("data", None)  # rebuilt from the model: a Data is scratch space
-        for name in _CONVERTING:
-            state.pop(name, None)  # bound methods: bound again on unpickling
         return state
 
     def __setstate__(self, state: dict[str, Any]) -> None:
@@ -267,7 +262,10 @@ class Robot:
         return out
 
     def _config1(self, method: str, label: str, q: np.ndarray) -> np.ndarray:
-        """One ``(n,)`` angle vector as Pinocchio's configuration, for the converting methods."""
+        """One ``(n,)`` angle vector as Pinocchio's configuration (a robot with continuous joints).
+
+        Checks ``q`` first: a wrong type or shape is refused naming ``method`` and ``label``.
+        """
         if not isinstance(q, np.ndarray) or q.shape != (self.n,):
             raise self._argument_error(method, TypeError(label), **{label: q})
         out = np.empty(self.model.nq)
@@ -362,77 +360,49 @@ class Robot:
     def __repr__(self) -> str:
         return f"Robot(name={self.name!r}, n={self.n}, joints={self.joint_names})"
 
-    # --- the same dynamics on joint angles, for models with continuous joints -----------
-    # Bound per instance by _make_data when nq != nv (the methods below keep the fast path).
-    def _mass_matrix_angles(self, q: np.ndarray) -> np.ndarray:
-        M = pin.crba(self.model, self.data, self._config1("mass_matrix", "q", q))
-        return M if self._crba_symmetric else np.triu(M) + np.triu(M, 1).T
-
-    def _nonlinear_effects_angles(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
-        c = self._config1("nonlinear_effects", "q", q)
-        try:
-            return pin.nonLinearEffects(self.model, self.data, c, dq)
-        except (ValueError, TypeError) as exc:
-            raise self._argument_error("nonlinear_effects", exc, q=q, dq=dq) from None
-
-    def _gravity_torque_angles(self, q: np.ndarray) -> np.ndarray:
-        c = self._config1("gravity_torque", "q", q)
-        return pin.computeGeneralizedGravity(self.model, self.data, c)
-
-    def _inverse_dynamics_angles(
-        self, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray
-    ) -> np.ndarray:
-        c = self._config1("inverse_dynamics", "q", q)
-        try:
-            return pin.rnea(self.model, self.data, c, dq, ddq)
-        except (ValueError, TypeError) as exc:
-            raise self._argument_error("inverse_dynamics", exc, q=q, dq=dq, ddq=ddq) from None
-
-    def _forward_dynamics_angles(
-        self, q: np.ndarray, dq: np.ndarray, tau: np.ndarray
-    ) -> np.ndarray:
-        c = self._config1("forward_dynamics", "q", q)
-        try:
-            return pin.aba(self.model, self.data, c, dq, tau)
-        except (ValueError, TypeError) as exc:
-            raise self._argument_error("forward_dynamics", exc, q=q, dq=dq, tau=tau) from None
-
     # --- dynamics (eq. 2 nominal terms) -------------------------------------------------
     # Pinocchio checks sizes itself; on failure we re-raise with a message that names the
     # argument and the expected shape (a try block costs nothing when nothing is raised).
+    # With continuous joints (self._converts) q is first converted by _config1, which checks
+    # it; otherwise q goes to Pinocchio as it is.
     def mass_matrix(self, q: np.ndarray) -> np.ndarray:
         """``M0(q)`` by CRBA, ``(n, n)`` symmetric positive definite [kg·m²]."""
+        c = self._config1("mass_matrix", "q", q) if self._converts else q
         try:
-            M = pin.crba(self.model, self.data, q)
+            M = pin.crba(self.model, self.data, c)
         except (ValueError, TypeError) as exc:
             raise self._argument_error("mass_matrix", exc, q=q) from None
         return M if self._crba_symmetric else np.triu(M) + np.triu(M, 1).T
 
     def nonlinear_effects(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
         """``h0(q, q̇)`` (Coriolis, centrifugal and gravity), ``(n,)`` [N·m]."""
+        c = self._config1("nonlinear_effects", "q", q) if self._converts else q
         try:
-            return pin.nonLinearEffects(self.model, self.data, q, dq)
+            return pin.nonLinearEffects(self.model, self.data, c, dq)
         except (ValueError, TypeError) as exc:
             raise self._argument_error("nonlinear_effects", exc, q=q, dq=dq) from None
 
     def gravity_torque(self, q: np.ndarray) -> np.ndarray:
         """``G(q) = h0(q, 0)``, ``(n,)`` [N·m]."""
+        c = self._config1("gravity_torque", "q", q) if self._converts else q
         try:
-            return pin.computeGeneralizedGravity(self.model, self.data, q)
+            return pin.computeGeneralizedGravity(self.model, self.data, c)
         except (ValueError, TypeError) as exc:
             raise self._argument_error("gravity_torque", exc, q=q) from None
 
     def inverse_dynamics(self, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray) -> np.ndarray:
         """``M0(q) q̈ + h0(q, q̇)`` by RNEA, ``(n,)`` [N·m]."""
+        c = self._config1("inverse_dynamics", "q", q) if self._converts else q
         try:
-            return pin.rnea(self.model, self.data, q, dq, ddq)
+            return pin.rnea(self.model, self.data, c, dq, ddq)
         except (ValueError, TypeError) as exc:
             raise self._argument_error("inverse_dynamics", exc, q=q, dq=dq, ddq=ddq) from None
 
     def forward_dynamics(self, q: np.ndarray, dq: np.ndarray, tau: np.ndarray) -> np.ndarray:
         """``M0(q)⁻¹ (τ − h0)`` by ABA, ``(n,)`` [rad/s²]."""
+        c = self._config1("forward_dynamics", "q", q) if self._converts else q
         try:
-            return pin.aba(self.model, self.data, q, dq, tau)
+            return pin.aba(self.model, self.data, c, dq, tau)
         except (ValueError, TypeError) as exc:
             raise self._argument_error("forward_dynamics", exc, q=q, dq=dq, tau=tau) from None
 
@@ -555,16 +525,6 @@ class Robot:
         return self.visual_model
 
 
-#: The dynamics methods that a model with continuous joints binds to their ``_angles`` versions.
-_CONVERTING = (
-    "mass_matrix",
-    "nonlinear_effects",
-    "gravity_torque",
-    "inverse_dynamics",
-    "forward_dynamics",
-)
-
-
 # --- helpers shared with the loader -----------------------------------------------------
 def reduce_model(
     full: pin.Model, locked_ids: Sequence[int], q_lock: np.ndarray, geom: Any = None
@@ -624,65 +584,3 @@ def gravity_vector(gravity: float | Sequence[float]) -> np.ndarray:
             f"gravity must be a finite magnitude [m/s²] or a 3-vector, got {gravity!r}"
         )
     return g
-
-
-class CapturedStderr:
-    """What the C/C++ code wrote to file descriptor 2 inside a :func:`captured_stderr` block.
-
-    Attributes
-    ----------
-    text : str
-        The captured text (at most the last 64 KiB); empty until the block has ended, and
-        empty if file descriptor 2 could not be redirected.
-    """
-
-    def __init__(self) -> None:
-        self.text = ""
-
-
-#: Most bytes of captured C++ stderr kept (the end, where the parser's last reason is).
-_MAX_CAPTURED_BYTES = 65536
-
-
-@contextlib.contextmanager
-def captured_stderr() -> Iterator[CapturedStderr]:
-    """Capture file descriptor 2 (the C++ stderr of Pinocchio/urdfdom) instead of printing it.
-
-    fd 2 is ``dup2``-ed onto a temporary file for the duration of the block and restored
-    afterwards, also on error; read ``.text`` of the yielded object after the block. Nothing
-    captured is printed. The redirection is process-wide: whatever another thread writes to
-    fd 2 during the block is captured too, so keep the block short.
-
-    Yields
-    ------
-    CapturedStderr
-    """
-    import tempfile
-
-    captured = CapturedStderr()
-    with contextlib.suppress(AttributeError, OSError, ValueError):
-        sys.stderr.flush()  # Python's pending output goes where it was meant to go
-    try:
-        saved = os.dup(2)
-    except OSError:  # no fd 2 at all: nothing to capture
-        yield captured
-        return
-    try:
-        with tempfile.TemporaryFile() as tmp:
-            os.dup2(tmp.fileno(), 2)
-            try:
-                yield captured
-            finally:
-                os.dup2(saved, 2)
-                size = tmp.seek(0, os.SEEK_END)
-                tmp.seek(max(0, size - _MAX_CAPTURED_BYTES))
-                captured.text = tmp.read().decode("utf-8", errors="replace")
-    finally:
-        os.close(saved)
-
-
-@contextlib.contextmanager
-def quiet_stderr() -> Iterator[None]:
-    """Silence the C++ parser's stderr; our own error says what went wrong."""
-    with captured_stderr():
-        yield
