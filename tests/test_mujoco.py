@@ -275,12 +275,12 @@ def test_friction_and_torque_limits(tmp_path, two_link):
 
 
 def test_a_compiled_arm_that_is_not_pinocchios_is_refused(monkeypatch):
-    import afbdsc_nlink.sim.mujoco_plant as mp
+    import afbdsc_nlink.sim.mujoco_model as mm
 
     robot = A.load_robot("ur5", locked_joints=["elbow_joint"],
                          locked_configuration=[0, 0, 0.9, 0, 0, 0])  # fmt: skip
-    bake = mp._bake_locked
-    monkeypatch.setattr(mp, "_bake_locked", lambda joint, position, urdf: bake(joint, 0.0, urdf))
+    bake = mm._bake_locked
+    monkeypatch.setattr(mm, "_bake_locked", lambda joint, position, urdf: bake(joint, 0.0, urdf))
     with pytest.raises(A.RobotLoadError, match=r"another arm than Pinocchio's.*M\(q\) differs"):
         MujocoPlant(robot)
 
