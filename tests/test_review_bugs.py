@@ -37,7 +37,7 @@ def _run(code: str) -> str:
 def test_importing_the_figure_modules_keeps_the_callers_matplotlib_backend():
     code = (
         "import matplotlib; matplotlib.use('pdf');"
-        "import afbdsc_nlink.views.plots, afbdsc_nlink.paper.figures;"
+        "import afbdsc_nlink.views.plots, afbdsc_nlink.views.paper_figures;"
         "print(matplotlib.get_backend())"
     )
     assert _run(code) == "pdf"

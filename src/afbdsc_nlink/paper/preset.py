@@ -139,6 +139,11 @@ class PaperCase:
         """The paper's gains with this case's ``k1``."""
         return PAPER_GAINS.replace(k1=self.k1)
 
+    @property
+    def disturbance(self) -> float:
+        """Amplitude ``a`` of ``d = a [sin 2t, sin 2t]ᵀ`` [rad/s²]: :data:`PAPER_DISTURBANCE`."""
+        return PAPER_DISTURBANCE
+
     def settings(self) -> AfbdscSettings:
         """The paper's structure (coupled, paper universe, FD acceleration) and this case's."""
         return AfbdscSettings(

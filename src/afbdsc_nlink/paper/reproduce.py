@@ -167,7 +167,7 @@ def reproduce(
         files["sensitivity.json"] = _write_json(out / "sensitivity.json", sensitivity_metrics)
 
     if figures:
-        from . import figures as paper_figures
+        from ..views import paper_figures
 
         files.update(paper_figures.write_all(results, models, cases, out))
     else:

@@ -11,6 +11,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from ..results import TrackingResult
+from .save import save_figure
 
 __all__ = ["plot_errors", "plot_tracking", "subplots"]
 
@@ -29,14 +30,11 @@ def _joint_labels(result: TrackingResult) -> list[str]:
 
 
 def _save(fig: Figure, path: str | os.PathLike[str], title: str) -> Path:
-    """Title, lay out, write as PNG (creating the folder) and close the figure."""
+    """Title, lay out and write as PNG (creating the folder)."""
     if title:
         fig.suptitle(title)
     fig.tight_layout()
-    out = Path(path)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=110)
-    return out
+    return save_figure(fig, path, dpi=110)
 
 
 def plot_tracking(result: TrackingResult, path: str | os.PathLike[str], title: str = "") -> Path:

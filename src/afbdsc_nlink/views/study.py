@@ -15,6 +15,7 @@ import numpy as np
 
 from ..errors import InvalidInputError
 from .plots import subplots
+from .save import save_figure
 
 __all__ = ["plot_error_distribution", "plot_robustness_curve"]
 
@@ -142,8 +143,7 @@ def _title(study: Any, what: str) -> str:
 
 
 def _save(fig: Any, path: str | os.PathLike[str], title: str) -> Path:
+    """Title, lay out and write (creating the folder)."""
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()
-    p = Path(path)
-    fig.savefig(p, dpi=120)
-    return p
+    return save_figure(fig, path, dpi=120)

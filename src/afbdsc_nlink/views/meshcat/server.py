@@ -22,17 +22,13 @@ import time
 from pathlib import Path
 from typing import Any
 
-from ...errors import AfbdscError
+from ...errors import ViewerServerError
 from ._imports import import_meshcat
 
 __all__ = ["ViewerServer", "ViewerServerError"]
 
 #: Seconds to wait for the server to print its URLs.
 _SERVER_START_TIMEOUT = 30.0
-
-
-class ViewerServerError(AfbdscError, RuntimeError):
-    """The meshcat server could not be started or stopped responding."""
 
 
 #: Run as ``python -c`` with the parent's pid: meshcat's server with HTTP bound to 127.0.0.1

@@ -1,5 +1,9 @@
 """The figures of the paper reproduction (matplotlib's object API: no backend is set).
 
+The cases drawn are the paper layer's :class:`~afbdsc_nlink.paper.preset.PaperCase`
+(:data:`FigureCase`); :func:`write_all` is called by
+:func:`~afbdsc_nlink.paper.reproduce.reproduce`.
+
 * ``fig4.png`` … ``fig6b.png``: laid out as the paper's Figs. 4–6, trajectory tracking
   (``q`` and ``q_d``) and control input ``τ`` per joint, plus two rows the paper lacks: the
   tracking error ``|e|`` on a log scale and ``τ`` zoomed on a few hundred milliseconds, where
@@ -18,7 +22,7 @@ from __future__ import annotations
 from collections.abc import Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 from matplotlib import rc_context
@@ -27,10 +31,8 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
 from ..results import TrackingResult
-from ..views.plots import subplots
-
-if TYPE_CHECKING:  # pragma: no cover
-    from .preset import PaperCase
+from .plots import subplots
+from .save import save_figure
 
 __all__ = [
     "case_conditions",
@@ -76,13 +78,20 @@ _FONTS: dict[Any, Any] = {
 }
 
 
+#: A simulated case: the paper layer's :class:`~afbdsc_nlink.paper.preset.PaperCase` (read
+#: for its ``name``, ``title``, ``figure``, ``controller``, ``model_error``, ``k1``, ``robust``,
+#: ``epsilon``, ``adaptation_sign``, ``q1_offset``, ``disturbance`` and ``gains()``). ``Any``:
+#: the view layer does not import the paper layer above it.
+FigureCase = Any
+
+
 @contextmanager
 def _style() -> Iterator[None]:
     with rc_context(_FONTS):
         yield
 
 
-def case_label(case: PaperCase) -> str:
+def case_label(case: FigureCase) -> str:
     """Plain-language name of a case: ``"AFBDSC, 40 % model error, k1 = 200"``."""
     parts = [case.controller.upper(), f"{100 * case.model_error:g} % model error"]
     if case.k1 != 100.0:
@@ -96,17 +105,15 @@ def case_label(case: PaperCase) -> str:
     return ", ".join(parts)
 
 
-def case_conditions(case: PaperCase) -> str:
+def case_conditions(case: FigureCase) -> str:
     """The conditions of a case in one line: δ, d, k1, k2, τ_f, Γ and the robust term."""
-    from .preset import PAPER_DISTURBANCE
-
     g = case.gains()
     tau_f = f"τ_f = {g.tau_f:g} s" if case.controller == "afbdsc" else "no filter (τ_f unused)"
     robust = (
         "sgn(s)" if case.robust == "sign" else f"{case.robust}(s/ε), ε = {case.epsilon:g} rad/s"
     )
     return (
-        f"δ = {case.model_error:g}, d = {PAPER_DISTURBANCE:g} [sin 2t, sin 2t]ᵀ rad/s², "
+        f"δ = {case.model_error:g}, d = {case.disturbance:g} [sin 2t, sin 2t]ᵀ rad/s², "
         f"k1 = {g.k1:g}, k2 = {g.k2:g}, {tau_f}, Γ = {g.gamma1:g}, {robust}"
     )
 
@@ -168,12 +175,6 @@ def _zoom(ax: Axes, res: TrackingResult, i: int, window: tuple[float, float], **
     ax.set_xlim(*window)
 
 
-def _save(fig: Figure, path: Path) -> Path:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=_DPI)
-    return path
-
-
 def _new(rows: int, cols: int, width: float, height: float) -> tuple[Figure, np.ndarray]:
     fig, axes = subplots(rows, cols, figsize=(width * cols, height * rows + 1.4), squeeze=False)
     fig.set_layout_engine("constrained", h_pad=0.04, w_pad=0.04)
@@ -204,7 +205,7 @@ def plot_paper_figure(
     results: Mapping[str, TrackingResult],
     path: str | Path,
     title: str,
-    case: PaperCase | None = None,
+    case: FigureCase | None = None,
     zoom: tuple[float, float] = _ZOOM,
 ) -> Path:
     """One of Figs. 4–6 with the tracking error and a zoom of τ; one column per model.
@@ -221,7 +222,7 @@ def plot_paper_figure(
         PNG to write.
     title : str
         Figure title.
-    case : PaperCase, optional
+    case : FigureCase, optional
         The case drawn: its conditions go under the title and its paper figure names the
         panels.
     zoom : (float, float)
@@ -292,14 +293,14 @@ def plot_paper_figure(
         fig.legend(handles=handles, loc="outside lower center", ncol=len(handles))
         sub = f"\n{case_conditions(case)}" if case is not None else ""
         fig.suptitle(f"{title}{sub}")
-        return _save(fig, Path(path))
+        return save_figure(fig, Path(path), dpi=_DPI)
 
 
 def plot_afbdsc_vs_bafc(
     results: Mapping[tuple[str, str], TrackingResult],
     models: Sequence[str],
-    afbdsc: PaperCase,
-    bafc: PaperCase,
+    afbdsc: FigureCase,
+    bafc: FigureCase,
     path: str | Path,
     zoom: tuple[float, float] = _ZOOM,
 ) -> Path:
@@ -353,13 +354,13 @@ def plot_afbdsc_vs_bafc(
             "AFBDSC (Fig. 4) vs BAFC (Fig. 5), same parameters\n" + case_conditions(afbdsc)
             + "; BAFC: analytic α̇, no filter"
         )  # fmt: skip
-        return _save(fig, Path(path))
+        return save_figure(fig, Path(path), dpi=_DPI)
 
 
 def plot_tracking_errors(
     results: Mapping[tuple[str, str], TrackingResult],
     models: Sequence[str],
-    cases: Sequence[PaperCase],
+    cases: Sequence[FigureCase],
     path: str | Path,
 ) -> Path:
     """``|e_i(t)|`` [rad], log scale: rows are joints, columns models, lines cases."""
@@ -390,7 +391,7 @@ def plot_tracking_errors(
             "Tracking error of every case, d = 0.5 [sin 2t, sin 2t]ᵀ rad/s², k2 = 25, "
             "τ_f = 0.04 s, Γ = 0.01, sgn(s); δ and k1 per case in the legend"
         )
-        return _save(fig, Path(path))
+        return save_figure(fig, Path(path), dpi=_DPI)
 
 
 def plot_smooth_variant(
@@ -438,13 +439,13 @@ def plot_smooth_variant(
         fig.legend(handles=handles, loc="outside lower center", ncol=2)
         sub = f"\n{conditions}" if conditions else ""
         fig.suptitle(f"Robust term: sgn(s) (paper) vs boundary layer tanh(s/ε){sub}")
-        return _save(fig, Path(path))
+        return save_figure(fig, Path(path), dpi=_DPI)
 
 
 def write_all(
     results: Mapping[tuple[str, str], TrackingResult],
     models: Sequence[str],
-    cases: Sequence[PaperCase],
+    cases: Sequence[FigureCase],
     out: Path,
 ) -> dict[str, Path]:
     """Write every figure of the reproduction into ``out``; returns ``{file name: path}``."""
