@@ -34,6 +34,7 @@ from .errors import (
     MimicJointWarning,
     MissingExtraError,
     ReferenceAccelerationWarning,
+    ReferenceLimitWarning,
     RobotLoadError,
     ShortRunWarning,
     TorqueLimitWarning,
@@ -67,7 +68,7 @@ if TYPE_CHECKING:
         nlink_chain_urdf,
     )
     from .results import TrackingResult, compute_metrics
-    from .runs import ReferenceLimitWarning, RunSpec, run, run_many
+    from .runs import RunSpec, run, run_many
     from .sim import (
         CallableReference,
         MinimumJerkReference,
@@ -101,7 +102,7 @@ _WHERE = {
         ".model",
     ),
     **dict.fromkeys(("TrackingResult", "compute_metrics"), ".results"),
-    **dict.fromkeys(("ReferenceLimitWarning", "RunSpec", "run", "run_many"), ".runs"),
+    **dict.fromkeys(("RunSpec", "run", "run_many"), ".runs"),
     **dict.fromkeys(
         ("CallableReference", "MinimumJerkReference", "Plant", "Reference", "SampledReference",
          "SineDisturbance", "SineReference", "UncertainPlant", "default_reference",

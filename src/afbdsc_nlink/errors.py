@@ -43,6 +43,10 @@ class MissingExtraError(AfbdscError, ImportError):
     """An optional dependency (an ``extra``) is not installed."""
 
 
+class ViewerServerError(AfbdscError, RuntimeError):
+    """The meshcat server could not be started or stopped responding."""
+
+
 class AfbdscWarning(UserWarning):
     """Base class of the warnings afbdsc-nlink issues."""
 
@@ -57,6 +61,10 @@ class TorqueLimitWarning(AfbdscWarning):
 
 class ReferenceAccelerationWarning(AfbdscWarning):
     """A reference's finite-difference acceleration is implausibly large (is ``q_d`` smooth?)."""
+
+
+class ReferenceLimitWarning(AfbdscWarning):
+    """The reference leaves a joint's position limits."""
 
 
 class MimicJointWarning(AfbdscWarning):

@@ -22,9 +22,9 @@ import numpy as np
 from ._validate import choice, integer, number, vector
 from .control import CONTROLLERS, AfbdscGains, AfbdscSettings, Controller, make_controller
 from .errors import (
-    AfbdscWarning,
     DivergenceError,
     InvalidInputError,
+    ReferenceLimitWarning,
     TorqueLimitWarning,
 )
 from .model import NominalModel, Robot, load_robot
@@ -60,10 +60,6 @@ ENGINES = ("pinocchio", "mujoco")
 
 #: Samples of the reference checked against the joint limits before a run.
 _LIMIT_CHECK_SAMPLES = 501
-
-
-class ReferenceLimitWarning(AfbdscWarning):
-    """The reference leaves a joint's position limits."""
 
 
 @dataclass(frozen=True, eq=False)
