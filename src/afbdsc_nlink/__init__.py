@@ -66,6 +66,14 @@ if TYPE_CHECKING:
         load_robot,
         nlink_chain_urdf,
     )
+    from .registry import (
+        ControllerEntry,
+        EngineEntry,
+        controller_entry,
+        controller_names,
+        engine_entry,
+        engine_names,
+    )
     from .results import TrackingResult, compute_metrics
     from .runs import ReferenceLimitWarning, RunSpec, run, run_many
     from .sim import (
@@ -100,6 +108,11 @@ _WHERE = {
          "builtin_urdf_path", "load_chain", "load_robot", "nlink_chain_urdf", "list_robots"),
         ".model",
     ),
+    **dict.fromkeys(
+        ("ControllerEntry", "EngineEntry", "controller_entry", "controller_names",
+         "engine_entry", "engine_names"),
+        ".registry",  # the standard library only: names without numpy
+    ),
     **dict.fromkeys(("TrackingResult", "compute_metrics"), ".results"),
     **dict.fromkeys(("ReferenceLimitWarning", "RunSpec", "run", "run_many"), ".runs"),
     **dict.fromkeys(
@@ -126,7 +139,9 @@ __all__ = [
     "CallableReference",
     "ComputedTorque",
     "Controller",
+    "ControllerEntry",
     "DivergenceError",
+    "EngineEntry",
     "Friction",
     "FuzzyNetwork",
     "InvalidInputError",
@@ -162,7 +177,11 @@ __all__ = [
     "animate",
     "builtin_urdf_path",
     "compute_metrics",
+    "controller_entry",
+    "controller_names",
     "default_reference",
+    "engine_entry",
+    "engine_names",
     "list_robots",
     "load_chain",
     "load_robot",
@@ -180,6 +199,7 @@ __all__ = [
 #: The layers, importable as attributes (``afbdsc_nlink.paper.reproduce``).
 _SUBPACKAGES = frozenset(
     (
+        "registry",
         "model",
         "fuzzy",
         "control",

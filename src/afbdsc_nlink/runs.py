@@ -28,6 +28,7 @@ from .errors import (
     TorqueLimitWarning,
 )
 from .model import NominalModel, Robot, load_robot
+from .registry import engine_names
 from .results import TrackingResult
 from .sim import (
     Plant,
@@ -56,7 +57,7 @@ __all__ = [
 ]
 
 #: The physics engines a run can build its plant with.
-ENGINES = ("pinocchio", "mujoco")
+ENGINES = engine_names()
 
 #: Samples of the reference checked against the joint limits before a run.
 _LIMIT_CHECK_SAMPLES = 501

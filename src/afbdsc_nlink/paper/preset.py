@@ -24,9 +24,10 @@ from typing import Literal
 
 import numpy as np
 
-from ..control import CONTROLLERS, AfbdscGains, AfbdscSettings
+from ..control import AfbdscGains, AfbdscSettings
 from ..errors import InvalidInputError
 from ..model import TABLE1, NominalModel, PrintedTwoLink, load_robot
+from ..registry import CONTROLLER_ENTRIES, controller_entry
 from ..results import TrackingResult
 from ..runs import RunSpec, run_many
 from ..sim import SineReference
@@ -88,8 +89,9 @@ class PaperCase:
         Key in ``metrics.json`` (``fig4_afbdsc``, ...).
     title : str
         What it is, for figures and the report.
-    controller : {"afbdsc", "bafc"}
-        The paper's controller or its BAFC comparison.
+    controller : str
+        A controller whose registry entry ``takes_gains`` (the paper's gains): ``afbdsc``,
+        the paper's controller, or ``bafc``, its comparison.
     model_error : float
         ``δ`` of ``ΔM = δ M0``, ``Δh = δ h0``.
     k1 : float
@@ -109,7 +111,7 @@ class PaperCase:
 
     name: str
     title: str
-    controller: Literal["afbdsc", "bafc"] = "afbdsc"
+    controller: str = "afbdsc"
     model_error: float = 0.2
     k1: float = 100.0
     robust: Literal["sign", "tanh", "sat"] = "sign"
@@ -121,9 +123,11 @@ class PaperCase:
     def __post_init__(self) -> None:
         if not self.name.isidentifier():
             raise InvalidInputError(f"case name must be an identifier, got {self.name!r}")
-        if self.controller not in ("afbdsc", "bafc") or self.controller not in CONTROLLERS:
+        takers = [e.name for e in CONTROLLER_ENTRIES.values() if e.takes_gains]
+        if not controller_entry(self.controller).takes_gains:  # an unknown name: the choices
             raise InvalidInputError(
-                f"case controller must be 'afbdsc' or 'bafc', got {self.controller!r}"
+                f"case controller must take the paper's gains, one of {takers}; got "
+                f"{self.controller!r}"
             )
         if not (math.isfinite(self.model_error) and self.model_error > -1.0):
             raise InvalidInputError(

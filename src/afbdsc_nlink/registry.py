@@ -1,0 +1,291 @@
+"""The controllers and the physics engines by name, with what each can do.
+
+This module imports nothing but the standard library and :mod:`afbdsc_nlink.errors`, so the
+command line lists the names, and builds its ``--help``, without importing numpy. A
+controller's class is imported only when it is built
+(:func:`~afbdsc_nlink.control.make_controller`), from the entry's ``target``.
+
+Everything that names controllers or engines reads them here: the controller factories of
+:data:`~afbdsc_nlink.control.CONTROLLERS`, the ``engine`` choices of a run, ``track``'s and
+``sweep``'s options, the paper's cases. What a caller needs to know about a controller is a
+capability of its entry, never its name: ``controller_entry(name).takes_gains`` (it accepts
+``gains=AfbdscGains``, ``settings=AfbdscSettings``), ``.options`` (its keyword options),
+``.adaptive`` (``theta_norm`` is meaningful), ``.batched`` (it runs in a sweep).
+
+Adding a controller is one new module plus one entry. Write the class, a
+:class:`~afbdsc_nlink.control.Controller` whose ``name`` is the entry's name and whose
+constructor takes ``(model, dt=..., **options)`` (plus ``gains=``, ``settings=`` if it
+``takes_gains``), e.g. in ``src/afbdsc_nlink/control/sliding.py``; then add to
+:data:`CONTROLLER_ENTRIES`::
+
+    ControllerEntry(
+        name="sliding",
+        target="afbdsc_nlink.control.sliding:SlidingMode",
+        summary="sliding-mode control on the nominal model",
+        adaptive=False,
+        takes_gains=False,
+        options=("lam", "k"),
+        batched=False,  # True once control.batch.batched() knows its class
+    ),
+
+``make_controller("sliding", robot, lam=5.0)``, ``track(..., controller="sliding")`` and
+``afbdsc-nlink track --controllers sliding`` then work, and its unknown options are refused
+by name. Adding an engine is likewise a module holding its plant (as
+:mod:`afbdsc_nlink.sim.mujoco_plant` holds :class:`~afbdsc_nlink.sim.mujoco_plant.MujocoPlant`)
+plus one :class:`EngineEntry` in :data:`ENGINE_ENTRIES`::
+
+    EngineEntry(
+        name="bullet",
+        summary="PyBullet stepping the same URDF",
+        extra="bullet",
+        module="afbdsc_nlink.sim.bullet_plant",
+    ),
+"""
+
+from __future__ import annotations
+
+import difflib
+from collections.abc import Mapping
+from dataclasses import dataclass
+from types import MappingProxyType
+from typing import TypeVar
+
+from .errors import InvalidInputError
+
+__all__ = [
+    "CONTROLLER_ENTRIES",
+    "ENGINE_ENTRIES",
+    "ControllerEntry",
+    "EngineEntry",
+    "controller_entry",
+    "controller_names",
+    "engine_entry",
+    "engine_names",
+]
+
+#: Keywords every controller factory takes itself; no entry lists them among its options.
+_RESERVED = frozenset(("model", "dt", "gains", "settings"))
+
+
+@dataclass(frozen=True)
+class ControllerEntry:
+    """One controller: its name, where its class lives, and what it can do.
+
+    Parameters
+    ----------
+    name : str
+        The name runs and the command line use (``"afbdsc"``); the class's ``name``.
+    target : str
+        ``"module:Class"``, e.g. ``"afbdsc_nlink.control.afbdsc:AFBDSC"``; imported on use.
+    summary : str
+        One line for ``--help`` and listings.
+    adaptive : bool
+        It has adaptive weights (its ``theta_norm`` is meaningful).
+    takes_gains : bool
+        It accepts ``gains=AfbdscGains`` and ``settings=AfbdscSettings``.
+    options : tuple of str
+        Its other keyword options (``("kp", "kd")``); any other is refused.
+    batched : bool
+        :func:`~afbdsc_nlink.control.batch.batched` has a form of it (it runs in a sweep).
+    """
+
+    name: str
+    target: str
+    summary: str
+    adaptive: bool
+    takes_gains: bool
+    options: tuple[str, ...]
+    batched: bool
+
+    def __post_init__(self) -> None:
+        if not (isinstance(self.name, str) and self.name.isidentifier()):
+            raise InvalidInputError(
+                f"a controller's name must be an identifier (e.g. 'afbdsc'), got {self.name!r}"
+            )
+        _check_target(self.name, self.target)
+        if not isinstance(self.options, tuple) or not all(
+            isinstance(o, str) and o.isidentifier() for o in self.options
+        ):
+            raise InvalidInputError(
+                f"controller {self.name!r}: options must be a tuple of keyword names, got "
+                f"{self.options!r}"
+            )
+        reserved = sorted(_RESERVED & set(self.options))
+        if reserved:
+            raise InvalidInputError(
+                f"controller {self.name!r}: options {reserved} are not options (model and dt "
+                "go to every controller, gains and settings to those that take_gains)"
+            )
+
+    @property
+    def module(self) -> str:
+        """The module of :attr:`target` (``"afbdsc_nlink.control.afbdsc"``)."""
+        return self.target.partition(":")[0]
+
+    @property
+    def attribute(self) -> str:
+        """The class's name in :attr:`module` (``"AFBDSC"``)."""
+        return self.target.partition(":")[2]
+
+
+@dataclass(frozen=True)
+class EngineEntry:
+    """One physics engine a run can build its plant with.
+
+    Parameters
+    ----------
+    name : str
+        ``"pinocchio"``, ``"mujoco"``.
+    summary : str
+        One line for ``--help`` and listings.
+    extra : str or None
+        The optional dependency (``pip install "afbdsc-nlink[EXTRA]"``) it needs, or None.
+    module : str
+        Where its plant lives, e.g. ``"afbdsc_nlink.sim.mujoco_plant"``.
+    """
+
+    name: str
+    summary: str
+    extra: str | None
+    module: str
+
+    def __post_init__(self) -> None:
+        if not (isinstance(self.name, str) and self.name.isidentifier()):
+            raise InvalidInputError(
+                f"an engine's name must be an identifier (e.g. 'mujoco'), got {self.name!r}"
+            )
+        if not (isinstance(self.module, str) and _is_dotted(self.module)):
+            raise InvalidInputError(
+                f"engine {self.name!r}: module must be a dotted module name, got {self.module!r}"
+            )
+
+
+def _is_dotted(text: str) -> bool:
+    return bool(text) and all(part.isidentifier() for part in text.split("."))
+
+
+def _check_target(name: str, target: object) -> None:
+    module, colon, attribute = target.partition(":") if isinstance(target, str) else ("", "", "")
+    if not (colon and _is_dotted(module) and attribute.isidentifier()):
+        raise InvalidInputError(
+            f"controller {name!r}: target must be 'package.module:Class', got {target!r}"
+        )
+
+
+_Entry = TypeVar("_Entry", ControllerEntry, EngineEntry)
+
+
+def _table(entries: tuple[_Entry, ...]) -> dict[str, _Entry]:
+    table: dict[str, _Entry] = {}
+    for entry in entries:
+        if entry.name in table:
+            raise InvalidInputError(f"two entries are named {entry.name!r}")
+        table[entry.name] = entry
+    return table
+
+
+_CONTROLLERS = (
+    ControllerEntry(
+        name="afbdsc",
+        target="afbdsc_nlink.control.afbdsc:AFBDSC",
+        summary="the paper's adaptive fuzzy backstepping dynamic-surface control (eqs. 16–26)",
+        adaptive=True,
+        takes_gains=True,
+        options=(),
+        batched=True,
+    ),
+    ControllerEntry(
+        name="bafc",
+        target="afbdsc_nlink.control.afbdsc:BAFC",
+        summary="the paper's comparison: backstepping adaptive fuzzy control, no DSC filter",
+        adaptive=True,
+        takes_gains=True,
+        options=(),
+        batched=True,
+    ),
+    ControllerEntry(
+        name="computed_torque",
+        target="afbdsc_nlink.control.baselines:ComputedTorque",
+        summary="computed torque M0 (q̈_d − kd ė − kp e) + h0 on the nominal model",
+        adaptive=False,
+        takes_gains=False,
+        options=("kp", "kd"),
+        batched=True,
+    ),
+    ControllerEntry(
+        name="pd_gravity",
+        target="afbdsc_nlink.control.baselines:PDGravity",
+        summary="PD plus gravity compensation −kp e − kd ė + G0(q)",
+        adaptive=False,
+        takes_gains=False,
+        options=("kp", "kd"),
+        batched=True,
+    ),
+)
+
+_ENGINES = (
+    EngineEntry(
+        name="pinocchio",
+        summary="our RK4 on Pinocchio's dynamics, UncertainPlant",
+        extra=None,
+        module="afbdsc_nlink.sim.plant",
+    ),
+    EngineEntry(
+        name="mujoco",
+        summary="MuJoCo compiled from the same URDF, MujocoPlant",
+        extra="mujoco",
+        module="afbdsc_nlink.sim.mujoco_plant",
+    ),
+)
+
+#: name -> :class:`ControllerEntry`, read-only; iterating gives the names in a stable order.
+CONTROLLER_ENTRIES: Mapping[str, ControllerEntry] = MappingProxyType(_table(_CONTROLLERS))
+#: name -> :class:`EngineEntry`, read-only; the first is the default engine.
+ENGINE_ENTRIES: Mapping[str, EngineEntry] = MappingProxyType(_table(_ENGINES))
+
+
+def controller_names() -> tuple[str, ...]:
+    """The controllers' names, in the registry's order (``("afbdsc", "bafc", ...)``)."""
+    return tuple(CONTROLLER_ENTRIES)
+
+
+def engine_names() -> tuple[str, ...]:
+    """The engines' names, the default first (``("pinocchio", "mujoco")``)."""
+    return tuple(ENGINE_ENTRIES)
+
+
+def _lookup(kind: str, name: object, table: Mapping[str, _Entry]) -> _Entry:
+    entry = table.get(name) if isinstance(name, str) else None
+    if entry is not None:
+        return entry
+    if not isinstance(name, str):
+        raise InvalidInputError(
+            f"the {kind} must be a name (str), one of {list(table)}; got "
+            f"{type(name).__name__} {name!r}"
+        )
+    close = difflib.get_close_matches(name, list(table), n=1, cutoff=0.6)
+    hint = f"; did you mean {close[0]!r}?" if close else ""
+    raise InvalidInputError(f"Unknown {kind} {name!r}; choose one of {list(table)}{hint}")
+
+
+def controller_entry(name: str) -> ControllerEntry:
+    """The entry of the controller ``name``.
+
+    Raises
+    ------
+    InvalidInputError
+        For a name that is not a controller's: the message lists the choices and, for a
+        near miss (``"afbsdc"``), suggests the closest.
+    """
+    return _lookup("controller", name, CONTROLLER_ENTRIES)
+
+
+def engine_entry(name: str) -> EngineEntry:
+    """The entry of the engine ``name``.
+
+    Raises
+    ------
+    InvalidInputError
+        For a name that is not an engine's (the choices, and the closest one if near).
+    """
+    return _lookup("engine", name, ENGINE_ENTRIES)
