@@ -11,6 +11,7 @@ import pytest
 
 import afbdsc_nlink as A
 from afbdsc_nlink.cli import main
+from afbdsc_nlink.cli import options as cli_options
 from afbdsc_nlink.cli import track as track_cli
 from afbdsc_nlink.cli.main import build_parser
 
@@ -78,7 +79,7 @@ def test_bad_gain_is_refused_with_the_flag_and_status_2(tmp_path, capsys, flag, 
 
 def test_gain_flags_help_gives_the_library_defaults():
     gains, settings = A.AfbdscGains(), A.AfbdscSettings()
-    for flag, (names, default, text) in track_cli.GAIN_FLAGS.items():
+    for flag, (names, default, text) in cli_options.GAIN_FLAGS.items():
         for name in names:
             source = settings if name == "epsilon" else gains
             assert getattr(source, name) == default, (flag, name)
@@ -86,7 +87,7 @@ def test_gain_flags_help_gives_the_library_defaults():
     parser = build_parser()
     sub = next(a for a in parser._actions if getattr(a, "choices", None) and "track" in a.choices)
     help_text = sub.choices["track"].format_help()
-    for flag in track_cli.GAIN_FLAGS:
+    for flag in cli_options.GAIN_FLAGS:
         assert flag in help_text
     assert "the paper's 100" in help_text and "Fig. 6(b)" in help_text
 

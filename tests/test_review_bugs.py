@@ -63,9 +63,8 @@ def test_import_of_the_package_is_lazy():
 
 def test_cli_constants_agree_with_the_library():
     from afbdsc_nlink.cli import reproduce as cli_reproduce
-    from afbdsc_nlink.cli import track as cli_track
 
-    assert tuple(A.CONTROLLERS) == cli_track.CONTROLLERS
+    assert tuple(A.CONTROLLERS) == A.controller_names()
     assert cli_reproduce.MODELS == A.paper.MODELS
     assert cli_reproduce.PAPER_HORIZON == A.paper.PAPER_HORIZON
 

@@ -16,6 +16,8 @@ plants: ``sweep(robot, q_d, duration, runs=..., uncertainty=Uncertainty(...))`` 
 
 The layers, each importing only those before it: ``model`` → ``fuzzy`` → ``control`` →
 ``results`` → ``sim`` → ``runs``, ``tracking`` → ``study`` → ``views`` → ``paper`` → ``cli``.
+Below them, ``errors`` and ``registry`` (the controllers and engines by name, with what each
+can do: ``controller_entry("afbdsc").takes_gains``) import only the standard library.
 The names below are loaded on first use, so ``import afbdsc_nlink`` (and ``afbdsc-nlink --version``)
 imports nothing heavy.
 """

@@ -10,6 +10,15 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import InvalidInputError
+from ..registry import controller_entry, engine_names
+from .options import (
+    add_shared_options,
+    check_timing,
+    controllers_of,
+    gains_of,
+    load_robot_of,
+    torque_limit_of,
+)
 from .outputs import MANIFEST, RunFolder, write_text_atomic
 
 __all__ = ["add_parser", "run"]
@@ -23,8 +32,6 @@ RANGES = (
     ("--coulomb-friction", "coulomb_friction", "N·m"),
     ("--q0-error", "q0_error", "rad on every joint"),
 )
-
-CONTROLLER_NAMES = ("afbdsc", "bafc", "computed_torque", "pd_gravity")
 
 
 def add_parser(sub: Any) -> None:
@@ -42,25 +49,15 @@ def add_parser(sub: Any) -> None:
             "A range with a negative LOW is written with '=': --q0-error=-0.05,0.05."
         ),
     )
-    p.add_argument("--robot", default="panda", help="a name or URDF path (default panda)")
     p.add_argument("--runs", type=int, default=100, help="sampled plants (default 100)")
-    p.add_argument("--duration", type=float, default=10.0, help="horizon [s] (default 10)")
-    p.add_argument(
-        "--controllers",
-        default="all",
-        help=f"comma-separated of {','.join(CONTROLLER_NAMES)}, or all (default)",
+    add_shared_options(p, robot="panda", controllers="all", batched_only=True)
+    ranges = p.add_argument_group(
+        "uncertainty", "each LOW,HIGH is sampled uniformly per plant; one value fixes it"
     )
     for flag, _, unit in RANGES:
-        p.add_argument(flag, default=None, metavar="LOW,HIGH", help=f"range or value [{unit}]")
-    p.add_argument(
-        "--t-settle", type=float, default=1.0, help="start of the metrics window [s] (default 1)"
-    )
-    p.add_argument(
-        "--torque-limit",
-        default=None,
-        metavar="urdf|T1,...,Tn",
-        help="clip the torque at the URDF's effort limits or at these [N·m] (default: no clip)",
-    )
+        ranges.add_argument(
+            flag, default=None, metavar="LOW,HIGH", help=f"range or value [{unit}] (default: none)"
+        )
     p.add_argument("--seed", type=int, default=0, help="seed of the sampling (default 0)")
     p.add_argument(
         "--tolerance", type=float, default=1e-2, help="max |e| counted as tracking [rad] (1e-2)"
@@ -75,12 +72,18 @@ def add_parser(sub: Any) -> None:
         "--scheduler",
         default=None,
         metavar="ADDRESS",
-        help="a Dask scheduler (tcp://HOST:8786): batches run as tasks on its workers",
+        help="a Dask scheduler (tcp://HOST:8786): batches run as tasks on its workers "
+        "(default: none, local worker processes)",
     )
-    p.add_argument("--workers", type=int, default=None, help="local worker processes")
+    p.add_argument(
+        "--workers", type=int, default=None, help="local worker processes (default: one per core)"
+    )
     p.add_argument("--batch-size", type=int, default=128, help="runs stepped together (128)")
     p.add_argument(
-        "--store", type=Path, default=None, help="folder of finished batches: a rerun resumes"
+        "--store",
+        type=Path,
+        default=None,
+        help="folder of finished batches: a rerun resumes (default: none)",
     )
     p.add_argument(
         "--out",
@@ -112,22 +115,13 @@ def _range(flag: str, text: str | None) -> Any:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``sweep``; returns the exit status."""
-    names = (
-        list(CONTROLLER_NAMES)
-        if args.controllers.strip() == "all"
-        else [c.strip() for c in args.controllers.split(",") if c.strip()]
-    )
+    names = controllers_of(args.controllers, batched_only=True)
+    check_timing(args)
     given = {field: _range(flag, getattr(args, field)) for flag, field, _ in RANGES}
-    limit: Any = args.torque_limit
-    if limit is not None and limit.strip() != "urdf":
-        try:
-            limit = [float(v) for v in limit.split(",") if v.strip()]
-        except ValueError:
-            raise InvalidInputError(
-                f"--torque-limit takes urdf or n comma-separated values [N·m], got {limit!r}"
-            ) from None
-    elif limit is not None:
-        limit = "urdf"
+    limit = torque_limit_of(args.torque_limit)
+    gains, settings = gains_of(args, names, "sweep")
+    if not any(controller_entry(name).takes_gains for name in names):
+        gains = settings = None  # noted by gains_of: no controller of this sweep takes them
     if not (math.isfinite(args.tolerance) and args.tolerance > 0):
         raise InvalidInputError(f"--tolerance must be a number > 0 rad, got {args.tolerance:g}")
     folder = RunFolder(
@@ -145,11 +139,20 @@ def run(args: argparse.Namespace) -> int:
         raise InvalidInputError(
             f"--curve {args.curve}: choose a field that varies: {uncertainty.varied() or 'none'}"
         )
+    robot = load_robot_of(args, "sweep")
+    # engine= and plant_dt= go to sweep() only when asked for: at their defaults the call is
+    # the one a sweep() without those arguments takes.
+    optional: dict[str, Any] = {}
+    if args.engine != engine_names()[0]:
+        optional["engine"] = args.engine
+    if args.plant_dt is not None:
+        optional["plant_dt"] = args.plant_dt
     study = sweep(
-        args.robot, None, args.duration, runs=args.runs, seed=args.seed,
+        robot, None, args.duration, runs=args.runs, seed=args.seed,
         uncertainty=uncertainty, controllers=names, executor=args.scheduler,
         workers=args.workers, batch_size=args.batch_size, store=args.store,
-        progress=not args.quiet, t_settle=args.t_settle, torque_limit=limit,
+        gains=gains, settings=settings, dt=args.dt,
+        progress=not args.quiet, t_settle=args.t_settle, torque_limit=limit, **optional,
     )  # fmt: skip
     summary = study.summary(args.tolerance)
     with folder as out:

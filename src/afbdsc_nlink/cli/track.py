@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import json
 import math
 import os
@@ -13,36 +12,19 @@ import warnings
 from pathlib import Path
 from typing import Any
 
-from ..errors import DivergenceError, InvalidInputError, MimicJointWarning, TorqueLimitWarning
+from ..errors import DivergenceError, InvalidInputError, TorqueLimitWarning
+from ..registry import controller_entry
+from .options import (
+    add_shared_options,
+    check_timing,
+    controllers_of,
+    gains_of,
+    load_robot_of,
+    torque_limit_of,
+)
 from .outputs import MANIFEST, RunFolder, atomic_file, check_file_target, check_log_fits
 
-#: The controllers' names (``control.CONTROLLERS``; a test checks they agree), here so that
-#: building the parser imports nothing heavy.
-CONTROLLERS = ("afbdsc", "bafc", "computed_torque", "pd_gravity")
-
 __all__ = ["add_parser", "run"]
-
-#: The gain options: flag -> (fields set, the paper's default, help with the unit). The defaults
-#: are those of ``control.AfbdscGains``/``AfbdscSettings`` (a test checks they agree), here
-#: so that building the parser imports nothing heavy.
-GAIN_FLAGS: dict[str, tuple[tuple[str, ...], float, str]] = {
-    "--k1": (("k1",), 100.0, "virtual-control gain k1 of eq. 20 [1/s], > 0"),
-    "--k2": (("k2",), 25.0, "surface gain k2 of eq. 25 [1/s], > 0"),
-    "--tau-f": (("tau_f",), 0.04, "DSC filter time constant of eq. 21 [s], >= --dt"),
-    "--gamma": (
-        ("gamma1", "gamma2"),
-        0.01,
-        "adaptation gains gamma1 = gamma2 of eq. 26 (the law uses their inverse; no unit "
-        "of their own), > 0",
-    ),
-    "--d0": (("d0",), 1.0, "disturbance bound d0 of eq. 6 [rad/s²], >= 0"),
-    "--epsilon": (
-        ("epsilon",),
-        0.01,
-        "boundary-layer width of --robust tanh or sat [rad/s], > 0; unused with sign (the "
-        "paper's sgn(s), which has none)",
-    ),
-}
 
 
 def add_parser(sub: Any) -> None:
@@ -59,38 +41,6 @@ def add_parser(sub: Any) -> None:
         ),
     )
     p.add_argument(
-        "--robot", default="two_link", help="two_link, an example-robot-data name or a URDF path"
-    )
-    p.add_argument(
-        "--lock",
-        default=None,
-        metavar="JOINT,...",
-        help="joints to lock at their neutral position, comma-separated (default: none, "
-        "Panda's fingers by name; mimic joints are always locked)",
-    )
-    p.add_argument(
-        "--chain",
-        default=None,
-        metavar="ROOT,TIP",
-        help="cut an arm out of a bigger robot: keep the joints from link ROOT down to link "
-        "TIP, lock the rest and weld ROOT to the world (floating-base robots need it; "
-        "afbdsc-nlink robots lists ours)",
-    )
-    p.add_argument(
-        "--package-dir",
-        action="append",
-        default=[],
-        metavar="DIR",
-        help="a folder where package:// URIs of the URDF are resolved (repeatable)",
-    )
-    p.add_argument(
-        "--controller",
-        default="afbdsc",
-        help=f"one of {', '.join(CONTROLLERS)}, comma-separated for a comparison, or 'all'",
-    )
-    p.add_argument("--duration", type=float, default=10.0, help="horizon [s] (default 10)")
-    p.add_argument("--dt", type=float, default=1e-3, help="control period [s] (default 1e-3)")
-    p.add_argument(
         "--amplitude", type=float, default=0.3, help="sine amplitude [rad] (default 0.3)"
     )
     p.add_argument(
@@ -106,14 +56,14 @@ def add_parser(sub: Any) -> None:
         "--inertia-scale",
         type=float,
         default=None,
-        help="plant = URDF with every inertia scaled by this factor",
+        help="plant = URDF with every inertia scaled by this factor (default: none)",
     )
     p.add_argument(
         "--payload",
         type=float,
         default=None,
         help="plant carries a point mass [kg] at the flange (the --chain tip, else the last "
-        "joint's frame)",
+        "joint's frame; default: none)",
     )
     p.add_argument(
         "--disturbance",
@@ -122,52 +72,11 @@ def add_parser(sub: Any) -> None:
         help="amplitude of d = a sin(2t) on every joint [rad/s²] (default: none)",
     )
     p.add_argument(
-        "--structure",
-        choices=("auto", "coupled", "per_joint"),
-        default="auto",
-        help="fuzzy networks: coupled (the paper's, 5^(2n) rules), per_joint (25 rules per joint) "
-        "or auto (coupled for n <= 2, per_joint beyond; default)",
-    )
-    p.add_argument(
-        "--robust",
-        choices=("sign", "tanh", "sat"),
-        default="sign",
-        help="robust term of eq. 25: sign (the paper's sgn(s); chatters at the sampling rate) or "
-        "a boundary layer tanh(s/epsilon) / sat(s/epsilon) (default sign)",
-    )
-    gains = p.add_argument_group(
-        "AFBDSC/BAFC gains",
-        "the gains of the afbdsc and bafc runs (the other controllers ignore them); each "
-        "defaults to the paper's value. The paper's Fig. 6(b) is --k1 200 with the others at "
-        "their defaults (and 40 % model error, --model-error 0.4)",
-    )
-    for flag, (_, default, what) in GAIN_FLAGS.items():
-        source = "the library's " if flag == "--epsilon" else "the paper's "
-        gains.add_argument(
-            flag,
-            type=float,
-            default=None,
-            metavar="X",
-            help=f"{what} (default: {source}{default:g})",
-        )
-    p.add_argument(
-        "--engine",
-        choices=("pinocchio", "mujoco"),
-        default="pinocchio",
-        help="the plant: our RK4 on Pinocchio (default) or MuJoCo compiled from the same URDF "
-        '(needs pip install "afbdsc-nlink[mujoco]")',
-    )
-    p.add_argument(
-        "--torque-limit",
-        choices=("urdf",),
-        default=None,
-        help="saturate the torque at the URDF effort limits",
-    )
-    p.add_argument(
         "--log-every",
         type=int,
         default=1,
-        help="keep every k-th sample in the saved results (the metrics use every sample)",
+        help="keep every k-th sample in the saved results (the metrics use every sample; "
+        "default 1)",
     )
     p.add_argument(
         "--out",
@@ -195,68 +104,13 @@ def add_parser(sub: Any) -> None:
             "(./anim.html, /tmp/anim.html) is written there"
         ),
     )
+    add_shared_options(p, robot="two_link", controllers="afbdsc", dest="controller", alias=True)
     p.set_defaults(func=run)
-
-
-def _controllers(text: str) -> list[str]:
-    names = (
-        list(CONTROLLERS) if text == "all" else [c.strip() for c in text.split(",") if c.strip()]
-    )
-    unknown = [c for c in names if c not in CONTROLLERS]
-    if unknown or not names:
-        raise InvalidInputError(f"Unknown controller(s) {unknown}; choose from {list(CONTROLLERS)}")
-    return names
-
-
-def _gains(args: argparse.Namespace) -> tuple[Any, float | None]:
-    """``(AfbdscGains or None, epsilon or None)`` from the gain options given.
-
-    Each value is checked by ``AfbdscGains``/``AfbdscSettings``; a refused one is reported
-    with the option's name.
-    """
-    from ..control import AfbdscGains, AfbdscSettings
-
-    changes: dict[str, float] = {}
-    epsilon: float | None = None
-    for flag, (names, _, _) in GAIN_FLAGS.items():
-        value = getattr(args, flag[2:].replace("-", "_"))
-        if value is None:
-            continue
-        try:
-            if names == ("epsilon",):
-                AfbdscSettings(epsilon=value)
-                epsilon = value
-            else:
-                AfbdscGains(**dict.fromkeys(names, value))
-                changes.update(dict.fromkeys(names, value))
-        except InvalidInputError as exc:
-            raise InvalidInputError(f"{flag} {value:g} is refused: {exc}") from exc
-        if flag == "--tau-f" and value < args.dt:
-            raise InvalidInputError(
-                f"--tau-f {value:g} s is shorter than the control period --dt {args.dt:g} s; "
-                "the forward-Euler DSC filter needs tau_f >= dt"
-            )
-    given = [flag for flag in GAIN_FLAGS if getattr(args, flag[2:].replace("-", "_")) is not None]
-    if given and not set(_controllers(args.controller)) & {"afbdsc", "bafc"}:
-        print(
-            f"afbdsc-nlink track: note: {', '.join(given)} only apply to the afbdsc and bafc "
-            "controllers, which this run does not include",
-            file=sys.stderr,
-        )
-    if epsilon is not None and args.robust == "sign":
-        print(
-            "afbdsc-nlink track: note: --epsilon is unused with --robust sign (the paper's "
-            "sgn(s)); it sets the boundary layer of --robust tanh or sat",
-            file=sys.stderr,
-        )
-    return (AfbdscGains(**changes) if changes else None), epsilon
 
 
 def _check_numbers(args: argparse.Namespace) -> None:
     """Refuse the numbers no run can use, naming the option (before anything is loaded)."""
-    for flag, value in (("--duration", args.duration), ("--dt", args.dt)):
-        if not (math.isfinite(value) and value > 0):
-            raise InvalidInputError(f"{flag} must be a finite number > 0 s, got {value:g}")
+    check_timing(args)
     if args.log_every < 1:
         raise InvalidInputError(f"--log-every must be an integer >= 1, got {args.log_every}")
     if args.inertia_scale is not None and not (
@@ -335,9 +189,11 @@ def _html_target(args: argparse.Namespace, folder: RunFolder) -> tuple[Path | No
 
 def run(args: argparse.Namespace) -> int:
     """Run ``track``; returns the exit status (3 if a controller diverged)."""
-    names = _controllers(args.controller)
+    names = controllers_of(args.controller)
     _check_numbers(args)
-    gains, epsilon = _gains(args)  # refused values fail here, before anything is written
+    limit = torque_limit_of(args.torque_limit)
+    # refused values fail here, before anything is written
+    gains, settings = gains_of(args, names, "track")
     folder = RunFolder(
         args.out,
         "track",
@@ -350,9 +206,9 @@ def run(args: argparse.Namespace) -> int:
 
         import_meshcat()  # the viewer is missing: say so now, not after the runs
     with folder as out:  # created now: a folder that cannot be written fails before the runs
-        done = _track_all(args, names, out, folder, html_inside, html_alone, gains, epsilon)
+        done = _track_all(args, names, out, folder, html_inside, html_alone, gains, settings, limit)
     results, metrics, diverged, html_written, robot = done
-    _print_table({k: v for k, v in metrics.items() if k in results})
+    _print_table({k: v for k, v in metrics.items() if k in results}, args.t_settle)
     if args.torque_limit is None:
         _warn_effort(robot, results)
     print(
@@ -384,28 +240,24 @@ def _track_all(
     html_inside: Path | None,
     html_alone: Path | None,
     gains: Any = None,
-    epsilon: float | None = None,
+    settings: Any = None,
+    torque_limit: Any = None,
 ) -> tuple[dict[str, Any], dict[str, Any], list[str], Path | None, Any]:
     """Run every controller and write the outputs into ``out`` (the run's new folder).
 
-    ``gains`` (an ``AfbdscGains``) and ``epsilon`` (the boundary layer of
-    ``AfbdscSettings``) go to the afbdsc and bafc runs; ``None``: the defaults.
+    ``gains`` (an ``AfbdscGains``) and ``settings`` (an ``AfbdscSettings``) go to the runs
+    of the controllers that take them (``controller_entry(name).takes_gains``); ``None``:
+    the defaults. ``torque_limit``: None, ``"urdf"`` or the values of ``--torque-limit``.
 
     Returns ``(results, metrics, diverged, html_written, robot)``.
     """
-    from ..control import AfbdscSettings
-    from ..model import Payload, load_robot
+    from ..model import Payload
     from ..progress import progress_bar
     from ..results import TrackingResult
     from ..tracking import default_reference, track
     from ..views.plots import plot_errors, plot_tracking
 
-    with warnings.catch_warnings():
-        # The mimic joints locked are in the robot's notes, printed once below.
-        warnings.simplefilter("ignore", MimicJointWarning)
-        robot = load_robot(args.robot, **_load_options(args))
-    for note in robot.notes:
-        print(f"afbdsc-nlink track: note: robot {robot.name}: {note}", file=sys.stderr)
+    robot = load_robot_of(args, "track")
     ref = default_reference(robot, args.amplitude, args.frequency)
     model_error: Any = args.model_error
     if args.inertia_scale is not None or args.payload is not None:
@@ -415,9 +267,6 @@ def _track_all(
         model_error = robot.perturbed(
             1.0 if args.inertia_scale is None else args.inertia_scale, payload
         )
-    settings = AfbdscSettings(structure=args.structure, robust=args.robust)
-    if epsilon is not None:
-        settings = dataclasses.replace(settings, epsilon=epsilon)
     _check_memory(args, robot.n, len(names))
     print(f"robot {robot.name}: n = {robot.n} joints {robot.joint_names}", file=sys.stderr)
     results: dict[str, TrackingResult] = {}
@@ -425,8 +274,9 @@ def _track_all(
     diverged: list[str] = []
     for name in names:
         kwargs: dict[str, Any] = {}
-        if name in ("afbdsc", "bafc"):
-            kwargs["settings"] = settings
+        if controller_entry(name).takes_gains:
+            if settings is not None:
+                kwargs["settings"] = settings
             if gains is not None:
                 kwargs["gains"] = gains
         try:
@@ -435,9 +285,10 @@ def _track_all(
                 warnings.simplefilter("ignore", TorqueLimitWarning)
                 res = track(
                     robot, ref, args.duration, controller=name, model_error=model_error,
-                    disturbance=args.disturbance, dt=args.dt, torque_limit=args.torque_limit,
-                    log_every=args.log_every, progress=progress_bar(f"{name:>16}"),
-                    engine=args.engine, **kwargs,
+                    disturbance=args.disturbance, dt=args.dt, plant_dt=args.plant_dt,
+                    torque_limit=torque_limit, log_every=args.log_every,
+                    progress=progress_bar(f"{name:>16}"), engine=args.engine,
+                    t_settle=args.t_settle, **kwargs,
                 )  # fmt: skip
         except DivergenceError as exc:
             path = exc.result.save(out / f"result_{name}_partial.npz")
@@ -471,22 +322,6 @@ def _track_all(
                 animate(shown, robot, html=tmp)
             html_written = html_alone
     return results, metrics, diverged, html_written, robot
-
-
-def _load_options(args: argparse.Namespace) -> dict[str, Any]:
-    """``load_robot`` options of ``--lock``, ``--chain`` and ``--package-dir``."""
-    options: dict[str, Any] = {"package_dirs": list(args.package_dir)}
-    if args.lock is not None:
-        options["locked_joints"] = [j.strip() for j in args.lock.split(",") if j.strip()]
-    if args.chain is not None:
-        links = [link.strip() for link in args.chain.split(",")]
-        if len(links) != 2 or not all(links):
-            raise InvalidInputError(
-                f"--chain {args.chain!r} must be two link names ROOT,TIP, e.g. "
-                "--chain torso_2_link,arm_left_7_link"
-            )
-        options["chain"] = (links[0], links[1])
-    return options
 
 
 def _warn_effort(robot: Any, results: dict[str, Any]) -> None:
@@ -535,30 +370,38 @@ def _effort_unit(robot: Any, j: int) -> str:
     return "N" if "Prismatic" in kind or re.fullmatch(r"JointModelP[XYZ]", kind) else "N·m"
 
 
-#: What the columns of the metrics table are (printed under it).
-_TABLE_MEANING = (
-    "  e = q - q_d is the tracking error; 'after 1 s' leaves the start-up transient out.",
-    "  RMSE after 1 s: root mean square of e over t >= 1 s, of the worst joint [rad or m].",
-    "  max|e| after 1 s: the largest |e| over t >= 1 s, of the worst joint [rad or m].",
-    "  max|τ|: the largest commanded |torque| over the whole run, of the worst joint.",
-    "  TV(τ) after 1 s: total variation sum |τ(k+1) - τ(k)| over t >= 1 s, summed over the "
-    "joints [N·m]: how much the torque chatters.",
-    "  Per-joint values are in metrics.json.",
-)
+def _table_meaning(t_settle: float) -> tuple[str, ...]:
+    """What the columns of the metrics table are (printed under it)."""
+    after = f"after {t_settle:g} s"
+    return (
+        f"  e = q - q_d is the tracking error; '{after}' leaves the start-up transient out.",
+        f"  RMSE {after}: root mean square of e over t >= {t_settle:g} s, of the worst joint "
+        "[rad or m].",
+        f"  max|e| {after}: the largest |e| over t >= {t_settle:g} s, of the worst joint "
+        "[rad or m].",
+        "  max|τ|: the largest commanded |torque| over the whole run, of the worst joint.",
+        f"  TV(τ) {after}: total variation sum |τ(k+1) - τ(k)| over t >= {t_settle:g} s, "
+        "summed over the joints [N·m]: how much the torque chatters.",
+        "  Per-joint values are in metrics.json.",
+    )
 
 
-def _print_table(metrics: dict[str, Any]) -> None:
+def _print_table(metrics: dict[str, Any], t_settle: float = 1.0) -> None:
+    from ..results.metrics import metric_names
+
+    after = f"after {t_settle:g} s"
     header = (
-        f"{'controller':>16} {'RMSE after 1 s [rad]':>22} {'max|e| after 1 s':>18} "
-        f"{'max|τ| [N·m]':>14} {'TV(τ) after 1 s':>16}"
+        f"{'controller':>16} {f'RMSE {after} [rad]':>22} {f'max|e| {after}':>18} "
+        f"{'max|τ| [N·m]':>14} {f'TV(τ) {after}':>16}"
     )
     print(header)
     if not metrics:
         return
+    rmse_key, emax_key, tmax_key, tv_key = metric_names(t_settle)
     for name, m in metrics.items():
-        rmse = max(m["rmse_after_1s"])
-        emax = max(m["max_abs_error_after_1s"])
-        tmax = max(m["max_abs_tau"])
-        tv = sum(m["tau_total_variation_after_1s"])
+        rmse = max(m[rmse_key])
+        emax = max(m[emax_key])
+        tmax = max(m[tmax_key])
+        tv = sum(m[tv_key])
         print(f"{name:>16} {rmse:22.3e} {emax:18.3e} {tmax:14.2f} {tv:16.3g}")
-    print("\n".join(_TABLE_MEANING))
+    print("\n".join(_table_meaning(t_settle)))

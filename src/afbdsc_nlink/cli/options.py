@@ -1,0 +1,406 @@
+"""The options ``track`` and ``sweep`` share, defined once, and what they turn into.
+
+``add_*`` functions register an option group on a sub-command's parser: the robot
+(:func:`add_robot_options`), the controllers (:func:`add_controller_options`), the AFBDSC
+gains and settings (:func:`add_gain_options`), the timing (:func:`add_timing_options`) and
+the plant (:func:`add_plant_options`); :func:`add_shared_options` adds them all. The readers
+turn the parsed options into what the library takes: :func:`load_robot_of` (a loaded
+``Robot``), :func:`controllers_of`, :func:`gains_of` (``AfbdscGains`` and ``AfbdscSettings``),
+:func:`torque_limit_of`; :func:`check_timing` refuses bad numbers naming the option.
+
+Building the options imports only :mod:`afbdsc_nlink.registry` (no numpy): ``--help`` stays
+instant; the readers import the library when a command runs.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import math
+import sys
+import warnings
+from typing import Any
+
+from ..errors import InvalidInputError, MimicJointWarning
+from ..registry import CONTROLLER_ENTRIES, ENGINE_ENTRIES, controller_entry, engine_names
+
+__all__ = [
+    "GAIN_FLAGS",
+    "add_controller_options",
+    "add_gain_options",
+    "add_plant_options",
+    "add_robot_options",
+    "add_shared_options",
+    "add_timing_options",
+    "check_timing",
+    "controllers_of",
+    "gains_of",
+    "load_options",
+    "load_robot_of",
+    "torque_limit_of",
+]
+
+#: The gain options: flag -> (fields set, the paper's default, help with the unit). The defaults
+#: are those of ``control.AfbdscGains``/``AfbdscSettings`` (a test checks they agree), here
+#: so that building the parser imports nothing heavy.
+GAIN_FLAGS: dict[str, tuple[tuple[str, ...], float, str]] = {
+    "--k1": (("k1",), 100.0, "virtual-control gain k1 of eq. 20 [1/s], > 0"),
+    "--k2": (("k2",), 25.0, "surface gain k2 of eq. 25 [1/s], > 0"),
+    "--tau-f": (("tau_f",), 0.04, "DSC filter time constant of eq. 21 [s], >= --dt"),
+    "--gamma": (
+        ("gamma1", "gamma2"),
+        0.01,
+        "adaptation gains gamma1 = gamma2 of eq. 26 (the law uses their inverse; no unit "
+        "of their own), > 0",
+    ),
+    "--d0": (("d0",), 1.0, "disturbance bound d0 of eq. 6 [rad/s²], >= 0"),
+    "--sigma": (
+        ("sigma1", "sigma2"),
+        2.0,
+        "approximation-error bounds sigma1 = sigma2 of eq. 14 [rad/s²], >= 0",
+    ),
+    "--epsilon": (
+        ("epsilon",),
+        0.01,
+        "boundary-layer width of --robust tanh or sat [rad/s], > 0; unused with sign (the "
+        "paper's sgn(s), which has none)",
+    ),
+}
+
+#: ``--structure`` and ``--robust``: (choices, default); the defaults of ``AfbdscSettings``.
+_STRUCTURES = (("auto", "coupled", "per_joint"), "auto")
+_ROBUST = (("sign", "tanh", "sat"), "sign")
+
+
+def _takers() -> list[str]:
+    """The controllers that take gains and settings (``["afbdsc", "bafc"]``)."""
+    return [e.name for e in CONTROLLER_ENTRIES.values() if e.takes_gains]
+
+
+def _and(names: list[str]) -> str:
+    return " and ".join([", ".join(names[:-1]), names[-1]] if len(names) > 1 else names)
+
+
+def _dest(flag: str) -> str:
+    return flag[2:].replace("-", "_")
+
+
+# --- the options ----------------------------------------------------------------------------
+
+
+def add_robot_options(parser: argparse.ArgumentParser, *, default: str) -> None:
+    """``--robot``, ``--chain ROOT,TIP``, ``--lock JOINT,...``, ``--package-dir DIR``."""
+    group = parser.add_argument_group("robot")
+    group.add_argument(
+        "--robot",
+        default=default,
+        help=f"two_link, an example-robot-data name or a URDF path (default {default}; "
+        "afbdsc-nlink robots lists ours)",
+    )
+    group.add_argument(
+        "--chain",
+        default=None,
+        metavar="ROOT,TIP",
+        help="cut an arm out of a bigger robot: keep the joints from link ROOT down to link "
+        "TIP, lock the rest and weld ROOT to the world (floating-base robots need it; "
+        "afbdsc-nlink robots lists ours; default: the whole robot)",
+    )
+    group.add_argument(
+        "--lock",
+        default=None,
+        metavar="JOINT,...",
+        help="joints to lock at their neutral position, comma-separated (default: none, "
+        "Panda's fingers by name; mimic joints are always locked)",
+    )
+    group.add_argument(
+        "--package-dir",
+        action="append",
+        default=[],
+        metavar="DIR",
+        help="a folder where package:// URIs of the URDF are resolved (repeatable; default: "
+        "none besides the URDF's own folder)",
+    )
+
+
+def add_controller_options(
+    parser: argparse.ArgumentParser,
+    *,
+    default: str,
+    dest: str = "controllers",
+    alias: bool = False,
+    batched_only: bool = False,
+) -> None:
+    """``--controllers NAME,...|all`` (and ``--controller``, the same, with ``alias``).
+
+    ``dest`` is the attribute the names land in; ``batched_only``: ``all`` means the
+    controllers that have a batched form (a sweep's).
+    """
+    entries = [e for e in CONTROLLER_ENTRIES.values() if e.batched or not batched_only]
+    group = parser.add_argument_group(
+        "controllers",
+        "; ".join(f"{e.name}: {e.summary}" for e in entries),
+    )
+    flags = ("--controllers", "--controller") if alias else ("--controllers",)
+    group.add_argument(
+        *flags,
+        dest=dest,
+        default=default,
+        metavar="NAME,...",
+        help=f"one of {', '.join(e.name for e in entries)}, comma-separated for a comparison, "
+        f"or 'all' (default {default})",
+    )
+
+
+def add_gain_options(parser: argparse.ArgumentParser) -> None:
+    """The AFBDSC's gains (:data:`GAIN_FLAGS`), ``--structure`` and ``--robust``."""
+    takers = _and(_takers())
+    group = parser.add_argument_group(
+        f"{'/'.join(n.upper() for n in _takers())} gains",
+        f"the gains and settings of the {takers} runs (the other controllers ignore them); "
+        "each defaults to the paper's value. The paper's Fig. 6(b) is --k1 200 with the "
+        "others at their defaults (and 40 % model error, --model-error 0.4)",
+    )
+    for flag, (_, default, what) in GAIN_FLAGS.items():
+        source = "the library's " if flag == "--epsilon" else "the paper's "
+        group.add_argument(
+            flag,
+            type=float,
+            default=None,
+            metavar="X",
+            help=f"{what} (default: {source}{default:g})",
+        )
+    group.add_argument(
+        "--structure",
+        choices=_STRUCTURES[0],
+        default=_STRUCTURES[1],
+        help="fuzzy networks: coupled (the paper's, 5^(2n) rules), per_joint (25 rules per joint) "
+        "or auto (coupled for n <= 2, per_joint beyond; default)",
+    )
+    group.add_argument(
+        "--robust",
+        choices=_ROBUST[0],
+        default=_ROBUST[1],
+        help="robust term of eq. 25: sign (the paper's sgn(s); chatters at the sampling rate) or "
+        "a boundary layer tanh(s/epsilon) / sat(s/epsilon) (default sign)",
+    )
+
+
+def add_timing_options(parser: argparse.ArgumentParser, *, duration: float = 10.0) -> None:
+    """``--duration``, ``--dt``, ``--plant-dt``, ``--t-settle``."""
+    group = parser.add_argument_group("timing")
+    group.add_argument(
+        "--duration", type=float, default=duration, help=f"horizon [s] (default {duration:g})"
+    )
+    group.add_argument("--dt", type=float, default=1e-3, help="control period [s] (default 1e-3)")
+    group.add_argument(
+        "--plant-dt",
+        type=float,
+        default=None,
+        metavar="DT",
+        help="the plant's integration step [s], --dt divided by a whole number (default: --dt)",
+    )
+    group.add_argument(
+        "--t-settle",
+        type=float,
+        default=1.0,
+        metavar="T",
+        help="start of the metrics window [s]: the errors are measured over t >= T (default 1)",
+    )
+
+
+def add_plant_options(parser: argparse.ArgumentParser) -> None:
+    """``--engine`` (the registry's engines) and ``--torque-limit urdf|T1,...,Tn``."""
+    group = parser.add_argument_group("plant")
+    default = engine_names()[0]
+    described = "; ".join(
+        f"{e.name}{' (default)' if e.name == default else ''}: {e.summary}"
+        + (f', needs pip install "afbdsc-nlink[{e.extra}]"' if e.extra else "")
+        for e in ENGINE_ENTRIES.values()
+    )
+    group.add_argument(
+        "--engine",
+        choices=engine_names(),
+        default=default,
+        help=f"the plant's physics engine: {described}",
+    )
+    group.add_argument(
+        "--torque-limit",
+        default=None,
+        metavar="urdf|T1,...,Tn",
+        help="saturate the torque at the URDF's effort limits, or at these values, one per "
+        "joint [N·m, N for a prismatic joint] (default: no limit)",
+    )
+
+
+def add_shared_options(
+    parser: argparse.ArgumentParser,
+    *,
+    robot: str,
+    controllers: str,
+    dest: str = "controllers",
+    alias: bool = False,
+    batched_only: bool = False,
+) -> None:
+    """Every shared group, in the order ``--help`` lists them."""
+    add_robot_options(parser, default=robot)
+    add_controller_options(
+        parser, default=controllers, dest=dest, alias=alias, batched_only=batched_only
+    )
+    add_gain_options(parser)
+    add_timing_options(parser)
+    add_plant_options(parser)
+
+
+# --- the readers ----------------------------------------------------------------------------
+
+
+def controllers_of(
+    text: str, *, flag: str = "--controllers", batched_only: bool = False
+) -> list[str]:
+    """The controller names of ``--controllers``.
+
+    ``all`` is every controller of the registry, or with ``batched_only`` every one that
+    has a batched form.
+
+    Raises
+    ------
+    InvalidInputError
+        For an unknown name (with the choices and the closest), none at all, or (with
+        ``batched_only``) a controller without a batched form.
+    """
+    entries = [e for e in CONTROLLER_ENTRIES.values() if e.batched or not batched_only]
+    if text.strip() == "all":
+        return [e.name for e in entries]
+    names = [c.strip() for c in text.split(",") if c.strip()]
+    if not names:
+        raise InvalidInputError(
+            f"{flag} {text!r} names no controller; choose from {[e.name for e in entries]} or all"
+        )
+    for name in names:
+        entry = controller_entry(name)  # an unknown name: the choices and the closest
+        if batched_only and not entry.batched:
+            raise InvalidInputError(
+                f"{flag}: {name} has no batched form, so it cannot run in a sweep; choose "
+                f"from {[e.name for e in entries]}"
+            )
+    return names
+
+
+def load_options(args: argparse.Namespace) -> dict[str, Any]:
+    """``load_robot`` options of ``--lock``, ``--chain`` and ``--package-dir``."""
+    options: dict[str, Any] = {"package_dirs": list(args.package_dir)}
+    if args.lock is not None:
+        options["locked_joints"] = [j.strip() for j in args.lock.split(",") if j.strip()]
+    if args.chain is not None:
+        links = [link.strip() for link in args.chain.split(",")]
+        if len(links) != 2 or not all(links):
+            raise InvalidInputError(
+                f"--chain {args.chain!r} must be two link names ROOT,TIP, e.g. "
+                "--chain torso_2_link,arm_left_7_link"
+            )
+        options["chain"] = (links[0], links[1])
+    return options
+
+
+def load_robot_of(args: argparse.Namespace, program: str) -> Any:
+    """The ``Robot`` of ``--robot``, ``--chain``, ``--lock``, ``--package-dir``.
+
+    Its notes (the mimic joints locked, ...) are printed once each on stderr as
+    ``afbdsc-nlink PROGRAM: note: robot NAME: ...``, instead of as warnings.
+    """
+    from ..model import load_robot
+
+    options = load_options(args)
+    with warnings.catch_warnings():
+        # The mimic joints locked are in the robot's notes, printed once below.
+        warnings.simplefilter("ignore", MimicJointWarning)
+        robot = load_robot(args.robot, **options)
+    for note in robot.notes:
+        print(f"afbdsc-nlink {program}: note: robot {robot.name}: {note}", file=sys.stderr)
+    return robot
+
+
+def check_timing(args: argparse.Namespace) -> None:
+    """Refuse a ``--duration``, ``--dt``, ``--plant-dt`` or ``--t-settle`` no run can use."""
+    for flag, value in (("--duration", args.duration), ("--dt", args.dt)):
+        if not (math.isfinite(value) and value > 0):
+            raise InvalidInputError(f"{flag} must be a finite number > 0 s, got {value:g}")
+    if args.plant_dt is not None and not (math.isfinite(args.plant_dt) and args.plant_dt > 0):
+        raise InvalidInputError(f"--plant-dt must be a finite number > 0 s, got {args.plant_dt:g}")
+    if not (math.isfinite(args.t_settle) and args.t_settle >= 0):
+        raise InvalidInputError(f"--t-settle must be a finite number >= 0 s, got {args.t_settle:g}")
+
+
+def gains_of(args: argparse.Namespace, names: list[str], program: str) -> tuple[Any, Any]:
+    """``(AfbdscGains or None, AfbdscSettings or None)`` of the gain options given.
+
+    ``None``: the defaults (no gain given; ``--structure``, ``--robust`` and ``--epsilon`` at
+    theirs). Each value is checked by ``AfbdscGains``/``AfbdscSettings``; a refused one is
+    reported with the option's name. Gains given to a run of ``names`` where no controller
+    takes them are noted on stderr (and returned: the caller drops them).
+    """
+    from ..control import AfbdscGains, AfbdscSettings
+
+    changes: dict[str, float] = {}
+    epsilon: float | None = None
+    for flag, (fields, _, _) in GAIN_FLAGS.items():
+        value = getattr(args, _dest(flag))
+        if value is None:
+            continue
+        try:
+            if fields == ("epsilon",):
+                AfbdscSettings(epsilon=value)
+                epsilon = value
+            else:
+                AfbdscGains(**dict.fromkeys(fields, value))
+                changes.update(dict.fromkeys(fields, value))
+        except InvalidInputError as exc:
+            raise InvalidInputError(f"{flag} {value:g} is refused: {exc}") from exc
+        if flag == "--tau-f" and value < args.dt:
+            raise InvalidInputError(
+                f"--tau-f {value:g} s is shorter than the control period --dt {args.dt:g} s; "
+                "the forward-Euler DSC filter needs tau_f >= dt"
+            )
+    given = [flag for flag in GAIN_FLAGS if getattr(args, _dest(flag)) is not None]
+    takers = _takers()
+    if given and not set(names) & set(takers):
+        print(
+            f"afbdsc-nlink {program}: note: {', '.join(given)} only apply to the "
+            f"{_and(takers)} controllers, which this run does not include",
+            file=sys.stderr,
+        )
+    if epsilon is not None and args.robust == "sign":
+        print(
+            f"afbdsc-nlink {program}: note: --epsilon is unused with --robust sign (the paper's "
+            "sgn(s)); it sets the boundary layer of --robust tanh or sat",
+            file=sys.stderr,
+        )
+    settings = None
+    if args.structure != _STRUCTURES[1] or args.robust != _ROBUST[1] or epsilon is not None:
+        settings = AfbdscSettings(structure=args.structure, robust=args.robust)
+        if epsilon is not None:
+            settings = dataclasses.replace(settings, epsilon=epsilon)
+    return (AfbdscGains(**changes) if changes else None), settings
+
+
+def torque_limit_of(text: str | None) -> str | list[float] | None:
+    """``--torque-limit``: None, ``"urdf"`` or the values [N·m] (their count is the run's check).
+
+    Raises
+    ------
+    InvalidInputError
+        For text that is neither ``urdf`` nor comma-separated numbers.
+    """
+    if text is None:
+        return None
+    if text.strip() == "urdf":
+        return "urdf"
+    try:
+        values = [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        values = []
+    if not values:
+        raise InvalidInputError(
+            f"--torque-limit takes urdf or n comma-separated values [N·m], got {text!r}"
+        )
+    return values
