@@ -1,0 +1,184 @@
+"""The options track and sweep share (cli.options): defined once, read the same way."""
+
+import argparse
+import json
+import subprocess
+import sys
+
+import pytest
+
+import afbdsc_nlink as A
+from afbdsc_nlink.cli import main
+from afbdsc_nlink.cli import options as cli_options
+from afbdsc_nlink.cli.main import build_parser
+from afbdsc_nlink.study import Study
+
+
+def sub_parser(command: str) -> argparse.ArgumentParser:
+    parser = build_parser()
+    action = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    return action.choices[command]
+
+
+def shared_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser()
+    cli_options.add_shared_options(parser, robot="two_link", controllers="all")
+    return parser
+
+
+def shared_actions() -> list[argparse.Action]:
+    return [a for a in shared_parser()._actions if not isinstance(a, argparse._HelpAction)]
+
+
+def flags_of(parser: argparse.ArgumentParser) -> dict[str, argparse.Action]:
+    return {flag: a for a in parser._actions for flag in a.option_strings}
+
+
+@pytest.mark.parametrize("argv", [["--help"], ["track", "--help"], ["sweep", "--help"]])
+def test_the_help_imports_no_numpy(argv):
+    code = (
+        "import sys\nfrom afbdsc_nlink.cli import main\n"
+        f"try:\n    main({argv!r})\nexcept SystemExit:\n    pass\n"
+        "print('numpy' in sys.modules, file=sys.stderr)"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stderr.strip().splitlines()[-1] == "False"
+    assert "usage: afbdsc-nlink" in out.stdout
+
+
+def test_track_and_sweep_list_the_same_shared_options():
+    track, sweep = flags_of(sub_parser("track")), flags_of(sub_parser("sweep"))
+    shared = [flag for a in shared_actions() for flag in a.option_strings]
+    new_on_sweep = {"--chain", "--lock", "--package-dir", "--k1", "--sigma", "--robust",
+                    "--epsilon", "--dt", "--plant-dt", "--engine"}  # fmt: skip
+    assert new_on_sweep | {"--t-settle", "--torque-limit", "--controllers"} <= set(shared)
+    for flag in shared:
+        assert flag in track and flag in sweep, flag
+        if flag not in ("--robot", "--controllers"):  # their defaults differ per command
+            assert track[flag].help == sweep[flag].help, flag
+            assert track[flag].default == sweep[flag].default, flag
+    for command in ("track", "sweep"):
+        text = " ".join(sub_parser(command).format_help().split())
+        for flag in shared:
+            assert flag in text, (command, flag)
+
+
+def test_every_shared_option_shows_its_default_in_the_help():
+    for action in shared_actions():
+        assert "default" in (action.help or ""), action.option_strings
+
+
+def test_controller_stays_an_alias_of_controllers_on_track():
+    parser = build_parser()
+    one = parser.parse_args(["track", "--controller", "pd_gravity"])
+    two = parser.parse_args(["track", "--controllers", "pd_gravity"])
+    assert one.controller == two.controller == "pd_gravity"
+    assert parser.parse_args(["track"]).controller == "afbdsc"
+    assert parser.parse_args(["sweep"]).controllers == "all"
+
+
+def test_the_engine_choices_are_the_registry_engines():
+    assert tuple(flags_of(sub_parser("sweep"))["--engine"].choices) == A.engine_names()
+
+
+def test_sweep_parses_the_robot_gain_and_timing_options():
+    args = build_parser().parse_args(
+        ["sweep", "--robot", "two_link", "--chain", "base, link1", "--lock", "j1,j2",
+         "--package-dir", "a", "--package-dir", "b", "--k1", "200", "--sigma", "1.5",
+         "--robust", "tanh", "--epsilon", "0.02", "--structure", "per_joint", "--dt", "5e-4",
+         "--plant-dt", "2.5e-4", "--engine", "mujoco"]
+    )  # fmt: skip
+    assert cli_options.load_options(args) == {
+        "package_dirs": ["a", "b"],
+        "locked_joints": ["j1", "j2"],
+        "chain": ("base", "link1"),
+    }
+    gains, settings = cli_options.gains_of(args, ["afbdsc"], "sweep")
+    assert gains == A.AfbdscGains(k1=200.0, sigma1=1.5, sigma2=1.5)
+    assert settings == A.AfbdscSettings(structure="per_joint", robust="tanh", epsilon=0.02)
+    assert (args.dt, args.plant_dt, args.engine) == (5e-4, 2.5e-4, "mujoco")
+
+
+def test_no_gain_option_gives_the_library_defaults():
+    args = build_parser().parse_args(["sweep"])
+    assert cli_options.gains_of(args, ["afbdsc"], "sweep") == (None, None)
+    assert cli_options.torque_limit_of(args.torque_limit) is None
+
+
+def test_gains_for_controllers_that_take_none_are_noted(capsys):
+    args = build_parser().parse_args(["sweep", "--k1", "150"])
+    cli_options.gains_of(args, ["pd_gravity"], "sweep")
+    err = capsys.readouterr().err
+    assert "afbdsc-nlink sweep: note: --k1 only apply to the afbdsc and bafc controllers" in err
+
+
+@pytest.mark.parametrize(
+    ("text", "expected"),
+    [("urdf", "urdf"), (" urdf ", "urdf"), ("150,80", [150.0, 80.0]), ("5", [5.0])],
+)
+def test_the_torque_limit_is_urdf_or_values(text, expected):
+    assert cli_options.torque_limit_of(text) == expected
+
+
+@pytest.mark.parametrize("text", ["big", "", "1,,x"])
+def test_a_torque_limit_that_is_neither_is_refused(text):
+    with pytest.raises(A.InvalidInputError, match="--torque-limit takes urdf or n comma"):
+        cli_options.torque_limit_of(text)
+
+
+def test_all_is_every_controller_or_every_batched_one():
+    assert cli_options.controllers_of("all") == list(A.controller_names())
+    batched = [n for n in A.controller_names() if A.controller_entry(n).batched]
+    assert cli_options.controllers_of("all", batched_only=True) == batched
+    assert cli_options.controllers_of(" afbdsc , pd_gravity ") == ["afbdsc", "pd_gravity"]
+
+
+@pytest.mark.parametrize("command", ["track", "sweep"])
+def test_a_mistyped_controller_is_refused_with_a_suggestion(tmp_path, capsys, command):
+    rc = main([command, "--robot", "two_link", "--controllers", "afbsdc",
+               "--out", str(tmp_path / "o")])  # fmt: skip
+    err = capsys.readouterr().err.strip().splitlines()[-1]
+    assert rc == 2 and err.startswith(f"afbdsc-nlink {command}: error: Unknown controller")
+    assert "did you mean 'afbdsc'?" in err
+    assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize(
+    ("extra", "words"),
+    [
+        (["--plant-dt", "0"], "--plant-dt must be a finite number > 0 s"),
+        (["--t-settle", "-1"], "--t-settle must be a finite number >= 0 s"),
+        (["--dt", "nan"], "--dt must be a finite number > 0 s"),
+        (["--chain", "base"], "--chain 'base' must be two link names ROOT,TIP"),
+        (["--sigma", "-1"], "--sigma -1 is refused: sigma1 must be finite and >= 0"),
+    ],
+)
+@pytest.mark.parametrize("command", ["track", "sweep"])
+def test_bad_shared_values_are_refused_naming_the_option(tmp_path, capsys, command, extra, words):
+    rc = main([command, "--robot", "two_link", "--out", str(tmp_path / "o"), *extra])
+    err = capsys.readouterr().err.strip().splitlines()[-1]
+    assert rc == 2 and err.startswith(f"afbdsc-nlink {command}: error: "), err
+    assert words in err
+    assert not (tmp_path / "o").exists()
+
+
+def test_sweep_runs_a_cut_chain_with_the_gains_given(tmp_path):
+    out = tmp_path / "out"
+    rc = main(["sweep", "--robot", "two_link", "--chain", "base,link1", "--runs", "2",
+               "--duration", "0.05", "--t-settle", "0.01", "--controllers", "afbdsc",
+               "--k1", "150", "--workers", "1", "--quiet", "--out", str(out)])  # fmt: skip
+    assert rc == 0
+    study = Study.load(out / "study.parquet")
+    assert study.info["joint_names"] == ["joint1"] and len(study.table) == 2
+    assert json.loads((out / "summary.json").read_text())["study"]["gains"]["k1"] == 150.0
+
+
+def test_track_measures_after_t_settle(tmp_path, capsys):
+    out = tmp_path / "out"
+    rc = main(["track", "--robot", "two_link", "--controllers", "computed_torque",
+               "--duration", "0.6", "--t-settle", "0.5", "--torque-limit", "150,80",
+               "--out", str(out)])  # fmt: skip
+    assert rc == 0
+    metrics = json.loads((out / "metrics.json").read_text())["computed_torque"]
+    assert "rmse_after_0.5s" in metrics and "saturated_fraction" in metrics
+    assert "RMSE after 0.5 s" in capsys.readouterr().out
