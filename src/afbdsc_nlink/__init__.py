@@ -16,6 +16,8 @@ plants: ``sweep(robot, q_d, duration, runs=..., uncertainty=Uncertainty(...))`` 
 
 The layers, each importing only those before it: ``model`` → ``fuzzy`` → ``control`` →
 ``results`` → ``sim`` → ``runs``, ``tracking`` → ``study`` → ``views`` → ``paper`` → ``cli``.
+Below them, ``errors`` and ``registry`` (the controllers and engines by name, with what each
+can do: ``controller_entry("afbdsc").takes_gains``) import only the standard library.
 The names below are loaded on first use, so ``import afbdsc_nlink`` (and ``afbdsc-nlink --version``)
 imports nothing heavy.
 """
@@ -67,6 +69,14 @@ if TYPE_CHECKING:
         load_robot,
         nlink_chain_urdf,
     )
+    from .registry import (
+        ControllerEntry,
+        EngineEntry,
+        controller_entry,
+        controller_names,
+        engine_entry,
+        engine_names,
+    )
     from .results import TrackingResult, compute_metrics
     from .runs import RunSpec, run, run_many
     from .sim import (
@@ -101,6 +111,11 @@ _WHERE = {
          "builtin_urdf_path", "load_chain", "load_robot", "nlink_chain_urdf", "list_robots"),
         ".model",
     ),
+    **dict.fromkeys(
+        ("ControllerEntry", "EngineEntry", "controller_entry", "controller_names",
+         "engine_entry", "engine_names"),
+        ".registry",  # the standard library only: names without numpy
+    ),
     **dict.fromkeys(("TrackingResult", "compute_metrics"), ".results"),
     **dict.fromkeys(("RunSpec", "run", "run_many"), ".runs"),
     **dict.fromkeys(
@@ -127,7 +142,9 @@ __all__ = [
     "CallableReference",
     "ComputedTorque",
     "Controller",
+    "ControllerEntry",
     "DivergenceError",
+    "EngineEntry",
     "Friction",
     "FuzzyNetwork",
     "InvalidInputError",
@@ -163,7 +180,11 @@ __all__ = [
     "animate",
     "builtin_urdf_path",
     "compute_metrics",
+    "controller_entry",
+    "controller_names",
     "default_reference",
+    "engine_entry",
+    "engine_names",
     "list_robots",
     "load_chain",
     "load_robot",
@@ -181,6 +202,7 @@ __all__ = [
 #: The layers, importable as attributes (``afbdsc_nlink.paper.reproduce``).
 _SUBPACKAGES = frozenset(
     (
+        "registry",
         "model",
         "fuzzy",
         "control",

@@ -21,13 +21,10 @@ import numpy as np
 import pinocchio as pin
 
 from ..errors import InvalidInputError
-from .robot import Robot
+from .robot import ABA_CONVENTION, Robot
 
 __all__ = ["ABA_CONVENTION", "BatchDynamics"]
 
-#: The frame convention of every ABA the plants evaluate: the one ``abaInParallel`` uses, so
-#: that one state and a batch of states give the same bits.
-ABA_CONVENTION = pin.Convention.WORLD
 
 
 class BatchDynamics:

@@ -31,6 +31,11 @@ from .stderr import quiet_stderr
 
 __all__ = ["Payload", "Robot"]
 
+#: The frame convention of every ABA of the library, one state or many: the world frame, the
+#: one Pinocchio's batched ``abaInParallel`` uses (``pin.aba`` defaults to the local frame,
+#: which rounds differently), so that a run alone and a row of a batch give the same bits.
+ABA_CONVENTION = pin.Convention.WORLD
+
 
 @dataclass(frozen=True)
 class Payload:
@@ -399,10 +404,10 @@ class Robot:
             raise self._argument_error("inverse_dynamics", exc, q=q, dq=dq, ddq=ddq) from None
 
     def forward_dynamics(self, q: np.ndarray, dq: np.ndarray, tau: np.ndarray) -> np.ndarray:
-        """``M0(q)⁻¹ (τ − h0)`` by ABA, ``(n,)`` [rad/s²]."""
+        """``M0(q)⁻¹ (τ − h0)`` by ABA, ``(n,)`` [rad/s²] (in :data:`ABA_CONVENTION`)."""
         c = self._config1("forward_dynamics", "q", q) if self._converts else q
         try:
-            return pin.aba(self.model, self.data, c, dq, tau)
+            return pin.aba(self.model, self.data, c, dq, tau, ABA_CONVENTION)
         except (ValueError, TypeError) as exc:
             raise self._argument_error("forward_dynamics", exc, q=q, dq=dq, tau=tau) from None
 
