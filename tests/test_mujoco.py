@@ -37,6 +37,10 @@ def _random_q(robot, rng, k=3):
     return [rng.uniform(lower, upper) for _ in range(k)]
 
 
+#: A smooth robust term and q̈_d for φ̂²: the loop does not amplify rounding.
+SMOOTH_REFERENCE = A.AfbdscSettings(robust="tanh", acceleration="reference")
+
+
 # --- (a), (b): the same runs --------------------------------------------------------------
 def test_computed_torque_on_ur5_is_the_same_trajectory_on_both_engines(ur5):
     ref = A.default_reference(ur5)
@@ -51,9 +55,12 @@ def test_computed_torque_on_ur5_is_the_same_trajectory_on_both_engines(ur5):
 def test_a_heavier_ur5_gives_the_same_errors_on_both_engines(ur5, controller):
     true = ur5.perturbed(1.3)
     ref = A.default_reference(ur5)
-    mj = A.track(ur5, ref, 3.0, controller=controller, model_error=true, engine="mujoco")
-    pn = A.track(ur5, ref, 3.0, controller=controller, model_error=true)
-    assert _max_error(mj) == pytest.approx(_max_error(pn), rel=0.05)  # measured: 2e-13
+    # The finite-difference q̈ that φ̂² sees multiplies every rounding difference by 1/dt per
+    # sample (docs/method.md): two engines agree only to ~10 % with it, to the bit without.
+    kw = {"settings": SMOOTH_REFERENCE} if controller == "afbdsc" else {}
+    mj = A.track(ur5, ref, 3.0, controller=controller, model_error=true, engine="mujoco", **kw)
+    pn = A.track(ur5, ref, 3.0, controller=controller, model_error=true, **kw)
+    assert _max_error(mj) == pytest.approx(_max_error(pn), rel=1e-9)  # measured: equal
 
 
 def test_uniform_scaling_is_the_scaled_arm(ur5):

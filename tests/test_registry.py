@@ -69,7 +69,7 @@ def test_a_batched_entry_has_a_batched_form(two_link, name):
     form = batched(A.make_controller(name, two_link), BatchDynamics(two_link))
     assert isinstance(form, BatchController) and form.name == name
     form.reset(3)
-    tau = form.torque(np.zeros((3, 2)), np.zeros((3, 2)), np.full(2, 0.1), np.zeros(2),
+    tau = form.torque(0.0, np.zeros((3, 2)), np.zeros((3, 2)), np.full(2, 0.1), np.zeros(2),
                       np.zeros(2))  # fmt: skip
     assert tau.shape == (3, 2) and np.all(np.isfinite(tau))
 

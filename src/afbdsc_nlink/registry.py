@@ -32,14 +32,18 @@ constructor takes ``(model, dt=..., **options)`` (plus ``gains=``, ``settings=``
 ``afbdsc-nlink track --controllers sliding`` then work, and its unknown options are refused
 by name. Adding an engine is likewise a module holding its plant (as
 :mod:`afbdsc_nlink.sim.mujoco_plant` holds :class:`~afbdsc_nlink.sim.mujoco_plant.MujocoPlant`)
-plus one :class:`EngineEntry` in :data:`ENGINE_ENTRIES`::
+and the function that builds them (one per sampled plant, as
+:func:`~afbdsc_nlink.sim.mujoco_plant.mujoco_plants` does), plus one :class:`EngineEntry` in
+:data:`ENGINE_ENTRIES`::
 
     EngineEntry(
         name="bullet",
         summary="PyBullet stepping the same URDF",
         extra="bullet",
-        module="afbdsc_nlink.sim.bullet_plant",
+        target="afbdsc_nlink.sim.bullet_plant:bullet_plants",
     ),
+
+``track(..., engine="bullet")`` and ``sweep(..., engine="bullet")`` then run on it.
 """
 
 from __future__ import annotations
@@ -140,23 +144,40 @@ class EngineEntry:
         One line for ``--help`` and listings.
     extra : str or None
         The optional dependency (``pip install "afbdsc-nlink[EXTRA]"``) it needs, or None.
-    module : str
-        Where its plant lives, e.g. ``"afbdsc_nlink.sim.mujoco_plant"``.
+    target : str
+        ``"module:function"``: the function that builds its plants,
+        ``plants(robot, draws, *, model_error, disturbance, disturbance_level, friction)``,
+        one per :class:`~afbdsc_nlink.sim.uncertainty.PlantDraw`, as something the
+        simulation loop steps (e.g. ``"afbdsc_nlink.sim.mujoco_plant:mujoco_plants"``).
     """
 
     name: str
     summary: str
     extra: str | None
-    module: str
+    target: str
+
+    @property
+    def module(self) -> str:
+        """The module of :attr:`target`."""
+        return self.target.partition(":")[0]
+
+    @property
+    def attribute(self) -> str:
+        """The function's name in :attr:`module`."""
+        return self.target.partition(":")[2]
 
     def __post_init__(self) -> None:
         if not (isinstance(self.name, str) and self.name.isidentifier()):
             raise InvalidInputError(
                 f"an engine's name must be an identifier (e.g. 'mujoco'), got {self.name!r}"
             )
-        if not (isinstance(self.module, str) and _is_dotted(self.module)):
+        module, colon, attribute = (
+            self.target.partition(":") if isinstance(self.target, str) else ("", "", "")
+        )
+        if not (colon and _is_dotted(module) and attribute.isidentifier()):
             raise InvalidInputError(
-                f"engine {self.name!r}: module must be a dotted module name, got {self.module!r}"
+                f"engine {self.name!r}: target must be 'package.module:function', got "
+                f"{self.target!r}"
             )
 
 
@@ -228,13 +249,13 @@ _ENGINES = (
         name="pinocchio",
         summary="our RK4 on Pinocchio's dynamics, UncertainPlant",
         extra=None,
-        module="afbdsc_nlink.sim.plant",
+        target="afbdsc_nlink.sim.plant:pinocchio_plants",
     ),
     EngineEntry(
         name="mujoco",
         summary="MuJoCo compiled from the same URDF, MujocoPlant",
         extra="mujoco",
-        module="afbdsc_nlink.sim.mujoco_plant",
+        target="afbdsc_nlink.sim.mujoco_plant:mujoco_plants",
     ),
 )
 

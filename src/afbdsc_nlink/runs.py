@@ -28,24 +28,25 @@ from .errors import (
     ReferenceLimitWarning,
     TorqueLimitWarning,
 )
-from .model import NominalModel, Payload, Robot, load_robot
+from .model import NominalModel, load_robot
 from .registry import engine_names
 from .results import TrackingResult
 from .sim import (
     BatchPlant,
     Plant,
+    PlantRows,
     Reference,
     as_reference,
     plant_of,
     simulate,
 )
+from .sim.plant import engine_plants
 from .sim.reference import checked_samples, default_reference
 from .sim.timing import Timing
 from .sim.uncertainty import (
     DisturbanceSpec,
     Friction,
     ModelError,
-    PlantDraw,
     Uncertainty,
 )
 
@@ -54,7 +55,6 @@ __all__ = [
     "ReferenceLimitWarning",
     "RunSpec",
     "build_plant",
-    "mujoco_plant",
     "run",
     "run_many",
     "torque_limit_of",
@@ -252,67 +252,6 @@ def build_plant(
     return plant_of(model, model_error, disturbance, disturbance_level, friction, draw)
 
 
-def mujoco_plant(
-    model: NominalModel,
-    model_error: ModelError = None,
-    disturbance: DisturbanceSpec = None,
-    disturbance_level: Literal["acceleration", "torque"] = "acceleration",
-    draw: PlantDraw | None = None,
-) -> Plant:
-    """The MuJoCo plant of a run (the ``mujoco`` engine), its module imported only now.
-
-    A :class:`~afbdsc_nlink.sim.uncertainty.PlantDraw` becomes the same arm compiled by
-    MuJoCo: its inertia scale and payload a perturbed copy of the robot, its amplitude the
-    paper's ``a sin 2t``. MuJoCo's plant has no friction model of ours (refused).
-    """
-    from .sim.mujoco_plant import MujocoPlant  # MissingExtraError without the mujoco extra
-
-    if not isinstance(model, Robot):
-        raise InvalidInputError(
-            "engine='mujoco' compiles MuJoCo's model from the robot's URDF: it needs a Robot "
-            f"(load_robot), got {type(model).__name__}; use engine='pinocchio' for this model"
-        )
-    if draw is not None:
-        if draw.viscous_friction or draw.coulomb_friction:
-            raise InvalidInputError(
-                "friction is modelled by the pinocchio engine's plant only; use "
-                "engine='pinocchio' (MuJoCo's own dof_damping/frictionloss are not mapped)"
-            )
-        c, m = draw.inertia_scale, draw.payload
-        if (c != 1.0 or m != 0.0) and model_error is not None:
-            raise InvalidInputError(
-                "Give either model_error or the uncertainty's inertia_scale/payload, not both"
-            )
-        if m > 0.0:
-            model_error = model.perturbed(c, Payload(m))
-        elif c != 1.0:
-            model_error = model.perturbed(c)
-        if draw.disturbance != 0.0:
-            if disturbance is not None and not callable(disturbance):
-                raise InvalidInputError(
-                    "Give either disturbance or the uncertainty's disturbance, not both"
-                )
-            disturbance = (
-                float(draw.disturbance)
-                if disturbance is None
-                else _scaled(disturbance, float(draw.disturbance))
-            )
-    return MujocoPlant(model, model_error, disturbance, disturbance_level)
-
-
-class _scaled:  # noqa: N801 - a function object: a * d(t), picklable
-    """``a d(t)``: a study's amplitude times a disturbance function."""
-
-    def __init__(self, fn: Callable[[float], np.ndarray], amplitude: float) -> None:
-        self.fn, self.amplitude = fn, amplitude
-
-    def __call__(self, t: float) -> np.ndarray:
-        return self.amplitude * np.asarray(self.fn(t), dtype=float)
-
-    def __repr__(self) -> str:
-        return f"{self.amplitude!r} * {self.fn!r}"
-
-
 def torque_limit_of(model: NominalModel, torque_limit: Any) -> np.ndarray | None:
     """The actuator limits ``(n,)`` [N·m] that ``torque_limit`` names, or None.
 
@@ -400,15 +339,14 @@ def run(spec: RunSpec, *, progress: Callable[[float], None] | None = None) -> Tr
         )
     plant: Any = spec.plant
     draw = None if spec.uncertainty is None else spec.uncertainty.draw()
-    if plant is None and spec.engine == "mujoco":
-        plant = mujoco_plant(
-            model, spec.model_error, spec.disturbance, spec.disturbance_level, draw
-        )
-    elif plant is None:
-        plant = build_plant(
-            model, spec.model_error, spec.disturbance, spec.disturbance_level, spec.friction,
-            spec.uncertainty,
+    if plant is None:  # the engine's plant of this run (its registry entry's factory)
+        plant = engine_plants(spec.engine)(
+            model, None if draw is None else [draw], model_error=spec.model_error,
+            disturbance=spec.disturbance, disturbance_level=spec.disturbance_level,
+            friction=spec.friction,
         )  # fmt: skip
+        if isinstance(plant, PlantRows) and len(plant.plants) == 1:
+            plant = plant.plants[0]  # one plant of another engine: simulated as it is
     else:
         missing = [m for m in ("reset", "step") if not callable(getattr(plant, m, None))]
         missing += [m for m in ("n", "state") if not hasattr(plant, m)]

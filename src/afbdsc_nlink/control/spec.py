@@ -14,6 +14,7 @@ from typing import Any
 
 from ..errors import InvalidInputError
 from ..model import NominalModel
+from ..registry import controller_entry
 from .base import Controller
 from .gains import AfbdscGains, AfbdscSettings
 from .registry import CONTROLLERS, make_controller
@@ -42,9 +43,11 @@ class ControllerSpec:
     options: Mapping[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        if not isinstance(self.name, str) or self.name not in CONTROLLERS:
+        entry = controller_entry(self.name)  # an unknown name: the choices, a near match
+        if (self.gains is not None or self.settings is not None) and not entry.takes_gains:
             raise InvalidInputError(
-                f"Unknown controller {self.name!r}; choose one of {list(CONTROLLERS)}"
+                f"{self.name} takes no gains or settings (the AfbdscGains/AfbdscSettings of the "
+                f"controllers that take them); its options are {sorted(entry.options)}"
             )
         if self.gains is not None and not isinstance(self.gains, AfbdscGains):
             raise InvalidInputError(
@@ -57,6 +60,11 @@ class ControllerSpec:
         if not isinstance(self.options, Mapping):
             raise InvalidInputError(
                 f"options must be a mapping (kp=..., kd=...), got {type(self.options).__name__}"
+            )
+        unknown = sorted(set(self.options) - set(entry.options))
+        if unknown:
+            raise InvalidInputError(
+                f"{self.name} has no option(s) {unknown}; it takes options {sorted(entry.options)}"
             )
         object.__setattr__(self, "options", dict(self.options))
 

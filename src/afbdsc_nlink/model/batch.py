@@ -26,7 +26,6 @@ from .robot import ABA_CONVENTION, Robot
 __all__ = ["ABA_CONVENTION", "BatchDynamics"]
 
 
-
 class BatchDynamics:
     """RNEA, gravity and ABA of one robot for ``B`` states at once.
 

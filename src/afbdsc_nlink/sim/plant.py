@@ -20,7 +20,8 @@ joints may have viscous and Coulomb friction (:class:`~afbdsc_nlink.sim.uncertai
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import importlib
+from collections.abc import Callable, Sequence
 from typing import Any, Literal, Protocol, runtime_checkable
 
 import numpy as np
@@ -28,6 +29,7 @@ import numpy as np
 from .._validate import choice, vector
 from ..errors import InvalidInputError
 from ..model import NominalModel, Robot, ScaledModel
+from ..registry import engine_entry
 from .batch_plant import BatchPlant
 from .disturbance import CheckedDisturbance, Disturbance, SineDisturbance
 from .uncertainty import (
@@ -40,7 +42,7 @@ from .uncertainty import (
     model_error_parts,
 )
 
-__all__ = ["Plant", "PlantRows", "UncertainPlant", "plant_of"]
+__all__ = ["Plant", "PlantRows", "UncertainPlant", "engine_plants", "pinocchio_plants", "plant_of"]
 
 
 @runtime_checkable
@@ -80,7 +82,8 @@ def plant_of(
     ``1 + δ`` (the pool's batched ABA, as a row of a study); ``(δM, δh)`` with ``δM ≠ δh``, a
     true model, or any error of a model that is not a Robot is that arm's own model. A number
     ``disturbance`` is the draw's amplitude of the paper's ``sin 2t``; a function is the
-    disturbance itself.
+    disturbance itself, or, with a draw, its shape scaled by the draw's amplitude (as in a
+    study's batch).
     """
     choice("disturbance_level", disturbance_level, ("acceleration", "torque"))
     n = int(nominal.n)
@@ -108,16 +111,17 @@ def plant_of(
         truth = nominal
     function = None
     if disturbance is not None:
-        if fields.get("disturbance", 0.0) != 0.0:
-            raise InvalidInputError(
-                "Give either disturbance or the uncertainty's disturbance amplitude, not both"
-            )
         function = disturbance_function(disturbance, n)  # a number: the paper's sine
         if isinstance(function, SineDisturbance) and not callable(disturbance):
+            if fields.get("disturbance", 0.0) != 0.0:
+                raise InvalidInputError(
+                    "Give either disturbance or the uncertainty's disturbance amplitude, not both"
+                )
             fields["disturbance"] = float(function.amplitude[0])
             function = None
-        else:
+        elif draw is None:  # a function alone is the disturbance itself
             fields["disturbance"] = 1.0
+        # with a draw, a function is the shape and the draw's amplitude scales it (0: none)
     parts = friction_parts(friction, n)
     if parts is not None and (
         fields.get("viscous_friction", 0.0) or fields.get("coulomb_friction", 0.0)
@@ -133,6 +137,43 @@ def plant_of(
         disturbance_level=disturbance_level,
         friction=parts,
     )
+
+
+def pinocchio_plants(
+    nominal: NominalModel,
+    draws: Sequence[PlantDraw] | None,
+    *,
+    model_error: ModelError = None,
+    disturbance: DisturbanceSpec | Disturbance = None,
+    disturbance_level: Literal["acceleration", "torque"] = "acceleration",
+    friction: Friction | tuple[float, float] | None = None,
+) -> BatchPlant:
+    """The ``pinocchio`` engine's plants: our :class:`BatchPlant` of one arm per draw.
+
+    ``draws=None`` or one draw may come with ``track``'s shorthands (:func:`plant_of`); many
+    draws (a study's batch) take a disturbance function at most, scaled by each draw's
+    amplitude.
+    """
+    if draws is None or len(draws) == 1:
+        draw = None if draws is None else draws[0]
+        return plant_of(nominal, model_error, disturbance, disturbance_level, friction, draw)
+    if (
+        model_error is not None
+        or friction is not None
+        or not (disturbance is None or callable(disturbance))
+    ):
+        raise InvalidInputError(
+            "a batch of plants is described by its draws; model_error, friction and a "
+            "disturbance amplitude belong to one run"
+        )
+    return BatchPlant(nominal, draws, disturbance=disturbance, disturbance_level=disturbance_level)
+
+
+def engine_plants(engine: str) -> Callable[..., Any]:
+    """The plants factory of ``engine`` (its registry entry's ``target``, imported now)."""
+    entry = engine_entry(engine)
+    module = importlib.import_module(entry.module)  # MissingExtraError without its extra
+    return getattr(module, entry.attribute)  # type: ignore[no-any-return]
 
 
 class UncertainPlant:

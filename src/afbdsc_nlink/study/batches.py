@@ -17,15 +17,16 @@ from typing import Any
 
 import numpy as np
 
-from ..control import AfbdscGains, AfbdscSettings, Controller, make_controller
+from ..control import Controller
 from ..control.batch import batched
+from ..control.spec import ControllerSpec
 from ..errors import InvalidInputError
 from ..model import NominalModel, Robot, load_robot
 from ..model.batch import BatchDynamics
 from ..results.metrics import metric_names
-from ..runs import mujoco_plant
-from ..sim import BatchPlant, PlantRows, closed_loop
+from ..sim import BatchPlant, closed_loop
 from ..sim.loop import LoopResult
+from ..sim.plant import engine_plants
 from ..sim.reference import Reference
 from ..sim.uncertainty import DRAW_FIELDS, PlantDraw
 
@@ -43,10 +44,8 @@ class BatchTask:
     robot : str, path or Robot
         A name or URDF path is loaded on the worker (once per process).
     reference : Reference
-    controller : str
-        A name of the four.
-    gains, settings, controller_options
-        As for :func:`~afbdsc_nlink.tracking.track`.
+    controller : ControllerSpec
+        The controller and its parameters (a name of the registry with a batched form).
     dt, duration, t_settle : float
     runs : tuple of int
         The study's run numbers of the rows.
@@ -67,10 +66,7 @@ class BatchTask:
     batch: int
     robot: str | os.PathLike[str] | Robot
     reference: Reference
-    controller: str
-    gains: AfbdscGains | None
-    settings: AfbdscSettings | None
-    controller_options: Mapping[str, Any]
+    controller: ControllerSpec
     dt: float
     duration: float
     t_settle: float
@@ -129,19 +125,10 @@ def simulate_draws(
     Each run is the run ``track(robot, reference, duration, controller=..., uncertainty=...)``
     makes of its draw, to the last bit; the arguments are a study's, checked by ``sweep``.
     """
-    plants: Any
-    if engine == "mujoco":
-        plants = PlantRows([
-            mujoco_plant(robot, None, disturbance, disturbance_level, d)  # type: ignore[arg-type]
-            for d in draws
-        ])  # fmt: skip
-        dynamics = BatchDynamics(robot)
-    else:
-        plants = BatchPlant(
-            robot, draws, disturbance=disturbance,
-            disturbance_level=disturbance_level,  # type: ignore[arg-type]
-        )  # fmt: skip
-        dynamics = plants.dynamics
+    plants = engine_plants(engine)(
+        robot, draws, disturbance=disturbance, disturbance_level=disturbance_level
+    )  # one per draw: ours as one BatchPlant, another engine's as PlantRows
+    dynamics = (plants.dynamics if isinstance(plants, BatchPlant) else None) or BatchDynamics(robot)
     r0 = reference(0.0)
     q0 = np.asarray(r0.q, dtype=float) + np.array([d.q0_error for d in draws])[:, None]
     dq0 = np.repeat(np.asarray(r0.dq, dtype=float)[None], len(draws), axis=0)
@@ -162,10 +149,7 @@ def run_batch(task: BatchTask) -> dict[str, np.ndarray]:
     ``log_q`` and ``log_tau`` ``(runs, K, n)`` (not table columns).
     """
     robot = task_robot(task)
-    ctrl = make_controller(
-        task.controller, robot, gains=task.gains, settings=task.settings, dt=task.dt,
-        **dict(task.controller_options),
-    )  # fmt: skip
+    ctrl = task.controller.build(robot, task.dt)
     result = simulate_draws(
         robot, ctrl, task.reference, task.duration, task.draws, engine=task.engine,
         substeps=task.substeps, disturbance=task.disturbance,

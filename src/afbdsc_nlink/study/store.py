@@ -1,0 +1,144 @@
+"""A study's store: each finished batch on disk at once, read back when the same study reruns.
+
+The key of a store is a digest of what the study computes (:func:`study_key`), never of where
+or how fast: a folder holding another study is refused, so batches of two studies are never
+mixed. Every file is written atomically (a temporary file, then a rename).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import pickle
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..errors import InvalidInputError
+from ..model import Robot
+from .batches import BatchTask
+from .study import write_parquet_atomic
+
+__all__ = ["batch_path", "open_store", "store_batch", "stored_batches", "study_key"]
+
+_STORE_FILE = "study.json"
+
+#: The layout of a stored batch; part of the store's key, so that batches written by a
+#: release with other columns are never mixed into this one's table.
+_STORE_FORMAT = 3
+
+
+def study_key(
+    info: Mapping[str, Any],
+    tasks: Sequence[BatchTask],
+    model: Robot,
+    samples: tuple[np.ndarray, np.ndarray, np.ndarray],
+    parameters: tuple[Any, ...],
+) -> str:
+    """A digest of what the study computes, not of where or how fast.
+
+    The scalar description, the robot's dynamic parameters (every inertia, joint placement,
+    limit and the gravity, exact bits), every reference sample the runs see, the controllers'
+    parameters (pickled) and every sampled plant (exact float reprs).
+    """
+    digest = hashlib.sha256()
+    described = {k: v for k, v in info.items() if k not in ("version", "reference")}
+    digest.update(json.dumps({"format": _STORE_FORMAT, **described}, sort_keys=True,
+                             default=repr).encode())  # fmt: skip
+    digest.update(model_bytes(model))
+    for array in samples:
+        digest.update(np.ascontiguousarray(array, dtype=float).tobytes())
+    try:
+        import cloudpickle  # a lambda disturbance is hashed by its code
+
+        dumped = bytes(cloudpickle.dumps(parameters, protocol=4))
+    except ImportError:
+        dumped = pickle.dumps(parameters, protocol=4)
+    digest.update(dumped)
+    digest.update(repr([(t.controller.name, t.runs, t.draws) for t in tasks]).encode())
+    return digest.hexdigest()[:20]
+
+
+def model_bytes(model: Robot) -> bytes:
+    pm = model.model
+    parts = [
+        np.asarray(v, dtype=float)
+        for v in (model.gravity, pm.effortLimit, pm.lowerPositionLimit, pm.upperPositionLimit)
+    ]
+    for i in range(1, pm.njoints):
+        inertia = pm.inertias[i]
+        parts += [
+            np.array([inertia.mass]),
+            np.asarray(inertia.lever, dtype=float),
+            np.asarray(inertia.inertia, dtype=float),
+            np.asarray(pm.jointPlacements[i].homogeneous, dtype=float),
+        ]
+    text = f"{model.name}|{list(model.joint_names)}|{pm.nq}|{pm.nv}|{model.flange}".encode()
+    return text + b"".join(np.ascontiguousarray(p).tobytes() for p in parts)
+
+
+def open_store(store: str | os.PathLike[str], info: Mapping[str, Any], key: str) -> Path:
+    """The store's folder: made new, or checked to hold this study (``key``)."""
+    folder = Path(store)
+    marker = folder / _STORE_FILE
+    if folder.exists() and not folder.is_dir():
+        raise InvalidInputError(f"store {folder} is a file; name a folder")
+    if folder.is_dir():
+        for stale in folder.glob(".*.tmp"):  # a write that a kill interrupted
+            stale.unlink(missing_ok=True)
+    if marker.is_file():
+        try:
+            saved = json.loads(marker.read_text(encoding="utf-8"))
+        except (OSError, ValueError) as exc:
+            raise InvalidInputError(f"store {folder}: cannot read {marker.name}: {exc}") from exc
+        if saved.get("key") != key:
+            raise InvalidInputError(
+                f"store {folder} holds another study (robot {saved.get('robot')!r}, runs "
+                f"{saved.get('runs')}, seed {saved.get('seed')}); use another folder or delete "
+                "it: batches of two studies are never mixed"
+            )
+        return folder
+    if folder.is_dir() and any(folder.iterdir()):
+        raise InvalidInputError(
+            f"store {folder} is a folder with files but no {_STORE_FILE}: not a study's store; "
+            "name an empty or new folder"
+        )
+    folder.mkdir(parents=True, exist_ok=True)
+    text = json.dumps({"key": key, **info}, indent=2, default=repr)
+    tmp = marker.with_name(f".{marker.name}.tmp")
+    tmp.write_text(text, encoding="utf-8")
+    os.replace(tmp, marker)
+    return folder
+
+
+def batch_path(folder: Path, batch: int) -> Path:
+    """Where batch ``batch`` is stored."""
+    return folder / f"batch-{batch:05d}.parquet"
+
+
+def stored_batches(folder: Path, tasks: Sequence[BatchTask], pd: Any) -> dict[int, Any]:
+    """The finished batches of ``tasks`` found in the store, by batch number."""
+    done = {}
+    for task in tasks:
+        path = batch_path(folder, task.batch)
+        if path.is_file():
+            frame = pd.read_parquet(path)
+            if list(frame["run"]) != list(task.runs) or set(frame["controller"]) != {
+                task.controller.name
+            }:
+                raise InvalidInputError(f"store {folder}: {path.name} does not hold its batch")
+            done[task.batch] = frame
+    return done
+
+
+def store_batch(folder: Path, batch: int, frame: Any) -> None:
+    """Write a finished batch's rows, atomically."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    write_parquet_atomic(
+        pa.Table.from_pandas(frame, preserve_index=False), batch_path(folder, batch), pq
+    )
