@@ -181,6 +181,7 @@ class SingleController(BatchController):
         # Ours are "check, then torque()": the loop checks its state and reference in bulk.
         self._law = controller.torque if type(controller).step is Controller.step else None
         self._checked = False
+        self._theta = np.zeros(1)
 
     def reset(self, batch: int) -> None:
         """Reset the controller object (one run)."""
@@ -220,7 +221,10 @@ class SingleController(BatchController):
 
     def theta_norm(self) -> np.ndarray:
         """``‖θ‖`` of the object, ``(1,)`` (``(0,)`` once dropped)."""
-        return np.array([self.controller.theta_norm()]) if self._batch else np.zeros(0)
+        if not self._batch:
+            return np.zeros(0)
+        self._theta[0] = self.controller.theta_norm()  # a buffer: the loop copies it
+        return self._theta
 
 
 def batched(controller: Controller, model: BatchModel) -> BatchController:

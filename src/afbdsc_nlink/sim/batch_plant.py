@@ -93,9 +93,15 @@ class BatchPlant:
         robot = nominal if isinstance(nominal, Robot) else None
         self._dynamics = BatchDynamics(robot) if robot is not None else None
         amp = np.array([d.disturbance for d in draws], dtype=float)[:, None]
+        uniform = bool(np.all(amp == amp[0, 0]))
         if disturbance is None:
-            unit: Any = RememberLast(SineDisturbance(1.0, DISTURBANCE_FREQUENCY, n=n))
+            # One amplitude for every arm (one run, always): the sine of that amplitude,
+            # a·sin(2t) as SineDisturbance computes it, with no product per stage.
+            a = float(amp[0, 0]) if uniform else 1.0
+            unit: Any = RememberLast(SineDisturbance(a, DISTURBANCE_FREQUENCY, n=n))
             self._disturbed = bool(np.any(amp))
+            if uniform:
+                amp = np.ones_like(amp)
         else:
             unit = (
                 RememberLast(disturbance)
@@ -186,6 +192,14 @@ class BatchPlant:
             (i, o) for i, o in enumerate(own) if o is not None and not isinstance(o, tuple)
         ]
         self._unscaled = bool(np.all(self._inv_c == 1.0))
+        dyn = self._dynamics
+        one = len(own) == 1 and self._all_pooled and dyn is not None and dyn.robot.nq == dyn.n
+        #: q̈ of every arm as the integrator calls it: one arm of the pool takes pin.aba
+        #: directly (the bits of the batched call, less overhead per RK4 stage).
+        self._accel = self._one_acceleration if one else self.acceleration
+        if one:
+            self._model, self._data = dyn._model, dyn._data  # type: ignore[union-attr]
+            self._c1 = self._inv_c[0]
 
     @property
     def dynamics(self) -> BatchDynamics | None:
@@ -243,6 +257,25 @@ class BatchPlant:
             out[i] = own(q[i], dq[i], tau[i], None if d is None else (d if d.ndim == 1 else d[i]))
         return out
 
+    def _one_acceleration(
+        self, t: float, q: np.ndarray, dq: np.ndarray, tau: np.ndarray
+    ) -> np.ndarray:
+        """:meth:`acceleration` of one arm of the pool, ``(n,)``: the same operations."""
+        if self._friction:
+            tau = tau - self._b * dq - self._fc * np.sign(dq)
+        d = None
+        if self._disturbed:
+            d = self._unit(t)
+            if not self._unit_amplitude:
+                d = self._amp[0] * d
+            if self._torque_level:
+                tau = tau + d
+        f = tau[0] if self._unscaled else self._c1 * tau[0]
+        a = pin.aba(self._model, self._data, q[0], dq[0], f, ABA_CONVENTION)
+        if d is not None and not self._torque_level:
+            return a + self._c1 * d
+        return a
+
     def _pooled_acceleration(
         self,
         q: np.ndarray,
@@ -298,7 +331,7 @@ class BatchPlant:
 
     def step(self, t: float, tau: np.ndarray, h: float) -> None:
         """One RK4 step of ``h`` [s] from ``t``, ``tau`` ``(R, n)`` [N·m] held."""
-        self.x = self._integrator.step(self.acceleration, t, self.x, h, tau)
+        self.x = self._integrator.step(self._accel, t, self.x, h, tau)
 
     def __repr__(self) -> str:
         return f"BatchPlant({self.nominal!r}, {len(self.draws)} plants)"

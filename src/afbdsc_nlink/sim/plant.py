@@ -238,7 +238,7 @@ class UncertainPlant:
     def acceleration(self, t: float, q: np.ndarray, dq: np.ndarray, tau: np.ndarray) -> np.ndarray:
         """``q̈`` ``(n,)`` of the true arm at ``(q, q̇)`` under ``τ`` and the disturbance at ``t``."""
         args = (np.asarray(v, dtype=float)[None] for v in (q, dq, tau))
-        return self.rows.acceleration(t, *args)[0]
+        return self.rows.acceleration(t, *args).reshape(self.n)
 
     # --- the Plant protocol -----------------------------------------------------------
     @property
