@@ -166,3 +166,17 @@ def test_a_scalar_function_reference_is_evaluated_a_block_at_a_time():
     for k in (0, 57, 199):
         one = ref(float(times[k]))
         assert all(np.array_equal(block[i][k], one[i]) for i in range(3))
+
+
+def test_the_sweep_command_takes_the_engine_and_the_plant_step(tmp_path):
+    from afbdsc_nlink.cli.main import main
+    from afbdsc_nlink.study import Study
+
+    out = tmp_path / "out"
+    rc = main(["sweep", "--robot", "ur5", "--runs", "2", "--duration", "0.1",
+               "--t-settle", "0.05", "--controllers", "computed_torque", "--engine", "mujoco",
+               "--plant-dt", "5e-4", "--inertia-scale", "1.0,1.3", "--workers", "1", "--quiet",
+               "--out", str(out)])  # fmt: skip
+    assert rc == 0
+    study = Study.load(out / "study.parquet")
+    assert study.info["engine"] == "mujoco" and study.info["plant_dt"] == 5e-4
