@@ -55,6 +55,7 @@ if TYPE_CHECKING:
         ReferenceSample,
         make_controller,
     )
+    from .control.spec import ControllerSpec
     from .fuzzy import FuzzyNetwork, Universe
     from .model import (
         NominalModel,
@@ -80,9 +81,11 @@ if TYPE_CHECKING:
     from .results import TrackingResult, compute_metrics
     from .runs import RunSpec, run, run_many
     from .sim import (
+        BatchPlant,
         CallableReference,
         MinimumJerkReference,
         Plant,
+        PlantRows,
         Reference,
         SampledReference,
         SineDisturbance,
@@ -93,8 +96,9 @@ if TYPE_CHECKING:
         simulate,
     )
     from .sim.mujoco_plant import MujocoPlant
-    from .sim.uncertainty import Friction
-    from .study import Study, Uncertainty, sweep
+    from .sim.timing import Timing
+    from .sim.uncertainty import Friction, Uncertainty
+    from .study import Study, sweep
     from .tracking import track
     from .views.meshcat import animate
 
@@ -126,23 +130,29 @@ _WHERE = {
     ),
     "MujocoPlant": ".sim.mujoco_plant",  # imports mujoco: the mujoco extra
     "Friction": ".sim.uncertainty",
-    **dict.fromkeys(("Study", "Uncertainty", "sweep"), ".study"),  # tables: the sweep extra
+    **dict.fromkeys(("Study", "sweep"), ".study"),  # tables: the sweep extra
+    "Uncertainty": ".sim.uncertainty",
+    "Timing": ".sim.timing",
+    "ControllerSpec": ".control.spec",
+    **dict.fromkeys(("BatchPlant", "PlantRows"), ".sim"),
     "track": ".tracking",
     "animate": ".views.meshcat",
 }  # fmt: skip
 
 __all__ = [
     "AFBDSC",
-    "BAFC",
-    "CONTROLLERS",
     "AfbdscError",
     "AfbdscGains",
     "AfbdscSettings",
     "AfbdscWarning",
+    "BAFC",
+    "BatchPlant",
+    "CONTROLLERS",
     "CallableReference",
     "ComputedTorque",
     "Controller",
     "ControllerEntry",
+    "ControllerSpec",
     "DivergenceError",
     "EngineEntry",
     "Friction",
@@ -156,6 +166,7 @@ __all__ = [
     "PDGravity",
     "Payload",
     "Plant",
+    "PlantRows",
     "PrintedTwoLink",
     "Reference",
     "ReferenceAccelerationWarning",
@@ -171,6 +182,7 @@ __all__ = [
     "SineDisturbance",
     "SineReference",
     "Study",
+    "Timing",
     "TorqueLimitWarning",
     "TrackingResult",
     "UncertainPlant",
