@@ -149,12 +149,16 @@ class EngineEntry:
         ``plants(robot, draws, *, model_error, disturbance, disturbance_level, friction)``,
         one per :class:`~afbdsc_nlink.sim.uncertainty.PlantDraw`, as something the
         simulation loop steps (e.g. ``"afbdsc_nlink.sim.mujoco_plant:mujoco_plants"``).
+    friction : bool
+        Whether its plant models our joint friction (``Friction``, the uncertainty's
+        ``viscous_friction``/``coulomb_friction``); runs asking for it elsewhere are refused.
     """
 
     name: str
     summary: str
     extra: str | None
     target: str
+    friction: bool = True
 
     @property
     def module(self) -> str:
@@ -256,6 +260,7 @@ _ENGINES = (
         summary="MuJoCo compiled from the same URDF, MujocoPlant",
         extra="mujoco",
         target="afbdsc_nlink.sim.mujoco_plant:mujoco_plants",
+        friction=False,
     ),
 )
 

@@ -29,7 +29,7 @@ from .errors import (
     TorqueLimitWarning,
 )
 from .model import NominalModel, load_robot
-from .registry import engine_names
+from .registry import engine_entry, engine_names
 from .results import TrackingResult
 from .sim import (
     BatchPlant,
@@ -222,7 +222,7 @@ class RunSpec:
                 "Give either plant= or model_error/disturbance/friction/uncertainty (which "
                 "build the plant), not both"
             )
-        if self.friction is not None and self.engine == "mujoco":
+        if self.friction is not None and not engine_entry(self.engine).friction:
             raise InvalidInputError(
                 "friction is modelled by the pinocchio engine's plant only; use "
                 "engine='pinocchio' (MuJoCo's own dof_damping/frictionloss are not mapped)"

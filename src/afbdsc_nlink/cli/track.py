@@ -220,7 +220,7 @@ def run(args: argparse.Namespace) -> int:
     if results and args.view:
         from ..views.meshcat import animate
 
-        shown = results.get("afbdsc", next(iter(results.values())))
+        shown = next(iter(results.values()))  # the first controller named
         try:
             animate(shown, robot, live=True)
         except KeyboardInterrupt:
@@ -312,7 +312,7 @@ def _track_all(
     if results and (html_inside is not None or html_alone is not None):
         from ..views.meshcat import animate
 
-        shown = results.get("afbdsc", next(iter(results.values())))
+        shown = next(iter(results.values()))  # the first controller named
         if html_inside is not None:
             animate(shown, robot, html=out / html_inside)
             html_written = folder.out / html_inside

@@ -26,10 +26,11 @@ from ..control import AfbdscGains, AfbdscSettings
 from ..control.spec import ControllerSpec, as_spec
 from ..errors import InvalidInputError, TorqueLimitWarning
 from ..model import NominalModel, Robot, load_robot
-from ..registry import CONTROLLER_ENTRIES, controller_entry
+from ..registry import CONTROLLER_ENTRIES, controller_entry, engine_entry
 from ..results.metrics import metric_names
 from ..runs import ENGINES, torque_limit_of
 from ..sim.disturbance import CheckedDisturbance
+from ..sim.plant import engine_plants
 from ..sim.reference import as_reference, checked_samples, default_reference
 from ..sim.timing import Timing
 from ..sim.uncertainty import DRAW_FIELDS as FIELDS
@@ -164,8 +165,7 @@ def sweep(
     choice("disturbance_level", disturbance_level, ("acceleration", "torque"))
     if disturbance is not None:
         _check_disturbance(disturbance, n, uncertainty)
-    if engine == "mujoco":
-        _check_mujoco(uncertainty)
+    _check_engine(engine, uncertainty)
     duration = number("duration", duration, minimum=0.0, unit="s")
     periods = duration / period
     if periods < 1 or abs(periods - round(periods)) > 1e-6 * max(1.0, periods):
@@ -345,15 +345,16 @@ def _check_disturbance(disturbance: Any, n: int, uncertainty: Uncertainty) -> No
         )
 
 
-def _check_mujoco(uncertainty: Uncertainty) -> None:
-    """MuJoCo's plant has no friction of ours; its extra is imported now, not in a worker."""
-    for name in ("viscous_friction", "coulomb_friction"):
-        if uncertainty.kind(name) != "constant" or getattr(uncertainty, name):
-            raise InvalidInputError(
-                "friction is modelled by the pinocchio engine's plant only; use "
-                "engine='pinocchio' (MuJoCo's own dof_damping/frictionloss are not mapped)"
-            )
-    from ..sim.mujoco_plant import MujocoPlant  # noqa: F401 - MissingExtraError without it
+def _check_engine(engine: str, uncertainty: Uncertainty) -> None:
+    """The engine models what the study varies; its extra is imported now, not in a worker."""
+    if not engine_entry(engine).friction:
+        for name in ("viscous_friction", "coulomb_friction"):
+            if uncertainty.kind(name) != "constant" or getattr(uncertainty, name):
+                raise InvalidInputError(
+                    f"friction is modelled by the pinocchio engine's plant only, not by "
+                    f"{engine!r}; use engine='pinocchio'"
+                )
+    engine_plants(engine)  # MissingExtraError without the engine's extra
 
 
 def _describe(fn: Any) -> str:

@@ -30,6 +30,7 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
+from ..control.registry import controller_class
 from ..results import TrackingResult
 from .plots import subplots
 from .save import save_figure
@@ -108,7 +109,8 @@ def case_label(case: FigureCase) -> str:
 def case_conditions(case: FigureCase) -> str:
     """The conditions of a case in one line: δ, d, k1, k2, τ_f, Γ and the robust term."""
     g = case.gains()
-    tau_f = f"τ_f = {g.tau_f:g} s" if case.controller == "afbdsc" else "no filter (τ_f unused)"
+    filtered = getattr(controller_class(case.controller), "filtered", False)  # the DSC filter
+    tau_f = f"τ_f = {g.tau_f:g} s" if filtered else "no filter (τ_f unused)"
     robust = (
         "sgn(s)" if case.robust == "sign" else f"{case.robust}(s/ε), ε = {case.epsilon:g} rad/s"
     )
