@@ -2,7 +2,7 @@
 
 For each robot: 3 s of the AFBDSC (the paper's gains, the library's defaults) on the nominal
 plant and on a plant with 30 % model error and the paper's disturbance ``d = 0.5 sin 2t``;
-the worst joint's max |e| after 1 s of each, against the bounds of issue 11 (1e-2 rad
+the worst joint's max |e| after 1 s of each, against the error bounds for any URDF (1e-2 rad
 nominal, 2e-2 rad under model error), and the closed loop's speed (control steps per second
 of wall time, the uncertain run). Writes a Markdown table (the README's) and a JSON file.
 

@@ -1,3 +1,8 @@
+"""Fixtures shared by the tests: the robots, a seeded generator, a short two-link track run."""
+
+from collections.abc import Callable
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -22,3 +27,19 @@ def panda() -> A.Robot:
 @pytest.fixture
 def rng() -> np.random.Generator:
     return np.random.default_rng(20220225)
+
+
+@pytest.fixture
+def run_track() -> Callable[..., tuple[int, Path]]:
+    """``run_track(tmp_path, *extra)``: ``afbdsc-nlink track`` on the two-link arm for 1.1 s.
+
+    Returns the exit status and the ``--out`` folder, ``tmp_path / "out"``.
+    """
+    from afbdsc_nlink.cli import main
+
+    def run(tmp_path: Path, *extra: str) -> tuple[int, Path]:
+        out = tmp_path / "out"
+        argv = ["track", "--robot", "two_link", "--duration", "1.1", "--out", str(out), *extra]
+        return main(argv), out
+
+    return run

@@ -57,3 +57,12 @@ def test_track_prints_the_loaders_note_once(tmp_path, capsys):
                  "--out", str(tmp_path / "out")])  # fmt: skip
     assert code == 0
     assert capsys.readouterr().err.count("read as no position limit") == 1
+
+
+def test_list_robots_is_in_order_of_n_and_lists_the_so_arms():
+    ns = [info.n for info in A.list_robots()]
+    assert ns == sorted(ns)
+    names = {info.name: info for info in A.list_robots()}
+    assert names["so100"].chain == ("base", "gripper")
+    assert names["so101"].chain == ("base_link", "gripper_link")
+    assert names["baxter"].locked_joints == ()  # the chain locks its grippers already

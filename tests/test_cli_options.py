@@ -182,3 +182,83 @@ def test_track_measures_after_t_settle(tmp_path, capsys):
     metrics = json.loads((out / "metrics.json").read_text())["computed_torque"]
     assert "rmse_after_0.5s" in metrics and "saturated_fraction" in metrics
     assert "RMSE after 0.5 s" in capsys.readouterr().out
+
+
+def test_k1_flag_reaches_the_afbdsc_run(run_track, tmp_path):
+    rc, out = run_track(tmp_path, "--k1", "200")
+    assert rc == 0
+    gains = A.TrackingResult.load(out / "result_afbdsc.npz").info["gains"]
+    assert gains["k1"] == 200.0
+    assert gains["k2"] == A.AfbdscGains().k2  # the others keep the paper's values
+
+
+def test_gamma_sets_both_adaptation_gains_and_the_others_reach_bafc(run_track, tmp_path):
+    rc, out = run_track(
+        tmp_path, "--controller", "afbdsc,bafc,pd_gravity", "--gamma", "0.02", "--k2", "30",
+        "--tau-f", "0.05", "--d0", "0.5",
+    )  # fmt: skip
+    assert rc == 0
+    for name in ("afbdsc", "bafc"):
+        gains = A.TrackingResult.load(out / f"result_{name}.npz").info["gains"]
+        assert gains["gamma1"] == gains["gamma2"] == 0.02
+        assert gains["k2"] == 30.0 and gains["d0"] == 0.5 and gains["tau_f"] == 0.05
+
+
+def test_epsilon_flag_builds_the_settings(run_track, tmp_path):
+    rc, out = run_track(tmp_path, "--robust", "tanh", "--epsilon", "0.2")
+    assert rc == 0
+    settings = A.TrackingResult.load(out / "result_afbdsc.npz").info["settings"]
+    assert settings["epsilon"] == 0.2 and settings["robust"] == "tanh"
+
+
+def test_epsilon_with_sign_and_gains_without_afbdsc_say_they_are_unused(
+    run_track, tmp_path, capsys
+):
+    rc, _ = run_track(tmp_path, "--epsilon", "0.2", "--k1", "150", "--controller", "pd_gravity")
+    err = capsys.readouterr().err
+    assert rc == 0
+    assert "--epsilon is unused with --robust sign" in err
+    assert "--k1, --epsilon only apply to the afbdsc and bafc controllers" in err
+
+
+@pytest.mark.parametrize(
+    ("flag", "value", "piece"),
+    [
+        ("--k1", "-1", "k1 must be finite and > 0"),
+        ("--k2", "nan", "k2 must be finite and > 0"),
+        ("--gamma", "0", "gamma1 must be finite and > 0"),
+        ("--d0", "-0.5", "d0 must be finite and >= 0"),
+        ("--tau-f", "1e-4", "shorter than the control period"),
+        ("--epsilon", "0", "epsilon"),
+    ],
+)
+def test_bad_gain_is_refused_with_the_flag_and_status_2(
+    run_track, tmp_path, capsys, flag, value, piece
+):
+    rc, out = run_track(tmp_path, flag, value)
+    err = capsys.readouterr().err.strip().splitlines()
+    assert rc == 2
+    assert err[-1].startswith(f"afbdsc-nlink track: error: {flag} ")
+    assert piece in err[-1]
+    assert not out.exists()  # refused before anything is written
+
+
+def test_gain_flags_help_gives_the_library_defaults():
+    gains, settings = A.AfbdscGains(), A.AfbdscSettings()
+    for flag, (names, default, text) in cli_options.GAIN_FLAGS.items():
+        for name in names:
+            source = settings if name == "epsilon" else gains
+            assert getattr(source, name) == default, (flag, name)
+        assert "[" in text or "no unit" in text  # every help names the unit
+    parser = build_parser()
+    sub = next(a for a in parser._actions if getattr(a, "choices", None) and "track" in a.choices)
+    help_text = sub.choices["track"].format_help()
+    for flag in cli_options.GAIN_FLAGS:
+        assert flag in help_text
+    assert "the paper's 100" in help_text and "Fig. 6(b)" in help_text
+
+
+def test_the_payload_option_says_it_goes_to_the_flange(capsys):
+    with pytest.raises(SystemExit):
+        main(["track", "--help"])
+    assert "point mass [kg] at the flange" in " ".join(capsys.readouterr().out.split())

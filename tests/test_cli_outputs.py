@@ -354,3 +354,18 @@ def test_ctrl_c_during_the_swap_is_held_until_the_new_folder_is_in_place(tmp_pat
     assert (out / "result_afbdsc.npz").is_file() and not (out / "result_pd_gravity.npz").exists()
     assert "result_afbdsc.npz" in json.loads((out / MANIFEST).read_text())["files"]
     assert leftovers(tmp_path) == []
+
+
+def test_metrics_table_says_what_its_columns_mean(run_track, tmp_path, capsys):
+    rc, _ = run_track(tmp_path)
+    text = capsys.readouterr().out
+    assert rc == 0
+    for piece in ("e = q - q_d", "RMSE after 1 s:", "max|τ|:", "TV(τ) after 1 s:", "metrics.json"):
+        assert piece in text
+
+
+def test_bare_html_name_goes_into_out(run_track, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    pytest.importorskip("meshcat")
+    rc, out = run_track(tmp_path, "--html", "anim.html")
+    assert rc == 0 and (out / "anim.html").is_file() and not (tmp_path / "anim.html").exists()

@@ -139,3 +139,10 @@ def test_pd_gravity_holds_still_at_reference(ur5):
     q = np.array([0.1, -1.0, 1.0, 0.2, 0.3, 0.0])
     tau = ctrl.step(0.0, q, np.zeros(6), ReferenceSample(q, np.zeros(6), np.zeros(6)))
     np.testing.assert_allclose(tau, ur5.gravity_torque(q), atol=1e-9)
+
+
+def test_step_accepts_lists(two_link):
+    ctrl = A.AFBDSC(two_link)
+    ref = A.SineReference([0.3, 0.5], 1.0)(0.0)
+    tau = ctrl.step(0.0, [0.0, 0.0], [0.3, 0.5], (list(ref.q), list(ref.dq), list(ref.ddq)))
+    assert tau.shape == (2,) and np.all(np.isfinite(tau))

@@ -295,3 +295,26 @@ def test_the_track_command_runs_on_mujoco(tmp_path):
     result = A.TrackingResult.load(out / "result_computed_torque.npz")
     assert result.info["engine"] == "mujoco"
     assert max(result.metrics["max_abs_error_after_1s"]) < 2e-3
+
+
+def test_mujoco_compiles_limits_0_0_without_its_warning(capfd):
+    pytest.importorskip("mujoco")
+    from afbdsc_nlink.sim.mujoco_plant import MujocoPlant, mujoco_urdf
+
+    robot = A.load_robot("double_pendulum")
+    capfd.readouterr()
+    MujocoPlant(robot)
+    out, err = capfd.readouterr()
+    assert "equal lower and upper" not in out + err
+    assert 'lower="0' not in mujoco_urdf(robot)
+
+
+def test_pr2_with_mujoco_is_refused_for_an_off_chain_links_inertia(tmp_path, monkeypatch):
+    pytest.importorskip("mujoco")
+    from afbdsc_nlink.sim.mujoco_plant import MujocoPlant
+
+    monkeypatch.chdir(tmp_path)  # MuJoCo writes MUJOCO_LOG.TXT where it runs
+
+    robot = next(i for i in A.list_robots() if i.name == "pr2").load()
+    with pytest.raises(A.RobotLoadError, match=r"(?s)A \+ B >= C.*sensor_mount_link"):
+        MujocoPlant(robot)

@@ -1,4 +1,4 @@
-"""References give exact derivatives where they know them."""
+"""References: exact derivatives where known, what a given q_d becomes, a warning at a jump."""
 
 import numpy as np
 import pytest
@@ -56,3 +56,29 @@ def test_sampled_reference_rejects_nan():
 def test_reference_with_wrong_dof_refused(two_link):
     with pytest.raises(A.InvalidInputError, match="reference has 3 joints, the robot has 2"):
         A.track(two_link, A.SineReference([0.1, 0.2, 0.3]), 0.1)
+
+
+def test_a_constant_two_joint_tuple_is_a_constant_reference(two_link):
+    ref = A.sim.as_reference((0.1, 0.2), 2)
+    assert isinstance(ref, A.SineReference)
+    np.testing.assert_array_equal(ref(3.0).q, [0.1, 0.2])
+    np.testing.assert_array_equal(ref(3.0).dq, [0.0, 0.0])
+
+
+def test_samples_given_as_a_pair_are_still_samples():
+    t = np.linspace(0, 1, 11)
+    ref = A.sim.as_reference((t, np.column_stack([t, 2 * t])), 2)
+    assert isinstance(ref, A.SampledReference)
+
+
+def test_a_reference_that_jumps_warns_about_its_acceleration(two_link):
+    import numpy as np
+    import pytest
+
+    import afbdsc_nlink as A
+
+    def step(t):
+        return np.array([0.0 if t < 0.5 else 0.1, 0.0])
+
+    with pytest.warns(A.ReferenceAccelerationWarning, match="is q_d smooth"):
+        A.track(two_link, step, 1.2, torque_limit=[1e6, 1e6])

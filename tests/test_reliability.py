@@ -1,12 +1,15 @@
-"""Divergence keeps its data, actuator limits saturate and are reported, runs are deterministic."""
+"""Divergence keeps its data, actuator and effort limits are reported, runs are deterministic."""
 
 import json
+import re
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
 
 import afbdsc_nlink as A
 from afbdsc_nlink.cli import main
+from afbdsc_nlink.cli import track as track_cli
 
 REF2 = A.SineReference([0.3, 0.5], 1.0)
 
@@ -64,3 +67,77 @@ def test_cli_bad_robot_name_is_one_clear_line(capsys, tmp_path):
     assert main(["track", "--robot", "ur6", "--out", str(tmp_path)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert err[-1].startswith("afbdsc-nlink track: error: Unknown robot 'ur6'")
+
+
+def test_track_all_goes_on_after_one_controller_diverges(tmp_path):
+    import json
+
+    from afbdsc_nlink.cli import main
+
+    out = tmp_path / "out"
+    # At dt = 20 ms BAFC's discrete loop is unstable on the two-link arm; the others track.
+    rc = main(["track", "--robot", "two_link", "--controller", "all", "--dt", "0.02",
+               "--duration", "1.2", "--out", str(out)])  # fmt: skip
+    assert rc == 3
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert set(metrics) == set(A.CONTROLLERS)
+    assert metrics["bafc"]["diverged_at"] > 0
+    for name in ("afbdsc", "computed_torque", "pd_gravity"):
+        assert "rmse_after_1s" in metrics[name]
+        assert (out / f"tracking_{name}.png").is_file() and (out / f"result_{name}.npz").is_file()
+    assert (out / "result_bafc_partial.npz").is_file() and (out / "errors.png").is_file()
+
+
+def fake(limit, tau, joints=("j1", "j2")):
+    robot = SimpleNamespace(effort_limit=np.asarray(limit, dtype=float), joint_names=list(joints))
+    tau = np.asarray(tau, dtype=float)
+    result = SimpleNamespace(tau=tau, metrics={"max_abs_tau": np.abs(tau).max(axis=0).tolist()})
+    return robot, result
+
+
+def test_effort_warning_names_joint_peak_and_limit(capsys):
+    robot, res = fake([87.0, np.inf], [[10.0, 500.0], [-89.2, 1.0]])
+    track_cli._warn_effort(robot, {"afbdsc": res, "pd_gravity": fake([87, 87], [[1, 1]])[1]})
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 1
+    assert "warning" in lines[0] and "afbdsc asks 89.2 N·m of joint j1 (limit 87 N·m)" in lines[0]
+    assert "pd_gravity" not in lines[0] and "--torque-limit urdf" in lines[0]
+
+
+def test_no_effort_warning_within_or_without_limits(capsys):
+    track_cli._warn_effort(*_as_call(fake([87.0, 87.0], [[86.0, -87.0]])))
+    track_cli._warn_effort(*_as_call(fake([np.inf, 0.0], [[1e6, 1e6]])))
+    assert capsys.readouterr().err == ""
+
+
+def _as_call(pair):
+    robot, res = pair
+    return robot, {"afbdsc": res}
+
+
+def test_panda_over_its_effort_limit_warns_once_unless_limited(tmp_path, capsys):
+    argv = ["track", "--robot", "panda", "--payload", "8", "--duration", "1.1", "--log-every",
+            "10"]  # fmt: skip
+    assert main([*argv, "--out", str(tmp_path / "a")]) == 0
+    err = capsys.readouterr().err
+    (line,) = [x for x in err.splitlines() if "effort limits" in x]
+    assert re.search(r"afbdsc asks [0-9.]+ N·m of joint panda_joint\d \(limit 87 N·m\)", line)
+    assert main([*argv, "--out", str(tmp_path / "b"), "--torque-limit", "urdf"]) == 0
+    assert "effort limits" not in capsys.readouterr().err
+
+
+def test_track_warns_once_when_the_torque_exceeds_the_effort_limits(panda):
+    import warnings
+
+    import afbdsc_nlink as A
+
+    ref = A.default_reference(panda)
+    start = ref(0.0).q + 0.05  # a 50 mrad start: the transient asks more than the URDF allows
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        A.track(panda, ref, 1.2, q0=start)
+    over = [w for w in caught if issubclass(w.category, A.TorqueLimitWarning)]
+    assert len(over) == 1 and "effort limit" in str(over[0].message)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", A.TorqueLimitWarning)
+        A.track(panda, ref, 1.2, q0=start, torque_limit="urdf")

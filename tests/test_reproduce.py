@@ -188,3 +188,11 @@ def test_cli_reproduce_writes_outputs(tmp_path, capsys):
 def test_reproduce_refuses_bad_arguments(tmp_path, kwargs, match):
     with pytest.raises(A.InvalidInputError, match=match):
         reproduce(tmp_path, progress=False, **kwargs)
+
+
+def test_cli_constants_agree_with_the_library():
+    from afbdsc_nlink.cli import reproduce as cli_reproduce
+
+    assert tuple(A.CONTROLLERS) == A.controller_names()
+    assert cli_reproduce.MODELS == A.paper.MODELS
+    assert cli_reproduce.PAPER_HORIZON == A.paper.PAPER_HORIZON

@@ -9,6 +9,7 @@ import sys
 import textwrap
 import threading
 import time
+import types
 from pathlib import Path
 
 import numpy as np
@@ -347,3 +348,38 @@ def test_server_exits_when_its_parent_is_killed():
     finally:
         proc.kill()
         proc.communicate()  # reaps it and closes the pipes
+
+
+@pytest.mark.parametrize("name", ["two_link", "ur5"])
+def test_page_has_a_clock_and_a_wireframe_ghost(name, request, tmp_path):
+    pytest.importorskip("meshcat")
+    robot = request.getfixturevalue(name)
+    t = np.linspace(0.5, 1.5, 11)
+    q = np.tile(0.1 * np.arange(robot.n), (t.size, 1)) + 0.3 * t[:, None]
+    zeros = np.zeros_like(q)
+    result = A.TrackingResult(t, q, zeros, q + 0.01, zeros, zeros, np.zeros(t.size))
+    html = result.animate(robot=robot, html=tmp_path / "page.html", speed=2.0, fps=10)
+    text = html.read_text(encoding="utf-8")
+    assert '<div id="clock"' in text and "viewer.animator.time" in text
+    assert "var start = 0.5, speed = 2.0, end = 1.5;" in text
+    objects = [c for c in page_commands(html) if c["type"] == "set_object"]
+    ghost = [c for c in objects if c["path"].startswith("/meshcat/reference/")]
+    robot_parts = [c for c in objects if c["path"].startswith("/meshcat/robot/")]
+    assert ghost and robot_parts
+    assert all(c["object"]["materials"][0]["wireframe"] for c in ghost)
+    for c in robot_parts:  # the robot itself stays solid
+        assert not any(m.get("wireframe") for m in c["object"].get("materials", []))
+
+
+def test_animate_without_robot_on_a_run_of_another_n_asks_for_robot(tmp_path):
+    pytest.importorskip("meshcat")
+    t = np.linspace(0.0, 0.1, 11)
+    q = np.zeros((t.size, 5))
+    result = types.SimpleNamespace(t=t, q=q, q_d=q, info={"robot": "ur5"})
+    with pytest.raises(
+        A.InvalidInputError, match=r"result.q has 5 joints but load_robot\('ur5'\).*has 6.*robot="
+    ):
+        A.animate(result, html=tmp_path / "x.html")
+    result.info = {"robot": "talos"}  # floating-base by name: refused, pass robot=
+    with pytest.raises(A.InvalidInputError, match=r"could not load robot 'talos'.*pass robot="):
+        A.animate(result, html=tmp_path / "x.html")

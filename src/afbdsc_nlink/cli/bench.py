@@ -1,4 +1,4 @@
-"""``afbdsc-nlink bench``: step latency, closed-loop speed and memory, with the issue's targets.
+"""``afbdsc-nlink bench``: step latency, closed-loop speed and memory, against speed targets.
 
 The benchmarks live in the source tree's ``benchmarks/`` folder (with the plain reference
 implementation they are compared against); this command runs them and writes one JSON file.
@@ -23,14 +23,14 @@ __all__ = ["add_parser", "run"]
 #: Where ``benchmarks/`` is in a source checkout (src/afbdsc_nlink/cli/bench.py).
 _DEFAULT_DIR = Path(__file__).resolve().parents[3] / "benchmarks"
 
-#: The targets of issue 5 on a 2-core machine.
+#: The speed targets on a 2-core machine.
 TARGETS = {
     "panda_step_over_crba_nle_max": 15.0,
     "panda_closed_loop_steps_per_s_min": 15_000.0,
     "step_n30_over_n2_max": 6.0,
     "plain_over_ours_min": 3.0,
     "callable_over_sine_min": 0.9,
-    "sweep_run_steps_per_s_min": 100_000.0,  # issue 12: 256 Panda runs, 2 cores
+    "sweep_run_steps_per_s_min": 100_000.0,  # a 256-run Panda study, 2 cores
     "sweep_over_one_by_one_min": 5.0,
 }
 
