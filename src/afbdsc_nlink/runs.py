@@ -31,6 +31,7 @@ from .errors import (
 from .model import NominalModel, load_robot
 from .registry import engine_entry, engine_names
 from .results import TrackingResult
+from .results.metrics import effort_ratios
 from .sim import (
     BatchPlant,
     Plant,
@@ -391,17 +392,15 @@ def run(spec: RunSpec, *, progress: Callable[[float], None] | None = None) -> Tr
 
 def _warn_over_effort(model: NominalModel, result: TrackingResult, controller: str) -> None:
     """Warn once if the run asked more torque than the model's effort limits (not applied)."""
-    effort = np.asarray(model.effort_limit, dtype=float)
-    known = np.isfinite(effort) & (effort > 0)
-    if not known.any():
-        return
     summary = result.summary if result.summary is not None else {}
     if "max_abs_tau" not in summary:
         return
     peak = np.asarray(summary["max_abs_tau"], dtype=float)  # every sample, no window needed
-    over = known & (peak > effort)
+    ratio = effort_ratios(model.effort_limit, peak)
+    over = np.nan_to_num(ratio) > 1.0
     if over.any():
-        i = int(np.argmax(np.where(over, peak / np.where(known, effort, 1.0), 0.0)))
+        i = int(np.nanargmax(ratio))
+        effort = np.asarray(model.effort_limit, dtype=float)
         warnings.warn(
             f"{controller} asked {peak[i]:.4g} N·m of joint {model.joint_names[i]!r}, above its "
             f"effort limit {effort[i]:.4g} N·m (not applied; torque_limit='urdf' saturates at "

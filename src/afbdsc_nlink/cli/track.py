@@ -334,15 +334,14 @@ def _warn_effort(robot: Any, results: dict[str, Any]) -> None:
     """
     import numpy as np
 
+    from ..results.metrics import effort_ratios
+
     limit = np.asarray(robot.effort_limit, dtype=float)
-    known = np.isfinite(limit) & (limit > 0)
-    if not known.any():
-        return
     over: list[str] = []
     for name, res in results.items():
         peak = np.max(np.abs(np.asarray(res.tau, dtype=float)), axis=0, initial=0.0)
         peak = np.maximum(peak, np.asarray(res.metrics.get("max_abs_tau", peak), dtype=float))
-        ratio = np.where(known, peak / np.where(known, limit, 1.0), 0.0)
+        ratio = np.nan_to_num(effort_ratios(limit, peak))  # 0 where the URDF gives no limit
         j = int(np.argmax(ratio))
         if ratio[j] > 1.0:
             unit = _effort_unit(robot, j)

@@ -19,7 +19,13 @@ import numpy as np
 
 from ..errors import InvalidInputError, ShortRunWarning
 
-__all__ = ["MetricsStream", "compute_metrics", "first_window_sample", "metric_names"]
+__all__ = [
+    "MetricsStream",
+    "compute_metrics",
+    "effort_ratios",
+    "first_window_sample",
+    "metric_names",
+]
 
 #: Samples at t >= t_settle − this fraction of a period count as "after t_settle" (float slack).
 TIME_SLACK = 1e-6
@@ -43,6 +49,19 @@ def warn_empty_window(t_settle: float, t_end: float) -> None:
         ShortRunWarning,
         stacklevel=3,
     )
+
+
+def effort_ratios(effort_limit: np.ndarray, max_abs_tau: np.ndarray) -> np.ndarray:
+    """``max |τ_i| / effort_i`` per joint, ``(..., n)``; NaN where the URDF gives no limit.
+
+    The one measure of "asked more than the actuators give" (> 1) that a run's warning, a
+    study's ``effort_ratio`` column and the command line report.
+    """
+    effort = np.asarray(effort_limit, dtype=float)
+    known = np.isfinite(effort) & (effort > 0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = np.asarray(max_abs_tau, dtype=float) / np.where(known, effort, np.nan)
+    return np.where(known, ratio, np.nan)
 
 
 def first_window_sample(dt: float, t_settle: float) -> int:

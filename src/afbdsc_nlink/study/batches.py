@@ -23,7 +23,7 @@ from ..control.spec import ControllerSpec
 from ..errors import InvalidInputError
 from ..model import NominalModel, Robot, load_robot
 from ..model.batch import BatchDynamics
-from ..results.metrics import metric_names
+from ..results.metrics import effort_ratios, metric_names
 from ..sim import BatchPlant, closed_loop
 from ..sim.loop import LoopResult
 from ..sim.plant import engine_plants
@@ -170,11 +170,10 @@ def run_batch(task: BatchTask) -> dict[str, np.ndarray]:
         columns[name] = worst
     # The largest max |τ_i| / effort_i over the joints with an effort limit (NaN: none): > 1
     # means the controller asked more than the arm's actuators give (the sweep does not clip).
-    effort = np.asarray(robot.effort_limit, dtype=float)
-    known = np.isfinite(effort) & (effort > 0)
+    ratios = effort_ratios(robot.effort_limit, result.metrics["max_abs_tau"])
     ratio = np.full(count, np.nan)
-    if known.any():
-        ratio = np.max(result.metrics["max_abs_tau"][:, known] / effort[known], axis=1)
+    known = ~np.all(np.isnan(ratios), axis=1)
+    ratio[known] = np.nanmax(ratios[known], axis=1)
     columns["effort_ratio"] = ratio
     if "saturated_fraction" in result.metrics:
         columns["saturated_fraction"] = np.max(result.metrics["saturated_fraction"], axis=1)
