@@ -33,7 +33,7 @@ constructor takes ``(model, dt=..., **options)`` (plus ``gains=``, ``settings=``
 by name. Adding an engine is likewise a module holding its plant (as
 :mod:`afbdsc_nlink.sim.mujoco_plant` holds :class:`~afbdsc_nlink.sim.mujoco_plant.MujocoPlant`)
 and the function that builds them (one per sampled plant, as
-:func:`~afbdsc_nlink.sim.mujoco_plant.mujoco_plants` does), plus one :class:`EngineEntry` in
+:func:`~afbdsc_nlink.sim.mujoco_engine.mujoco_plants` does), plus one :class:`EngineEntry` in
 :data:`ENGINE_ENTRIES`::
 
     EngineEntry(
@@ -148,7 +148,7 @@ class EngineEntry:
         ``"module:function"``: the function that builds its plants,
         ``plants(robot, draws, *, model_error, disturbance, disturbance_level, friction)``,
         one per :class:`~afbdsc_nlink.sim.uncertainty.PlantDraw`, as something the
-        simulation loop steps (e.g. ``"afbdsc_nlink.sim.mujoco_plant:mujoco_plants"``).
+        simulation loop steps (e.g. ``"afbdsc_nlink.sim.mujoco_engine:mujoco_plants"``).
     friction : bool
         Whether its plant models our joint friction (``Friction``, the uncertainty's
         ``viscous_friction``/``coulomb_friction``); runs asking for it elsewhere are refused.
@@ -259,7 +259,7 @@ _ENGINES = (
         name="mujoco",
         summary="MuJoCo compiled from the same URDF, MujocoPlant",
         extra="mujoco",
-        target="afbdsc_nlink.sim.mujoco_plant:mujoco_plants",
+        target="afbdsc_nlink.sim.mujoco_engine:mujoco_plants",
         friction=False,
     ),
 )
