@@ -185,8 +185,9 @@ def test_the_sweep_command_takes_the_engine_and_the_plant_step(tmp_path):
 @pytest.mark.parametrize("name", ["afbdsc", "bafc", "computed_torque", "pd_gravity"])
 def test_a_batch_whose_every_run_diverges_is_rows_of_diverged_runs(name):
     # batch_size 2 of 3 runs: a full batch and a last batch of one, every run diverging
-    study = sweep("two_link", None, 0.5, runs=3, batch_size=2, controllers=[name], workers=1,
-                  uncertainty=Uncertainty(disturbance=1e12), progress=False, t_settle=0.1)  # fmt: skip
+    study = sweep("two_link", None, 0.5, runs=3, batch_size=2, controllers=[name],
+                  workers=1, uncertainty=Uncertainty(disturbance=1e12), progress=False,
+                  t_settle=0.1)  # fmt: skip
     table = study.table
     assert table["diverged"].all() and (table["diverged_at_s"] < 0.5).all()
     assert np.isfinite(table["max_abs_tau"]).all()  # the samples before, kept
