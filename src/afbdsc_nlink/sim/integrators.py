@@ -35,6 +35,11 @@ class RK4:
         self._x = tuple(np.empty(shape) for _ in range(3))  # stage states x2, x3, x4
         self._k = tuple(np.empty(shape) for _ in range(4))  # slopes K1..K4
         self._tmp = np.empty(shape)
+        # Their position and velocity halves, as views made once (a view costs a call).
+        self._xq = tuple(x[0] for x in self._x)
+        self._xv = tuple(x[1] for x in self._x)
+        self._kv = tuple(k[0] for k in self._k)  # K's first half is a velocity
+        self._ka = tuple(k[1] for k in self._k)  # and its second an acceleration
 
     def __getstate__(self) -> dict[str, object]:
         return {}  # scratch buffers are rebuilt
@@ -48,19 +53,23 @@ class RK4:
         if x.shape != self._shape:
             self._make_buffers(x.shape)
         x2, x3, x4 = self._x
+        q2, q3, q4 = self._xq
+        v2, v3, v4 = self._xv
         k1, k2, k3, k4 = self._k
+        k1v, k2v, k3v, k4v = self._kv
+        k1a, k2a, k3a, k4a = self._ka
         tmp = self._tmp
         half = 0.5 * h
         dq = x[1]
-        k1[0] = dq
-        k1[1] = accel(t, x[0], dq, tau)
+        k1v[...] = dq
+        k1a[...] = accel(t, x[0], dq, tau)
         np.add(x, np.multiply(half, k1, out=tmp), out=x2)
-        k2[0] = x2[1]
-        k2[1] = accel(t + half, x2[0], x2[1], tau)
+        k2v[...] = v2
+        k2a[...] = accel(t + half, q2, v2, tau)
         np.add(x, np.multiply(half, k2, out=tmp), out=x3)
-        k3[0] = x3[1]
-        k3[1] = accel(t + half, x3[0], x3[1], tau)
+        k3v[...] = v3
+        k3a[...] = accel(t + half, q3, v3, tau)
         np.add(x, np.multiply(h, k3, out=tmp), out=x4)
-        k4[0] = x4[1]
-        k4[1] = accel(t + h, x4[0], x4[1], tau)
+        k4v[...] = v4
+        k4a[...] = accel(t + h, q4, v4, tau)
         return x + h / 6.0 * (k1 + 2.0 * (k2 + k3) + k4)

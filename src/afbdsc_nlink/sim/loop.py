@@ -21,7 +21,7 @@ import time as _time
 import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Protocol
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -206,6 +206,11 @@ def closed_loop(
             if limit is not None:
                 log.saturated = np.zeros((size, B, n), dtype=bool)
         next_log = 0
+    LQ = LTAU = LDQ = LQD = LDQD = LTH = LSAT = None  # the log's arrays, as locals
+    if log is not None:
+        LQ, LTAU, LDQ, LQD, LDQD = log.q, log.tau, log.dq, log.q_d, log.dq_d
+        LTH, LSAT = log.theta_norm, log.saturated
+    whole = True  # every run still going: the log is written by row, no fancy index
 
     plants.reset(q0, dq0)
     controller.reset(B)
@@ -219,16 +224,19 @@ def closed_loop(
         QDb, DQDb, DDQDb = checked_samples(reference, times, n)
         if fd_reference and not warned_acceleration:
             warned_acceleration = _warn_huge_acceleration(DDQDb, times)
-        E = np.empty((count, active.size, n))
+        Q = np.empty((count, active.size, n))  # the errors are Q − q_d, per chunk
         TAU = np.empty((count, active.size, n))
         SAT = np.zeros((count, active.size, n), dtype=bool) if limit is not None else None
         first = 0  # first sample of the current chunk of this block (runs change at a drop)
 
-        def drop(ok: np.ndarray, j: int, k: int, row: int, k0: int = k0) -> None:
+        def drop(
+            ok: np.ndarray, j: int, k: int, row: int, k0: int = k0, QDb: np.ndarray = QDb
+        ) -> None:
             """Runs ``~ok`` stop at sample ``k`` (the ``j``-th of the block)."""
-            nonlocal active, E, TAU, SAT, first
+            nonlocal active, Q, TAU, SAT, first, whole
             sat = None if SAT is None else SAT[first:j]
-            stream.add(k0 + first, E[first:j], TAU[first:j], active, sat)
+            E = Q[first:j] - QDb[first:j, None]
+            stream.add(k0 + first, E, TAU[first:j], active, sat)
             gone = active[~ok]
             diverged_at[gone] = k * dt
             stopped_at[gone] = k
@@ -243,7 +251,8 @@ def closed_loop(
             controller.keep(keep)
             plants.keep(keep)
             active = active[keep]
-            E = np.ascontiguousarray(E[:, keep])
+            whole = False
+            Q = np.ascontiguousarray(Q[:, keep])
             TAU = np.ascontiguousarray(TAU[:, keep])
             if SAT is not None:
                 SAT = np.ascontiguousarray(SAT[:, keep])
@@ -265,41 +274,36 @@ def closed_loop(
             tau = controller.torque(t, q, dq, qd, DQDb[j], DDQDb[j])
             # τ·τ is inf or NaN iff a τ_i is (no FP warning); a finite overflow (|τ| > 1e154)
             # counts as divergence too.
-            if active.size == 1:
-                finite = math.isfinite(tau[0].dot(tau[0]))
-            else:
-                norms = np.einsum("ij,ij->i", tau, tau)
-                finite = bool(np.isfinite(norms).all())
-            if not finite:
-                ok = np.isfinite(np.einsum("ij,ij->i", tau, tau))
-                drop(ok, j, k, row)
-                if active.size == 0:
-                    break
-                tau = tau[ok]
-                x = plants.x
-                q = x[0]
-                dq = x[1]
+            flat = tau.reshape(-1)
+            if not math.isfinite(flat.dot(flat)):  # a τ_i is not finite, or a sum overflows:
+                ok = np.isfinite(np.einsum("ij,ij->i", tau, tau))  # which runs, τ·τ per run
+                if not ok.all():
+                    drop(ok, j, k, row)
+                    if active.size == 0:
+                        break
+                    tau = tau[ok]
+                    x = plants.x
+                    q = x[0]
+                    dq = x[1]
             sat_k = None
             if limit is not None:
                 clipped = np.clip(tau, -limit, limit)
                 sat_k = clipped != tau
                 SAT[j] = sat_k  # type: ignore[index]
                 tau = clipped
-            np.subtract(q, qd, out=E[j])
+            Q[j] = q
             TAU[j] = tau
             if k == next_log:
-                assert log is not None
-                whole = active.size == B
-                at = slice(None) if whole else active
-                log.q[row, at] = q
-                log.tau[row, at] = tau
+                at: Any = row if whole else (row, active)
+                LQ[at] = q  # type: ignore[index]
+                LTAU[at] = tau  # type: ignore[index]
                 if full_log:
-                    log.dq[row, at] = dq  # type: ignore[index]
-                    log.q_d[row] = qd  # type: ignore[index]
-                    log.dq_d[row] = DQDb[j]  # type: ignore[index]
-                    log.theta_norm[row, at] = controller.theta_norm()  # type: ignore[index]
-                    if log.saturated is not None:
-                        log.saturated[row, at] = sat_k
+                    LDQ[at] = dq  # type: ignore[index]
+                    LQD[row] = qd  # type: ignore[index]
+                    LDQD[row] = DQDb[j]  # type: ignore[index]
+                    LTH[at] = controller.theta_norm()  # type: ignore[index]
+                    if LSAT is not None:
+                        LSAT[at] = sat_k
                 row += 1
                 next_log = int(kept[row]) if row < kept.size else steps + 1
             if k == steps:
@@ -308,8 +312,8 @@ def closed_loop(
                 plants.step(t + i * h, tau, h)
             if progress is not None and k and k % every_progress == 0:
                 progress(k / steps)
-        stream.add(k0 + first, E[first:count], TAU[first:count], active,
-                   None if SAT is None else SAT[first:count])  # fmt: skip
+        stream.add(k0 + first, Q[first:count] - QDb[first:count, None], TAU[first:count],
+                   active, None if SAT is None else SAT[first:count])  # fmt: skip
         if active.size == 0:
             break
     if active.size:
