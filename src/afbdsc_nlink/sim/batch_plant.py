@@ -199,6 +199,7 @@ class BatchPlant:
         self._accel = self._one_acceleration if one else self.acceleration
         if one:
             self._model, self._data = dyn._model, dyn._data  # type: ignore[union-attr]
+            self._aba, self._convention = pin.aba, ABA_CONVENTION
             self._c1 = self._inv_c[0]
 
     @property
@@ -271,7 +272,7 @@ class BatchPlant:
             if self._torque_level:
                 tau = tau + d
         f = tau[0] if self._unscaled else self._c1 * tau[0]
-        a = pin.aba(self._model, self._data, q[0], dq[0], f, ABA_CONVENTION)
+        a = self._aba(self._model, self._data, q[0], dq[0], f, self._convention)
         if d is not None and not self._torque_level:
             return a + self._c1 * d
         return a

@@ -186,14 +186,16 @@ def closed_loop(
 
     log: LoopLog | None = None
     next_log = steps + 1
+    kept: list[int] = []
     row = 0
     if log_every is not None:
-        kept = np.arange(0, steps + 1, log_every)
-        if kept[-1] != steps:
-            kept = np.append(kept, steps)
-        size = kept.size
+        samples = np.arange(0, steps + 1, log_every)
+        if samples[-1] != steps:
+            samples = np.append(samples, steps)
+        size = samples.size
+        kept = samples.tolist()  # Python ints: compared with k at every sample
         log = LoopLog(
-            t=kept * dt,
+            t=samples * dt,
             q=np.full((size, B, n), np.nan),
             tau=np.full((size, B, n), np.nan),
             rows=np.zeros(B, dtype=np.int64),
@@ -217,6 +219,7 @@ def closed_loop(
     fd_reference = isinstance(reference, CallableReference) and reference.finite_difference
     warned_acceleration = False
     every_progress = max(1, steps // 50)
+    maximum = np.maximum.reduce  # the ufunc itself: no Python wrapper per sample
     started = _time.perf_counter()
     for k0 in range(0, steps + 1, BLOCK):
         count = min(BLOCK, steps + 1 - k0)
@@ -262,7 +265,7 @@ def closed_loop(
             k = k0 + j
             t = k * dt
             x = plants.x
-            if not np.abs(x).max() < bound:  # False for NaN too
+            if not maximum(np.abs(x), axis=None) < bound:  # False for NaN too
                 sane = np.max(np.abs(x), axis=(0, 2)) < bound
                 drop(sane, j, k, row)
                 if active.size == 0:
@@ -305,7 +308,7 @@ def closed_loop(
                     if LSAT is not None:
                         LSAT[at] = sat_k
                 row += 1
-                next_log = int(kept[row]) if row < kept.size else steps + 1
+                next_log = kept[row] if row < len(kept) else steps + 1
             if k == steps:
                 break
             for i in range(substeps):
