@@ -200,7 +200,12 @@ class BatchPlant:
         if one:
             self._model, self._data = dyn._model, dyn._data  # type: ignore[union-attr]
             self._aba, self._convention = pin.aba, ABA_CONVENTION
-            self._c1 = self._inv_c[0]
+            # The coefficients as Python floats or (n,) arrays: the operations on (n,) views
+            # take numpy's fast paths (no broadcasting iterator), with the same values.
+            self._c1 = float(self._inv_c[0, 0])
+            self._b1 = _one_row(self._b)
+            self._fc1 = _one_row(self._fc)
+            self._a1 = _one_row(self._amp)
 
     @property
     def dynamics(self) -> BatchDynamics | None:
@@ -262,17 +267,19 @@ class BatchPlant:
         self, t: float, q: np.ndarray, dq: np.ndarray, tau: np.ndarray
     ) -> np.ndarray:
         """:meth:`acceleration` of one arm of the pool, ``(n,)``: the same operations."""
+        tau = tau[0]
+        v = dq[0]
         if self._friction:
-            tau = tau - self._b * dq - self._fc * np.sign(dq)
+            tau = tau - self._b1 * v - self._fc1 * np.sign(v)
         d = None
         if self._disturbed:
             d = self._unit(t)
             if not self._unit_amplitude:
-                d = self._amp[0] * d
+                d = self._a1 * d
             if self._torque_level:
                 tau = tau + d
-        f = tau[0] if self._unscaled else self._c1 * tau[0]
-        a = self._aba(self._model, self._data, q[0], dq[0], f, self._convention)
+        f = tau if self._unscaled else self._c1 * tau
+        a = self._aba(self._model, self._data, q[0], v, f, self._convention)
         if d is not None and not self._torque_level:
             return a + self._c1 * d
         return a
@@ -336,3 +343,8 @@ class BatchPlant:
 
     def __repr__(self) -> str:
         return f"BatchPlant({self.nominal!r}, {len(self.draws)} plants)"
+
+
+def _one_row(values: np.ndarray) -> float | np.ndarray:
+    """Row 0 of ``(R, 1)`` or ``(R, n)`` coefficients: a float, or a ``(n,)`` array."""
+    return float(values[0, 0]) if values.shape[1] == 1 else values[0].copy()
