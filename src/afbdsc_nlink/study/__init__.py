@@ -1,7 +1,8 @@
 """Robustness studies: :func:`sweep` over an :class:`Uncertainty`, a :class:`Study` table.
 
-The batched simulation is :mod:`afbdsc_nlink.sim.batch`; this layer samples the plants, cuts
-the runs into batches, runs them here, in processes or on Dask, and gathers the table. The
+The simulation is the one loop of :mod:`afbdsc_nlink.sim.loop` (a run is a batch of one); this
+layer samples the plants, cuts the runs into batches, runs them here, in processes or on Dask,
+and gathers the table. The
 table needs the ``sweep`` extra (pandas, pyarrow, tqdm; dask[distributed] for a cluster).
 """
 
