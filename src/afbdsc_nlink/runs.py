@@ -33,12 +33,10 @@ from .registry import engine_entry, engine_names
 from .results import TrackingResult
 from .results.metrics import effort_ratios
 from .sim import (
-    BatchPlant,
     Plant,
     PlantRows,
     Reference,
     as_reference,
-    plant_of,
     simulate,
 )
 from .sim.plant import engine_plants
@@ -55,7 +53,6 @@ __all__ = [
     "ENGINES",
     "ReferenceLimitWarning",
     "RunSpec",
-    "build_plant",
     "run",
     "run_many",
     "torque_limit_of",
@@ -238,19 +235,6 @@ class RunSpec:
     def replace(self, **changes: Any) -> RunSpec:
         """A copy with some fields changed."""
         return replace(self, **changes)
-
-
-def build_plant(
-    model: NominalModel,
-    model_error: ModelError,
-    disturbance: DisturbanceSpec,
-    disturbance_level: Literal["acceleration", "torque"] = "acceleration",
-    friction: Friction | tuple[float, float] | None = None,
-    uncertainty: Uncertainty | None = None,
-) -> BatchPlant:
-    """Our plant of one arm that the uncertainty and the shorthands describe."""
-    draw = None if uncertainty is None else uncertainty.draw()
-    return plant_of(model, model_error, disturbance, disturbance_level, friction, draw)
 
 
 def torque_limit_of(model: NominalModel, torque_limit: Any) -> np.ndarray | None:
