@@ -157,3 +157,29 @@ def test_the_names_import_no_numpy():
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
+
+
+def test_a_new_controller_with_a_batch_axis_runs_batched_with_no_more_code(two_link):
+    class Damping(A.Controller):
+        """τ = G0(q) − 5 q̇: a controller whose torque takes (n,) or (B, n) states."""
+
+        name = "damping"
+        batch_axis = True
+
+        def __init__(self, model, dt=1e-3):
+            self.model, self.n, self.dt = model, model.n, dt
+
+        def reset(self):
+            pass
+
+        def torque(self, t, q, dq, q_d, dq_d, ddq_d):
+            zero = np.zeros(q.shape)
+            return self.model.inverse_dynamics(q, zero, zero) - 5.0 * dq
+
+    one = Damping(two_link)
+    form = batched(one, BatchDynamics(two_link))
+    form.reset(2)
+    q, dq = np.array([[0.1, 0.2], [0.3, -0.1]]), np.array([[0.5, 0.0], [0.0, -1.0]])
+    tau = form.torque(0.0, q, dq, np.zeros(2), np.zeros(2), np.zeros(2))
+    for i in range(2):
+        assert np.array_equal(tau[i], one.torque(0.0, q[i], dq[i], None, None, None))

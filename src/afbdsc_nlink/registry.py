@@ -25,7 +25,7 @@ constructor takes ``(model, dt=..., **options)`` (plus ``gains=``, ``settings=``
         adaptive=False,
         takes_gains=False,
         options=("lam", "k"),
-        batched=False,  # True once control.batch.batched() knows its class
+        batched=False,  # True if its class sets batch_axis (torque on (B, n) states)
     ),
 
 ``make_controller("sliding", robot, lam=5.0)``, ``track(..., controller="sliding")`` and

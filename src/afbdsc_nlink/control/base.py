@@ -64,6 +64,11 @@ class Controller(ABC):
     """
 
     name: ClassVar[str] = "controller"
+    #: Whether ``torque`` also takes ``(B, n)`` states with the model a batched one (B runs
+    #: at once, each the numbers of its run alone); its per-run state then lives in the
+    #: attributes ``batch_state`` names. Such a class runs in a sweep with no more code.
+    batch_axis: ClassVar[bool] = False
+    batch_state: ClassVar[tuple[str, ...]] = ()
     n: int
     dt: float
     model: NominalModel

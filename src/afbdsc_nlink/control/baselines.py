@@ -27,6 +27,7 @@ class ComputedTorque(Controller):
     """
 
     name: ClassVar[str] = "computed_torque"
+    batch_axis: ClassVar[bool] = True
 
     def __init__(
         self,
@@ -78,6 +79,7 @@ class PDGravity(Controller):
     """
 
     name: ClassVar[str] = "pd_gravity"
+    batch_axis: ClassVar[bool] = True
     omega = 10.0
     #: Attributes holding one row per run in a batch (gains scaled at each first sample).
     batch_state: ClassVar[tuple[str, ...]] = ("kp", "kd")

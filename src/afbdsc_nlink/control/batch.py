@@ -24,7 +24,6 @@ import numpy as np
 from ..errors import InvalidInputError
 from .afbdsc import AFBDSC
 from .base import Controller, ReferenceSample
-from .baselines import ComputedTorque, PDGravity
 from .law import LawState
 
 __all__ = ["BatchController", "BatchModel", "SingleController", "batched"]
@@ -133,16 +132,16 @@ class _BatchLaw(BatchController):
 
 
 class _BatchBaseline(BatchController):
-    """Computed torque, PD + gravity: the controller's own ``torque`` on ``(B, n)`` arrays.
+    """A ``batch_axis`` controller (computed torque, PD + gravity): its own ``torque`` on B runs.
 
     Per-run state (PD + gravity's gains scaled at each run's first sample) lives in the
     attributes the class names in ``batch_state``, ``(B, n)`` once set.
     """
 
-    def __init__(self, controller: ComputedTorque | PDGravity, model: BatchModel) -> None:
+    def __init__(self, controller: Controller, model: BatchModel) -> None:
         self.name, self.n, self.dt = controller.name, controller.n, controller.dt
         self._single: Any = _on_batches(controller, model)
-        self._rows = tuple(getattr(controller, "batch_state", ()))
+        self._rows = type(controller).batch_state
 
     def reset(self, batch: int) -> None:
         self._batch = batch
@@ -228,11 +227,15 @@ class SingleController(BatchController):
 
 
 def batched(controller: Controller, model: BatchModel) -> BatchController:
-    """The batched form of one of the four controllers, with its parameters.
+    """The batched form of a controller, with its parameters.
+
+    The AFBDSC and BAFC step a law state of ``B`` runs; any controller whose class sets
+    ``batch_axis`` (computed torque, PD + gravity, a new one of yours) runs its own ``torque``
+    on ``(B, n)`` arrays.
 
     Parameters
     ----------
-    controller : AFBDSC, BAFC, ComputedTorque or PDGravity
+    controller : Controller
         Built on the nominal model as for one run (its state is not used).
     model : BatchModel
         The same nominal model, for ``(B, n)`` states.
@@ -240,13 +243,13 @@ def batched(controller: Controller, model: BatchModel) -> BatchController:
     Raises
     ------
     InvalidInputError
-        For a controller of another class (a user's own has no batched form).
+        For a controller whose class has no batched form (no ``batch_axis``).
     """
     if isinstance(controller, AFBDSC):
         return _BatchLaw(controller, model)
-    if isinstance(controller, ComputedTorque | PDGravity):
+    if type(controller).batch_axis:
         return _BatchBaseline(controller, model)
     raise InvalidInputError(
-        f"{type(controller).__name__} has no batched form; a sweep runs afbdsc, bafc, "
-        "computed_torque and pd_gravity"
+        f"{type(controller).__name__} has no batched form (its class sets no batch_axis: its "
+        "torque does not take (B, n) states); a sweep cannot run it"
     )
