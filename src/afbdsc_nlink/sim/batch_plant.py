@@ -132,7 +132,7 @@ class BatchPlant:
                     raise InvalidInputError(
                         "a plant with a true model of its own takes no inertia_scale or payload"
                     )
-                own.append(self._row_function(truth, 1.0))
+                own.append(self._row_function(truth))
             elif robot is None:  # a nominal model without a pool: its scaled copy, row by row
                 c = draw.inertia_scale
                 if draw.payload != 0.0:
@@ -141,7 +141,7 @@ class BatchPlant:
                         "flange to carry it"
                     )
                 own.append(self._row_function(
-                    nominal if c == 1.0 else ScaledModel(nominal, c - 1.0, c - 1.0), c
+                    nominal if c == 1.0 else ScaledModel(nominal, c - 1.0, c - 1.0)
                 ))  # fmt: skip
             elif draw.payload > 0.0:
                 # The nominal arm carrying m/c at the flange; the models differ only in one
@@ -159,7 +159,7 @@ class BatchPlant:
         self.x = np.zeros((2, len(draws), n))
 
     # --- each arm's dynamics ---------------------------------------------------------
-    def _row_function(self, truth: NominalModel, scale: float) -> RowAcceleration:
+    def _row_function(self, truth: NominalModel) -> RowAcceleration:
         """``q̈`` of one arm with a model of its own, ``(n,)`` arrays, disturbance ``d``."""
         nominal = self.nominal
         if self._torque_level:
