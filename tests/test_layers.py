@@ -18,6 +18,7 @@ LAYERS: list[tuple[str, tuple[str, ...]]] = [
     ("sim", ("sim",)),
     ("runs", ("runs", "tracking")),
     ("study", ("study",)),
+    ("tune", ("tune",)),
     ("views", ("views",)),
     ("paper", ("paper",)),
     ("cli", ("cli",)),

@@ -35,3 +35,13 @@ def test_version_and_help_import_nothing_heavy():
 def test_import_of_the_package_is_lazy():
     code = "import sys, afbdsc_nlink; print('pinocchio' in sys.modules)"
     assert _run(code) == "False"
+
+
+def test_optuna_is_imported_only_when_a_tune_runs():
+    code = (
+        "import sys, afbdsc_nlink, afbdsc_nlink.tune, afbdsc_nlink.tune.gains_file\n"
+        "from afbdsc_nlink.cli.main import build_parser\n"
+        "build_parser()\n"
+        "print('optuna' in sys.modules)"
+    )
+    assert _run(code) == "False"

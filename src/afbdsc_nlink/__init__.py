@@ -12,10 +12,12 @@ Controllers (``AFBDSC``, ``BAFC``, ``ComputedTorque``, ``PDGravity``) also work 
 ``ctrl.reset()`` then ``tau = ctrl.step(t, q, dq, (q_d, dq_d, ddq_d))`` every control period.
 Runs are data: ``run(RunSpec(...))``, ``run_many(specs, executor)``. Robustness over many
 plants: ``sweep(robot, q_d, duration, runs=..., uncertainty=Uncertainty(...))`` gives a
-``Study`` table (the ``sweep`` extra).
+``Study`` table (the ``sweep`` extra). Gains for your arm: ``tune(robot, q_d, duration,
+uncertainty=...)`` gives a ``Tuning`` (the ``tune`` extra, Optuna).
 
 The layers, each importing only those before it: ``model`` → ``fuzzy`` → ``control`` →
-``results`` → ``sim`` → ``runs``, ``tracking`` → ``study`` → ``views`` → ``paper`` → ``cli``.
+``results`` → ``sim`` → ``runs``, ``tracking`` → ``study`` → ``tune`` → ``views`` → ``paper``
+→ ``cli``.
 Below them, ``errors`` and ``registry`` (the controllers and engines by name, with what each
 can do: ``controller_entry("afbdsc").takes_gains``) import only the standard library.
 The names below are loaded on first use, so ``import afbdsc_nlink`` (and ``afbdsc-nlink --version``)
@@ -100,6 +102,7 @@ if TYPE_CHECKING:
     from .sim.uncertainty import Friction, Uncertainty
     from .study import Study, sweep
     from .tracking import track
+    from .tune import Tuning, tune
     from .views.meshcat import animate
 
 #: Public name -> the module that defines it (imported on first access).
@@ -136,6 +139,7 @@ _WHERE = {
     "ControllerSpec": ".control.spec",
     **dict.fromkeys(("BatchPlant", "PlantRows"), ".sim"),
     "track": ".tracking",
+    **dict.fromkeys(("Tuning", "tune"), ".tune"),  # Optuna on first tune: the tune extra
     "animate": ".views.meshcat",
 }  # fmt: skip
 
@@ -185,6 +189,7 @@ __all__ = [
     "Timing",
     "TorqueLimitWarning",
     "TrackingResult",
+    "Tuning",
     "UncertainPlant",
     "Uncertainty",
     "Universe",
@@ -208,6 +213,7 @@ __all__ = [
     "simulate",
     "sweep",
     "track",
+    "tune",
 ]
 
 
@@ -223,6 +229,7 @@ _SUBPACKAGES = frozenset(
         "runs",
         "tracking",
         "study",
+        "tune",
         "views",
         "paper",
         "cli",

@@ -1,0 +1,102 @@
+"""A trial's two objectives from its runs' columns, which plants count, and when to prune.
+
+The objectives of a trial over the plants it ran (``run_batch`` columns, each the worst
+joint's value):
+
+1. ``error``: the 95th percentile (the order statistic at or above it, as
+   ``Study.summary``'s ``p95``) of ``max |e|`` after ``t_settle`` [rad] over the feasible
+   plants;
+2. ``tv``: the median over the same plants of the worst joint's total variation of ``τ``
+   after ``t_settle`` [N·m] (the chattering).
+
+A plant that diverged (or whose window is empty) counts as :data:`DIVERGED_ERROR` and
+:data:`DIVERGED_TV`: finite, larger than any run that stayed inside the divergence bound, so
+Optuna's samplers see the worst value, not an infinity or a NaN. With no feasible plant at
+all, both objectives are those worst values.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+
+__all__ = [
+    "DIVERGED_ERROR",
+    "DIVERGED_TV",
+    "feasible_rows",
+    "objectives",
+    "should_prune",
+]
+
+#: ``max |e|`` [rad] of a diverged plant: the sweep's divergence bound on ``|q|``, which no
+#: run that stayed inside it exceeds by more than the reference's amplitude.
+DIVERGED_ERROR = 1e4
+
+#: ``TV(τ)`` [N·m] of a diverged plant.
+DIVERGED_TV = 1e12
+
+#: ``required_effort`` above this is a plant no controller can track within its limits.
+FEASIBLE_EFFORT = 1.0
+
+
+def feasible_rows(columns: Mapping[str, np.ndarray]) -> np.ndarray:
+    """``(runs,)`` bool: the plants the objectives count.
+
+    A plant is feasible when the torque its true inverse dynamics needs along ``q_d`` is
+    within the limits (``required_effort <= 1``; NaN, no limits: feasible). Columns without
+    ``required_effort`` (a study that does not compute it) make every plant feasible.
+    """
+    runs = len(columns["run"])
+    if "required_effort" not in columns:
+        return np.ones(runs, dtype=bool)
+    need = np.asarray(columns["required_effort"], dtype=float)
+    return ~(need > FEASIBLE_EFFORT)  # NaN compares False: feasible
+
+
+def _errors(columns: Mapping[str, np.ndarray], t_settle: float) -> tuple[np.ndarray, np.ndarray]:
+    err = np.asarray(columns[f"max_abs_error_after_{t_settle:g}s"], dtype=float).copy()
+    tv = np.asarray(columns[f"tau_total_variation_after_{t_settle:g}s"], dtype=float).copy()
+    bad = np.asarray(columns["diverged"], dtype=bool) | ~np.isfinite(err)
+    err[bad] = DIVERGED_ERROR
+    tv[bad | ~np.isfinite(tv)] = DIVERGED_TV
+    return np.minimum(err, DIVERGED_ERROR), np.minimum(tv, DIVERGED_TV)
+
+
+def objectives(
+    parts: Sequence[Mapping[str, np.ndarray]], t_settle: float
+) -> tuple[float, float, int]:
+    """``(error, tv, feasible plants)`` of the runs of ``parts`` (batches' columns) together."""
+    errs, tvs = [], []
+    for columns in parts:
+        keep = feasible_rows(columns)
+        err, tv = _errors(columns, t_settle)
+        errs.append(err[keep])
+        tvs.append(tv[keep])
+    err = np.concatenate(errs) if errs else np.empty(0)
+    tv = np.concatenate(tvs) if tvs else np.empty(0)
+    if err.size == 0:
+        return DIVERGED_ERROR, DIVERGED_TV, 0
+    return float(np.quantile(err, 0.95, method="higher")), float(np.median(tv)), int(err.size)
+
+
+def should_prune(
+    value: float, stage: int, others: Sequence[Sequence[float]], *, startup: int = 5
+) -> bool:
+    """The median stopping rule at a stage: prune when ``value`` is worse than the median.
+
+    Parameters
+    ----------
+    value : float
+        The trial's error objective over its first ``stage + 1`` batches of plants [rad].
+    stage : int
+        0-based; every trial's batch ``k`` holds the same plants.
+    others : sequence of sequences
+        Each finished trial's error objective after each of its stages (``stage_errors``).
+    startup : int
+        No pruning before this many finished trials have reached the stage.
+    """
+    seen = [s[stage] for s in others if len(s) > stage]
+    if len(seen) < startup:
+        return False
+    return value > float(np.median(seen))

@@ -1,0 +1,460 @@
+"""``tune``: search the AFBDSC's gains and settings with Optuna over sampled uncertain plants.
+
+A trial is one batched sweep of the same seeded plants (``runs`` draws of ``uncertainty``);
+its two objectives (:mod:`~afbdsc_nlink.tune.objective`) are the 95th percentile of
+``max |e|`` after ``t_settle`` over the feasible plants and the median ``TV(τ)``. The study is
+multi-objective (a Pareto front: error against chattering) with a seeded ``TPESampler``.
+Optuna's pruners are single-objective only, so the pruning is ours: the plants are cut into
+``stages`` equal parts in a fixed order; after each part but the last, a trial whose error so
+far is above the median of the completed trials' error at the same stage is told PRUNED and
+its remaining batches are not run (the median stopping rule on the error objective, after 5
+completed trials).
+
+Trials run through Optuna's ask/tell: ``parallel`` trials are in flight at once, each in a
+thread of this process that sends its batches to one shared executor (worker processes, any
+``concurrent.futures`` executor, or a Dask cluster). With ``parallel=1`` a tune is
+reproducible from its seed: the same call gives the same trials on any number of workers (a
+row does not depend on its batch). With more, the sampler proposes trials before others have
+finished (constant liar) and the pruning sees whatever has finished: the trials depend on
+timing.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import hashlib
+import json
+import math
+import multiprocessing
+import os
+import sys
+import time
+import warnings
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from .._validate import integer, number
+from .._version import __version__
+from ..control.spec import ControllerSpec
+from ..errors import InvalidInputError
+from ..model import NominalModel, Robot, load_robot
+from ..registry import controller_entry
+from ..runs import torque_limit_of
+from ..sim.reference import Reference, as_reference, checked_samples, default_reference
+from ..sim.uncertainty import PlantDraw, Uncertainty
+from ..study import BatchTask
+from ..study.executors import check_executor, execute
+from ..study.study import require_sweep_extra
+from .extra import require_tune_extra
+from .objective import objectives, should_prune
+from .space import controller_of, paper_point, resolve_space, suggest
+from .tuning import Tuning, describe_uncertainty
+
+__all__ = ["TunePlan", "tune"]
+
+#: Largest |q| [rad] or |q̇| [rad/s] of a sane run (as ``sweep``'s).
+_DIVERGENCE_BOUND = 1e4
+
+#: Completed trials a stage needs before the pruning rule applies there.
+PRUNE_STARTUP = 5
+
+
+@dataclass(frozen=True, eq=False)
+class TunePlan:
+    """What every trial of a tune runs: the plants, the reference, the timing, the cut.
+
+    Attributes
+    ----------
+    robot : str, path or Robot
+        What a batch task carries.
+    reference : Reference
+    controller : str
+        ``afbdsc`` or ``bafc``.
+    duration, dt, t_settle : float
+        [s].
+    draws : tuple of PlantDraw
+        The training plants, in the order their stages run.
+    torque_limit : tuple of n floats or None
+        [N·m]; the torque is clipped.
+    stages : tuple of (start, stop)
+        The plants of each pruning stage.
+    batch_size : int
+        Runs per batch task.
+    """
+
+    robot: str | os.PathLike[str] | Robot
+    reference: Reference
+    controller: str
+    duration: float
+    dt: float
+    t_settle: float
+    draws: tuple[PlantDraw, ...]
+    torque_limit: tuple[float, ...] | None
+    stages: tuple[tuple[int, int], ...]
+    batch_size: int
+
+    def tasks(self, spec: ControllerSpec, stage: int) -> list[BatchTask]:
+        """The batch tasks of one stage of a trial running ``spec``."""
+        start, stop = self.stages[stage]
+        out = []
+        for a in range(start, stop, self.batch_size):
+            b = min(stop, a + self.batch_size)
+            out.append(
+                BatchTask(
+                    batch=a // self.batch_size, robot=self.robot, reference=self.reference,
+                    controller=spec, dt=self.dt, duration=self.duration,
+                    t_settle=self.t_settle, runs=tuple(range(a, b)),
+                    draws=self.draws[a:b], torque_limit=self.torque_limit,
+                    divergence_bound=_DIVERGENCE_BOUND,
+                )
+            )  # fmt: skip
+        return out
+
+
+def tune(
+    robot: Robot | str | os.PathLike[str],
+    q_d: Any = None,
+    duration: float = 5.0,
+    *,
+    uncertainty: Uncertainty,
+    runs: int = 64,
+    trials: int = 100,
+    controller: str = "afbdsc",
+    torque_limit: Sequence[float] | np.ndarray | str | None = "urdf",
+    seed: int = 0,
+    storage: str | None = None,
+    executor: Any = None,
+    space: Mapping[str, Any] | None = None,
+    workers: int | None = None,
+    parallel: int = 1,
+    stages: int = 2,
+    prune: bool = True,
+    study_name: str | None = None,
+    dt: float = 1e-3,
+    t_settle: float = 1.0,
+    progress: bool | Callable[[dict[str, Any]], None] = True,
+) -> Tuning:
+    """Search the gains and settings of ``controller`` for ``robot`` over uncertain plants.
+
+    Parameters
+    ----------
+    robot : Robot, str or path
+        As ``sweep`` takes it.
+    q_d : reference, optional
+        As in ``track``; default :func:`~afbdsc_nlink.sim.reference.default_reference`.
+    duration : float
+        Horizon of every run [s].
+    uncertainty : Uncertainty
+        The distribution of the training plants.
+    runs : int
+        Training plants, the same ``runs`` draws (seeded by ``seed``) for every trial.
+    trials : int
+        The study's total of finished (complete or pruned) trials: a call on a storage that
+        already holds ``k`` runs ``trials - k`` more (none if ``k >= trials``).
+    controller : {"afbdsc", "bafc"}
+    torque_limit : "urdf", (n,) or None
+        Actuator saturation of every run, as in ``sweep`` (default: the URDF's effort).
+    seed : int
+        Seeds the plants and the sampler; trial 0 is the paper's gains when the space holds
+        them.
+    storage : str, optional
+        An Optuna storage URL: ``"sqlite:///tune.db"`` (a file: a second call continues the
+        tune), a PostgreSQL or MySQL URL (several machines' tunes share the study). None: in
+        memory.
+    executor : None, concurrent.futures.Executor, dask.distributed.Client or str
+        Where the batches run, as in ``sweep``: None is ``workers`` local processes for the
+        whole tune; a Dask client or scheduler address sends each batch as a task.
+    space : mapping, optional
+        Overrides of :data:`~afbdsc_nlink.tune.space.DEFAULT_SPACE` (see
+        :mod:`~afbdsc_nlink.tune.space`).
+    workers : int, optional
+        Local processes for ``executor=None`` (default one per core; 1: in this process).
+    parallel : int
+        Trials in flight at once (1: reproducible).
+    stages : int
+        Pruning stages (parts of the plants); 1 disables the pruning as ``prune=False`` does.
+    prune : bool
+        Stop a trial whose first stages are worse than the median.
+    study_name : str, optional
+        Default: one derived from the robot and everything the trials depend on, so a call
+        with the same arguments and storage continues the same study.
+    dt, t_settle : float
+        Control period and start of the metrics window [s].
+    progress : bool or callable(row)
+        One line per finished trial on stderr (default), none, or your callback with the
+        trial's table row as a dict.
+
+    Returns
+    -------
+    Tuning
+    """
+    optuna = require_tune_extra()
+    require_sweep_extra()
+    model, source = _robot(robot)
+    n = model.n
+    if not isinstance(uncertainty, Uncertainty):
+        raise InvalidInputError(
+            f"uncertainty must be an Uncertainty(...), got {type(uncertainty).__name__}"
+        )
+    runs = integer("runs", runs, minimum=1)
+    trials = integer("trials", trials, minimum=1)
+    seed = integer("seed", seed, minimum=0)
+    parallel = integer("parallel", parallel, minimum=1)
+    stages = integer("stages", stages, minimum=1)
+    dt = number("dt", dt, minimum=0.0, unit="s")
+    t_settle = number("t_settle", t_settle, minimum=0.0, strict=False, unit="s")
+    duration = number("duration", duration, minimum=0.0, unit="s")
+    periods = duration / dt
+    if periods < 1 or abs(periods - round(periods)) > 1e-6 * max(1.0, periods):
+        raise InvalidInputError(
+            f"duration {duration} s must be a whole number (>= 1) of control periods dt = {dt} s"
+        )
+    if t_settle >= duration:
+        raise InvalidInputError(
+            f"t_settle = {t_settle:g} s is not before the end of the runs ({duration:g} s)"
+        )
+    entry = controller_entry(controller)
+    if not (entry.takes_gains and entry.batched):
+        raise InvalidInputError(
+            f"tune searches AfbdscGains: controller must be afbdsc or bafc, got {controller!r}"
+        )
+    check_executor(executor)
+    clip = torque_limit_of(model, torque_limit)
+    limit = None if clip is None else tuple(float(v) for v in clip)
+    reference = default_reference(model) if q_d is None else as_reference(q_d, n)
+    times = np.arange(round(periods) + 1) * dt
+    checked_samples(reference, times, n, model.joint_names)
+    resolved = resolve_space(space, dt)
+    draws = tuple(uncertainty.draws(runs, seed))
+    stages = min(stages, runs) if prune else 1
+    cuts = np.linspace(0, runs, stages + 1).round().astype(int)
+    stage_bounds = tuple((int(a), int(b)) for a, b in zip(cuts[:-1], cuts[1:], strict=True))
+
+    config: dict[str, Any] = {
+        "robot": model.name,
+        "source": source if isinstance(source, str) else None,
+        "reference": repr(reference),
+        "default_reference": q_d is None,
+        "duration": duration,
+        "dt": dt,
+        "t_settle": t_settle,
+        "runs": runs,
+        "seed": seed,
+        "controller": controller,
+        "uncertainty": describe_uncertainty(uncertainty),
+        "torque_limit": None if limit is None else list(limit),
+        "space": {k: list(v) if isinstance(v, tuple) else v for k, v in resolved.items()},
+        "stages": [list(b) for b in stage_bounds],
+        "version": __version__,
+    }
+    key = hashlib.sha256(json.dumps(config, sort_keys=True, default=repr).encode()).hexdigest()
+    name = study_name or f"afbdsc-tune-{model.name}-{key[:12]}"
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
+        sampler = optuna.samplers.TPESampler(seed=seed, constant_liar=parallel > 1)
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    study = optuna.create_study(
+        storage=storage, study_name=name, directions=["minimize", "minimize"],
+        sampler=sampler, load_if_exists=True,
+    )  # fmt: skip
+    held = study.user_attrs.get("config_key")
+    if held is None:
+        study.set_user_attr("config_key", key)
+        study.set_user_attr("config", json.loads(json.dumps(config, default=repr)))
+        study.set_user_attr("objectives", ["error_p95", "tv_median"])
+        first = paper_point(resolved)
+        if first is not None and not study.trials:
+            study.enqueue_trial(first, user_attrs={"paper": True})
+    elif held != key:
+        raise InvalidInputError(
+            f"storage {storage!r} holds a study {name!r} of another tune (other robot, plants, "
+            "space or timing); give another study_name or storage"
+        )
+
+    state = optuna.trial.TrialState
+    finished = [t for t in study.trials if t.state in (state.COMPLETE, state.PRUNED)]
+    todo = max(0, trials - len(finished))
+    if todo:
+        with _batch_executor(executor, workers) as (where, count):
+            plan = TunePlan(
+                robot=source, reference=reference, controller=controller, duration=duration,
+                dt=dt, t_settle=t_settle, draws=draws, torque_limit=limit,
+                stages=stage_bounds,
+                batch_size=max(1, math.ceil(max(b - a for a, b in stage_bounds) / count)),
+            )  # fmt: skip
+            _search(optuna, study, plan, resolved, todo, parallel, where, prune, progress)
+    return Tuning(study=study, config=config, space=resolved, robot=model, q_d=q_d,
+                  uncertainty=uncertainty, storage=storage)  # fmt: skip
+
+
+def _search(
+    optuna: Any,
+    study: Any,
+    plan: TunePlan,
+    space: Mapping[str, Any],
+    todo: int,
+    parallel: int,
+    where: Any,
+    prune: bool,
+    progress: Any,
+) -> None:
+    """The ask/tell loop: ``parallel`` trials in flight, told as they finish."""
+    state = optuna.trial.TrialState
+    report = _reporter(progress, todo)
+    inflight: dict[cf.Future[Any], Any] = {}
+    with cf.ThreadPoolExecutor(max_workers=parallel) as threads:
+        try:
+            while todo or inflight:
+                while todo and len(inflight) < parallel:
+                    trial = study.ask()
+                    point = suggest(trial, space)
+                    gains, settings = controller_of(point)
+                    spec = ControllerSpec(plan.controller, gains, settings)
+                    others = [
+                        t.user_attrs.get("stage_errors", [])
+                        for t in study.get_trials(deepcopy=False, states=(state.COMPLETE,))
+                    ]
+                    future = threads.submit(_evaluate, plan, spec, others, prune, where)
+                    inflight[future] = trial
+                    todo -= 1
+                done, _ = cf.wait(inflight, return_when=cf.FIRST_COMPLETED)
+                for future in sorted(done, key=lambda f: inflight[f].number):
+                    trial = inflight.pop(future)
+                    outcome = future.result()
+                    for k, v in outcome["attrs"].items():
+                        trial.set_user_attr(k, v)
+                    if outcome["pruned"]:
+                        frozen = study.tell(trial, state=state.PRUNED)
+                    else:
+                        frozen = study.tell(trial, outcome["values"])
+                    report(frozen)
+        except BaseException:
+            for future, trial in inflight.items():
+                future.cancel()
+                study.tell(trial, state=state.FAIL, skip_if_finished=True)
+            raise
+
+
+def _evaluate(
+    plan: TunePlan,
+    spec: ControllerSpec,
+    others: Sequence[Sequence[float]],
+    prune: bool,
+    where: Any,
+) -> dict[str, Any]:
+    """One trial: its stages in order, pruned after a bad one (runs in a thread)."""
+    started = time.perf_counter()
+    parts: list[dict[str, np.ndarray]] = []
+    stage_errors: list[float] = []
+    pruned = False
+    for stage in range(len(plan.stages)):
+        for _, columns in execute(plan.tasks(spec, stage), where, 1):
+            parts.append(columns)
+        error, tv, count = objectives(parts, plan.t_settle)
+        stage_errors.append(error)
+        last = stage == len(plan.stages) - 1
+        if prune and not last and should_prune(error, stage, others, startup=PRUNE_STARTUP):
+            pruned = True
+            break
+    err_col = f"max_abs_error_after_{plan.t_settle:g}s"
+    errs = np.concatenate([np.asarray(c[err_col], dtype=float) for c in parts])
+    diverged = int(sum(int(np.sum(c["diverged"])) for c in parts))
+    attrs = {
+        "stage_errors": stage_errors,
+        "plants_run": int(errs.size),
+        "feasible_plants": count,
+        "diverged": diverged,
+        "within_1e-2": float(np.mean(np.nan_to_num(errs, nan=np.inf) <= 1e-2)),
+        "wall_s": time.perf_counter() - started,
+    }
+    return {"pruned": pruned, "values": [error, tv], "attrs": attrs}
+
+
+def _reporter(progress: Any, total: int) -> Callable[[Any], None]:
+    count = [0]
+
+    def line(frozen: Any) -> None:
+        count[0] += 1
+        attrs = frozen.user_attrs
+        if callable(progress):
+            progress({"number": frozen.number, "state": frozen.state.name,
+                      "values": frozen.values, **attrs})  # fmt: skip
+            return
+        if not progress:
+            return
+        values = (
+            f"p95 {frozen.values[0]:.3g} rad, TV {frozen.values[1]:.3g} N·m"
+            if frozen.values
+            else f"pruned at p95 {attrs['stage_errors'][-1]:.3g} rad"
+        )
+        print(
+            f"tune: trial {frozen.number} ({count[0]}/{total}) {frozen.state.name.lower()}: "
+            f"{values}; {attrs['plants_run']} plants, {attrs['wall_s']:.1f} s",
+            file=sys.stderr,
+            flush=True,
+        )
+
+    return line
+
+
+class _batch_executor:  # noqa: N801 - a context manager used as a function
+    """``(executor for execute, worker count)``: a pool for the whole tune, closed after."""
+
+    def __init__(self, executor: Any, workers: int | None) -> None:
+        self.executor, self.workers = executor, workers
+        self.close: Callable[[], None] = lambda: None
+
+    def __enter__(self) -> tuple[Any, int]:
+        executor = self.executor
+        if isinstance(executor, str):
+            from distributed import Client
+
+            try:
+                client = Client(executor, timeout=30)
+            except (OSError, ValueError, TimeoutError) as exc:
+                raise InvalidInputError(
+                    f"Cannot reach the Dask scheduler at {executor!r}: {exc}"
+                ) from exc
+            self.close = client.close
+            executor = client
+        if executor is not None and not isinstance(executor, cf.Executor):  # a Dask client
+            count = max(1, sum(executor.nthreads().values()))
+            return executor, count
+        if executor is not None:
+            return executor, max(
+                1, int(getattr(executor, "_max_workers", 0) or os.cpu_count() or 1)
+            )
+        count = (
+            (os.cpu_count() or 1)
+            if self.workers is None
+            else integer("workers", self.workers, minimum=1)
+        )
+        if count == 1:
+            return None, 1
+        pool = cf.ProcessPoolExecutor(
+            max_workers=count, mp_context=multiprocessing.get_context("spawn")
+        )
+        self.close = lambda: pool.shutdown(cancel_futures=True)
+        return pool, count
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+def _robot(robot: Any) -> tuple[Robot, str | Robot]:
+    """The robot here, and what a task carries (its name or absolute path, or the object)."""
+    if isinstance(robot, str | os.PathLike):
+        model = load_robot(robot)
+        text = os.fspath(robot)
+        return model, os.path.abspath(text) if os.path.isfile(text) else text
+    if isinstance(robot, Robot):
+        return robot, robot
+    kind = "a NominalModel that is not a Robot" if isinstance(robot, NominalModel) else ""
+    raise InvalidInputError(
+        f"tune needs a robot name, a URDF path or a Robot (load_robot), got "
+        f"{kind or type(robot).__name__}"
+    )

@@ -1,0 +1,212 @@
+"""The search space of a tune: what each trial may change of the AFBDSC, and how it is drawn.
+
+A space maps a parameter's name to how it is drawn: a pair ``(low, high)`` (log-uniform, for
+the gains, which span decades), a triple ``(low, high, "linear")`` (uniform), a list of
+choices (categorical), or one value (fixed, not searched). The names are the gains of
+:class:`~afbdsc_nlink.control.AfbdscGains` (``gamma`` sets ``gamma1 = gamma2``, ``sigma``
+sets ``sigma1 = sigma2``) and the settings ``robust``, ``epsilon``, ``universe`` and, when the
+installed controller has it, ``anti_windup``. A parameter that is not in the space keeps its
+paper value. Optuna is imported by the caller; this module is plain Python.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping
+from typing import Any
+
+from ..control import AfbdscGains, AfbdscSettings
+from ..errors import InvalidInputError
+
+__all__ = [
+    "DEFAULT_SPACE",
+    "GAIN_PARAMETERS",
+    "SETTING_PARAMETERS",
+    "controller_of",
+    "has_anti_windup",
+    "paper_point",
+    "resolve_space",
+    "suggest",
+]
+
+#: Gain parameter -> the ``AfbdscGains`` fields it sets.
+GAIN_PARAMETERS: dict[str, tuple[str, ...]] = {
+    "k1": ("k1",),
+    "k2": ("k2",),
+    "tau_f": ("tau_f",),
+    "gamma": ("gamma1", "gamma2"),
+    "d0": ("d0",),
+    "sigma": ("sigma1", "sigma2"),
+}
+
+#: Setting parameters (fields of ``AfbdscSettings``).
+SETTING_PARAMETERS = ("robust", "epsilon", "universe", "anti_windup")
+
+#: The anti-windup schemes searched, as Optuna choices (strings: ``"none"`` is ``None``,
+#: ``"true"`` is ``True``, the controller's default scheme).
+ANTI_WINDUP_CHOICES = ("none", "true", "conditional", "augmented", "projection")
+
+#: The default space. Every range holds the paper's value (trial 0 is the paper's gains):
+#: k1 100, k2 25, τ_f 0.04 s, Γ 0.01, d0 1, σ 2, sgn(s), the paper's universe.
+DEFAULT_SPACE: dict[str, Any] = {
+    "k1": (5.0, 500.0),  # [1/s]
+    "k2": (1.0, 200.0),  # [1/s]
+    "tau_f": (0.002, 0.1),  # [s], >= 2 dt at the default 1 ms
+    "gamma": (1e-4, 1.0),
+    "d0": (0.01, 20.0),  # [rad/s²]
+    "sigma": (0.01, 20.0),  # [rad/s²]
+    "robust": ["sign", "tanh", "sat"],
+    "epsilon": (1e-3, 1.0),  # [rad/s], boundary layer (unused with sign)
+    "universe": ["paper", "limits"],
+    "anti_windup": list(ANTI_WINDUP_CHOICES),
+}
+
+#: The paper's point in the space's vocabulary (what trial 0 evaluates).
+_PAPER = {
+    "k1": 100.0, "k2": 25.0, "tau_f": 0.04, "gamma": 0.01, "d0": 1.0, "sigma": 2.0,
+    "robust": "sign", "epsilon": 0.01, "universe": "paper", "anti_windup": "none",
+}  # fmt: skip
+
+
+def has_anti_windup() -> bool:
+    """Whether the installed ``AfbdscSettings`` has an ``anti_windup`` field."""
+    return "anti_windup" in {f.name for f in dataclasses.fields(AfbdscSettings)}
+
+
+def resolve_space(space: Mapping[str, Any] | None, dt: float) -> dict[str, Any]:
+    """The default space updated by ``space``, each entry checked.
+
+    ``anti_windup`` is left out when the controller has no such setting; a ``tau_f`` range
+    starting below the control period ``dt`` [s] is refused.
+
+    Raises
+    ------
+    InvalidInputError
+        For an unknown name, a malformed entry, or a range outside what the gain accepts.
+    """
+    out = dict(DEFAULT_SPACE)
+    if not has_anti_windup():
+        out.pop("anti_windup")
+    if dt * 2 > DEFAULT_SPACE["tau_f"][0]:
+        out["tau_f"] = (2 * dt, max(0.1, 4 * dt))
+    if space is not None:
+        if not isinstance(space, Mapping):
+            raise InvalidInputError(
+                f"space must map parameter names to ranges, choices or values, got "
+                f"{type(space).__name__}"
+            )
+        known = set(GAIN_PARAMETERS) | set(SETTING_PARAMETERS)
+        if not has_anti_windup():
+            known.discard("anti_windup")
+        unknown = sorted(set(space) - known)
+        if unknown:
+            raise InvalidInputError(
+                f"space names unknown parameter(s) {unknown}; the parameters are {sorted(known)}"
+            )
+        out.update(space)
+    for name, entry in out.items():
+        out[name] = _checked(name, entry, dt)
+    return out
+
+
+def _checked(name: str, entry: Any, dt: float) -> Any:
+    """One entry: a range tuple ``(low, high[, "log"|"linear"])``, a list, or a value."""
+    if isinstance(entry, tuple):
+        if len(entry) not in (2, 3) or (len(entry) == 3 and entry[2] not in ("log", "linear")):
+            raise InvalidInputError(
+                f"space[{name!r}] must be (low, high) (log scale), (low, high, 'linear') or a "
+                f"list of choices, got {entry!r}"
+            )
+        if name in SETTING_PARAMETERS and name != "epsilon":
+            raise InvalidInputError(f"space[{name!r}] is a choice: give a list, got {entry!r}")
+        low, high = float(entry[0]), float(entry[1])
+        log = len(entry) == 2 or entry[2] == "log"
+        if not (math.isfinite(low) and math.isfinite(high) and low < high):
+            raise InvalidInputError(f"space[{name!r}] needs finite low < high, got {entry!r}")
+        if (log and low <= 0) or low < 0:
+            raise InvalidInputError(
+                f"space[{name!r}] low must be > 0 on a log scale (>= 0 on a linear one), got "
+                f"{entry!r}"
+            )
+        if name == "tau_f" and low < dt:
+            raise InvalidInputError(
+                f"space['tau_f'] starts at {low:g} s, below the control period {dt:g} s "
+                "(the DSC filter needs tau_f >= dt)"
+            )
+        return (low, high, "log" if log else "linear")
+    if isinstance(entry, list):
+        if not entry:
+            raise InvalidInputError(f"space[{name!r}] is an empty list of choices")
+        if name == "anti_windup":
+            bad = [c for c in entry if c not in ANTI_WINDUP_CHOICES]
+            if bad:
+                raise InvalidInputError(
+                    f"space['anti_windup'] choices {bad} are unknown; choose from "
+                    f"{list(ANTI_WINDUP_CHOICES)}"
+                )
+        for choice in entry:
+            _point({name: choice})  # each choice is a value the controller takes
+        return list(entry)
+    _point({name: entry})
+    return entry
+
+
+def _anti_windup(value: Any) -> Any:
+    return {"none": None, "true": True}.get(value, value) if isinstance(value, str) else value
+
+
+def controller_of(point: Mapping[str, Any]) -> tuple[AfbdscGains, AfbdscSettings]:
+    """The gains and settings of a point of the space (missing names: the paper's)."""
+    return _point(point)
+
+
+def _point(point: Mapping[str, Any]) -> tuple[AfbdscGains, AfbdscSettings]:
+    gains: dict[str, Any] = {}
+    for name, fields in GAIN_PARAMETERS.items():
+        if name in point:
+            gains.update(dict.fromkeys(fields, float(point[name])))
+    settings: dict[str, Any] = {}
+    for name in SETTING_PARAMETERS:
+        if name in point:
+            value = point[name]
+            settings[name] = _anti_windup(value) if name == "anti_windup" else value
+    try:
+        return AfbdscGains(**gains), AfbdscSettings(**settings)
+    except (InvalidInputError, TypeError) as exc:
+        raise InvalidInputError(f"space: the point {dict(point)!r} is refused: {exc}") from exc
+
+
+def paper_point(space: Mapping[str, Any]) -> dict[str, Any] | None:
+    """The paper's values of the searched parameters (enqueued as trial 0), or None.
+
+    None when a searched range or list of choices does not hold the paper's value (a
+    narrowed ``space=``): the first trial is then sampled like the others.
+    """
+    point = {}
+    for name, entry in space.items():
+        paper = _PAPER[name]
+        if isinstance(entry, tuple):
+            if not entry[0] <= paper <= entry[1]:
+                return None
+        elif isinstance(entry, list):
+            if paper not in entry:
+                return None
+        else:
+            continue
+        point[name] = paper
+    return point
+
+
+def suggest(trial: Any, space: Mapping[str, Any]) -> dict[str, Any]:
+    """A point of ``space`` drawn by an Optuna trial (fixed entries as they are)."""
+    point: dict[str, Any] = {}
+    for name, entry in space.items():
+        if isinstance(entry, tuple):
+            low, high, scale = entry
+            point[name] = trial.suggest_float(name, low, high, log=scale == "log")
+        elif isinstance(entry, list):
+            point[name] = trial.suggest_categorical(name, entry)
+        else:
+            point[name] = entry
+    return point

@@ -1,0 +1,335 @@
+"""A finished (or resumed) tune: :class:`Tuning`, its trials' table, the best gains, files.
+
+The best trial is picked from the Pareto front by the least error objective (the 95th
+percentile of ``max |e|``), ties broken by the least ``TV(τ)``: the trial of least error is
+always on the front, so the rule is that trial.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import secrets
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..control import AfbdscGains, AfbdscSettings
+from ..errors import InvalidInputError
+from ..sim.uncertainty import DRAW_FIELDS, Uncertainty
+from ..study.study import Study, require_sweep_extra, write_parquet_atomic
+from .gains_file import gains_document, write_gains_file
+from .space import controller_of
+
+__all__ = ["Tuning", "describe_uncertainty", "uncertainty_of"]
+
+#: The columns of :attr:`Tuning.table` besides the parameters (``param_<name>``).
+TABLE_COLUMNS = (
+    "number", "state", "error_p95", "tv_median", "pareto", "best", "paper", "stage_errors",
+    "plants_run", "feasible_plants", "diverged", "within_1e-2", "wall_s",
+)  # fmt: skip
+
+
+def describe_uncertainty(uncertainty: Uncertainty) -> dict[str, Any]:
+    """JSON-able, with each field's kind: ``{"payload": ["range", 0.0, 2.0], ...}``."""
+    out: dict[str, Any] = {}
+    for name, *_ in DRAW_FIELDS:
+        value = getattr(uncertainty, name)
+        kind = uncertainty.kind(name)
+        if kind == "range":
+            out[name] = ["range", float(value[0]), float(value[1])]
+        elif kind == "values":
+            out[name] = ["values", [float(v) for v in value]]
+        else:
+            out[name] = ["constant", float(value)]
+    return out
+
+
+def uncertainty_of(described: dict[str, Any]) -> Uncertainty:
+    """The :class:`Uncertainty` that :func:`describe_uncertainty` described."""
+    values: dict[str, Any] = {}
+    for name, item in described.items():
+        if item[0] == "range":
+            values[name] = (item[1], item[2])
+        elif item[0] == "values":
+            values[name] = np.asarray(item[1], dtype=float)
+        else:
+            values[name] = item[1]
+    return Uncertainty(**values)
+
+
+@dataclass(eq=False)
+class Tuning:
+    """The result of :func:`~afbdsc_nlink.tune.tune`.
+
+    Attributes
+    ----------
+    study : optuna.Study or None
+        The study (in its storage); None after :meth:`load` of an in-memory tune.
+    config : dict
+        What the tune was (robot, plants, timing, controller, space, stages).
+    space : dict
+        The search space the trials were drawn from.
+    robot, q_d, uncertainty : optional
+        What :meth:`validate` runs again (a loaded tune: the robot by name or path).
+    storage : str or None
+        The storage URL.
+    """
+
+    study: Any
+    config: dict[str, Any]
+    space: dict[str, Any]
+    robot: Any = None
+    q_d: Any = None
+    uncertainty: Uncertainty | None = None
+    storage: str | None = None
+    _table: Any = field(default=None, repr=False)
+
+    # --- the trials --------------------------------------------------------------------
+    @property
+    def table(self) -> Any:
+        """One row per trial: ``number``, ``state``, ``param_*``, the objectives, the stages.
+
+        ``error_p95`` [rad] and ``tv_median`` [N·m] are NaN for a pruned or failed trial (its
+        ``stage_errors`` hold the error after each stage it ran); ``pareto`` marks the Pareto
+        front, ``best`` the trial of :attr:`best_gains`, ``paper`` the paper's gains.
+        """
+        if self.study is None:
+            return self._table
+        pd = require_sweep_extra()
+        trials = self.study.get_trials(deepcopy=False)
+        front = {t.number for t in _front(self.study)}
+        best = self._best_number()
+        rows = []
+        for t in trials:
+            attrs = t.user_attrs
+            row: dict[str, Any] = {
+                "number": t.number,
+                "state": t.state.name,
+                "error_p95": t.values[0] if t.values else np.nan,
+                "tv_median": t.values[1] if t.values else np.nan,
+                "pareto": t.number in front,
+                "best": t.number == best,
+                "paper": bool(attrs.get("paper", False)),
+                "stage_errors": json.dumps(attrs.get("stage_errors", [])),
+            }
+            for k in ("plants_run", "feasible_plants", "diverged", "within_1e-2", "wall_s"):
+                row[k] = attrs.get(k, np.nan)
+            for name in self.space:
+                if isinstance(self.space[name], tuple | list):
+                    row[f"param_{name}"] = t.params.get(name)
+            rows.append(row)
+        return pd.DataFrame(rows)
+
+    def _completed(self) -> list[Any]:
+        from optuna.trial import TrialState
+
+        return list(self.study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,)))
+
+    def _best_number(self) -> int | None:
+        done = self._completed() if self.study is not None else []
+        if not done:
+            return None
+        return min(done, key=lambda t: (t.values[0], t.values[1], t.number)).number
+
+    def _best_point(self) -> dict[str, Any]:
+        if self.study is None:
+            return dict(self.config["best_point"])
+        number = self._best_number()
+        if number is None:
+            raise InvalidInputError("the tune has no completed trial yet: no best gains")
+        params = self.study.trials[number].params
+        fixed = {k: v for k, v in self.space.items() if not isinstance(v, tuple | list)}
+        return {**fixed, **params}
+
+    @property
+    def best_values(self) -> tuple[float, float]:
+        """The best trial's ``(error_p95 [rad], tv_median [N·m])`` on the training plants."""
+        if self.study is None:
+            return tuple(self.config["best_values"])  # type: ignore[return-value]
+        number = self._best_number()
+        if number is None:
+            raise InvalidInputError("the tune has no completed trial yet")
+        values = self.study.trials[number].values
+        return float(values[0]), float(values[1])
+
+    @property
+    def best_gains(self) -> AfbdscGains:
+        """The gains of the best trial (least error on the Pareto front, then least TV)."""
+        return controller_of(self._best_point())[0]
+
+    @property
+    def best_settings(self) -> AfbdscSettings:
+        """The settings of the best trial."""
+        return controller_of(self._best_point())[1]
+
+    @property
+    def paper_values(self) -> tuple[float, float] | None:
+        """The paper's gains' objectives on the training plants (trial 0), if it ran."""
+        if self.study is None:
+            value = self.config.get("paper_values")
+            return None if value is None else (float(value[0]), float(value[1]))
+        for t in self._completed():
+            if t.user_attrs.get("paper"):
+                return float(t.values[0]), float(t.values[1])
+        return None
+
+    # --- held-out plants -----------------------------------------------------------------
+    def validate(
+        self,
+        runs: int | None = None,
+        seed: int | None = None,
+        *,
+        torque_limit: Any = "tune",
+        executor: Any = None,
+        workers: int | None = None,
+        progress: bool = False,
+    ) -> Study:
+        """A :class:`~afbdsc_nlink.study.Study` of the paper's and the tuned gains.
+
+        On held-out plants: ``runs`` (default the tune's) draws of the tune's uncertainty
+        with ``seed`` (default the tune's + 1, other plants than the training ones). The
+        table's ``controller`` is ``"<name> paper"`` or ``"<name> tuned"``;
+        ``torque_limit`` defaults to the tune's (``None``: not clipped).
+        """
+        from ..study import sweep
+
+        pd = require_sweep_extra()
+        robot = self.robot if self.robot is not None else self.config.get("source")
+        if robot is None:
+            raise InvalidInputError(
+                "this tune was loaded without its robot (a Robot object, not a name or path); "
+                "set tuning.robot = load_robot(...) first"
+            )
+        if self.q_d is None and not self.config.get("default_reference", True):
+            raise InvalidInputError(
+                "this tune ran a reference of yours; set tuning.q_d to it before validate"
+            )
+        uncertainty = self.uncertainty or uncertainty_of(self.config["uncertainty"])
+        limit = self.config["torque_limit"] if torque_limit == "tune" else torque_limit
+        name = self.config["controller"]
+        common = dict(
+            runs=self.config["runs"] if runs is None else runs,
+            seed=self.config["seed"] + 1 if seed is None else seed,
+            uncertainty=uncertainty, controllers=(name,), torque_limit=limit,
+            dt=self.config["dt"], t_settle=self.config["t_settle"], executor=executor,
+            workers=workers, progress=progress,
+        )  # fmt: skip
+        tables, info = [], {}
+        for label, gains, settings in (
+            ("paper", AfbdscGains(), AfbdscSettings()),
+            ("tuned", self.best_gains, self.best_settings),
+        ):
+            study = sweep(robot, self.q_d, self.config["duration"], gains=gains,
+                          settings=settings, **common)  # type: ignore[arg-type]  # fmt: skip
+            table = study.table.copy()
+            table["controller"] = f"{name} {label}"
+            tables.append(table)
+            info = {**study.info, f"gains_{label}": gains_document(gains, settings, name)}
+        info["controllers"] = [f"{name} paper", f"{name} tuned"]
+        return Study(pd.concat(tables, ignore_index=True), info)
+
+    # --- figures -------------------------------------------------------------------------
+    def plot_history(self) -> Any:
+        """A Figure: each trial's error objective, the pruned ones, the best so far."""
+        from .figures import plot_history
+
+        return plot_history(self.table)
+
+    def plot_pareto(self) -> Any:
+        """A Figure: error against TV(τ) of the completed trials, the front, the best."""
+        from .figures import plot_pareto
+
+        return plot_pareto(self.table)
+
+    # --- files ---------------------------------------------------------------------------
+    def save(self, folder: str | os.PathLike[str]) -> Path:
+        """Write ``tuning.json``, ``gains.json`` and ``trials.parquet`` to ``folder``.
+
+        Each file is written atomically; the study itself lives in its storage.
+        """
+        pd = require_sweep_extra()
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
+        out = Path(folder)
+        if out.exists() and not out.is_dir():
+            raise InvalidInputError(f"Tuning.save: {out} is a file; name a folder")
+        out.mkdir(parents=True, exist_ok=True)
+        doc = {
+            "config": self.config,
+            "space": {k: list(v) if isinstance(v, tuple) else v for k, v in self.space.items()},
+            "storage": self.storage,
+            "study_name": None if self.study is None else self.study.study_name,
+            "best_point": self._best_point(),
+            "best_values": list(self.best_values),
+            "paper_values": None if self.paper_values is None else list(self.paper_values),
+        }
+        _write_text_atomic(out / "tuning.json", json.dumps(doc, indent=2, default=repr) + "\n")
+        write_gains_file(
+            out / "gains.json", self.best_gains, self.best_settings, self.config["controller"]
+        )
+        table = self.table
+        write_parquet_atomic(pa.Table.from_pandas(pd.DataFrame(table), preserve_index=False),
+                             out / "trials.parquet", pq)  # fmt: skip
+        return out
+
+    @classmethod
+    def load(cls, folder: str | os.PathLike[str]) -> Tuning:
+        """Read a folder written by :meth:`save` (the study from its storage, if any)."""
+        require_sweep_extra()
+        import pyarrow.parquet as pq
+
+        p = Path(folder)
+        if not (p / "tuning.json").is_file():
+            raise InvalidInputError(f"No tuning in {p} (no tuning.json)")
+        doc = json.loads((p / "tuning.json").read_text(encoding="utf-8"))
+        space = {k: tuple(v) if _is_range(v) else v for k, v in doc["space"].items()}
+        config = dict(doc["config"])
+        config["best_point"] = doc["best_point"]
+        config["best_values"] = doc["best_values"]
+        config["paper_values"] = doc["paper_values"]
+        study = None
+        if doc.get("storage") is not None:
+            from .extra import require_tune_extra
+
+            optuna = require_tune_extra()
+            study = optuna.load_study(study_name=doc["study_name"], storage=doc["storage"])
+        table = pq.read_table(p / "trials.parquet").to_pandas()
+        return cls(study=study, config=config, space=space, storage=doc.get("storage"),
+                   _table=table)  # fmt: skip
+
+    def __repr__(self) -> str:
+        count = len(self.table) if self.table is not None else 0
+        return (
+            f"Tuning(robot={self.config.get('robot')!r}, controller="
+            f"{self.config.get('controller')!r}, trials={count})"
+        )
+
+
+def _is_range(value: Any) -> bool:
+    return (
+        isinstance(value, list)
+        and len(value) == 3
+        and value[2] in ("log", "linear")
+        and all(isinstance(v, int | float) for v in value[:2])
+    )
+
+
+def _front(study: Any) -> list[Any]:
+    try:
+        return list(study.best_trials)
+    except (RuntimeError, ValueError):
+        return []
+
+
+def _write_text_atomic(path: Path, text: str) -> None:
+    tmp = path.with_name(f".{path.name}.{secrets.token_hex(4)}.tmp")
+    try:
+        tmp.write_text(text, encoding="utf-8")
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
