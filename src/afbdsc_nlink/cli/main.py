@@ -17,7 +17,7 @@ from ..errors import AfbdscError
 __all__ = ["main", "os_error_message"]
 
 #: Sub-command modules; each has ``add_parser(subparsers)`` and ``run(args) -> int``.
-COMMANDS = ("track", "reproduce", "sweep", "bench", "robots")
+COMMANDS = ("track", "reproduce", "sweep", "tune", "bench", "robots")
 
 
 def build_parser() -> argparse.ArgumentParser:

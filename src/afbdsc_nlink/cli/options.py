@@ -160,6 +160,16 @@ def add_gain_options(parser: argparse.ArgumentParser) -> None:
         "each defaults to the paper's value. The paper's Fig. 6(b) is --k1 200 with the "
         "others at their defaults (and 40 % model error, --model-error 0.4)",
     )
+    group.add_argument(
+        "--gains",
+        default=None,
+        metavar="FILE",
+        help="a gains file (the gains.json that afbdsc-nlink tune writes): its gains and "
+        "settings go to the run's controllers that take gains, as the flags do (the file's "
+        "controller must be one of the run's); a gain flag given beside it overrides the "
+        "file's value, and so do --structure and --robust when given a value other than "
+        "their default (default: none, the paper's gains)",
+    )
     for flag, (_, default, what) in GAIN_FLAGS.items():
         source = "the library's " if flag == "--epsilon" else "the paper's "
         group.add_argument(
@@ -341,6 +351,7 @@ def gains_of(args: argparse.Namespace, names: list[str], program: str) -> tuple[
     """
     from ..control import AfbdscGains, AfbdscSettings
 
+    base_gains, base_settings = _gains_file(args, names, program)
     changes: dict[str, float] = {}
     epsilon: float | None = None
     for flag, (fields, _, _) in GAIN_FLAGS.items():
@@ -375,12 +386,54 @@ def gains_of(args: argparse.Namespace, names: list[str], program: str) -> tuple[
             "sgn(s)); it sets the boundary layer of --robust tanh or sat",
             file=sys.stderr,
         )
-    settings = None
+    settings = base_settings
     if args.structure != _STRUCTURES[1] or args.robust != _ROBUST[1] or epsilon is not None:
-        settings = AfbdscSettings(structure=args.structure, robust=args.robust)
+        settings = settings or AfbdscSettings()
+        if args.structure != _STRUCTURES[1] or base_settings is None:
+            settings = dataclasses.replace(settings, structure=args.structure)
+        if args.robust != _ROBUST[1] or base_settings is None:
+            settings = dataclasses.replace(settings, robust=args.robust)
         if epsilon is not None:
             settings = dataclasses.replace(settings, epsilon=epsilon)
+    if base_gains is not None:
+        return base_gains.replace(**changes), settings
     return (AfbdscGains(**changes) if changes else None), settings
+
+
+def _gains_file(args: argparse.Namespace, names: list[str], program: str) -> tuple[Any, Any]:
+    """``(AfbdscGains, AfbdscSettings)`` of ``--gains FILE``, or ``(None, None)`` without it.
+
+    Raises
+    ------
+    InvalidInputError
+        For a file that is not a gains file, has an unknown field, or is for a controller
+        that this run does not include.
+    """
+    path = getattr(args, "gains", None)
+    if path is None:
+        return None, None
+    from ..tune.gains_file import read_gains_file
+
+    try:
+        controller, gains, settings = read_gains_file(path)
+    except InvalidInputError as exc:
+        raise InvalidInputError(f"--gains: {exc}") from exc
+    if controller not in names:
+        raise InvalidInputError(
+            f"--gains {path} holds the gains of {controller}, which this {program} does not run "
+            f"(its controllers are {', '.join(names)}); add {controller} to --controllers"
+        )
+    if args.tau_f is None and _smallest(gains.tau_f) < args.dt:
+        raise InvalidInputError(
+            f"--gains {path}: tau_f {gains.tau_f} s is shorter than the control period --dt "
+            f"{args.dt:g} s; the forward-Euler DSC filter needs tau_f >= dt"
+        )
+    return gains, settings
+
+
+def _smallest(value: float | tuple[float, ...]) -> float:
+    """The smallest of a gain's values."""
+    return min(value) if isinstance(value, tuple) else float(value)
 
 
 def torque_limit_of(text: str | None) -> str | list[float] | None:

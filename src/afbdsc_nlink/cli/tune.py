@@ -1,0 +1,163 @@
+"""``afbdsc-nlink tune``: search the gains of an arm; write them, the trials, figures, a report."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+from typing import Any
+
+from ..errors import InvalidInputError
+from .options import (
+    add_robot_options,
+    add_timing_options,
+    check_timing,
+    load_robot_of,
+    torque_limit_of,
+)
+from .outputs import MANIFEST, RunFolder, write_text_atomic
+from .sweep import RANGES, _range
+
+__all__ = ["add_parser", "run"]
+
+#: The uncertainty of the training plants when no range is given.
+DEFAULT_RANGES = {"inertia_scale": (0.7, 1.3), "payload": (0.0, 1.0), "disturbance": (0.0, 1.0)}
+
+
+def add_parser(sub: Any) -> None:
+    """Register ``tune`` on the sub-parsers."""
+    p = sub.add_parser(
+        "tune",
+        help="search the AFBDSC gains for an arm with Optuna (needs the tune extra)",
+        description=(
+            "Search the gains and settings of --controller on --runs sampled plants of "
+            "--robot: each trial is a batched sweep of the same plants, its objectives the "
+            "95th percentile of max |e| after --t-settle and the median TV(tau). Writes to "
+            "--out gains.json (for track/sweep --gains), trials.parquet, history.png, "
+            "pareto.png, report.md and report.json (the paper's gains against the tuned ones "
+            "on the training and held-out plants, clipped and not, all and feasible plants), "
+            "tuning.json. The study is kept in --storage: the same command again continues it."
+        ),
+    )
+    add_robot_options(p, default="panda")
+    p.add_argument(
+        "--controller", choices=("afbdsc", "bafc"), default="afbdsc",
+        help="the controller tuned (default afbdsc)",
+    )  # fmt: skip
+    add_timing_options(p, duration=5.0)
+    p.add_argument(
+        "--torque-limit",
+        default="urdf",
+        metavar="urdf|none|T1,...,Tn",
+        help="saturate the torque of every trial at the URDF's effort limits (default), at "
+        "these values [N·m], or not (none)",
+    )
+    p.add_argument("--trials", type=int, default=100, help="trials in all (default 100)")
+    p.add_argument("--runs", type=int, default=64, help="training plants (default 64)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the plants and sampler (0)")
+    ranges = p.add_argument_group(
+        "uncertainty",
+        "each LOW,HIGH is sampled uniformly per plant; one value fixes it (default, when none "
+        "is given: " + ", ".join(f"{k} {a:g},{b:g}" for k, (a, b) in DEFAULT_RANGES.items()) + ")",
+    )
+    for flag, _, unit in RANGES:
+        ranges.add_argument(flag, default=None, metavar="LOW,HIGH", help=f"[{unit}]")
+    p.add_argument(
+        "--storage",
+        default=None,
+        metavar="URL",
+        help="Optuna storage: sqlite:///FILE.db, or a PostgreSQL/MySQL URL shared by several "
+        "machines (default sqlite:///OUT.db beside --out: a rerun continues the tune)",
+    )
+    p.add_argument(
+        "--scheduler", default=None, metavar="ADDRESS",
+        help="a Dask scheduler (tcp://HOST:8786): the batches run on its workers",
+    )  # fmt: skip
+    p.add_argument("--workers", type=int, default=None, help="local processes (one per core)")
+    p.add_argument("--parallel", type=int, default=1, help="trials in flight (1: reproducible)")
+    p.add_argument("--stages", type=int, default=2, help="pruning stages of the plants (2)")
+    p.add_argument("--no-prune", action="store_true", help="run every trial to its end")
+    p.add_argument(
+        "--report-runs", type=int, default=None,
+        help="held-out plants of the report (default --runs; 0: no report)",
+    )  # fmt: skip
+    p.add_argument(
+        "--out",
+        type=Path,
+        default=Path("afbdsc-out/tune"),
+        help=f"output folder (default afbdsc-out/tune), replaced as a whole; lists {MANIFEST}",
+    )
+    p.add_argument("--overwrite", action="store_true", help="replace --out even if foreign")
+    p.add_argument("--quiet", action="store_true", help="no line per trial")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``tune``; returns the exit status."""
+    check_timing(args)
+    for flag in ("--trials", "--runs", "--parallel", "--stages"):
+        value = getattr(args, flag[2:])
+        if value < 1:
+            raise InvalidInputError(f"{flag} must be >= 1, got {value}")
+    text = args.torque_limit.strip()
+    limit = None if text == "none" else torque_limit_of(text)
+    given = {field: _range(flag, getattr(args, field)) for flag, field, _ in RANGES}
+    given = {k: v for k, v in given.items() if v is not None} or dict(DEFAULT_RANGES)
+    report_runs = args.runs if args.report_runs is None else args.report_runs
+    if report_runs < 0:
+        raise InvalidInputError(f"--report-runs must be >= 0, got {report_runs}")
+    out_dir = Path(args.out)
+    storage = args.storage or f"sqlite:///{out_dir.parent.resolve() / (out_dir.name + '.db')}"
+    folder = RunFolder(
+        out_dir, "tune",
+        {k: v for k, v in vars(args).items() if k not in ("func", "command")},
+        overwrite=args.overwrite,
+    )  # fmt: skip
+
+    from ..study import Uncertainty
+    from ..tune import tune
+    from ..tune.report import report_markdown, report_table
+
+    uncertainty = Uncertainty(**given)
+    robot = load_robot_of(args, "tune")
+    out_dir.parent.mkdir(parents=True, exist_ok=True)
+    tuning = tune(
+        robot, None, args.duration, uncertainty=uncertainty, runs=args.runs,
+        trials=args.trials, controller=args.controller, torque_limit=limit, seed=args.seed,
+        storage=storage, executor=args.scheduler, workers=args.workers,
+        parallel=args.parallel, stages=args.stages, prune=not args.no_prune,
+        dt=args.dt, t_settle=args.t_settle, progress=not args.quiet,
+    )  # fmt: skip
+    table = None
+    if report_runs:
+        print("afbdsc-nlink tune: the report's sweeps (paper and tuned gains)", file=sys.stderr)
+        table = report_table(tuning, report_runs, executor=args.scheduler, workers=args.workers)
+    with folder as out:
+        tuning.save(out)
+        fig = tuning.plot_history()
+        fig.savefig(out / "history.png", dpi=120)
+        fig = tuning.plot_pareto()
+        fig.savefig(out / "pareto.png", dpi=120)
+        if table is not None:
+            rows = [{k: _plain(v) for k, v in r.items()} for r in table.to_dict("records")]
+            write_text_atomic(out / "report.json", json.dumps(rows, indent=2) + "\n")
+            text = report_markdown(tuning, table)
+            write_text_atomic(out / "report.md", text)
+            print(text)
+    error, tv = tuning.best_values
+    print(
+        f"afbdsc-nlink tune: best p95 {error:.3g} rad, TV {tv:.3g} N·m on the training plants; "
+        f"wrote {folder.out}/ (gains.json, trials.parquet, figures"
+        f"{', report' if report_runs else ''}); "
+        f"study in {storage}",
+        file=sys.stderr,
+    )
+    return 0
+
+
+def _plain(value: Any) -> Any:
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value.item() if hasattr(value, "item") else value
