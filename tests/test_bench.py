@@ -82,3 +82,14 @@ def test_long_run_result_size_is_bounded_by_log_every(two_link):
     assert res.t[-1] == pytest.approx(120.0)
     nbytes = sum(getattr(res, a).nbytes for a in ("t", "q", "dq", "q_d", "dq_d", "tau"))
     assert nbytes == 121 * 8 * (1 + 5 * 2)  # nothing kept per unlogged sample
+
+
+def test_bench_tune_quick_reports_the_tune_against_the_same_sweeps(tmp_path):
+    pytest.importorskip("optuna")
+    out = tmp_path / "bench.json"
+    assert main(["bench", "--quick", "--only", "tune", "--out", str(out)]) == 0
+    doc = json.loads(out.read_text())
+    cases = [r["case"] for r in doc["results"]["tune"]]
+    assert cases[0].startswith("sweeps") and cases[1].startswith("tune")
+    assert doc["results"]["tune"][1]["tune_over_sweeps"] > 0
+    assert "tune_over_sweeps" in doc["targets"]

@@ -32,6 +32,7 @@ TARGETS = {
     "callable_over_sine_min": 0.9,
     "sweep_run_steps_per_s_min": 100_000.0,  # a 256-run Panda study, 2 cores
     "sweep_over_one_by_one_min": 5.0,
+    "tune_over_sweeps_max": 1.5,  # Optuna's overhead over the same runs as plain sweeps
 }
 
 
@@ -45,7 +46,8 @@ def add_parser(sub: Any) -> None:
             "the 1 kHz closed loop of the two-link arm, UR5 and Panda, a plain q_d(t) function "
             "against a SineReference, Panda on our plant and on MuJoCo, a plain numpy + "
             "Pinocchio implementation of the same workload, the memory of a 600 s run, and a "
-            "256-run Panda study (sweep) against the same runs one by one and on Dask."
+            "256-run Panda study (sweep) against the same runs one by one and on Dask, and a short "
+            "tune (3 trials x 8 plants x 1 s of Panda) against the same runs as sweeps."
         ),
     )
     p.add_argument("--quick", action="store_true", help="tiny sizes (seconds, for CI)")
@@ -57,8 +59,8 @@ def add_parser(sub: Any) -> None:
     )
     p.add_argument(
         "--only",
-        default="step,closed_loop,reference,engines,memory,sweep",
-        help="comma-separated subset of step, closed_loop, reference, engines, memory, sweep",
+        default="step,closed_loop,reference,engines,memory,sweep,tune",
+        help="comma-separated subset of step, closed_loop, reference, engines, memory, sweep, tune",
     )
     p.add_argument(
         "--benchmarks-dir", type=Path, default=_DEFAULT_DIR, help="the benchmarks/ folder"
@@ -81,6 +83,7 @@ def _modules(folder: Path) -> dict[str, Any]:
         "engines": importlib.import_module("bench_engines"),
         "memory": importlib.import_module("bench_memory"),
         "sweep": importlib.import_module("bench_sweep"),
+        "tune": importlib.import_module("bench_tune"),
     }
 
 
@@ -131,6 +134,13 @@ def _verdicts(results: dict[str, list[dict]]) -> dict[str, Any]:
             "target": f">= {TARGETS['sweep_over_one_by_one_min']:g}",
             "met": study["over_one_by_one"] >= TARGETS["sweep_over_one_by_one_min"],
         }
+    tune = results.get("tune", [])
+    if len(tune) > 1:
+        ratio = tune[1]["tune_over_sweeps"]
+        out["tune_over_sweeps"] = {
+            "value": ratio, "target": f"<= {TARGETS['tune_over_sweeps_max']:g}",
+            "met": ratio <= TARGETS["tune_over_sweeps_max"],
+        }  # fmt: skip
     return out
 
 
