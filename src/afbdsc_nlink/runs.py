@@ -19,8 +19,9 @@ from typing import Any, Literal
 
 import numpy as np
 
-from ._validate import choice, integer, number, vector
+from ._validate import choice, integer, number
 from .control import CONTROLLERS, AfbdscGains, AfbdscSettings, Controller, make_controller
+from .control.base import torque_limit_of
 from .control.spec import ControllerSpec, as_spec
 from .errors import (
     DivergenceError,
@@ -237,34 +238,6 @@ class RunSpec:
         return replace(self, **changes)
 
 
-def torque_limit_of(model: NominalModel, torque_limit: Any) -> np.ndarray | None:
-    """The actuator limits ``(n,)`` [N·m] that ``torque_limit`` names, or None.
-
-    ``None``: no saturation; ``"urdf"``: the model's effort limits (finite and > 0); values:
-    one per joint (or one for all), each > 0.
-    """
-    if torque_limit is None:
-        return None
-    n = model.n
-    if isinstance(torque_limit, str):
-        if torque_limit != "urdf":
-            raise InvalidInputError(
-                f"torque_limit must be limits, 'urdf' or None, got {torque_limit!r}"
-            )
-        effort = np.asarray(model.effort_limit, dtype=float)
-        if not np.all((effort > 0) & np.isfinite(effort)):
-            raise InvalidInputError(
-                f"torque_limit='urdf' needs finite effort limits > 0 in the URDF, got {effort}"
-            )
-        return effort
-    limit = vector("torque_limit", torque_limit, n)
-    if not np.all(limit > 0):
-        raise InvalidInputError(
-            f"torque_limit must be {n} values > 0 N·m, got {np.asarray(torque_limit)}"
-        )
-    return limit
-
-
 def _check_reference(model: NominalModel, ref: Reference, duration: float) -> None:
     """Refuse a reference that is not finite; warn where it leaves the joint limits."""
     times = np.linspace(0.0, duration, _LIMIT_CHECK_SAMPLES)
@@ -309,10 +282,11 @@ def run(spec: RunSpec, *, progress: Callable[[float], None] | None = None) -> Tr
             raise InvalidInputError(f"controller.dt = {ctrl.dt} s differs from dt = {spec.dt} s")
         if ctrl.n != n:
             raise InvalidInputError(f"The controller has n = {ctrl.n} joints, the robot has {n}")
-    else:
+    else:  # the controller knows the run's actuators: its torque stays within them
         ctrl = make_controller(
             str(ctrl_spec), model, gains=spec.gains, settings=spec.settings,
-            dt=1e-3 if spec.dt is None else spec.dt, **spec.controller_options,
+            dt=1e-3 if spec.dt is None else spec.dt, torque_limit=spec.torque_limit,
+            **spec.controller_options,
         )  # fmt: skip
     periods = duration / ctrl.dt
     # 1e-6 of a period per period: far below any horizon a user means (0.6 s at dt = 1 s is

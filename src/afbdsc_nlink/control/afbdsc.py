@@ -7,6 +7,9 @@ Per control sample, with ``e = q − q_d``:
 * ``u = −φ̂¹(q, q̇) − φ̂²(q, q̈) − (d0 + σ1 + σ2) sgn(s) + α̇ − e − k2 s`` (eq. 25)
 * ``τ = h0(q, q̇) + M0(q) u`` (eq. 3), by the model's inverse dynamics (RNEA)
 * ``θ̇ᵢʲ = +Γⱼᵢ⁻¹ sᵢ ψʲ`` (eq. 26 with the sign corrected: erratum E1, ``docs/errata.md``)
+* with ``torque_limit``: ``τ`` clipped to the actuators' limits, and the anti-windup the
+  settings name between eq. 25 and eq. 26 (:mod:`afbdsc_nlink.control.windup`; the paper has
+  neither)
 
 The equations are the array functions of :mod:`afbdsc_nlink.control.law`; the classes here
 hold the parameters and the state and call them. BAFC differs only in ``α̇``: the analytic
@@ -25,9 +28,10 @@ from ..errors import InvalidInputError
 from ..fuzzy import FuzzyNetwork, Structure, Universe
 from ..fuzzy.basis import rule_count, stacked_sets
 from ..model import NominalModel
-from .base import Controller, check_dt
+from . import windup
+from .base import Controller, check_dt, torque_limit_of
 from .gains import AfbdscGains, AfbdscSettings
-from .law import LawParameters, LawState, advance, control
+from .law import LawParameters, LawState, Step, advance, control
 
 __all__ = ["AFBDSC", "BAFC"]
 
@@ -46,6 +50,10 @@ class AFBDSC(Controller):
         Default: the paper's choices (sign robust term, corrected adaptation sign).
     dt : float
         Control period [s].
+    torque_limit : None, "urdf" or (n,)
+        The actuators' symmetric limits [N·m] (``"urdf"``: the model's effort limits): the
+        torque returned stays within them, and ``settings.anti_windup`` acts on them. None:
+        no limits (the paper).
 
     Attributes
     ----------
@@ -65,6 +73,7 @@ class AFBDSC(Controller):
         gains: AfbdscGains | None = None,
         settings: AfbdscSettings | None = None,
         dt: float = 1e-3,
+        torque_limit: object = None,
     ) -> None:
         if not isinstance(model, NominalModel):
             raise InvalidInputError(
@@ -72,6 +81,7 @@ class AFBDSC(Controller):
                 f"{type(model).__name__}"
             )
         self.model = model
+        self._nominal = model  # diag M0(q0) of the projection scheme, also in a batch
         self.gains = gains if gains is not None else AfbdscGains()
         self.settings = settings if settings is not None else AfbdscSettings()
         if not isinstance(self.gains, AfbdscGains):
@@ -82,6 +92,12 @@ class AFBDSC(Controller):
             )
         self.dt = check_dt(dt)
         self.n = int(model.n)
+        self.torque_limit = torque_limit_of(model, torque_limit)
+        if self.settings.anti_windup is not None and self.torque_limit is None:
+            raise InvalidInputError(
+                f"{self.name}: anti_windup={self.settings.anti_windup!r} acts on the actuators' "
+                "limits, and the controller has none: give torque_limit ('urdf' or values)"
+            )
         self._universes_used = self._universes(self.settings.universe)
         self.params = self._parameters()
         self.state = LawState.zeros(self.params)
@@ -93,6 +109,12 @@ class AFBDSC(Controller):
             raise InvalidInputError(
                 f"tau_f = {g.tau_f} s is shorter than the control period dt = {dt} s; the "
                 "forward-Euler DSC filter needs tau_f >= dt"
+            )
+        k2 = per_joint("k2", g.k2, n)
+        if s.anti_windup == "projection" and np.any(dt * k2 >= 1.0):
+            raise InvalidInputError(
+                f"anti_windup='projection' leaks the saturated joints' weights at rate k2 = "
+                f"{g.k2} 1/s: with dt = {dt} s the factor 1 − dt·k2 must stay > 0 (k2 < 1/dt)"
             )
         if dt * s.leakage >= 1.0:
             raise InvalidInputError(
@@ -113,7 +135,7 @@ class AFBDSC(Controller):
             n=n,
             dt=dt,
             k1=per_joint("k1", g.k1, n),
-            k2=per_joint("k2", g.k2, n),
+            k2=k2,
             tau_f=tau_f,
             rho=per_joint("d0", g.d0, n)
             + per_joint("sigma1", g.sigma1, n)
@@ -129,6 +151,9 @@ class AFBDSC(Controller):
             centres_t=centres_t,
             inv_w=inv_w,
             filtered=self.filtered,
+            limit=self.torque_limit,
+            anti_windup=s.anti_windup,  # type: ignore[arg-type]
+            leak=1.0 - dt * k2 if s.anti_windup == "projection" else None,
         )
 
     def _universes(self, spec: object) -> tuple[Universe, Universe, Universe]:
@@ -230,6 +255,7 @@ class AFBDSC(Controller):
         """Controller, gains, settings, structure and rule count (JSON-able)."""
         return {
             "controller": self.name,
+            "torque_limit": None if self.torque_limit is None else self.torque_limit.tolist(),
             "gains": dict(vars(self.gains)),
             "settings": {
                 k: (v if isinstance(v, str | float | int | type(None)) else repr(v))
@@ -249,11 +275,56 @@ class AFBDSC(Controller):
         dq_d: np.ndarray,
         ddq_d: np.ndarray,
     ) -> np.ndarray:
-        """One control period: returns ``τ = h0 + M0 u`` ``(n,)`` [N·m] (eqs. 3, 16–26)."""
-        sample = control(self.params, self.state, q, dq, q_d, dq_d, ddq_d)  # eqs. 16–25
+        """One control period: returns ``τ = h0 + M0 u`` ``(n,)`` [N·m] (eqs. 3, 16–26).
+
+        With a ``torque_limit`` the torque is clipped to it (and the anti-windup, if set, tells
+        the adaptive law); states ``(B, n)`` give ``(B, n)``.
+        """
+        p = self.params
+        sample = control(p, self.state, q, dq, q_d, dq_d, ddq_d)  # eqs. 16–25
         tau = self.model.inverse_dynamics(q, dq, sample[0])  # eq. 3: h0 + M0 u
-        advance(self.params, self.state, sample, dq)  # eqs. 21, 26 by forward Euler
-        return tau
+        limit = p.limit
+        if limit is None:
+            advance(p, self.state, sample, dq)  # eqs. 21, 26 by forward Euler
+            return tau
+        applied = np.clip(tau, -limit, limit)  # the actuators (not in the paper)
+        if p.anti_windup is None:
+            advance(p, self.state, sample, dq)  # the paper's law, blind to the clipping
+        else:
+            self._advance_anti_windup(sample, q, dq, tau, applied)
+        return applied
+
+    def _advance_anti_windup(
+        self, sample: Step, q: np.ndarray, dq: np.ndarray, tau: np.ndarray, applied: np.ndarray
+    ) -> None:
+        """Eqs. 21, 26 with the scheme of ``settings.anti_windup`` (:mod:`.windup`)."""
+        p, st = self.params, self.state
+        over = windup.excess(tau, applied)
+        s = sample[3]
+        if p.anti_windup == "conditional":
+            advance(p, st, sample, dq, s_adapt=windup.conditional_surface(s, over, p.rates[0]))
+        elif p.anti_windup == "augmented":
+            chi = st.chi
+            advance(p, st, sample, dq, s_adapt=s - chi)  # adapts on s − χ (χ = 0: the paper)
+            hit = over != 0.0
+            if hit.any():  # Δu = M0⁻¹(τ_sat − τ), exactly 0 for a run that is not saturated
+                du = self.model.forward_dynamics(q, dq, applied) - sample[0]
+                du = np.where(hit.any(axis=-1, keepdims=True), du, 0.0)
+            else:
+                du = np.zeros_like(s)
+            st.chi = windup.deficit_filter(chi, du, p.k2, p.dt)
+        else:  # projection
+            if st.k == 0:  # the radius from the arm where it starts: τ̄_i / M0_ii(q0)
+                mass = self._mass_diagonal(q)
+                st.theta_bound = windup.projection_bound(p.limit, mass, p.networks)  # type: ignore[arg-type]
+            leak = np.where(over != 0.0, p.leak, 1.0)  # type: ignore[arg-type]
+            advance(p, st, sample, dq, leak=leak, bound=st.theta_bound)
+
+    def _mass_diagonal(self, q: np.ndarray) -> np.ndarray:
+        """``diag M0(q)`` ``(..., n)`` [kg·m²], by CRBA of the nominal model row by row."""
+        if q.ndim == 1:
+            return np.diag(self._nominal.mass_matrix(q)).copy()
+        return np.array([np.diag(self._nominal.mass_matrix(row)) for row in q])
 
     def __repr__(self) -> str:
         return (

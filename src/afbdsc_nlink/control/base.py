@@ -20,11 +20,11 @@ from typing import Any, ClassVar, NamedTuple
 
 import numpy as np
 
-from .._validate import number
+from .._validate import number, vector
 from ..errors import InvalidInputError
 from ..model import NominalModel
 
-__all__ = ["Controller", "ReferenceSample", "check_dt", "check_model"]
+__all__ = ["Controller", "ReferenceSample", "check_dt", "check_model", "torque_limit_of"]
 
 
 class ReferenceSample(NamedTuple):
@@ -54,6 +54,35 @@ def check_dt(dt: Any) -> float:
     return number("control period dt", dt, minimum=0.0, unit="s")
 
 
+def torque_limit_of(model: NominalModel, torque_limit: Any) -> np.ndarray | None:
+    """The actuator limits ``(n,)`` [N·m] that ``torque_limit`` names, or None.
+
+    ``None``: no saturation; ``"urdf"``: the model's effort limits (finite and > 0); values:
+    one per joint (or one for all), each > 0. The returned array is read-only.
+    """
+    if torque_limit is None:
+        return None
+    n = model.n
+    if isinstance(torque_limit, str):
+        if torque_limit != "urdf":
+            raise InvalidInputError(
+                f"torque_limit must be limits, 'urdf' or None, got {torque_limit!r}"
+            )
+        limit = np.array(model.effort_limit, dtype=float)
+        if not np.all((limit > 0) & np.isfinite(limit)):
+            raise InvalidInputError(
+                f"torque_limit='urdf' needs finite effort limits > 0 in the URDF, got {limit}"
+            )
+    else:
+        limit = vector("torque_limit", torque_limit, n)
+        if not np.all(limit > 0):
+            raise InvalidInputError(
+                f"torque_limit must be {n} values > 0 N·m, got {np.asarray(torque_limit)}"
+            )
+    limit.setflags(write=False)
+    return limit
+
+
 class Controller(ABC):
     """Base class of the discrete-time controllers (``reset`` then ``step`` every ``dt``).
 
@@ -72,6 +101,8 @@ class Controller(ABC):
     n: int
     dt: float
     model: NominalModel
+    #: The actuators' symmetric limits ``(n,)`` [N·m] (None: none); ``torque`` stays within.
+    torque_limit: np.ndarray | None = None
     _shape1: tuple[int] | None = None  # (n,), set by the first (slow) check
 
     @abstractmethod

@@ -8,7 +8,7 @@ import numpy as np
 
 from .._validate import per_joint
 from ..model import NominalModel
-from .base import Controller, check_dt, check_model
+from .base import Controller, check_dt, check_model, torque_limit_of
 from .gains import GainValue, gain_tuple
 
 __all__ = ["ComputedTorque", "PDGravity"]
@@ -24,6 +24,8 @@ class ComputedTorque(Controller):
         Gains [1/s², 1/s]; the defaults ``ω_n = 10 rad/s``, critically damped.
     dt : float
         Control period [s].
+    torque_limit : None, "urdf" or (n,)
+        The actuators' symmetric limits [N·m]: the torque is clipped to them.
     """
 
     name: ClassVar[str] = "computed_torque"
@@ -35,10 +37,12 @@ class ComputedTorque(Controller):
         kp: GainValue = 100.0,
         kd: GainValue = 20.0,
         dt: float = 1e-3,
+        torque_limit: object = None,
     ) -> None:
         self.model = check_model(self.name, model)
         self.n = int(model.n)
         self.dt = check_dt(dt)
+        self.torque_limit = torque_limit_of(model, torque_limit)
         self.kp = per_joint("kp", gain_tuple("kp", kp, allow_zero=False), self.n)
         self.kd = per_joint("kd", gain_tuple("kd", kd, allow_zero=True), self.n)
 
@@ -58,9 +62,11 @@ class ComputedTorque(Controller):
         dq_d: np.ndarray,
         ddq_d: np.ndarray,
     ) -> np.ndarray:
-        """``τ = rnea(q, q̇, q̈_d − kd ė − kp e)``, ``(n,)`` [N·m]."""
+        """``τ = rnea(q, q̇, q̈_d − kd ė − kp e)``, ``(n,)`` [N·m], clipped to the limits."""
         a = ddq_d - self.kd * (dq - dq_d) - self.kp * (q - q_d)
-        return self.model.inverse_dynamics(q, dq, a)
+        tau = self.model.inverse_dynamics(q, dq, a)
+        limit = self.torque_limit
+        return tau if limit is None else np.clip(tau, -limit, limit)
 
 
 class PDGravity(Controller):
@@ -76,6 +82,8 @@ class PDGravity(Controller):
         any arm without hand-tuning.
     dt : float
         Control period [s].
+    torque_limit : None, "urdf" or (n,)
+        The actuators' symmetric limits [N·m]: the torque is clipped to them.
     """
 
     name: ClassVar[str] = "pd_gravity"
@@ -90,11 +98,13 @@ class PDGravity(Controller):
         kp: GainValue | None = None,
         kd: GainValue | None = None,
         dt: float = 1e-3,
+        torque_limit: object = None,
     ) -> None:
         self.model = check_model(self.name, model)
         self._nominal = model  # diag M0(q0) by CRBA, also when a batch replaces ``model``
         self.n = int(model.n)
         self.dt = check_dt(dt)
+        self.torque_limit = torque_limit_of(model, torque_limit)
         self._kp_given = (
             None if kp is None else per_joint("kp", gain_tuple("kp", kp, allow_zero=False), self.n)
         )
@@ -137,7 +147,7 @@ class PDGravity(Controller):
         dq_d: np.ndarray,
         ddq_d: np.ndarray,
     ) -> np.ndarray:
-        """``τ = −Kp e − Kd ė + G0(q)``, ``(..., n)`` [N·m] (a batch of runs: ``(B, n)``)."""
+        """``τ = −Kp e − Kd ė + G0(q)``, ``(..., n)`` [N·m] (B runs: ``(B, n)``), clipped."""
         kp, kd = self.kp, self.kd
         if kp is None or kd is None:
             m = (
@@ -148,4 +158,6 @@ class PDGravity(Controller):
             kp, kd = self.kp, self.kd = self.scaled_gains(m)
         zero = self._zeros if q.ndim == 1 else np.zeros(q.shape)
         g = self.model.inverse_dynamics(q, zero, zero)  # G0(q) = h0(q, 0)
-        return g - kp * (q - q_d) - kd * (dq - dq_d)
+        tau = g - kp * (q - q_d) - kd * (dq - dq_d)
+        limit = self.torque_limit
+        return tau if limit is None else np.clip(tau, -limit, limit)

@@ -117,12 +117,7 @@ class _BatchLaw(BatchController):
         return self._law.torque(t, q, dq, q_d, dq_d, ddq_d)  # eqs. 3, 16–26
 
     def keep(self, rows: np.ndarray) -> None:
-        st = self._law.state
-        st.alpha = st.alpha[rows]
-        st.dq_prev = st.dq_prev[rows]
-        st.theta = np.ascontiguousarray(st.theta[rows])
-        st.s = st.s[rows]
-        st.u = st.u[rows]
+        self._law.state.keep(rows)
         self._batch = len(rows)
 
     def theta_norm(self) -> np.ndarray:

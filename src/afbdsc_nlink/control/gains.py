@@ -11,7 +11,17 @@ from .._validate import choice, number
 from ..errors import InvalidInputError
 from ..fuzzy import Universe
 
-__all__ = ["Acceleration", "AfbdscGains", "AfbdscSettings", "GainValue", "Robust", "gain_tuple"]
+__all__ = [
+    "ANTI_WINDUP_SCHEMES",
+    "RECOMMENDED_ANTI_WINDUP",
+    "Acceleration",
+    "AfbdscGains",
+    "AfbdscSettings",
+    "AntiWindup",
+    "GainValue",
+    "Robust",
+    "gain_tuple",
+]
 
 GainValue = float | tuple[float, ...]
 
@@ -83,6 +93,12 @@ class AfbdscGains:
 
 Robust = Literal["sign", "tanh", "sat"]
 Acceleration = Literal["finite_difference", "reference", "none"]
+AntiWindup = Literal["conditional", "augmented", "projection"]
+
+#: The anti-windup schemes built (none is in the paper: ``docs/design.md`` compares them).
+ANTI_WINDUP_SCHEMES: tuple[str, ...] = ("conditional", "augmented", "projection")
+#: The scheme ``anti_windup=True`` selects: the best of the comparison in ``docs/design.md``.
+RECOMMENDED_ANTI_WINDUP: AntiWindup = "conditional"
 
 
 @dataclass(frozen=True)
@@ -115,6 +131,16 @@ class AfbdscSettings:
         σ-modification rate [1/s], >= 0: ``θ̇ = ±Γ⁻¹ s ψ − leakage · θ``.
     theta_max : float or None
         If set, each weight row ``θ_i`` is projected back onto the ball ``‖θ_i‖ <= theta_max``.
+    anti_windup : None, bool or {"conditional", "augmented", "projection"}
+        What the adaptive law does while the torque saturates (the paper has no limits and no
+        anti-windup; it needs the controller's ``torque_limit``). ``None``/``False``: the
+        paper's law. ``True``: :data:`RECOMMENDED_ANTI_WINDUP` (stored resolved).
+        ``conditional``: a joint's weights stop integrating while its torque is saturated and
+        the update would push it further in; ``augmented``: the law adapts on ``s − χ``, with
+        ``χ̇ = −k2 χ + Δu`` the part of ``s`` the saturation deficit ``Δu = M0⁻¹(τ_sat − τ)``
+        made; ``projection``: each joint's weights stay within the acceleration its actuator
+        can give (``‖θ_i‖ <= limit_i / M0_ii(q0)``) and leak at rate ``k2`` while saturated
+        (``docs/design.md``).
     """
 
     structure: Literal["auto", "coupled", "per_joint"] = "auto"
@@ -125,8 +151,18 @@ class AfbdscSettings:
     adaptation_sign: Literal["corrected", "printed"] = "corrected"
     leakage: float = 0.0
     theta_max: float | None = None
+    anti_windup: AntiWindup | bool | None = None
 
     def __post_init__(self) -> None:
+        if self.anti_windup is True:
+            object.__setattr__(self, "anti_windup", RECOMMENDED_ANTI_WINDUP)
+        elif self.anti_windup is False:
+            object.__setattr__(self, "anti_windup", None)
+        elif self.anti_windup is not None and self.anti_windup not in ANTI_WINDUP_SCHEMES:
+            raise InvalidInputError(
+                f"anti_windup must be None, True, False or one of {list(ANTI_WINDUP_SCHEMES)}, "
+                f"got {self.anti_windup!r}"
+            )
         choice("structure", self.structure, ("auto", "coupled", "per_joint"))
         if isinstance(self.universe, str):
             choice("universe", self.universe, ("paper", "limits"))

@@ -16,6 +16,7 @@ import numpy as np
 
 from ..fuzzy import Structure, adapt, bases, memberships, outputs, project
 from .gains import Acceleration, Robust
+from .windup import project_rows
 
 __all__ = [
     "LawParameters",
@@ -114,6 +115,9 @@ class LawParameters:
     centres_t: np.ndarray  # (L, (1 + m) n): the sets of [q, q̇, q̈]
     inv_w: np.ndarray  # ((1 + m) n,)
     filtered: bool  # True: the DSC filter (AFBDSC); False: analytic derivative (BAFC)
+    limit: np.ndarray | None = None  # (n,) the actuators' limits [N·m] (not in the paper)
+    anti_windup: str | None = None  # the scheme of control.windup, None: the paper's law
+    leak: np.ndarray | None = None  # (n,) 1 − dt k2: the projection scheme's leak per sample
     networks: int = field(init=False)  # m: 1 (φ̂¹ only) or 2 (φ̂¹ and φ̂²)
 
     def __post_init__(self) -> None:
@@ -137,6 +141,11 @@ class LawState:
         Fuzzy weights of φ̂¹ (and φ̂²).
     s, u : (..., n)
         Surface and control input of the last sample.
+    chi : (..., n)
+        The anti-windup's ``χ``, the part of ``s`` the saturation deficit made (``augmented``;
+        0 otherwise) [rad/s].
+    theta_bound : (..., n)
+        The ``projection`` scheme's radius of each weight row (inf until the first sample).
     """
 
     k: int
@@ -145,6 +154,8 @@ class LawState:
     theta: np.ndarray
     s: np.ndarray
     u: np.ndarray
+    chi: np.ndarray
+    theta_bound: np.ndarray
 
     @classmethod
     def zeros(cls, p: LawParameters, batch: tuple[int, ...] = ()) -> LawState:
@@ -157,7 +168,19 @@ class LawState:
             theta=np.zeros((*batch, p.networks, n, p.rules)),
             s=np.zeros((*batch, n)),
             u=np.zeros((*batch, n)),
+            chi=np.zeros((*batch, n)),
+            theta_bound=np.full((*batch, n), np.inf),
         )
+
+    def keep(self, rows: np.ndarray) -> None:
+        """Keep only the runs at ``rows`` of a batch, in that order."""
+        self.alpha = self.alpha[rows]
+        self.dq_prev = self.dq_prev[rows]
+        self.theta = np.ascontiguousarray(self.theta[rows])
+        self.s = self.s[rows]
+        self.u = self.u[rows]
+        self.chi = self.chi[rows]
+        self.theta_bound = self.theta_bound[rows]
 
 
 Step = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]
@@ -214,12 +237,19 @@ def advance(
     st: LawState,
     step: Step,
     dq: np.ndarray,
+    *,
+    s_adapt: np.ndarray | None = None,
+    leak: np.ndarray | None = None,
+    bound: np.ndarray | None = None,
 ) -> None:
     """Move the state on after ``u`` is computed: eq. 21's filter and eq. 26 by forward Euler.
 
     ``θ̇ = +Γ⁻¹ s ψ`` (eq. 26 prints ``−``: erratum E1; ``rates`` carries the sign), with the
     optional σ-modification (``θ ← (1 − dt·leakage) θ`` first) and norm projection, neither
-    in the paper.
+    in the paper. The anti-windup (:mod:`~afbdsc_nlink.control.windup`, not in the paper)
+    enters by three keywords: ``s_adapt`` ``(..., n)``, the surface the weights integrate
+    instead of ``s``; ``leak`` ``(..., n)``, a factor on each joint's weights before the
+    update; ``bound`` ``(..., n)``, the radius each joint's weight rows are projected onto.
     """
     u, alpha, alpha_dot, s, psi = step
     if p.filtered:
@@ -228,10 +258,15 @@ def advance(
         st.alpha = alpha
     if p.decay != 1.0:
         st.theta *= p.decay  # σ-modification (not in the paper)
-    rates = p.rates * (s if s.ndim == 1 else s[..., None, :])  # ±dt Γ⁻¹ s, (..., m, n)
+    if leak is not None:  # the projection scheme's leak of the saturated joints
+        st.theta *= leak[..., None, :, None]
+    sa = s if s_adapt is None else s_adapt
+    rates = p.rates * (sa if sa.ndim == 1 else sa[..., None, :])  # ±dt Γ⁻¹ s, (..., m, n)
     adapt(st.theta, rates, psi, p.structure)  # eq. 26 (sign: E1)
     if p.theta_max is not None:
         project(st.theta, p.theta_max)  # projection (not in the paper)
+    if bound is not None:
+        project_rows(st.theta, bound)  # the projection scheme's ball per joint
     st.dq_prev = np.array(dq, dtype=float)
     st.s = s
     st.u = u

@@ -61,6 +61,8 @@ def _factory(entry: ControllerEntry) -> Factory:
         dt: float,
         gains: AfbdscGains | None = None,
         settings: AfbdscSettings | None = None,
+        *,
+        torque_limit: Any = None,
         **options: Any,
     ) -> Controller:
         if not entry.takes_gains and (gains is not None or settings is not None):
@@ -77,6 +79,8 @@ def _factory(entry: ControllerEntry) -> Factory:
                 )
             raise InvalidInputError(f"{entry.name} has no option(s) {unknown}; it takes {takes}")
         kwargs: dict[str, Any] = dict(options)
+        if torque_limit is not None:  # every controller knows its actuators
+            kwargs["torque_limit"] = torque_limit
         if entry.takes_gains:
             kwargs.update(gains=gains, settings=settings)
         cls: Callable[..., Controller] = controller_class(entry.name)  # its own signature
@@ -86,6 +90,7 @@ def _factory(entry: ControllerEntry) -> Factory:
     build.__doc__ = (
         f"{entry.target.replace(':', '.')}(model, dt=dt"
         + (", gains=gains, settings=settings" if entry.takes_gains else "")
+        + ", torque_limit=torque_limit"
         + (", **options" if entry.options else "")
         + f"): {entry.summary}"
     )
@@ -105,6 +110,7 @@ def make_controller(
     gains: AfbdscGains | None = None,
     settings: AfbdscSettings | None = None,
     dt: float = 1e-3,
+    torque_limit: Any = None,
     **options: Any,
 ) -> Controller:
     """Build a controller by name (``afbdsc``, ``bafc``, ``computed_torque``, ``pd_gravity``).
@@ -119,6 +125,9 @@ def make_controller(
         For a controller whose entry ``takes_gains`` (the AFBDSC and BAFC).
     dt : float
         Control period [s].
+    torque_limit : None, "urdf" or (n,)
+        The actuators' symmetric limits [N·m]: the controller's torque stays within them (and
+        the AFBDSC's anti-windup, if set, acts on them). None: no limits.
     **options
         The entry's ``options`` (``kp``, ``kd`` of the baselines).
 
@@ -129,4 +138,4 @@ def make_controller(
         controller that takes none, or an option it does not have.
     """
     controller_entry(name)  # an unknown name is refused with the choices
-    return CONTROLLERS[name](model, dt, gains, settings, **options)
+    return CONTROLLERS[name](model, dt, gains, settings, torque_limit=torque_limit, **options)

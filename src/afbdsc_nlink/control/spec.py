@@ -68,11 +68,12 @@ class ControllerSpec:
             )
         object.__setattr__(self, "options", dict(self.options))
 
-    def build(self, model: NominalModel, dt: float = 1e-3) -> Controller:
-        """The controller on ``model`` with period ``dt`` [s] (refuses options it lacks)."""
+    def build(self, model: NominalModel, dt: float = 1e-3, torque_limit: Any = None) -> Controller:
+        """The controller on ``model`` with period ``dt`` [s] and the actuators' limits."""
         return make_controller(
-            self.name, model, gains=self.gains, settings=self.settings, dt=dt, **self.options
-        )
+            self.name, model, gains=self.gains, settings=self.settings, dt=dt,
+            torque_limit=torque_limit, **self.options,
+        )  # fmt: skip
 
     def replace(self, **changes: Any) -> ControllerSpec:
         """A copy with some fields changed."""

@@ -160,7 +160,8 @@ def closed_loop(
     substeps : int
         Plant steps per control period.
     torque_limit : (n,), optional
-        Symmetric actuator limits [N·m]: the torque is clipped, the clipping counted.
+        Symmetric actuator limits [N·m]: the torque is clipped (a controller that knows its
+        actuators has done so already) and the samples at a limit counted.
     log_every : int, optional
         Keep every ``log_every``-th sample (the last always); None: no log.
     full_log : bool
@@ -289,11 +290,10 @@ def closed_loop(
                     q = x[0]
                     dq = x[1]
             sat_k = None
-            if limit is not None:
-                clipped = np.clip(tau, -limit, limit)
-                sat_k = clipped != tau
+            if limit is not None:  # ours clip already (they know their actuators); others not
+                tau = np.clip(tau, -limit, limit)
+                sat_k = np.abs(tau) >= limit  # at a limit: asked for that much or more
                 SAT[j] = sat_k  # type: ignore[index]
-                tau = clipped
             Q[j] = q
             TAU[j] = tau
             if k == next_log:

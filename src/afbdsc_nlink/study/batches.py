@@ -149,7 +149,7 @@ def run_batch(task: BatchTask) -> dict[str, np.ndarray]:
     ``log_q`` and ``log_tau`` ``(runs, K, n)`` (not table columns).
     """
     robot = task_robot(task)
-    ctrl = task.controller.build(robot, task.dt)
+    ctrl = task.controller.build(robot, task.dt, task.torque_limit)
     result = simulate_draws(
         robot, ctrl, task.reference, task.duration, task.draws, engine=task.engine,
         substeps=task.substeps, disturbance=task.disturbance,

@@ -185,7 +185,7 @@ def sweep(
     times = np.arange(round(periods) + 1) * period
     seen = checked_samples(reference, times, n, model.joint_names)  # every sample the runs see
     for spec in specs:  # refuse bad gains and options here, not in a worker
-        spec.build(model, period)
+        spec.build(model, period, limit)
     draws = uncertainty.draws(runs, seed)
     offsets = np.array([d.q0_error for d in draws])
     start_q = np.abs(seen[0][0][None, :] + offsets[:, None])
