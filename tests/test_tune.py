@@ -124,9 +124,17 @@ def test_unknown_space_names_and_a_filter_shorter_than_dt_are_refused():
         resolve_space({"tau_f": (1e-4, 1e-2)}, 1e-3)
 
 
-def test_anti_windup_is_searched_exactly_when_the_controller_has_it():
+def test_anti_windup_is_searched_exactly_when_the_controller_has_it_and_the_torque_is_clipped():
     assert ("anti_windup" in resolve_space(None, 1e-3)) == has_anti_windup()
+    assert "anti_windup" not in resolve_space(None, 1e-3, clipped=False)
     assert "anti_windup" in DEFAULT_SPACE
+
+
+def test_a_point_the_controller_refuses_fails_its_trial_and_the_tune_goes_on():
+    space = {"anti_windup": ["projection"], "k2": (1500.0, 2000.0)}  # dt k2 >= 1: refused
+    clipped = {**SMALL, "torque_limit": "urdf"}
+    tuning = tune("two_link", None, trials=2, space=space, **clipped)
+    assert list(tuning.table["state"]) == ["FAIL", "FAIL"]
 
 
 def test_a_space_override_fixes_a_parameter():

@@ -227,7 +227,7 @@ def tune(
     reference = default_reference(model) if q_d is None else as_reference(q_d, n)
     times = np.arange(round(periods) + 1) * dt
     checked_samples(reference, times, n, model.joint_names)
-    resolved = resolve_space(space, dt)
+    resolved = resolve_space(space, dt, clipped=limit is not None)
     draws = tuple(uncertainty.draws(runs, seed))
     stages = min(stages, runs) if prune else 1
     cuts = np.linspace(0, runs, stages + 1).round().astype(int)
@@ -276,7 +276,10 @@ def tune(
         )
 
     state = optuna.trial.TrialState
-    finished = [t for t in study.trials if t.state in (state.COMPLETE, state.PRUNED)]
+    finished = [
+        t for t in study.trials
+        if t.state in (state.COMPLETE, state.PRUNED) or "refused" in t.user_attrs
+    ]  # fmt: skip
     todo = max(0, trials - len(finished))
     if todo:
         with _batch_executor(executor, workers) as (where, count):
@@ -286,7 +289,7 @@ def tune(
                 stages=stage_bounds,
                 batch_size=max(1, math.ceil(max(b - a for a, b in stage_bounds) / count)),
             )  # fmt: skip
-            _search(optuna, study, plan, resolved, todo, parallel, where, prune, progress)
+            _search(optuna, study, plan, model, resolved, todo, parallel, where, prune, progress)
     return Tuning(study=study, config=config, space=resolved, robot=model, q_d=q_d,
                   uncertainty=uncertainty, storage=storage)  # fmt: skip
 
@@ -295,6 +298,7 @@ def _search(
     optuna: Any,
     study: Any,
     plan: TunePlan,
+    model: Robot,
     space: Mapping[str, Any],
     todo: int,
     parallel: int,
@@ -312,15 +316,21 @@ def _search(
                 while todo and len(inflight) < parallel:
                     trial = study.ask()
                     point = suggest(trial, space)
-                    gains, settings = controller_of(point)
-                    spec = ControllerSpec(plan.controller, gains, settings)
+                    todo -= 1
+                    try:  # a combination the controller refuses (checked here, not in a worker)
+                        gains, settings = controller_of(point)
+                        spec = ControllerSpec(plan.controller, gains, settings)
+                        spec.build(model, plan.dt, plan.torque_limit)
+                    except InvalidInputError as exc:
+                        trial.set_user_attr("refused", str(exc))
+                        report(study.tell(trial, state=state.FAIL))
+                        continue
                     others = [
                         t.user_attrs.get("stage_errors", [])
                         for t in study.get_trials(deepcopy=False, states=(state.COMPLETE,))
                     ]
                     future = threads.submit(_evaluate, plan, spec, others, prune, where)
                     inflight[future] = trial
-                    todo -= 1
                 done, _ = cf.wait(inflight, return_when=cf.FIRST_COMPLETED)
                 for future in sorted(done, key=lambda f: inflight[f].number):
                     trial = inflight.pop(future)
@@ -380,6 +390,13 @@ def _reporter(progress: Any, total: int) -> Callable[[Any], None]:
     def line(frozen: Any) -> None:
         count[0] += 1
         attrs = frozen.user_attrs
+        if "refused" in attrs:
+            if progress and not callable(progress):
+                print(f"tune: trial {frozen.number} ({count[0]}/{total}) refused by the "
+                      f"controller: {attrs['refused']}", file=sys.stderr, flush=True)  # fmt: skip
+            elif callable(progress):
+                progress({"number": frozen.number, "state": frozen.state.name, **attrs})
+            return
         if callable(progress):
             progress({"number": frozen.number, "state": frozen.state.name,
                       "values": frozen.values, **attrs})  # fmt: skip

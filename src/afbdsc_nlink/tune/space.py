@@ -43,8 +43,8 @@ GAIN_PARAMETERS: dict[str, tuple[str, ...]] = {
 #: Setting parameters (fields of ``AfbdscSettings``).
 SETTING_PARAMETERS = ("robust", "epsilon", "universe", "anti_windup")
 
-#: The anti-windup schemes searched, as Optuna choices (strings: ``"none"`` is ``None``,
-#: ``"true"`` is ``True``, the controller's default scheme).
+#: The anti-windup choices a space may hold, as Optuna choices (strings: ``"none"`` is
+#: ``None``, the paper's law; ``"true"`` is ``True``, the controller's recommended scheme).
 ANTI_WINDUP_CHOICES = ("none", "true", "conditional", "augmented", "projection")
 
 #: The default space. Every range holds the paper's value (trial 0 is the paper's gains):
@@ -59,7 +59,7 @@ DEFAULT_SPACE: dict[str, Any] = {
     "robust": ["sign", "tanh", "sat"],
     "epsilon": (1e-3, 1.0),  # [rad/s], boundary layer (unused with sign)
     "universe": ["paper", "limits"],
-    "anti_windup": list(ANTI_WINDUP_CHOICES),
+    "anti_windup": ["none", "conditional", "augmented", "projection"],
 }
 
 #: The paper's point in the space's vocabulary (what trial 0 evaluates).
@@ -74,11 +74,14 @@ def has_anti_windup() -> bool:
     return "anti_windup" in {f.name for f in dataclasses.fields(AfbdscSettings)}
 
 
-def resolve_space(space: Mapping[str, Any] | None, dt: float) -> dict[str, Any]:
+def resolve_space(
+    space: Mapping[str, Any] | None, dt: float, *, clipped: bool = True
+) -> dict[str, Any]:
     """The default space updated by ``space``, each entry checked.
 
-    ``anti_windup`` is left out when the controller has no such setting; a ``tau_f`` range
-    starting below the control period ``dt`` [s] is refused.
+    ``anti_windup`` is left out when the controller has no such setting, or when the torque
+    is not clipped (``clipped=False``: an anti-windup scheme acts on the actuators' limits);
+    a ``tau_f`` range starting below the control period ``dt`` [s] is refused.
 
     Raises
     ------
@@ -86,7 +89,8 @@ def resolve_space(space: Mapping[str, Any] | None, dt: float) -> dict[str, Any]:
         For an unknown name, a malformed entry, or a range outside what the gain accepts.
     """
     out = dict(DEFAULT_SPACE)
-    if not has_anti_windup():
+    windup = has_anti_windup() and clipped
+    if not windup:
         out.pop("anti_windup")
     if dt * 2 > DEFAULT_SPACE["tau_f"][0]:
         out["tau_f"] = (2 * dt, max(0.1, 4 * dt))
@@ -97,7 +101,7 @@ def resolve_space(space: Mapping[str, Any] | None, dt: float) -> dict[str, Any]:
                 f"{type(space).__name__}"
             )
         known = set(GAIN_PARAMETERS) | set(SETTING_PARAMETERS)
-        if not has_anti_windup():
+        if not windup:
             known.discard("anti_windup")
         unknown = sorted(set(space) - known)
         if unknown:
