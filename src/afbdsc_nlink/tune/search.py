@@ -25,13 +25,10 @@ import concurrent.futures as cf
 import hashlib
 import json
 import math
-import multiprocessing
 import os
 import sys
-import time
 import warnings
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -40,78 +37,23 @@ from .._validate import integer, number
 from .._version import __version__
 from ..control.spec import ControllerSpec
 from ..errors import InvalidInputError
-from ..model import NominalModel, Robot, load_robot
+from ..model import Robot
 from ..registry import controller_entry
 from ..runs import torque_limit_of
-from ..sim.reference import Reference, as_reference, checked_samples, default_reference
-from ..sim.uncertainty import PlantDraw, Uncertainty
-from ..study import BatchTask
-from ..study.executors import check_executor, execute
+from ..sim.reference import as_reference, checked_samples, default_reference
+from ..sim.uncertainty import Uncertainty
+from ..study.executors import check_executor
 from ..study.study import require_sweep_extra
 from .extra import require_tune_extra
-from .objective import objectives, should_prune
+from .pool import BatchExecutor, robot_of
 from .space import controller_of, paper_point, resolve_space, suggest
+from .trial import TunePlan, evaluate
 from .tuning import Tuning, describe_uncertainty
 
-__all__ = ["TunePlan", "tune"]
-
-#: Largest |q| [rad] or |q̇| [rad/s] of a sane run (as ``sweep``'s).
-_DIVERGENCE_BOUND = 1e4
+__all__ = ["PRUNE_STARTUP", "tune"]
 
 #: Completed trials a stage needs before the pruning rule applies there.
 PRUNE_STARTUP = 5
-
-
-@dataclass(frozen=True, eq=False)
-class TunePlan:
-    """What every trial of a tune runs: the plants, the reference, the timing, the cut.
-
-    Attributes
-    ----------
-    robot : str, path or Robot
-        What a batch task carries.
-    reference : Reference
-    controller : str
-        ``afbdsc`` or ``bafc``.
-    duration, dt, t_settle : float
-        [s].
-    draws : tuple of PlantDraw
-        The training plants, in the order their stages run.
-    torque_limit : tuple of n floats or None
-        [N·m]; the torque is clipped.
-    stages : tuple of (start, stop)
-        The plants of each pruning stage.
-    batch_size : int
-        Runs per batch task.
-    """
-
-    robot: str | os.PathLike[str] | Robot
-    reference: Reference
-    controller: str
-    duration: float
-    dt: float
-    t_settle: float
-    draws: tuple[PlantDraw, ...]
-    torque_limit: tuple[float, ...] | None
-    stages: tuple[tuple[int, int], ...]
-    batch_size: int
-
-    def tasks(self, spec: ControllerSpec, stage: int) -> list[BatchTask]:
-        """The batch tasks of one stage of a trial running ``spec``."""
-        start, stop = self.stages[stage]
-        out = []
-        for a in range(start, stop, self.batch_size):
-            b = min(stop, a + self.batch_size)
-            out.append(
-                BatchTask(
-                    batch=a // self.batch_size, robot=self.robot, reference=self.reference,
-                    controller=spec, dt=self.dt, duration=self.duration,
-                    t_settle=self.t_settle, runs=tuple(range(a, b)),
-                    draws=self.draws[a:b], torque_limit=self.torque_limit,
-                    divergence_bound=_DIVERGENCE_BOUND,
-                )
-            )  # fmt: skip
-        return out
 
 
 def tune(
@@ -193,7 +135,7 @@ def tune(
     """
     optuna = require_tune_extra()
     require_sweep_extra()
-    model, source = _robot(robot)
+    model, source = robot_of(robot)
     n = model.n
     if not isinstance(uncertainty, Uncertainty):
         raise InvalidInputError(
@@ -282,7 +224,7 @@ def tune(
     ]  # fmt: skip
     todo = max(0, trials - len(finished))
     if todo:
-        with _batch_executor(executor, workers) as (where, count):
+        with BatchExecutor(executor, workers) as (where, count):
             plan = TunePlan(
                 robot=source, reference=reference, controller=controller, duration=duration,
                 dt=dt, t_settle=t_settle, draws=draws, torque_limit=limit,
@@ -329,7 +271,9 @@ def _search(
                         t.user_attrs.get("stage_errors", [])
                         for t in study.get_trials(deepcopy=False, states=(state.COMPLETE,))
                     ]
-                    future = threads.submit(_evaluate, plan, spec, others, prune, where)
+                    future = threads.submit(
+                        evaluate, plan, spec, others, prune, where, PRUNE_STARTUP
+                    )
                     inflight[future] = trial
                 done, _ = cf.wait(inflight, return_when=cf.FIRST_COMPLETED)
                 for future in sorted(done, key=lambda f: inflight[f].number):
@@ -347,41 +291,6 @@ def _search(
                 future.cancel()
                 study.tell(trial, state=state.FAIL, skip_if_finished=True)
             raise
-
-
-def _evaluate(
-    plan: TunePlan,
-    spec: ControllerSpec,
-    others: Sequence[Sequence[float]],
-    prune: bool,
-    where: Any,
-) -> dict[str, Any]:
-    """One trial: its stages in order, pruned after a bad one (runs in a thread)."""
-    started = time.perf_counter()
-    parts: list[dict[str, np.ndarray]] = []
-    stage_errors: list[float] = []
-    pruned = False
-    for stage in range(len(plan.stages)):
-        for _, columns in execute(plan.tasks(spec, stage), where, 1):
-            parts.append(columns)
-        error, tv, count = objectives(parts, plan.t_settle)
-        stage_errors.append(error)
-        last = stage == len(plan.stages) - 1
-        if prune and not last and should_prune(error, stage, others, startup=PRUNE_STARTUP):
-            pruned = True
-            break
-    err_col = f"max_abs_error_after_{plan.t_settle:g}s"
-    errs = np.concatenate([np.asarray(c[err_col], dtype=float) for c in parts])
-    diverged = int(sum(int(np.sum(c["diverged"])) for c in parts))
-    attrs = {
-        "stage_errors": stage_errors,
-        "plants_run": int(errs.size),
-        "feasible_plants": count,
-        "diverged": diverged,
-        "within_1e-2": float(np.mean(np.nan_to_num(errs, nan=np.inf) <= 1e-2)),
-        "wall_s": time.perf_counter() - started,
-    }
-    return {"pruned": pruned, "values": [error, tv], "attrs": attrs}
 
 
 def _reporter(progress: Any, total: int) -> Callable[[Any], None]:
@@ -416,62 +325,3 @@ def _reporter(progress: Any, total: int) -> Callable[[Any], None]:
         )
 
     return line
-
-
-class _batch_executor:  # noqa: N801 - a context manager used as a function
-    """``(executor for execute, worker count)``: a pool for the whole tune, closed after."""
-
-    def __init__(self, executor: Any, workers: int | None) -> None:
-        self.executor, self.workers = executor, workers
-        self.close: Callable[[], None] = lambda: None
-
-    def __enter__(self) -> tuple[Any, int]:
-        executor = self.executor
-        if isinstance(executor, str):
-            from distributed import Client
-
-            try:
-                client = Client(executor, timeout=30)
-            except (OSError, ValueError, TimeoutError) as exc:
-                raise InvalidInputError(
-                    f"Cannot reach the Dask scheduler at {executor!r}: {exc}"
-                ) from exc
-            self.close = client.close
-            executor = client
-        if executor is not None and not isinstance(executor, cf.Executor):  # a Dask client
-            count = max(1, sum(executor.nthreads().values()))
-            return executor, count
-        if executor is not None:
-            return executor, max(
-                1, int(getattr(executor, "_max_workers", 0) or os.cpu_count() or 1)
-            )
-        count = (
-            (os.cpu_count() or 1)
-            if self.workers is None
-            else integer("workers", self.workers, minimum=1)
-        )
-        if count == 1:
-            return None, 1
-        pool = cf.ProcessPoolExecutor(
-            max_workers=count, mp_context=multiprocessing.get_context("spawn")
-        )
-        self.close = lambda: pool.shutdown(cancel_futures=True)
-        return pool, count
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()
-
-
-def _robot(robot: Any) -> tuple[Robot, str | Robot]:
-    """The robot here, and what a task carries (its name or absolute path, or the object)."""
-    if isinstance(robot, str | os.PathLike):
-        model = load_robot(robot)
-        text = os.fspath(robot)
-        return model, os.path.abspath(text) if os.path.isfile(text) else text
-    if isinstance(robot, Robot):
-        return robot, robot
-    kind = "a NominalModel that is not a Robot" if isinstance(robot, NominalModel) else ""
-    raise InvalidInputError(
-        f"tune needs a robot name, a URDF path or a Robot (load_robot), got "
-        f"{kind or type(robot).__name__}"
-    )
