@@ -170,3 +170,12 @@ def test_without_optuna_the_error_names_the_extra(monkeypatch):
     monkeypatch.setitem(sys.modules, "optuna", None)
     with pytest.raises(A.MissingExtraError, match=r'pip install "afbdsc-nlink\[tune\]"'):
         tune("two_link", None, trials=1, **SMALL)
+
+
+def test_validate_without_clipping_runs_the_tuned_gains_without_their_anti_windup():
+    clipped = {**SMALL, "torque_limit": "urdf"}
+    tuning = tune("two_link", None, trials=1, space={"anti_windup": "conditional"}, **clipped)
+    assert tuning.best_settings.anti_windup == "conditional"
+    study = tuning.validate(runs=2, torque_limit=None)
+    assert study.info["gains_tuned"]["settings"]["anti_windup"] is None
+    assert study.info["gains_paper"]["settings"]["anti_windup"] is None

@@ -7,6 +7,7 @@ always on the front, so the rule is that trial.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import secrets
@@ -192,7 +193,8 @@ class Tuning:
         On held-out plants: ``runs`` (default the tune's) draws of the tune's uncertainty
         with ``seed`` (default the tune's + 1, other plants than the training ones). The
         table's ``controller`` is ``"<name> paper"`` or ``"<name> tuned"``;
-        ``torque_limit`` defaults to the tune's (``None``: not clipped).
+        ``torque_limit`` defaults to the tune's (``None``: not clipped; the tuned settings then
+        run without their anti-windup scheme, which acts on the actuators' limits).
         """
         from ..study import sweep
 
@@ -217,17 +219,22 @@ class Tuning:
             dt=self.config["dt"], t_settle=self.config["t_settle"], executor=executor,
             workers=workers, progress=progress,
         )  # fmt: skip
-        tables, info = [], {}
+        tables: list[Any] = []
+        info: dict[str, Any] = {}
+        tuned = self.best_settings
+        if limit is None and getattr(tuned, "anti_windup", None) is not None:
+            tuned = dataclasses.replace(tuned, anti_windup=None)  # no limits to act on
         for label, gains, settings in (
             ("paper", AfbdscGains(), AfbdscSettings()),
-            ("tuned", self.best_gains, self.best_settings),
+            ("tuned", self.best_gains, tuned),
         ):
             study = sweep(robot, self.q_d, self.config["duration"], gains=gains,
                           settings=settings, **common)  # type: ignore[arg-type]  # fmt: skip
             table = study.table.copy()
             table["controller"] = f"{name} {label}"
             tables.append(table)
-            info = {**study.info, f"gains_{label}": gains_document(gains, settings, name)}
+            info = {**study.info, **{k: v for k, v in info.items() if k.startswith("gains_")}}
+            info[f"gains_{label}"] = gains_document(gains, settings, name)
         info["controllers"] = [f"{name} paper", f"{name} tuned"]
         return Study(pd.concat(tables, ignore_index=True), info)
 
