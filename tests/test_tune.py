@@ -179,3 +179,19 @@ def test_validate_without_clipping_runs_the_tuned_gains_without_their_anti_windu
     study = tuning.validate(runs=2, torque_limit=None)
     assert study.info["gains_tuned"]["settings"]["anti_windup"] is None
     assert study.info["gains_paper"]["settings"]["anti_windup"] is None
+
+
+def test_a_trial_whose_batches_raise_is_told_failed_and_the_error_reaches_the_caller(
+    monkeypatch, tmp_path
+):
+    import optuna
+
+    def broken(*args, **kwargs):
+        raise RuntimeError("a worker fell over")
+
+    monkeypatch.setattr("afbdsc_nlink.tune.search.evaluate", broken)
+    storage = f"sqlite:///{tmp_path / 'tune.db'}"
+    with pytest.raises(RuntimeError, match="a worker fell over"):
+        tune("two_link", None, trials=1, storage=storage, study_name="s", **SMALL)
+    states = [t.state.name for t in optuna.load_study(study_name="s", storage=storage).trials]
+    assert states == ["FAIL"]

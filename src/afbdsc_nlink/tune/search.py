@@ -94,8 +94,9 @@ def tune(
     runs : int
         Training plants, the same ``runs`` draws (seeded by ``seed``) for every trial.
     trials : int
-        The study's total of finished (complete or pruned) trials: a call on a storage that
-        already holds ``k`` runs ``trials - k`` more (none if ``k >= trials``).
+        The study's total of finished trials (complete, pruned, or refused by the controller):
+        a call on a storage that already holds ``k`` runs ``trials - k`` more (none if
+        ``k >= trials``).
     controller : {"afbdsc", "bafc"}
     torque_limit : "urdf", (n,) or None
         Actuator saturation of every run, as in ``sweep`` (default: the URDF's effort).
@@ -252,45 +253,46 @@ def _search(
     state = optuna.trial.TrialState
     report = _reporter(progress, todo)
     inflight: dict[cf.Future[Any], Any] = {}
-    with cf.ThreadPoolExecutor(max_workers=parallel) as threads:
-        try:
-            while todo or inflight:
-                while todo and len(inflight) < parallel:
-                    trial = study.ask()
-                    point = suggest(trial, space)
-                    todo -= 1
-                    try:  # a combination the controller refuses (checked here, not in a worker)
-                        gains, settings = controller_of(point)
-                        spec = ControllerSpec(plan.controller, gains, settings)
-                        spec.build(model, plan.dt, plan.torque_limit)
-                    except InvalidInputError as exc:
-                        trial.set_user_attr("refused", str(exc))
-                        report(study.tell(trial, state=state.FAIL))
-                        continue
-                    others = [
-                        t.user_attrs.get("stage_errors", [])
-                        for t in study.get_trials(deepcopy=False, states=(state.COMPLETE,))
-                    ]
-                    future = threads.submit(
-                        evaluate, plan, spec, others, prune, where, PRUNE_STARTUP
-                    )
-                    inflight[future] = trial
-                done, _ = cf.wait(inflight, return_when=cf.FIRST_COMPLETED)
-                for future in sorted(done, key=lambda f: inflight[f].number):
-                    trial = inflight.pop(future)
-                    outcome = future.result()
-                    for k, v in outcome["attrs"].items():
-                        trial.set_user_attr(k, v)
-                    if outcome["pruned"]:
-                        frozen = study.tell(trial, state=state.PRUNED)
-                    else:
-                        frozen = study.tell(trial, outcome["values"])
-                    report(frozen)
-        except BaseException:
-            for future, trial in inflight.items():
-                future.cancel()
-                study.tell(trial, state=state.FAIL, skip_if_finished=True)
-            raise
+    threads = cf.ThreadPoolExecutor(max_workers=parallel)
+    try:
+        while todo or inflight:
+            while todo and len(inflight) < parallel:
+                trial = study.ask()
+                point = suggest(trial, space)
+                todo -= 1
+                try:  # a combination the controller refuses (checked here, not in a worker)
+                    gains, settings = controller_of(point)
+                    spec = ControllerSpec(plan.controller, gains, settings)
+                    spec.build(model, plan.dt, plan.torque_limit)
+                except InvalidInputError as exc:
+                    trial.set_user_attr("refused", str(exc))
+                    report(study.tell(trial, state=state.FAIL))
+                    continue
+                others = [
+                    t.user_attrs.get("stage_errors", [])
+                    for t in study.get_trials(deepcopy=False, states=(state.COMPLETE,))
+                ]
+                future = threads.submit(evaluate, plan, spec, others, prune, where, PRUNE_STARTUP)
+                inflight[future] = trial
+            done, _ = cf.wait(inflight, return_when=cf.FIRST_COMPLETED)
+            for future in sorted(done, key=lambda f: inflight[f].number):
+                trial = inflight[future]
+                outcome = future.result()  # a batch that raised: the trial is told FAIL below
+                del inflight[future]
+                for k, v in outcome["attrs"].items():
+                    trial.set_user_attr(k, v)
+                if outcome["pruned"]:
+                    frozen = study.tell(trial, state=state.PRUNED)
+                else:
+                    frozen = study.tell(trial, outcome["values"])
+                report(frozen)
+    except BaseException:
+        for future, trial in inflight.items():
+            future.cancel()
+            study.tell(trial, state=state.FAIL, skip_if_finished=True)
+        raise
+    finally:  # interrupted: no wait for the trials in flight (the pool cancels their batches)
+        threads.shutdown(wait=not inflight, cancel_futures=True)
 
 
 def _reporter(progress: Any, total: int) -> Callable[[Any], None]:
