@@ -97,6 +97,11 @@ def add_parser(sub: Any) -> None:
 def run(args: argparse.Namespace) -> int:
     """Run ``tune``; returns the exit status."""
     check_timing(args)
+    if args.plant_dt is not None:
+        raise InvalidInputError(
+            f"--plant-dt {args.plant_dt:g}: tune steps the plant once per control period "
+            "(--dt); leave --plant-dt out"
+        )
     for flag in ("--trials", "--runs", "--parallel", "--stages"):
         value = getattr(args, flag[2:])
         if value < 1:
