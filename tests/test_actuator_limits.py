@@ -64,3 +64,10 @@ def test_track_hands_its_limit_to_the_controller(two_link):
     assert result.info["torque_limit"] == list(LIMIT)
     assert np.all(np.abs(result.tau) <= LIMIT)
     assert np.max(result.metrics["saturated_fraction"]) > 0.0  # the loop still counts it
+
+
+def test_a_controller_objects_limits_are_the_runs(two_link):
+    ctrl = A.AFBDSC(two_link, torque_limit=LIMIT)
+    result = A.track(two_link, None, 0.3, controller=ctrl, t_settle=0.1)
+    assert result.info["torque_limit"] == list(LIMIT)
+    assert result.saturated is not None and result.saturated.any()

@@ -315,6 +315,8 @@ def run(spec: RunSpec, *, progress: Callable[[float], None] | None = None) -> Tr
                 f"{type(plant).__name__} has no {', '.join(missing)}"
             )
     limit = torque_limit_of(model, spec.torque_limit)
+    if limit is None:  # a controller object that knows its actuators: the run counts them
+        limit = getattr(ctrl, "torque_limit", None)
     info: dict[str, Any] = {
         "robot": model.name,
         "joint_names": list(model.joint_names),
