@@ -26,7 +26,7 @@ UNCERTAINTY = {"inertia_scale": (0.7, 1.3), "payload": (0.0, 1.0), "disturbance"
 
 
 def run(quick: bool = False) -> list[dict]:
-    from afbdsc_nlink.tune import tune
+    from afbdsc_nlink.tuning import tune
 
     trials, runs, duration = (2, 2, 0.1) if quick else (3, 8, 1.0)
     t_settle = min(0.5, duration / 2)

@@ -7,7 +7,7 @@ import pytest
 import afbdsc_nlink as A
 from afbdsc_nlink.cli import main
 from afbdsc_nlink.study import Study
-from afbdsc_nlink.tune.gains_file import read_gains_file, write_gains_file
+from afbdsc_nlink.tuning.gains_file import read_gains_file, write_gains_file
 
 TUNED = A.AfbdscGains(k1=80.0, k2=(30.0, 35.0), tau_f=0.02, gamma1=0.05, gamma2=0.05, d0=0.5)
 SETTINGS = A.AfbdscSettings(robust="tanh", epsilon=0.05, universe="limits")

@@ -18,7 +18,7 @@ LAYERS: list[tuple[str, tuple[str, ...]]] = [
     ("sim", ("sim",)),
     ("runs", ("runs", "tracking")),
     ("study", ("study",)),
-    ("tune", ("tune",)),
+    ("tuning", ("tuning",)),
     ("views", ("views",)),
     ("paper", ("paper",)),
     ("cli", ("cli",)),

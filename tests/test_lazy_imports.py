@@ -39,7 +39,7 @@ def test_import_of_the_package_is_lazy():
 
 def test_optuna_is_imported_only_when_a_tune_runs():
     code = (
-        "import sys, afbdsc_nlink, afbdsc_nlink.tune, afbdsc_nlink.tune.gains_file\n"
+        "import sys, afbdsc_nlink, afbdsc_nlink.tuning, afbdsc_nlink.tuning.gains_file\n"
         "from afbdsc_nlink.cli.main import build_parser\n"
         "build_parser()\n"
         "print('optuna' in sys.modules)"

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 import afbdsc_nlink as A
-from afbdsc_nlink.tune import Tuning, tune
-from afbdsc_nlink.tune.objective import DIVERGED_ERROR, objectives, should_prune
-from afbdsc_nlink.tune.space import DEFAULT_SPACE, has_anti_windup, resolve_space
+from afbdsc_nlink.tuning import Tuning, tune
+from afbdsc_nlink.tuning.objective import DIVERGED_ERROR, objectives, should_prune
+from afbdsc_nlink.tuning.space import DEFAULT_SPACE, has_anti_windup, resolve_space
 
 pytest.importorskip("optuna")
 
@@ -109,7 +109,7 @@ def test_the_median_rule_prunes_only_after_enough_trials_reached_the_stage():
 
 
 def test_pruned_trials_ran_fewer_plants_and_carry_their_stage_errors(monkeypatch):
-    monkeypatch.setattr("afbdsc_nlink.tune.search.PRUNE_STARTUP", 1)
+    monkeypatch.setattr("afbdsc_nlink.tuning.search.PRUNE_STARTUP", 1)
     tuning = tune("two_link", None, trials=6, stages=2, **SMALL)
     table = tuning.table
     pruned = table[table["state"] == "PRUNED"]
@@ -189,9 +189,15 @@ def test_a_trial_whose_batches_raise_is_told_failed_and_the_error_reaches_the_ca
     def broken(*args, **kwargs):
         raise RuntimeError("a worker fell over")
 
-    monkeypatch.setattr("afbdsc_nlink.tune.search.evaluate", broken)
+    monkeypatch.setattr("afbdsc_nlink.tuning.search.evaluate", broken)
     storage = f"sqlite:///{tmp_path / 'tune.db'}"
     with pytest.raises(RuntimeError, match="a worker fell over"):
         tune("two_link", None, trials=1, storage=storage, study_name="s", **SMALL)
     states = [t.state.name for t in optuna.load_study(study_name="s", storage=storage).trials]
     assert states == ["FAIL"]
+
+
+def test_a_tune_is_the_function_after_its_package_is_imported():
+    import afbdsc_nlink.tuning.gains_file  # noqa: F401  (what the command line imports)
+
+    assert callable(A.tune) and A.tune is tune

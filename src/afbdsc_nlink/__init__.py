@@ -102,7 +102,7 @@ if TYPE_CHECKING:
     from .sim.uncertainty import Friction, Uncertainty
     from .study import Study, sweep
     from .tracking import track
-    from .tune import Tuning, tune
+    from .tuning import Tuning, tune
     from .views.meshcat import animate
 
 #: Public name -> the module that defines it (imported on first access).
@@ -139,7 +139,7 @@ _WHERE = {
     "ControllerSpec": ".control.spec",
     **dict.fromkeys(("BatchPlant", "PlantRows"), ".sim"),
     "track": ".tracking",
-    **dict.fromkeys(("Tuning", "tune"), ".tune"),  # Optuna on first tune: the tune extra
+    **dict.fromkeys(("Tuning", "tune"), ".tuning"),  # Optuna on first tune: the tune extra
     "animate": ".views.meshcat",
 }  # fmt: skip
 
@@ -229,7 +229,7 @@ _SUBPACKAGES = frozenset(
         "runs",
         "tracking",
         "study",
-        "tune",
+        "tuning",
         "views",
         "paper",
         "cli",

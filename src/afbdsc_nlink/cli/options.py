@@ -412,7 +412,7 @@ def _gains_file(args: argparse.Namespace, names: list[str], program: str) -> tup
     path = getattr(args, "gains", None)
     if path is None:
         return None, None
-    from ..tune.gains_file import read_gains_file
+    from ..tuning.gains_file import read_gains_file
 
     try:
         controller, gains, settings = read_gains_file(path)

@@ -122,8 +122,8 @@ def run(args: argparse.Namespace) -> int:
     )  # fmt: skip
 
     from ..study import Uncertainty
-    from ..tune import tune
-    from ..tune.report import report_markdown, report_table
+    from ..tuning import tune
+    from ..tuning.report import report_markdown, report_table
 
     uncertainty = Uncertainty(**given)
     robot = load_robot_of(args, "tune")

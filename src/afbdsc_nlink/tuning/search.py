@@ -1,7 +1,7 @@
 """``tune``: search the AFBDSC's gains and settings with Optuna over sampled uncertain plants.
 
 A trial is one batched sweep of the same seeded plants (``runs`` draws of ``uncertainty``);
-its two objectives (:mod:`~afbdsc_nlink.tune.objective`) are the 95th percentile of
+its two objectives (:mod:`~afbdsc_nlink.tuning.objective`) are the 95th percentile of
 ``max |e|`` after ``t_settle`` over the feasible plants and the median ``TV(τ)``. The study is
 multi-objective (a Pareto front: error against chattering) with a seeded ``TPESampler``.
 Optuna's pruners are single-objective only, so the pruning is ours: the plants are cut into
@@ -46,9 +46,9 @@ from ..study.executors import check_executor
 from ..study.study import require_sweep_extra
 from .extra import require_tune_extra
 from .pool import BatchExecutor, robot_of
+from .result import Tuning, describe_uncertainty
 from .space import controller_of, paper_point, resolve_space, suggest
 from .trial import TunePlan, evaluate
-from .tuning import Tuning, describe_uncertainty
 
 __all__ = ["PRUNE_STARTUP", "tune"]
 
@@ -111,8 +111,8 @@ def tune(
         Where the batches run, as in ``sweep``: None is ``workers`` local processes for the
         whole tune; a Dask client or scheduler address sends each batch as a task.
     space : mapping, optional
-        Overrides of :data:`~afbdsc_nlink.tune.space.DEFAULT_SPACE` (see
-        :mod:`~afbdsc_nlink.tune.space`).
+        Overrides of :data:`~afbdsc_nlink.tuning.space.DEFAULT_SPACE` (see
+        :mod:`~afbdsc_nlink.tuning.space`).
     workers : int, optional
         Local processes for ``executor=None`` (default one per core; 1: in this process).
     parallel : int

@@ -63,7 +63,7 @@ def uncertainty_of(described: dict[str, Any]) -> Uncertainty:
 
 @dataclass(eq=False)
 class Tuning:
-    """The result of :func:`~afbdsc_nlink.tune.tune`.
+    """The result of :func:`~afbdsc_nlink.tuning.tune`.
 
     Attributes
     ----------

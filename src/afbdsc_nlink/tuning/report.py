@@ -14,7 +14,7 @@ import numpy as np
 
 from ..study.study import require_sweep_extra
 from .objective import DIVERGED_ERROR, FEASIBLE_EFFORT
-from .tuning import Tuning
+from .result import Tuning
 
 __all__ = ["REPORT_TOLERANCE", "report_markdown", "report_table"]
 
