@@ -352,6 +352,7 @@ class MujocoPlant:
         opt.gravity[:] = self._gravity
         self.model = model
         self.data = mujoco.MjData(model)
+        self._scratch = mujoco.MjData(model)  # for required_torque
         self._dt = float(opt.timestep)
         self._identity = bool(
             np.array_equal(self.qpos_index, np.arange(self._n))
@@ -405,6 +406,27 @@ class MujocoPlant:
         """MuJoCo's ``G(q)`` (``qfrc_bias`` at ``q̇ = 0``), ``(n,)`` [N·m]."""
         return self.bias(q, np.zeros(self._n))
 
+    def required_torque(
+        self, t: float, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray
+    ) -> np.ndarray:
+        """``τ*`` ``(n,)`` [N·m] with which MuJoCo's arm has ``q̈ = ddq`` at ``(q, q̇)`` at ``t``.
+
+        ``mj_inverse``'s ``qfrc_inverse`` (the force that gives ``qacc``, armature, damping
+        and frictionloss as compiled) less the disturbance :meth:`step` adds at ``t``. With
+        ``torque_limits`` a ``τ*`` beyond them is what the arm needs, not what it gets.
+        """
+        data = self._scratch  # not the plant's state
+        data.qpos[self.qpos_index] = q
+        data.qvel[self.dof_index] = dq
+        data.qacc[self.dof_index] = ddq
+        data.time = t
+        mujoco.mj_inverse(self.model, data)
+        tau = np.array(data.qfrc_inverse[self.dof_index])
+        if self._dist is not None:
+            d = self._dist(t)
+            tau -= d if self.disturbance_level == "torque" else self.nominal.mass_matrix(q) @ d
+        return tau
+
     # --- the Plant protocol -----------------------------------------------------------------
     @property
     def n(self) -> int:
@@ -454,6 +476,7 @@ class MujocoPlant:
     def __getstate__(self) -> dict[str, Any]:
         state = dict(self.__dict__)
         model, data = state.pop("model"), state.pop("data")
+        del state["_scratch"]
         spec = int(mujoco.mjtState.mjSTATE_INTEGRATION)
         saved = np.empty(mujoco.mj_stateSize(model, spec))
         mujoco.mj_getState(model, data, saved, spec)

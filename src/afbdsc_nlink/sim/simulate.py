@@ -22,6 +22,7 @@ from ..control import Controller
 from ..control.batch import SingleController
 from ..errors import DivergenceError, InvalidInputError
 from ..results import TrackingResult
+from .feasibility import effort_limits, effort_metrics, required_effort
 from .loop import BLOCK, HUGE_ACCELERATION, LoopResult, closed_loop
 from .plant import Plant, rows_of
 from .reference import Reference
@@ -112,6 +113,9 @@ def simulate(
         Plant step [s]; must divide ``dt``. Default: one step per control period.
     torque_limit : (n,), optional
         Symmetric actuator limits [N·m]; the torque is clipped and the clipping logged.
+        The metric ``required_effort`` (:mod:`~afbdsc_nlink.sim.feasibility`) is measured
+        against them, or without them against the effort limits of the plant's ``nominal``
+        model (the URDF's), NaN if it has none.
     log_every : int
         Keep every ``log_every``-th sample in the log (the last is always kept); the
         metrics use every sample regardless.
@@ -180,11 +184,18 @@ def simulate(
     }
     if info:
         meta.update(info)
+    rows = rows_of(plant)
+    # τ* along q_d, before the loop steps (and, on divergence, drops) the plant.
+    effort = required_effort(
+        rows, reference, np.arange(steps + 1) * dt,
+        effort_limits(limit, getattr(plant, "nominal", None)),
+    )  # fmt: skip
     out = closed_loop(
-        rows_of(plant), SingleController(controller), reference, steps, q[None], dq[None],
+        rows, SingleController(controller), reference, steps, q[None], dq[None],
         substeps=sub, torque_limit=limit, log_every=log_every, full_log=True,
         divergence_bound=bound, t_settle=t_settle, progress=progress,
     )  # fmt: skip
+    out.metrics.update(effort_metrics(effort))
     meta["wall_time_s"] = out.wall_time_s
     log = out.log
     assert log is not None and log.dq is not None and log.theta_norm is not None

@@ -25,6 +25,7 @@ from ..model import NominalModel, Robot, load_robot
 from ..model.batch import BatchDynamics
 from ..results.metrics import effort_ratios, metric_names
 from ..sim import BatchPlant, closed_loop
+from ..sim.feasibility import effort_limits, effort_metrics, required_effort
 from ..sim.loop import LoopResult
 from ..sim.plant import engine_plants
 from ..sim.reference import Reference
@@ -132,18 +133,28 @@ def simulate_draws(
     r0 = reference(0.0)
     q0 = np.asarray(r0.q, dtype=float) + np.array([d.q0_error for d in draws])[:, None]
     dq0 = np.repeat(np.asarray(r0.dq, dtype=float)[None], len(draws), axis=0)
-    return closed_loop(
-        plants, batched(controller, dynamics), reference, int(round(duration / controller.dt)),
+    steps = int(round(duration / controller.dt))
+    # Each plant's τ* along q_d, before the loop steps (and drops) them; as simulate does.
+    effort = required_effort(
+        plants, reference, np.arange(steps + 1) * controller.dt,
+        effort_limits(torque_limit, robot),
+    )  # fmt: skip
+    result = closed_loop(
+        plants, batched(controller, dynamics), reference, steps,
         q0, dq0, substeps=substeps, torque_limit=torque_limit, log_every=log_every,
         divergence_bound=divergence_bound, t_settle=t_settle,
     )  # fmt: skip
+    result.metrics.update(effort_metrics(effort))
+    return result
 
 
 def run_batch(task: BatchTask) -> dict[str, np.ndarray]:
     """Simulate a batch; its table rows as columns of ``(runs,)`` arrays.
 
     Columns: ``run``, each uncertainty field, each metric as its worst joint's value,
-    ``effort_ratio`` (the largest ``max |τ_i| / effort_i``), ``theta_norm_final``,
+    ``effort_ratio`` (the largest ``max |τ_i| / effort_i``), ``required_effort`` (the
+    largest ``max |τ*_i| / limit_i`` of the plant along ``q_d``,
+    :mod:`~afbdsc_nlink.sim.feasibility`), ``theta_norm_final``,
     ``diverged``, ``diverged_at_s`` and ``wall_time_s`` (the batch's wall time shared
     equally by its runs); with ``log_every``, also ``log_t`` ``(K,)``,
     ``log_q`` and ``log_tau`` ``(runs, K, n)`` (not table columns).
@@ -175,6 +186,9 @@ def run_batch(task: BatchTask) -> dict[str, np.ndarray]:
     known = ~np.all(np.isnan(ratios), axis=1)
     ratio[known] = np.nanmax(ratios[known], axis=1)
     columns["effort_ratio"] = ratio
+    # What a perfect controller would need along q_d (the plant's feasibility): the largest
+    # max |τ*_i| / limit_i, against torque_limit if the study clips, else the effort limits.
+    columns["required_effort"] = result.metrics["required_effort"]
     if "saturated_fraction" in result.metrics:
         columns["saturated_fraction"] = np.max(result.metrics["saturated_fraction"], axis=1)
     columns["theta_norm_final"] = result.metrics["theta_norm_final"]

@@ -27,8 +27,9 @@ __all__ = ["batch_path", "open_store", "store_batch", "stored_batches", "study_k
 _STORE_FILE = "study.json"
 
 #: The layout of a stored batch; part of the store's key, so that batches written by a
-#: release with other columns are never mixed into this one's table.
-_STORE_FORMAT = 3
+#: release with other columns are never mixed into this one's table (4: ``required_effort``;
+#: a store of format 3 lacks that column and is refused, naming its format).
+_STORE_FORMAT = 4
 
 
 def study_key(
@@ -94,6 +95,12 @@ def open_store(store: str | os.PathLike[str], info: Mapping[str, Any], key: str)
             saved = json.loads(marker.read_text(encoding="utf-8"))
         except (OSError, ValueError) as exc:
             raise InvalidInputError(f"store {folder}: cannot read {marker.name}: {exc}") from exc
+        if saved.get("format", 3) != _STORE_FORMAT:  # format 3 did not record its own
+            raise InvalidInputError(
+                f"store {folder} holds batches of store format {saved.get('format', 3)}, from "
+                f"another release; this one writes format {_STORE_FORMAT} (other columns): use "
+                "another folder or delete it: batches of two formats are never mixed"
+            )
         if saved.get("key") != key:
             raise InvalidInputError(
                 f"store {folder} holds another study (robot {saved.get('robot')!r}, runs "
@@ -107,7 +114,7 @@ def open_store(store: str | os.PathLike[str], info: Mapping[str, Any], key: str)
             "name an empty or new folder"
         )
     folder.mkdir(parents=True, exist_ok=True)
-    text = json.dumps({"key": key, **info}, indent=2, default=repr)
+    text = json.dumps({"key": key, "format": _STORE_FORMAT, **info}, indent=2, default=repr)
     tmp = marker.with_name(f".{marker.name}.tmp")
     tmp.write_text(text, encoding="utf-8")
     os.replace(tmp, marker)

@@ -14,7 +14,9 @@ from typing import Any
 
 import numpy as np
 
+from .._validate import number
 from ..errors import InvalidInputError, MissingExtraError
+from ..sim.feasibility import FEASIBLE_EFFORT
 
 __all__ = ["Study", "require_sweep_extra"]
 
@@ -44,7 +46,9 @@ class Study:
     table : pandas.DataFrame
         One row per (run, controller): ``run``, ``controller``, the uncertainty fields,
         the metrics (each the worst joint's value), ``effort_ratio`` (the largest
-        ``max |τ_i| / effort_i`` over joints with an effort limit), ``theta_norm_final``,
+        ``max |τ_i| / effort_i`` over joints with an effort limit), ``required_effort``
+        (the plant's: the largest ``max |τ*_i| / limit_i`` of the torque a perfect controller
+        needs along ``q_d``, :mod:`~afbdsc_nlink.sim.feasibility`), ``theta_norm_final``,
         ``diverged``,
         ``diverged_at_s``, ``wall_time_s``.
     info : dict
@@ -69,21 +73,57 @@ class Study:
         """The column of the worst joint's max |e| after ``t_settle``."""
         return f"max_abs_error_after_{self.t_settle:g}s"
 
-    def summary(self, tolerance: float = 1e-2) -> Any:
+    def summary(self, tolerance: float = 1e-2, feasible: float = FEASIBLE_EFFORT) -> Any:
         """Per controller: median, 95th percentile and worst max |e|, and the fraction within.
 
         Also ``over_effort``, the fraction of runs that asked a joint more torque than its
         effort limit (not applied: a sweep does not saturate). A run that diverged counts as
-        outside the tolerance and as an infinite error in the quantiles. Returns a DataFrame
-        indexed by controller.
+        outside the tolerance and as an infinite error in the quantiles.
+
+        The same over the *feasible* plants, those whose ``required_effort`` (the torque a
+        perfect controller needs along ``q_d``, :mod:`~afbdsc_nlink.sim.feasibility`) is at
+        most ``feasible``: ``feasible_runs``, ``median_feasible``, ``p95_feasible``,
+        ``within_tolerance_feasible`` and ``diverged_feasible``, so that "the controller
+        failed" (a feasible plant) and "no controller could" (an infeasible one) are told
+        apart. A plant whose required effort is NaN (no effort limits, a plant without
+        inverse dynamics, a study saved before the column) is neither: it counts in
+        ``unknown_runs``; with no feasible plant the quantiles and the fraction over the
+        feasible plants are NaN (and ``diverged_feasible`` 0).
+
+        Parameters
+        ----------
+        tolerance : float
+            Max |e| [rad] within which a run tracks.
+        feasible : float
+            Largest required effort of a feasible plant (default 0.9: 10 % of the actuators
+            left for the feedback), a finite number >= 0.
+
+        Returns
+        -------
+        pandas.DataFrame
+            Indexed by controller.
+
+        Raises
+        ------
+        InvalidInputError
+            ``feasible`` is not a finite number >= 0.
         """
         pd = require_sweep_extra()
         tolerance = float(tolerance)
+        feasible = number("feasible", feasible, minimum=0.0, strict=False)
         rows = []
         col = self.error_column
         for name, group in self.table.groupby("controller", sort=False):
             err = group[col].to_numpy(dtype=float).copy()
             err[group["diverged"].to_numpy(dtype=bool) | np.isnan(err)] = np.inf
+            diverged = group["diverged"].to_numpy(dtype=bool)
+            effort = (
+                group["required_effort"].to_numpy(dtype=float)
+                if "required_effort" in group
+                else np.full(err.size, np.nan)
+            )
+            known = ~np.isnan(effort)
+            holdable = known & (effort <= feasible)
             rows.append(
                 {
                     "controller": name,
@@ -94,6 +134,9 @@ class Study:
                     "within_tolerance": float(np.mean(err <= tolerance)),
                     "over_effort": _over_effort(group),
                     "diverged": int(group["diverged"].sum()),
+                    "feasible_runs": int(holdable.sum()),
+                    "unknown_runs": int((~known).sum()),
+                    **_over_feasible(err[holdable], diverged[holdable], tolerance),
                 }
             )
         return pd.DataFrame(rows).set_index("controller")
@@ -142,6 +185,20 @@ class Study:
             f"Study(robot={self.info.get('robot')!r}, runs={self.info.get('runs')}, "
             f"controllers={controllers}, rows={len(self.table)})"
         )
+
+
+def _over_feasible(err: np.ndarray, diverged: np.ndarray, tolerance: float) -> dict[str, Any]:
+    """The summary's quantiles of the feasible plants' errors (NaN if there is none)."""
+    if err.size == 0:
+        nan = float("nan")
+        return {"median_feasible": nan, "p95_feasible": nan, "within_tolerance_feasible": nan,
+                "diverged_feasible": 0}  # fmt: skip
+    return {
+        "median_feasible": float(np.median(err)),
+        "p95_feasible": float(np.quantile(err, 0.95, method="higher")),
+        "within_tolerance_feasible": float(np.mean(err <= tolerance)),
+        "diverged_feasible": int(diverged.sum()),
+    }
 
 
 def _over_effort(group: Any) -> float:

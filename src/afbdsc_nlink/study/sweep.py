@@ -437,7 +437,8 @@ def _frame(
     saturation = ["saturated_fraction"] if "saturated_fraction" in columns else []
     order = [
         "run", *(f[0] for f in FIELDS), *metric_names(t_settle), *saturation,
-        "effort_ratio", "theta_norm_final", "diverged", "diverged_at_s", "wall_time_s",
+        "effort_ratio", "required_effort", "theta_norm_final", "diverged", "diverged_at_s",
+        "wall_time_s",
     ]  # fmt: skip
     frame = pd.DataFrame({k: columns[k] for k in order})
     frame.insert(1, "controller", task.controller.name)

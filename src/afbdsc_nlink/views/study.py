@@ -2,7 +2,10 @@
 
 Both read a :class:`~afbdsc_nlink.study.Study`'s table (matplotlib's object API, no backend).
 A diverged run is drawn at the top of the distribution (an infinite error) and counted in
-the legend.
+the legend. A plant that no controller could hold, its ``required_effort`` (the torque a
+perfect controller needs along ``q_d``, :mod:`~afbdsc_nlink.sim.feasibility`) above
+``feasible``, is drawn as a hollow marker: a failure there is the plant's, not the
+controller's.
 """
 
 from __future__ import annotations
@@ -13,7 +16,9 @@ from typing import Any
 
 import numpy as np
 
+from .._validate import number
 from ..errors import InvalidInputError
+from ..sim.feasibility import FEASIBLE_EFFORT
 from .plots import subplots
 from .save import save_figure
 
@@ -34,27 +39,57 @@ def _errors(study: Any, controller: str) -> tuple[Any, np.ndarray]:
     return rows, err
 
 
+def _infeasible(rows: Any, feasible: float) -> np.ndarray:
+    """Where a plant's required effort is above ``feasible`` (False where it is unknown)."""
+    if "required_effort" not in rows:
+        return np.zeros(len(rows), dtype=bool)
+    return rows["required_effort"].to_numpy(dtype=float) > feasible  # NaN: False
+
+
+def _infeasible_legend(ax: Any, count: int, feasible: float) -> None:
+    """A legend entry for the hollow markers (drawn off the data, so it shows once)."""
+    ax.plot([], [], "o", mfc="none", mec="0.3", ms=6,
+            label=f"infeasible plant ({count}): required effort > {feasible:g}")  # fmt: skip
+
+
 def plot_error_distribution(
-    study: Any, path: str | os.PathLike[str], tolerance: float | None = None
+    study: Any,
+    path: str | os.PathLike[str],
+    tolerance: float | None = None,
+    feasible: float = FEASIBLE_EFFORT,
 ) -> Path:
     """The empirical distribution of the worst joint's max |e| after ``t_settle``, per controller.
 
     A cumulative curve per controller on a log axis: the height at an error is the fraction
-    of plants whose error stays below it; the dashed line is ``tolerance``.
+    of plants whose error stays below it; the dashed line is ``tolerance``. An infeasible
+    plant (``required_effort > feasible``) is a hollow marker on its step.
     """
+    feasible = number("feasible", feasible, minimum=0.0, strict=False)
     fig, axes = subplots(1, 1, figsize=(7.5, 4.6), squeeze=False)
     ax = axes[0, 0]
     finite_all = []
+    infeasible_count = 0
     for controller in study.info.get("controllers", []):
-        _, err = _errors(study, controller)
-        finite = np.sort(err[np.isfinite(err)])
+        rows, err = _errors(study, controller)
+        order = np.argsort(err, kind="stable")
+        hard = _infeasible(rows, feasible)[order]
+        infeasible_count = max(infeasible_count, int(hard.sum()))
+        ranked = err[order]
+        shown = np.isfinite(ranked)
+        finite = ranked[shown]
         finite_all.append(finite)
         if finite.size == 0:
             continue
         frac = np.arange(1, finite.size + 1) / err.size
         diverged = int(np.sum(~np.isfinite(err)))
         label = controller + (f" ({diverged} diverged)" if diverged else "")
-        ax.step(finite, frac, where="post", label=label, color=_COLOURS.get(controller))
+        colour = _COLOURS.get(controller)
+        ax.step(finite, frac, where="post", label=label, color=colour)
+        mark = hard[shown]
+        if mark.any():
+            ax.plot(finite[mark], frac[mark], "o", mfc="none", mec=colour, ms=6)
+    if infeasible_count:
+        _infeasible_legend(ax, infeasible_count, feasible)
     values = np.concatenate(finite_all) if finite_all else np.array([])
     positive = values[values > 0]
     if positive.size:
@@ -72,13 +107,21 @@ def plot_error_distribution(
 
 
 def plot_robustness_curve(
-    study: Any, path: str | os.PathLike[str], parameter: str | None = None, bins: int = 8
+    study: Any,
+    path: str | os.PathLike[str],
+    parameter: str | None = None,
+    bins: int = 8,
+    feasible: float = FEASIBLE_EFFORT,
 ) -> Path:
     """Median and 95th percentile of max |e| against one swept parameter, per controller.
 
     The runs are binned by ``parameter`` (default: the first varied field); each point is
-    the quantile of the runs in its bin (a diverged run is an infinite error).
+    the quantile of the runs in its bin (a diverged run is an infinite error). Behind the
+    curves, every run is a small dot at its own value, hollow where its plant is
+    infeasible (``required_effort > feasible``); a bin holding infeasible plants is shaded
+    in proportion to their share.
     """
+    feasible = number("feasible", feasible, minimum=0.0, strict=False)
     varied = list(study.info.get("varied", []))
     if parameter is None:
         if not varied:
@@ -95,9 +138,11 @@ def plot_robustness_curve(
     fig, axes = subplots(1, 1, figsize=(7.5, 4.6), squeeze=False)
     ax = axes[0, 0]
     curves = []
+    runs = []
     for controller in study.info.get("controllers", []):
         rows, err = _errors(study, controller)
         x = rows[parameter].to_numpy(dtype=float)
+        runs.append((controller, x, err, _infeasible(rows, feasible)))
         which = np.clip(np.searchsorted(edges, x, side="right") - 1, 0, bins - 1)
         median = np.full(bins, np.nan)
         p95 = np.full(bins, np.nan)
@@ -110,6 +155,26 @@ def plot_robustness_curve(
     finite = np.concatenate([np.concatenate((m, p)) for _, m, p in curves] or [np.array([])])
     finite = finite[np.isfinite(finite)]
     top = 2.0 * float(np.max(finite)) if finite.size else 1.0  # where a diverged bin is drawn
+    infeasible_count = 0
+    if runs:  # every controller sees the same plants: shade by the first one's
+        _, x, _, hard = runs[0]
+        infeasible_count = int(hard.sum())
+        which = np.clip(np.searchsorted(edges, x, side="right") - 1, 0, bins - 1)
+        for b in range(bins):
+            inside = which == b
+            share = float(np.mean(hard[inside])) if inside.any() else 0.0
+            if share > 0.0:
+                ax.axvspan(edges[b], edges[b + 1], color="0.5", alpha=0.3 * share, lw=0)
+    for controller, x, err, hard in runs:
+        colour = _COLOURS.get(controller)
+        y = np.where(np.isinf(err), top, err)
+        ok = ~hard & ~np.isnan(y)
+        ax.plot(x[ok], y[ok], ".", color=colour, ms=3, alpha=0.35)
+        ax.plot(x[hard], y[hard], "o", mfc="none", mec=colour, ms=5, alpha=0.8)
+    if infeasible_count:
+        _infeasible_legend(ax, infeasible_count, feasible)
+        ax.fill_between([], [], color="0.5", alpha=0.3,
+                        label="shade: share of infeasible plants in the bin")  # fmt: skip
     failed = False
     for controller, median, p95 in curves:
         colour = _COLOURS.get(controller)
