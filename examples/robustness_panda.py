@@ -6,7 +6,9 @@ amplitude 0–1 rad/s², 10 s, the paper's gains (the defaults). Writes
 ``docs/figures/robustness_panda_distribution.png``, the table as
 ``afbdsc-out/robustness_panda.parquet`` and prints the summary; then the same study with the
 torque clipped at Panda's URDF effort limits (``torque_limit="urdf"``), as a real arm would,
-and its summary. About 6 minutes on 2 cores.
+and its summary. Each summary has the results over all plants and over the feasible ones
+(``required_effort <= 0.9``: the torque a perfect controller needs along ``q_d`` leaves 10 %
+of the limits); the figures draw infeasible plants hollow. About 6 minutes on 2 cores.
 
 Run: ``python examples/robustness_panda.py [--runs N] [--duration S]``.
 """
@@ -61,6 +63,9 @@ def main() -> None:
     plot_robustness_curve(clipped, figures / "robustness_panda_clipped.png", "inertia_scale")
     print("torque clipped at the URDF effort limits:")
     print(clipped.summary(args.tolerance).to_string(float_format=lambda v: f"{v:.3g}"))
+    effort = clipped.table.drop_duplicates("run")["required_effort"]
+    print(f"required effort of the plants: median {effort.median():.3g}, max {effort.max():.3g}; "
+          f"{int((effort > 0.9).sum())} of {effort.size} above 0.9 (infeasible)")  # fmt: skip
     sat = clipped.table.groupby("controller", sort=False)["saturated_fraction"].median()
     print("median fraction of samples saturated (worst joint):", sat.round(4).to_dict())
 

@@ -1,6 +1,7 @@
 """The uncertain plant: the paper's scaled nominal is the same arm with inertias scaled."""
 
 import numpy as np
+import pytest
 
 import afbdsc_nlink as A
 
@@ -52,3 +53,18 @@ def test_plant_rejects_impossible_error(two_link):
 
     with pytest.raises(A.InvalidInputError, match="delta_m must be a finite number > -1"):
         A.UncertainPlant(two_link, -1.5)
+
+
+def test_a_plant_simulated_again_after_a_divergence_has_its_arm_back(two_link):
+    ref = A.default_reference(two_link)
+    plant = A.UncertainPlant(two_link, 0.3, 0.3)
+    with pytest.raises(A.DivergenceError):
+        A.simulate(plant, A.make_controller("computed_torque", two_link, kp=1e9, kd=0.0), ref, 0.3)
+    again = A.simulate(plant, A.make_controller("computed_torque", two_link), ref, 1.2)
+    fresh = A.simulate(
+        A.UncertainPlant(two_link, 0.3, 0.3),
+        A.make_controller("computed_torque", two_link),
+        ref,
+        1.2,
+    )
+    assert again.metrics == fresh.metrics

@@ -22,6 +22,7 @@ from ..control import Controller
 from ..control.batch import SingleController
 from ..errors import DivergenceError, InvalidInputError
 from ..results import TrackingResult
+from .batch_plant import BatchPlant
 from .feasibility import effort_limits, effort_metrics, required_effort
 from .loop import BLOCK, HUGE_ACCELERATION, LoopResult, closed_loop
 from .plant import Plant, rows_of
@@ -185,6 +186,8 @@ def simulate(
     if info:
         meta.update(info)
     rows = rows_of(plant)
+    if isinstance(rows, BatchPlant):
+        rows.restore()  # a plant that diverged in an earlier run has its arm back
     # τ* along q_d, before the loop steps (and, on divergence, drops) the plant.
     effort = required_effort(
         rows, reference, np.arange(steps + 1) * dt,
