@@ -20,7 +20,9 @@ def test_log_every_does_not_change_the_metrics(two_link):
 
 def test_streamed_metrics_equal_the_metrics_of_the_full_log(two_link):
     res = A.track(two_link, REF2, 2.0, model_error=0.2, disturbance=0.5, torque_limit=[20, 5])
-    assert res.metrics == A.compute_metrics(
+    # required_effort is the plant's along q_d, not a metric of the log
+    streamed = {k: v for k, v in res.metrics.items() if not k.startswith("required_effort")}
+    assert streamed == A.compute_metrics(
         res.t, res.e, res.tau, res.theta_norm, 1.0, saturated=res.saturated
     )
 

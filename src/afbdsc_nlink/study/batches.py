@@ -125,6 +125,9 @@ def simulate_draws(
 
     Each run is the run ``track(robot, reference, duration, controller=..., uncertainty=...)``
     makes of its draw, to the last bit; the arguments are a study's, checked by ``sweep``.
+    The metrics hold, besides the loop's, each plant's ``required_effort`` ``(B,)`` and
+    ``required_effort_per_joint`` ``(B, n)`` (:mod:`~afbdsc_nlink.sim.feasibility`, against
+    ``torque_limit`` or else the robot's effort limits), computed before the loop.
     """
     plants = engine_plants(engine)(
         robot, draws, disturbance=disturbance, disturbance_level=disturbance_level
