@@ -88,15 +88,28 @@ def test_required_torque_inverts_the_rows_kept_after_a_drop(panda, rng):
     _assert_inverts(plant, rng)
 
 
-def test_along_a_trajectory_is_required_torque_at_each_sample(panda, rng):
-    plant = BatchPlant(panda, DRAWS)
+def _assert_along_is_each(plant, rng):
     times = np.linspace(0.0, 1.0, 6)
-    q, dq, ddq = _states(rng, times.size, panda.n)
+    q, dq, ddq = _states(rng, times.size, plant.n)
     along = plant.required_torque_along(times, q, dq, ddq)
     for k, t in enumerate(times):
-        same = (np.repeat(v[k : k + 1], len(DRAWS), axis=0) for v in (q, dq, ddq))
+        same = (np.repeat(v[k : k + 1], plant.size, axis=0) for v in (q, dq, ddq))
         each = plant.required_torque(t, *same)
+        # Along a trajectory a payload is RNEA0 + (m/c) P and M0 a s is a (M0 s): rounding.
         np.testing.assert_allclose(along[k], each, rtol=1e-12, atol=1e-10)
+
+
+@pytest.mark.parametrize("level", ["acceleration", "torque"])
+def test_along_a_trajectory_is_required_torque_at_each_sample(panda, rng, level):
+    _assert_along_is_each(BatchPlant(panda, DRAWS, disturbance_level=level), rng)
+
+
+def test_along_a_trajectory_with_continuous_joints_and_true_models(panda, rng):
+    arm = A.load_robot(CONTINUOUS)
+    _assert_along_is_each(BatchPlant(arm, [PlantDraw(payload=1.0, disturbance=0.4)] * 2), rng)
+    truths = [panda.perturbed(1.3, Payload(1.0)), None]
+    draws = [PlantDraw(disturbance=0.7), PlantDraw(payload=0.5, disturbance=0.2)]
+    _assert_along_is_each(BatchPlant(panda, draws, truths=truths), rng)
 
 
 def test_mujoco_required_torque_inverts_its_own_forward_dynamics(ur5, rng):

@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from ..model import NominalModel, ScaledModel
+from ..model import NominalModel, Payload, ScaledModel
 from ..model.batch import BatchDynamics
 from .uncertainty import PlantDraw
 
@@ -41,7 +41,8 @@ class InverseDynamics:
     _kept: np.ndarray | None
     _continuous: bool
     _dynamics: BatchDynamics | None
-    _pools: dict[int, Any]
+    _payload_pool: Any
+    _shape: Any
     x: np.ndarray
 
     def required_torque(
@@ -77,35 +78,53 @@ class InverseDynamics:
     ) -> np.ndarray:
         """``τ*`` ``(K, R, n)`` [N·m] of every arm along one trajectory ``(K, n)`` at ``times``.
 
-        :meth:`required_torque` at each time with every arm at the same state, computed
-        once per sample for what the arms share: one batched RNEA of the nominal model for
-        every scaled arm (``τ*`` is ``c`` times it) and ``M0(q) a d(t)`` once per amplitude
-        ``a``; an arm with a model of its own takes its own inverse dynamics. An arm's
-        numbers are those of the same arm alone (a study's row is its run's, to the bit).
+        :meth:`required_torque` at each time with every arm at the same state (to rounding),
+        with what the arms share computed once per sample, so that the cost hardly grows
+        with ``R``: ``RNEA0`` (a scaled arm's ``τ*`` is ``c`` times it); the torque ``P`` of
+        a 1 kg payload alone (RNEA is linear in the inertias: the arm carrying ``m/c`` is
+        ``RNEA0 + (m/c) P``); ``M0(q) s(t)``, ``s`` the disturbance's shape (each arm's
+        force is its amplitude ``a`` times it). An arm with a true model of its own takes
+        its own inverse dynamics. An arm's numbers depend on it alone: a study's row is
+        its run's, to the bit.
         """
         q, dq, ddq = (np.ascontiguousarray(v, dtype=float) for v in (q, dq, ddq))
         times = np.asarray(times, dtype=float)
         R = self.x.shape[1]
         out = np.empty((q.shape[0], R, self.n))
-        if self._any_pooled:
-            base = self._pooled_inverse(q, dq, ddq, np.ones((1, 1)))  # (K, n), c = 1
-            out[:, self._pooled] = base[:, None, :] / self._inv_c[self._pooled][None]
-        for own in np.flatnonzero(~self._pooled).tolist():
-            out[:, own] = self._row_inverse(own, q, dq, ddq)
+        loaded = [i for i, own in enumerate(self._own) if isinstance(own, tuple)]
+        if self._any_pooled or loaded:
+            dyn = self._dynamics
+            assert dyn is not None
+            base = dyn.inverse_dynamics(q, dq, ddq)  # RNEA0, (K, n)
+            if self._any_pooled:
+                out[:, self._pooled] = base[:, None, :] / self._inv_c[self._pooled][None]
+            if loaded:
+                unit = self._payload_torque(q, dq, ddq) - base  # P: 1 kg at the flange
+                for i in loaded:
+                    draw = self.draws[self._row(i)]
+                    carried = draw.payload / draw.inertia_scale
+                    out[:, i] = (base + carried * unit) / self._inv_c[i]
+        for i in np.flatnonzero(~self._pooled).tolist():
+            if i not in loaded:
+                out[:, i] = self._row_inverse(i, q, dq, ddq)
         if self._disturbed:
-            unit = np.array([self._unit(float(t)) for t in times])  # (K, n)
-            forces: dict[bytes, np.ndarray] = {}  # arms with the same amplitude share f
-            for i in range(R):
-                amp = self._amp[i]
-                if not np.any(amp):
-                    continue
-                f = forces.get(amp.tobytes())
-                if f is None:  # M0 (a d) as acceleration computes it: a row's bits are a run's
-                    d = amp * unit
-                    f = d if self._torque_level else self._mass_times(q, d)
-                    forces[amp.tobytes()] = f
-                out[:, i] -= f
+            shape = np.array([self._shape(float(t)) for t in times])  # s(t), (K, n)
+            force = shape if self._torque_level else self._mass_times(q, shape)
+            amp = np.array([self.draws[self._row(i)].disturbance for i in range(R)])
+            out -= amp[None, :, None] * force[:, None, :]
         return self._add_friction(out, dq[:, None, :])
+
+    def _payload_torque(self, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray) -> np.ndarray:
+        """RNEA of the nominal arm carrying 1 kg at the flange, ``(K, n)``, one parallel loop."""
+        dyn = self._dynamics
+        assert dyn is not None
+        if self._payload_pool is None:
+            one = dyn.robot.perturbed(1.0, Payload(1.0)).model
+            self._payload_pool = pin.ModelPool(one, 1)
+        qc = np.ascontiguousarray(dyn.robot.configuration(q)) if self._continuous else q
+        out = np.empty(q.shape)
+        pin.rneaInParallel(1, self._payload_pool, qc.T, dq.T, ddq.T, out.T)
+        return out
 
     def _pooled_inverse(
         self, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray, inv_c: np.ndarray | None = None
@@ -124,22 +143,18 @@ class InverseDynamics:
             dyn = self._dynamics
             assert dyn is not None
             qc = dyn.robot.configuration(q) if self._continuous else q
-            if q.shape[0] == 1:
-                tau = pin.rnea(model, data, qc[0], dq[0], ddq[0])[None]
-            else:  # a trajectory: one parallel loop over its states (a pool of this model)
-                pool = self._pools.get(id(model))
-                if pool is None:
-                    pool = self._pools[id(model)] = pin.ModelPool(model, 1)
-                tau = np.empty(q.shape)
-                qc = np.ascontiguousarray(qc)
-                pin.rneaInParallel(1, pool, qc.T, dq.T, ddq.T, tau.T)
+            tau = np.array([pin.rnea(model, data, *s) for s in zip(qc, dq, ddq, strict=True)])
             return tau / self._inv_c[i]
         truth = self._truth_of(i)
         return np.array([truth.inverse_dynamics(*s) for s in zip(q, dq, ddq, strict=True)])
 
+    def _row(self, i: int) -> int:
+        """The index into ``draws`` of the current arm ``i``."""
+        return i if self._kept is None else int(self._kept[i])
+
     def _truth_of(self, i: int) -> NominalModel:
         """The true model of arm ``i`` that has a row function (its own, or the scaled nominal)."""
-        row = i if self._kept is None else int(self._kept[i])
+        row = self._row(i)
         truth = self.truths[row]
         if truth is not None:
             return truth

@@ -112,6 +112,10 @@ class BatchPlant(InverseDynamics):
             )
             self._disturbed = True
         self._unit = unit
+        #: The disturbance's shape s(t) of amplitude 1: each arm's is its draw's amplitude × s.
+        self._shape = (
+            SineDisturbance(1.0, DISTURBANCE_FREQUENCY, n=n) if disturbance is None else unit
+        )
         self._unit_amplitude = bool(np.all(amp == 1.0))  # d = 1 × d(t): skip the product
         self._amp = amp
         inv_c = np.array([1.0 / d.inertia_scale for d in draws])[:, None]
@@ -154,7 +158,7 @@ class BatchPlant(InverseDynamics):
             else:
                 own.append(None)
         self._own = own
-        self._pools: dict[int, Any] = {}  # id of a payload model -> its ModelPool (for τ*)
+        self._payload_pool: Any = None  # the nominal arm with 1 kg at the flange (for τ*)
         self._continuous = robot is not None and robot.nq != robot.n
         self._integrator = RK4()
         self._kept: np.ndarray | None = None  # rows kept of the draws (None: all)
