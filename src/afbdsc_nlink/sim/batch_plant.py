@@ -19,7 +19,8 @@ enters the true arm, exactly:
 * **friction** ``−b q̇ − f_c sgn(q̇)``, added to ``τ`` at every RK4 stage.
 
 An arm's numbers do not depend on the others stepped with it: one run and a row of a batch
-give the same bits.
+give the same bits. :meth:`required_torque` inverts this forward model
+(:mod:`~afbdsc_nlink.sim.batch_inverse`).
 """
 
 from __future__ import annotations
@@ -34,6 +35,7 @@ import pinocchio as pin
 from ..errors import InvalidInputError
 from ..model import NominalModel, Payload, Robot, ScaledModel
 from ..model.batch import ABA_CONVENTION, BatchDynamics
+from .batch_inverse import InverseDynamics
 from .disturbance import CheckedDisturbance, RememberLast, SineDisturbance
 from .integrators import RK4
 from .uncertainty import PlantDraw
@@ -46,7 +48,7 @@ DISTURBANCE_FREQUENCY = 2.0
 RowAcceleration = Callable[[np.ndarray, np.ndarray, np.ndarray, Any], np.ndarray]
 
 
-class BatchPlant:
+class BatchPlant(InverseDynamics):
     """``R`` true arms of one nominal model, stepped together (``R = 1``: one run).
 
     Parameters
@@ -110,6 +112,10 @@ class BatchPlant:
             )
             self._disturbed = True
         self._unit = unit
+        #: The disturbance's shape s(t) of amplitude 1: each arm's is its draw's amplitude × s.
+        self._shape = (
+            SineDisturbance(1.0, DISTURBANCE_FREQUENCY, n=n) if disturbance is None else unit
+        )
         self._unit_amplitude = bool(np.all(amp == 1.0))  # d = 1 × d(t): skip the product
         self._amp = amp
         inv_c = np.array([1.0 / d.inertia_scale for d in draws])[:, None]
@@ -152,6 +158,7 @@ class BatchPlant:
             else:
                 own.append(None)
         self._own = own
+        self._payload_pool: Any = None  # the nominal arm with 1 kg at the flange (for τ*)
         self._continuous = robot is not None and robot.nq != robot.n
         self._integrator = RK4()
         self._kept: np.ndarray | None = None  # rows kept of the draws (None: all)
@@ -217,8 +224,18 @@ class BatchPlant:
         """``R``, the arms still stepped."""
         return int(self.x.shape[1])
 
+    def restore(self) -> None:
+        """Bring back every arm :meth:`keep` dropped (to simulate a plant again after a drop)."""
+        if self._kept is not None:
+            nominal, draws, truths, disturbance, level, friction = self._args
+            self.__init__(  # type: ignore[misc]
+                nominal, draws, truths=truths, disturbance=disturbance,
+                disturbance_level=level, friction=friction,
+            )  # fmt: skip
+
     def reset(self, q0: np.ndarray, dq0: np.ndarray) -> None:
-        """Put every arm at ``q0``, ``q̇0`` ``(R, n)``."""
+        """Put every arm at ``q0``, ``q̇0`` ``(R, n)`` (the dropped ones too: :meth:`restore`)."""
+        self.restore()
         self.x = np.stack((np.asarray(q0, dtype=float), np.asarray(dq0, dtype=float)))
         if isinstance(self._unit, RememberLast):
             self._unit = RememberLast(self._unit.fn)
