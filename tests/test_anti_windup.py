@@ -193,3 +193,17 @@ def test_an_unknown_scheme_is_refused_with_the_choices():
 def test_anti_windup_without_limits_is_refused(two_link):
     with pytest.raises(A.InvalidInputError, match="give torque_limit"):
         A.AFBDSC(two_link, settings=A.AfbdscSettings(anti_windup=True))
+
+
+def test_the_command_line_selects_a_scheme(run_track, tmp_path):
+    rc, out = run_track(tmp_path, "--torque-limit", "20,3", "--anti-windup", "recommended")
+    assert rc == 0
+    info = A.TrackingResult.load(out / "result_afbdsc.npz").info
+    assert info["settings"]["anti_windup"] == RECOMMENDED_ANTI_WINDUP
+    assert info["torque_limit"] == [20.0, 3.0]
+
+
+def test_the_command_line_asks_for_limits_beside_a_scheme(run_track, tmp_path, capsys):
+    rc, _ = run_track(tmp_path, "--anti-windup", "conditional")
+    assert rc == 2
+    assert "give --torque-limit urdf" in capsys.readouterr().err

@@ -70,6 +70,8 @@ GAIN_FLAGS: dict[str, tuple[tuple[str, ...], float, str]] = {
 #: ``--structure`` and ``--robust``: (choices, default); the defaults of ``AfbdscSettings``.
 _STRUCTURES = (("auto", "coupled", "per_joint"), "auto")
 _ROBUST = (("sign", "tanh", "sat"), "sign")
+#: ``--anti-windup``: none (the paper's law), each scheme, or the recommended one.
+_ANTI_WINDUP = ("none", "conditional", "augmented", "projection", "recommended")
 
 
 def _takers() -> list[str]:
@@ -192,6 +194,15 @@ def add_gain_options(parser: argparse.ArgumentParser) -> None:
         default=_ROBUST[1],
         help="robust term of eq. 25: sign (the paper's sgn(s); chatters at the sampling rate) or "
         "a boundary layer tanh(s/epsilon) / sat(s/epsilon) (default sign)",
+    )
+    group.add_argument(
+        "--anti-windup",
+        choices=_ANTI_WINDUP,
+        default=None,
+        help="what the adaptive law does while the torque saturates (needs --torque-limit; "
+        "not in the paper): none (the paper's law), conditional, augmented, projection, or "
+        "recommended (conditional; docs/design.md compares them). Default: the gains "
+        "file's, else none",
     )
 
 
@@ -395,6 +406,15 @@ def gains_of(args: argparse.Namespace, names: list[str], program: str) -> tuple[
             settings = dataclasses.replace(settings, robust=args.robust)
         if epsilon is not None:
             settings = dataclasses.replace(settings, epsilon=epsilon)
+    scheme = getattr(args, "anti_windup", None)
+    if scheme is not None:
+        if getattr(args, "torque_limit", None) is None and scheme != "none":
+            raise InvalidInputError(
+                f"--anti-windup {scheme} acts on the actuators' limits: give --torque-limit "
+                "urdf (or values)"
+            )
+        value: Any = {"none": None, "recommended": True}.get(scheme, scheme)
+        settings = dataclasses.replace(settings or AfbdscSettings(), anti_windup=value)
     if base_gains is not None:
         return base_gains.replace(**changes), settings
     return (AfbdscGains(**changes) if changes else None), settings

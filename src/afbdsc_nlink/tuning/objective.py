@@ -21,9 +21,12 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
+from ..sim.feasibility import FEASIBLE_EFFORT
+
 __all__ = [
     "DIVERGED_ERROR",
     "DIVERGED_TV",
+    "FEASIBLE_EFFORT",
     "feasible_rows",
     "objectives",
     "should_prune",
@@ -36,16 +39,14 @@ DIVERGED_ERROR = 1e4
 #: ``TV(τ)`` [N·m] of a diverged plant.
 DIVERGED_TV = 1e12
 
-#: ``required_effort`` above this is a plant no controller can track within its limits.
-FEASIBLE_EFFORT = 1.0
-
 
 def feasible_rows(columns: Mapping[str, np.ndarray]) -> np.ndarray:
     """``(runs,)`` bool: the plants the objectives count.
 
     A plant is feasible when the torque its true inverse dynamics needs along ``q_d`` is
-    within the limits (``required_effort <= 1``; NaN, no limits: feasible). Columns without
-    ``required_effort`` (a study that does not compute it) make every plant feasible.
+    within :data:`~afbdsc_nlink.sim.feasibility.FEASIBLE_EFFORT` (0.9) of the limits, the
+    threshold of ``Study.summary``; NaN (no limits: nothing to tell) counts. Columns without
+    ``required_effort`` make every plant count.
     """
     runs = len(columns["run"])
     if "required_effort" not in columns:

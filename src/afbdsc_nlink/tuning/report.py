@@ -2,7 +2,7 @@
 
 Rows: the training plants (the tune's seed) and held-out plants (seed + 1), with the torque
 clipped at the tune's limits and not clipped, over all plants and over the feasible ones
-(``required_effort <= 1`` when the study computes it; otherwise every plant), for the paper's
+(``required_effort <= 0.9``, as ``Study.summary``), for the paper's
 and the tuned gains.
 """
 
