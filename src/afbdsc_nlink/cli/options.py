@@ -413,8 +413,8 @@ def gains_of(args: argparse.Namespace, names: list[str], program: str) -> tuple[
                 f"--anti-windup {scheme} acts on the actuators' limits: give --torque-limit "
                 "urdf (or values)"
             )
-        value: Any = {"none": None, "recommended": True}.get(scheme, scheme)
-        settings = dataclasses.replace(settings or AfbdscSettings(), anti_windup=value)
+        chosen: Any = {"none": None, "recommended": True}.get(scheme, scheme)
+        settings = dataclasses.replace(settings or AfbdscSettings(), anti_windup=chosen)
     if base_gains is not None:
         return base_gains.replace(**changes), settings
     return (AfbdscGains(**changes) if changes else None), settings
