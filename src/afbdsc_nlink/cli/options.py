@@ -201,8 +201,8 @@ def add_gain_options(parser: argparse.ArgumentParser) -> None:
         default=None,
         help="what the adaptive law does while the torque saturates (needs --torque-limit; "
         "not in the paper): none (the paper's law), conditional, augmented, projection, or "
-        "recommended (conditional; docs/design.md compares them). Default: the gains "
-        "file's, else none",
+        "recommended (conditional; docs/design.md compares them) (default: the gains "
+        "file's, else none)",
     )
 
 
