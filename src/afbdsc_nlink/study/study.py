@@ -77,8 +77,8 @@ class Study:
         """Per controller: median, 95th percentile and worst max |e|, and the fraction within.
 
         Also ``over_effort``, the fraction of runs that asked a joint more torque than its
-        effort limit (not applied: a sweep does not saturate). A run that diverged counts as
-        outside the tolerance and as an infinite error in the quantiles.
+        URDF effort limit (whether or not the study clipped the torque). A run that diverged
+        counts as outside the tolerance and as an infinite error in the quantiles.
 
         The same over the *feasible* plants, those whose ``required_effort`` (the torque a
         perfect controller needs along ``q_d``, :mod:`~afbdsc_nlink.sim.feasibility`) is at
