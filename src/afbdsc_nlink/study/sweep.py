@@ -40,7 +40,7 @@ from .executors import check_executor, execute
 from .store import open_store, store_batch, stored_batches, study_key
 from .study import Study, require_sweep_extra
 
-__all__ = ["sweep"]
+__all__ = ["study_robot", "sweep"]
 
 #: Runs per batch by default. Measured on Panda, AFBDSC, a payload on every plant, 256 runs
 #: on 2 worker processes: 73k run-steps/s with 64, 84k with 128 (the per-sample Python
@@ -147,7 +147,7 @@ def sweep(
     Study
     """
     pd = require_sweep_extra()
-    model, source = _robot(robot)
+    model, source = study_robot(robot)
     n = model.n
     timing = _timing(timing, dt=dt, plant_dt=plant_dt, t_settle=t_settle, log_every=log_every)
     specs = _specs(controllers, gains, settings, controller_options)
@@ -408,8 +408,11 @@ def _options(
     return out
 
 
-def _robot(robot: Any) -> tuple[Robot, str | Robot]:
-    """The robot here, and what a task carries (its name or path, or the object)."""
+def study_robot(robot: Any, caller: str = "sweep") -> tuple[Robot, str | Robot]:
+    """The robot here, and what a task carries (its name or path, or the object).
+
+    ``caller`` names the function in the error for anything else (``sweep``, ``tune``).
+    """
     if isinstance(robot, str | os.PathLike):
         model = load_robot(robot)
         text = os.fspath(robot)
@@ -419,7 +422,7 @@ def _robot(robot: Any) -> tuple[Robot, str | Robot]:
         return robot, robot
     kind = "a NominalModel that is not a Robot" if isinstance(robot, NominalModel) else ""
     raise InvalidInputError(
-        f"sweep needs a robot name, a URDF path or a Robot (load_robot), got "
+        f"{caller} needs a robot name, a URDF path or a Robot (load_robot), got "
         f"{kind or type(robot).__name__} (batched dynamics run on Pinocchio)"
     )
 

@@ -10,7 +10,8 @@ from typing import Any
 
 from .._validate import integer
 from ..errors import InvalidInputError
-from ..model import NominalModel, Robot, load_robot
+from ..model import Robot
+from ..study.sweep import study_robot
 
 __all__ = ["BatchExecutor", "robot_of"]
 
@@ -60,15 +61,5 @@ class BatchExecutor:
 
 
 def robot_of(robot: Any) -> tuple[Robot, str | Robot]:
-    """The robot here, and what a task carries (its name or absolute path, or the object)."""
-    if isinstance(robot, str | os.PathLike):
-        model = load_robot(robot)
-        text = os.fspath(robot)
-        return model, os.path.abspath(text) if os.path.isfile(text) else text
-    if isinstance(robot, Robot):
-        return robot, robot
-    kind = "a NominalModel that is not a Robot" if isinstance(robot, NominalModel) else ""
-    raise InvalidInputError(
-        f"tune needs a robot name, a URDF path or a Robot (load_robot), got "
-        f"{kind or type(robot).__name__}"
-    )
+    """The robot here, and what a task carries: the sweep's rule, named for ``tune``."""
+    return study_robot(robot, "tune")
