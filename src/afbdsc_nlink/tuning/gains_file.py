@@ -66,15 +66,19 @@ def write_gains_file(
 ) -> Path:
     """Write the gains file atomically (a temporary file, then ``os.replace``)."""
     p = Path(path)
-    text = json.dumps(gains_document(gains, settings, controller), indent=2) + "\n"
-    tmp = p.with_name(f".{p.name}.{secrets.token_hex(4)}.tmp")
+    write_text_atomic(p, json.dumps(gains_document(gains, settings, controller), indent=2) + "\n")
+    return p
+
+
+def write_text_atomic(path: Path, text: str) -> None:
+    """Write ``text`` to a temporary file beside ``path``, then ``os.replace`` it into place."""
+    tmp = path.with_name(f".{path.name}.{secrets.token_hex(4)}.tmp")
     try:
         tmp.write_text(text, encoding="utf-8")
-        os.replace(tmp, p)
+        os.replace(tmp, path)
     finally:
         if tmp.exists():
             tmp.unlink()
-    return p
 
 
 def read_gains_file(path: str | os.PathLike[str]) -> tuple[str, AfbdscGains, AfbdscSettings]:

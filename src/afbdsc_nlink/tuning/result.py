@@ -10,7 +10,6 @@ from __future__ import annotations
 import dataclasses
 import json
 import os
-import secrets
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -21,7 +20,7 @@ from ..control import AfbdscGains, AfbdscSettings
 from ..errors import InvalidInputError
 from ..sim.uncertainty import DRAW_FIELDS, Uncertainty
 from ..study.study import Study, require_sweep_extra, write_parquet_atomic
-from .gains_file import gains_document, write_gains_file
+from .gains_file import gains_document, write_gains_file, write_text_atomic
 from .space import controller_of
 
 __all__ = ["Tuning", "describe_uncertainty", "uncertainty_of"]
@@ -274,7 +273,7 @@ class Tuning:
             "best_values": list(self.best_values),
             "paper_values": None if self.paper_values is None else list(self.paper_values),
         }
-        _write_text_atomic(out / "tuning.json", json.dumps(doc, indent=2, default=repr) + "\n")
+        write_text_atomic(out / "tuning.json", json.dumps(doc, indent=2, default=repr) + "\n")
         write_gains_file(
             out / "gains.json", self.best_gains, self.best_settings, self.config["controller"]
         )
@@ -330,13 +329,3 @@ def _front(study: Any) -> list[Any]:
         return list(study.best_trials)
     except (RuntimeError, ValueError):
         return []
-
-
-def _write_text_atomic(path: Path, text: str) -> None:
-    tmp = path.with_name(f".{path.name}.{secrets.token_hex(4)}.tmp")
-    try:
-        tmp.write_text(text, encoding="utf-8")
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
