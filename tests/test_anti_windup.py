@@ -207,3 +207,62 @@ def test_the_command_line_asks_for_limits_beside_a_scheme(run_track, tmp_path, c
     rc, _ = run_track(tmp_path, "--anti-windup", "conditional")
     assert rc == 2
     assert "give --torque-limit urdf" in capsys.readouterr().err
+
+
+def test_bypass_gives_every_joint_the_exact_derivative_after_a_saturated_sample(two_link):
+    ctrl = _controller(two_link, "bypass", limit=JOINT0)
+    ctrl.step(0.0, *_sample(two_link, BELOW))  # joint 0 saturates: the whole run is bypassed
+    assert np.array_equal(ctrl.state.hold, windup.bypass_samples(ctrl.params.tau_f, ctrl.dt))
+    q, dq, ref = _sample(two_link, NEAR, velocity=(0.2, -0.1))
+    before = copy.deepcopy(ctrl.state)
+    ctrl.step(1e-3, q, dq, ref)
+    # The BAFC's α = x̄₂ and α̇ = q̈_d − k1 (q̇ − q̇_d) on both joints, joint 1 unsaturated too.
+    k1 = ctrl.params.k1
+    xbar = ref.dq - k1 * (q - ref.q)
+    assert np.array_equal(ctrl.s, dq - xbar)
+    exact = ref.ddq - k1 * (dq - ref.dq)
+    paper = _controller(two_link, None, limit=JOINT0)
+    paper.state = before
+    sample = control(paper.params, paper.state, q, dq, *ref, exact=np.ones(2, dtype=bool))
+    assert np.array_equal(sample[2], exact)
+    assert np.array_equal(sample[0], ctrl.u)
+
+
+def test_bypass_holds_five_filter_time_constants_then_the_filter_resumes():
+    samples = windup.bypass_samples(np.array([0.04, 0.01]), 1e-3)
+    assert np.array_equal(samples, [200.0, 50.0])  # 5 τ_f / dt
+    hold = windup.bypass_hold(np.array([3.0, 0.0]), np.zeros(2), samples)
+    assert np.array_equal(hold, samples)  # one saturated joint restarts every joint's count
+    for _ in range(50):
+        hold = windup.bypass_hold(np.zeros(2), hold, samples)
+    assert np.array_equal(hold, [150.0, 0.0])  # joint 1's filter is back after 5 of its τ_f
+    batch = windup.bypass_hold(np.array([[0.0, -1.0], [0.0, 0.0]]), np.zeros((2, 2)), samples)
+    assert np.array_equal(batch, [samples, [0.0, 0.0]])  # each run of a batch on its own
+
+
+def test_bypass_integrates_the_weights_conditionally(two_link):
+    ctrl = _controller(two_link, "bypass", limit=JOINT0)
+    cond = _controller(two_link, "conditional", limit=JOINT0)
+    for c in (ctrl, cond):
+        c.step(0.0, *_sample(two_link, NEAR))
+        c.step(1e-3, *_sample(two_link, BELOW, velocity=(-1.0, 0.0)))
+    # The first saturated sample is not bypassed yet (the count starts after it): the same
+    # weights as conditional integration, joint 0's held.
+    assert np.array_equal(ctrl.state.theta, cond.state.theta)
+
+
+def test_bypass_holds_a_feasible_panda_plant_the_papers_law_lets_fall(panda):
+    # Inertia ×1.86, 0.39 kg, d = 0.65: the torque along q_d needs 0.867 of Panda's limits, so
+    # the plant is feasible; past t ≈ 6.5 s joint 2 saturates and the paper's law (with or
+    # without conditional integration) loses the arm within 10 s. 0.1 rad: "lost" in the
+    # study of docs/design.md; 1e-2 rad: its "held".
+    plant = Uncertainty(inertia_scale=1.857404, payload=0.391514, disturbance=0.649969)
+    key = "max_abs_error_after_1s"
+    runs = {
+        scheme: A.track(panda, None, 10.0, uncertainty=plant, torque_limit="urdf",
+                        settings=A.AfbdscSettings(anti_windup=scheme), t_settle=1.0)
+        for scheme in (None, "bypass")
+    }  # fmt: skip
+    assert runs[None].metrics["required_effort"] <= 0.9
+    assert max(runs[None].metrics[key]) > 0.1
+    assert max(runs["bypass"].metrics[key]) < 1e-2

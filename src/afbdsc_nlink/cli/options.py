@@ -71,7 +71,7 @@ GAIN_FLAGS: dict[str, tuple[tuple[str, ...], float, str]] = {
 _STRUCTURES = (("auto", "coupled", "per_joint"), "auto")
 _ROBUST = (("sign", "tanh", "sat"), "sign")
 #: ``--anti-windup``: none (the paper's law), each scheme, or the recommended one.
-_ANTI_WINDUP = ("none", "conditional", "augmented", "projection", "recommended")
+_ANTI_WINDUP = ("none", "conditional", "augmented", "projection", "bypass", "recommended")
 
 
 def _takers() -> list[str]:
@@ -200,8 +200,8 @@ def add_gain_options(parser: argparse.ArgumentParser) -> None:
         choices=_ANTI_WINDUP,
         default=None,
         help="what the adaptive law does while the torque saturates (needs --torque-limit; "
-        "not in the paper): none (the paper's law), conditional, augmented, projection, or "
-        "recommended (conditional; docs/design.md compares them) (default: the gains "
+        "not in the paper): none (the paper's law), conditional, augmented, projection, "
+        "bypass, or recommended (bypass; docs/design.md compares them) (default: the gains "
         "file's, else none)",
     )
 

@@ -154,6 +154,7 @@ class AFBDSC(Controller):
             limit=self.torque_limit,
             anti_windup=s.anti_windup,  # type: ignore[arg-type]
             leak=1.0 - dt * k2 if s.anti_windup == "projection" else None,
+            hold=windup.bypass_samples(tau_f, dt) if s.anti_windup == "bypass" else None,
         )
 
     def _universes(self, spec: object) -> tuple[Universe, Universe, Universe]:
@@ -281,7 +282,12 @@ class AFBDSC(Controller):
         the adaptive law); states ``(B, n)`` give ``(B, n)``.
         """
         p = self.params
-        sample = control(p, self.state, q, dq, q_d, dq_d, ddq_d)  # eqs. 16–25
+        exact = None
+        if p.anti_windup == "bypass" and p.filtered:  # the filter bypassed after saturation
+            exact = self.state.hold > 0.0
+            if not exact.any():
+                exact = None
+        sample = control(p, self.state, q, dq, q_d, dq_d, ddq_d, exact=exact)  # eqs. 16–25
         tau = self.model.inverse_dynamics(q, dq, sample[0])  # eq. 3: h0 + M0 u
         limit = p.limit
         if limit is None:
@@ -301,8 +307,10 @@ class AFBDSC(Controller):
         p, st = self.params, self.state
         over = windup.excess(tau, applied)
         s = sample[3]
-        if p.anti_windup == "conditional":
+        if p.anti_windup in ("conditional", "bypass"):
             advance(p, st, sample, dq, s_adapt=windup.conditional_surface(s, over, p.rates[0]))
+            if p.anti_windup == "bypass":
+                st.hold = windup.bypass_hold(over, st.hold, p.hold)  # type: ignore[arg-type]
         elif p.anti_windup == "augmented":
             chi = st.chi
             advance(p, st, sample, dq, s_adapt=s - chi)  # adapts on s − χ (χ = 0: the paper)

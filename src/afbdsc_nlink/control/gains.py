@@ -93,12 +93,12 @@ class AfbdscGains:
 
 Robust = Literal["sign", "tanh", "sat"]
 Acceleration = Literal["finite_difference", "reference", "none"]
-AntiWindup = Literal["conditional", "augmented", "projection"]
+AntiWindup = Literal["conditional", "augmented", "projection", "bypass"]
 
 #: The anti-windup schemes built (none is in the paper: ``docs/design.md`` compares them).
-ANTI_WINDUP_SCHEMES: tuple[str, ...] = ("conditional", "augmented", "projection")
+ANTI_WINDUP_SCHEMES: tuple[str, ...] = ("conditional", "augmented", "projection", "bypass")
 #: The scheme ``anti_windup=True`` selects: the best of the comparison in ``docs/design.md``.
-RECOMMENDED_ANTI_WINDUP: AntiWindup = "conditional"
+RECOMMENDED_ANTI_WINDUP: AntiWindup = "bypass"
 
 
 @dataclass(frozen=True)
@@ -131,7 +131,7 @@ class AfbdscSettings:
         σ-modification rate [1/s], >= 0: ``θ̇ = ±Γ⁻¹ s ψ − leakage · θ``.
     theta_max : float or None
         If set, each weight row ``θ_i`` is projected back onto the ball ``‖θ_i‖ <= theta_max``.
-    anti_windup : None, bool or {"conditional", "augmented", "projection"}
+    anti_windup : None, bool or {"conditional", "augmented", "projection", "bypass"}
         What the adaptive law does while the torque saturates (the paper has no limits and no
         anti-windup; it needs the controller's ``torque_limit``). ``None``/``False``: the
         paper's law. ``True``: :data:`RECOMMENDED_ANTI_WINDUP` (stored resolved).
@@ -139,7 +139,9 @@ class AfbdscSettings:
         the update would push it further in; ``augmented``: the law adapts on ``s − χ``, with
         ``χ̇ = −k2 χ + Δu`` the part of ``s`` the saturation deficit ``Δu = M0⁻¹(τ_sat − τ)``
         made; ``projection``: each joint's weights stay within the acceleration its actuator
-        can give (``‖θ_i‖ <= limit_i / M0_ii(q0)``) and leak at rate ``k2`` while saturated
+        can give (``‖θ_i‖ <= limit_i / M0_ii(q0)``) and leak at rate ``k2`` while saturated;
+        ``bypass`` (recommended): conditional integration, and the DSC filter bypassed
+        (``α = x̄₂``, ``α̇`` exact) while the run saturates and 5 ``τ_f`` after
         (``docs/design.md``).
     """
 

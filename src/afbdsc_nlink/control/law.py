@@ -118,6 +118,7 @@ class LawParameters:
     limit: np.ndarray | None = None  # (n,) the actuators' limits [N·m] (not in the paper)
     anti_windup: str | None = None  # the scheme of control.windup, None: the paper's law
     leak: np.ndarray | None = None  # (n,) 1 − dt k2: the projection scheme's leak per sample
+    hold: np.ndarray | None = None  # (n,) the bypass scheme's samples of bypass after saturation
     networks: int = field(init=False)  # m: 1 (φ̂¹ only) or 2 (φ̂¹ and φ̂²)
 
     def __post_init__(self) -> None:
@@ -146,6 +147,9 @@ class LawState:
         0 otherwise) [rad/s].
     theta_bound : (..., n)
         The ``projection`` scheme's radius of each weight row (inf until the first sample).
+    hold : (..., n)
+        The ``bypass`` scheme's countdown: the next sample bypasses the DSC filter of the
+        joints where it is above 0 [samples].
     """
 
     k: int
@@ -156,6 +160,7 @@ class LawState:
     u: np.ndarray
     chi: np.ndarray
     theta_bound: np.ndarray
+    hold: np.ndarray
 
     @classmethod
     def zeros(cls, p: LawParameters, batch: tuple[int, ...] = ()) -> LawState:
@@ -170,6 +175,7 @@ class LawState:
             u=np.zeros((*batch, n)),
             chi=np.zeros((*batch, n)),
             theta_bound=np.full((*batch, n), np.inf),
+            hold=np.zeros((*batch, n)),
         )
 
     def keep(self, rows: np.ndarray) -> None:
@@ -181,6 +187,7 @@ class LawState:
         self.u = self.u[rows]
         self.chi = self.chi[rows]
         self.theta_bound = self.theta_bound[rows]
+        self.hold = self.hold[rows]
 
 
 Step = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]
@@ -194,17 +201,26 @@ def control(
     q_d: np.ndarray,
     dq_d: np.ndarray,
     ddq_d: np.ndarray,
+    *,
+    exact: np.ndarray | None = None,
 ) -> Step:
     """One sample of eqs. 16–25 (nothing is modified): ``(u, alpha, alpha_dot, s, psi)``.
 
     ``u`` ``(..., n)`` is the acceleration-level input of eq. 3 (``τ = h0 + M0 u``); the
-    rest is what :func:`advance` needs.
+    rest is what :func:`advance` needs. ``exact`` ``(..., n)`` bool: the joints whose DSC
+    filter is bypassed this sample, ``α = x̄₂`` and ``α̇`` its exact derivative (the
+    ``bypass`` anti-windup, :mod:`~afbdsc_nlink.control.windup`; not in the paper).
     """
     e = q - q_d  # eq. 16, the tracking error [rad]
     xbar = virtual_control(e, dq_d, p.k1)  # eq. 20
     if p.filtered:
         alpha = xbar if st.k == 0 else st.alpha  # α(0) = x̄₂(0)
         alpha_dot = filter_derivative(xbar, alpha, p.tau_f)  # eq. 21
+        if exact is not None:  # the bypass scheme: the BAFC's α, α̇ on those joints
+            alpha = np.where(exact, xbar, alpha)
+            alpha_dot = np.where(
+                exact, virtual_control_derivative(dq, dq_d, ddq_d, p.k1), alpha_dot
+            )
     else:  # BAFC: no filter, α = x̄₂ differentiated analytically
         alpha, alpha_dot = xbar, virtual_control_derivative(dq, dq_d, ddq_d, p.k1)
     s = surface(dq, alpha)  # eq. 23

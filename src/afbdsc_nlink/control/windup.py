@@ -15,6 +15,12 @@ eq. 25 and eq. 26; ``docs/design.md`` compares them in one study.
 * ``projection``: each joint's weights stay within the acceleration its actuator can give,
   ``‖θ_i‖ ≤ τ̄_i / M0_ii(q0)`` (:func:`projection_bound`, :func:`project_rows`), and leak at
   rate ``k2`` while that joint saturates.
+* ``bypass``: conditional integration of the weights, and the DSC filter bypassed while the
+  run saturates and for :data:`BYPASS_HOLD` filter time constants after (:func:`bypass_hold`):
+  ``α = x̄₂`` and ``α̇`` its exact derivative ``q̈_d − k1 (q̇ − q̇_d)``, the BAFC's. The filter's
+  lag makes the error loop ``τ_f ë + ė + k1 e = 0`` (with ``s ≈ 0``) lightly damped, ``ζ =
+  1 / (2 √(k1 τ_f))`` = 0.25 with the paper's gains; it relies on the surface loop holding
+  ``s ≈ 0``, which a saturated actuator cannot.
 
 With no saturation every scheme is the paper's law to the last bit.
 """
@@ -24,12 +30,20 @@ from __future__ import annotations
 import numpy as np
 
 __all__ = [
+    "BYPASS_HOLD",
+    "bypass_hold",
+    "bypass_samples",
     "conditional_surface",
     "deficit_filter",
     "excess",
     "project_rows",
     "projection_bound",
 ]
+
+
+#: How long the ``bypass`` scheme keeps the filter bypassed after the last saturated sample,
+#: in filter time constants ``τ_f`` (5 ``τ_f``: a first-order filter's settling to 1 %).
+BYPASS_HOLD = 5.0
 
 
 def excess(tau: np.ndarray, applied: np.ndarray) -> np.ndarray:
@@ -79,3 +93,20 @@ def project_rows(theta: np.ndarray, bound: np.ndarray) -> None:
     over = norms > limit
     if over.any():
         theta *= np.where(over, limit / np.where(over, norms, 1.0), 1.0)[..., None]
+
+
+def bypass_samples(tau_f: np.ndarray, dt: float) -> np.ndarray:
+    """``⌈BYPASS_HOLD · τ_f / dt⌉`` ``(n,)``: the samples each joint's filter stays bypassed."""
+    return np.ceil(BYPASS_HOLD * np.asarray(tau_f, dtype=float) / dt - 1e-9)
+
+
+def bypass_hold(over: np.ndarray, hold: np.ndarray, samples: np.ndarray) -> np.ndarray:
+    """The ``bypass`` scheme's countdown ``(..., n)`` after a sample [samples].
+
+    A run any of whose joints saturated (``over ≠ 0``) this sample restarts every joint's
+    countdown at ``samples`` ``(n,)``; otherwise each counts down to 0. The next sample's
+    filter is bypassed on the joints whose countdown is above 0. The whole run, not only the
+    saturated joint: through ``M``'s coupling the deficit of one joint moves them all.
+    """
+    hit = np.any(over != 0.0, axis=-1, keepdims=True)
+    return np.where(hit, samples, np.maximum(hold - 1.0, 0.0))

@@ -193,6 +193,7 @@ class BatchPlant(InverseDynamics):
         self._all_pooled = bool(self._pooled.all())
         self._any_pooled = bool(self._pooled.any())
         self._loaded = np.array([isinstance(o, tuple) for o in own], dtype=bool)
+        self._all_loaded = bool(self._loaded.all())
         self._models = [o[0] for o in own if isinstance(o, tuple)]
         self._datas = [o[1] for o in own if isinstance(o, tuple)]
         self._rows = [
@@ -263,6 +264,8 @@ class BatchPlant(InverseDynamics):
                 d = self._amp * d  # (R, n)
         if self._all_pooled:
             return self._pooled_acceleration(q, dq, tau, d, self._inv_c)
+        if self._all_loaded:  # every arm carries a payload: no rows to pick
+            return self._payload_acceleration(q, dq, tau, d, self._inv_c)
         out = np.empty(q.shape)
         if self._any_pooled:
             rows = self._pooled
@@ -334,7 +337,11 @@ class BatchPlant(InverseDynamics):
             if self._torque_level:
                 tau = tau + d
             else:  # f = M0(q) d with the nominal M0, by one batched RNEA
-                tau = tau + dyn.mass_times(q, np.ascontiguousarray(np.broadcast_to(d, q.shape)))
+                if d.shape != q.shape:  # one d (n,) for every arm: a C-ordered (R, n) copy
+                    rows = np.empty(q.shape)
+                    rows[...] = d
+                    d = rows
+                tau = tau + dyn.mass_times(q, d)
         force = inv_c * tau
         if self._continuous:
             q = dyn.robot.configuration(q)

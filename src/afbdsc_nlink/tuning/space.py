@@ -45,7 +45,7 @@ SETTING_PARAMETERS = ("robust", "epsilon", "universe", "anti_windup")
 
 #: The anti-windup choices a space may hold, as Optuna choices (strings: ``"none"`` is
 #: ``None``, the paper's law; ``"true"`` is ``True``, the controller's recommended scheme).
-ANTI_WINDUP_CHOICES = ("none", "true", "conditional", "augmented", "projection")
+ANTI_WINDUP_CHOICES = ("none", "true", "conditional", "augmented", "projection", "bypass")
 
 #: The default space. Every range holds the paper's value (trial 0 is the paper's gains):
 #: k1 100, k2 25, τ_f 0.04 s, Γ 0.01, d0 1, σ 2, sgn(s), the paper's universe.
@@ -59,7 +59,7 @@ DEFAULT_SPACE: dict[str, Any] = {
     "robust": ["sign", "tanh", "sat"],
     "epsilon": (1e-3, 1.0),  # [rad/s], boundary layer (unused with sign)
     "universe": ["paper", "limits"],
-    "anti_windup": ["none", "conditional", "augmented", "projection"],
+    "anti_windup": ["none", "conditional", "augmented", "projection", "bypass"],
 }
 
 #: The paper's point in the space's vocabulary (what trial 0 evaluates).
