@@ -266,3 +266,14 @@ def test_bypass_holds_a_feasible_panda_plant_the_papers_law_lets_fall(panda):
     assert runs[None].metrics["required_effort"] <= 0.9
     assert max(runs[None].metrics[key]) > 0.1
     assert max(runs["bypass"].metrics[key]) < 1e-2
+
+
+def test_bypass_on_bafc_is_conditional_integration(two_link):
+    # BAFC has no DSC filter to bypass: its α̇ is the exact derivative already.
+    runs = [
+        A.track(two_link, None, 0.5, controller="bafc", torque_limit=TIGHT, model_error=0.4,
+                settings=A.AfbdscSettings(anti_windup=scheme), t_settle=0.2)
+        for scheme in ("bypass", "conditional")
+    ]  # fmt: skip
+    assert np.array_equal(runs[0].tau, runs[1].tau)
+    assert np.array_equal(runs[0].q, runs[1].q)

@@ -1,0 +1,88 @@
+"""The anti-windup comparison of docs/design.md: Panda, torque clipped, every scheme.
+
+The README's plants (every link's inertia × 1–2, a 0–3 kg payload, the paper's disturbance
+with an amplitude 0–1 rad/s²), the paper's gains, the torque clipped at Panda's URDF effort
+limits; the AFBDSC with each ``anti_windup`` scheme and BAFC with the paper's law and the
+recommended one. Prints, per scheme, the results by required effort (at most 0.9 of a limit,
+0.9–1, above 1), saves the table as ``afbdsc-out/anti_windup_panda.parquet`` and draws
+``afbdsc-out/anti_windup_panda.png`` (the error against the inertia scale). About 10 minutes
+on 2 cores for the defaults.
+
+Run: ``python examples/anti_windup_panda.py [--runs N] [--duration S] [--seed K]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+import afbdsc_nlink as A
+from afbdsc_nlink.control.gains import ANTI_WINDUP_SCHEMES
+from afbdsc_nlink.control.spec import ControllerSpec
+from afbdsc_nlink.views.study import plot_robustness_curve
+
+ROOT = Path(__file__).resolve().parents[1]
+UNCERTAINTY = {"inertia_scale": (1.0, 2.0), "payload": (0.0, 3.0), "disturbance": (0.0, 1.0)}
+#: Drawn in the figure (all schemes are in the table).
+DRAWN = ("afbdsc", "afbdsc, conditional", "afbdsc, bypass", "bafc")
+
+
+def bands(table: pd.DataFrame, column: str) -> dict[str, str]:
+    """The table's results of one controller by required effort, as printed cells."""
+    effort = table["required_effort"].to_numpy()
+    error = table[column].to_numpy()
+    out = {}
+    for label, rows in (
+        ("<= 0.9", effort <= 0.9),
+        ("0.9-1", (effort > 0.9) & (effort <= 1.0)),
+        ("> 1", effort > 1.0),
+        ("all", np.ones_like(effort, dtype=bool)),
+    ):
+        e = error[rows]
+        if e.size == 0:
+            out[label] = "none"
+            continue
+        within = 100.0 * np.mean(e <= 1e-2)
+        p95 = np.nanpercentile(e, 95)
+        out[label] = f"{rows.sum()}: {within:.0f} % within 1e-2, {int(np.sum(e > 0.1))} > 0.1, p95 {p95:.2g}"
+    return out
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--runs", type=int, default=200)
+    parser.add_argument("--duration", type=float, default=10.0)
+    parser.add_argument("--seed", type=int, default=0)
+    args = parser.parse_args()
+    out = ROOT / "afbdsc-out"
+    out.mkdir(exist_ok=True)
+    cases = [("afbdsc", None)] + [("afbdsc", s) for s in ANTI_WINDUP_SCHEMES]
+    cases += [("bafc", None), ("bafc", A.AfbdscSettings(anti_windup=True).anti_windup)]
+    tables, info = [], {}
+    for name, scheme in cases:
+        spec = ControllerSpec(name, settings=A.AfbdscSettings(anti_windup=scheme))
+        study = A.sweep(
+            "panda", None, args.duration, runs=args.runs, seed=args.seed, controllers=(spec,),
+            uncertainty=A.Uncertainty(**UNCERTAINTY), torque_limit="urdf", workers=2,
+        )  # fmt: skip
+        label = name if scheme is None else f"{name}, {scheme}"
+        table = study.table.assign(controller=label)
+        tables.append(table)
+        info = study.info
+        cells = bands(table, study.error_column)
+        print(f"{label:22s} " + " | ".join(f"{k} ({v})" for k, v in cells.items()), flush=True)
+    combined = pd.concat(tables, ignore_index=True)
+    combined.to_parquet(out / "anti_windup_panda.parquet")
+    drawn = combined[combined.controller.isin(DRAWN)]
+    plot_robustness_curve(
+        A.Study(drawn, {**info, "controllers": list(DRAWN)}),
+        out / "anti_windup_panda.png", "inertia_scale",
+    )  # fmt: skip
+    print(f"wrote {out / 'anti_windup_panda.parquet'} and {out / 'anti_windup_panda.png'}")
+
+
+if __name__ == "__main__":
+    main()
