@@ -20,6 +20,7 @@ LAYERS: list[tuple[str, tuple[str, ...]]] = [
     ("study", ("study",)),
     ("tuning", ("tuning",)),
     ("views", ("views",)),
+    ("theorem", ("theorem",)),
     ("paper", ("paper",)),
     ("cli", ("cli",)),
 ]

@@ -16,8 +16,8 @@ plants: ``sweep(robot, q_d, duration, runs=..., uncertainty=Uncertainty(...))`` 
 uncertainty=...)`` gives a ``Tuning`` (the ``tune`` extra, Optuna).
 
 The layers, each importing only those before it: ``model`` → ``fuzzy`` → ``control`` →
-``results`` → ``sim`` → ``runs``, ``tracking`` → ``study`` → ``tune`` → ``views`` → ``paper``
-→ ``cli``.
+``results`` → ``sim`` → ``runs``, ``tracking`` → ``study`` → ``tune`` → ``views`` →
+``theorem`` (``certify``) → ``paper`` → ``cli``.
 Below them, ``errors`` and ``registry`` (the controllers and engines by name, with what each
 can do: ``controller_entry("afbdsc").takes_gains``) import only the standard library.
 The names below are loaded on first use, so ``import afbdsc_nlink`` (and ``afbdsc-nlink --version``)
@@ -101,6 +101,7 @@ if TYPE_CHECKING:
     from .sim.timing import Timing
     from .sim.uncertainty import Friction, Uncertainty
     from .study import Study, sweep
+    from .theorem import Certificate, ErrorBound, certify
     from .tracking import track
     from .tuning import Tuning, tune
     from .views.meshcat import animate
@@ -141,6 +142,7 @@ _WHERE = {
     "track": ".tracking",
     **dict.fromkeys(("Tuning", "tune"), ".tuning"),  # Optuna on first tune: the tune extra
     "animate": ".views.meshcat",
+    **dict.fromkeys(("Certificate", "ErrorBound", "certify"), ".theorem"),  # Theorem 1, checked
 }  # fmt: skip
 
 __all__ = [
@@ -153,12 +155,14 @@ __all__ = [
     "BatchPlant",
     "CONTROLLERS",
     "CallableReference",
+    "Certificate",
     "ComputedTorque",
     "Controller",
     "ControllerEntry",
     "ControllerSpec",
     "DivergenceError",
     "EngineEntry",
+    "ErrorBound",
     "Friction",
     "FuzzyNetwork",
     "InvalidInputError",
@@ -196,6 +200,7 @@ __all__ = [
     "__version__",
     "animate",
     "builtin_urdf_path",
+    "certify",
     "compute_metrics",
     "controller_entry",
     "controller_names",
@@ -231,6 +236,7 @@ _SUBPACKAGES = frozenset(
         "study",
         "tuning",
         "views",
+        "theorem",
         "paper",
         "cli",
     )

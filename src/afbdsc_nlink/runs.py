@@ -40,7 +40,8 @@ from .sim import (
     as_reference,
     simulate,
 )
-from .sim.plant import engine_plants
+from .sim.batch_plant import BatchPlant
+from .sim.plant import UncertainPlant, engine_plants
 from .sim.reference import checked_samples, default_reference
 from .sim.timing import Timing
 from .sim.uncertainty import (
@@ -325,6 +326,7 @@ def run(spec: RunSpec, *, progress: Callable[[float], None] | None = None) -> Tr
         "model_error": repr(spec.model_error),
         "disturbance": repr(getattr(plant, "disturbance", spec.disturbance)),
         "disturbance_level": spec.disturbance_level,
+        "disturbance_sine": _disturbance_sine(plant),  # as numbers, for certify's eq. 6
         "friction": repr(spec.friction),
         "uncertainty": None if spec.uncertainty is None else spec.uncertainty.describe(),
         "engine": spec.engine if spec.plant is None else f"plant: {type(plant).__name__}",
@@ -348,6 +350,14 @@ def run(spec: RunSpec, *, progress: Callable[[float], None] | None = None) -> Tr
     if limit is None:
         _warn_over_effort(model, result, ctrl.name)
     return result
+
+
+def _disturbance_sine(plant: Any) -> dict[str, Any] | None:
+    """Our plant's disturbance as numbers (:meth:`BatchPlant.disturbance_sine`), else None."""
+    rows = plant.rows if type(plant) is UncertainPlant else plant
+    if isinstance(rows, BatchPlant) and rows.size == 1:
+        return rows.disturbance_sine()
+    return None
 
 
 def _warn_over_effort(model: NominalModel, result: TrackingResult, controller: str) -> None:

@@ -224,6 +224,25 @@ class BatchPlant(InverseDynamics):
         """``R``, the arms still stepped."""
         return int(self.x.shape[1])
 
+    def disturbance_sine(self, row: int = 0) -> dict[str, Any] | None:
+        """Arm ``row``'s disturbance ``d_i(t) = a_i sin(ω t + φ_i)`` as JSON-able numbers.
+
+        ``{"level", "amplitude": (n,), "frequency", "phase": (n,)}`` (amplitude 0: none), or
+        None when it is a user's function that is not a :class:`SineDisturbance`.
+        """
+        shape = self._args[3]
+        if shape is None:
+            shape = SineDisturbance(1.0, DISTURBANCE_FREQUENCY, n=self.n)
+        elif not isinstance(shape, SineDisturbance):
+            return None
+        a = float(self.draws[row].disturbance)
+        return {
+            "level": self.disturbance_level,
+            "amplitude": (a * shape.amplitude).tolist(),
+            "frequency": shape.frequency,
+            "phase": shape.phase.tolist(),
+        }
+
     def restore(self) -> None:
         """Bring back every arm :meth:`keep` dropped (to simulate a plant again after a drop)."""
         if self._kept is not None:

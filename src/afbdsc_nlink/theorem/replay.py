@@ -1,0 +1,172 @@
+"""The AFBDSC's inner signals replayed from a logged run: ``x̄₂``, ``α``, ``y``, ``s``, ``A``.
+
+A :class:`~afbdsc_nlink.results.TrackingResult` logs ``q``, ``q̇``, ``q_d``, ``q̇_d`` at every
+control sample, and the gains in ``info``. The DSC filter is a pure recursion of those
+(eq. 21 by forward Euler, as :func:`~afbdsc_nlink.control.law.advance` steps it), so ``α``,
+``y`` and ``s`` are replayed with the law's own functions, the same numbers the controller
+had; nothing else (the weights) is needed.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from .._validate import per_joint
+from ..control.law import filter_derivative, surface, virtual_control
+from ..errors import InvalidInputError
+from ..results import TrackingResult
+
+__all__ = ["LoggedGains", "Replay", "logged_gains", "replay"]
+
+
+@dataclass(frozen=True, eq=False)
+class LoggedGains:
+    """The gains of an AFBDSC run as ``(n,)`` arrays, read from ``result.info``.
+
+    Attributes
+    ----------
+    k1, k2 : (n,)
+        Gains of eqs. 20 and 25 [1/s].
+    tau_f : (n,)
+        Filter time constant of eq. 21 [s].
+    d0, rho : (n,)
+        Disturbance bound of eq. 6 and the robust gain ``ρ = d0 + σ1 + σ2`` of eq. 25
+        [rad/s²].
+    dt : float
+        Control period [s].
+    robust : str
+        The robust term: ``sign`` (the paper), ``tanh`` or ``sat``.
+    """
+
+    k1: np.ndarray
+    k2: np.ndarray
+    tau_f: np.ndarray
+    d0: np.ndarray
+    rho: np.ndarray
+    dt: float
+    robust: str
+
+
+def logged_gains(result: TrackingResult) -> LoggedGains:
+    """The gains of an AFBDSC result, or an :class:`InvalidInputError` saying why not.
+
+    Raises
+    ------
+    InvalidInputError
+        ``result`` is not a TrackingResult, is from another controller (Theorem 1 is the
+        AFBDSC's), has no gains in ``info``, or was logged every ``log_every > 1`` samples
+        (the filter cannot be replayed from a thinned log).
+    """
+    if not isinstance(result, TrackingResult):
+        raise InvalidInputError(
+            f"certify needs a TrackingResult (from track or run), got {type(result).__name__}"
+        )
+    info: dict[str, Any] = result.info
+    controller = info.get("controller")
+    if controller != "afbdsc":
+        raise InvalidInputError(
+            f"certify checks Theorem 1, which is the AFBDSC's (controller 'afbdsc'); this "
+            f"result is from {controller!r}"
+        )
+    gains = info.get("gains")
+    if not isinstance(gains, dict):
+        raise InvalidInputError(
+            "certify needs the run's gains in result.info['gains'] (as track writes them); "
+            f"got {gains!r}"
+        )
+    log_every = info.get("log_every", 1)
+    if log_every != 1:
+        raise InvalidInputError(
+            f"certify replays the DSC filter sample by sample and needs every control sample "
+            f"logged (log_every = 1); this result has log_every = {log_every!r}"
+        )
+    if result.t.size < 2:
+        raise InvalidInputError(
+            f"certify needs at least 2 logged samples, this result has {result.t.size}"
+        )
+    n = result.n
+    try:
+        k1, k2, tau_f = (per_joint(k, gains[k], n) for k in ("k1", "k2", "tau_f"))
+        d0, sigma1, sigma2 = (per_joint(k, gains[k], n) for k in ("d0", "sigma1", "sigma2"))
+    except KeyError as exc:
+        raise InvalidInputError(
+            f"result.info['gains'] has no {exc.args[0]!r}; it holds {sorted(gains)}"
+        ) from exc
+    dt = info.get("dt")
+    if not isinstance(dt, float | int) or not dt > 0:
+        raise InvalidInputError(f"result.info['dt'] must be the control period > 0 s, got {dt!r}")
+    settings = info.get("settings") or {}
+    robust = settings.get("robust", "sign") if isinstance(settings, dict) else "sign"
+    return LoggedGains(k1, k2, tau_f, d0, d0 + sigma1 + sigma2, float(dt), str(robust))
+
+
+@dataclass(frozen=True, eq=False)
+class Replay:
+    """The signals of the proof at every logged sample ``k = 0 .. K−1``.
+
+    Attributes
+    ----------
+    t : (K,)
+        Sample times [s].
+    e, de : (K, n)
+        ``e = q − q_d`` (eq. 16) [rad] and ``ė = q̇ − q̇_d`` (eq. 17) [rad/s].
+    xbar, alpha : (K, n)
+        Virtual control ``x̄₂`` (eq. 20) and the filtered ``α`` (eq. 21) [rad/s].
+    y, s : (K, n)
+        Filter error ``y = α − x̄₂`` (eq. 22) and surface ``s = q̇ − α`` (eq. 23) [rad/s].
+    a : (K, n)
+        ``A = e + k1 ė − q̈_d`` (eq. 35) [rad/s²].
+    c : (K,)
+        ``C = (eᵀe + sᵀs + yᵀy) / 2`` (eq. 37).
+    residual : (K,)
+        ``sᵀ(ṡ + e + k2 s)``, the part of ``sᵀṡ`` the law's own terms do not explain: by
+        eq. 24–25 it is ``sᵀ(φ + d − φ̂ − ρ sgn s)``, the term the proof needs ``<= 0``
+        (Remark 3 and eq. 32 together). ``ṡ`` is the forward difference of the replayed
+        ``s`` over the period, the mean over that period; NaN at the last sample.
+    """
+
+    t: np.ndarray
+    e: np.ndarray
+    de: np.ndarray
+    xbar: np.ndarray
+    alpha: np.ndarray
+    y: np.ndarray
+    s: np.ndarray
+    a: np.ndarray
+    c: np.ndarray
+    residual: np.ndarray
+
+
+def replay(result: TrackingResult, gains: LoggedGains, ddq_d: np.ndarray) -> Replay:
+    """Replay the filter and the surfaces of ``result`` (see :class:`Replay`).
+
+    Parameters
+    ----------
+    result : TrackingResult
+        An AFBDSC run logged at every sample.
+    gains : LoggedGains
+        Its gains (:func:`logged_gains`).
+    ddq_d : (K, n)
+        The reference acceleration at the samples [rad/s²].
+    """
+    e = result.q - result.q_d  # eq. 16
+    de = result.dq - result.dq_d  # eq. 17
+    xbar = virtual_control(e, result.dq_d, gains.k1)  # eq. 20
+    alpha = np.empty_like(xbar)
+    a_k = xbar[0]  # α(0) = x̄₂(0)
+    dt, tau_f = gains.dt, gains.tau_f
+    for k in range(xbar.shape[0]):  # eq. 21 by forward Euler, as law.advance steps it
+        alpha[k] = a_k
+        a_k = a_k + dt * filter_derivative(xbar[k], a_k, tau_f)
+    y = alpha - xbar  # eq. 22
+    s = surface(result.dq, alpha)  # eq. 23
+    a = e + gains.k1 * de - ddq_d  # eq. 35
+    c = 0.5 * (np.einsum("ki,ki->k", e, e) + np.einsum("ki,ki->k", s, s))
+    c += 0.5 * np.einsum("ki,ki->k", y, y)
+    residual = np.full(c.shape, np.nan)
+    ds = np.diff(s, axis=0) / dt  # ṡ over each period
+    residual[:-1] = np.einsum("ki,ki->k", s[:-1], ds + e[:-1] + gains.k2 * s[:-1])
+    return Replay(result.t, e, de, xbar, alpha, y, s, a, c, residual)
