@@ -93,6 +93,12 @@ def add_parser(sub: Any) -> None:
         action="store_true",
         help="replace --out even if it holds files this tool did not write (they are deleted)",
     )
+    p.add_argument(
+        "--certify",
+        action="store_true",
+        help="check the paper's Theorem 1 along the AFBDSC run: print what it guarantees "
+        "for these gains and write certificate_afbdsc.png (needs --log-every 1)",
+    )
     p.add_argument("--view", action="store_true", help="animate the AFBDSC run live in meshcat")
     p.add_argument(
         "--html",
@@ -113,6 +119,11 @@ def _check_numbers(args: argparse.Namespace) -> None:
     check_timing(args)
     if args.log_every < 1:
         raise InvalidInputError(f"--log-every must be an integer >= 1, got {args.log_every}")
+    if getattr(args, "certify", False) and args.log_every != 1:
+        raise InvalidInputError(
+            f"--certify replays the controller's filter from every control sample; it needs "
+            f"--log-every 1, got --log-every {args.log_every}"
+        )
     if args.inertia_scale is not None and not (
         math.isfinite(args.inertia_scale) and args.inertia_scale > 0
     ):
@@ -175,7 +186,7 @@ def _html_target(args: argparse.Namespace, folder: RunFolder) -> tuple[Path | No
             inside = None
     if inside is not None:
         if inside.as_posix() in (MANIFEST, "metrics.json", "errors.png") or re.fullmatch(
-            r"(result_.*\.npz|tracking_.*\.png)", inside.as_posix()
+            r"(result_.*\.npz|tracking_.*\.png|certificate_.*\.png)", inside.as_posix()
         ):
             raise InvalidInputError(
                 f"--html {text} would overwrite an output of the run ({inside}); choose "
@@ -191,6 +202,11 @@ def run(args: argparse.Namespace) -> int:
     """Run ``track``; returns the exit status (3 if a controller diverged)."""
     names = controllers_of(args.controller)
     _check_numbers(args)
+    if args.certify and _CERTIFIED not in names:
+        raise InvalidInputError(
+            f"--certify checks Theorem 1, which is the AFBDSC's: add {_CERTIFIED} to "
+            f"--controller (got {', '.join(names)})"
+        )
     limit = torque_limit_of(args.torque_limit)
     # refused values fail here, before anything is written
     gains, settings = gains_of(args, names, "track")
@@ -207,8 +223,12 @@ def run(args: argparse.Namespace) -> int:
         import_meshcat()  # the viewer is missing: say so now, not after the runs
     with folder as out:  # created now: a folder that cannot be written fails before the runs
         done = _track_all(args, names, out, folder, html_inside, html_alone, gains, settings, limit)
+        report = _certify(args, done[0], done[4], out) if args.certify else None
     results, metrics, diverged, html_written, robot = done
     _print_table({k: v for k, v in metrics.items() if k in results}, args.t_settle)
+    if report is not None:
+        print(f"\n{report}")
+        print(f"wrote {folder.out}/certificate_{_CERTIFIED}.png", file=sys.stderr)
     if args.torque_limit is None:
         _warn_effort(robot, results)
     print(
@@ -322,6 +342,24 @@ def _track_all(
                 animate(shown, robot, html=tmp)
             html_written = html_alone
     return results, metrics, diverged, html_written, robot
+
+
+#: The controller whose run ``--certify`` checks (Theorem 1 is its proof).
+_CERTIFIED = "afbdsc"
+
+
+def _certify(args: argparse.Namespace, results: dict[str, Any], robot: Any, out: Path) -> str:
+    """Certify the AFBDSC run; write ``certificate_afbdsc.png`` into ``out``; the report."""
+    from ..theorem import certify
+    from ..tracking import default_reference
+    from ..views.save import save_figure
+
+    result = results.get(_CERTIFIED)
+    if result is None:
+        return f"Theorem 1: not certified: the {_CERTIFIED} run diverged (no result to check)."
+    cert = certify(result, reference=default_reference(robot, args.amplitude, args.frequency))
+    save_figure(cert.plot(), out / f"certificate_{_CERTIFIED}.png", dpi=110)
+    return cert.report()
 
 
 def _warn_effort(robot: Any, results: dict[str, Any]) -> None:

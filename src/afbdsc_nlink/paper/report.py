@@ -13,6 +13,7 @@ import numpy as np
 
 from ..errors import InvalidInputError
 from ..results import TrackingResult
+from .certificate import certificate_section
 from .claims import C2_FRACTION, CLAIMS, E1_FACTOR, ClaimVerdict
 from .preset import (
     CASES,
@@ -61,6 +62,8 @@ class ReproductionReport:
         The fig4 (physical) animation, if written.
     notes : list of str
         Anything that was skipped, and why.
+    certificates : dict
+        ``{model: Certificate}`` of Fig. 4's run (:func:`~afbdsc_nlink.theorem.certify`).
     """
 
     out_dir: Path
@@ -77,6 +80,7 @@ class ReproductionReport:
     files: dict[str, Path] = field(default_factory=dict)
     html: Path | None = None
     notes: list[str] = field(default_factory=list)
+    certificates: dict[str, Any] = field(default_factory=dict)
 
     def verdict(self, claim: str, model: str) -> ClaimVerdict:
         """The verdict of ``claim`` (``C1`` … ``C4``, ``E1``) on ``model``."""
@@ -251,6 +255,11 @@ def render_report(
     add("")
     add(_errata(report, results))
     add("")
+    if report.certificates:
+        add("## Theorem 1 along Fig. 4's run: what the proof guarantees for these gains")
+        add("")
+        add(certificate_section(report.certificates, report.files))
+        add("")
     if report.smooth_metrics:
         add("## Smooth variant: boundary-layer robust term")
         add("")

@@ -19,6 +19,7 @@ from ..errors import AfbdscError, InvalidInputError
 from ..model import load_robot
 from ..results import TrackingResult
 from ..runs import run_many
+from .certificate import fig4_certificates, write_certificate_figures
 from .claims import judge_claims
 from .preset import (
     CASES,
@@ -173,6 +174,10 @@ def reproduce(
     else:
         notes.append("figures not drawn (figures=False)")
 
+    certificates = fig4_certificates(results, models)  # Theorem 1 along Fig. 4's run
+    if figures:
+        files.update(write_certificate_figures(certificates, out))
+
     html_path = None
     if html and "physical" in models:
         html_path, note = _write_html(results[("physical", "fig4_afbdsc")], out)
@@ -197,6 +202,7 @@ def reproduce(
         files=files,
         html=html_path,
         notes=notes,
+        certificates=certificates,
     )
     report.run_time_s = time.perf_counter() - started
     files["report.md"] = out / "report.md"
