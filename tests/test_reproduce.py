@@ -143,6 +143,19 @@ def test_sensitivity_reruns_are_written_and_reported(short):
     assert "## Sensitivity" in (short.out_dir / "report.md").read_text()
 
 
+def test_report_certifies_fig4_and_links_its_figures(short):
+    text = (short.out_dir / "report.md").read_text()
+    section = text.split("## Theorem 1 along Fig. 4's run")[1].split("\n## ")[0]
+    cert = short.certificates["physical"]  # the paper's gains: the transient fails, then holds
+    assert 0.1 < cert.holds_from < 0.3
+    assert f"physical: **certified from t = {cert.holds_from:.3g} s**" in section
+    assert "printed: " in section
+    for model in MODELS:
+        name = f"certificate_fig4_{model}.png"
+        assert f"]({name})" in section
+        assert (short.out_dir / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
 def test_workers_give_results_identical_to_serial(tmp_path):
     kwargs = dict(
         horizon=1.5, models=("printed",), progress=False, html=False, figures=False,

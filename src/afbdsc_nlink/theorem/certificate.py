@@ -120,6 +120,25 @@ class Certificate:
     disturbance: str
     info: dict[str, Any] = field(default_factory=dict)
 
+    def __post_init__(self) -> None:
+        k = self.t.shape[0] if self.t.ndim == 1 else -1
+        arrays = {"r_t": self.r_t, "holds": self.holds, "e_norm": self.e_norm, **self.margins}
+        wrong = {name: a.shape for name, a in arrays.items() if a.shape != (k,)}
+        if k < 2 or wrong:
+            raise InvalidInputError(
+                f"a Certificate needs t of shape (K,), K >= 2, and every series of shape (K,); "
+                f"got t {self.t.shape} and {wrong}"
+            )
+        if (self.holds_from is None) != (self.r is None) or (self.r is None) != (
+            self.bound is None
+        ):
+            raise InvalidInputError(
+                "holds_from, r and bound are all given (certified) or all None, got "
+                f"{self.holds_from!r}, {self.r!r}, {self.bound!r}"
+            )
+        for a in (self.t, *arrays.values()):
+            a.setflags(write=False)  # handed out read-only
+
     def bound_from(self, t0: float) -> ErrorBound | None:
         """The bound restarted at a later ``t0 >= holds_from`` [s], with the ``r`` from there.
 
@@ -252,7 +271,8 @@ def certify(
         bound = ErrorBound(holds_from, r, float(rp.c[start]))
     e_norm = np.sqrt(np.einsum("ki,ki->k", rp.e, rp.e))
     info = {k: result.info.get(k) for k in ("robot", "controller", "paper_case", "label")}
-    return Certificate(result.t, m, r_t, holds, holds_from, r, bound, e_norm, rp, gains, how, info)
+    t = np.array(result.t, dtype=float)  # a copy: the certificate's arrays are read-only
+    return Certificate(t, m, r_t, holds, holds_from, r, bound, e_norm, rp, gains, how, info)
 
 
 def _samples(name: str, fn: Any, result: TrackingResult) -> np.ndarray:
