@@ -113,12 +113,12 @@ def margins(
     norm_s = np.sqrt(np.einsum("ki,ki->k", rp.s, rp.s))
     robust = np.zeros(k)
     moving = norm_s > 0.0
-    robust[moving] = -rp.residual[moving] / norm_s[moving]  # Remark 3 with eq. 32
+    robust[moving] = -rp.residual[moving] / norm_s[moving]  # Remark 3 with eq. 32 (not θ*)
     robust[-1] = robust[-2]  # no ṡ after the last sample
     out["robust"] = robust
-    out["k1"] = np.full(k, float(np.min(gains.k1)) - 1.0)  # eq. 37
-    out["k2"] = np.full(k, float(np.min(gains.k2)) - 0.5)  # eq. 37
+    out["k1"] = np.full(k, float(np.min(gains.k1)) - 1.0)  # eq. 37 as printed: 1 is slack
+    out["k2"] = np.full(k, float(np.min(gains.k2)) - 0.5)  # eq. 37 as printed: 1/2 is slack
     a2 = np.einsum("ki,ki->k", rp.a, rp.a)
-    out["filter"] = float(np.min(1.0 / gains.tau_f)) - 0.5 * a2  # eqs. 35, 37
+    out["filter"] = float(np.min(1.0 / gains.tau_f)) - 0.5 * a2  # eqs. 35, 37 (A for B)
     r = np.minimum(np.minimum(out["k1"], out["k2"]), out["filter"])
     return out, r

@@ -163,7 +163,7 @@ def replay(result: TrackingResult, gains: LoggedGains, ddq_d: np.ndarray) -> Rep
         a_k = a_k + dt * filter_derivative(xbar[k], a_k, tau_f)
     y = alpha - xbar  # eq. 22
     s = surface(result.dq, alpha)  # eq. 23
-    a = e + gains.k1 * de - ddq_d  # eq. 35
+    a = e + gains.k1 * de - ddq_d  # eq. 35 (eq. 30 prints q̇_d for q̈_d: E2)
     c = 0.5 * (np.einsum("ki,ki->k", e, e) + np.einsum("ki,ki->k", s, s))
     c += 0.5 * np.einsum("ki,ki->k", y, y)
     residual = np.full(c.shape, np.nan)

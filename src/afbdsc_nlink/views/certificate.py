@@ -68,8 +68,10 @@ def plot_certificate(
             tb, mb = _binned_min(t, margins[name])
             mid.step(tb, mb, where="post", color=colour, lw=1.0, label=label)
     mid.axhline(0.0, color="0.3", lw=0.8)
-    mid.set_ylabel("margin [rad/s²]")
-    mid.legend(loc="lower right", fontsize=8)
+    mid.set_ylabel("margin [rad/s²]\n(smallest per bin)")
+    low_y, high_y = mid.get_ylim()
+    mid.set_ylim(low_y, high_y + 0.3 * (high_y - low_y))  # room for the legend above
+    mid.legend(loc="upper center", fontsize=8, ncol=2)
     low.semilogy(t, np.where(e_norm > 0.0, e_norm, np.nan), "b-", lw=0.9, label="measured ‖e‖")
     for (label, values), colour in zip(bounds, ("tab:red", "tab:pink"), strict=False):
         low.semilogy(t, values, "-", color=colour, lw=1.4, label=label)
