@@ -10,7 +10,8 @@ Everything that names controllers or engines reads them here: the controller fac
 ``sweep``'s options, the paper's cases. What a caller needs to know about a controller is a
 capability of its entry, never its name: ``controller_entry(name).takes_gains`` (it accepts
 ``gains=AfbdscGains``, ``settings=AfbdscSettings``), ``.options`` (its keyword options),
-``.adaptive`` (``theta_norm`` is meaningful), ``.batched`` (it runs in a sweep).
+``.adaptive`` (``theta_norm`` is meaningful), ``.batched`` (it runs in a sweep), ``.proven``
+(Theorem 1 is its proof: ``certify`` checks its runs).
 
 Adding a controller is one new module plus one entry. Write the class, a
 :class:`~afbdsc_nlink.control.Controller` whose ``name`` is the entry's name and whose
@@ -91,6 +92,9 @@ class ControllerEntry:
         Its other keyword options (``("kp", "kd")``); any other is refused.
     batched : bool
         :func:`~afbdsc_nlink.control.batch.batched` has a form of it (it runs in a sweep).
+    proven : bool
+        The paper's Theorem 1 is its proof: :func:`~afbdsc_nlink.theorem.certify` checks
+        its runs (the AFBDSC's; the default False for any other).
     """
 
     name: str
@@ -100,6 +104,7 @@ class ControllerEntry:
     takes_gains: bool
     options: tuple[str, ...]
     batched: bool
+    proven: bool = False
 
     def __post_init__(self) -> None:
         if not (isinstance(self.name, str) and self.name.isidentifier()):
@@ -218,6 +223,7 @@ _CONTROLLERS = (
         takes_gains=True,
         options=(),
         batched=True,
+        proven=True,  # Theorem 1 (eqs. 27–37) is its proof: certify checks its runs
     ),
     ControllerEntry(
         name="bafc",

@@ -13,7 +13,8 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import DivergenceError, InvalidInputError, TorqueLimitWarning
-from ..registry import controller_entry
+from ..registry import controller_entry, controller_names
+from .certificate import certify_runs
 from .options import (
     add_shared_options,
     check_timing,
@@ -202,10 +203,11 @@ def run(args: argparse.Namespace) -> int:
     """Run ``track``; returns the exit status (3 if a controller diverged)."""
     names = controllers_of(args.controller)
     _check_numbers(args)
-    if args.certify and _CERTIFIED not in names:
+    if args.certify and not any(controller_entry(n).proven for n in names):
+        proven = [n for n in controller_names() if controller_entry(n).proven]
         raise InvalidInputError(
-            f"--certify checks Theorem 1, which is the AFBDSC's: add {_CERTIFIED} to "
-            f"--controller (got {', '.join(names)})"
+            f"--certify checks Theorem 1, the proof of {', '.join(proven)}: add "
+            f"{proven[0]} to --controller (got {', '.join(names)})"
         )
     limit = torque_limit_of(args.torque_limit)
     # refused values fail here, before anything is written
@@ -223,12 +225,13 @@ def run(args: argparse.Namespace) -> int:
         import_meshcat()  # the viewer is missing: say so now, not after the runs
     with folder as out:  # created now: a folder that cannot be written fails before the runs
         done = _track_all(args, names, out, folder, html_inside, html_alone, gains, settings, limit)
-        report = _certify(args, done[0], done[4], out) if args.certify else None
+        reports = certify_runs(args, names, done[0], done[4], out) if args.certify else {}
     results, metrics, diverged, html_written, robot = done
     _print_table({k: v for k, v in metrics.items() if k in results}, args.t_settle)
-    if report is not None:
+    for name, report in reports.items():
         print(f"\n{report}")
-        print(f"wrote {folder.out}/certificate_{_CERTIFIED}.png", file=sys.stderr)
+        if name in results:
+            print(f"wrote {folder.out}/certificate_{name}.png", file=sys.stderr)
     if args.torque_limit is None:
         _warn_effort(robot, results)
     print(
@@ -342,24 +345,6 @@ def _track_all(
                 animate(shown, robot, html=tmp)
             html_written = html_alone
     return results, metrics, diverged, html_written, robot
-
-
-#: The controller whose run ``--certify`` checks (Theorem 1 is its proof).
-_CERTIFIED = "afbdsc"
-
-
-def _certify(args: argparse.Namespace, results: dict[str, Any], robot: Any, out: Path) -> str:
-    """Certify the AFBDSC run; write ``certificate_afbdsc.png`` into ``out``; the report."""
-    from ..theorem import certify
-    from ..tracking import default_reference
-    from ..views.save import save_figure
-
-    result = results.get(_CERTIFIED)
-    if result is None:
-        return f"Theorem 1: not certified: the {_CERTIFIED} run diverged (no result to check)."
-    cert = certify(result, reference=default_reference(robot, args.amplitude, args.frequency))
-    save_figure(cert.plot(), out / f"certificate_{_CERTIFIED}.png", dpi=110)
-    return cert.report()
 
 
 def _warn_effort(robot: Any, results: dict[str, Any]) -> None:

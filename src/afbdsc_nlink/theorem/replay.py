@@ -17,6 +17,7 @@ import numpy as np
 from .._validate import per_joint
 from ..control.law import filter_derivative, surface, virtual_control
 from ..errors import InvalidInputError
+from ..registry import controller_entry, controller_names
 from ..results import TrackingResult
 
 __all__ = ["LoggedGains", "Replay", "logged_gains", "replay"]
@@ -66,9 +67,10 @@ def logged_gains(result: TrackingResult) -> LoggedGains:
         )
     info: dict[str, Any] = result.info
     controller = info.get("controller")
-    if controller != "afbdsc":
+    if not (controller in controller_names() and controller_entry(controller).proven):
+        proven = [n for n in controller_names() if controller_entry(n).proven]
         raise InvalidInputError(
-            f"certify checks Theorem 1, which is the AFBDSC's (controller 'afbdsc'); this "
+            f"certify checks Theorem 1, the proof of {', '.join(map(repr, proven))}; this "
             f"result is from {controller!r}"
         )
     gains = info.get("gains")

@@ -1,0 +1,32 @@
+"""``track --certify``: Theorem 1 checked along each run whose proof it is (``docs/method.md``)."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+from ..registry import controller_entry
+
+__all__ = ["certify_runs"]
+
+
+def certify_runs(
+    args: argparse.Namespace, names: list[str], results: dict[str, Any], robot: Any, out: Path
+) -> dict[str, str]:
+    """Certify each run whose proof is Theorem 1; write ``certificate_<name>.png``; reports."""
+    from ..theorem import certify
+    from ..tracking import default_reference
+    from ..views.save import save_figure
+
+    reference = default_reference(robot, args.amplitude, args.frequency)
+    reports: dict[str, str] = {}
+    for name in (n for n in names if controller_entry(n).proven):
+        result = results.get(name)
+        if result is None:
+            reports[name] = f"Theorem 1: {name} is not certified: its run diverged."
+            continue
+        cert = certify(result, reference=reference)
+        save_figure(cert.plot(), out / f"certificate_{name}.png", dpi=110)
+        reports[name] = cert.report()
+    return reports
