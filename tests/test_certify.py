@@ -108,8 +108,8 @@ def test_the_replayed_surface_and_filter_are_the_controllers(two_link):
     res = A.track(two_link, PAPER_REFERENCE, 0.3, controller=ctrl, model_error=0.2)
     rp = A.certify(res).replayed
     np.testing.assert_array_equal(rp.s[-1], ctrl.s)  # the last sample's s
-    xbar = rp.xbar[-1]
-    np.testing.assert_array_equal(rp.alpha[-1] + 1e-3 * (xbar - rp.alpha[-1]) / 0.04, ctrl.alpha)
+    alpha, xbar, dt, tau_f = rp.alpha[-1], rp.xbar[-1], ctrl.dt, PAPER_GAINS.tau_f
+    np.testing.assert_array_equal(alpha + dt * (xbar - alpha) / tau_f, ctrl.alpha)  # the next α
 
 
 def test_the_difference_of_the_logged_velocity_gives_the_reference_acceleration(paper_run):

@@ -270,7 +270,8 @@ def certify(
         r = float(r_t[start:].min())
         bound = ErrorBound(holds_from, r, float(rp.c[start]))
     e_norm = np.sqrt(np.einsum("ki,ki->k", rp.e, rp.e))
-    info = {k: result.info.get(k) for k in ("robot", "controller", "paper_case", "label")}
+    keys = ("robot", "controller", "paper_case", "label", "diverged_at")
+    info = {k: result.info[k] for k in keys if k in result.info}
     t = np.array(result.t, dtype=float)  # a copy: the certificate's arrays are read-only
     return Certificate(t, m, r_t, holds, holds_from, r, bound, e_norm, rp, gains, how, info)
 

@@ -84,7 +84,9 @@ def disturbance_of(result: TrackingResult) -> tuple[np.ndarray | None, str]:
             f"{sine!r}"
         )
     d = amp * np.sin(w * result.t[:, None] + phase)
-    return d, f"d(t) = {_vec(amp)} sin({w:g} t + {_vec(phase)}) from the run's plant"
+    if not np.any(amp):
+        return d, "none on the run's plant (d = 0)"
+    return d, f"d(t) = {_vec(amp)} sin({w:g} t + {_vec(phase)}) on the run's plant"
 
 
 def _vec(x: np.ndarray) -> str:
