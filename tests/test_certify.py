@@ -103,6 +103,33 @@ def test_the_bound_is_never_below_the_measured_error_after_holds_from():
     assert certified["two_link"] >= 6 and certified["chain"] >= 2  # the check is not vacuous
 
 
+def jumping_log(jump: float) -> A.TrackingResult:
+    """A hand-made log at rest on a constant reference whose q jumps by ``jump`` at the end.
+
+    No arm moves so (q jumps, q̇ stays 0): what a run sampled too coarsely looks like to the
+    continuous-time argument.
+    """
+    t = np.arange(201) * 1e-3
+    q = np.zeros((t.size, 2))
+    q[-1] = jump
+    zeros = np.zeros_like(q)
+    info = {"controller": "afbdsc", "gains": dict(vars(PAPER_GAINS)), "dt": 1e-3, "log_every": 1}
+    return A.TrackingResult(t, q, zeros, zeros, zeros, zeros, np.zeros(t.size), info=info)
+
+
+def test_the_sampled_run_witnesses_the_argument_on_the_paper_preset(paper_certificate):
+    assert paper_certificate.witnessed is True
+    assert "the sampled run agrees" in paper_certificate.report()
+
+
+def test_a_log_that_departs_from_the_continuous_argument_is_flagged():
+    cert = A.certify(jumping_log(0.01))  # C = (1 + k1²) 0.01² ≈ 1 at the end, C̄ ≈ 0.01
+    assert cert.holds_from == 0.0  # every condition holds: e, ė, s stay small
+    assert cert.witnessed is False
+    assert "WARNING: the sampled run departs" in cert.report()
+    assert A.certify(jumping_log(1e-4)).witnessed is True  # C = 1e-4: within C̄
+
+
 def test_the_replayed_surface_and_filter_are_the_controllers(two_link):
     ctrl = A.AFBDSC(two_link, PAPER_GAINS)
     res = A.track(two_link, PAPER_REFERENCE, 0.3, controller=ctrl, model_error=0.2)

@@ -26,6 +26,9 @@ if TYPE_CHECKING:
 
 __all__ = ["Certificate", "ErrorBound", "certify"]
 
+#: Relative rounding allowed when the run's ``C`` is compared with ``C̄`` (equal at ``t0``).
+_ULP = 1e-12
+
 #: What every bound rests on, beyond the conditions the run witnessed.
 ASSUMPTION = (
     "the conditions hold between the logged samples as they do at them (the proof is in "
@@ -68,13 +71,17 @@ class ErrorBound:
         """``sqrt(1/(2r))`` [rad]: the bound as ``t → ∞`` (``C̄ → 1/(4r)``)."""
         return math.sqrt(0.5 / self.r)
 
-    def __call__(self, t: np.ndarray | float) -> np.ndarray:
-        """The bound on ``‖e‖`` [rad] at ``t`` [s] (NaN before ``t0``), shape of ``t``."""
+    def c_bar(self, t: np.ndarray | float) -> np.ndarray:
+        """The bound ``C̄(t)`` on ``C`` at ``t`` [s] (NaN before ``t0``), shape of ``t``."""
         t = np.asarray(t, dtype=float)
         span = t - self.t0
         decay = np.exp(-2.0 * self.r * np.maximum(span, 0.0))
         c = self.c0 * decay + (1.0 - decay) / (4.0 * self.r)
-        return np.where(span >= 0.0, np.sqrt(2.0 * c), np.nan)
+        return np.where(span >= 0.0, c, np.nan)
+
+    def __call__(self, t: np.ndarray | float) -> np.ndarray:
+        """The bound ``sqrt(2 C̄(t))`` on ``‖e‖`` [rad] at ``t`` [s] (NaN before ``t0``)."""
+        return np.sqrt(2.0 * self.c_bar(t))
 
 
 @dataclass(frozen=True, eq=False)
@@ -98,6 +105,10 @@ class Certificate:
         The smallest ``r(t)`` from ``holds_from`` on: the rate the run certifies [1/s].
     bound : ErrorBound or None
         The bound on ``‖e‖`` from ``holds_from`` on.
+    witnessed : bool or None
+        At every sample from ``holds_from`` on, the run's ``C`` is within ``C̄``: the sampled
+        run agrees with the continuous-time argument the bound rests on. False flags a run
+        sampled too coarsely for it (the report says where); None if not certified.
     e_norm : (K,)
         The measured ``‖e‖`` [rad].
     replayed : Replay
@@ -114,6 +125,7 @@ class Certificate:
     holds_from: float | None
     r: float | None
     bound: ErrorBound | None
+    witnessed: bool | None
     e_norm: np.ndarray
     replayed: Replay
     gains: LoggedGains
@@ -129,12 +141,11 @@ class Certificate:
                 f"a Certificate needs t of shape (K,), K >= 2, and every series of shape (K,); "
                 f"got t {self.t.shape} and {wrong}"
             )
-        if (self.holds_from is None) != (self.r is None) or (self.r is None) != (
-            self.bound is None
-        ):
+        given = {self.holds_from is None, self.r is None, self.bound is None}
+        if len(given | {self.witnessed is None}) != 1:
             raise InvalidInputError(
-                "holds_from, r and bound are all given (certified) or all None, got "
-                f"{self.holds_from!r}, {self.r!r}, {self.bound!r}"
+                "holds_from, r, bound and witnessed are all given (certified) or all None, "
+                f"got {self.holds_from!r}, {self.r!r}, {self.bound!r}, {self.witnessed!r}"
             )
         for a in (self.t, *arrays.values()):
             a.setflags(write=False)  # handed out read-only
@@ -178,12 +189,14 @@ class Certificate:
         """The margins over time (pandas DataFrame indexed by ``t`` [s]).
 
         One column per evaluated condition, ``r`` (the admissible rate [1/s]), ``holds``,
-        ``e_norm`` and ``bound`` [rad] (NaN before ``holds_from``). Needs pandas.
+        ``C`` (eq. 37), ``e_norm`` and ``bound`` [rad] (NaN before ``holds_from``). Needs
+        pandas.
         """
         pd = _pandas()
         cols: dict[str, np.ndarray] = dict(self.margins)
         cols["r"] = self.r_t
         cols["holds"] = self.holds
+        cols["C"] = self.replayed.c
         cols["e_norm"] = self.e_norm
         cols["bound"] = self.bound(self.t) if self.bound else np.full(self.t.shape, np.nan)
         return pd.DataFrame(cols, index=pd.Index(self.t, name="t"))
@@ -264,16 +277,19 @@ def certify(
             holds &= margin >= 0.0
     failing = np.flatnonzero(~holds)
     start = 0 if failing.size == 0 else int(failing[-1]) + 1
-    holds_from = r = bound = None
+    holds_from = r = bound = witnessed = None
     if start < holds.size:
         holds_from = float(result.t[start])
         r = float(r_t[start:].min())
         bound = ErrorBound(holds_from, r, float(rp.c[start]))
+        witnessed = bool(np.all(rp.c[start:] <= bound.c_bar(result.t[start:]) * (1 + _ULP)))
     e_norm = np.sqrt(np.einsum("ki,ki->k", rp.e, rp.e))
     keys = ("robot", "controller", "paper_case", "label", "diverged_at")
     info = {k: result.info[k] for k in keys if k in result.info}
     t = np.array(result.t, dtype=float)  # a copy: the certificate's arrays are read-only
-    return Certificate(t, m, r_t, holds, holds_from, r, bound, e_norm, rp, gains, how, info)
+    return Certificate(
+        t, m, r_t, holds, holds_from, r, bound, witnessed, e_norm, rp, gains, how, info
+    )
 
 
 def _samples(name: str, fn: Any, result: TrackingResult) -> np.ndarray:

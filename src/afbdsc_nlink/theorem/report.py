@@ -116,6 +116,19 @@ def certificate_report(cert: Certificate) -> str:
                 f"ultimately ‖e‖ <= {later.ultimate:.4g} rad (Certificate.bound_from)."
             )
         paragraphs.append(f"The bound assumes {b.assumption}.")
+        if cert.witnessed:
+            paragraphs.append(
+                "At every sample from t0 on the run's C is within the bound on C: the sampled "
+                "run agrees with that continuous-time argument."
+            )
+        else:
+            over = np.flatnonzero(cert.replayed.c[after] > b.c_bar(cert.t[after]))
+            paragraphs.append(
+                f"WARNING: the sampled run departs from the continuous-time argument: its C "
+                f"exceeds the bound on C at {over.size} samples from t = "
+                f"{cert.t[after][over[0]]:.4g} s (dt = {cert.gains.dt:g} s is coarse for it), "
+                "so the bound is not witnessed there."
+            )
         lines += [textwrap.fill(p, WIDTH) for p in paragraphs]
     lines += ["", "What this does not promise:"]
     lines += [_bullet(text) for text in NOT_PROMISED]
