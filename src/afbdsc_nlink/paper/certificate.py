@@ -11,7 +11,13 @@ from ..results import TrackingResult
 from ..theorem import Certificate, certify
 from .preset import PAPER_REFERENCE
 
-__all__ = ["FIG4", "certificate_section", "fig4_certificates", "write_certificate_figures"]
+__all__ = [
+    "FIG4",
+    "certificate_section",
+    "fig4_certificates",
+    "figure_name",
+    "write_certificate_figures",
+]
 
 #: The case whose run is certified.
 FIG4 = "fig4_afbdsc"

@@ -13,7 +13,7 @@ import numpy as np
 
 from ..errors import InvalidInputError
 from ..results import TrackingResult
-from .certificate import certificate_section
+from .certificate import certificate_section, figure_name
 from .claims import C2_FRACTION, CLAIMS, E1_FACTOR, ClaimVerdict
 from .preset import (
     CASES,
@@ -310,6 +310,10 @@ _FILE_NOTES = {
     "sensitivity.json": "the metrics of the nudged reruns",
     "report.md": "this report",
     "fig4_two_link.html": "the fig4 physical run, animated (meshcat)",
+    **{
+        figure_name(m): f"Theorem 1 along the fig4 {m} run: the margins and the bound on ‖e‖"
+        for m in MODELS
+    },
 }
 #: The figures beside each claim's numbers.
 _CLAIM_FIGURES = {
