@@ -14,7 +14,8 @@ from afbdsc_nlink.theorem import CONDITIONS
 #: squares and a square root, a few ulp; 1e-12 relative leaves room and catches any real slack.
 ROUNDING = 1e-12
 #: The second-order difference of q̇_d against the exact q̈_d of the paper's reference at 1 ms:
-#: the error is ≈ a ω³ dt² / 3 ≈ 2e-7 rad/s²; in 1/τ − |A|²/2 it enters times |A| <= 60.
+#: a ω⁴ dt²/6 inside, a ω⁴ dt²/3 at the two one-sided ends, 1.7e-7 rad/s² (1.5e-7 measured);
+#: in 1/τ − |A|²/2 it enters times |A| <= 60.
 DIFFERENCE = 1e-4
 
 

@@ -1,7 +1,7 @@
 """``certify(result)``: what Theorem 1 guarantees for a run's gains, checked along the run.
 
 The proof (eqs. 27–37) ends in ``V̇ <= −2rC + 1/2`` with ``C = (eᵀe + sᵀs + yᵀy)/2`` under
-sufficient conditions on the gains (:data:`~afbdsc_nlink.certify.conditions.CONDITIONS`).
+sufficient conditions on the gains (:data:`~afbdsc_nlink.theorem.conditions.CONDITIONS`).
 :func:`certify` evaluates each along the logged run and returns a :class:`Certificate`: from
 when they all hold (:attr:`Certificate.holds_from`), the ``r`` they admit from then on, and
 the bound on ``‖e‖`` that follows (:class:`ErrorBound`), with what it rests on.
@@ -116,6 +116,8 @@ class Certificate:
     gains : LoggedGains
     disturbance : str
         How eq. 6 was evaluated, or why not.
+    info : dict
+        What the run was (``robot``, ``controller``, ``label``, ``diverged_at`` if given).
     """
 
     t: np.ndarray
