@@ -148,7 +148,7 @@ def test_report_certifies_fig4_and_links_its_figures(short):
     section = text.split("## Theorem 1 along Fig. 4's run")[1].split("\n## ")[0]
     cert = short.certificates["physical"]  # the paper's gains: the transient fails, then holds
     assert 0.1 < cert.holds_from < 0.3
-    assert f"physical: **certified from t = {cert.holds_from:.3g} s**" in section
+    assert f"physical: **certified from t = {cert.holds_from:.4g} s**" in section
     assert "printed: " in section
     for model in MODELS:
         name = f"certificate_fig4_{model}.png"

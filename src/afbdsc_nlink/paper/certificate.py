@@ -48,7 +48,7 @@ def write_certificate_figures(certs: dict[str, Certificate], out: Path) -> dict[
 def _line(model: str, cert: Certificate) -> str:
     """One model's verdict and numbers."""
     failing = [
-        f"{name} (last at t = {cert.t[np.flatnonzero(m < 0.0)[-1]]:.3g} s)"
+        f"{name} (last at t = {cert.t[np.flatnonzero(m < 0.0)[-1]]:.4g} s)"
         for name, m in cert.margins.items()
         if np.any(m < 0.0)
     ]
@@ -57,7 +57,8 @@ def _line(model: str, cert: Certificate) -> str:
         return f"- {model}: **not certified**: conditions failing at the end: {fails}."
     after = cert.t >= cert.holds_from
     text = (
-        f"- {model}: **certified from t = {cert.holds_from:.3g} s**, r = {cert.r:.3g} 1/s; "
+        f"- {model}: **certified from t = {cert.holds_from:.4g} s** (the last "
+        f"{cert.t[-1] - cert.holds_from:.3g} s of the run), r = {cert.r:.3g} 1/s; "
         f"conditions that fail before: {fails}. Bound on ‖e‖: {cert.bound(cert.holds_from):.3g} "
         f"rad at t0, tending to {cert.bound.ultimate:.3g} rad; measured max ‖e‖ after t0: "
         f"{cert.e_norm[after].max():.3g} rad."

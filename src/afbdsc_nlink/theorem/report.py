@@ -101,8 +101,8 @@ def certificate_report(cert: Certificate) -> str:
         b = cert.bound
         after = cert.t >= cert.holds_from
         paragraphs = [
-            f"Verdict: certified from t = {cert.holds_from:.4g} s to the end of the run, with "
-            f"r = {cert.r:.4g} 1/s.",
+            f"Verdict: certified from t = {cert.holds_from:.4g} s to the end of the run (its "
+            f"last {cert.t[-1] - cert.holds_from:.4g} s), with r = {cert.r:.4g} 1/s.",
             "From then on Ċ <= −2rC + 1/2 (eq. 37, with the witnessed robust condition in place "
             "of V's weight terms), so C(t) <= C(t0) e^(−2r(t−t0)) + (1 − e^(−2r(t−t0)))/(4r) "
             f"with C(t0) = {b.c0:.4g}, and ‖e‖ <= sqrt(2C): ‖e‖ <= {b(cert.holds_from):.4g} rad "
