@@ -13,7 +13,8 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import DivergenceError, InvalidInputError, TorqueLimitWarning
-from ..registry import controller_entry
+from ..registry import controller_entry, controller_names
+from .certificate import certify_runs
 from .options import (
     add_shared_options,
     check_timing,
@@ -93,6 +94,12 @@ def add_parser(sub: Any) -> None:
         action="store_true",
         help="replace --out even if it holds files this tool did not write (they are deleted)",
     )
+    p.add_argument(
+        "--certify",
+        action="store_true",
+        help="check the paper's Theorem 1 along the AFBDSC run: print what it guarantees "
+        "for these gains and write certificate_afbdsc.png (needs --log-every 1)",
+    )
     p.add_argument("--view", action="store_true", help="animate the AFBDSC run live in meshcat")
     p.add_argument(
         "--html",
@@ -113,6 +120,11 @@ def _check_numbers(args: argparse.Namespace) -> None:
     check_timing(args)
     if args.log_every < 1:
         raise InvalidInputError(f"--log-every must be an integer >= 1, got {args.log_every}")
+    if getattr(args, "certify", False) and args.log_every != 1:
+        raise InvalidInputError(
+            f"--certify replays the controller's filter from every control sample; it needs "
+            f"--log-every 1, got --log-every {args.log_every}"
+        )
     if args.inertia_scale is not None and not (
         math.isfinite(args.inertia_scale) and args.inertia_scale > 0
     ):
@@ -175,7 +187,7 @@ def _html_target(args: argparse.Namespace, folder: RunFolder) -> tuple[Path | No
             inside = None
     if inside is not None:
         if inside.as_posix() in (MANIFEST, "metrics.json", "errors.png") or re.fullmatch(
-            r"(result_.*\.npz|tracking_.*\.png)", inside.as_posix()
+            r"(result_.*\.npz|tracking_.*\.png|certificate_.*\.png)", inside.as_posix()
         ):
             raise InvalidInputError(
                 f"--html {text} would overwrite an output of the run ({inside}); choose "
@@ -191,6 +203,12 @@ def run(args: argparse.Namespace) -> int:
     """Run ``track``; returns the exit status (3 if a controller diverged)."""
     names = controllers_of(args.controller)
     _check_numbers(args)
+    if args.certify and not any(controller_entry(n).proven for n in names):
+        proven = [n for n in controller_names() if controller_entry(n).proven]
+        raise InvalidInputError(
+            f"--certify checks Theorem 1, the proof of {', '.join(proven)}: add "
+            f"{proven[0]} to --controller (got {', '.join(names)})"
+        )
     limit = torque_limit_of(args.torque_limit)
     # refused values fail here, before anything is written
     gains, settings = gains_of(args, names, "track")
@@ -207,8 +225,13 @@ def run(args: argparse.Namespace) -> int:
         import_meshcat()  # the viewer is missing: say so now, not after the runs
     with folder as out:  # created now: a folder that cannot be written fails before the runs
         done = _track_all(args, names, out, folder, html_inside, html_alone, gains, settings, limit)
+        reports = certify_runs(args, names, done[0], done[4], out) if args.certify else {}
     results, metrics, diverged, html_written, robot = done
     _print_table({k: v for k, v in metrics.items() if k in results}, args.t_settle)
+    for name, report in reports.items():
+        print(f"\n{report}")
+        if name in results:
+            print(f"wrote {folder.out}/certificate_{name}.png", file=sys.stderr)
     if args.torque_limit is None:
         _warn_effort(robot, results)
     print(
