@@ -47,7 +47,8 @@ def bands(table: pd.DataFrame, column: str) -> dict[str, str]:
             continue
         within = 100.0 * np.mean(e <= 1e-2)
         p95 = np.nanpercentile(e, 95)
-        out[label] = f"{rows.sum()}: {within:.0f} % within 1e-2, {int(np.sum(e > 0.1))} > 0.1, p95 {p95:.2g}"
+        lost = int(np.sum(e > 0.1))
+        out[label] = f"{rows.sum()}: {within:.0f} % within 1e-2, {lost} > 0.1, p95 {p95:.2g}"
     return out
 
 

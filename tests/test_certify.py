@@ -152,8 +152,13 @@ def test_the_difference_of_the_logged_velocity_gives_the_reference_acceleration(
         (lambda: A.track("two_link", [0.1, 0.2], 0.1, controller="bafc"), "'bafc'"),
         (lambda: A.track("two_link", [0.1, 0.2], 0.1, log_every=2), "log_every = 2"),
         (lambda: "not a result", "TrackingResult"),
+        (
+            lambda: A.track("two_link", [0.1, 0.2], 0.1, torque_limit=(20.0, 3.0),
+                            settings=A.AfbdscSettings(anti_windup="bypass")),
+            "anti_windup='bypass'",
+        ),  # fmt: skip
     ],
-    ids=["another-controller", "thinned-log", "not-a-result"],
+    ids=["another-controller", "thinned-log", "not-a-result", "filter-bypassed"],
 )
 def test_certify_refuses_what_it_cannot_certify(make, match):
     with pytest.raises(A.InvalidInputError, match=match):

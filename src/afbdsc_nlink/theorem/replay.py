@@ -58,8 +58,9 @@ def logged_gains(result: TrackingResult) -> LoggedGains:
     ------
     InvalidInputError
         ``result`` is not a TrackingResult, is from another controller (Theorem 1 is the
-        AFBDSC's), has no gains in ``info``, or was logged every ``log_every > 1`` samples
-        (the filter cannot be replayed from a thinned log).
+        AFBDSC's), has no gains in ``info``, was logged every ``log_every > 1`` samples
+        (the filter cannot be replayed from a thinned log), or ran the ``bypass``
+        anti-windup (its filter is not eq. 21's while bypassed).
     """
     if not isinstance(result, TrackingResult):
         raise InvalidInputError(
@@ -101,6 +102,11 @@ def logged_gains(result: TrackingResult) -> LoggedGains:
     if not isinstance(dt, float | int) or not dt > 0:
         raise InvalidInputError(f"result.info['dt'] must be the control period > 0 s, got {dt!r}")
     settings = info.get("settings") or {}
+    if isinstance(settings, dict) and settings.get("anti_windup") == "bypass":
+        raise InvalidInputError(
+            "certify replays the DSC filter of eq. 21, which anti_windup='bypass' replaces by "
+            "x̄₂ while the torque saturates; certify a run of another scheme or without one"
+        )
     robust = settings.get("robust", "sign") if isinstance(settings, dict) else "sign"
     return LoggedGains(k1, k2, tau_f, d0, d0 + sigma1 + sigma2, float(dt), str(robust))
 
