@@ -153,8 +153,13 @@ def test_the_difference_of_the_logged_velocity_gives_the_reference_acceleration(
         (lambda: A.track("two_link", [0.1, 0.2], 0.1, log_every=2), "log_every = 2"),
         (lambda: "not a result", "TrackingResult"),
         (
-            lambda: A.track("two_link", [0.1, 0.2], 0.1, torque_limit=(20.0, 3.0),
-                            settings=A.AfbdscSettings(anti_windup="bypass")),
+            lambda: A.track(
+                "two_link",
+                [0.1, 0.2],
+                0.1,
+                torque_limit=(20.0, 3.0),
+                settings=A.AfbdscSettings(anti_windup="bypass"),
+            ),
             "anti_windup='bypass'",
         ),  # fmt: skip
     ],
