@@ -30,6 +30,17 @@ _COLOURS = {
     "computed_torque": "tab:green",
     "pd_gravity": "tab:red",
 }
+#: Colours of the other labels (a controller's variants in a combined table), in order.
+_OTHERS = ("tab:cyan", "tab:purple", "tab:brown", "tab:olive", "tab:pink", "tab:gray")
+
+
+def _colours(controllers: list[str]) -> dict[str, str]:
+    """One colour per controller label, the same for its dots, quantiles and steps."""
+    out: dict[str, str] = {}
+    spare = iter(c for c in _OTHERS)
+    for name in controllers:
+        out[name] = _COLOURS.get(name) or next(spare, "black")
+    return out
 
 
 def _errors(study: Any, controller: str) -> tuple[Any, np.ndarray]:
@@ -69,6 +80,7 @@ def plot_error_distribution(
     ax = axes[0, 0]
     finite_all = []
     infeasible_count = 0
+    colours = _colours(list(study.info.get("controllers", [])))
     for controller in study.info.get("controllers", []):
         rows, err = _errors(study, controller)
         order = np.argsort(err, kind="stable")
@@ -83,7 +95,7 @@ def plot_error_distribution(
         frac = np.arange(1, finite.size + 1) / err.size
         diverged = int(np.sum(~np.isfinite(err)))
         label = controller + (f" ({diverged} diverged)" if diverged else "")
-        colour = _COLOURS.get(controller)
+        colour = colours[controller]
         ax.step(finite, frac, where="post", label=label, color=colour)
         mark = hard[shown]
         if mark.any():
@@ -139,6 +151,7 @@ def plot_robustness_curve(
     ax = axes[0, 0]
     curves = []
     runs = []
+    colours = _colours(list(study.info.get("controllers", [])))
     for controller in study.info.get("controllers", []):
         rows, err = _errors(study, controller)
         x = rows[parameter].to_numpy(dtype=float)
@@ -166,7 +179,7 @@ def plot_robustness_curve(
             if share > 0.0:
                 ax.axvspan(edges[b], edges[b + 1], color="0.5", alpha=0.3 * share, lw=0)
     for controller, x, err, hard in runs:
-        colour = _COLOURS.get(controller)
+        colour = colours[controller]
         y = np.where(np.isinf(err), top, err)
         ok = ~hard & ~np.isnan(y)
         ax.plot(x[ok], y[ok], ".", color=colour, ms=3, alpha=0.35)
@@ -177,7 +190,7 @@ def plot_robustness_curve(
                         label="shade: share of infeasible plants in the bin")  # fmt: skip
     failed = False
     for controller, median, p95 in curves:
-        colour = _COLOURS.get(controller)
+        colour = colours[controller]
         for values, style, what in ((median, "o-", "median"), (p95, "--", "p95")):
             shown = np.where(np.isinf(values), top, values)
             ok = ~np.isnan(shown)
