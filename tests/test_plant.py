@@ -68,3 +68,44 @@ def test_a_plant_simulated_again_after_a_divergence_has_its_arm_back(two_link):
         1.2,
     )
     assert again.metrics == fresh.metrics
+
+
+@pytest.mark.parametrize("name", ["panda", "two_link"])
+def test_arms_stacked_in_one_model_keep_their_own_bits(name, rng):
+    # Panda's URDF has fixed bodies that appendModel merges again in another order, and the
+    # two-link arm has the paper's g = 9.8 where appendModel gives 9.81: the stack keeps each
+    # arm's inertias and gravity, so each arm's q̈ is its model's to the last bit.
+    import pinocchio as pin
+
+    from afbdsc_nlink.model import Payload
+    from afbdsc_nlink.model.batch import ABA_CONVENTION
+    from afbdsc_nlink.sim.batch_plant import stacked_model
+
+    robot = A.load_robot(name)
+    models = [robot.perturbed(1.0, Payload(m)).model for m in (0.3, 1.7, 2.9)]
+    model, data = stacked_model(models)
+    q, dq, tau = (rng.uniform(-1.0, 1.0, (3, robot.n)) for _ in range(3))
+    rows = zip(models, q, dq, tau, strict=True)
+    alone = [pin.aba(m, m.createData(), *x, ABA_CONVENTION) for m, *x in rows]
+    stacked = pin.aba(model, data, q.ravel(), dq.ravel(), tau.ravel(), ABA_CONVENTION)
+    assert np.array_equal(stacked.reshape(3, robot.n), np.array(alone))
+
+
+def test_a_payload_row_of_a_batch_is_the_arm_alone(panda):
+    from afbdsc_nlink.sim.batch_plant import BatchPlant
+    from afbdsc_nlink.sim.uncertainty import PlantDraw
+
+    draws = [PlantDraw(inertia_scale=1.3, payload=2.0, disturbance=0.5),
+             PlantDraw(inertia_scale=1.0, payload=0.0), PlantDraw(payload=0.7)]  # fmt: skip
+    batch = BatchPlant(panda, draws)
+    q0 = np.tile(np.asarray(A.default_reference(panda)(0.0).q, dtype=float), (3, 1))
+    batch.reset(q0, np.zeros_like(q0))
+    tau = np.full((3, panda.n), 2.0)
+    for k in range(5):
+        batch.step(k * 1e-3, tau, 1e-3)
+    for i, draw in enumerate(draws):
+        one = BatchPlant(panda, [draw])
+        one.reset(q0[i : i + 1], np.zeros((1, panda.n)))
+        for k in range(5):
+            one.step(k * 1e-3, tau[i : i + 1], 1e-3)
+        assert np.array_equal(one.x[:, 0], batch.x[:, i])

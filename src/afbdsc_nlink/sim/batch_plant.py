@@ -9,8 +9,9 @@ enters the true arm, exactly:
   ``h = c h0``, so ``q̈ = ABA0(q, q̇, τ/c)``, one batched ABA of the nominal model (Pinocchio's
   ``ModelPool``) for every such arm;
 * **payload** ``m`` [kg] at the flange: the true arm is ``c (M0 + (m/c) P)``, the nominal
-  model carrying ``m/c`` at the flange, scaled by ``c``; such an arm has a model of its own
-  and its own ABA call;
+  model carrying ``m/c`` at the flange, scaled by ``c``; such an arm has a model of its own.
+  The arms with a payload are stacked side by side in one Pinocchio model (each a subtree of
+  the universe, :func:`stacked_model`), so one ABA call steps them all, with each arm's bits;
 * **a true model** of the arm's own (``model_error=robot.perturbed(...)``, ``(δM, δh)`` with
   ``δM ≠ δh``, or any nominal model that is not a Pinocchio robot): its ``forward_dynamics``;
 * **disturbance** ``a d(t)`` (``d`` the paper's ``sin 2t`` on every joint unless given) at
@@ -25,7 +26,6 @@ give the same bits. :meth:`required_torque` inverts this forward model
 
 from __future__ import annotations
 
-import itertools
 from collections.abc import Callable, Sequence
 from typing import Any, Literal
 
@@ -196,6 +196,12 @@ class BatchPlant(InverseDynamics):
         self._all_loaded = bool(self._loaded.all())
         self._models = [o[0] for o in own if isinstance(o, tuple)]
         self._datas = [o[1] for o in own if isinstance(o, tuple)]
+        self._stack = None
+        if len(self._models) > 1:
+            try:
+                self._stack = stacked_model(self._models)
+            except (ValueError, RuntimeError):  # a model appendModel refuses: row by row
+                self._stack = None
         self._rows = [
             (i, o) for i, o in enumerate(own) if o is not None and not isinstance(o, tuple)
         ]
@@ -364,8 +370,12 @@ class BatchPlant(InverseDynamics):
         force = inv_c * tau
         if self._continuous:
             q = dyn.robot.configuration(q)
-        conv = itertools.repeat(ABA_CONVENTION)
-        return np.array(list(map(pin.aba, self._models, self._datas, q, dq, force, conv)))
+        if self._stack is None:  # one arm, or a model that cannot be stacked: its own call
+            arms = zip(self._models, self._datas, q, dq, force, strict=True)
+            return np.array([pin.aba(m, d, *x, ABA_CONVENTION) for m, d, *x in arms])
+        model, data = self._stack
+        flat = (np.ascontiguousarray(a).reshape(-1) for a in (q, dq, force))
+        return pin.aba(model, data, *flat, ABA_CONVENTION).reshape(dq.shape)
 
     def __getstate__(self) -> dict[str, Any]:
         return {"args": self._args, "x": self.x, "rows": self._kept}
@@ -391,3 +401,40 @@ class BatchPlant(InverseDynamics):
 def _one_row(values: np.ndarray) -> float | np.ndarray:
     """Row 0 of ``(R, 1)`` or ``(R, n)`` coefficients: a float, or a ``(n,)`` array."""
     return float(values[0, 0]) if values.shape[1] == 1 else values[0].copy()
+
+
+def stacked_model(models: Sequence[pin.Model]) -> tuple[pin.Model, pin.Data]:
+    """``K`` arms side by side in one model, each a subtree of the universe, and its Data.
+
+    The configuration is the arms' configurations one after the other (``(K nq,)``), and so
+    are the velocity and the torque: one ABA call of the stacked model gives every arm's
+    ``q̈``. Each arm's bodies keep their own inertias (``pin.appendModel`` merges the fixed
+    bodies again, in an order that rounds one link's inertia differently) and the arms'
+    gravity (``appendModel`` gives Pinocchio's default 9.81 m/s²), so each arm's
+    ``q̈`` is its own model's to the last bit: its subtree shares no arithmetic with the
+    others (tested).
+    """
+    copies = []
+    for k, model in enumerate(models):
+        copy = pin.Model(model)
+        for i in range(len(copy.frames)):  # appendModel refuses repeated frame names
+            frame = copy.frames[i]
+            frame.name = f"arm{k}/{frame.name}"
+            copy.frames[i] = frame
+        for i in range(1, len(copy.names)):
+            copy.names[i] = f"arm{k}/{copy.names[i]}"
+        copies.append(copy)
+    while len(copies) > 1:  # pairwise, in order: K log K joints copied, not K²
+        pairs = zip(copies[::2], copies[1::2], strict=False)
+        merged = [pin.appendModel(a, b, 0, pin.SE3.Identity()) for a, b in pairs]
+        copies = merged + ([copies[-1]] if len(copies) % 2 else [])
+    stack = copies[0]
+    stack.gravity = models[0].gravity  # appendModel's result has Pinocchio's default 9.81
+    if any(not np.array_equal(m.gravity.vector, stack.gravity.vector) for m in models):
+        raise InvalidInputError("arms stacked in one model must share one gravity")
+    offset = 0
+    for model in models:
+        for j in range(1, model.njoints):
+            stack.inertias[offset + j] = model.inertias[j]
+        offset += model.njoints - 1
+    return stack, stack.createData()
