@@ -4,6 +4,8 @@ import errno
 import json
 import os
 import signal
+import subprocess
+import sys
 import types
 
 import pytest
@@ -339,13 +341,49 @@ def test_bench_writes_its_json_whole(tmp_path, capsys):
     assert sorted(os.listdir(tmp_path)) == ["b.json"]
 
 
+@pytest.fixture
+def python_ctrl_c():
+    """Ctrl-C handled by Python's default handler, whatever an earlier test left installed."""
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, previous)
+
+
+@pytest.fixture
+def ignored_ctrl_c():
+    """Ctrl-C ignored (as under ``nohup``), for the test's duration."""
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    yield
+    signal.signal(signal.SIGINT, previous)
+
+
+@pytest.mark.usefixtures("ignored_ctrl_c")
+def test_an_ignored_ctrl_c_during_the_swap_stays_ignored(tmp_path, monkeypatch):
+    out = tmp_path / "run"
+    real_rename = os.rename
+
+    def rename_after_ctrl_c(src, dst):
+        if ".afbdsc-new." in os.fspath(src):
+            signal.raise_signal(signal.SIGINT)
+        real_rename(src, dst)
+
+    monkeypatch.setattr(os, "rename", rename_after_ctrl_c)
+    assert main(["track", *SHORT, "--controller", "afbdsc", "--out", str(out)]) == 0
+    monkeypatch.undo()
+    assert (out / "result_afbdsc.npz").is_file() and leftovers(tmp_path) == []
+
+
+@pytest.mark.usefixtures("python_ctrl_c")
 def test_ctrl_c_during_the_swap_is_held_until_the_new_folder_is_in_place(tmp_path, monkeypatch):
     out = tmp_path / "run"
     assert main(["track", *SHORT, "--controller", "afbdsc,pd_gravity", "--out", str(out)]) == 0
     real_rename = os.rename
 
     def rename_after_ctrl_c(src, dst):
-        os.kill(os.getpid(), signal.SIGINT)
+        if ".afbdsc-new." in os.fspath(src):  # the swap itself, no other rename of the run
+            # Delivered to this thread and handled before raise_signal returns (os.kill
+            # may hand it to another thread, to be handled at some later moment).
+            signal.raise_signal(signal.SIGINT)
         real_rename(src, dst)
 
     monkeypatch.setattr(os, "rename", rename_after_ctrl_c)
@@ -369,3 +407,23 @@ def test_bare_html_name_goes_into_out(run_track, tmp_path, monkeypatch):
     pytest.importorskip("meshcat")
     rc, out = run_track(tmp_path, "--html", "anim.html")
     assert rc == 0 and (out / "anim.html").is_file() and not (tmp_path / "anim.html").exists()
+
+
+HELD_UNDER_THE_DEFAULT_ACTION = """
+import signal, sys
+from pathlib import Path
+from afbdsc_nlink.cli.outputs import _sigint_deferred
+signal.signal(signal.SIGINT, signal.SIG_DFL)
+with _sigint_deferred():
+    signal.raise_signal(signal.SIGINT)
+    Path(sys.argv[1]).write_text("the block finished")
+sys.exit(0)
+"""
+
+
+def test_ctrl_c_held_under_the_default_action_ends_the_process_once_the_block_is_done(tmp_path):
+    flag = tmp_path / "flag"
+    code = [sys.executable, "-c", HELD_UNDER_THE_DEFAULT_ACTION, str(flag)]
+    proc = subprocess.run(code, capture_output=True, text=True, timeout=300, check=False)
+    assert proc.returncode == -signal.SIGINT, proc.stderr
+    assert flag.read_text() == "the block finished"

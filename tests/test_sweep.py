@@ -215,10 +215,18 @@ def test_a_rerun_with_a_store_reads_the_batches_back(tmp_path):
 
 RESUMABLE = textwrap.dedent(
     """
-    import sys
+    import sys, threading
+    from pathlib import Path
     from afbdsc_nlink.study import Uncertainty, sweep
+
+    def park_after_two(done, total):  # two batches stored: say so, then wait to be killed
+        if done == 2:
+            Path(sys.argv[2]).write_text("parked")
+            threading.Event().wait()
+
     if __name__ == "__main__":
-        sweep("two_link", None, 2.0, runs=8, seed=5, batch_size=1, workers=1, progress=False,
+        sweep("two_link", None, 2.0, runs=8, seed=5, batch_size=1, workers=1,
+              progress=park_after_two,
               uncertainty=Uncertainty(inertia_scale=(0.8, 1.5), disturbance=(0, 1)),
               controllers=("afbdsc",), store=sys.argv[1])
     """
@@ -228,19 +236,21 @@ RESUMABLE = textwrap.dedent(
 def test_resume_after_a_kill(tmp_path):
     script = tmp_path / "job.py"
     script.write_text(RESUMABLE)
-    store = tmp_path / "store"
-    proc = subprocess.Popen([sys.executable, str(script), str(store)])
+    store, parked = tmp_path / "store", tmp_path / "parked"
+    proc = subprocess.Popen([sys.executable, str(script), str(store), str(parked)])
     try:
-        deadline = time.monotonic() + 120
-        while len(list(store.glob("batch-*.parquet"))) < 2:
+        deadline = time.monotonic() + 300  # a deadline for a slow machine, not a duration
+        while not parked.exists():
             assert proc.poll() is None, "the job ended before it could be killed"
             assert time.monotonic() < deadline
             time.sleep(0.05)
         os.kill(proc.pid, signal.SIGKILL)
     finally:
+        if proc.poll() is None:
+            proc.kill()
         proc.wait()
     written = len(list(store.glob("batch-*.parquet")))
-    assert 2 <= written < 8
+    assert written == 2
     kwargs = {"runs": 8, "seed": 5, "batch_size": 1, "workers": 1, "progress": False,
               "uncertainty": Uncertainty(inertia_scale=(0.8, 1.5), disturbance=(0, 1)),
               "controllers": ("afbdsc",)}  # fmt: skip

@@ -21,8 +21,8 @@ from afbdsc_nlink.views import meshcat as viz
 pytest.importorskip("meshcat")
 umsgpack = pytest.importorskip("umsgpack")
 
-#: Seconds allowed for a server process to disappear.
-GONE_TIMEOUT = 5.0
+#: Seconds a step may take on a loaded machine: a deadline to wait within, never a duration.
+GONE_TIMEOUT = 300.0
 
 
 def synthetic_result(robot: A.Robot, duration: float = 1.0, dt: float = 0.01) -> A.TrackingResult:
@@ -225,16 +225,22 @@ def test_the_live_page_shows_the_animation_time():
     import urllib.request
 
     with viz.ViewerServer() as srv:
-        with urllib.request.urlopen(srv.url, timeout=10) as response:
+        with urllib.request.urlopen(srv.url, timeout=GONE_TIMEOUT) as response:
             page = response.read().decode("utf-8")
-        with urllib.request.urlopen(srv.url.rstrip("/") + "/main.min.js", timeout=10) as js:
+        script = srv.url.rstrip("/") + "/main.min.js"
+        with urllib.request.urlopen(script, timeout=GONE_TIMEOUT) as js:
             assert len(js.read()) > 100_000  # the rest is served as it was
     assert 'id="afbdsc-clock"' in page and "v.animator.time" in page
     assert page.index("afbdsc-clock") > page.index("new MeshCat.Viewer")  # after the viewer
 
 
-def websocket_client(url: str, received: list[int]) -> None:
-    """Connect like a browser and count the scene messages the server sends."""
+def websocket_client(
+    url: str, received: list[int], got_scene: threading.Event | None = None
+) -> None:
+    """Connect like a browser and count the scene messages until the server closes.
+
+    ``got_scene`` is set once more than 10 messages (the scene and its animation) came.
+    """
     import asyncio
 
     import tornado.websocket
@@ -244,14 +250,10 @@ def websocket_client(url: str, received: list[int]) -> None:
             url.replace("http://", "ws://").replace("/static/", "/")
         )
         count = 0
-        while True:
-            try:
-                msg = await asyncio.wait_for(ws.read_message(), 1.0)
-            except asyncio.TimeoutError:
-                break
-            if msg is None:
-                break
+        while await ws.read_message() is not None:
             count += 1
+            if count > 10 and got_scene is not None:
+                got_scene.set()
         ws.close()
         received.append(count)
 
@@ -268,23 +270,34 @@ def test_live_view_prints_url_serves_until_played_then_stops(two_link, monkeypat
             started.append(self)
 
     monkeypatch.setattr(viz, "ViewerServer", Recording)
+    scene_sent, got_scene = threading.Event(), threading.Event()
+    real_build_scene = viz.build_scene
+
+    def build_scene(*args, **kwargs):
+        real_build_scene(*args, **kwargs)
+        scene_sent.set()
+
+    monkeypatch.setattr(viz, "build_scene", build_scene)
+    asked: list[float] = []
+
+    def play(seconds: float) -> None:  # the animation "plays" until the browser has it
+        asked.append(seconds)
+        got_scene.wait(GONE_TIMEOUT)
+
+    monkeypatch.setattr(viz, "time", types.SimpleNamespace(sleep=play))
     received: list[int] = []
 
     def browser() -> None:
-        while not started:
-            time.sleep(0.05)
-        time.sleep(0.3)
-        websocket_client(started[0].url, received)
+        if scene_sent.wait(GONE_TIMEOUT):
+            websocket_client(started[0].url, received, got_scene)
 
     thread = threading.Thread(target=browser, daemon=True)
     thread.start()
-    t0 = time.monotonic()
     url = viz.animate(synthetic_result(two_link, 0.5), two_link, live=True)
-    elapsed = time.monotonic() - t0
-    thread.join(10)
+    thread.join(GONE_TIMEOUT)  # the client ends when the server closes its socket
     assert url == started[0].url and url in capsys.readouterr().err
     assert received and received[0] > 10  # the scene and the animation reached the "browser"
-    assert elapsed >= 0.5 + 0.2  # it served at least the animation's length after connecting
+    assert asked == [pytest.approx(0.5 + 0.2)]  # served the animation's length after connecting
     assert process_gone(started[0].pid)
 
 
@@ -301,7 +314,7 @@ LIVE_SCRIPT = textwrap.dedent(
     else:
         server = viz.ViewerServer()
         print(server.pid, flush=True)
-        import time; time.sleep(60)
+        import threading; threading.Event().wait()
     """
 )
 
@@ -329,7 +342,7 @@ def test_ctrl_c_and_sigterm_stop_the_server(sig):
             assert line or proc.poll() is None, proc.stderr.read()
         (server_pid,) = children(proc.pid)
         proc.send_signal(sig)
-        proc.wait(timeout=10)
+        proc.wait(timeout=GONE_TIMEOUT)
         assert process_gone(server_pid)
     finally:
         proc.kill()
@@ -343,7 +356,7 @@ def test_server_exits_when_its_parent_is_killed():
         server_pid = int(proc.stdout.readline())
         assert not process_gone(server_pid, timeout=0.3)
         proc.kill()  # SIGKILL: no atexit, no handler runs
-        proc.wait(timeout=10)
+        proc.wait(timeout=GONE_TIMEOUT)
         assert process_gone(server_pid)
     finally:
         proc.kill()

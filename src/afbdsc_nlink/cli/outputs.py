@@ -183,7 +183,12 @@ def _new_folder(parent: Path, stem: str) -> Path:
 
 @contextlib.contextmanager
 def _sigint_deferred() -> Iterator[None]:
-    """Ctrl-C waits until the block is done (main thread only), then is delivered."""
+    """Ctrl-C waits until the block is done (main thread only), then is delivered.
+
+    Delivered as the handler in place before would have: a Python handler is called (the
+    default raises ``KeyboardInterrupt``), the default action is raised again, an ignored
+    signal stays ignored.
+    """
     if threading.current_thread() is not threading.main_thread():
         yield
         return
@@ -199,6 +204,8 @@ def _sigint_deferred() -> Iterator[None]:
         signal.signal(signal.SIGINT, previous)
         if caught and callable(previous):
             previous(signal.SIGINT, None)
+        elif caught and previous == signal.SIG_DFL:
+            signal.raise_signal(signal.SIGINT)
 
 
 class RunFolder:

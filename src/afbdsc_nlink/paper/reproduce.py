@@ -6,12 +6,10 @@ import contextlib
 import importlib.util
 import json
 import math
-import multiprocessing
 import os
 import sys
 import time
 from collections.abc import Callable, Iterator, Sequence
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
@@ -19,6 +17,7 @@ from ..errors import AfbdscError, InvalidInputError
 from ..model import load_robot
 from ..results import TrackingResult
 from ..runs import run_many
+from ..study.workers import local_pool
 from .claims import judge_claims
 from .preset import (
     CASES,
@@ -126,7 +125,7 @@ def reproduce(
     else:
         with (
             _one_blas_thread(),
-            ProcessPoolExecutor(n_workers, mp_context=multiprocessing.get_context("spawn")) as pool,
+            local_pool(n_workers) as pool,
         ):
             done = run_many(specs, pool, progress=bar)
     for (m, c), res in zip(jobs, done, strict=True):

@@ -8,7 +8,6 @@ wherever it ran.
 from __future__ import annotations
 
 import concurrent.futures as cf
-import multiprocessing
 import os
 import pickle
 import uuid
@@ -21,6 +20,7 @@ from .._validate import integer
 from ..errors import InvalidInputError
 from .batches import BatchTask, run_batch
 from .study import require_sweep_extra
+from .workers import local_pool
 
 __all__ = ["check_executor", "execute"]
 
@@ -67,8 +67,7 @@ def execute(
         for task in tasks:
             yield task, run_batch(task)
         return
-    context = multiprocessing.get_context("spawn")  # no fork of a process holding threads
-    with cf.ProcessPoolExecutor(max_workers=count, mp_context=context) as pool:
+    with local_pool(count) as pool:  # workers that end with this process however it ends
         yield from _on_executor(tasks, pool)
 
 

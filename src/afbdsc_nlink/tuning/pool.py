@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import concurrent.futures as cf
-import multiprocessing
 import os
 from collections.abc import Callable
 from typing import Any
@@ -12,6 +11,7 @@ from .._validate import integer
 from ..errors import InvalidInputError
 from ..model import Robot
 from ..study.sweep import study_robot
+from ..study.workers import local_pool
 
 __all__ = ["BatchExecutor", "robot_of"]
 
@@ -50,9 +50,7 @@ class BatchExecutor:
         )
         if count == 1:
             return None, 1
-        pool = cf.ProcessPoolExecutor(
-            max_workers=count, mp_context=multiprocessing.get_context("spawn")
-        )
+        pool = local_pool(count)  # workers that end with this process however it ends
         self.close = lambda: pool.shutdown(cancel_futures=True)
         return pool, count
 

@@ -1,0 +1,58 @@
+"""Worker processes on this machine that end with the process that started them.
+
+A :class:`concurrent.futures.ProcessPoolExecutor` worker blocks on its call queue, whose pipe
+it holds both ends of: when the parent dies without shutting the pool down (SIGTERM, SIGKILL,
+an ``os._exit``), nothing tells the worker, which then lives for good, and so does
+multiprocessing's resource tracker, which ends only when every process holding its pipe has.
+Both hold the parent's stdout and stderr, so a caller reading them waits for ever.
+
+:func:`local_pool` gives each worker a watchdog, as the meshcat server has: a daemon thread
+that ends the worker within :data:`WATCH_PERIOD_S` once its parent is gone (its parent
+process id changes when it is re-parented). The resource tracker then sees its pipe close and
+ends too.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import multiprocessing
+import os
+import threading
+import time
+
+from .._validate import integer
+
+__all__ = ["WATCH_PERIOD_S", "local_pool", "watch_parent"]
+
+#: Seconds between two looks of a worker's watchdog at its parent.
+WATCH_PERIOD_S = 0.5
+
+
+def _watch(parent: int) -> None:
+    while os.getppid() == parent:
+        time.sleep(WATCH_PERIOD_S)
+    os._exit(1)  # no cleanup: the parent that would have collected anything is gone
+
+
+def watch_parent(parent: int) -> None:
+    """End this process within :data:`WATCH_PERIOD_S` of process ``parent`` ending.
+
+    Called in a worker (a pool's ``initializer``) with the process id of the process that
+    started it; a daemon thread watches ``os.getppid()``.
+    """
+    threading.Thread(target=_watch, args=(parent,), name="parent-watchdog", daemon=True).start()
+
+
+def local_pool(workers: int) -> cf.ProcessPoolExecutor:
+    """A pool of ``workers`` spawned processes, each ending with this process however it ends.
+
+    Spawned, not forked: a fork of a process holding threads (a progress bar, a Dask client)
+    can deadlock.
+    """
+    count = integer("workers", workers, minimum=1)
+    return cf.ProcessPoolExecutor(
+        max_workers=count,
+        mp_context=multiprocessing.get_context("spawn"),
+        initializer=watch_parent,
+        initargs=(os.getpid(),),
+    )
