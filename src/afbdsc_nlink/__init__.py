@@ -41,6 +41,7 @@ from .errors import (
     ReferenceLimitWarning,
     RobotLoadError,
     ShortRunWarning,
+    StoreWarning,
     TorqueLimitWarning,
 )
 
@@ -185,6 +186,7 @@ __all__ = [
     "ShortRunWarning",
     "SineDisturbance",
     "SineReference",
+    "StoreWarning",
     "Study",
     "Timing",
     "TorqueLimitWarning",

@@ -69,3 +69,7 @@ class ReferenceLimitWarning(AfbdscWarning):
 
 class MimicJointWarning(AfbdscWarning):
     """A URDF's mimic joints were locked at load (they are not controlled as joints)."""
+
+
+class StoreWarning(AfbdscWarning):
+    """A study's store held a damaged batch file, which the study computes again."""

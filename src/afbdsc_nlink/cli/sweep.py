@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import sys
 from pathlib import Path
 from typing import Any
@@ -113,6 +114,21 @@ def _range(flag: str, text: str | None) -> Any:
     return values[0] if len(values) == 1 else (values[0], values[1])
 
 
+def _check_apart(store: Path, out_real: Path, out: Path) -> None:
+    """Refuse a ``--store`` inside ``--out`` (a run replaces it as a whole) or around it."""
+    real = Path(os.path.realpath(store))
+    if real == out_real or out_real in real.parents:
+        raise InvalidInputError(
+            f"--store {store} is inside --out {out}, which a run replaces as a whole (the "
+            "store would go with it): put the store beside the output folder"
+        )
+    if real in out_real.parents:
+        raise InvalidInputError(
+            f"--out {out} is inside --store {store}, which holds only a study's batches: put "
+            "the output folder beside the store"
+        )
+
+
 def run(args: argparse.Namespace) -> int:
     """Run ``sweep``; returns the exit status."""
     names = controllers_of(args.controllers, batched_only=True)
@@ -130,6 +146,8 @@ def run(args: argparse.Namespace) -> int:
         {k: v for k, v in vars(args).items() if k not in ("func", "command")},
         overwrite=args.overwrite,
     )
+    if args.store is not None:
+        _check_apart(args.store, folder.target, args.out)
 
     from ..study import Uncertainty, sweep
     from ..views.study import plot_error_distribution, plot_robustness_curve

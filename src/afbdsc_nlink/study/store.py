@@ -2,7 +2,10 @@
 
 The key of a store is a digest of what the study computes (:func:`study_key`), never of where
 or how fast: a folder holding another study is refused, so batches of two studies are never
-mixed. Every file is written atomically (a temporary file, then a rename).
+mixed. Every file is written atomically (a temporary file of the writing process, then a
+rename); each batch file is checked when read (:mod:`~afbdsc_nlink.study.batch_files`), and a
+damaged one is computed again. A process deletes only its own temporary files: one that a kill
+left behind stays, ignored (see docs/reliability.md).
 """
 
 from __future__ import annotations
@@ -11,6 +14,7 @@ import hashlib
 import json
 import os
 import pickle
+import secrets
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -19,8 +23,8 @@ import numpy as np
 
 from ..errors import InvalidInputError
 from ..model import Robot
+from .batch_files import BatchLogs, batch_path, read_batch, write_batch
 from .batches import BatchTask
-from .study import write_parquet_atomic
 
 __all__ = ["batch_path", "open_store", "store_batch", "stored_batches", "study_key"]
 
@@ -28,8 +32,9 @@ _STORE_FILE = "study.json"
 
 #: The layout of a stored batch; part of the store's key, so that batches written by a
 #: release with other columns are never mixed into this one's table (4: ``required_effort``;
-#: a store of format 3 lacks that column and is refused, naming its format).
-_STORE_FORMAT = 4
+#: 5: each batch file describes itself, with a digest, and its logs are stored beside it; a
+#: store of an older format is refused, naming its format).
+_STORE_FORMAT = 5
 
 
 def study_key(
@@ -87,9 +92,6 @@ def open_store(store: str | os.PathLike[str], info: Mapping[str, Any], key: str)
     marker = folder / _STORE_FILE
     if folder.exists() and not folder.is_dir():
         raise InvalidInputError(f"store {folder} is a file; name a folder")
-    if folder.is_dir():
-        for stale in folder.glob(".*.tmp"):  # a write that a kill interrupted
-            stale.unlink(missing_ok=True)
     if marker.is_file():
         try:
             saved = json.loads(marker.read_text(encoding="utf-8"))
@@ -108,44 +110,44 @@ def open_store(store: str | os.PathLike[str], info: Mapping[str, Any], key: str)
                 "it: batches of two studies are never mixed"
             )
         return folder
-    if folder.is_dir() and any(folder.iterdir()):
+    if folder.is_dir() and any(not _is_temporary(p) for p in folder.iterdir()):
         raise InvalidInputError(
             f"store {folder} is a folder with files but no {_STORE_FILE}: not a study's store; "
             "name an empty or new folder"
         )
     folder.mkdir(parents=True, exist_ok=True)
     text = json.dumps({"key": key, "format": _STORE_FORMAT, **info}, indent=2, default=repr)
-    tmp = marker.with_name(f".{marker.name}.tmp")
-    tmp.write_text(text, encoding="utf-8")
-    os.replace(tmp, marker)
+    # Own temporary name: two processes opening one new store never write the same file.
+    tmp = marker.with_name(f".{marker.name}.{os.getpid()}-{secrets.token_hex(4)}.tmp")
+    try:
+        tmp.write_text(text, encoding="utf-8")
+        os.replace(tmp, marker)
+    finally:
+        tmp.unlink(missing_ok=True)
     return folder
 
 
-def batch_path(folder: Path, batch: int) -> Path:
-    """Where batch ``batch`` is stored."""
-    return folder / f"batch-{batch:05d}.parquet"
+def _is_temporary(path: Path) -> bool:
+    """A temporary file of a write in progress (or one a kill interrupted)."""
+    return path.name.startswith(".") and path.name.endswith(".tmp") and path.is_file()
 
 
-def stored_batches(folder: Path, tasks: Sequence[BatchTask], pd: Any) -> dict[int, Any]:
-    """The finished batches of ``tasks`` found in the store, by batch number."""
+def stored_batches(
+    folder: Path, tasks: Sequence[BatchTask], key: str, pd: Any
+) -> dict[int, tuple[Any, BatchLogs]]:
+    """The finished batches of ``tasks`` found whole in the store: ``batch -> (rows, logs)``.
+
+    A damaged batch file is left out with a :class:`~afbdsc_nlink.errors.StoreWarning`: the
+    study computes it again.
+    """
     done = {}
     for task in tasks:
-        path = batch_path(folder, task.batch)
-        if path.is_file():
-            frame = pd.read_parquet(path)
-            if list(frame["run"]) != list(task.runs) or set(frame["controller"]) != {
-                task.controller.name
-            }:
-                raise InvalidInputError(f"store {folder}: {path.name} does not hold its batch")
-            done[task.batch] = frame
+        found = read_batch(folder, key, task, pd)
+        if found is not None:
+            done[task.batch] = found
     return done
 
 
-def store_batch(folder: Path, batch: int, frame: Any) -> None:
-    """Write a finished batch's rows, atomically."""
-    import pyarrow as pa
-    import pyarrow.parquet as pq
-
-    write_parquet_atomic(
-        pa.Table.from_pandas(frame, preserve_index=False), batch_path(folder, batch), pq
-    )
+def store_batch(folder: Path, key: str, task: BatchTask, frame: Any, logs: BatchLogs) -> None:
+    """Write a finished batch's rows and logs, atomically."""
+    write_batch(folder, key, task, frame, logs)

@@ -27,14 +27,13 @@ from ..control.spec import ControllerSpec, as_spec
 from ..errors import InvalidInputError, TorqueLimitWarning
 from ..model import NominalModel, Robot, load_robot
 from ..registry import CONTROLLER_ENTRIES, controller_entry, engine_entry
-from ..results.metrics import metric_names
 from ..runs import ENGINES, torque_limit_of
 from ..sim.disturbance import CheckedDisturbance
 from ..sim.plant import engine_plants
 from ..sim.reference import as_reference, checked_samples, default_reference
 from ..sim.timing import Timing
-from ..sim.uncertainty import DRAW_FIELDS as FIELDS
 from ..sim.uncertainty import Uncertainty
+from .batch_files import BatchLogs, batch_frame, batch_logs
 from .batches import BatchTask
 from .executors import check_executor, execute
 from .store import open_store, store_batch, stored_batches, study_key
@@ -236,27 +235,26 @@ def sweep(
         "batch_size": batch_size,
         "version": __version__,
     }
-    folder = None
+    folder, key = None, ""
     if store is not None:
         key = study_key(info, tasks, model, seen, (tuple(specs), disturbance))
         folder = open_store(store, info, key)
-    done: dict[int, Any] = {}
+    done: dict[int, tuple[Any, BatchLogs]] = {}
     if folder is not None:
-        done = stored_batches(folder, tasks, pd)
+        done = stored_batches(folder, tasks, key, pd)  # each checked whole, or computed again
     total = runs * len(specs)
     report = _progress(progress, total, f"sweep {model.name}")
     report(sum(len(tasks[i].runs) for i in done))
-    logs: dict[tuple[str, int], tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
     pending = [t for t in tasks if t.batch not in done]
     for task, columns in execute(pending, executor, workers):
-        frame, task_logs = _frame(task, columns, t_settle, pd)
-        logs.update(task_logs)
+        frame, task_logs = batch_frame(task, columns, pd)
         if folder is not None:
-            store_batch(folder, task.batch, frame)
-        done[task.batch] = frame
+            store_batch(folder, key, task, frame, task_logs)
+        done[task.batch] = (frame, task_logs)
         report(len(task.runs))
     report(-1)
-    table = pd.concat([done[t.batch] for t in tasks], ignore_index=True)
+    table = pd.concat([done[t.batch][0] for t in tasks], ignore_index=True)
+    logs = {k: v for t in tasks for k, v in batch_logs(t, done[t.batch][1]).items()}
     info["resumed_batches"] = len(tasks) - len(pending)
     if limit is None:
         _warn_over_effort(table, model.name)
@@ -425,27 +423,6 @@ def study_robot(robot: Any, caller: str = "sweep") -> tuple[Robot, str | Robot]:
         f"{caller} needs a robot name, a URDF path or a Robot (load_robot), got "
         f"{kind or type(robot).__name__} (batched dynamics run on Pinocchio)"
     )
-
-
-def _frame(
-    task: BatchTask, columns: dict[str, np.ndarray], t_settle: float, pd: Any
-) -> tuple[Any, dict[tuple[str, int], tuple[np.ndarray, np.ndarray, np.ndarray]]]:
-    """The table rows of a finished batch, in the table's column order, and its logs."""
-    logs = {}
-    if "log_q" in columns:
-        t = columns.pop("log_t")
-        q, tau = columns.pop("log_q"), columns.pop("log_tau")
-        for i, r in enumerate(columns["run"]):
-            logs[(task.controller.name, int(r))] = (t, q[i], tau[i])
-    saturation = ["saturated_fraction"] if "saturated_fraction" in columns else []
-    order = [
-        "run", *(f[0] for f in FIELDS), *metric_names(t_settle), *saturation,
-        "effort_ratio", "required_effort", "theta_norm_final", "diverged", "diverged_at_s",
-        "wall_time_s",
-    ]  # fmt: skip
-    frame = pd.DataFrame({k: columns[k] for k in order})
-    frame.insert(1, "controller", task.controller.name)
-    return frame, logs
 
 
 def _progress(progress: Any, total: int, label: str) -> Callable[[int], None]:
