@@ -42,8 +42,10 @@ class BatchTask:
     ----------
     batch : int
         Index of the batch in its study (the store's file name).
-    robot : str, path or Robot
-        A name or URDF path is loaded on the worker (once per process).
+    robot : Robot, str or path
+        The robot (what ``sweep`` and ``tune`` give: the worker uses exactly it, pickled), or
+        a name or URDF path, loaded on the worker (once per process, again if the file
+        changed).
     reference : Reference
     controller : ControllerSpec
         The controller and its parameters (a name of the registry with a batched form).

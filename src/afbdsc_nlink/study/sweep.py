@@ -87,7 +87,9 @@ def sweep(
     ----------
     robot : Robot, str or path
         What :func:`~afbdsc_nlink.tracking.track` accepts (a Robot, not another model; a
-        chain or a robot with locked joints goes to the workers as it is).
+        chain or a robot with locked joints goes to the workers as it is). A name or path is
+        loaded once, here; every batch carries that robot (pickled), so a file changed
+        during the study changes none of its runs.
     q_d : reference, optional
         As in ``track``; default :func:`~afbdsc_nlink.sim.reference.default_reference`.
     duration : float
@@ -146,7 +148,7 @@ def sweep(
     Study
     """
     pd = require_sweep_extra()
-    model, source = study_robot(robot)
+    model, _ = study_robot(robot)  # loaded once: every task carries this robot
     n = model.n
     timing = _timing(timing, dt=dt, plant_dt=plant_dt, t_settle=t_settle, log_every=log_every)
     specs = _specs(controllers, gains, settings, controller_options)
@@ -201,7 +203,7 @@ def sweep(
             stop = min(runs, start + batch_size)
             tasks.append(
                 BatchTask(
-                    batch=len(tasks), robot=source, reference=reference, controller=spec,
+                    batch=len(tasks), robot=model, reference=reference, controller=spec,
                     dt=period, duration=duration, t_settle=t_settle,
                     runs=tuple(range(start, stop)), draws=tuple(draws[start:stop]),
                     log_every=timing.log_every, torque_limit=limit,
@@ -407,9 +409,11 @@ def _options(
 
 
 def study_robot(robot: Any, caller: str = "sweep") -> tuple[Robot, str | Robot]:
-    """The robot here, and what a task carries (its name or path, or the object).
+    """The study's robot, loaded here once, and its source (its name or path, or the object).
 
-    ``caller`` names the function in the error for anything else (``sweep``, ``tune``).
+    The tasks carry the robot itself, never its source: a worker uses the robot the study
+    was defined (and its store keyed) with, whatever the file holds by then. ``caller``
+    names the function in the error for anything else (``sweep``, ``tune``).
     """
     if isinstance(robot, str | os.PathLike):
         model = load_robot(robot)

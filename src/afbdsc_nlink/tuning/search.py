@@ -227,7 +227,7 @@ def tune(
     if todo:
         with BatchExecutor(executor, workers) as (where, count):
             plan = TunePlan(
-                robot=source, reference=reference, controller=controller, duration=duration,
+                robot=model, reference=reference, controller=controller, duration=duration,
                 dt=dt, t_settle=t_settle, draws=draws, torque_limit=limit,
                 stages=stage_bounds,
                 batch_size=max(1, math.ceil(max(b - a for a, b in stage_bounds) / count)),
