@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 import numbers
+import sys
 from collections.abc import Sequence
 from typing import Any
 
@@ -113,3 +114,10 @@ def call_of_time(label: str, fn: Any, t: float) -> Any:
                 f"{label} must be a function of one argument t [s]: {exc}"
             ) from exc
         raise
+
+
+def is_dask_client(obj: object) -> bool:
+    """``obj`` is a ``dask.distributed.Client`` (never true if distributed was not imported)."""
+    distributed = sys.modules.get("distributed")
+    client = getattr(distributed, "Client", None)
+    return isinstance(client, type) and isinstance(obj, client)

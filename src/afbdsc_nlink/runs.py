@@ -19,7 +19,7 @@ from typing import Any, Literal
 
 import numpy as np
 
-from ._validate import choice, integer, number
+from ._validate import choice, integer, is_dask_client, number
 from .control import CONTROLLERS, AfbdscGains, AfbdscSettings, Controller, make_controller
 from .control.base import torque_limit_of
 from .control.spec import ControllerSpec, as_spec
@@ -381,7 +381,7 @@ def _run_keep_partial(spec: RunSpec) -> TrackingResult:
 
 def run_many(
     specs: Iterable[RunSpec],
-    executor: cf.Executor | None = None,
+    executor: Any = None,
     *,
     on_divergence: Literal["partial", "raise"] = "partial",
     progress: Callable[[float], None] | None = None,
@@ -391,10 +391,10 @@ def run_many(
     Parameters
     ----------
     specs : iterable of RunSpec
-    executor : concurrent.futures.Executor, optional
-        Where to run them (a ``ProcessPoolExecutor``, a Dask ``Client.get_executor()``, …);
-        None runs them one after the other here. Every run is deterministic and
-        independent, so the results are the same bits either way.
+    executor : concurrent.futures.Executor or dask.distributed.Client, optional
+        Where to run them (a ``ProcessPoolExecutor``, a Dask ``Client`` or its
+        ``get_executor()``, …); None runs them one after the other here. Every run is
+        deterministic and independent, so the results are the same bits either way.
     on_divergence : {"partial", "raise"}
         ``partial``: a diverging run gives its partial result with ``info["diverged_at"]``
         [s]; ``raise``: its :class:`~afbdsc_nlink.errors.DivergenceError` propagates.
@@ -406,6 +406,15 @@ def run_many(
         if not isinstance(spec, RunSpec):
             raise InvalidInputError(f"specs[{i}] must be a RunSpec, got {type(spec).__name__}")
     choice("on_divergence", on_divergence, ("partial", "raise"))
+    if is_dask_client(executor):
+        executor = executor.get_executor()
+    if executor is not None and not isinstance(executor, cf.Executor):
+        raise InvalidInputError(
+            "executor must be None, a concurrent.futures.Executor or a dask.distributed "
+            f"Client, got {type(executor).__name__}"
+        )
+    if progress is not None and not callable(progress):
+        raise InvalidInputError(f"progress must be a callable(fraction) or None, got {progress!r}")
     fn = _run_keep_partial if on_divergence == "partial" else run
     total = len(items)
     results: list[TrackingResult | None] = [None] * total

@@ -10,35 +10,95 @@ from __future__ import annotations
 import concurrent.futures as cf
 import os
 import pickle
+import socket
+import urllib.parse
 import uuid
 from collections.abc import Iterator, Sequence
 from typing import Any
 
 import numpy as np
 
-from .._validate import integer
-from ..errors import InvalidInputError
+from .._validate import integer, is_dask_client
+from ..errors import InvalidInputError, MissingExtraError
 from .batches import BatchTask, run_batch
 from .study import require_sweep_extra
 from .workers import local_pool
 
-__all__ = ["check_executor", "execute"]
+__all__ = ["check_executor", "connect_scheduler", "execute", "is_dask_client", "probe_scheduler"]
+
+
+#: Seconds a scheduler address may take to accept a TCP connection before it is refused.
+PROBE_TIMEOUT_S = 5.0
+
+#: Seconds the Dask client may take to greet a scheduler that accepted the connection.
+CONNECT_TIMEOUT_S = 30.0
+
+_KINDS = (
+    "None, a concurrent.futures.Executor (a Dask client's get_executor() too), a "
+    "dask.distributed Client or a scheduler address (tcp://host:8786)"
+)
 
 
 def check_executor(executor: Any) -> None:
-    """Refuse an executor of the wrong kind before anything is written."""
-    if executor is None or isinstance(executor, cf.Executor) or _is_dask_client(executor):
+    """Refuse an executor of the wrong kind, or an address where nothing listens, at once.
+
+    Called before anything is written; an address is probed with a TCP connection that
+    must succeed within :data:`PROBE_TIMEOUT_S`.
+    """
+    if executor is None or isinstance(executor, cf.Executor) or is_dask_client(executor):
         return
     if isinstance(executor, str):
-        if "://" not in executor:
-            raise InvalidInputError(
-                f"executor {executor!r} is not a scheduler address (tcp://host:8786)"
-            )
+        probe_scheduler(executor)
         return
-    raise InvalidInputError(
-        "executor must be None, a concurrent.futures.Executor, a dask.distributed Client or a "
-        f"scheduler address, got {type(executor).__name__}"
-    )
+    raise InvalidInputError(f"executor must be {_KINDS}, got {type(executor).__name__}")
+
+
+def probe_scheduler(address: str) -> None:
+    """Refuse an address that is not ``scheme://host[:port]``, or where nothing listens.
+
+    A ``tcp://`` or ``tls://`` address must accept a TCP connection within
+    :data:`PROBE_TIMEOUT_S` (the Dask client alone would retry for its whole timeout);
+    another scheme (``inproc://``, ``ucx://``) is left to Dask.
+    """
+    parts = urllib.parse.urlsplit(address)
+    if not parts.scheme or "://" not in address:
+        raise InvalidInputError(
+            f"executor {address!r} is not a scheduler address (tcp://host:8786)"
+        )
+    if parts.scheme not in ("tcp", "tls"):
+        return
+    try:
+        host, port = parts.hostname, parts.port or 8786
+    except ValueError as exc:  # a port that is not a number
+        raise InvalidInputError(
+            f"executor {address!r} is not a scheduler address (tcp://host:8786): {exc}"
+        ) from exc
+    if not host:
+        raise InvalidInputError(f"executor {address!r} names no host (tcp://host:8786)")
+    try:
+        socket.create_connection((host, port), timeout=PROBE_TIMEOUT_S).close()
+    except OSError as exc:
+        reason = exc.strerror or str(exc) or type(exc).__name__
+        raise InvalidInputError(
+            f"Cannot reach the Dask scheduler at {address!r}: nothing accepted a connection "
+            f"at {host}:{port} within {PROBE_TIMEOUT_S:g} s ({reason})"
+        ) from exc
+
+
+def connect_scheduler(address: str) -> Any:
+    """A ``dask.distributed.Client`` connected to ``address`` (probed first)."""
+    try:
+        from distributed import Client
+    except ImportError:
+        require_sweep_extra()
+        raise MissingExtraError(
+            'a scheduler address needs dask[distributed]: pip install "afbdsc-nlink[sweep]"'
+        ) from None
+    probe_scheduler(address)
+    try:
+        return Client(address, timeout=CONNECT_TIMEOUT_S)
+    except (OSError, ValueError, TimeoutError) as exc:
+        raise InvalidInputError(f"Cannot reach the Dask scheduler at {address!r}: {exc}") from exc
 
 
 def execute(
@@ -47,20 +107,18 @@ def execute(
     """Yield each task with its columns as it finishes."""
     if not tasks:
         return
-    if isinstance(executor, str):
-        yield from _on_dask_address(tasks, executor)
+    if isinstance(executor, cf.Executor):  # Dask's get_executor() too: a plain Executor
+        yield from _on_executor(tasks, executor)
         return
-    if _is_dask_client(executor):
+    if isinstance(executor, str):
+        with connect_scheduler(executor) as client:
+            yield from _on_dask(tasks, client)
+        return
+    if is_dask_client(executor):
         yield from _on_dask(tasks, executor)
         return
     if executor is not None:
-        if not isinstance(executor, cf.Executor):
-            raise InvalidInputError(
-                "executor must be None, a concurrent.futures.Executor, a dask.distributed "
-                f"Client or a scheduler address, got {type(executor).__name__}"
-            )
-        yield from _on_executor(tasks, executor)
-        return
+        raise InvalidInputError(f"executor must be {_KINDS}, got {type(executor).__name__}")
     count = (os.cpu_count() or 1) if workers is None else integer("workers", workers, minimum=1)
     count = min(count, len(tasks))
     if count == 1:
@@ -96,10 +154,6 @@ def _on_executor(
             future.cancel()
 
 
-def _is_dask_client(obj: Any) -> bool:
-    return type(obj).__module__.startswith("distributed") and hasattr(obj, "submit")
-
-
 def _on_dask(
     tasks: Sequence[BatchTask], client: Any
 ) -> Iterator[tuple[BatchTask, dict[str, np.ndarray]]]:
@@ -116,19 +170,3 @@ def _on_dask(
     finally:
         for future, _ in futures.values():
             future.cancel()
-
-
-def _on_dask_address(
-    tasks: Sequence[BatchTask], address: str
-) -> Iterator[tuple[BatchTask, dict[str, np.ndarray]]]:
-    try:
-        from distributed import Client
-    except ImportError:
-        require_sweep_extra()
-        raise
-    try:
-        client = Client(address, timeout=30)
-    except (OSError, ValueError, TimeoutError) as exc:
-        raise InvalidInputError(f"Cannot reach the Dask scheduler at {address!r}: {exc}") from exc
-    with client:
-        yield from _on_dask(tasks, client)

@@ -8,8 +8,8 @@ from collections.abc import Callable
 from typing import Any
 
 from .._validate import integer
-from ..errors import InvalidInputError
 from ..model import Robot
+from ..study.executors import check_executor, connect_scheduler
 from ..study.sweep import study_robot
 from ..study.workers import local_pool
 
@@ -25,24 +25,18 @@ class BatchExecutor:
 
     def __enter__(self) -> tuple[Any, int]:
         executor = self.executor
-        if isinstance(executor, str):
-            from distributed import Client
-
-            try:
-                client = Client(executor, timeout=30)
-            except (OSError, ValueError, TimeoutError) as exc:
-                raise InvalidInputError(
-                    f"Cannot reach the Dask scheduler at {executor!r}: {exc}"
-                ) from exc
-            self.close = client.close
-            executor = client
-        if executor is not None and not isinstance(executor, cf.Executor):  # a Dask client
-            count = max(1, sum(executor.nthreads().values()))
-            return executor, count
-        if executor is not None:
+        check_executor(executor)  # the wrong kind, or an address where nothing listens
+        if isinstance(executor, cf.Executor):  # Dask's get_executor() too
             return executor, max(
                 1, int(getattr(executor, "_max_workers", 0) or os.cpu_count() or 1)
             )
+        if isinstance(executor, str):
+            client = connect_scheduler(executor)
+            self.close = client.close
+            executor = client
+        if executor is not None:  # a Dask client
+            count = max(1, sum(executor.nthreads().values()))
+            return executor, count
         count = (
             (os.cpu_count() or 1)
             if self.workers is None
