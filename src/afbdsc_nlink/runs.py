@@ -157,6 +157,11 @@ class RunSpec:
     timing: Timing | None = None
 
     def __post_init__(self) -> None:
+        for name in ("controller_options", "info"):  # None: none
+            value = getattr(self, name)
+            if not isinstance(value, Mapping | None):
+                raise InvalidInputError(f"{name} must be a mapping, got {type(value).__name__}")
+            object.__setattr__(self, name, {} if value is None else value)
         number("duration", self.duration, minimum=0.0, unit="s")
         if self.timing is not None:
             if not isinstance(self.timing, Timing):

@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import os
 import warnings
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from pathlib import Path
 
 import numpy as np
@@ -120,7 +120,13 @@ def load_robot(
         not above the tip, a ``locked_configuration`` of the wrong size, an unknown flange.
     """
     name, urdf, pkg_dirs, default_locked, floating = resolve_source(source)
-    pkg_dirs = [*pkg_dirs, *map(str, package_dirs)]
+    if isinstance(package_dirs, str | os.PathLike):  # one folder, not its characters
+        package_dirs = [package_dirs]
+    if not isinstance(package_dirs, Iterable):
+        raise InvalidInputError(
+            f"package_dirs must be a folder or a sequence of folders, got {package_dirs!r}"
+        )
+    pkg_dirs = [*pkg_dirs, *map(os.fspath, package_dirs)]
     if isinstance(locked_joints, str | bytes):
         raise InvalidInputError(
             f"locked_joints must be a sequence of joint names, got the string {locked_joints!r} "

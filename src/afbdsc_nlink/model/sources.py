@@ -116,6 +116,11 @@ def resolve_source(
             "expected a robot name or the path of a URDF file (a file or folder name has at "
             f"most {_NAME_MAX} characters)"
         )
+    if text.lower().endswith(".xacro"):
+        raise RobotLoadError(
+            f"Robot source {_shorten(text)} is a xacro file (a URDF macro, not a URDF): expand "
+            "it first (xacro robot.urdf.xacro > robot.urdf) and pass the URDF"
+        )
     looks_like_path = text.lower().endswith((".urdf", ".xml")) or os.sep in text or "/" in text
     erd = erd_names()
     if not looks_like_path and text not in erd and text not in BUILTIN_ROBOTS:

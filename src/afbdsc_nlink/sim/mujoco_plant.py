@@ -372,7 +372,13 @@ class MujocoPlant:
         ref_bias = c * truth.nonlinear_effects(q, dq)
         err_m = float(np.max(np.abs(mass - ref_mass)))
         err_h = float(np.max(np.abs(bias - ref_bias)))
-        if err_m > _CHECK_RTOL * float(np.max(np.abs(ref_mass))) or err_h > _CHECK_RTOL * max(
+        scale_m, arm = float(np.max(np.abs(ref_mass))), float(np.max(self.armature))
+        if arm * _CHECK_RTOL > scale_m:  # the arm's own inertia lost in rounding beside it
+            raise InvalidInputError(
+                f"armature {arm:g} kg·m² is over {1 / _CHECK_RTOL:g} times the arm's largest "
+                f"inertia ({scale_m:.3g} kg·m²); give the rotor inertia of a real actuator"
+            )
+        if err_m > _CHECK_RTOL * (scale_m + arm) or err_h > _CHECK_RTOL * max(
             float(np.max(np.abs(ref_bias))), 1.0
         ):
             raise RobotLoadError(

@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .._validate import call_of_time, number, vector
+from .._validate import call_of_time, integer, number, vector
 from ..control import ReferenceSample
 from ..errors import InvalidInputError
 from ..fuzzy import Universe
@@ -92,7 +92,7 @@ class SineReference(Reference):
     ) -> None:
         if n is None:
             n = max(np.size(a) for a in (amplitude, frequency, phase, offset))
-        self.n = int(n)
+        self.n = integer("n", n, minimum=1)
         self.amplitude = vector("amplitude", amplitude, self.n)
         self.frequency = vector("frequency", frequency, self.n)
         self.phase = vector("phase", phase, self.n)

@@ -106,10 +106,10 @@ class Study:
         Raises
         ------
         InvalidInputError
-            ``feasible`` is not a finite number >= 0.
+            ``tolerance`` or ``feasible`` is not a finite number >= 0.
         """
         pd = require_sweep_extra()
-        tolerance = float(tolerance)
+        tolerance = number("tolerance", tolerance, minimum=0.0, strict=False, unit="rad")
         feasible = number("feasible", feasible, minimum=0.0, strict=False)
         rows = []
         col = self.error_column
@@ -143,7 +143,10 @@ class Study:
 
     # --- files ---------------------------------------------------------------------
     def save(self, path: str | os.PathLike[str]) -> Path:
-        """Write the table and ``info`` to one Parquet file, atomically (``.parquet``)."""
+        """Write the table and ``info`` to one Parquet file, atomically (``.parquet``).
+
+        The folder is created if it does not exist.
+        """
         require_sweep_extra()
         import pyarrow as pa
         import pyarrow.parquet as pq
@@ -153,6 +156,9 @@ class Study:
             raise InvalidInputError(f"Study.save writes Parquet: name a .parquet file, got {p}")
         if p.is_dir():
             raise InvalidInputError(f"Study.save: {p} is a folder; name a .parquet file")
+        if p.parent.exists() and not p.parent.is_dir():
+            raise InvalidInputError(f"Study.save: {p.parent} is a file, not a folder")
+        p.parent.mkdir(parents=True, exist_ok=True)  # a folder it creates if needed
         table = pa.Table.from_pandas(self.table, preserve_index=False)
         meta = dict(table.schema.metadata or {})
         meta[_META_KEY] = json.dumps(self.info, default=_json_default).encode()
@@ -162,7 +168,15 @@ class Study:
 
     @classmethod
     def load(cls, path: str | os.PathLike[str]) -> Study:
-        """Read a study written by :meth:`save`."""
+        """Read a study written by :meth:`save`.
+
+        Raises
+        ------
+        InvalidInputError
+            The file is missing, not Parquet, or not a study: no description, a description
+            that is not a JSON object, or a table without a study's columns (``run``,
+            ``controller``, ``diverged`` and the error column of its ``t_settle``).
+        """
         require_sweep_extra()
         import pyarrow.parquet as pq
 
@@ -176,8 +190,32 @@ class Study:
         meta = table.schema.metadata or {}
         if _META_KEY not in meta:
             raise InvalidInputError(f"{p} is a Parquet file but not a study (no description)")
-        info = json.loads(meta[_META_KEY])
-        return cls(table.to_pandas(), info)
+        try:
+            info = json.loads(meta[_META_KEY])
+        except ValueError as exc:
+            raise InvalidInputError(
+                f"{p} is not a study: its description is not JSON ({exc})"
+            ) from exc
+        if not isinstance(info, dict):
+            raise InvalidInputError(
+                f"{p} is not a study: its description is a JSON {type(info).__name__}, "
+                "expected an object"
+            )
+        study = cls(table.to_pandas(), info)
+        try:
+            t_settle = study.t_settle
+        except (TypeError, ValueError) as exc:
+            raise InvalidInputError(
+                f"{p} is not a study: its t_settle is {info['t_settle']!r}"
+            ) from exc
+        needed = ["run", "controller", "diverged", f"max_abs_error_after_{t_settle:g}s"]
+        missing = [c for c in needed if c not in table.column_names]
+        if missing:
+            raise InvalidInputError(
+                f"{p} is not a study: its table lacks the columns {missing} (it has "
+                f"{table.column_names[:8]}{' ...' if table.num_columns > 8 else ''})"
+            )
+        return study
 
     def __repr__(self) -> str:
         controllers = list(dict.fromkeys(self.table["controller"])) if len(self.table) else []

@@ -36,6 +36,7 @@ from ..sim.uncertainty import Uncertainty
 from .batch_files import BatchLogs, batch_frame, batch_logs
 from .batches import BatchTask
 from .executors import check_executor, execute
+from .limits import check_memory, check_progress, study_bytes
 from .store import open_store, store_batch, stored_batches, study_key
 from .study import Study, require_sweep_extra
 
@@ -156,6 +157,7 @@ def sweep(
     runs = integer("runs", runs, minimum=1)
     seed = integer("seed", seed, minimum=0)
     batch_size = integer("batch_size", batch_size, minimum=1)
+    check_progress(progress)
     uncertainty = Uncertainty() if uncertainty is None else uncertainty
     if not isinstance(uncertainty, Uncertainty):
         raise InvalidInputError(
@@ -187,6 +189,10 @@ def sweep(
     seen = checked_samples(reference, times, n, model.joint_names)  # every sample the runs see
     for spec in specs:  # refuse bad gains and options here, not in a worker
         spec.build(model, period, limit)
+    steps, every = round(periods), timing.log_every
+    check_memory(study_bytes(runs, len(specs), n, steps, batch_size,
+                             None if every is None else steps // every + 1),
+                 f"a study of {runs} runs of {len(specs)} controller(s)")  # fmt: skip
     draws = uncertainty.draws(runs, seed)
     offsets = np.array([d.q0_error for d in draws])
     start_q = np.abs(seen[0][0][None, :] + offsets[:, None])
