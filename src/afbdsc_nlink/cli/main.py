@@ -7,14 +7,17 @@ instant); each sub-command imports what it needs when it runs.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
 import sys
-from collections.abc import Sequence
+import warnings
+from collections.abc import Iterator, Sequence
+from typing import Any, TextIO
 
 from .._version import __version__
 from ..errors import AfbdscError
 
-__all__ = ["main", "os_error_message"]
+__all__ = ["main", "one_line_warnings", "os_error_message"]
 
 #: Sub-command modules; each has ``add_parser(subparsers)`` and ``run(args) -> int``.
 COMMANDS = ("track", "reproduce", "sweep", "tune", "bench", "robots")
@@ -39,7 +42,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        return int(args.func(args))
+        with one_line_warnings(args.command):
+            return int(args.func(args))
     except AfbdscError as exc:
         print(f"afbdsc-nlink {args.command}: error: {exc}", file=sys.stderr)
         return 2
@@ -56,6 +60,36 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print(f"afbdsc-nlink {args.command}: interrupted", file=sys.stderr)
         return 130
+
+
+@contextlib.contextmanager
+def one_line_warnings(command: str) -> Iterator[None]:
+    """Warnings shown as ``afbdsc-nlink COMMAND: warning: MESSAGE (Category)``, one line each.
+
+    Python's own format gives the file, the line number and the source line of the call, which
+    mean nothing to a user of the command line. Only the display changes: the filters (which
+    warnings are shown, ignored or raised) are left as they are.
+    """
+
+    def show(
+        message: Warning | str,
+        category: type[Warning],
+        filename: str,
+        lineno: int,
+        file: TextIO | None = None,
+        line: str | None = None,
+    ) -> None:
+        text = " ".join(str(message).split())
+        stream: Any = sys.stderr if file is None else file
+        with contextlib.suppress(OSError, ValueError):  # a closed stderr loses the warning only
+            print(f"afbdsc-nlink {command}: warning: {text} ({category.__name__})", file=stream)
+
+    previous = warnings.showwarning
+    warnings.showwarning = show
+    try:
+        yield
+    finally:
+        warnings.showwarning = previous
 
 
 def os_error_message(exc: OSError) -> str:

@@ -258,6 +258,8 @@ def _track_all(
     from ..views.plots import plot_errors, plot_tracking
 
     robot = load_robot_of(args, "track")
+    if args.view or args.html is not None:
+        robot.load_visual_model()  # a mesh missing: say so now, not after the runs
     ref = default_reference(robot, args.amplitude, args.frequency)
     model_error: Any = args.model_error
     if args.inertia_scale is not None or args.payload is not None:

@@ -512,13 +512,20 @@ class Robot:
             if self.urdf_path is None:
                 raise RobotLoadError(f"Robot {self.name!r} has no URDF to load visuals from")
             full = self._full_model if self._full_model is not None else self.model
-            with quiet_stderr():
-                geom = pin.buildGeomFromUrdf(
-                    full,
-                    str(self.urdf_path),
-                    pin.GeometryType.VISUAL,
-                    package_dirs=self.package_dirs,
-                )
+            try:
+                with quiet_stderr():
+                    geom = pin.buildGeomFromUrdf(
+                        full,
+                        str(self.urdf_path),
+                        pin.GeometryType.VISUAL,
+                        package_dirs=self.package_dirs,
+                    )
+            except (ValueError, RuntimeError, OSError) as exc:  # a mesh not found, unreadable
+                raise RobotLoadError(
+                    f"Robot {self.name!r}: the visuals of {self.urdf_path} cannot be loaded "
+                    f"({' '.join(str(exc).split())}); give package_dirs (--package-dir) the "
+                    "folder that holds its meshes' package"
+                ) from exc
             if self._locked_ids:
                 _, geom = reduce_model(full, self._locked_ids, self._locked_q, geom)
             if self._base is not None:  # a cut-out chain: the world is its root link
