@@ -1,6 +1,9 @@
 """The generated n-link chain: loads for any n, is a sane rigid body, AFBDSC tracks on it."""
 
+import os
+import tempfile
 import xml.etree.ElementTree as ET
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -64,3 +67,30 @@ def test_afbdsc_tracks_a_ten_link_chain_under_model_error():
     res = A.track(robot, A.default_reference(robot), 2.0, model_error=0.2, disturbance=0.5)
     assert res.info["structure"] == "per_joint"
     assert max(res.metrics["max_abs_error_after_1s"]) < 0.01  # rad, on a 0.3 rad sine
+
+
+def test_a_chain_file_is_written_through_a_temporary_file_of_this_process(tmp_path, monkeypatch):
+    monkeypatch.setattr(tempfile, "gettempdir", lambda: str(tmp_path))
+    real_replace = Path.replace
+    written = []
+
+    def recording_replace(self, target):
+        written.append(self.name)
+        return real_replace(self, target)
+
+    monkeypatch.setattr(Path, "replace", recording_replace)
+    A.load_chain(3, name="own_temp")
+    (name,) = written
+    assert name.startswith(".chain3_") and f".{os.getpid()}-" in name and name.endswith(".tmp")
+
+
+def test_a_chain_write_that_fails_leaves_no_temporary_file(tmp_path, monkeypatch):
+    monkeypatch.setattr(tempfile, "gettempdir", lambda: str(tmp_path))
+
+    def full_disk(self, target):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(Path, "replace", full_disk)
+    with pytest.raises(OSError, match="No space left"):
+        A.load_chain(3)
+    assert os.listdir(tmp_path / "afbdsc_nlink_chains") == []

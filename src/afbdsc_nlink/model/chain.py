@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import hashlib
 import math
+import os
+import secrets
 import tempfile
 from pathlib import Path
 
@@ -143,9 +145,14 @@ def load_chain(n: int, *, gravity: float = 9.81, **kwargs: float | str) -> Robot
     folder.mkdir(parents=True, exist_ok=True)
     path = folder / f"chain{n}_{digest}.urdf"
     if not path.is_file() or path.read_text() != text:
-        tmp = path.with_suffix(f".{digest}.tmp")
-        tmp.write_text(text)
-        tmp.replace(path)  # atomic: parallel loaders never see half a file
+        # A temporary file of this process only: two processes writing the same chain never
+        # write one file, and parallel loaders never see half a file.
+        tmp = path.with_name(f".{path.name}.{os.getpid()}-{secrets.token_hex(4)}.tmp")
+        try:
+            tmp.write_text(text)
+            tmp.replace(path)
+        finally:
+            tmp.unlink(missing_ok=True)
     robot = load_robot(path, gravity=gravity)
     robot.name = str(kwargs.get("name") or f"chain{n}")
     return robot
