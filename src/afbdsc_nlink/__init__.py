@@ -41,6 +41,7 @@ from .errors import (
     ReferenceLimitWarning,
     RobotLoadError,
     ShortRunWarning,
+    StoreWarning,
     TorqueLimitWarning,
 )
 
@@ -189,6 +190,7 @@ __all__ = [
     "ShortRunWarning",
     "SineDisturbance",
     "SineReference",
+    "StoreWarning",
     "Study",
     "Timing",
     "TorqueLimitWarning",

@@ -27,16 +27,16 @@ from ..control.spec import ControllerSpec, as_spec
 from ..errors import InvalidInputError, TorqueLimitWarning
 from ..model import NominalModel, Robot, load_robot
 from ..registry import CONTROLLER_ENTRIES, controller_entry, engine_entry
-from ..results.metrics import metric_names
 from ..runs import ENGINES, torque_limit_of
 from ..sim.disturbance import CheckedDisturbance
 from ..sim.plant import engine_plants
 from ..sim.reference import as_reference, checked_samples, default_reference
 from ..sim.timing import Timing
-from ..sim.uncertainty import DRAW_FIELDS as FIELDS
 from ..sim.uncertainty import Uncertainty
+from .batch_files import BatchLogs, batch_frame, batch_logs
 from .batches import BatchTask
 from .executors import check_executor, execute
+from .limits import check_memory, check_progress, study_bytes
 from .store import open_store, store_batch, stored_batches, study_key
 from .study import Study, require_sweep_extra
 
@@ -88,7 +88,9 @@ def sweep(
     ----------
     robot : Robot, str or path
         What :func:`~afbdsc_nlink.tracking.track` accepts (a Robot, not another model; a
-        chain or a robot with locked joints goes to the workers as it is).
+        chain or a robot with locked joints goes to the workers as it is). A name or path is
+        loaded once, here; every batch carries that robot (pickled), so a file changed
+        during the study changes none of its runs.
     q_d : reference, optional
         As in ``track``; default :func:`~afbdsc_nlink.sim.reference.default_reference`.
     duration : float
@@ -147,7 +149,7 @@ def sweep(
     Study
     """
     pd = require_sweep_extra()
-    model, source = study_robot(robot)
+    model, _ = study_robot(robot)  # loaded once: every task carries this robot
     n = model.n
     timing = _timing(timing, dt=dt, plant_dt=plant_dt, t_settle=t_settle, log_every=log_every)
     specs = _specs(controllers, gains, settings, controller_options)
@@ -155,6 +157,7 @@ def sweep(
     runs = integer("runs", runs, minimum=1)
     seed = integer("seed", seed, minimum=0)
     batch_size = integer("batch_size", batch_size, minimum=1)
+    check_progress(progress)
     uncertainty = Uncertainty() if uncertainty is None else uncertainty
     if not isinstance(uncertainty, Uncertainty):
         raise InvalidInputError(
@@ -186,6 +189,10 @@ def sweep(
     seen = checked_samples(reference, times, n, model.joint_names)  # every sample the runs see
     for spec in specs:  # refuse bad gains and options here, not in a worker
         spec.build(model, period, limit)
+    steps, every = round(periods), timing.log_every
+    check_memory(study_bytes(runs, len(specs), n, steps, batch_size,
+                             None if every is None else steps // every + 1),
+                 f"a study of {runs} runs of {len(specs)} controller(s)")  # fmt: skip
     draws = uncertainty.draws(runs, seed)
     offsets = np.array([d.q0_error for d in draws])
     start_q = np.abs(seen[0][0][None, :] + offsets[:, None])
@@ -202,7 +209,7 @@ def sweep(
             stop = min(runs, start + batch_size)
             tasks.append(
                 BatchTask(
-                    batch=len(tasks), robot=source, reference=reference, controller=spec,
+                    batch=len(tasks), robot=model, reference=reference, controller=spec,
                     dt=period, duration=duration, t_settle=t_settle,
                     runs=tuple(range(start, stop)), draws=tuple(draws[start:stop]),
                     log_every=timing.log_every, torque_limit=limit,
@@ -236,27 +243,26 @@ def sweep(
         "batch_size": batch_size,
         "version": __version__,
     }
-    folder = None
+    folder, key = None, ""
     if store is not None:
         key = study_key(info, tasks, model, seen, (tuple(specs), disturbance))
         folder = open_store(store, info, key)
-    done: dict[int, Any] = {}
+    done: dict[int, tuple[Any, BatchLogs]] = {}
     if folder is not None:
-        done = stored_batches(folder, tasks, pd)
+        done = stored_batches(folder, tasks, key, pd)  # each checked whole, or computed again
     total = runs * len(specs)
     report = _progress(progress, total, f"sweep {model.name}")
     report(sum(len(tasks[i].runs) for i in done))
-    logs: dict[tuple[str, int], tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
     pending = [t for t in tasks if t.batch not in done]
     for task, columns in execute(pending, executor, workers):
-        frame, task_logs = _frame(task, columns, t_settle, pd)
-        logs.update(task_logs)
+        frame, task_logs = batch_frame(task, columns, pd)
         if folder is not None:
-            store_batch(folder, task.batch, frame)
-        done[task.batch] = frame
+            store_batch(folder, key, task, frame, task_logs)
+        done[task.batch] = (frame, task_logs)
         report(len(task.runs))
     report(-1)
-    table = pd.concat([done[t.batch] for t in tasks], ignore_index=True)
+    table = pd.concat([done[t.batch][0] for t in tasks], ignore_index=True)
+    logs = {k: v for t in tasks for k, v in batch_logs(t, done[t.batch][1]).items()}
     info["resumed_batches"] = len(tasks) - len(pending)
     if limit is None:
         _warn_over_effort(table, model.name)
@@ -409,9 +415,11 @@ def _options(
 
 
 def study_robot(robot: Any, caller: str = "sweep") -> tuple[Robot, str | Robot]:
-    """The robot here, and what a task carries (its name or path, or the object).
+    """The study's robot, loaded here once, and its source (its name or path, or the object).
 
-    ``caller`` names the function in the error for anything else (``sweep``, ``tune``).
+    The tasks carry the robot itself, never its source: a worker uses the robot the study
+    was defined (and its store keyed) with, whatever the file holds by then. ``caller``
+    names the function in the error for anything else (``sweep``, ``tune``).
     """
     if isinstance(robot, str | os.PathLike):
         model = load_robot(robot)
@@ -425,27 +433,6 @@ def study_robot(robot: Any, caller: str = "sweep") -> tuple[Robot, str | Robot]:
         f"{caller} needs a robot name, a URDF path or a Robot (load_robot), got "
         f"{kind or type(robot).__name__} (batched dynamics run on Pinocchio)"
     )
-
-
-def _frame(
-    task: BatchTask, columns: dict[str, np.ndarray], t_settle: float, pd: Any
-) -> tuple[Any, dict[tuple[str, int], tuple[np.ndarray, np.ndarray, np.ndarray]]]:
-    """The table rows of a finished batch, in the table's column order, and its logs."""
-    logs = {}
-    if "log_q" in columns:
-        t = columns.pop("log_t")
-        q, tau = columns.pop("log_q"), columns.pop("log_tau")
-        for i, r in enumerate(columns["run"]):
-            logs[(task.controller.name, int(r))] = (t, q[i], tau[i])
-    saturation = ["saturated_fraction"] if "saturated_fraction" in columns else []
-    order = [
-        "run", *(f[0] for f in FIELDS), *metric_names(t_settle), *saturation,
-        "effort_ratio", "required_effort", "theta_norm_final", "diverged", "diverged_at_s",
-        "wall_time_s",
-    ]  # fmt: skip
-    frame = pd.DataFrame({k: columns[k] for k in order})
-    frame.insert(1, "controller", task.controller.name)
-    return frame, logs
 
 
 def _progress(progress: Any, total: int, label: str) -> Callable[[int], None]:
