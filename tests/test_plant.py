@@ -70,11 +70,12 @@ def test_a_plant_simulated_again_after_a_divergence_has_its_arm_back(two_link):
     assert again.metrics == fresh.metrics
 
 
-@pytest.mark.parametrize("name", ["panda", "two_link"])
+@pytest.mark.parametrize("name", ["panda", "two_link", "z1"])
 def test_arms_stacked_in_one_model_keep_their_own_bits(name, rng):
-    # Panda's URDF has fixed bodies that appendModel merges again in another order, and the
-    # two-link arm has the paper's g = 9.8 where appendModel gives 9.81: the stack keeps each
-    # arm's inertias and gravity, so each arm's q̈ is its model's to the last bit.
+    # Panda's URDF has fixed bodies that appendModel merges again in another order, the
+    # two-link arm has the paper's g = 9.8 where appendModel gives 9.81, and z1 names a joint's
+    # frame as a body's: the stack keeps each arm's inertias and gravity and makes every frame
+    # name its own, so each arm's q̈ is its model's to the last bit.
     import pinocchio as pin
 
     from afbdsc_nlink.model import Payload
@@ -84,6 +85,7 @@ def test_arms_stacked_in_one_model_keep_their_own_bits(name, rng):
     robot = A.load_robot(name)
     models = [robot.perturbed(1.0, Payload(m)).model for m in (0.3, 1.7, 2.9)]
     model, data = stacked_model(models)
+    assert model.nv == 3 * robot.n
     q, dq, tau = (rng.uniform(-1.0, 1.0, (3, robot.n)) for _ in range(3))
     rows = zip(models, q, dq, tau, strict=True)
     alone = [pin.aba(m, m.createData(), *x, ABA_CONVENTION) for m, *x in rows]

@@ -417,9 +417,9 @@ def stacked_model(models: Sequence[pin.Model]) -> tuple[pin.Model, pin.Data]:
     copies = []
     for k, model in enumerate(models):
         copy = pin.Model(model)
-        for i in range(len(copy.frames)):  # appendModel refuses repeated frame names
-            frame = copy.frames[i]
-            frame.name = f"arm{k}/{frame.name}"
+        for i in range(len(copy.frames)):  # appendModel refuses repeated frame names, and
+            frame = copy.frames[i]  # a URDF may name a joint's frame as a body's (z1)
+            frame.name = f"arm{k}/{i}/{frame.name}"
             copy.frames[i] = frame
         for i in range(1, len(copy.names)):
             copy.names[i] = f"arm{k}/{copy.names[i]}"
