@@ -26,7 +26,7 @@ LAYERS: list[tuple[str, tuple[str, ...]]] = [
 ]
 
 #: Imports that go up on purpose, inside a function, each a lazy view a result offers.
-ALLOWED_UPWARD = {("results.result", "views.meshcat")}
+ALLOWED_UPWARD = {("results.result", "views.meshcat"), ("results.result", "views.plots")}
 
 
 def layer_of(dotted: str) -> int:

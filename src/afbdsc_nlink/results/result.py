@@ -11,14 +11,18 @@ import os
 import secrets
 import zipfile
 import zlib
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import IO, Any
+from typing import IO, TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..errors import InvalidInputError
 from .metrics import compute_metrics, warn_empty_window
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 __all__ = ["TrackingResult"]
 
@@ -241,6 +245,34 @@ class TrackingResult:
         from ..views.meshcat import animate  # the view layer, imported only when asked
 
         return animate(self, robot, **kwargs)
+
+    def plot(self, kind: str = "tracking", joints: Sequence[int | str] | None = None) -> Figure:
+        """A figure of this run, one panel per joint against t [s] (nothing is written).
+
+        Parameters
+        ----------
+        kind : {"tracking", "error", "torque"}
+            ``"tracking"``: q and q_d [rad]; ``"error"``: |e| [rad] on a log axis (its lower
+            limit clipped, so e(0) = 0 does not stretch it; a dotted line at ``t_settle``);
+            ``"torque"``: τ [N·m], the raw signal thin and light (the sign term makes it
+            chatter at the sampling rate) under its 50 ms moving average.
+        joints : sequence of int or str, optional
+            The joints to draw, by index or name (default: all), in a grid of up to 4 columns.
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            Made without pyplot: no backend is selected, pyplot's figures are untouched (a
+            notebook shows it as the cell's value; ``fig.savefig(path)`` writes it).
+
+        Raises
+        ------
+        InvalidInputError
+            An unknown ``kind`` (naming the choices) or joint.
+        """
+        from ..views.plots import result_figure  # the view layer, imported only when asked
+
+        return result_figure(self, kind, joints)
 
     def __repr__(self) -> str:
         span = f"{self.t[0]:.3f}..{self.t[-1]:.3f} s" if self.t.size else "empty"
