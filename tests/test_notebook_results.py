@@ -86,3 +86,36 @@ def test_plot_tracking_writes_the_same_panels_to_a_file(result, tmp_path):
 
     out = plot_tracking(result, tmp_path / "run.png", title="run")
     assert out.read_bytes().startswith(b"\x89PNG")
+
+
+def test_to_pandas_long_form_is_one_row_per_sample_and_joint(result):
+    pytest.importorskip("pandas")
+    df = result.to_pandas()
+    k, n = result.t.size, result.n
+    assert list(df.columns) == ["t", "joint", "q", "q_d", "e", "tau"]
+    assert df.shape == (k * n, 6)
+    assert list(df["joint"].cat.categories) == [f"j{i}" for i in range(1, 8)]
+    j4 = df[df["joint"] == "j4"]
+    np.testing.assert_array_equal(j4["t"], result.t)
+    for name, arr in (("q", result.q), ("q_d", result.q_d), ("e", result.e), ("tau", result.tau)):
+        np.testing.assert_array_equal(j4[name], arr[:, 3])
+
+
+def test_to_pandas_wide_form_is_one_row_per_sample(result):
+    pytest.importorskip("pandas")
+    df = result.to_pandas(wide=True)
+    names = [f"j{i}" for i in range(1, 8)]
+    assert list(df.columns) == ["t"] + [
+        f"{q}[{j}]" for q in ("q", "q_d", "e", "tau") for j in names
+    ]
+    assert df.shape == (result.t.size, 1 + 4 * 7)
+    np.testing.assert_array_equal(df["tau[j2]"], result.tau[:, 1])
+    np.testing.assert_array_equal(df["e[j7]"], result.e[:, 6])
+
+
+def test_to_pandas_without_pandas_names_the_sweep_extra(result, monkeypatch):
+    import sys
+
+    monkeypatch.setitem(sys.modules, "pandas", None)
+    with pytest.raises(A.MissingExtraError, match=r"afbdsc-nlink\[sweep\]"):
+        result.to_pandas()

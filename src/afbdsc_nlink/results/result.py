@@ -20,6 +20,7 @@ import numpy as np
 
 from ..errors import InvalidInputError
 from .metrics import compute_metrics, warn_empty_window
+from .tables import result_frame
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -273,6 +274,31 @@ class TrackingResult:
         from ..views.plots import result_figure  # the view layer, imported only when asked
 
         return result_figure(self, kind, joints)
+
+    def to_pandas(self, wide: bool = False) -> Any:
+        """The logged samples as a pandas DataFrame (needs the ``sweep`` extra).
+
+        Parameters
+        ----------
+        wide : bool
+            False (default): the long form, ``K · n`` rows, one per sample and joint, with
+            the columns ``t`` [s], ``joint`` (the joint's name, a categorical in the robot's
+            order), ``q``, ``q_d``, ``e`` [rad] and ``tau`` [N·m]; sample by sample, the
+            joints in order within each. True: ``K`` rows, one per sample, with the columns
+            ``t`` then ``q[<joint>]`` for every joint, then ``q_d[<joint>]``, ``e[<joint>]``
+            and ``tau[<joint>]`` (``<joint>`` a name in ``info["joint_names"]``, else
+            ``joint 1``, ``joint 2``, ...).
+
+        Returns
+        -------
+        pandas.DataFrame
+
+        Raises
+        ------
+        MissingExtraError
+            pandas is not installed (``pip install "afbdsc-nlink[sweep]"``).
+        """
+        return result_frame(self, wide)
 
     def __repr__(self) -> str:
         span = f"{self.t[0]:.3f}..{self.t[-1]:.3f} s" if self.t.size else "empty"
