@@ -119,3 +119,60 @@ def test_to_pandas_without_pandas_names_the_sweep_extra(result, monkeypatch):
     monkeypatch.setitem(sys.modules, "pandas", None)
     with pytest.raises(A.MissingExtraError, match=r"afbdsc-nlink\[sweep\]"):
         result.to_pandas()
+
+
+def test_result_repr_names_the_run_the_plant_and_the_worst_joints(result):
+    text = repr(result)
+    assert text.startswith("TrackingResult(afbdsc on arm, n = 7, 2001 samples over 2 s")
+    assert "dt = 0.001 s" in text and "model error 0.2" in text
+    assert "max |e| after 1s: 0.001 rad" in text and "rmse after 1s" in text
+    assert "max |τ|: 12 N·m (j7)" in text
+    assert len(text.splitlines()) <= 4
+
+
+def test_result_repr_of_a_short_run_warns_nothing(result, recwarn):
+    text = repr(result.truncated(10))
+    assert "max |e| after 1s: nan" in text
+    assert not recwarn.list
+
+
+def test_result_html_is_a_table_of_the_same_facts(result):
+    page = result._repr_html_()
+    assert page.startswith("<table>") and page.endswith("</table>")
+    assert "afbdsc" in page and "model error 0.2" in page and "12 N·m (j7)" in page
+
+
+def test_robot_reprs_name_the_joints_and_the_source(two_link):
+    text = repr(two_link)
+    assert two_link.name in text and f"n={two_link.n}" in text
+    assert all(name in text for name in two_link.joint_names)
+    assert "urdf=" in text
+    page = two_link._repr_html_()
+    assert page.startswith("<table>") and str(two_link.urdf_path) in page
+
+
+@pytest.fixture(scope="module")
+def study():
+    pytest.importorskip("pandas")
+    pytest.importorskip("pyarrow")
+    return A.sweep(
+        "two_link", None, 0.3, runs=6, seed=1, t_settle=0.1, workers=1, progress=False,
+        uncertainty=A.Uncertainty(inertia_scale=(0.8, 1.5), payload=(0.0, 1.0)),
+        controllers=("afbdsc", "pd_gravity"),
+    )  # fmt: skip
+
+
+def test_study_repr_names_what_was_swept_and_the_summary(study):
+    text = repr(study)
+    head = text.splitlines()[0]
+    assert head.startswith("Study(robot='two_link', runs=6, controllers=[afbdsc, pd_gravity]")
+    assert "varied=[inertia_scale, payload]" in head and "rows=12" in head
+    summary = study.summary()
+    assert f"afbdsc: median max |e| {summary.loc['afbdsc', 'median']:.3g} rad" in text
+    assert "pd_gravity: median" in text and " 0 diverged" in text
+
+
+def test_study_html_is_a_table_with_the_headline(study):
+    page = study._repr_html_()
+    assert page.startswith("<table>") and "two_link" in page and "pd_gravity" in page
+    assert "inertia_scale, payload" in page and "within 0.01 rad" in page

@@ -25,6 +25,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
+from .._html import html_table
 from .._validate import number, vector
 from ..errors import InvalidInputError, RobotLoadError
 from .stderr import quiet_stderr
@@ -363,7 +364,22 @@ class Robot:
         self.model.gravity.linear = g
 
     def __repr__(self) -> str:
-        return f"Robot(name={self.name!r}, n={self.n}, joints={self.joint_names})"
+        source = "" if self.urdf_path is None else f", urdf={Path(self.urdf_path).name!r}"
+        return f"Robot(name={self.name!r}, n={self.n}, joints={self.joint_names}{source})"
+
+    def _repr_html_(self) -> str:
+        """Name, joints and source (the URDF, the chain cut out of it) as a small HTML table."""
+        rows = [
+            ("name", self.name),
+            ("n", str(self.n)),
+            ("joints", ", ".join(self.joint_names)),
+            ("source", "built by hand" if self.urdf_path is None else str(self.urdf_path)),
+        ]
+        if self.chain is not None:
+            rows.append(("chain", f"{self.chain[0]} -> {self.chain[1]}"))
+        if self.locked_joints:
+            rows.append(("locked", ", ".join(self.locked_joints)))
+        return html_table("Robot", rows)
 
     # --- dynamics (eq. 2 nominal terms) -------------------------------------------------
     # Pinocchio checks sizes itself; on failure we re-raise with a message that names the

@@ -20,7 +20,7 @@ import numpy as np
 
 from ..errors import InvalidInputError
 from .metrics import compute_metrics, warn_empty_window
-from .tables import result_frame
+from .tables import html_table, result_facts, result_frame, result_repr
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -301,9 +301,12 @@ class TrackingResult:
         return result_frame(self, wide)
 
     def __repr__(self) -> str:
-        span = f"{self.t[0]:.3f}..{self.t[-1]:.3f} s" if self.t.size else "empty"
-        ctrl = self.info.get("controller")
-        return f"TrackingResult(n={self.n}, samples={self.t.size}, t={span}, controller={ctrl})"
+        """The controller, robot, samples, plant and headline metrics, in a few lines."""
+        return result_repr(self)
+
+    def _repr_html_(self) -> str:
+        """The facts of :meth:`__repr__` as a small HTML table (a notebook shows it)."""
+        return html_table("TrackingResult", result_facts(self))
 
 
 def _json_default(obj: object) -> object:

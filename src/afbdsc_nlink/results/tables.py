@@ -6,17 +6,23 @@ only needed for :func:`result_frame` (the ``sweep`` extra).
 
 from __future__ import annotations
 
+import math
+import warnings
 from collections.abc import Mapping, Sequence
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from .._html import html_table
 from ..errors import MissingExtraError
 
 if TYPE_CHECKING:  # only for annotations
     from .result import TrackingResult
 
-__all__ = ["conditions", "joint_labels", "require_pandas", "result_frame"]
+__all__ = [
+    "conditions", "html_table", "joint_labels", "require_pandas", "result_facts", "result_frame",
+    "result_repr",
+]  # fmt: skip
 
 #: The columns of :func:`result_frame`, one per logged quantity, in order.
 QUANTITIES = ("q", "q_d", "e", "tau")
@@ -90,3 +96,79 @@ def conditions(info: Mapping[str, Any]) -> str:
                 continue
             parts.append(f"{key}={_short(value)}")
     return ", ".join(parts) if parts else "nominal plant"
+
+
+def _worst(values: Any) -> tuple[float, int] | None:
+    """The largest entry of a per-joint list and its joint, or None (no such list)."""
+    if not isinstance(values, Sequence) or isinstance(values, str) or not values:
+        return None
+    arr = np.asarray(values, dtype=float)
+    if np.all(np.isnan(arr)):
+        return float("nan"), 0
+    j = int(np.nanargmax(arr))
+    return float(arr[j]), j
+
+
+def _headline(result: TrackingResult) -> dict[str, Any]:
+    """The run's metrics (its summary, else those of the log), without a warning."""
+    if result.summary is not None:
+        return result.summary
+    with warnings.catch_warnings():  # a short run: NaN metrics, said in the repr
+        warnings.simplefilter("ignore")
+        return result.metrics_at(float(result.info.get("t_settle", 1.0)))
+
+
+def result_facts(result: TrackingResult) -> list[tuple[str, str]]:
+    """``(label, text)`` pairs of the reprs: the run, the plant and the headline metrics.
+
+    The metrics are each the worst joint's (named): max |e| and RMSE after ``t_settle``
+    [rad], max |τ| [N·m], and the plant's required effort if the run has it.
+    """
+    info = result.info
+    labels = joint_labels(result)
+    k = result.t.size
+    duration = float(result.t[-1] - result.t[0]) if k else 0.0
+    dt = info.get("dt", float(np.median(np.diff(result.t))) if k > 1 else float("nan"))
+    facts = [
+        ("controller", str(info.get("label") or info.get("controller", "?"))),
+        ("robot", f"{info.get('robot', '?')}, n = {result.n}"),
+        ("samples", f"{k} samples over {duration:g} s, dt = {_short(dt)} s"),
+        ("plant", conditions(info)),
+    ]
+    if "diverged_at" in info:
+        facts.append(("diverged at", f"{_short(info['diverged_at'])} s"))
+    if k == 0:
+        return facts
+    try:
+        metrics = _headline(result)
+    except (ValueError, IndexError, TypeError):  # a result built by hand, inconsistent
+        return facts
+    for prefix, label, unit in (("max_abs_error_after_", "max |e|", "rad"),
+                                ("rmse_after_", "rmse", "rad")):  # fmt: skip
+        key = next((key for key in metrics if key.startswith(prefix)), None)
+        worst = _worst(metrics.get(key)) if key else None
+        if key and worst:
+            facts.append((f"{label} after {key.removeprefix(prefix)}", _value(worst, labels, unit)))
+    worst = _worst(metrics.get("max_abs_tau"))
+    if worst:
+        facts.append(("max |τ|", _value(worst, labels, "N·m")))
+    effort = metrics.get("required_effort")
+    if isinstance(effort, (int, float)) and not math.isnan(effort):
+        facts.append(("required effort", f"{effort:.3g} (of the torque limit)"))
+    return facts
+
+
+def _value(worst: tuple[float, int], labels: list[str], unit: str) -> str:
+    value, j = worst
+    return "nan" if math.isnan(value) else f"{value:.3g} {unit} ({labels[j]})"
+
+
+def result_repr(result: TrackingResult) -> str:
+    """A few lines: the run, its plant, its headline metrics."""
+    facts = dict(result_facts(result))
+    head = (
+        f"TrackingResult({facts.pop('controller')} on {facts.pop('robot')}, {facts.pop('samples')})"
+    )
+    plant = f"  plant: {facts.pop('plant')}"
+    rest = "; ".join(f"{k}: {v}" for k, v in facts.items())
+    return "\n".join([head, plant, *([f"  {rest}"] if rest else [])])

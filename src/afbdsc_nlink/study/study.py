@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 
+from .._html import html_table
 from .._validate import number
 from ..errors import InvalidInputError, MissingExtraError
 from ..sim.feasibility import FEASIBLE_EFFORT
@@ -217,12 +218,54 @@ class Study:
             )
         return study
 
-    def __repr__(self) -> str:
+    def facts(self) -> list[tuple[str, str]]:
+        """``(label, text)`` pairs of the reprs: what was swept and the summary's headline.
+
+        Per controller: the median and worst of the worst joint's max |e| after
+        ``t_settle`` [rad], the fraction within 1e-2 rad and the runs that diverged.
+        """
+        info = self.info
         controllers = list(dict.fromkeys(self.table["controller"])) if len(self.table) else []
-        return (
-            f"Study(robot={self.info.get('robot')!r}, runs={self.info.get('runs')}, "
-            f"controllers={controllers}, rows={len(self.table)})"
+        facts = [
+            ("robot", str(info.get("robot"))),
+            ("runs", f"{info.get('runs')} plants x {len(controllers)} controllers = "
+                     f"{len(self.table)} rows"),
+            ("controllers", ", ".join(map(str, controllers)) or "none"),
+            ("varied", ", ".join(map(str, info.get("varied") or [])) or "nothing"),
+        ]  # fmt: skip
+        if "duration" in info:
+            facts.append(("duration", f"{info['duration']:g} s, t_settle {self.t_settle:g} s"))
+        try:
+            summary = self.summary() if len(self.table) else None
+        except (KeyError, ValueError, TypeError, MissingExtraError):  # a table built by hand
+            summary = None
+        if summary is not None:
+            for name, row in summary.iterrows():
+                facts.append((f"{name}", _headline(row)))
+        return facts
+
+    def __repr__(self) -> str:
+        facts = dict(self.facts())
+        head = (
+            f"Study(robot={facts.pop('robot')!r}, runs={self.info.get('runs')}, "
+            f"controllers=[{facts.pop('controllers')}], varied=[{facts.pop('varied')}], "
+            f"rows={len(self.table)})"
         )
+        facts.pop("runs")
+        facts.pop("duration", None)
+        return "\n".join([head, *(f"  {k}: {v}" for k, v in facts.items())])
+
+    def _repr_html_(self) -> str:
+        """The facts of :meth:`__repr__` as a small HTML table (a notebook shows it)."""
+        return html_table("Study", self.facts())
+
+
+def _headline(row: Any) -> str:
+    """One controller's summary in a line: median and worst max |e|, within 1e-2, diverged."""
+    return (
+        f"median max |e| {row['median']:.3g} rad, worst {row['worst']:.3g} rad, "
+        f"{100 * row['within_tolerance']:.0f} % within 0.01 rad, {int(row['diverged'])} diverged"
+    )
 
 
 def _over_feasible(err: np.ndarray, diverged: np.ndarray, tolerance: float) -> dict[str, Any]:
