@@ -26,7 +26,11 @@ LAYERS: list[tuple[str, tuple[str, ...]]] = [
 ]
 
 #: Imports that go up on purpose, inside a function, each a lazy view a result offers.
-ALLOWED_UPWARD = {("results.result", "views.meshcat"), ("results.result", "views.plots")}
+ALLOWED_UPWARD = {
+    ("results.result", "views.meshcat"),
+    ("results.result", "views.plots"),
+    ("study.study", "views.study"),
+}
 
 
 def layer_of(dotted: str) -> int:
@@ -92,11 +96,13 @@ def test_each_layer_imports_only_the_layers_before_it():
 
 
 def test_the_upward_exception_is_lazy():
-    # results.result offers result.animate(); it imports the view inside the method only.
-    tree = ast.parse((PACKAGE / "results" / "result.py").read_text(encoding="utf-8"))
-    for node in tree.body:
-        if isinstance(node, ast.ImportFrom):
-            assert "views" not in (node.module or ""), "result.py imports a view at module level"
+    # result.animate() and .plot(), study.plot_*() import the view inside the method only.
+    for dotted, _ in ALLOWED_UPWARD:
+        path = PACKAGE.joinpath(*dotted.split(".")).with_suffix(".py")
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        for node in tree.body:
+            if isinstance(node, ast.ImportFrom):
+                assert "views" not in (node.module or ""), f"{dotted} imports a view at top level"
 
 
 def test_no_private_numpy_imports():

@@ -176,3 +176,21 @@ def test_study_html_is_a_table_with_the_headline(study):
     page = study._repr_html_()
     assert page.startswith("<table>") and "two_link" in page and "pd_gravity" in page
     assert "inertia_scale, payload" in page and "within 0.01 rad" in page
+
+
+@pytest.mark.parametrize("method", ["plot_curve", "plot_distribution"])
+def test_study_plots_return_figures_and_leave_pyplot_alone(study, method):
+    import matplotlib.pyplot as plt
+
+    before = plt.get_fignums()
+    fig = getattr(study, method)()
+    assert isinstance(fig, Figure)
+    assert plt.get_fignums() == before
+    assert "two_link" in fig.get_suptitle()
+
+
+def test_study_plot_curve_takes_the_field(study):
+    fig = study.plot_curve("payload", bins=3)
+    assert fig.axes[0].get_xlabel() == "payload"
+    with pytest.raises(A.InvalidInputError, match="no column"):
+        study.plot_curve("mass")

@@ -10,7 +10,7 @@ import os
 import secrets
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -18,6 +18,9 @@ from .._html import html_table
 from .._validate import number
 from ..errors import InvalidInputError, MissingExtraError
 from ..sim.feasibility import FEASIBLE_EFFORT
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 __all__ = ["Study", "require_sweep_extra"]
 
@@ -141,6 +144,37 @@ class Study:
                 }
             )
         return pd.DataFrame(rows).set_index("controller")
+
+    # --- figures (matplotlib's object API: nothing is written, pyplot is untouched) ----
+    def plot_curve(
+        self, field: str | None = None, bins: int = 8, feasible: float = FEASIBLE_EFFORT
+    ) -> Figure:
+        """Median and 95th percentile of max |e| [rad] against ``field``, per controller.
+
+        ``field``: a varied uncertainty field (default: the first); the runs are binned in
+        ``bins`` along it, each run a dot, hollow where its plant is infeasible (required
+        effort above ``feasible``). See :func:`~afbdsc_nlink.views.study.robustness_curve_figure`.
+
+        Raises
+        ------
+        InvalidInputError
+            The study varies nothing, has no column ``field``, or ``field`` does not vary.
+        """
+        from ..views.study import robustness_curve_figure  # the view layer, only when asked
+
+        return robustness_curve_figure(self, field, bins, feasible)
+
+    def plot_distribution(
+        self, tolerance: float | None = 1e-2, feasible: float = FEASIBLE_EFFORT
+    ) -> Figure:
+        """The cumulative distribution of the worst joint's max |e| [rad], per controller.
+
+        A dashed line at ``tolerance`` [rad] (None: none); infeasible plants hollow. See
+        :func:`~afbdsc_nlink.views.study.error_distribution_figure`.
+        """
+        from ..views.study import error_distribution_figure  # the view layer, only when asked
+
+        return error_distribution_figure(self, tolerance, feasible)
 
     # --- files ---------------------------------------------------------------------
     def save(self, path: str | os.PathLike[str]) -> Path:

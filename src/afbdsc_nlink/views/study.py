@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from matplotlib.figure import Figure
 
 from .._validate import number
 from ..errors import InvalidInputError
@@ -22,7 +23,12 @@ from ..sim.feasibility import FEASIBLE_EFFORT
 from .plots import subplots
 from .save import save_figure
 
-__all__ = ["plot_error_distribution", "plot_robustness_curve"]
+__all__ = [
+    "error_distribution_figure",
+    "plot_error_distribution",
+    "plot_robustness_curve",
+    "robustness_curve_figure",
+]
 
 _COLOURS = {
     "afbdsc": "tab:blue",
@@ -69,6 +75,13 @@ def plot_error_distribution(
     tolerance: float | None = None,
     feasible: float = FEASIBLE_EFFORT,
 ) -> Path:
+    """:func:`error_distribution_figure`, written to ``path`` (its folder created)."""
+    return save_figure(error_distribution_figure(study, tolerance, feasible), path, dpi=120)
+
+
+def error_distribution_figure(
+    study: Any, tolerance: float | None = None, feasible: float = FEASIBLE_EFFORT
+) -> Figure:
     """The empirical distribution of the worst joint's max |e| after ``t_settle``, per controller.
 
     A cumulative curve per controller on a log axis: the height at an error is the fraction
@@ -115,7 +128,7 @@ def plot_error_distribution(
     ax.set_ylim(0.0, 1.02)
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(loc="center left", fontsize=8)
-    return _save(fig, path, _title(study, "tracking error over the sampled plants"))
+    return _titled(fig, _title(study, "tracking error over the sampled plants"))
 
 
 def plot_robustness_curve(
@@ -125,6 +138,13 @@ def plot_robustness_curve(
     bins: int = 8,
     feasible: float = FEASIBLE_EFFORT,
 ) -> Path:
+    """:func:`robustness_curve_figure`, written to ``path`` (its folder created)."""
+    return save_figure(robustness_curve_figure(study, parameter, bins, feasible), path, dpi=120)
+
+
+def robustness_curve_figure(
+    study: Any, parameter: str | None = None, bins: int = 8, feasible: float = FEASIBLE_EFFORT
+) -> Figure:
     """Median and 95th percentile of max |e| against one swept parameter, per controller.
 
     The runs are binned by ``parameter`` (default: the first varied field); each point is
@@ -209,7 +229,7 @@ def plot_robustness_curve(
     ax.set_ylabel(f"max |e| after {study.t_settle:g} s [rad]")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(loc="best", fontsize=7, ncol=2)
-    return _save(fig, path, _title(study, f"robustness against {parameter}"))
+    return _titled(fig, _title(study, f"robustness against {parameter}"))
 
 
 def _title(study: Any, what: str) -> str:
@@ -220,8 +240,8 @@ def _title(study: Any, what: str) -> str:
     )
 
 
-def _save(fig: Any, path: str | os.PathLike[str], title: str) -> Path:
-    """Title, lay out and write (creating the folder)."""
+def _titled(fig: Figure, title: str) -> Figure:
+    """Title and lay out."""
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()
-    return save_figure(fig, path, dpi=120)
+    return fig
