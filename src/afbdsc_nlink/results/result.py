@@ -11,14 +11,19 @@ import os
 import secrets
 import zipfile
 import zlib
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import IO, Any
+from typing import IO, TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..errors import InvalidInputError
 from .metrics import compute_metrics, warn_empty_window
+from .tables import html_table, result_facts, result_frame, result_repr
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 __all__ = ["TrackingResult"]
 
@@ -242,10 +247,66 @@ class TrackingResult:
 
         return animate(self, robot, **kwargs)
 
+    def plot(self, kind: str = "tracking", joints: Sequence[int | str] | None = None) -> Figure:
+        """A figure of this run, one panel per joint against t [s] (nothing is written).
+
+        Parameters
+        ----------
+        kind : {"tracking", "error", "torque"}
+            ``"tracking"``: q and q_d [rad]; ``"error"``: |e| [rad] on a log axis (its lower
+            limit clipped, so e(0) = 0 does not stretch it; a dotted line at ``t_settle``);
+            ``"torque"``: τ [N·m], the raw signal thin and light (the sign term makes it
+            chatter at the sampling rate) under its 50 ms moving average.
+        joints : sequence of int or str, optional
+            The joints to draw, by index or name (default: all), in a grid of up to 4 columns.
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            Made without pyplot: no backend is selected, pyplot's figures are untouched (a
+            notebook shows it as the cell's value; ``fig.savefig(path)`` writes it).
+
+        Raises
+        ------
+        InvalidInputError
+            An unknown ``kind`` (naming the choices) or joint.
+        """
+        from ..views.plots import result_figure  # the view layer, imported only when asked
+
+        return result_figure(self, kind, joints)
+
+    def to_pandas(self, wide: bool = False) -> Any:
+        """The logged samples as a pandas DataFrame (needs the ``sweep`` extra).
+
+        Parameters
+        ----------
+        wide : bool
+            False (default): the long form, ``K · n`` rows, one per sample and joint, with
+            the columns ``t`` [s], ``joint`` (the joint's name, a categorical in the robot's
+            order), ``q``, ``q_d``, ``e`` [rad] and ``tau`` [N·m]; sample by sample, the
+            joints in order within each. True: ``K`` rows, one per sample, with the columns
+            ``t`` then ``q[<joint>]`` for every joint, then ``q_d[<joint>]``, ``e[<joint>]``
+            and ``tau[<joint>]`` (``<joint>`` a name in ``info["joint_names"]``, else
+            ``joint 1``, ``joint 2``, ...).
+
+        Returns
+        -------
+        pandas.DataFrame
+
+        Raises
+        ------
+        MissingExtraError
+            pandas is not installed (``pip install "afbdsc-nlink[sweep]"``).
+        """
+        return result_frame(self, wide)
+
     def __repr__(self) -> str:
-        span = f"{self.t[0]:.3f}..{self.t[-1]:.3f} s" if self.t.size else "empty"
-        ctrl = self.info.get("controller")
-        return f"TrackingResult(n={self.n}, samples={self.t.size}, t={span}, controller={ctrl})"
+        """The controller, robot, samples, plant and headline metrics, in a few lines."""
+        return result_repr(self)
+
+    def _repr_html_(self) -> str:
+        """The facts of :meth:`__repr__` as a small HTML table (a notebook shows it)."""
+        return html_table("TrackingResult", result_facts(self))
 
 
 def _json_default(obj: object) -> object:

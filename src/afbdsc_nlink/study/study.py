@@ -10,13 +10,17 @@ import os
 import secrets
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from .._html import html_table
 from .._validate import number
 from ..errors import InvalidInputError, MissingExtraError
 from ..sim.feasibility import FEASIBLE_EFFORT
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 __all__ = ["Study", "require_sweep_extra"]
 
@@ -141,6 +145,37 @@ class Study:
             )
         return pd.DataFrame(rows).set_index("controller")
 
+    # --- figures (matplotlib's object API: nothing is written, pyplot is untouched) ----
+    def plot_curve(
+        self, field: str | None = None, bins: int = 8, feasible: float = FEASIBLE_EFFORT
+    ) -> Figure:
+        """Median and 95th percentile of max |e| [rad] against ``field``, per controller.
+
+        ``field``: a varied uncertainty field (default: the first); the runs are binned in
+        ``bins`` along it, each run a dot, hollow where its plant is infeasible (required
+        effort above ``feasible``). See :func:`~afbdsc_nlink.views.study.robustness_curve_figure`.
+
+        Raises
+        ------
+        InvalidInputError
+            The study varies nothing, has no column ``field``, or ``field`` does not vary.
+        """
+        from ..views.study import robustness_curve_figure  # the view layer, only when asked
+
+        return robustness_curve_figure(self, field, bins, feasible)
+
+    def plot_distribution(
+        self, tolerance: float | None = 1e-2, feasible: float = FEASIBLE_EFFORT
+    ) -> Figure:
+        """The cumulative distribution of the worst joint's max |e| [rad], per controller.
+
+        A dashed line at ``tolerance`` [rad] (None: none); infeasible plants hollow. See
+        :func:`~afbdsc_nlink.views.study.error_distribution_figure`.
+        """
+        from ..views.study import error_distribution_figure  # the view layer, only when asked
+
+        return error_distribution_figure(self, tolerance, feasible)
+
     # --- files ---------------------------------------------------------------------
     def save(self, path: str | os.PathLike[str]) -> Path:
         """Write the table and ``info`` to one Parquet file, atomically (``.parquet``).
@@ -217,12 +252,54 @@ class Study:
             )
         return study
 
-    def __repr__(self) -> str:
+    def facts(self) -> list[tuple[str, str]]:
+        """``(label, text)`` pairs of the reprs: what was swept and the summary's headline.
+
+        Per controller: the median and worst of the worst joint's max |e| after
+        ``t_settle`` [rad], the fraction within 1e-2 rad and the runs that diverged.
+        """
+        info = self.info
         controllers = list(dict.fromkeys(self.table["controller"])) if len(self.table) else []
-        return (
-            f"Study(robot={self.info.get('robot')!r}, runs={self.info.get('runs')}, "
-            f"controllers={controllers}, rows={len(self.table)})"
+        facts = [
+            ("robot", str(info.get("robot"))),
+            ("runs", f"{info.get('runs')} plants x {len(controllers)} controllers = "
+                     f"{len(self.table)} rows"),
+            ("controllers", ", ".join(map(str, controllers)) or "none"),
+            ("varied", ", ".join(map(str, info.get("varied") or [])) or "nothing"),
+        ]  # fmt: skip
+        if "duration" in info:
+            facts.append(("duration", f"{info['duration']:g} s, t_settle {self.t_settle:g} s"))
+        try:
+            summary = self.summary() if len(self.table) else None
+        except (KeyError, ValueError, TypeError, MissingExtraError):  # a table built by hand
+            summary = None
+        if summary is not None:
+            for name, row in summary.iterrows():
+                facts.append((f"{name}", _headline(row)))
+        return facts
+
+    def __repr__(self) -> str:
+        facts = dict(self.facts())
+        head = (
+            f"Study(robot={facts.pop('robot')!r}, runs={self.info.get('runs')}, "
+            f"controllers=[{facts.pop('controllers')}], varied=[{facts.pop('varied')}], "
+            f"rows={len(self.table)})"
         )
+        facts.pop("runs")
+        facts.pop("duration", None)
+        return "\n".join([head, *(f"  {k}: {v}" for k, v in facts.items())])
+
+    def _repr_html_(self) -> str:
+        """The facts of :meth:`__repr__` as a small HTML table (a notebook shows it)."""
+        return html_table("Study", self.facts())
+
+
+def _headline(row: Any) -> str:
+    """One controller's summary in a line: median and worst max |e|, within 1e-2, diverged."""
+    return (
+        f"median max |e| {row['median']:.3g} rad, worst {row['worst']:.3g} rad, "
+        f"{100 * row['within_tolerance']:.0f} % within 0.01 rad, {int(row['diverged'])} diverged"
+    )
 
 
 def _over_feasible(err: np.ndarray, diverged: np.ndarray, tolerance: float) -> dict[str, Any]:
