@@ -66,3 +66,26 @@ def test_list_robots_is_in_order_of_n_and_lists_the_so_arms():
     assert names["so100"].chain == ("base", "gripper")
     assert names["so101"].chain == ("base_link", "gripper_link")
     assert names["baxter"].locked_joints == ()  # the chain locks its grippers already
+
+
+def test_robots_check_loads_each_robot_and_reports_it(capsys):
+    assert main(["robots", "--check"]) == 0
+    captured = capsys.readouterr()
+    rows = {line.split()[0]: line for line in captured.out.splitlines()[1:]}
+    for info in A.list_robots():
+        assert f"loads (n = {info.n}," in rows[info.name]
+    assert f"all {len(rows)} robots load" in captured.err
+
+
+def test_robots_check_names_a_robot_that_does_not_load(monkeypatch, capsys):
+    from afbdsc_nlink import model
+    from afbdsc_nlink.model.catalog import RobotInfo
+
+    listed = model.list_robots()
+    missing = RobotInfo("no_such_arm", 6)
+    monkeypatch.setattr(model, "list_robots", lambda: [*listed[:2], missing])
+    assert main(["robots", "--check"]) == 1
+    captured = capsys.readouterr()
+    row = next(line for line in captured.out.splitlines() if line.startswith("no_such_arm"))
+    assert "FAILED: RobotLoadError" in row
+    assert "1 of 3 robots did not load" in captured.err

@@ -22,7 +22,7 @@ LAYERS: list[tuple[str, tuple[str, ...]]] = [
     ("views", ("views",)),
     ("theorem", ("theorem",)),
     ("paper", ("paper",)),
-    ("cli", ("cli",)),
+    ("cli", ("cli", "__main__")),
 ]
 
 #: Imports that go up on purpose, inside a function, each a lazy view a result offers.

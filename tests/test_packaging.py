@@ -35,3 +35,12 @@ def test_wheel_ships_builtin_urdf_and_loads_it(tmp_path):
     ).stdout.split()  # fmt: skip
     assert out[0].startswith(str(target)), out
     assert out[1].startswith(str(target)) and out[2] == "2", out
+
+
+def test_python_dash_m_runs_the_command_line():
+    out = subprocess.run(
+        [sys.executable, "-m", "afbdsc_nlink", "robots"], capture_output=True, text=True,
+        timeout=300, check=False,
+    )  # fmt: skip
+    assert out.returncode == 0, out.stderr
+    assert "two_link" in out.stdout and "panda" in out.stdout

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import argparse
+import sys
+import time
 from typing import Any
 
 __all__ = ["add_parser", "run"]
@@ -23,30 +25,52 @@ def add_parser(sub: Any) -> None:
     p.add_argument(
         "--check",
         action="store_true",
-        help="load every robot listed and check its n (about a second)",
+        help="load every robot listed as track would, and report each (a few seconds)",
     )
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    """Print the catalog; with ``--check`` load each entry first. Returns the exit status."""
+    """Print the catalog; with ``--check`` load each entry and report it. Returns the exit status.
+
+    ``--check`` adds a column: ``loads (n = N, T s)`` or what went wrong, loading each entry
+    as ``track`` would (its chain and locked joints); any failure makes the status 1.
+    """
+    from ..errors import AfbdscError
     from ..model import list_robots
 
     rows = []
-    failed = []
+    failed = 0
     for info in list_robots():
-        if args.check:
-            robot = info.load()
-            if robot.n != info.n:
-                failed.append(f"{info.name}: n = {robot.n}, listed {info.n}")
         chain = f"--chain {info.chain[0]},{info.chain[1]}" if info.chain is not None else ""
         extra = f" ({info.continuous} continuous)" if info.continuous else ""
-        rows.append((info.name, f"{info.n}{extra}", "yes" if info.needs_chain else "no", chain))
-    widths = [max(len(r[i]) for r in [("robot", "n", "chain", ""), *rows]) for i in range(3)]
-    print(f"{'robot':<{widths[0]}}  {'n':<{widths[1]}}  {'chain':<{widths[2]}}  track with")
-    for name, n, needs, chain in rows:
-        print(f"{name:<{widths[0]}}  {n:<{widths[1]}}  {needs:<{widths[2]}}  {chain}".rstrip())
+        row = [info.name, f"{info.n}{extra}", "yes" if info.needs_chain else "no", chain]
+        if args.check:
+            started = time.perf_counter()
+            try:
+                robot = info.load()
+            except (AfbdscError, OSError) as exc:
+                row.append(f"FAILED: {type(exc).__name__}: {str(exc).splitlines()[0]}")
+                failed += 1
+            else:
+                seconds = time.perf_counter() - started
+                if robot.n == info.n:
+                    row.append(f"loads (n = {robot.n}, {seconds:.1f} s)")
+                else:
+                    row.append(f"FAILED: loads with n = {robot.n}, listed {info.n}")
+                    failed += 1
+        rows.append(row)
+    header = ["robot", "n", "chain", "track with"] + (["check"] if args.check else [])
+    widths = [max(len(r[i]) for r in [header, *rows]) for i in range(len(header) - 1)]
+    for row in [header, *rows]:
+        cells = [f"{c:<{w}}" for c, w in zip(row, widths, strict=False)] + row[len(widths) :]
+        print("  ".join(cells).rstrip())
     if failed:
-        print("afbdsc-nlink robots: error: " + "; ".join(failed))
+        print(
+            f"afbdsc-nlink robots: error: {failed} of {len(rows)} robots did not load",
+            file=sys.stderr,
+        )
         return 1
+    if args.check:
+        print(f"all {len(rows)} robots load", file=sys.stderr)
     return 0
