@@ -97,7 +97,8 @@ def project_rows(theta: np.ndarray, bound: np.ndarray) -> None:
 
 def bypass_samples(tau_f: np.ndarray, dt: float) -> np.ndarray:
     """``⌈BYPASS_HOLD · τ_f / dt⌉`` ``(n,)``: the samples each joint's filter stays bypassed."""
-    return np.ceil(BYPASS_HOLD * np.asarray(tau_f, dtype=float) / dt - 1e-9)
+    ratio = BYPASS_HOLD * np.asarray(tau_f, dtype=float) / dt
+    return np.ceil(ratio - 1e-9)  # 5·0.04/0.001 may round to 200.00000000000003: still 200
 
 
 def bypass_hold(over: np.ndarray, hold: np.ndarray, samples: np.ndarray) -> np.ndarray:
