@@ -1,7 +1,11 @@
 """Figures of closed-loop results (matplotlib's object API: no backend is set, no window opens).
 
 :func:`result_figure` is what ``TrackingResult.plot`` returns; :func:`plot_tracking` writes
-the same panels, three rows per joint, to a file.
+the three kinds of panels of a run to a file, :func:`plot_errors` the errors of several runs
+overlaid. Every title carries the run's conditions (:mod:`~afbdsc_nlink.views.conditions`);
+every legend is below the axes; ``|e|`` is on a log axis floored at a value the data gives
+(:func:`~afbdsc_nlink.views.panels.error_floor`, said in the axis label); the torque is a
+band, its min/max and mean over 50 ms (:func:`~afbdsc_nlink.views.panels.torque_band`).
 """
 
 from __future__ import annotations
@@ -13,96 +17,74 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+from matplotlib.patches import Patch
 
 from ..errors import InvalidInputError
-from ..results.tables import conditions, joint_labels
-from .save import save_figure
+from ..results.tables import joint_labels
+from .conditions import controller_conditions, run_conditions, t_settle_of, wrapped
+from .panels import (
+    TORQUE_WINDOW, error_floor, fonts, grid, legend_below, log_error, subplots, torque_band,
+)  # fmt: skip
+from .save import DEFAULT_DPI, save_figure
 
 if TYPE_CHECKING:  # only for annotations: results imports this module lazily (result.plot)
     from ..results import TrackingResult
 
-__all__ = ["KINDS", "moving_average", "plot_errors", "plot_tracking", "result_figure", "subplots"]
+__all__ = ["KINDS", "grid", "plot_errors", "plot_tracking", "result_figure", "subplots"]
 
 #: The kinds of :func:`result_figure`.
 KINDS = ("tracking", "error", "torque")
-#: Window of the torque's moving average [s].
-TORQUE_WINDOW = 0.05
-#: The error axis spans at most this many decades below the largest |e|.
-ERROR_DECADES = 6.0
+_WHAT = {"tracking": "q and q_d", "error": "tracking error |e|", "torque": "torque τ"}
 
 
-def subplots(
-    rows: int, cols: int, figsize: tuple[float, float], **kwargs: Any
-) -> tuple[Figure, np.ndarray]:
-    """A figure and its axes, without pyplot: no backend is selected and no window opens."""
-    fig = Figure(figsize=figsize)
-    return fig, fig.subplots(rows, cols, **kwargs)  # type: ignore[call-overload, no-any-return]
-
-
-def _joint_labels(result: TrackingResult) -> list[str]:
-    return joint_labels(result)
-
-
-def _save(fig: Figure, path: str | os.PathLike[str], title: str) -> Path:
-    """Title, lay out and write as PNG (creating the folder)."""
-    if title:
-        fig.suptitle(title)
-    fig.tight_layout()
-    return save_figure(fig, path, dpi=110)
-
-
-def moving_average(t: np.ndarray, x: np.ndarray, window: float) -> tuple[np.ndarray, np.ndarray]:
-    """Centred moving average of ``x`` ``(K,)`` over ``window`` [s] of the samples ``t`` [s].
-
-    Returns the times and averages of the full windows (``K − w + 1`` of each, ``w`` the
-    window in samples); the samples themselves if ``w`` is 1 or longer than the log.
-    """
-    if t.size < 2:
-        return t, x
-    w = int(round(window / float(np.median(np.diff(t)))))
-    if w <= 1 or w > t.size:
-        return t, x
-    c = np.concatenate(([0.0], np.cumsum(x, dtype=float)))
-    return 0.5 * (t[w - 1 :] + t[: t.size - w + 1]), (c[w:] - c[:-w]) / w
+def _settle(result: TrackingResult) -> float:
+    return t_settle_of(result.info, result.summary)
 
 
 def _draw_tracking(ax: Any, result: TrackingResult, i: int) -> None:
-    ax.plot(result.t, result.q_d[:, i], "r--", lw=1.2, label="q_d")
-    ax.plot(result.t, result.q[:, i], "b-", lw=0.9, label="q")
+    ax.plot(result.t, result.q[:, i], "b-", lw=1.4, label="q")
+    ax.plot(result.t, result.q_d[:, i], "r--", lw=1.0, label="q_d")  # on top: q hides nothing
     ax.set_ylabel("position [rad]")
 
 
 def _draw_error(ax: Any, result: TrackingResult, i: int) -> None:
-    """|e| on a log axis, its lower limit clipped: e(0) = 0 does not drag it to 1e-12."""
+    """|e| on a log axis floored by :func:`error_floor`; e = 0 samples are not drawn."""
     err = np.abs(result.e[:, i])
-    positive = err[err > 0]
-    ax.plot(result.t, np.where(err > 0, err, np.nan), "k-", lw=0.8)
-    ax.set_yscale("log")
-    if positive.size:
-        top = float(positive.max())
-        floor = max(float(np.quantile(positive, 0.01)), top * 10.0**-ERROR_DECADES)
-        ax.set_ylim(floor / 2.0, top * 2.0)
-    settle = float(result.info.get("t_settle", 1.0))
+    settle = _settle(result)
+    ax.plot(result.t, np.where(err > 0, err, np.nan), "k-", lw=0.8, label="|e|")
+    top = float(np.nanmax(err)) if err.size and np.any(err > 0) else None
+    log_error(ax, error_floor(result.t, err, settle), top)
     if result.t.size and result.t[0] < settle < result.t[-1]:
-        ax.axvline(settle, color="0.5", lw=0.8, ls=":")
-    ax.set_ylabel("|e| [rad]")
+        ax.axvline(settle, color="0.5", lw=0.8, ls=":", label=f"t_settle = {settle:g} s")
 
 
 def _draw_torque(ax: Any, result: TrackingResult, i: int) -> None:
-    """The raw τ thin and light (it chatters at the sampling rate), its moving average bold."""
-    ax.plot(result.t, result.tau[:, i], "-", color="tab:green", lw=0.4, alpha=0.35, label="τ")
-    t_avg, avg = moving_average(result.t, result.tau[:, i], TORQUE_WINDOW)
-    ax.plot(t_avg, avg, "-", color="darkgreen", lw=1.2,
-            label=f"τ, {TORQUE_WINDOW * 1e3:g} ms mean", gid="torque_mean")  # fmt: skip
+    torque_band(ax, result.t, result.tau[:, i], "tab:green")
     ax.set_ylabel("torque τ [N·m]")
 
 
 _DRAW = {"tracking": _draw_tracking, "error": _draw_error, "torque": _draw_torque}
 
 
+def _handles(kind: str, result: TrackingResult) -> list[Any]:
+    """The legend of a kind's panels (drawn once, below the grid)."""
+    ms = f"{TORQUE_WINDOW * 1e3:g} ms"
+    settle = _settle(result)
+    return {
+        "tracking": [Line2D([], [], color="b", lw=1.4, label="q"),
+                     Line2D([], [], color="r", ls="--", lw=1.0, label="q_d")],
+        "error": [Line2D([], [], color="k", lw=0.8, label="|e| (e = 0 samples not drawn)"),
+                  Line2D([], [], color="0.5", ls=":", lw=0.8,
+                         label=f"t_settle = {settle:g} s (metrics window from here)")],
+        "torque": [Patch(color="tab:green", alpha=0.25, label=f"τ: min–max per {ms}"),
+                   Line2D([], [], color="tab:green", lw=1.3, label=f"τ: mean per {ms}")],
+    }[kind]  # fmt: skip
+
+
 def _joints(result: TrackingResult, joints: Sequence[int | str] | None) -> list[int]:
     """The indices of ``joints`` (indices or names; None: every joint)."""
-    labels = _joint_labels(result)
+    labels = joint_labels(result)
     if joints is None:
         return list(range(result.n))
     if isinstance(joints, (str, int)):
@@ -124,83 +106,160 @@ def _joints(result: TrackingResult, joints: Sequence[int | str] | None) -> list[
     return out
 
 
-def grid(count: int) -> tuple[int, int]:
-    """``(rows, cols)`` of ``count`` panels: at most 4 columns (3 for 5 or 6 panels)."""
-    cols = 3 if count in (5, 6) else min(count, 4)
-    return -(-count // cols), cols
+def _entry(name: str, info: Mapping[str, Any]) -> str:
+    """A legend entry: the run's label, its controller and the gains changed."""
+    described = controller_conditions(info)
+    return described if described.startswith(f"{name} (") else f"{name}: {described}"
 
 
-def _title(result: TrackingResult, what: str) -> str:
-    """``robot: what, controller (the plant's conditions)``."""
-    info = result.info
-    controller = info.get("label") or info.get("controller", "?")
-    return f"{info.get('robot', 'robot')}: {what}, {controller} ({conditions(info)})"
+def run_title(result: TrackingResult, what: str) -> str:
+    """``what`` on the first line, the run's conditions (wrapped) below."""
+    return wrapped(what, run_conditions(result.info))
 
 
 def result_figure(
     result: TrackingResult, kind: str = "tracking", joints: Sequence[int | str] | None = None
 ) -> Figure:
-    """One panel per joint against t [s]; see :meth:`TrackingResult.plot`."""
+    """One panel per joint against t [s] in a grid of up to 4 columns; see ``TrackingResult.plot``.
+
+    The title is ``what`` and the run's conditions (robot, plant, controller and the gains
+    that differ from the defaults, torque limit); the legend is below the grid.
+    """
     if kind not in _DRAW:
         raise InvalidInputError(f"kind must be one of {list(KINDS)}, got {kind!r}")
     chosen = _joints(result, joints)
-    labels = _joint_labels(result)
+    labels = joint_labels(result)
     rows, cols = grid(len(chosen))
-    fig, axes = subplots(rows, cols, figsize=(3.6 * cols + 0.4, 2.5 * rows + 0.8), squeeze=False)
-    for ax, i in zip(axes.flat, chosen, strict=False):
-        _DRAW[kind](ax, result, i)
-        ax.set_title(labels[i], fontsize=9)
-        ax.set_xlabel("t [s]")
-        ax.grid(True, which="both", alpha=0.3)
-    for ax in list(axes.flat)[len(chosen) :]:
-        ax.set_visible(False)
-    if kind != "error":
-        axes.flat[0].legend(loc="upper right", fontsize=7)
-    what = {"tracking": "q and q_d", "error": "tracking error |e|", "torque": "torque τ"}[kind]
-    fig.suptitle(_title(result, what), fontsize=10)
-    fig.tight_layout()
+    with fonts():
+        fig, axes = subplots(rows, cols, figsize=(3.8 * cols + 0.4, 2.6 * rows + 1.6),
+                             squeeze=False)  # fmt: skip
+        for ax, i in zip(axes.flat, chosen, strict=False):
+            _DRAW[kind](ax, result, i)
+            ax.set_title(labels[i])
+            ax.set_xlabel("t [s]")
+            ax.grid(True, which="both", alpha=0.3)
+        for ax in list(axes.flat)[len(chosen) :]:
+            ax.set_visible(False)
+        legend_below(fig, _handles(kind, result))
+        fig.suptitle(run_title(result, f"{_WHAT[kind]} per joint"))
     return fig
 
 
-def plot_tracking(result: TrackingResult, path: str | os.PathLike[str], title: str = "") -> Path:
+def plot_tracking(
+    result: TrackingResult,
+    path: str | os.PathLike[str],
+    title: str = "",
+    *,
+    dpi: float = DEFAULT_DPI,
+) -> Path:
     """Per joint: q and q_d [rad], |e| [rad] and τ [N·m] against t [s], written to ``path``.
 
-    The panels of :func:`result_figure`'s three kinds, one column per joint.
+    Up to 3 joints: a row per kind, a column per joint; beyond, a row per joint (a column
+    per kind), so that seven joints are seven readable rows.
+
+    Parameters
+    ----------
+    result : TrackingResult
+    path : path
+        The file; its suffix is the format (``.png``, ``.pdf`` or ``.svg``).
+    title : str
+        First line of the title (default: ``"<robot>: <controller>"``); the run's
+        conditions follow it.
+    dpi : float
+        Resolution [dots per inch] (default 150).
+
+    Returns
+    -------
+    Path
+        The file written.
     """
     n = result.n
-    labels = _joint_labels(result)
-    fig, axes = subplots(3, n, figsize=(3.2 * n + 1.0, 7.5), squeeze=False, sharex=True)
-    for i in range(n):
-        for row, kind in enumerate(KINDS):
-            _DRAW[kind](axes[row, i], result, i)
-            axes[row, i].grid(True, which="both", alpha=0.3)
-            if i:
-                axes[row, i].set_ylabel("")
-        axes[0, i].set_title(labels[i], fontsize=9)
-        axes[2, i].set_xlabel("t [s]")
-    axes[0, 0].legend(loc="upper right", fontsize=8)
-    return _save(fig, path, title)
+    labels = joint_labels(result)
+    by_joint = n > 3
+    rows, cols = (n, 3) if by_joint else (3, n)
+    with fonts():
+        size = (12.5, 2.2 * n + 1.8) if by_joint else (3.9 * n + 0.8, 8.6)
+        fig, axes = subplots(rows, cols, figsize=size, squeeze=False, sharex=True)
+        for i in range(n):
+            for k, kind in enumerate(KINDS):
+                ax = axes[i, k] if by_joint else axes[k, i]
+                _DRAW[kind](ax, result, i)
+                ax.grid(True, which="both", alpha=0.3)
+                if by_joint:
+                    ax.set_title(f"{labels[i]}: {_WHAT[kind]}")
+                elif k == 0:
+                    ax.set_title(labels[i])
+        for ax in axes[-1, :]:
+            ax.set_xlabel("t [s]")
+        handles = [h for kind in KINDS for h in _handles(kind, result)]
+        legend_below(fig, handles, ncol=3)
+        head = title or f"{result.info.get('robot', 'robot')}: {result.info.get('controller')}"
+        fig.suptitle(run_title(result, head))
+    return save_figure(fig, path, dpi=dpi)
 
 
 def plot_errors(
-    results: Mapping[str, TrackingResult], path: str | os.PathLike[str], title: str = ""
+    results: Mapping[str, TrackingResult],
+    path: str | os.PathLike[str],
+    title: str = "",
+    *,
+    dpi: float = DEFAULT_DPI,
 ) -> Path:
-    """Tracking error per joint [rad], one line per labelled result (log scale of |e|)."""
+    """Tracking error |e| [rad] per joint (log axis), one line per labelled result.
+
+    One panel per joint in a grid of up to 4 columns; the log axis is floored at half the
+    1st percentile of the positive |e| after ``t_settle`` over every result (the floor is in
+    the axis label; e = 0 samples are not drawn). The legend, below, names each result's
+    controller and the gains that differ from the defaults; the title, the plant's
+    conditions (those of the first result).
+
+    Parameters
+    ----------
+    results : mapping label -> TrackingResult
+        Runs of one robot.
+    path : path
+        The file; its suffix is the format (``.png``, ``.pdf`` or ``.svg``).
+    title : str
+        First line of the title (default: ``"<robot>: tracking error"``).
+    dpi : float
+        Resolution [dots per inch] (default 150).
+
+    Returns
+    -------
+    Path
+        The file written.
+    """
+    if not results:
+        raise InvalidInputError("plot_errors: give at least one result")
     first = next(iter(results.values()))
     n = first.n
-    labels = _joint_labels(first)
-    cols = min(n, 4)
-    rows = int(np.ceil(n / cols))
-    fig, axes = subplots(rows, cols, figsize=(3.6 * cols, 2.8 * rows), squeeze=False)
-    for i in range(n):
-        ax = axes.flat[i]
-        for name, res in results.items():
-            ax.semilogy(res.t, np.abs(res.e[:, i]) + 1e-12, lw=0.8, label=name)
-        ax.set_title(labels[i], fontsize=9)
-        ax.set_xlabel("t [s]")
-        ax.set_ylabel("|e| [rad]")
-        ax.grid(True, which="both", alpha=0.3)
-    for ax in list(axes.flat)[n:]:
-        ax.set_visible(False)
-    axes.flat[0].legend(fontsize=7)
-    return _save(fig, path, title)
+    labels = joint_labels(first)
+    rows, cols = grid(n)
+    colours = [f"C{k}" for k in range(len(results))]
+    with fonts():
+        fig, axes = subplots(rows, cols, figsize=(3.8 * cols + 0.4, 2.7 * rows + 1.8),
+                             squeeze=False)  # fmt: skip
+        for i in range(n):
+            ax = axes.flat[i]
+            floors, tops = [], []
+            for colour, res in zip(colours, results.values(), strict=True):
+                err = np.abs(res.e[:, i])
+                ax.plot(res.t, np.where(err > 0, err, np.nan), lw=0.8, color=colour)
+                floor = error_floor(res.t, err, _settle(res))
+                if floor is not None:
+                    floors.append(floor)
+                    tops.append(float(np.nanmax(err)))
+            log_error(ax, min(floors, default=None), max(tops, default=None))
+            ax.set_title(labels[i])
+            ax.set_xlabel("t [s]")
+            ax.grid(True, which="both", alpha=0.3)
+        for ax in list(axes.flat)[n:]:
+            ax.set_visible(False)
+        handles = [
+            Line2D([], [], color=colour, lw=1.4, label=_entry(name, res.info))
+            for colour, (name, res) in zip(colours, results.items(), strict=True)
+        ]
+        legend_below(fig, handles, ncol=min(len(handles), 2))
+        head = title or f"{first.info.get('robot', 'robot')}: tracking error |e| per joint"
+        fig.suptitle(wrapped(head, run_conditions(first.info, controller=False)))
+    return save_figure(fig, path, dpi=dpi)

@@ -2,7 +2,9 @@
 
 :func:`save_figure` creates the folder and writes the file atomically (a temporary file
 next to it, then ``os.replace``), so that a reader never sees half a figure and an
-interrupted write leaves the previous file in place.
+interrupted write leaves the previous file in place. The format is the path's suffix:
+``.png`` (raster, at ``dpi``), ``.pdf`` or ``.svg`` (vector: ``dpi`` only sets the
+resolution of any embedded image).
 """
 
 from __future__ import annotations
@@ -14,32 +16,51 @@ from pathlib import Path
 from matplotlib import rcParams
 from matplotlib.figure import Figure
 
-__all__ = ["save_figure"]
+from .._validate import number
+from ..errors import InvalidInputError
+
+__all__ = ["DEFAULT_DPI", "FORMATS", "save_figure"]
+
+#: Resolution of every written figure unless a ``dpi`` is given [dots per inch].
+DEFAULT_DPI = 150.0
+#: The formats a figure is written in, by the path's suffix.
+FORMATS = ("png", "pdf", "svg")
 
 
-def save_figure(fig: Figure, path: str | os.PathLike[str], *, dpi: float) -> Path:
-    """Write ``fig`` to ``path`` (creating its folder), atomically; return ``Path(path)``.
+def save_figure(fig: Figure, path: str | os.PathLike[str], *, dpi: float = DEFAULT_DPI) -> Path:
+    """Write ``fig`` to ``path`` (creating its folder), atomically; return the file written.
 
     Parameters
     ----------
     fig : matplotlib.figure.Figure
         The figure, titled and laid out.
     path : path
-        The file; its extension is the format (``.png``, ``.pdf``, ``.svg``, ...). Without
-        one, matplotlib's ``savefig.format`` is used and its extension appended, as
-        ``Figure.savefig`` does.
+        The file; its suffix is the format, one of :data:`FORMATS` (``.png``, ``.pdf``,
+        ``.svg``, any case). Without a suffix, matplotlib's ``savefig.format`` is used and
+        its suffix appended, as ``Figure.savefig`` does.
     dpi : float
-        Resolution [dots per inch].
+        Resolution [dots per inch], > 0 (default :data:`DEFAULT_DPI`).
 
     Returns
     -------
     Path
-        ``path``.
+        The file written (``path``, with the suffix appended if it had none).
+
+    Raises
+    ------
+    InvalidInputError
+        A suffix that is not one of :data:`FORMATS`, or a ``dpi`` that is not a number > 0.
     """
+    dpi = number("dpi", dpi, minimum=0.0)
     out = Path(path)
-    out.parent.mkdir(parents=True, exist_ok=True)
     fmt = out.suffix[1:].lower() or str(rcParams["savefig.format"])
+    if fmt not in FORMATS:
+        raise InvalidInputError(
+            f"{out}: cannot write a figure as {fmt!r}; the suffix must be one of "
+            f"{', '.join('.' + f for f in FORMATS)}"
+        )
     target = out if out.suffix else out.with_name(f"{out.name}.{fmt}")
+    target.parent.mkdir(parents=True, exist_ok=True)
     tmp = target.with_name(f".{target.name}.{secrets.token_hex(4)}.tmp")
     try:
         fig.savefig(tmp, dpi=dpi, format=fmt)
@@ -47,4 +68,4 @@ def save_figure(fig: Figure, path: str | os.PathLike[str], *, dpi: float) -> Pat
     except BaseException:
         tmp.unlink(missing_ok=True)
         raise
-    return out
+    return target
