@@ -141,7 +141,7 @@ def result_figure(
         for ax in list(axes.flat)[len(chosen) :]:
             ax.set_visible(False)
         legend_below(fig, _handles(kind, result))
-        fig.suptitle(run_title(result, f"{_WHAT[kind]} per joint"))
+        fig.suptitle(run_title(result, f"{_WHAT[kind][0].upper()}{_WHAT[kind][1:]} per joint"))
     return fig
 
 
@@ -193,7 +193,7 @@ def plot_tracking(
             ax.set_xlabel("t [s]")
         handles = [h for kind in KINDS for h in _handles(kind, result)]
         legend_below(fig, handles, ncol=3)
-        head = title or f"{result.info.get('robot', 'robot')}: {result.info.get('controller')}"
+        head = title or "q and q_d, tracking error |e| and torque τ per joint"
         fig.suptitle(run_title(result, head))
     return save_figure(fig, path, dpi=dpi)
 
@@ -260,6 +260,6 @@ def plot_errors(
             for colour, (name, res) in zip(colours, results.items(), strict=True)
         ]
         legend_below(fig, handles, ncol=min(len(handles), 2))
-        head = title or f"{first.info.get('robot', 'robot')}: tracking error |e| per joint"
+        head = title or "Tracking error |e| per joint"
         fig.suptitle(wrapped(head, run_conditions(first.info, controller=False)))
     return save_figure(fig, path, dpi=dpi)

@@ -2,7 +2,8 @@
 
 Both read a :class:`~afbdsc_nlink.study.Study`'s table (matplotlib's object API, no backend).
 A diverged run is drawn at the top of the distribution (an infinite error) and counted in
-the legend. A plant that no controller could hold, its ``required_effort`` (the torque a
+the legend. Each curve's bin says how many plants it holds, and the axis says which other
+fields vary inside every bin. A plant that no controller could hold, its ``required_effort`` (the torque a
 perfect controller needs along ``q_d``, :mod:`~afbdsc_nlink.sim.feasibility`) above
 ``feasible``, is drawn as a hollow marker: a failure there is the plant's, not the
 controller's.
@@ -20,8 +21,10 @@ from matplotlib.figure import Figure
 from .._validate import number
 from ..errors import InvalidInputError
 from ..sim.feasibility import FEASIBLE_EFFORT
-from .plots import subplots
-from .save import save_figure
+from ..sim.uncertainty import DRAW_FIELDS
+from .conditions import study_conditions, study_plant, varied_fields, wrapped
+from .panels import fonts, subplots
+from .save import DEFAULT_DPI, save_figure
 
 __all__ = [
     "error_distribution_figure",
@@ -36,6 +39,7 @@ _COLOURS = {
     "computed_torque": "tab:green",
     "pd_gravity": "tab:red",
 }
+_UNITS = {name: unit for name, _, _, _, unit in DRAW_FIELDS}
 #: Colours of the other labels (a controller's variants in a combined table), in order.
 _OTHERS = ("tab:cyan", "tab:purple", "tab:brown", "tab:olive", "tab:pink", "tab:gray")
 
@@ -74,9 +78,16 @@ def plot_error_distribution(
     path: str | os.PathLike[str],
     tolerance: float | None = None,
     feasible: float = FEASIBLE_EFFORT,
+    *,
+    dpi: float = DEFAULT_DPI,
 ) -> Path:
-    """:func:`error_distribution_figure`, written to ``path`` (its folder created)."""
-    return save_figure(error_distribution_figure(study, tolerance, feasible), path, dpi=120)
+    """:func:`error_distribution_figure`, written to ``path`` (its folder created).
+
+    The suffix of ``path`` is the format (``.png``, ``.pdf``, ``.svg``); ``dpi`` the
+    resolution [dots per inch]. Returns the file written.
+    """
+    figure = error_distribution_figure(study, tolerance, feasible)
+    return save_figure(figure, path, dpi=dpi)
 
 
 def error_distribution_figure(
@@ -89,8 +100,16 @@ def error_distribution_figure(
     plant (``required_effort > feasible``) is a hollow marker on its step.
     """
     feasible = number("feasible", feasible, minimum=0.0, strict=False)
-    fig, axes = subplots(1, 1, figsize=(7.5, 4.6), squeeze=False)
-    ax = axes[0, 0]
+    with fonts():
+        fig, axes = subplots(1, 1, figsize=(10.0, 5.6), squeeze=False)
+        _distribution(axes[0, 0], study, tolerance, feasible)
+        _legend_beside(axes[0, 0])
+        fig.suptitle(_title(study, "Tracking error over the sampled plants"))
+    return fig
+
+
+def _distribution(ax: Any, study: Any, tolerance: float | None, feasible: float) -> None:
+    """The cumulative curves of :func:`error_distribution_figure` on ``ax``."""
     finite_all = []
     infeasible_count = 0
     colours = _colours(list(study.info.get("controllers", [])))
@@ -119,16 +138,15 @@ def error_distribution_figure(
     positive = values[values > 0]
     if positive.size:
         ax.set_xscale("log")
+        ax.set_xlim(0.5 * float(positive.min()), 2.0 * float(positive.max()))
     if tolerance is not None:
         ax.axvline(
             tolerance, color="k", linestyle="--", linewidth=1, label=f"tolerance {tolerance:g} rad"
         )
-    ax.set_xlabel(f"worst joint's max |e| after {study.t_settle:g} s [rad]")
-    ax.set_ylabel("fraction of plants")
+    ax.set_xlabel(f"worst joint's max |e| after {study.t_settle:g} s [rad] (log)")
+    ax.set_ylabel(f"fraction of the {len(study.table) // max(1, len(finite_all))} plants")
     ax.set_ylim(0.0, 1.02)
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(loc="center left", fontsize=8)
-    return _titled(fig, _title(study, "tracking error over the sampled plants"))
 
 
 def plot_robustness_curve(
@@ -137,9 +155,16 @@ def plot_robustness_curve(
     parameter: str | None = None,
     bins: int = 8,
     feasible: float = FEASIBLE_EFFORT,
+    *,
+    dpi: float = DEFAULT_DPI,
 ) -> Path:
-    """:func:`robustness_curve_figure`, written to ``path`` (its folder created)."""
-    return save_figure(robustness_curve_figure(study, parameter, bins, feasible), path, dpi=120)
+    """:func:`robustness_curve_figure`, written to ``path`` (its folder created).
+
+    The suffix of ``path`` is the format (``.png``, ``.pdf``, ``.svg``); ``dpi`` the
+    resolution [dots per inch]. Returns the file written.
+    """
+    figure = robustness_curve_figure(study, parameter, bins, feasible)
+    return save_figure(figure, path, dpi=dpi)
 
 
 def robustness_curve_figure(
@@ -148,13 +173,16 @@ def robustness_curve_figure(
     """Median and 95th percentile of max |e| against one swept parameter, per controller.
 
     The runs are binned by ``parameter`` (default: the first varied field); each point is
-    the quantile of the runs in its bin (a diverged run is an infinite error). Behind the
-    curves, every run is a small dot at its own value, hollow where its plant is
-    infeasible (``required_effort > feasible``); a bin holding infeasible plants is shaded
-    in proportion to their share.
+    the quantile of the runs in its bin (a diverged run is an infinite error), and above
+    each bin is the number of plants it holds (``n = ...``). Behind the curves, every run is
+    a small dot at its own value, hollow where its plant is infeasible
+    (``required_effort > feasible``); a bin holding infeasible plants is shaded in
+    proportion to their share. The axis label names the other fields the study varies
+    (each drawn independently, so they vary inside every bin); the legend is beside the
+    axes.
     """
     feasible = number("feasible", feasible, minimum=0.0, strict=False)
-    varied = list(study.info.get("varied", []))
+    varied = varied_fields(study.info)
     if parameter is None:
         if not varied:
             raise InvalidInputError("the study varies no parameter; there is no curve to draw")
@@ -166,17 +194,70 @@ def robustness_curve_figure(
     if not hi > lo:
         raise InvalidInputError(f"{parameter} does not vary in this study (all {lo:g})")
     edges = np.linspace(lo, hi, bins + 1)
-    centres = 0.5 * (edges[1:] + edges[:-1])
-    fig, axes = subplots(1, 1, figsize=(7.5, 4.6), squeeze=False)
-    ax = axes[0, 0]
-    curves = []
     runs = []
-    colours = _colours(list(study.info.get("controllers", [])))
     for controller in study.info.get("controllers", []):
         rows, err = _errors(study, controller)
-        x = rows[parameter].to_numpy(dtype=float)
-        runs.append((controller, x, err, _infeasible(rows, feasible)))
-        which = np.clip(np.searchsorted(edges, x, side="right") - 1, 0, bins - 1)
+        runs.append((controller, rows[parameter].to_numpy(dtype=float), err,
+                     _infeasible(rows, feasible)))  # fmt: skip
+    with fonts():
+        fig, axes = subplots(1, 1, figsize=(10.5, 5.8), squeeze=False)
+        ax = axes[0, 0]
+        _curves(ax, runs, edges, _colours([r[0] for r in runs]), feasible)
+        _bin_counts(ax, runs, edges)
+        ax.set_yscale("log")
+        ax.set_xlim(edges[0], edges[-1])
+        ax.set_xlabel(_parameter_label(study.info, parameter))
+        ax.set_ylabel(f"worst joint's max |e| after {study.t_settle:g} s [rad] (log)")
+        ax.grid(True, which="both", alpha=0.3)
+        _legend_beside(axes[0, 0])
+        fig.suptitle(_title(study, f"Robustness against {parameter}"))
+    return fig
+
+
+def _legend_beside(ax: Any) -> None:
+    """The legend to the right of ``ax``, outside it (the layout makes room)."""
+    ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0)
+
+
+def _bins(x: np.ndarray, edges: np.ndarray) -> np.ndarray:
+    """The bin of each ``x`` (the last bin holds its upper edge)."""
+    return np.clip(np.searchsorted(edges, x, side="right") - 1, 0, edges.size - 2)
+
+
+def _bin_counts(ax: Any, runs: list[Any], edges: np.ndarray) -> None:
+    """``n = count`` above each bin: the plants in it (every controller sees the same)."""
+    if not runs:
+        return
+    counts = np.bincount(_bins(runs[0][1], edges), minlength=edges.size - 1)
+    centres = 0.5 * (edges[1:] + edges[:-1])
+    for centre, count in zip(centres, counts, strict=True):
+        ax.text(centre, 1.01, f"n = {count}", transform=ax.get_xaxis_transform(),
+                ha="center", va="bottom", fontsize=8, gid="bin_count")  # fmt: skip
+    for edge in edges[1:-1]:
+        ax.axvline(edge, color="0.85", lw=0.6, zorder=0)
+
+
+def _parameter_label(info: Any, parameter: str) -> str:
+    """The binned field, its unit, and the other fields that vary inside every bin."""
+    unit = _UNITS.get(parameter, "")
+    head = f"{parameter} [{unit}]" if unit else parameter
+    others = study_plant(info, skip=[parameter])
+    varied = [o for o in others if o.split()[0] in varied_fields(info)]
+    if not varied:
+        return f"{head}; binned (no other field varies)"
+    return wrapped(f"{head}; binned. Also varied in every bin (drawn independently): "
+                   + ", ".join(varied), width=90)  # fmt: skip
+
+
+def _curves(
+    ax: Any, runs: list[Any], edges: np.ndarray, colours: dict[str, str], feasible: float
+) -> None:
+    """Each run a dot, each controller's median and p95 per bin, the infeasible share."""
+    bins = edges.size - 1
+    centres = 0.5 * (edges[1:] + edges[:-1])
+    curves = []
+    for controller, x, err, _ in runs:
+        which = _bins(x, edges)
         median = np.full(bins, np.nan)
         p95 = np.full(bins, np.nan)
         for b in range(bins):
@@ -192,7 +273,7 @@ def robustness_curve_figure(
     if runs:  # every controller sees the same plants: shade by the first one's
         _, x, _, hard = runs[0]
         infeasible_count = int(hard.sum())
-        which = np.clip(np.searchsorted(edges, x, side="right") - 1, 0, bins - 1)
+        which = _bins(x, edges)
         for b in range(bins):
             inside = which == b
             share = float(np.mean(hard[inside])) if inside.any() else 0.0
@@ -201,9 +282,10 @@ def robustness_curve_figure(
     for controller, x, err, hard in runs:
         colour = colours[controller]
         y = np.where(np.isinf(err), top, err)
-        ok = ~hard & ~np.isnan(y)
+        ok = ~hard & ~np.isnan(y) & (y > 0)
         ax.plot(x[ok], y[ok], ".", color=colour, ms=3, alpha=0.35)
         ax.plot(x[hard], y[hard], "o", mfc="none", mec=colour, ms=5, alpha=0.8)
+    ax.plot([], [], ".", color="0.4", ms=5, label="a dot: one plant (one controller's run)")
     if infeasible_count:
         _infeasible_legend(ax, infeasible_count, feasible)
         ax.fill_between([], [], color="0.5", alpha=0.3,
@@ -221,27 +303,10 @@ def robustness_curve_figure(
                 failed = True
                 ax.plot(centres[gone], np.full(int(gone.sum()), top), "x", color=colour, ms=9)
     if failed:
-        ax.axhline(top, color="k", linewidth=0.8, linestyle=":")
-        ax.annotate("x: the quantile diverged", (0.01, 0.98), xycoords="axes fraction",
-                    va="top", fontsize=8)  # fmt: skip
-    ax.set_yscale("log")
-    ax.set_xlabel(parameter)
-    ax.set_ylabel(f"max |e| after {study.t_settle:g} s [rad]")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(loc="best", fontsize=7, ncol=2)
-    return _titled(fig, _title(study, f"robustness against {parameter}"))
+        ax.axhline(top, color="k", linewidth=0.8, linestyle=":",
+                   label="x on this line: the quantile diverged")  # fmt: skip
 
 
 def _title(study: Any, what: str) -> str:
-    info = study.info
-    return (
-        f"{info.get('robot')}: {what} ({info.get('runs')} plants, "
-        f"{info.get('duration'):g} s, seed {info.get('seed')})"
-    )
-
-
-def _titled(fig: Figure, title: str) -> Figure:
-    """Title and lay out."""
-    fig.suptitle(title, fontsize=10)
-    fig.tight_layout()
-    return fig
+    """``what`` on the first line, the study's conditions (wrapped) below."""
+    return wrapped(what, study_conditions(study.info))
