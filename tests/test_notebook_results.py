@@ -55,14 +55,17 @@ def test_joints_picks_panels_by_name_or_index(result):
     assert [ax.get_title() for ax in fig.axes] == ["j3", "j1"]
 
 
-def test_torque_panel_draws_a_moving_average_over_the_thin_raw_signal(result):
+def test_torque_panel_draws_a_min_max_band_and_its_mean(result):
     ax = result.plot("torque").axes[0]
-    raw, mean = ax.lines[:2]
-    assert raw.get_linewidth() < mean.get_linewidth() and raw.get_alpha() < 1.0
-    assert mean.get_gid() == "torque_mean"
+    (mean,) = [line for line in ax.lines if line.get_gid() == "torque_mean"]
+    (band,) = [c for c in ax.collections if c.get_gid() == "torque_band"]
     y = np.asarray(mean.get_ydata())
     # the ±5 N·m chatter is averaged out: the mean follows cos(t) within a small ripple
     assert np.max(np.abs(y - np.cos(np.asarray(mean.get_xdata())))) < 0.2
+    # and the band spans it: about cos(t) ± 5 N·m
+    low, high = band.get_paths()[0].vertices[:, 1].min(), band.get_paths()[0].vertices[:, 1].max()
+    assert low < -3.5 and high > 5.5
+    assert len(y) < result.t.size / 10  # one point per 50 ms window, not a line per sample
 
 
 def test_error_axis_is_log_and_not_dragged_down_by_a_zero_error(result):
@@ -191,6 +194,6 @@ def test_study_plots_return_figures_and_leave_pyplot_alone(study, method):
 
 def test_study_plot_curve_takes_the_field(study):
     fig = study.plot_curve("payload", bins=3)
-    assert fig.axes[0].get_xlabel() == "payload"
+    assert fig.axes[0].get_xlabel().startswith("payload [kg]")
     with pytest.raises(A.InvalidInputError, match="no column"):
         study.plot_curve("mass")

@@ -83,8 +83,10 @@ def controller_of(info: Mapping[str, Any]) -> str:
 
 
 def t_settle_of(info: Mapping[str, Any], metrics: Mapping[str, Any] | None = None) -> float:
-    """Start of the metrics window [s]: ``info["t_settle"]``, else read off the metrics' keys
-    (``rmse_after_0.5s``), else 1 s."""
+    """Start of the metrics window [s].
+
+    ``info["t_settle"]``, else read off the metrics' keys (``rmse_after_0.5s``), else 1 s.
+    """
     value = info.get("t_settle")
     if isinstance(value, (int, float)) and not isinstance(value, bool):
         return float(value)
@@ -127,10 +129,12 @@ def changed_gains(info: Mapping[str, Any]) -> dict[str, Any]:
     gains = info.get("gains")
     if isinstance(gains, Mapping):
         for name, value in gains.items():
-            default = _GAIN_DEFAULTS.get(name)
-            plain = value if not isinstance(value, (list, tuple)) or len(set(value)) > 1 else value[0]
+            default = _GAIN_DEFAULTS.get(str(name))
+            plain = (
+                value if not isinstance(value, (list, tuple)) or len(set(value)) > 1 else value[0]
+            )
             if default is not None and plain != default:
-                out[_GAIN_SYMBOLS.get(name, name)] = value
+                out[_GAIN_SYMBOLS.get(str(name), str(name))] = value
     for name in ("kp", "kd"):
         if info.get(name) is not None:
             out[name] = info[name]

@@ -35,7 +35,7 @@ __all__ = [
 ]
 
 #: Font sizes [pt] at the saved size (readable at 100 % in a report).
-FONTS: dict[str, Any] = {
+FONTS: dict[Any, Any] = {
     "font.size": 10.0,
     "axes.titlesize": 10.0,
     "axes.labelsize": 10.0,
@@ -106,9 +106,7 @@ def error_floor(t: np.ndarray, err: np.ndarray, t_settle: float) -> float | None
     return max(floor, float(positive.max()) * 10.0**-ERROR_DECADES)
 
 
-def log_error(
-    ax: Any, floor: float | None, top: float | None, label: str = "|e| [rad]"
-) -> None:
+def log_error(ax: Any, floor: float | None, top: float | None, label: str = "|e| [rad]") -> None:
     """Make ``ax`` a log axis from ``floor`` to just above ``top``; the label says the floor."""
     ax.set_yscale("log")
     if floor is not None and top is not None and top > 0:

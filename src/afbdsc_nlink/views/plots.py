@@ -24,8 +24,15 @@ from ..errors import InvalidInputError
 from ..results.tables import joint_labels
 from .conditions import controller_conditions, run_conditions, t_settle_of, wrapped
 from .panels import (
-    TORQUE_WINDOW, error_floor, fonts, grid, legend_below, log_error, subplots, torque_band,
-)  # fmt: skip
+    TORQUE_WINDOW,
+    error_floor,
+    fonts,
+    grid,
+    legend_below,
+    log_error,
+    subplots,
+    torque_band,
+)
 from .save import DEFAULT_DPI, save_figure
 
 if TYPE_CHECKING:  # only for annotations: results imports this module lazily (result.plot)
@@ -71,7 +78,7 @@ def _handles(kind: str, result: TrackingResult) -> list[Any]:
     """The legend of a kind's panels (drawn once, below the grid)."""
     ms = f"{TORQUE_WINDOW * 1e3:g} ms"
     settle = _settle(result)
-    return {
+    handles: dict[str, list[Any]] = {
         "tracking": [Line2D([], [], color="b", lw=1.4, label="q"),
                      Line2D([], [], color="r", ls="--", lw=1.0, label="q_d")],
         "error": [Line2D([], [], color="k", lw=0.8, label="|e| (e = 0 samples not drawn)"),
@@ -79,7 +86,8 @@ def _handles(kind: str, result: TrackingResult) -> list[Any]:
                          label=f"t_settle = {settle:g} s (metrics window from here)")],
         "torque": [Patch(color="tab:green", alpha=0.25, label=f"τ: min–max per {ms}"),
                    Line2D([], [], color="tab:green", lw=1.3, label=f"τ: mean per {ms}")],
-    }[kind]  # fmt: skip
+    }  # fmt: skip
+    return handles[kind]
 
 
 def _joints(result: TrackingResult, joints: Sequence[int | str] | None) -> list[int]:

@@ -3,8 +3,8 @@
 Both read a :class:`~afbdsc_nlink.study.Study`'s table (matplotlib's object API, no backend).
 A diverged run is drawn at the top of the distribution (an infinite error) and counted in
 the legend. Each curve's bin says how many plants it holds, and the axis says which other
-fields vary inside every bin. A plant that no controller could hold, its ``required_effort`` (the torque a
-perfect controller needs along ``q_d``, :mod:`~afbdsc_nlink.sim.feasibility`) above
+fields vary inside every bin. A plant that no controller could hold, its ``required_effort``
+(the torque a perfect controller needs along ``q_d``, :mod:`~afbdsc_nlink.sim.feasibility`) above
 ``feasible``, is drawn as a hollow marker: a failure there is the plant's, not the
 controller's.
 """
