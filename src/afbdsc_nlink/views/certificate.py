@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from typing import Any
 
 import numpy as np
 from matplotlib.figure import Figure
 
-from .plots import subplots
+from .conditions import run_conditions, wrapped
+from .panels import error_floor, fonts, log_error, subplots
 
 __all__ = ["plot_certificate"]
 
@@ -29,6 +31,7 @@ def plot_certificate(
     bounds: Sequence[tuple[str, np.ndarray]],
     holds_from: float | None,
     r: float | None,
+    info: Mapping[str, Any] | None = None,
 ) -> Figure:
     """Three panels against ``t`` [s] (no pyplot: a :class:`~matplotlib.figure.Figure`).
 
@@ -36,7 +39,9 @@ def plot_certificate(
     Middle: the robust and disturbance margins [rad/s²] (the smallest in each of about 400
     bins: the sign term chatters). Bottom: the measured ``‖e‖`` and the bounds [rad] (log).
     Shaded: where some condition fails; dashed: ``holds_from``. The time axis is linear to
-    1 s and logarithmic beyond, so that a start-up transient is seen.
+    1 s and logarithmic beyond, so that a start-up transient is seen. The ``‖e‖`` axis is
+    floored at half the 1st percentile of ``‖e‖ > 0`` after ``holds_from`` (said in its
+    label); each legend is beside its panel.
 
     Parameters
     ----------
@@ -51,8 +56,28 @@ def plot_certificate(
         Bounds on ``‖e‖`` [rad] (NaN where none).
     holds_from, r : float or None
         The certificate's start [s] and rate [1/s].
+    info : dict, optional
+        The run's ``info``: its conditions (robot, plant, controller and the gains that
+        differ from the defaults, torque limit) go under the title.
     """
-    fig, axes = subplots(3, 1, figsize=(8.0, 8.2), sharex=True)
+    with fonts():
+        fig = _figure(t, margins, r_t, e_norm, bounds, holds_from, r)
+        if info is not None:
+            fig.suptitle(wrapped(fig.get_suptitle(), run_conditions(info)))
+    return fig
+
+
+def _figure(
+    t: np.ndarray,
+    margins: Mapping[str, np.ndarray],
+    r_t: np.ndarray,
+    e_norm: np.ndarray,
+    bounds: Sequence[tuple[str, np.ndarray]],
+    holds_from: float | None,
+    r: float | None,
+) -> Figure:
+    """The panels of :func:`plot_certificate`, titled with the verdict."""
+    fig, axes = subplots(3, 1, figsize=(10.5, 8.6), sharex=True)
     top, mid, low = axes
     for name in ("k1", "k2", "filter"):
         label, colour = _STYLE[name]
@@ -61,7 +86,7 @@ def plot_certificate(
     top.axhline(0.0, color="0.3", lw=0.8)
     top.set_yscale("symlog", linthresh=1.0)
     top.set_ylabel("bounds on r [1/s]")
-    top.legend(loc="lower right", fontsize=8, ncol=2)
+    _beside(top)
     for name in ("robust", "disturbance"):
         if name in margins:
             label, colour = _STYLE[name]
@@ -69,15 +94,16 @@ def plot_certificate(
             mid.step(tb, mb, where="post", color=colour, lw=1.0, label=label)
     mid.axhline(0.0, color="0.3", lw=0.8)
     mid.set_ylabel("margin [rad/s²]\n(smallest per bin)")
-    low_y, high_y = mid.get_ylim()
-    mid.set_ylim(low_y, high_y + 0.3 * (high_y - low_y))  # room for the legend above
-    mid.legend(loc="upper center", fontsize=8, ncol=2)
+    _beside(mid)
     low.semilogy(t, np.where(e_norm > 0.0, e_norm, np.nan), "b-", lw=0.9, label="measured ‖e‖")
     for (label, values), colour in zip(bounds, ("tab:red", "tab:pink"), strict=False):
         low.semilogy(t, values, "-", color=colour, lw=1.4, label=label)
-    low.set_ylabel("‖e‖ [rad]")
+    drawn = [e_norm, *(values for _, values in bounds)]
+    top_e = max((float(np.nanmax(v)) for v in drawn if np.any(np.isfinite(v))), default=None)
+    floor = error_floor(t, e_norm, 1.0 if holds_from is None else holds_from)
+    log_error(low, floor, top_e, label="‖e‖ [rad]")
     low.set_xlabel("t [s] (linear to 1 s, logarithmic beyond)")
-    low.legend(loc="center right", fontsize=8)
+    _beside(low)
     fails = _fail_spans(t, margins, r_t)
     for ax in axes:
         for a, b in fails:
@@ -89,12 +115,16 @@ def plot_certificate(
             ax.set_xscale("symlog", linthresh=1.0, linscale=1.0)
         ax.set_xlim(t[0], t[-1])
     if holds_from is None:
-        title = "Theorem 1: not certified (some condition fails at the end; shaded: fails)"
+        title = "Theorem 1: not certified (some condition fails at the end)"
     else:
         title = f"Theorem 1: certified from t = {holds_from:.3g} s with r = {r:.3g} 1/s"
-    fig.suptitle(title + "\nshaded: a condition fails", fontsize=10)
-    fig.tight_layout()
+    fig.suptitle(title + "; shaded: a condition fails")
     return fig
+
+
+def _beside(ax: Any) -> None:
+    """The legend of ``ax`` to its right, outside the data."""
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
 
 
 def _binned_min(t: np.ndarray, m: np.ndarray, bins: int = 400) -> tuple[np.ndarray, np.ndarray]:

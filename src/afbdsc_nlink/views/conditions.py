@@ -78,8 +78,10 @@ def robot_of(info: Mapping[str, Any]) -> str:
 
 
 def controller_of(info: Mapping[str, Any]) -> str:
-    """The run's controller: its label if it has one, else its name."""
-    return str(info.get("label") or info.get("controller") or "controller")
+    """The run's controller: ``label: name`` if it has a label of its own, else its name."""
+    name = str(info.get("controller") or "controller")
+    label = info.get("label")
+    return f"{label}: {name}" if label and label != name else name
 
 
 def t_settle_of(info: Mapping[str, Any], metrics: Mapping[str, Any] | None = None) -> float:
