@@ -38,7 +38,10 @@ from .save import DEFAULT_DPI, save_figure
 if TYPE_CHECKING:  # only for annotations: results imports this module lazily (result.plot)
     from ..results import TrackingResult
 
-__all__ = ["KINDS", "grid", "plot_errors", "plot_tracking", "result_figure", "subplots"]
+__all__ = [
+    "KINDS", "errors_figure", "grid", "plot_errors", "plot_tracking", "result_figure", "subplots",
+    "tracking_figure",
+]  # fmt: skip
 
 #: The kinds of :func:`result_figure`.
 KINDS = ("tracking", "error", "torque")
@@ -160,10 +163,7 @@ def plot_tracking(
     *,
     dpi: float = DEFAULT_DPI,
 ) -> Path:
-    """Per joint: q and q_d [rad], |e| [rad] and τ [N·m] against t [s], written to ``path``.
-
-    Up to 3 joints: a row per kind, a column per joint; beyond, a row per joint (a column
-    per kind), so that seven joints are seven readable rows.
+    """:func:`tracking_figure`, written to ``path`` (its folder created).
 
     Parameters
     ----------
@@ -171,8 +171,8 @@ def plot_tracking(
     path : path
         The file; its suffix is the format (``.png``, ``.pdf`` or ``.svg``).
     title : str
-        First line of the title (default: ``"<robot>: <controller>"``); the run's
-        conditions follow it.
+        First line of the title (default: what the panels show); the run's conditions
+        follow it.
     dpi : float
         Resolution [dots per inch] (default 150).
 
@@ -180,6 +180,16 @@ def plot_tracking(
     -------
     Path
         The file written.
+    """
+    return save_figure(tracking_figure(result, title), path, dpi=dpi)
+
+
+def tracking_figure(result: TrackingResult, title: str = "") -> Figure:
+    """Per joint: q and q_d [rad], |e| [rad] and τ [N·m] against t [s] (nothing written).
+
+    Up to 3 joints: a row per kind, a column per joint; beyond, a row per joint (a column
+    per kind), so that seven joints are seven readable rows. ``title`` is the first line
+    of the title; the run's conditions follow it.
     """
     n = result.n
     labels = joint_labels(result)
@@ -203,7 +213,7 @@ def plot_tracking(
         legend_below(fig, handles, ncol=3)
         head = title or "q and q_d, tracking error |e| and torque τ per joint"
         fig.suptitle(run_title(result, head))
-    return save_figure(fig, path, dpi=dpi)
+    return fig
 
 
 def plot_errors(
@@ -213,13 +223,7 @@ def plot_errors(
     *,
     dpi: float = DEFAULT_DPI,
 ) -> Path:
-    """Tracking error |e| [rad] per joint (log axis), one line per labelled result.
-
-    One panel per joint in a grid of up to 4 columns; the log axis is floored at half the
-    1st percentile of the positive |e| after ``t_settle`` over every result (the floor is in
-    the axis label; e = 0 samples are not drawn). The legend, below, names each result's
-    controller and the gains that differ from the defaults; the title, the plant's
-    conditions (those of the first result).
+    """:func:`errors_figure`, written to ``path`` (its folder created).
 
     Parameters
     ----------
@@ -228,7 +232,7 @@ def plot_errors(
     path : path
         The file; its suffix is the format (``.png``, ``.pdf`` or ``.svg``).
     title : str
-        First line of the title (default: ``"<robot>: tracking error"``).
+        First line of the title (default: ``"Tracking error |e| per joint"``).
     dpi : float
         Resolution [dots per inch] (default 150).
 
@@ -236,6 +240,23 @@ def plot_errors(
     -------
     Path
         The file written.
+
+    Raises
+    ------
+    InvalidInputError
+        ``results`` is empty.
+    """
+    return save_figure(errors_figure(results, title), path, dpi=dpi)
+
+
+def errors_figure(results: Mapping[str, TrackingResult], title: str = "") -> Figure:
+    """Tracking error |e| [rad] per joint (log axis), one line per labelled result.
+
+    One panel per joint in a grid of up to 4 columns; the log axis is floored at half the
+    1st percentile of the positive |e| after ``t_settle`` over every result (the floor is in
+    the axis label; e = 0 samples are not drawn). The legend, below, names each result's
+    controller and the gains that differ from the defaults; the title, the plant's
+    conditions (those of the first result).
     """
     if not results:
         raise InvalidInputError("plot_errors: give at least one result")
@@ -270,4 +291,4 @@ def plot_errors(
         legend_below(fig, handles, ncol=min(len(handles), 2))
         head = title or "Tracking error |e| per joint"
         fig.suptitle(wrapped(head, run_conditions(first.info, controller=False)))
-    return save_figure(fig, path, dpi=dpi)
+    return fig
