@@ -3,6 +3,8 @@
 import re
 from pathlib import Path
 
+import pytest
+
 import afbdsc_nlink as A
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -35,3 +37,71 @@ def test_the_command_line_help_cites_no_spec(capsys):
         texts += [sub.format_help() for sub in action.choices.values()]
     joined = "\n".join(texts)
     assert "SPEC" not in joined and "%%" not in joined
+
+
+# --- the figures under docs/figures -------------------------------------------------------
+FIGURES = ROOT / "docs" / "figures"
+#: Drawn by examples/robustness_panda.py (two 200-plant Panda studies, about 12 CPU-minutes)
+#: before titles carried the conditions and files their title and 150 dpi; a rerun of that
+#: example makes these pass (and then the strict xfail fails: remove the entry).
+DRAWN_BEFORE_TITLES = {
+    "robustness_panda.png",
+    "robustness_panda_clipped.png",
+    "robustness_panda_distribution.png",
+}
+#: What each figure's title must name: its robot, and whether its torque was clipped.
+TITLES = {
+    "anti_windup_panda.png": ("panda", "200 plants", "torque clipped at ±[87×4, 12×3] N·m"),
+    "certificate_fig4.png": ("Theorem 1", "two_link", "torque not clipped"),
+    "robustness_panda.png": ("panda", "200 plants", "torque not clipped"),
+    "robustness_panda_clipped.png": ("panda", "200 plants", "torque clipped at"),
+    "robustness_panda_distribution.png": ("panda", "200 plants", "torque not clipped"),
+}
+
+
+def _figure_png(name):
+    marks = []
+    if name in DRAWN_BEFORE_TITLES:
+        marks.append(pytest.mark.xfail(strict=True, reason="drawn before titles carried it"))
+    return pytest.param(name, marks=marks)
+
+
+def _figures_named():
+    """``docs/figures/<name>.png`` in the README and ``figures/<name>.png`` in docs/."""
+    named = set(re.findall(r"docs/figures/([\w.-]+\.png)", (ROOT / "README.md").read_text()))
+    for path in (ROOT / "docs").glob("*.md"):
+        named |= set(re.findall(r"\(figures/([\w.-]+\.png)\)", path.read_text(encoding="utf-8")))
+    return named
+
+
+def test_every_figure_shown_exists_and_every_figure_is_shown_or_written_by_an_example():
+    shown = _figures_named()
+    written = {
+        name
+        for path in (ROOT / "examples").glob("*.py")
+        for name in re.findall(r'"([\w-]+\.png)"', path.read_text(encoding="utf-8"))
+    }
+    present = {p.name for p in FIGURES.glob("*.png")}
+    assert shown, "the docs show figures"
+    assert sorted(shown - present) == [], "shown but missing"
+    assert sorted(present - shown - written) == [], "in docs/figures but shown nowhere"
+
+
+def test_every_figure_has_a_title_entry():
+    assert {p.name for p in FIGURES.glob("*.png")} == set(TITLES)
+
+
+@pytest.mark.parametrize("name", [_figure_png(n) for n in sorted(TITLES)])
+def test_a_figure_is_written_at_150_dpi_with_its_conditions_in_its_title(name):
+    from PIL import Image
+
+    with Image.open(FIGURES / name) as image:
+        dpi, title, (width, height) = (
+            image.info.get("dpi", (0, 0)),
+            image.info.get("Title", ""),
+            image.size,
+        )
+    assert round(dpi[0]) >= 150, dpi
+    assert 1000 <= width <= 4000 and 600 <= height <= 4000, (width, height)
+    for part in TITLES[name]:
+        assert part in title, (part, title)

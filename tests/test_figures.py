@@ -100,9 +100,7 @@ def test_every_figure_is_returned_and_pyplot_is_untouched(result):
 
 
 @pytest.mark.parametrize("kind", plots.KINDS)
-def test_a_run_title_names_robot_plant_controller_changed_gains_limit_and_anti_windup(
-    result, kind
-):
+def test_a_run_title_names_robot_plant_controller_changed_gains_limit_and_anti_windup(result, kind):
     title = _suptitle(result.plot(kind)).replace("\n", " ")
     for part in ("arm", "model error 0.2", "disturbance 0.5 rad/s²", "afbdsc", "k1 = 50",
                  "torque clipped at ±[87×4, 12×3] N·m", "anti-windup bypass"):  # fmt: skip
@@ -112,7 +110,9 @@ def test_a_run_title_names_robot_plant_controller_changed_gains_limit_and_anti_w
 
 def test_an_unclipped_run_says_so_and_default_gains_are_called_default():
     info = {"robot": "arm", "controller": "afbdsc", "gains": {"k1": 100.0}, "torque_limit": None}
-    assert run_conditions(info) == "arm · nominal plant · afbdsc (default gains) · torque not clipped"
+    assert (
+        run_conditions(info) == "arm · nominal plant · afbdsc (default gains) · torque not clipped"
+    )
 
 
 def test_the_clipped_study_title_differs_from_the_unclipped_one():
@@ -250,3 +250,14 @@ def test_the_certificate_figure_carries_the_run_conditions_and_a_floored_error_a
     assert "k1 = 50" in fig.get_suptitle() and "Theorem 1" in fig.get_suptitle()
     low = fig.axes[2].get_ylim()[0]
     assert low > 1e-9 and "floor" in fig.axes[2].get_ylabel()
+
+
+def test_a_written_figure_carries_its_title_in_its_metadata(tmp_path):
+    from PIL import Image
+
+    res = synthetic(n=2, duration=0.5)
+    out = plots.plot_tracking(res, tmp_path / "run.png", title="Fig. A")
+    with Image.open(out) as image:
+        title = image.info["Title"]
+    assert title.startswith("Fig. A — arm · model error 0.2")
+    assert title.endswith("torque clipped at ±[87×4, 12×3] N·m, anti-windup bypass")

@@ -34,6 +34,7 @@ __all__ = [
     "study_plant",
     "t_settle_of",
     "torque_limit_of",
+    "one_line",
     "varied_fields",
     "wrapped",
 ]
@@ -56,8 +57,9 @@ def _g(value: Any) -> str:
         return str(value)
     if isinstance(value, (int, float)):
         return f"{value:g}"
-    if isinstance(value, str):
-        return value.strip("'\"")
+    if isinstance(value, str):  # a repr: "0.0", "'paper'", "None"
+        text = value.strip("'\"")
+        return f"{float(text):g}" if _is_number(text) else text
     if isinstance(value, Sequence):
         runs: list[list[Any]] = []
         for v in value:
@@ -223,11 +225,15 @@ def _limit_text(info: Mapping[str, Any]) -> str:
     return f"torque clipped at ±{_g(limit)} N·m, anti-windup {scheme or 'none'}"
 
 
-def _controller_text(info: Mapping[str, Any], name: str | None = None) -> str:
+def _parameters(info: Mapping[str, Any]) -> str:
+    """`` (k1 = 50, leakage 0.1)``: the changed gains and settings, or `` (default gains)``."""
     parts = [f"{k} = {_g(v)}" for k, v in changed_gains(info).items()]
     parts += [f"{k} {v}" if k != "robust" else v for k, v in changed_settings(info).items()]
-    head = name or controller_of(info)
-    return f"{head} ({', '.join(parts)})" if parts else f"{head} (default gains)"
+    return f" ({', '.join(parts)})" if parts else " (default gains)"
+
+
+def _controller_text(info: Mapping[str, Any]) -> str:
+    return controller_of(info) + _parameters(info)
 
 
 def run_conditions(info: Mapping[str, Any], controller: bool = True) -> str:
@@ -272,9 +278,12 @@ def _spec_info(info: Mapping[str, Any], name: str) -> dict[str, Any]:
 def study_conditions(info: Mapping[str, Any]) -> str:
     """A study's conditions: plants, horizon, controllers (changed gains), torque limit."""
     names = [str(c) for c in info.get("controllers") or []]
-    controllers = [_controller_text(_spec_info(info, n), n) for n in names]
-    if controllers and all(c.endswith("(default gains)") for c in controllers):
-        controllers = [", ".join(names) + " (default gains)"]
+    groups: dict[str, list[str]] = {}  # the controllers of the same parameters, together
+    for name in names:
+        text = _parameters(_spec_info(info, name))
+        groups.setdefault(text, []).append(name)
+    joint = "; " if any("," in n for n in names) else ", "
+    controllers = [joint.join(group) + text for text, group in groups.items()]
     limit = torque_limit_of(info)
     schemes = {anti_windup_of(_spec_info(info, n)) for n in names}
     if limit is None:
@@ -297,7 +306,12 @@ def study_conditions(info: Mapping[str, Any]) -> str:
 
 
 def wrapped(*lines: str, width: int = WIDTH) -> str:
-    """``lines`` joined by newlines, each wrapped at ``width`` characters (at ``·`` first)."""
+    """``lines`` joined by newlines, each wrapped at ``width`` characters (at ``·`` first).
+
+    A line broken at a ``·`` keeps it at the end (``"... · torque not clipped"`` becomes
+    ``"... ·"`` and ``"torque not clipped"``), so that the lines after the first, joined by
+    spaces, are the line given.
+    """
     out: list[str] = []
     for line in lines:
         groups: list[str] = []
@@ -307,6 +321,13 @@ def wrapped(*lines: str, width: int = WIDTH) -> str:
                 groups[-1] = candidate
             else:
                 groups.append(piece)
-        for group in groups:
-            out += textwrap.wrap(group, width) or [""]
+        for k, group in enumerate(groups):
+            text = group if k == len(groups) - 1 else f"{group} ·"
+            out += textwrap.wrap(text, width) or [""]
     return "\n".join(out)
+
+
+def one_line(title: str) -> str:
+    """A title of :func:`wrapped` lines on one line: ``first line — the rest``."""
+    head, _, rest = title.partition("\n")
+    return f"{head} — {' '.join(rest.split(chr(10)))}" if rest else head

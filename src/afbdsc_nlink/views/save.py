@@ -4,7 +4,9 @@
 next to it, then ``os.replace``), so that a reader never sees half a figure and an
 interrupted write leaves the previous file in place. The format is the path's suffix:
 ``.png`` (raster, at ``dpi``), ``.pdf`` or ``.svg`` (vector: ``dpi`` only sets the
-resolution of any embedded image).
+resolution of any embedded image). The figure's title, on one line, is written into the
+file's metadata (``Title``), so that a figure in a report says what it was drawn under
+even when cropped, and a test can read it.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ from matplotlib.figure import Figure
 
 from .._validate import number
 from ..errors import InvalidInputError
+from .conditions import one_line
 
 __all__ = ["DEFAULT_DPI", "FORMATS", "save_figure"]
 
@@ -63,7 +66,8 @@ def save_figure(fig: Figure, path: str | os.PathLike[str], *, dpi: float = DEFAU
     target.parent.mkdir(parents=True, exist_ok=True)
     tmp = target.with_name(f".{target.name}.{secrets.token_hex(4)}.tmp")
     try:
-        fig.savefig(tmp, dpi=dpi, format=fmt)
+        title = one_line(fig.get_suptitle())
+        fig.savefig(tmp, dpi=dpi, format=fmt, metadata={"Title": title} if title else None)
         os.replace(tmp, target)
     except BaseException:
         tmp.unlink(missing_ok=True)
