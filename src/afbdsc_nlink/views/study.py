@@ -205,7 +205,8 @@ def robustness_curve_figure(
         _curves(ax, runs, edges, _colours([r[0] for r in runs]), feasible)
         _bin_counts(ax, runs, edges)
         ax.set_yscale("log")
-        ax.set_xlim(edges[0], edges[-1])
+        pad = 0.02 * (edges[-1] - edges[0])  # the dots at the ends stay whole
+        ax.set_xlim(edges[0] - pad, edges[-1] + pad)
         ax.set_xlabel(_parameter_label(study.info, parameter))
         ax.set_ylabel(f"worst joint's max |e| after {study.t_settle:g} s [rad] (log)")
         ax.grid(True, which="both", alpha=0.3)
