@@ -46,6 +46,11 @@ __all__ = [
 #: The kinds of :func:`result_figure`.
 KINDS = ("tracking", "error", "torque")
 _WHAT = {"tracking": "q and q_d", "error": "tracking error |e|", "torque": "torque τ"}
+_HEADS = {
+    "tracking": "Position q and reference q_d per joint",
+    "error": "Tracking error |e| per joint",
+    "torque": "Torque τ per joint",
+}
 
 
 def _settle(result: TrackingResult) -> float:
@@ -152,7 +157,7 @@ def result_figure(
         for ax in list(axes.flat)[len(chosen) :]:
             ax.set_visible(False)
         legend_below(fig, _handles(kind, result))
-        fig.suptitle(run_title(result, f"{_WHAT[kind][0].upper()}{_WHAT[kind][1:]} per joint"))
+        fig.suptitle(run_title(result, _HEADS[kind]))
     return fig
 
 
