@@ -242,6 +242,9 @@ def test_dpi_sets_the_resolution_and_defaults_to_150(tmp_path):
 
 
 def test_the_certificate_figure_carries_the_run_conditions_and_a_floored_error_axis():
+    import matplotlib.pyplot as plt
+
+    before = plt.get_fignums()
     t = np.linspace(0.0, 5.0, 501)
     e = np.abs(np.sin(3.0 * t)) * 1e-3
     margins = {name: np.ones_like(t) for name in ("k1", "k2", "filter", "robust")}
@@ -250,6 +253,7 @@ def test_the_certificate_figure_carries_the_run_conditions_and_a_floored_error_a
     assert "k1 = 50" in fig.get_suptitle() and "Theorem 1" in fig.get_suptitle()
     low = fig.axes[2].get_ylim()[0]
     assert low > 1e-9 and "floor" in fig.axes[2].get_ylabel()
+    assert plt.get_fignums() == before
 
 
 def test_a_written_figure_carries_its_title_in_its_metadata(tmp_path):
