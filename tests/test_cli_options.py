@@ -27,7 +27,11 @@ def shared_parser() -> argparse.ArgumentParser:
 
 
 def shared_actions() -> list[argparse.Action]:
-    return [a for a in shared_parser()._actions if not isinstance(a, argparse._HelpAction)]
+    return [
+        a
+        for a in shared_parser()._actions
+        if not isinstance(a, argparse._HelpAction) and a.help != argparse.SUPPRESS
+    ]
 
 
 def flags_of(parser: argparse.ArgumentParser) -> dict[str, argparse.Action]:
@@ -72,9 +76,27 @@ def test_controller_stays_an_alias_of_controllers_on_track():
     parser = build_parser()
     one = parser.parse_args(["track", "--controller", "pd_gravity"])
     two = parser.parse_args(["track", "--controllers", "pd_gravity"])
-    assert one.controller == two.controller == "pd_gravity"
-    assert parser.parse_args(["track"]).controller == "afbdsc"
+    assert one.controllers == two.controllers == "pd_gravity"
+    assert parser.parse_args(["track"]).controllers == "afbdsc"
     assert parser.parse_args(["sweep"]).controllers == "all"
+    assert parser.parse_args(["tune"]).controllers == "afbdsc"
+
+
+def test_the_controller_alias_is_hidden_from_the_help():
+    for command in ("track", "sweep", "tune"):
+        text = sub_parser(command).format_help()
+        assert "--controllers" in text and "--controller " not in text.replace(",", " ")
+
+
+def test_tune_shares_the_robot_controller_timing_and_torque_limit_options():
+    tune, track = flags_of(sub_parser("tune")), flags_of(sub_parser("track"))
+    for flag in ("--robot", "--chain", "--lock", "--package-dir", "--controllers",
+                 "--duration", "--dt", "--t-settle", "--torque-limit"):  # fmt: skip
+        assert flag in tune, flag
+        if flag not in ("--robot", "--duration", "--torque-limit", "--controllers"):
+            assert tune[flag].help == track[flag].help, flag
+    assert tune["--torque-limit"].default == "urdf"  # every trial saturates, unless none
+    assert "(default: urdf)" in tune["--torque-limit"].help
 
 
 def test_the_engine_choices_are_the_registry_engines():
@@ -105,16 +127,18 @@ def test_no_gain_option_gives_the_library_defaults():
     assert cli_options.torque_limit_of(args.torque_limit) is None
 
 
-def test_gains_for_controllers_that_take_none_are_noted(capsys):
+def test_gains_for_controllers_that_take_none_are_noted(caplog):
     args = build_parser().parse_args(["sweep", "--k1", "150"])
-    cli_options.gains_of(args, ["pd_gravity"], "sweep")
-    err = capsys.readouterr().err
-    assert "afbdsc-nlink sweep: note: --k1 only apply to the afbdsc and bafc controllers" in err
+    with caplog.at_level("INFO", logger="afbdsc_nlink"):
+        cli_options.gains_of(args, ["pd_gravity"], "sweep")
+    assert "afbdsc-nlink sweep: note: --k1 only apply to the afbdsc and bafc controllers" in (
+        caplog.text
+    )
 
 
 @pytest.mark.parametrize(
     ("text", "expected"),
-    [("urdf", "urdf"), (" urdf ", "urdf"), ("150,80", [150.0, 80.0]), ("5", [5.0])],
+    [("urdf", "urdf"), (" urdf ", "urdf"), ("150,80", [150.0, 80.0]), ("5", [5.0]), ("none", None)],
 )
 def test_the_torque_limit_is_urdf_or_values(text, expected):
     assert cli_options.torque_limit_of(text) == expected
@@ -122,7 +146,7 @@ def test_the_torque_limit_is_urdf_or_values(text, expected):
 
 @pytest.mark.parametrize("text", ["big", "", "1,,x"])
 def test_a_torque_limit_that_is_neither_is_refused(text):
-    with pytest.raises(A.InvalidInputError, match="--torque-limit takes urdf or n comma"):
+    with pytest.raises(A.InvalidInputError, match="--torque-limit takes urdf, none or n comma"):
         cli_options.torque_limit_of(text)
 
 
@@ -262,3 +286,17 @@ def test_the_payload_option_says_it_goes_to_the_flange(capsys):
     with pytest.raises(SystemExit):
         main(["track", "--help"])
     assert "point mass [kg] at the flange" in " ".join(capsys.readouterr().out.split())
+
+
+def test_a_mistyped_torque_limit_word_names_the_closest():
+    with pytest.raises(A.InvalidInputError, match="did you mean urdf"):
+        cli_options.torque_limit_of("urfd")
+
+
+def test_sweep_takes_torque_limit_values(tmp_path):
+    out = tmp_path / "out"
+    rc = main(["sweep", "--robot", "two_link", "--runs", "2", "--duration", "0.05",
+               "--t-settle", "0.01", "--controllers", "pd_gravity", "--torque-limit", "150,80",
+               "--workers", "1", "--quiet", "--out", str(out)])  # fmt: skip
+    assert rc == 0
+    assert Study.load(out / "study.parquet").info["torque_limit"] == [150.0, 80.0]

@@ -1,7 +1,8 @@
 """The ``afbdsc-nlink`` command line: one sub-command per module of this package.
 
 The parsers are built without importing the library (``--version`` and ``--help`` are
-instant); each sub-command imports what it needs when it runs.
+instant); each sub-command imports what it needs when it runs. ``-v``/``--verbose`` and
+``-q``/``--quiet`` are taken before or after the sub-command.
 """
 
 from __future__ import annotations
@@ -9,99 +10,142 @@ from __future__ import annotations
 import argparse
 import contextlib
 import importlib
+import signal
 import sys
-import warnings
+import threading
 from collections.abc import Iterator, Sequence
-from typing import Any, TextIO
+from typing import Any
 
 from .._version import __version__
 from ..errors import AfbdscError
+from .json_output import json_stdout
+from .logs import cli_logging, level_of
+from .messages import one_line_warnings, os_error_message
+from .parser import Parser, UsageError, unknown_options_error
+from .wording import cli_wording
 
-__all__ = ["main", "one_line_warnings", "os_error_message"]
+__all__ = ["Terminated", "build_parser", "main", "one_line_warnings", "os_error_message"]
 
 #: Sub-command modules; each has ``add_parser(subparsers)`` and ``run(args) -> int``.
 COMMANDS = ("track", "reproduce", "sweep", "tune", "bench", "robots")
 
 
-def build_parser() -> argparse.ArgumentParser:
+class Terminated(BaseException):  # noqa: N818 - a signal, as KeyboardInterrupt is
+    """SIGTERM arrived: unwinds the command as Ctrl-C does (its outputs cleaned up)."""
+
+
+def _add_global_options(parser: argparse.ArgumentParser, *, on_sub_command: bool) -> None:
+    """``-v``/``--verbose`` and ``-q``/``--quiet``.
+
+    On a sub-command their defaults are suppressed, so a flag given before the sub-command
+    is not reset by it.
+    """
+    group = parser.add_argument_group("output")
+    unset: dict[str, Any] = {"default": argparse.SUPPRESS} if on_sub_command else {}
+    group.add_argument(
+        "-v",
+        "--verbose",
+        action="count",
+        help="show the library's details (DEBUG) besides its progress (default: progress "
+        "and what was written, INFO)",
+        **({"default": 0} | unset),
+    )
+    group.add_argument(
+        "-q",
+        "--quiet",
+        action="store_true",
+        help="no progress bars and no progress lines, only warnings and errors (default: "
+        "progress shown)",
+        **({"default": False} | unset),
+    )
+
+
+def build_parser() -> Parser:
     """The argument parser with every sub-command registered."""
-    parser = argparse.ArgumentParser(
+    parser = Parser(
         prog="afbdsc-nlink",
         description="Adaptive fuzzy backstepping dynamic-surface control for any robot arm.",
     )
     parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
+    _add_global_options(parser, on_sub_command=False)
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for name in COMMANDS:
         module = importlib.import_module(f".{name}", __package__)
         module.add_parser(sub)
+        _add_global_options(sub.choices[name], on_sub_command=True)
     return parser
+
+
+def sub_parser(parser: argparse.ArgumentParser, command: str) -> Parser:
+    """The parser of sub-command ``command``."""
+    action = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    found: Parser = action.choices[command]
+    return found
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the console script; returns the exit status."""
     parser = build_parser()
-    args = parser.parse_args(argv)
     try:
-        with one_line_warnings(args.command):
+        args, extras = parser.parse_known_args(argv)
+        if extras:
+            raise unknown_options_error(sub_parser(parser, args.command), extras)
+    except UsageError as exc:
+        print(f"{exc.prog}: error: {exc}", file=sys.stderr)
+        return 2
+    command = args.command
+    try:
+        with (
+            cli_logging(command, level_of(args.verbose, args.quiet)),
+            one_line_warnings(command),
+            _terminate_on_sigterm(),
+            json_stdout() if getattr(args, "json", False) else contextlib.nullcontext(),
+        ):
             return int(args.func(args))
     except AfbdscError as exc:
-        print(f"afbdsc-nlink {args.command}: error: {exc}", file=sys.stderr)
+        print(f"afbdsc-nlink {command}: error: {cli_wording(str(exc))}", file=sys.stderr)
         return 2
     except OSError as exc:  # a path or a resource of the machine, never a bug of ours
-        print(f"afbdsc-nlink {args.command}: error: {os_error_message(exc)}", file=sys.stderr)
+        print(f"afbdsc-nlink {command}: error: {os_error_message(exc)}", file=sys.stderr)
         return 2
     except MemoryError:
         print(
-            f"afbdsc-nlink {args.command}: error: out of memory; a shorter run (or, for "
+            f"afbdsc-nlink {command}: error: out of memory; a shorter run (or, for "
             "track, a larger --log-every) needs less",
             file=sys.stderr,
         )
         return 2
     except KeyboardInterrupt:
-        print(f"afbdsc-nlink {args.command}: interrupted", file=sys.stderr)
+        print(f"afbdsc-nlink {command}: interrupted", file=sys.stderr)
         return 130
+    except Terminated:
+        print(f"afbdsc-nlink {command}: terminated", file=sys.stderr)
+        return 128 + signal.SIGTERM
 
 
 @contextlib.contextmanager
-def one_line_warnings(command: str) -> Iterator[None]:
-    """Warnings shown as ``afbdsc-nlink COMMAND: warning: MESSAGE (Category)``, one line each.
+def _terminate_on_sigterm() -> Iterator[None]:
+    """SIGTERM raises :class:`Terminated` in the block (main thread), so it unwinds cleanly.
 
-    Python's own format gives the file, the line number and the source line of the call, which
-    mean nothing to a user of the command line. Only the display changes: the filters (which
-    warnings are shown, ignored or raised) are left as they are.
+    A run's hidden staging folder is deleted as on Ctrl-C; the previous handler is given
+    back after the block.
     """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.getsignal(signal.SIGTERM)
+    if previous is None or previous == signal.SIG_IGN:  # not ours to change
+        yield
+        return
 
-    def show(
-        message: Warning | str,
-        category: type[Warning],
-        filename: str,
-        lineno: int,
-        file: TextIO | None = None,
-        line: str | None = None,
-    ) -> None:
-        text = " ".join(str(message).split())
-        stream: Any = sys.stderr if file is None else file
-        with contextlib.suppress(OSError, ValueError):  # a closed stderr loses the warning only
-            print(f"afbdsc-nlink {command}: warning: {text} ({category.__name__})", file=stream)
+    def terminate(signum: int, frame: Any) -> None:
+        raise Terminated
 
-    previous = warnings.showwarning
-    warnings.showwarning = show
+    signal.signal(signal.SIGTERM, terminate)
     try:
         yield
     finally:
-        warnings.showwarning = previous
-
-
-def os_error_message(exc: OSError) -> str:
-    """``exc`` on one line: the path(s) it concerns, then the system's reason."""
-    reason = exc.strerror or str(exc) or type(exc).__name__
-    if exc.filename is None:
-        text = reason
-    elif exc.filename2 is None:
-        text = f"{exc.filename}: {reason}"
-    else:
-        text = f"{exc.filename} -> {exc.filename2}: {reason}"
-    return " ".join(text.split())
+        signal.signal(signal.SIGTERM, previous)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -3,15 +3,18 @@
 from __future__ import annotations
 
 import argparse
+import logging
 import math
-import sys
 from pathlib import Path
 from typing import Any
 
 from ..errors import InvalidInputError
-from .outputs import MANIFEST, RunFolder, check_log_fits
+from .memory import check_log_fits
+from .run_folder import MANIFEST, RunFolder
 
 __all__ = ["add_parser", "run"]
+
+_log = logging.getLogger("afbdsc_nlink.cli")
 
 #: The preset's horizon [s] and plant models (``paper.PAPER_HORIZON``, ``paper.MODELS``; a
 #: test checks they agree), here so that building the parser imports nothing heavy.
@@ -82,7 +85,6 @@ def add_parser(sub: Any) -> None:
     p.add_argument(
         "--no-html", action="store_true", help="do not write the fig4_two_link.html animation"
     )
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
 
 
@@ -151,10 +153,10 @@ def run(args: argparse.Namespace) -> int:
             cells.append(f"{word:>20}")
         print(f"{claim:<8}" + "".join(cells))
     for note in report.notes:
-        print(f"note: {note}", file=sys.stderr)
-    print(
-        f"wrote {folder.out}/ (report.md, metrics.json, fig4/5/6a/6b.png, ...) in "
-        f"{report.run_time_s:.1f} s",
-        file=sys.stderr,
+        _log.info("note: %s", note)
+    _log.info(
+        "wrote %s/ (report.md, metrics.json, fig4/5/6a/6b.png, ...) in %.1f s",
+        folder.out,
+        report.run_time_s,
     )
     return 0

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import logging
 import sys
 import time
 from typing import Any
@@ -18,8 +19,8 @@ def add_parser(sub: Any) -> None:
         description=(
             "List the robots that load by name (afbdsc_nlink.list_robots()): the built-in "
             "Table 1 arm and example-robot-data's arms, n, and the chain (root_link, tip_link) "
-            "that a floating-base robot or a tree of several arms needs; pass it to track as "
-            "--chain ROOT,TIP."
+            "that a floating-base robot or a tree of several arms needs; pass it to track, sweep "
+            "or tune as --chain ROOT,TIP."
         ),
     )
     p.add_argument(
@@ -72,5 +73,5 @@ def run(args: argparse.Namespace) -> int:
         )
         return 1
     if args.check:
-        print(f"all {len(rows)} robots load", file=sys.stderr)
+        logging.getLogger("afbdsc_nlink.cli").info("all %d robots load", len(rows))
     return 0

@@ -4,14 +4,16 @@ from __future__ import annotations
 
 import argparse
 import json
+import logging
 import math
 import os
-import sys
 from pathlib import Path
 from typing import Any
 
 from ..errors import InvalidInputError
 from ..registry import controller_entry, engine_names
+from .files import write_text_atomic
+from .json_output import conditions_of, emit_json
 from .options import (
     add_shared_options,
     check_timing,
@@ -20,9 +22,11 @@ from .options import (
     load_robot_of,
     torque_limit_of,
 )
-from .outputs import MANIFEST, RunFolder, write_text_atomic
+from .run_folder import MANIFEST, RunFolder
 
 __all__ = ["add_parser", "run"]
+
+_log = logging.getLogger("afbdsc_nlink.cli")
 
 #: The uncertainty options: (flag, Uncertainty field, unit).
 RANGES = (
@@ -61,7 +65,10 @@ def add_parser(sub: Any) -> None:
         )
     p.add_argument("--seed", type=int, default=0, help="seed of the sampling (default 0)")
     p.add_argument(
-        "--tolerance", type=float, default=1e-2, help="max |e| counted as tracking [rad] (1e-2)"
+        "--tolerance",
+        type=float,
+        default=1e-2,
+        help="max |e| counted as tracking [rad] (default 1e-2)",
     )
     p.add_argument(
         "--curve",
@@ -79,7 +86,9 @@ def add_parser(sub: Any) -> None:
     p.add_argument(
         "--workers", type=int, default=None, help="local worker processes (default: one per core)"
     )
-    p.add_argument("--batch-size", type=int, default=128, help="runs stepped together (128)")
+    p.add_argument(
+        "--batch-size", type=int, default=128, help="runs stepped together (default 128)"
+    )
     p.add_argument(
         "--store",
         type=Path,
@@ -97,7 +106,13 @@ def add_parser(sub: Any) -> None:
         action="store_true",
         help="replace --out even if it holds files this tool did not write",
     )
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument(
+        "--json",
+        action="store_true",
+        help="print one JSON document on stdout (each controller's summary, the study's "
+        "info, the conditions, the files written; non-finite numbers as null) and "
+        "everything else on stderr",
+    )
     p.set_defaults(func=run)
 
 
@@ -186,7 +201,21 @@ def run(args: argparse.Namespace) -> int:
         if uncertainty.varied():
             plot_robustness_curve(study, out / "robustness_curve.png", args.curve)
     print(_markdown(study, summary, args.tolerance))
-    print(f"wrote {folder.out}/ (study.parquet, summary.md, figures)", file=sys.stderr)
+    _log.info("wrote %s/ (study.parquet, summary.md, figures)", folder.out)
+    if args.json:
+        emit_json(
+            {
+                "command": "sweep",
+                "tolerance": args.tolerance,
+                "summary": rows,
+                "study": study.info,
+                "conditions": conditions_of(args),
+                "outputs": {
+                    "folder": str(folder.out),
+                    "files": [str(folder.out / name) for name in folder.files],
+                },
+            }
+        )
     return 0
 
 

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import argparse
 import json
+import logging
 import math
 import os
 import re
-import sys
 import warnings
 from pathlib import Path
 from typing import Any
@@ -15,6 +15,9 @@ from typing import Any
 from ..errors import DivergenceError, InvalidInputError, TorqueLimitWarning
 from ..registry import controller_entry, controller_names
 from .certificate import certify_runs
+from .files import atomic_file, check_file_target
+from .json_output import conditions_of, emit_json
+from .memory import check_log_fits
 from .options import (
     add_shared_options,
     check_timing,
@@ -23,9 +26,11 @@ from .options import (
     load_robot_of,
     torque_limit_of,
 )
-from .outputs import MANIFEST, RunFolder, atomic_file, check_file_target, check_log_fits
+from .run_folder import MANIFEST, RunFolder
 
 __all__ = ["add_parser", "run"]
+
+_log = logging.getLogger("afbdsc_nlink.cli")
 
 
 def add_parser(sub: Any) -> None:
@@ -108,10 +113,17 @@ def add_parser(sub: Any) -> None:
         help=(
             "write the animation as one offline HTML file; a bare file name (no folder, e.g. "
             "anim.html) goes into --out with the run's other outputs, a path with a folder "
-            "(./anim.html, /tmp/anim.html) is written there"
+            "(./anim.html, /tmp/anim.html) is written there (default: none)"
         ),
     )
-    add_shared_options(p, robot="two_link", controllers="afbdsc", dest="controller", alias=True)
+    p.add_argument(
+        "--json",
+        action="store_true",
+        help="print one JSON document on stdout (each controller's metrics and info, the "
+        "conditions, the files written; non-finite numbers as null) and everything else on "
+        "stderr",
+    )
+    add_shared_options(p, robot="two_link", controllers="afbdsc")
     p.set_defaults(func=run)
 
 
@@ -201,13 +213,13 @@ def _html_target(args: argparse.Namespace, folder: RunFolder) -> tuple[Path | No
 
 def run(args: argparse.Namespace) -> int:
     """Run ``track``; returns the exit status (3 if a controller diverged)."""
-    names = controllers_of(args.controller)
+    names = controllers_of(args.controllers)
     _check_numbers(args)
     if args.certify and not any(controller_entry(n).proven for n in names):
         proven = [n for n in controller_names() if controller_entry(n).proven]
         raise InvalidInputError(
             f"--certify checks Theorem 1, the proof of {', '.join(proven)}: add "
-            f"{proven[0]} to --controller (got {', '.join(names)})"
+            f"{proven[0]} to --controllers (got {', '.join(names)})"
         )
     limit = torque_limit_of(args.torque_limit)
     # refused values fail here, before anything is written
@@ -231,15 +243,14 @@ def run(args: argparse.Namespace) -> int:
     for name, report in reports.items():
         print(f"\n{report}")
         if name in results:
-            print(f"wrote {folder.out}/certificate_{name}.png", file=sys.stderr)
+            _log.info("wrote %s/certificate_%s.png", folder.out, name)
     if args.torque_limit is None:
         _warn_effort(robot, results)
-    print(
-        f"wrote {folder.out}/ (metrics.json, errors.png, tracking_*.png, result_*.npz)",
-        file=sys.stderr,
-    )
+    _log.info("wrote %s/ (metrics.json, errors.png, tracking_*.png, result_*.npz)", folder.out)
     if html_written is not None:
-        print(f"wrote the animation to {html_written}", file=sys.stderr)
+        _log.info("wrote the animation to %s", html_written)
+    if args.json:
+        emit_json(_document(args, robot, results, metrics, diverged, reports, folder, html_alone))
     if results and args.view:
         from ..views.meshcat import animate
 
@@ -247,10 +258,10 @@ def run(args: argparse.Namespace) -> int:
         try:
             animate(shown, robot, live=True)
         except KeyboardInterrupt:
-            print("afbdsc-nlink track: interrupted; the meshcat server is stopped", file=sys.stderr)
+            _log.warning("afbdsc-nlink track: interrupted; the meshcat server is stopped")
             return 130
     if diverged:
-        print(f"afbdsc-nlink track: diverged: {', '.join(diverged)}", file=sys.stderr)
+        _log.warning("afbdsc-nlink track: diverged: %s", ", ".join(diverged))
         return 3
     return 0
 
@@ -293,7 +304,7 @@ def _track_all(
             1.0 if args.inertia_scale is None else args.inertia_scale, payload
         )
     _check_memory(args, robot.n, len(names))
-    print(f"robot {robot.name}: n = {robot.n} joints {robot.joint_names}", file=sys.stderr)
+    _log.info("robot %s: n = %d joints %s", robot.name, robot.n, robot.joint_names)
     results: dict[str, TrackingResult] = {}
     metrics: dict[str, Any] = {}
     diverged: list[str] = []
@@ -312,16 +323,19 @@ def _track_all(
                     robot, ref, args.duration, controller=name, model_error=model_error,
                     disturbance=args.disturbance, dt=args.dt, plant_dt=args.plant_dt,
                     torque_limit=torque_limit, log_every=args.log_every,
-                    progress=progress_bar(f"{name:>16}"), engine=args.engine,
+                    progress=None if args.quiet else progress_bar(f"{name:>16}"),
+                    engine=args.engine,
                     t_settle=args.t_settle, **kwargs,
                 )  # fmt: skip
         except DivergenceError as exc:
             path = exc.result.save(out / f"result_{name}_partial.npz")
-            print(
-                f"afbdsc-nlink track: {name} diverged at t = {exc.time:.4f} s; the "
-                f"{exc.result.t.size} samples computed are saved in {folder.final(path)}; "
-                "the other controllers go on",
-                file=sys.stderr,
+            _log.warning(
+                "afbdsc-nlink track: %s diverged at t = %.4f s; the %d samples computed are "
+                "saved in %s; the other controllers go on",
+                name,
+                exc.time,
+                exc.result.t.size,
+                folder.final(path),
             )
             diverged.append(name)
             metrics[name] = {"diverged_at": exc.time}
@@ -377,11 +391,10 @@ def _warn_effort(robot: Any, results: dict[str, Any]) -> None:
                 f"{limit[j]:.4g} {unit}){also}"
             )
     if over:
-        print(
+        _log.warning(
             "afbdsc-nlink track: warning: the commanded torque exceeds the URDF effort limits, "
-            f"which this run does not apply: {'; '.join(over)}; --torque-limit urdf saturates "
-            "the torque at them",
-            file=sys.stderr,
+            "which this run does not apply: %s; --torque-limit urdf saturates the torque at them",
+            "; ".join(over),
         )
 
 
@@ -429,3 +442,33 @@ def _print_table(metrics: dict[str, Any], t_settle: float = 1.0) -> None:
         tv = sum(m[tv_key])
         print(f"{name:>16} {rmse:22.3e} {emax:18.3e} {tmax:14.2f} {tv:16.3g}")
     print("\n".join(_table_meaning(t_settle)))
+
+
+def _document(
+    args: argparse.Namespace,
+    robot: Any,
+    results: dict[str, Any],
+    metrics: dict[str, Any],
+    diverged: list[str],
+    reports: dict[str, str],
+    folder: RunFolder,
+    html_alone: Path | None,
+) -> dict[str, Any]:
+    """The ``--json`` document: what was run, each controller's metrics and info, the files.
+
+    The metrics are each result's own mapping, whatever its keys; a diverged controller's
+    entry is ``{"diverged_at": t}``.
+    """
+    files = [str(folder.out / name) for name in folder.files]
+    if html_alone is not None:
+        files.append(str(html_alone))
+    return {
+        "command": "track",
+        "robot": {"name": robot.name, "n": robot.n, "joint_names": list(robot.joint_names)},
+        "conditions": conditions_of(args),
+        "metrics": metrics,
+        "info": {name: res.info for name, res in results.items()},
+        "diverged": diverged,
+        "certificates": reports,
+        "outputs": {"folder": str(folder.out), "files": files},
+    }

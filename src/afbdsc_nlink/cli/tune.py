@@ -4,23 +4,30 @@ from __future__ import annotations
 
 import argparse
 import json
+import logging
 import math
-import sys
 from pathlib import Path
 from typing import Any
 
 from ..errors import InvalidInputError
+from ..registry import CONTROLLER_ENTRIES, controller_entry
+from .files import write_text_atomic
 from .options import (
+    add_controller_options,
+    add_plant_options,
     add_robot_options,
     add_timing_options,
     check_timing,
+    controllers_of,
     load_robot_of,
     torque_limit_of,
 )
-from .outputs import MANIFEST, RunFolder, write_text_atomic
+from .run_folder import MANIFEST, RunFolder
 from .sweep import RANGES, _range
 
 __all__ = ["add_parser", "run"]
+
+_log = logging.getLogger("afbdsc_nlink.cli")
 
 #: The uncertainty of the training plants when no range is given.
 DEFAULT_RANGES = {"inertia_scale": (0.7, 1.3), "payload": (0.0, 1.0), "disturbance": (0.0, 1.0)}
@@ -32,7 +39,7 @@ def add_parser(sub: Any) -> None:
         "tune",
         help="search the AFBDSC gains for an arm with Optuna (needs the tune extra)",
         description=(
-            "Search the gains and settings of --controller on --runs sampled plants of "
+            "Search the gains and settings of --controllers on --runs sampled plants of "
             "--robot: each trial is a batched sweep of the same plants, its objectives the "
             "95th percentile of max |e| after --t-settle and the median TV(tau). Writes to "
             "--out gains.json (for track/sweep --gains), trials.parquet, history.png, "
@@ -42,28 +49,21 @@ def add_parser(sub: Any) -> None:
         ),
     )
     add_robot_options(p, default="panda")
-    p.add_argument(
-        "--controller", choices=("afbdsc", "bafc"), default="afbdsc",
-        help="the controller tuned (default afbdsc)",
-    )  # fmt: skip
+    add_controller_options(p, default="afbdsc", one=True)
     add_timing_options(p, duration=5.0)
-    p.add_argument(
-        "--torque-limit",
-        default="urdf",
-        metavar="urdf|none|T1,...,Tn",
-        help="saturate the torque of every trial at the URDF's effort limits (default), at "
-        "these values [N·m], or not (none)",
-    )
+    add_plant_options(p, torque_limit="urdf", engine=False)
     p.add_argument("--trials", type=int, default=100, help="trials in all (default 100)")
     p.add_argument("--runs", type=int, default=64, help="training plants (default 64)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the plants and sampler (0)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the plants and sampler (default 0)")
     ranges = p.add_argument_group(
         "uncertainty",
         "each LOW,HIGH is sampled uniformly per plant; one value fixes it (default, when none "
         "is given: " + ", ".join(f"{k} {a:g},{b:g}" for k, (a, b) in DEFAULT_RANGES.items()) + ")",
     )
     for flag, _, unit in RANGES:
-        ranges.add_argument(flag, default=None, metavar="LOW,HIGH", help=f"[{unit}]")
+        ranges.add_argument(
+            flag, default=None, metavar="LOW,HIGH", help=f"[{unit}] (default: see above)"
+        )
     p.add_argument(
         "--storage",
         default=None,
@@ -73,11 +73,16 @@ def add_parser(sub: Any) -> None:
     )
     p.add_argument(
         "--scheduler", default=None, metavar="ADDRESS",
-        help="a Dask scheduler (tcp://HOST:8786): the batches run on its workers",
+        help="a Dask scheduler (tcp://HOST:8786): the batches run on its workers (default: "
+        "none, local worker processes)",
     )  # fmt: skip
-    p.add_argument("--workers", type=int, default=None, help="local processes (one per core)")
-    p.add_argument("--parallel", type=int, default=1, help="trials in flight (1: reproducible)")
-    p.add_argument("--stages", type=int, default=2, help="pruning stages of the plants (2)")
+    p.add_argument(
+        "--workers", type=int, default=None, help="local processes (default one per core)"
+    )
+    p.add_argument(
+        "--parallel", type=int, default=1, help="trials in flight (default 1: reproducible)"
+    )
+    p.add_argument("--stages", type=int, default=2, help="pruning stages of the plants (default 2)")
     p.add_argument("--no-prune", action="store_true", help="run every trial to its end")
     p.add_argument(
         "--report-runs", type=int, default=None,
@@ -90,7 +95,6 @@ def add_parser(sub: Any) -> None:
         help=f"output folder (default afbdsc-out/tune), replaced as a whole; lists {MANIFEST}",
     )
     p.add_argument("--overwrite", action="store_true", help="replace --out even if foreign")
-    p.add_argument("--quiet", action="store_true", help="no line per trial")
     p.set_defaults(func=run)
 
 
@@ -106,8 +110,8 @@ def run(args: argparse.Namespace) -> int:
         value = getattr(args, flag[2:])
         if value < 1:
             raise InvalidInputError(f"{flag} must be >= 1, got {value}")
-    text = args.torque_limit.strip()
-    limit = None if text == "none" else torque_limit_of(text)
+    (controller,) = _one_controller(args.controllers)
+    limit = torque_limit_of(args.torque_limit)
     given = {field: _range(flag, getattr(args, field)) for flag, field, _ in RANGES}
     given = {k: v for k, v in given.items() if v is not None} or dict(DEFAULT_RANGES)
     report_runs = args.runs if args.report_runs is None else args.report_runs
@@ -130,14 +134,14 @@ def run(args: argparse.Namespace) -> int:
     out_dir.parent.mkdir(parents=True, exist_ok=True)
     tuning = tune(
         robot, None, args.duration, uncertainty=uncertainty, runs=args.runs,
-        trials=args.trials, controller=args.controller, torque_limit=limit, seed=args.seed,
+        trials=args.trials, controller=controller, torque_limit=limit, seed=args.seed,
         storage=storage, executor=args.scheduler, workers=args.workers,
         parallel=args.parallel, stages=args.stages, prune=not args.no_prune,
         dt=args.dt, t_settle=args.t_settle, progress=not args.quiet,
     )  # fmt: skip
     table = None
     if report_runs:
-        print("afbdsc-nlink tune: the report's sweeps (paper and tuned gains)", file=sys.stderr)
+        _log.info("afbdsc-nlink tune: the report's sweeps (paper and tuned gains)")
         table = report_table(tuning, report_runs, executor=args.scheduler, workers=args.workers)
     with folder as out:
         tuning.save(out)
@@ -152,14 +156,36 @@ def run(args: argparse.Namespace) -> int:
             write_text_atomic(out / "report.md", text)
             print(text)
     error, tv = tuning.best_values
-    print(
-        f"afbdsc-nlink tune: best p95 {error:.3g} rad, TV {tv:.3g} N·m on the training plants; "
-        f"wrote {folder.out}/ (gains.json, trials.parquet, figures"
-        f"{', report' if report_runs else ''}); "
-        f"study in {storage}",
-        file=sys.stderr,
+    _log.info(
+        "afbdsc-nlink tune: best p95 %.3g rad, TV %.3g N·m on the training plants; wrote %s/ "
+        "(gains.json, trials.parquet, figures%s); study in %s",
+        error,
+        tv,
+        folder.out,
+        ", report" if report_runs else "",
+        storage,
     )
     return 0
+
+
+def _one_controller(text: str) -> list[str]:
+    """The one controller of ``--controllers`` that a tune searches the gains of.
+
+    Raises
+    ------
+    InvalidInputError
+        For an unknown name (with the closest), several names, or a controller that takes no
+        gains.
+    """
+    names = controllers_of(text)
+    takers = [n for n in names if controller_entry(n).takes_gains]
+    if len(names) != 1 or not takers:
+        choices = [e.name for e in CONTROLLER_ENTRIES.values() if e.takes_gains]
+        raise InvalidInputError(
+            f"--controllers {text!r}: a tune searches the gains of one controller that takes "
+            f"gains, one of {', '.join(choices)}"
+        )
+    return names
 
 
 def _plain(value: Any) -> Any:

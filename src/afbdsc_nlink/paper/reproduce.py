@@ -5,6 +5,7 @@ from __future__ import annotations
 import contextlib
 import importlib.util
 import json
+import logging
 import math
 import os
 import sys
@@ -13,6 +14,7 @@ from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
+from .._log import get_logger
 from ..errors import AfbdscError, InvalidInputError
 from ..model import load_robot
 from ..results import TrackingResult
@@ -33,6 +35,8 @@ from .preset import (
 from .report import ReproductionReport, render_report
 
 __all__ = ["reproduce"]
+
+_log = get_logger(__name__)
 
 
 def _metrics_of(result: TrackingResult) -> dict[str, Any]:
@@ -259,8 +263,9 @@ def _write_html(result: TrackingResult, out: Path) -> tuple[Path | None, str]:
 
 def main() -> int:  # pragma: no cover - convenience for ``python -m afbdsc_nlink.paper``
     """Run :func:`reproduce` with the defaults and print where the report is."""
+    logging.basicConfig(level=logging.INFO, format="%(message)s")  # a program: it shows them
     rep = reproduce()
-    print(f"wrote {rep.out_dir}/report.md in {rep.run_time_s:.1f} s", file=sys.stderr)
+    _log.info("wrote %s/report.md in %.1f s", rep.out_dir, rep.run_time_s)
     return 0
 
 

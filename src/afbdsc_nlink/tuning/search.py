@@ -26,13 +26,13 @@ import hashlib
 import json
 import math
 import os
-import sys
 import warnings
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
 
+from .._log import get_logger
 from .._validate import integer, number
 from .._version import __version__
 from ..control.spec import ControllerSpec
@@ -51,6 +51,8 @@ from .space import controller_of, paper_point, resolve_space, suggest
 from .trial import TunePlan, evaluate
 
 __all__ = ["PRUNE_STARTUP", "tune"]
+
+_log = get_logger(__name__)
 
 #: Completed trials a stage needs before the pruning rule applies there.
 PRUNE_STARTUP = 5
@@ -127,8 +129,9 @@ def tune(
     dt, t_settle : float
         Control period and start of the metrics window [s].
     progress : bool or callable(row)
-        One line per finished trial on stderr (default), none, or your callback with the
-        trial's table row as a dict.
+        One INFO record per finished trial on the ``afbdsc_nlink.tuning.search`` logger
+        (default; ``logging.basicConfig(level=logging.INFO)`` shows them, the command line
+        does), none, or your callback with the trial's table row as a dict.
 
     Returns
     -------
@@ -303,8 +306,8 @@ def _reporter(progress: Any, total: int) -> Callable[[Any], None]:
         attrs = frozen.user_attrs
         if "refused" in attrs:
             if progress and not callable(progress):
-                print(f"tune: trial {frozen.number} ({count[0]}/{total}) refused by the "
-                      f"controller: {attrs['refused']}", file=sys.stderr, flush=True)  # fmt: skip
+                _log.info("tune: trial %d (%d/%d) refused by the controller: %s",
+                          frozen.number, count[0], total, attrs["refused"])  # fmt: skip
             elif callable(progress):
                 progress({"number": frozen.number, "state": frozen.state.name, **attrs})
             return
@@ -319,11 +322,15 @@ def _reporter(progress: Any, total: int) -> Callable[[Any], None]:
             if frozen.values
             else f"pruned at p95 {attrs['stage_errors'][-1]:.3g} rad"
         )
-        print(
-            f"tune: trial {frozen.number} ({count[0]}/{total}) {frozen.state.name.lower()}: "
-            f"{values}; {attrs['plants_run']} plants, {attrs['wall_s']:.1f} s",
-            file=sys.stderr,
-            flush=True,
+        _log.info(
+            "tune: trial %d (%d/%d) %s: %s; %d plants, %.1f s",
+            frozen.number,
+            count[0],
+            total,
+            frozen.state.name.lower(),
+            values,
+            attrs["plants_run"],
+            attrs["wall_s"],
         )
 
     return line

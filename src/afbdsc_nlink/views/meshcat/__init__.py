@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import math
 import os
-import sys
 import time
 import warnings
 from pathlib import Path
@@ -27,6 +26,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ..._log import get_logger
 from ...errors import InvalidInputError, MimicJointWarning, RobotLoadError
 from ._imports import import_meshcat
 from .html import SceneRecorder
@@ -38,6 +38,8 @@ if TYPE_CHECKING:
     from ...results import TrackingResult
 
 __all__ = ["ViewerServer", "ViewerServerError", "animate"]
+
+_log = get_logger(__name__)
 
 #: Seconds a live view keeps serving after the animation has played in the browser.
 _LIVE_MARGIN = 3.0
@@ -77,7 +79,9 @@ def animate(
         simulated time shown in its top left corner; append ``#t=<seconds>`` to its URL to
         see it paused at that animation time.
     live : bool
-        Serve the animation from a meshcat server on 127.0.0.1 and print its URL.
+        Serve the animation from a meshcat server on 127.0.0.1 and log its URL (INFO, on
+        the ``afbdsc_nlink.views.meshcat`` logger: the command line shows it; in Python,
+        ``logging.basicConfig(level=logging.INFO)`` does, or ``block=False`` returns it).
     speed : float
         Playback speed, > 0 (1 = real time).
     fps : float
@@ -159,12 +163,12 @@ def animate(
     srv = ViewerServer() if server is None else server
     try:
         build_scene(srv.visualizer, robot, times, qs, qds, **options)
-        print(
-            f"meshcat: the animation ({duration:.2f} s at {speed:g}x) is at {srv.url}"
-            + (
-                " ; it stops after playing once in a browser, or on Ctrl-C" if own and block else ""
-            ),
-            file=sys.stderr,
+        _log.info(
+            "meshcat: the animation (%.2f s at %gx) is at %s%s",
+            duration,
+            speed,
+            srv.url,
+            " ; it stops after playing once in a browser, or on Ctrl-C" if own and block else "",
         )
         if own and block:
             srv.wait_for_browser()
