@@ -1,4 +1,4 @@
-"""Every sub-command's ``--help`` gives each option's default, and mistyped words get a suggestion."""
+"""Every sub-command's ``--help`` gives each option's default; a mistyped word gets the closest."""
 
 import argparse
 

@@ -100,3 +100,26 @@ def test_track_html_with_missing_meshes_fails_on_one_line_before_any_run(
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and err.startswith("afbdsc-nlink track: error: Robot")
     assert "cannot be loaded" in err and not out.exists()
+
+
+def test_a_warning_in_a_worker_process_is_one_line_too(capfd):
+    from afbdsc_nlink.study.workers import local_pool
+
+    with one_line_warnings("sweep"), local_pool(1) as pool:
+        pool.submit(warnings.warn, "inside a worker", A.ShortRunWarning).result()
+    err = capfd.readouterr().err
+    assert "afbdsc-nlink sweep: warning: inside a worker (ShortRunWarning)" in err
+    assert "warnings.warn" not in err and ".py:" not in err
+
+
+def test_a_worker_keeps_pythons_display_when_the_parents_does_not_pickle(capfd):
+    from afbdsc_nlink.study.workers import local_pool
+
+    previous = warnings.showwarning
+    warnings.showwarning = lambda *args, **kwargs: None  # a lambda does not pickle
+    try:
+        with local_pool(1) as pool:
+            pool.submit(warnings.warn, "plain", UserWarning).result()
+    finally:
+        warnings.showwarning = previous
+    assert "UserWarning: plain" in capfd.readouterr().err

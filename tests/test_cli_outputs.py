@@ -133,7 +133,7 @@ def test_rerun_replaces_the_outputs_as_a_whole(tmp_path, capsys):
     assert not (out / "tracking_pd_gravity.png").exists()
     assert set(json.loads((out / "metrics.json").read_text())) == {"afbdsc"}
     manifest = json.loads((out / MANIFEST).read_text())
-    assert manifest["command"] == "track" and manifest["arguments"]["controller"] == "afbdsc"
+    assert manifest["command"] == "track" and manifest["arguments"]["controllers"] == "afbdsc"
     assert sorted(manifest["files"]) == sorted(p for p in snapshot(out) if p != MANIFEST)
     assert leftovers(tmp_path) == []
     assert f"wrote {out}/" in capsys.readouterr().err

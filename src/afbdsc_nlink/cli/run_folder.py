@@ -207,8 +207,8 @@ class RunFolder:
 
     Use as a context manager: ``with RunFolder(out, "track", args) as stage:`` write into
     ``stage``; when the block ends normally a manifest is written and ``stage`` replaces
-    ``out``. When it raises (an error, Ctrl-C, SIGTERM under the command line), ``stage`` is deleted and ``out`` is left
-    as it was.
+    ``out``. When it raises (an error, Ctrl-C, SIGTERM under the command line), ``stage``
+    is deleted and ``out`` is left as it was.
 
     Parameters
     ----------

@@ -9,7 +9,9 @@ Both hold the parent's stdout and stderr, so a caller reading them waits for eve
 :func:`local_pool` gives each worker a watchdog, as the meshcat server has: a daemon thread
 that ends the worker within :data:`WATCH_PERIOD_S` once its parent is gone (its parent
 process id changes when it is re-parented). The resource tracker then sees its pipe close and
-ends too.
+ends too. Each worker also shows its warnings as the process that started it does: the
+parent's ``warnings.showwarning``, when it pickles (the command line's one-line display does),
+is put in place in the worker.
 """
 
 from __future__ import annotations
@@ -17,8 +19,11 @@ from __future__ import annotations
 import concurrent.futures as cf
 import multiprocessing
 import os
+import pickle
 import threading
 import time
+import warnings
+from typing import Any
 
 from .._validate import integer
 
@@ -43,16 +48,36 @@ def watch_parent(parent: int) -> None:
     threading.Thread(target=_watch, args=(parent,), name="parent-watchdog", daemon=True).start()
 
 
+def _start_worker(parent: int, show: Any) -> None:
+    """A worker's initializer: watch ``parent``; show warnings with ``show`` if given."""
+    watch_parent(parent)
+    if show is not None:
+        warnings.showwarning = show
+
+
+def _display_of_warnings() -> Any:
+    """The ``warnings.showwarning`` in place if not Python's own and it pickles, else None."""
+    show = warnings.showwarning
+    if show is getattr(warnings, "_showwarning_orig", None):
+        return None
+    try:
+        pickle.dumps(show)
+    except Exception:  # a closure, a bound method of something that does not pickle: any
+        return None
+    return show
+
+
 def local_pool(workers: int) -> cf.ProcessPoolExecutor:
     """A pool of ``workers`` spawned processes, each ending with this process however it ends.
 
     Spawned, not forked: a fork of a process holding threads (a progress bar, a Dask client)
-    can deadlock.
+    can deadlock. The workers show their warnings as this process does when its
+    ``warnings.showwarning`` pickles.
     """
     count = integer("workers", workers, minimum=1)
     return cf.ProcessPoolExecutor(
         max_workers=count,
         mp_context=multiprocessing.get_context("spawn"),
-        initializer=watch_parent,
-        initargs=(os.getpid(),),
+        initializer=_start_worker,
+        initargs=(os.getpid(), _display_of_warnings()),
     )

@@ -26,7 +26,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..._log import get_logger
+from ..._log import announce, get_logger
 from ...errors import InvalidInputError, MimicJointWarning, RobotLoadError
 from ._imports import import_meshcat
 from .html import SceneRecorder
@@ -80,8 +80,8 @@ def animate(
         see it paused at that animation time.
     live : bool
         Serve the animation from a meshcat server on 127.0.0.1 and log its URL (INFO, on
-        the ``afbdsc_nlink.views.meshcat`` logger: the command line shows it; in Python,
-        ``logging.basicConfig(level=logging.INFO)`` does, or ``block=False`` returns it).
+        the ``afbdsc_nlink.views.meshcat`` logger; written on stderr too when no handler
+        shows that record, so a blocking view is never left without its URL).
     speed : float
         Playback speed, > 0 (1 = real time).
     fps : float
@@ -163,7 +163,8 @@ def animate(
     srv = ViewerServer() if server is None else server
     try:
         build_scene(srv.visualizer, robot, times, qs, qds, **options)
-        _log.info(
+        announce(
+            _log,
             "meshcat: the animation (%.2f s at %gx) is at %s%s",
             duration,
             speed,

@@ -1,0 +1,51 @@
+"""The command line shows the library's hints in its own syntax: ``--chain a,b``, not ``chain=``."""
+
+from pathlib import Path
+
+import pytest
+
+import afbdsc_nlink as A
+from afbdsc_nlink.cli import main
+from afbdsc_nlink.cli.wording import cli_wording
+
+FLOATING = Path(__file__).parent / "data" / "floating_torso.urdf"
+
+
+@pytest.mark.parametrize(
+    ("library", "command_line"),
+    [
+        ("e.g. load_robot('talos', chain=('torso_2_link', 'arm_left_7_link'))",
+         "e.g. --robot talos --chain torso_2_link,arm_left_7_link"),
+        ("cut an arm out of it with chain=(root_link, tip_link)",
+         "cut an arm out of it with --chain ROOT,TIP"),
+        ("(lock it, or cut the arm out with chain=)",
+         "(lock it, or cut the arm out with --chain ROOT,TIP)"),
+        ("did you mean chain=('b', 'a')?", "did you mean --chain b,a?"),
+        ("lock one of them: load_robot(..., locked_joints=['j1', 'j2'])",
+         "lock one of them: --lock j1,j2"),
+        ("use engine='pinocchio' for this model", "use --engine pinocchio for this model"),
+        ("torque_limit='urdf' saturates", "--torque-limit urdf saturates"),
+        ("anti_windup='bypass' replaces", "--anti-windup bypass replaces"),
+        ("give package_dirs (--package-dir) the folder", "give --package-dir the folder"),
+    ],
+)  # fmt: skip
+def test_a_python_hint_becomes_the_options_that_do_the_same(library, command_line):
+    assert cli_wording(library) == command_line
+
+
+def test_a_message_without_hints_is_unchanged():
+    text = "URDF x.urdf: joint 'j' has no limit; expected lower <= upper"
+    assert cli_wording(text) == text
+
+
+@pytest.mark.parametrize("command", ["track", "sweep"])
+def test_the_floating_base_hint_gives_the_chain_option(tmp_path, capsys, command):
+    assert main([command, "--robot", str(FLOATING), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()[-1]
+    assert err.startswith(f"afbdsc-nlink {command}: error: ") and "--chain ROOT,TIP" in err
+    assert "chain=" not in err
+
+
+def test_the_library_keeps_its_python_hint():
+    with pytest.raises(A.RobotLoadError, match=r"chain=\(root_link, tip_link\)"):
+        A.load_robot(FLOATING)
