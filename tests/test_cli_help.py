@@ -65,7 +65,8 @@ def test_the_top_level_options_show_their_defaults():
         (["track", "--anti-windup", "bypas"], "did you mean 'bypass'?"),
         (["track", "--robust", "tahn"], "did you mean 'tanh'?"),
         (["swep"], "did you mean 'sweep'?"),
-        (["track", "--no-such-thing"], "--no-such-thing: no such option"),
+        (["track", "--no-such-thing"], "unknown option --no-such-thing (no option is close)"),
+        (["robots", "extra"], "unexpected argument 'extra'"),
     ],
 )
 def test_a_mistyped_option_or_choice_is_one_line_naming_the_closest(capsys, argv, words):

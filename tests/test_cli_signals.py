@@ -41,3 +41,22 @@ def test_a_run_folder_that_raises_deletes_its_stage(tmp_path):
         (stage / "x").write_text("half")
         raise RuntimeError("stopped")
     assert staging(tmp_path) == []
+
+
+def test_sigterm_keeps_its_default_action_outside_a_run_folder(tmp_path):
+    assert signal.getsignal(signal.SIGTERM) == signal.SIG_DFL
+    with RunFolder(tmp_path / "run", "track"):
+        assert signal.getsignal(signal.SIGTERM) != signal.SIG_DFL
+    assert signal.getsignal(signal.SIGTERM) == signal.SIG_DFL
+
+
+def test_a_handler_of_the_callers_is_left_alone(tmp_path):
+    def mine(signum, frame):
+        pass
+
+    previous = signal.signal(signal.SIGTERM, mine)
+    try:
+        with RunFolder(tmp_path / "run", "track"):
+            assert signal.getsignal(signal.SIGTERM) is mine
+    finally:
+        signal.signal(signal.SIGTERM, previous)

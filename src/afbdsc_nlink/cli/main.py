@@ -12,8 +12,7 @@ import contextlib
 import importlib
 import signal
 import sys
-import threading
-from collections.abc import Iterator, Sequence
+from collections.abc import Sequence
 from typing import Any
 
 from .._version import __version__
@@ -22,16 +21,13 @@ from .json_output import json_stdout
 from .logs import cli_logging, level_of
 from .messages import one_line_warnings, os_error_message
 from .parser import Parser, UsageError, unknown_options_error
+from .run_folder import Terminated
 from .wording import cli_wording
 
-__all__ = ["Terminated", "build_parser", "main", "one_line_warnings", "os_error_message"]
+__all__ = ["build_parser", "main", "one_line_warnings", "os_error_message"]
 
 #: Sub-command modules; each has ``add_parser(subparsers)`` and ``run(args) -> int``.
 COMMANDS = ("track", "reproduce", "sweep", "tune", "bench", "robots")
-
-
-class Terminated(BaseException):  # noqa: N818 - a signal, as KeyboardInterrupt is
-    """SIGTERM arrived: unwinds the command as Ctrl-C does (its outputs cleaned up)."""
 
 
 def _add_global_options(parser: argparse.ArgumentParser, *, on_sub_command: bool) -> None:
@@ -98,7 +94,6 @@ def main(argv: Sequence[str] | None = None) -> int:
         with (
             cli_logging(command, level_of(args.verbose, args.quiet)),
             one_line_warnings(command),
-            _terminate_on_sigterm(),
             json_stdout() if getattr(args, "json", False) else contextlib.nullcontext(),
         ):
             return int(args.func(args))
@@ -121,31 +116,6 @@ def main(argv: Sequence[str] | None = None) -> int:
     except Terminated:
         print(f"afbdsc-nlink {command}: terminated", file=sys.stderr)
         return 128 + signal.SIGTERM
-
-
-@contextlib.contextmanager
-def _terminate_on_sigterm() -> Iterator[None]:
-    """SIGTERM raises :class:`Terminated` in the block (main thread), so it unwinds cleanly.
-
-    A run's hidden staging folder is deleted as on Ctrl-C; the previous handler is given
-    back after the block.
-    """
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    previous = signal.getsignal(signal.SIGTERM)
-    if previous is None or previous == signal.SIG_IGN:  # not ours to change
-        yield
-        return
-
-    def terminate(signum: int, frame: Any) -> None:
-        raise Terminated
-
-    signal.signal(signal.SIGTERM, terminate)
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGTERM, previous)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -72,12 +72,13 @@ def unknown_options_error(parser: Parser, extras: Sequence[str]) -> UsageError:
         if token.startswith("-") and len(token) > 1 and not _is_number(token):
             flag = token.split("=", 1)[0]
             near = closest(flag, known)
-            parts.append(f"{flag}: did you mean {near}?" if near else f"{flag}: no such option")
+            hint = f": did you mean {near}?" if near else " (no option is close)"
+            parts.append(f"unknown option {flag}{hint}")
             after_option = "=" not in token
         elif not after_option:  # the value of an unknown option is not reported on its own
-            parts.append(f"{token!r}: an argument no option takes")
+            parts.append(f"unexpected argument {token!r} (no option takes it)")
     more = f" ({parser.prog} --help lists the options)"
-    return UsageError(f"unrecognized arguments: {'; '.join(parts)}{more}", parser.prog)
+    return UsageError(f"{'; '.join(parts)}{more}", parser.prog)
 
 
 def _is_number(token: str) -> bool:

@@ -29,7 +29,7 @@ from typing import Any
 from .._version import __version__
 from ..errors import InvalidInputError
 
-__all__ = ["MANIFEST", "RunFolder", "check_run_folder", "make_folder", "why"]
+__all__ = ["MANIFEST", "RunFolder", "Terminated", "check_run_folder", "make_folder", "why"]
 
 #: The manifest a run writes into its folder: the command, its arguments and the files.
 MANIFEST = ".afbdsc-nlink-run.json"
@@ -202,6 +202,32 @@ def _sigint_deferred() -> Iterator[None]:
                 signal.raise_signal(got)
 
 
+class Terminated(BaseException):  # noqa: N818 - a signal, as KeyboardInterrupt is
+    """SIGTERM arrived while a run wrote its folder: it unwinds as Ctrl-C does."""
+
+
+def _terminate(signum: int, frame: Any) -> None:
+    raise Terminated
+
+
+def _raise_on_sigterm() -> Any:
+    """Make SIGTERM raise :class:`Terminated` (main thread, default action only).
+
+    Returns what to give back to :func:`_restore_sigterm` (None: nothing was changed).
+    """
+    if threading.current_thread() is not threading.main_thread():
+        return None
+    if signal.getsignal(signal.SIGTERM) != signal.SIG_DFL:  # a handler of the caller's
+        return None
+    signal.signal(signal.SIGTERM, _terminate)
+    return signal.SIG_DFL
+
+
+def _restore_sigterm(previous: Any) -> None:
+    if previous is not None:
+        signal.signal(signal.SIGTERM, previous)
+
+
 class RunFolder:
     """A run's output folder, written aside and swapped into place as a whole.
 
@@ -240,6 +266,7 @@ class RunFolder:
         self.flag = flag
         self.target = check_run_folder(self.out, flag, overwrite)
         self.stage: Path | None = None
+        self._sigterm: Any = None
         #: What the run wrote, relative to ``out`` (the manifest's list, once it is written).
         self.files: list[str] = []
 
@@ -251,18 +278,29 @@ class RunFolder:
 
     def __enter__(self) -> Path:
         make_folder(self.target.parent, self.flag, self.out)
+        self._sigterm = _raise_on_sigterm()  # before the stage exists: never left behind
         try:
             self.stage = _new_folder(self.target.parent, f"{self.target.name}.{_NEW}")
         except OSError as exc:
+            _restore_sigterm(self._sigterm)
             raise InvalidInputError(
                 f"{self.flag} {self.out}: cannot write in {self.target.parent}: "
                 f"{why(self.target.parent, exc, detail=False)}"
             ) from exc
+        except BaseException:
+            _restore_sigterm(self._sigterm)
+            raise
         return self.stage
 
     def __exit__(
         self, kind: type[BaseException] | None, exc: BaseException | None, tb: Any
     ) -> None:
+        try:
+            self._finish(kind)
+        finally:
+            _restore_sigterm(self._sigterm)
+
+    def _finish(self, kind: type[BaseException] | None) -> None:
         stage = self.stage
         assert stage is not None, "RunFolder.__exit__ without __enter__"
         if kind is not None:

@@ -8,6 +8,7 @@ import logging
 import math
 import os
 import re
+import sys
 import warnings
 from pathlib import Path
 from typing import Any
@@ -391,10 +392,12 @@ def _warn_effort(robot: Any, results: dict[str, Any]) -> None:
                 f"{limit[j]:.4g} {unit}){also}"
             )
     if over:
-        _log.warning(
+        # A warning: shown whatever the level (--quiet too), on stderr as it is.
+        print(
             "afbdsc-nlink track: warning: the commanded torque exceeds the URDF effort limits, "
-            "which this run does not apply: %s; --torque-limit urdf saturates the torque at them",
-            "; ".join(over),
+            f"which this run does not apply: {'; '.join(over)}; --torque-limit urdf saturates "
+            "the torque at them",
+            file=sys.stderr,
         )
 
 
