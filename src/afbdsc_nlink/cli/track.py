@@ -8,7 +8,6 @@ import logging
 import math
 import os
 import re
-import sys
 import warnings
 from pathlib import Path
 from typing import Any
@@ -17,7 +16,7 @@ from ..errors import DivergenceError, InvalidInputError, TorqueLimitWarning
 from ..registry import controller_entry, controller_names
 from .certificate import certify_runs
 from .files import atomic_file, check_file_target
-from .json_output import conditions_of, emit_json
+from .json_output import emit_json
 from .memory import check_log_fits
 from .options import (
     add_shared_options,
@@ -28,6 +27,8 @@ from .options import (
     torque_limit_of,
 )
 from .run_folder import MANIFEST, RunFolder
+from .track_report import document, print_table
+from .track_report import warn_effort as _warn_effort
 
 __all__ = ["add_parser", "run"]
 
@@ -240,7 +241,7 @@ def run(args: argparse.Namespace) -> int:
         done = _track_all(args, names, out, folder, html_inside, html_alone, gains, settings, limit)
         reports = certify_runs(args, names, done[0], done[4], out) if args.certify else {}
     results, metrics, diverged, html_written, robot = done
-    _print_table({k: v for k, v in metrics.items() if k in results}, args.t_settle)
+    print_table({k: v for k, v in metrics.items() if k in results}, args.t_settle)
     for name, report in reports.items():
         print(f"\n{report}")
         if name in results:
@@ -251,7 +252,7 @@ def run(args: argparse.Namespace) -> int:
     if html_written is not None:
         _log.info("wrote the animation to %s", html_written)
     if args.json:
-        emit_json(_document(args, robot, results, metrics, diverged, reports, folder, html_alone))
+        emit_json(document(args, robot, results, metrics, diverged, reports, folder, html_alone))
     if results and args.view:
         from ..views.meshcat import animate
 
@@ -362,116 +363,3 @@ def _track_all(
                 animate(shown, robot, html=tmp)
             html_written = html_alone
     return results, metrics, diverged, html_written, robot
-
-
-def _warn_effort(robot: Any, results: dict[str, Any]) -> None:
-    """One stderr line if a run commanded more torque than the URDF's effort limits.
-
-    Without ``--torque-limit`` the limits are not applied, so such a run asks for a torque
-    the real robot cannot give; for each controller the line names the joint most beyond
-    its limit, the peak and the limit. Peaks come from the metrics (every control sample)
-    and the saved ``result.tau``.
-    """
-    import numpy as np
-
-    from ..results.metrics import effort_ratios
-
-    limit = np.asarray(robot.effort_limit, dtype=float)
-    over: list[str] = []
-    for name, res in results.items():
-        peak = np.max(np.abs(np.asarray(res.tau, dtype=float)), axis=0, initial=0.0)
-        peak = np.maximum(peak, np.asarray(res.metrics.get("max_abs_tau", peak), dtype=float))
-        ratio = np.nan_to_num(effort_ratios(limit, peak))  # 0 where the URDF gives no limit
-        j = int(np.argmax(ratio))
-        if ratio[j] > 1.0:
-            unit = _effort_unit(robot, j)
-            more = int(np.sum(ratio > 1.0)) - 1
-            also = f", {more} other joint(s) over their limits too" if more else ""
-            over.append(
-                f"{name} asks {peak[j]:.4g} {unit} of joint {robot.joint_names[j]} (limit "
-                f"{limit[j]:.4g} {unit}){also}"
-            )
-    if over:
-        # A warning: shown whatever the level (--quiet too), on stderr as it is.
-        print(
-            "afbdsc-nlink track: warning: the commanded torque exceeds the URDF effort limits, "
-            f"which this run does not apply: {'; '.join(over)}; --torque-limit urdf saturates "
-            "the torque at them",
-            file=sys.stderr,
-        )
-
-
-def _effort_unit(robot: Any, j: int) -> str:
-    """``N`` for a prismatic joint ``j``, else ``N·m``."""
-    try:
-        kind = str(robot.model.joints[j + 1].shortname())
-    except (AttributeError, IndexError, TypeError):
-        return "N·m"
-    return "N" if "Prismatic" in kind or re.fullmatch(r"JointModelP[XYZ]", kind) else "N·m"
-
-
-def _table_meaning(t_settle: float) -> tuple[str, ...]:
-    """What the columns of the metrics table are (printed under it)."""
-    after = f"after {t_settle:g} s"
-    return (
-        f"  e = q - q_d is the tracking error; '{after}' leaves the start-up transient out.",
-        f"  RMSE {after}: root mean square of e over t >= {t_settle:g} s, of the worst joint "
-        "[rad or m].",
-        f"  max|e| {after}: the largest |e| over t >= {t_settle:g} s, of the worst joint "
-        "[rad or m].",
-        "  max|τ|: the largest commanded |torque| over the whole run, of the worst joint.",
-        f"  TV(τ) {after}: total variation sum |τ(k+1) - τ(k)| over t >= {t_settle:g} s, "
-        "summed over the joints [N·m]: how much the torque chatters.",
-        "  Per-joint values are in metrics.json.",
-    )
-
-
-def _print_table(metrics: dict[str, Any], t_settle: float = 1.0) -> None:
-    from ..results.metrics import metric_names
-
-    after = f"after {t_settle:g} s"
-    header = (
-        f"{'controller':>16} {f'RMSE {after} [rad]':>22} {f'max|e| {after}':>18} "
-        f"{'max|τ| [N·m]':>14} {f'TV(τ) {after}':>16}"
-    )
-    print(header)
-    if not metrics:
-        return
-    rmse_key, emax_key, tmax_key, tv_key = metric_names(t_settle)
-    for name, m in metrics.items():
-        rmse = max(m[rmse_key])
-        emax = max(m[emax_key])
-        tmax = max(m[tmax_key])
-        tv = sum(m[tv_key])
-        print(f"{name:>16} {rmse:22.3e} {emax:18.3e} {tmax:14.2f} {tv:16.3g}")
-    print("\n".join(_table_meaning(t_settle)))
-
-
-def _document(
-    args: argparse.Namespace,
-    robot: Any,
-    results: dict[str, Any],
-    metrics: dict[str, Any],
-    diverged: list[str],
-    reports: dict[str, str],
-    folder: RunFolder,
-    html_alone: Path | None,
-) -> dict[str, Any]:
-    """The ``--json`` document: what was run, each controller's metrics and info, the files.
-
-    The metrics are each result's own mapping, whatever its keys; a diverged controller's
-    entry is ``{"diverged_at": t}``.
-    """
-    files = [str(folder.out / name) for name in folder.files]
-    if html_alone is not None:
-        files.append(str(html_alone))
-    return {
-        "command": "track",
-        "robot": {"name": robot.name, "n": robot.n, "joint_names": list(robot.joint_names)},
-        "conditions": conditions_of(args),
-        "metrics": metrics,
-        "info": {name: res.info for name, res in results.items()},
-        "diverged": diverged,
-        "certificates": reports,
-        "outputs": {"folder": str(folder.out), "files": files},
-    }
