@@ -16,6 +16,7 @@ from typing import Any
 
 from ..errors import InvalidInputError
 from ..registry import CONTROLLER_ENTRIES, controller_entry
+from .logs import CLI_LOGGER
 
 __all__ = [
     "GAIN_FLAGS",
@@ -25,7 +26,7 @@ __all__ = [
     "gains_of",
 ]
 
-_log = logging.getLogger("afbdsc_nlink.cli")
+_log = logging.getLogger(CLI_LOGGER)
 
 #: The gain options: flag -> (fields set, the paper's default, help with the unit). The defaults
 #: are those of ``control.AfbdscGains``/``AfbdscSettings`` (a test checks they agree), here

@@ -9,12 +9,13 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import InvalidInputError
+from .logs import CLI_LOGGER
 from .memory import check_log_fits
 from .run_folder import MANIFEST, RunFolder
 
 __all__ = ["add_parser", "run"]
 
-_log = logging.getLogger("afbdsc_nlink.cli")
+_log = logging.getLogger(CLI_LOGGER)
 
 #: The preset's horizon [s] and plant models (``paper.PAPER_HORIZON``, ``paper.MODELS``; a
 #: test checks they agree), here so that building the parser imports nothing heavy.

@@ -14,10 +14,11 @@ import warnings
 from typing import Any
 
 from ..errors import InvalidInputError, MimicJointWarning
+from .logs import CLI_LOGGER
 
 __all__ = ["add_robot_options", "load_options", "load_robot_of"]
 
-_log = logging.getLogger("afbdsc_nlink.cli")
+_log = logging.getLogger(CLI_LOGGER)
 
 
 def add_robot_options(parser: argparse.ArgumentParser, *, default: str) -> None:

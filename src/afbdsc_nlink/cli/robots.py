@@ -8,6 +8,8 @@ import sys
 import time
 from typing import Any
 
+from .logs import CLI_LOGGER
+
 __all__ = ["add_parser", "run"]
 
 
@@ -73,5 +75,5 @@ def run(args: argparse.Namespace) -> int:
         )
         return 1
     if args.check:
-        logging.getLogger("afbdsc_nlink.cli").info("all %d robots load", len(rows))
+        logging.getLogger(CLI_LOGGER).info("all %d robots load", len(rows))
     return 0

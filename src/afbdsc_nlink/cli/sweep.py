@@ -14,6 +14,7 @@ from ..errors import InvalidInputError
 from ..registry import controller_entry, engine_names
 from .files import write_text_atomic
 from .json_output import conditions_of, emit_json
+from .logs import CLI_LOGGER
 from .options import (
     add_shared_options,
     check_timing,
@@ -26,7 +27,7 @@ from .run_folder import MANIFEST, RunFolder
 
 __all__ = ["add_parser", "run"]
 
-_log = logging.getLogger("afbdsc_nlink.cli")
+_log = logging.getLogger(CLI_LOGGER)
 
 #: The uncertainty options: (flag, Uncertainty field, unit).
 RANGES = (

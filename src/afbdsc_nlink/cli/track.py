@@ -17,6 +17,7 @@ from ..registry import controller_entry, controller_names
 from .certificate import certify_runs
 from .files import atomic_file, check_file_target
 from .json_output import emit_json
+from .logs import CLI_LOGGER
 from .memory import check_log_fits
 from .options import (
     add_shared_options,
@@ -32,7 +33,7 @@ from .track_report import warn_effort as _warn_effort
 
 __all__ = ["add_parser", "run"]
 
-_log = logging.getLogger("afbdsc_nlink.cli")
+_log = logging.getLogger(CLI_LOGGER)
 
 
 def add_parser(sub: Any) -> None:

@@ -12,6 +12,7 @@ from typing import Any
 from ..errors import InvalidInputError
 from ..registry import CONTROLLER_ENTRIES, controller_entry
 from .files import write_text_atomic
+from .logs import CLI_LOGGER
 from .options import (
     add_controller_options,
     add_plant_options,
@@ -27,7 +28,7 @@ from .sweep import RANGES, _range
 
 __all__ = ["add_parser", "run"]
 
-_log = logging.getLogger("afbdsc_nlink.cli")
+_log = logging.getLogger(CLI_LOGGER)
 
 #: The uncertainty of the training plants when no range is given.
 DEFAULT_RANGES = {"inertia_scale": (0.7, 1.3), "payload": (0.0, 1.0), "disturbance": (0.0, 1.0)}
