@@ -128,3 +128,8 @@ def test_an_announcement_a_handler_shows_is_only_logged(capsys, caplog):
         _log.announce(logger, "open %s", "http://127.0.0.1:7000")
     assert capsys.readouterr().err == ""
     assert caplog.records[-1].getMessage() == "open http://127.0.0.1:7000"
+
+
+def test_verbose_shows_the_options_a_command_ran_with(capsys):
+    assert main(["-v", "robots"]) == 0
+    assert "afbdsc-nlink robots: options {" in capsys.readouterr().err

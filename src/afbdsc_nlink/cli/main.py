@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import importlib
+import logging
 import signal
 import sys
 from collections.abc import Sequence
@@ -17,8 +18,8 @@ from typing import Any
 
 from .._version import __version__
 from ..errors import AfbdscError
-from .json_output import json_stdout
-from .logs import cli_logging, level_of
+from .json_output import conditions_of, json_stdout
+from .logs import CLI_LOGGER, cli_logging, level_of
 from .messages import one_line_warnings, os_error_message
 from .parser import Parser, UsageError, unknown_options_error
 from .run_folder import Terminated
@@ -96,6 +97,9 @@ def main(argv: Sequence[str] | None = None) -> int:
             one_line_warnings(command),
             json_stdout() if getattr(args, "json", False) else contextlib.nullcontext(),
         ):
+            logging.getLogger(CLI_LOGGER).debug(
+                "afbdsc-nlink %s: options %s", command, conditions_of(args)
+            )
             return int(args.func(args))
     except AfbdscError as exc:
         print(f"afbdsc-nlink {command}: error: {cli_wording(str(exc))}", file=sys.stderr)
