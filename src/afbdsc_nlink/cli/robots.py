@@ -3,9 +3,12 @@
 from __future__ import annotations
 
 import argparse
+import logging
 import sys
 import time
 from typing import Any
+
+from .logs import CLI_LOGGER
 
 __all__ = ["add_parser", "run"]
 
@@ -18,8 +21,8 @@ def add_parser(sub: Any) -> None:
         description=(
             "List the robots that load by name (afbdsc_nlink.list_robots()): the built-in "
             "Table 1 arm and example-robot-data's arms, n, and the chain (root_link, tip_link) "
-            "that a floating-base robot or a tree of several arms needs; pass it to track as "
-            "--chain ROOT,TIP."
+            "that a floating-base robot or a tree of several arms needs; pass it to track, sweep "
+            "or tune as --chain ROOT,TIP."
         ),
     )
     p.add_argument(
@@ -72,5 +75,5 @@ def run(args: argparse.Namespace) -> int:
         )
         return 1
     if args.check:
-        print(f"all {len(rows)} robots load", file=sys.stderr)
+        logging.getLogger(CLI_LOGGER).info("all %d robots load", len(rows))
     return 0

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import argparse
 import json
+import logging
 import math
 import os
 import re
-import sys
 import warnings
 from pathlib import Path
 from typing import Any
@@ -15,6 +15,10 @@ from typing import Any
 from ..errors import DivergenceError, InvalidInputError, TorqueLimitWarning
 from ..registry import controller_entry, controller_names
 from .certificate import certify_runs
+from .files import atomic_file, check_file_target
+from .json_output import emit_json
+from .logs import CLI_LOGGER
+from .memory import check_log_fits
 from .options import (
     add_shared_options,
     check_timing,
@@ -23,9 +27,13 @@ from .options import (
     load_robot_of,
     torque_limit_of,
 )
-from .outputs import MANIFEST, RunFolder, atomic_file, check_file_target, check_log_fits
+from .run_folder import MANIFEST, RunFolder
+from .track_report import document, print_table
+from .track_report import warn_effort as _warn_effort
 
 __all__ = ["add_parser", "run"]
+
+_log = logging.getLogger(CLI_LOGGER)
 
 
 def add_parser(sub: Any) -> None:
@@ -108,10 +116,17 @@ def add_parser(sub: Any) -> None:
         help=(
             "write the animation as one offline HTML file; a bare file name (no folder, e.g. "
             "anim.html) goes into --out with the run's other outputs, a path with a folder "
-            "(./anim.html, /tmp/anim.html) is written there"
+            "(./anim.html, /tmp/anim.html) is written there (default: none)"
         ),
     )
-    add_shared_options(p, robot="two_link", controllers="afbdsc", dest="controller", alias=True)
+    p.add_argument(
+        "--json",
+        action="store_true",
+        help="print one JSON document on stdout (each controller's metrics and info, the "
+        "conditions, the files written; non-finite numbers as null) and everything else on "
+        "stderr",
+    )
+    add_shared_options(p, robot="two_link", controllers="afbdsc")
     p.set_defaults(func=run)
 
 
@@ -201,13 +216,13 @@ def _html_target(args: argparse.Namespace, folder: RunFolder) -> tuple[Path | No
 
 def run(args: argparse.Namespace) -> int:
     """Run ``track``; returns the exit status (3 if a controller diverged)."""
-    names = controllers_of(args.controller)
+    names = controllers_of(args.controllers)
     _check_numbers(args)
     if args.certify and not any(controller_entry(n).proven for n in names):
         proven = [n for n in controller_names() if controller_entry(n).proven]
         raise InvalidInputError(
             f"--certify checks Theorem 1, the proof of {', '.join(proven)}: add "
-            f"{proven[0]} to --controller (got {', '.join(names)})"
+            f"{proven[0]} to --controllers (got {', '.join(names)})"
         )
     limit = torque_limit_of(args.torque_limit)
     # refused values fail here, before anything is written
@@ -227,19 +242,18 @@ def run(args: argparse.Namespace) -> int:
         done = _track_all(args, names, out, folder, html_inside, html_alone, gains, settings, limit)
         reports = certify_runs(args, names, done[0], done[4], out) if args.certify else {}
     results, metrics, diverged, html_written, robot = done
-    _print_table({k: v for k, v in metrics.items() if k in results}, args.t_settle)
+    print_table({k: v for k, v in metrics.items() if k in results}, args.t_settle)
     for name, report in reports.items():
         print(f"\n{report}")
         if name in results:
-            print(f"wrote {folder.out}/certificate_{name}.png", file=sys.stderr)
+            _log.info("wrote %s/certificate_%s.png", folder.out, name)
     if args.torque_limit is None:
         _warn_effort(robot, results)
-    print(
-        f"wrote {folder.out}/ (metrics.json, errors.png, tracking_*.png, result_*.npz)",
-        file=sys.stderr,
-    )
+    _log.info("wrote %s/ (metrics.json, errors.png, tracking_*.png, result_*.npz)", folder.out)
     if html_written is not None:
-        print(f"wrote the animation to {html_written}", file=sys.stderr)
+        _log.info("wrote the animation to %s", html_written)
+    if args.json:
+        emit_json(document(args, robot, results, metrics, diverged, reports, folder, html_alone))
     if results and args.view:
         from ..views.meshcat import animate
 
@@ -247,10 +261,10 @@ def run(args: argparse.Namespace) -> int:
         try:
             animate(shown, robot, live=True)
         except KeyboardInterrupt:
-            print("afbdsc-nlink track: interrupted; the meshcat server is stopped", file=sys.stderr)
+            _log.warning("afbdsc-nlink track: interrupted; the meshcat server is stopped")
             return 130
     if diverged:
-        print(f"afbdsc-nlink track: diverged: {', '.join(diverged)}", file=sys.stderr)
+        _log.warning("afbdsc-nlink track: diverged: %s", ", ".join(diverged))
         return 3
     return 0
 
@@ -293,7 +307,7 @@ def _track_all(
             1.0 if args.inertia_scale is None else args.inertia_scale, payload
         )
     _check_memory(args, robot.n, len(names))
-    print(f"robot {robot.name}: n = {robot.n} joints {robot.joint_names}", file=sys.stderr)
+    _log.info("robot %s: n = %d joints %s", robot.name, robot.n, robot.joint_names)
     results: dict[str, TrackingResult] = {}
     metrics: dict[str, Any] = {}
     diverged: list[str] = []
@@ -312,16 +326,19 @@ def _track_all(
                     robot, ref, args.duration, controller=name, model_error=model_error,
                     disturbance=args.disturbance, dt=args.dt, plant_dt=args.plant_dt,
                     torque_limit=torque_limit, log_every=args.log_every,
-                    progress=progress_bar(f"{name:>16}"), engine=args.engine,
+                    progress=None if args.quiet else progress_bar(f"{name:>16}"),
+                    engine=args.engine,
                     t_settle=args.t_settle, **kwargs,
                 )  # fmt: skip
         except DivergenceError as exc:
             path = exc.result.save(out / f"result_{name}_partial.npz")
-            print(
-                f"afbdsc-nlink track: {name} diverged at t = {exc.time:.4f} s; the "
-                f"{exc.result.t.size} samples computed are saved in {folder.final(path)}; "
-                "the other controllers go on",
-                file=sys.stderr,
+            _log.warning(
+                "afbdsc-nlink track: %s diverged at t = %.4f s; the %d samples computed are "
+                "saved in %s; the other controllers go on",
+                name,
+                exc.time,
+                exc.result.t.size,
+                folder.final(path),
             )
             diverged.append(name)
             metrics[name] = {"diverged_at": exc.time}
@@ -347,85 +364,3 @@ def _track_all(
                 animate(shown, robot, html=tmp)
             html_written = html_alone
     return results, metrics, diverged, html_written, robot
-
-
-def _warn_effort(robot: Any, results: dict[str, Any]) -> None:
-    """One stderr line if a run commanded more torque than the URDF's effort limits.
-
-    Without ``--torque-limit`` the limits are not applied, so such a run asks for a torque
-    the real robot cannot give; for each controller the line names the joint most beyond
-    its limit, the peak and the limit. Peaks come from the metrics (every control sample)
-    and the saved ``result.tau``.
-    """
-    import numpy as np
-
-    from ..results.metrics import effort_ratios
-
-    limit = np.asarray(robot.effort_limit, dtype=float)
-    over: list[str] = []
-    for name, res in results.items():
-        peak = np.max(np.abs(np.asarray(res.tau, dtype=float)), axis=0, initial=0.0)
-        peak = np.maximum(peak, np.asarray(res.metrics.get("max_abs_tau", peak), dtype=float))
-        ratio = np.nan_to_num(effort_ratios(limit, peak))  # 0 where the URDF gives no limit
-        j = int(np.argmax(ratio))
-        if ratio[j] > 1.0:
-            unit = _effort_unit(robot, j)
-            more = int(np.sum(ratio > 1.0)) - 1
-            also = f", {more} other joint(s) over their limits too" if more else ""
-            over.append(
-                f"{name} asks {peak[j]:.4g} {unit} of joint {robot.joint_names[j]} (limit "
-                f"{limit[j]:.4g} {unit}){also}"
-            )
-    if over:
-        print(
-            "afbdsc-nlink track: warning: the commanded torque exceeds the URDF effort limits, "
-            f"which this run does not apply: {'; '.join(over)}; --torque-limit urdf saturates "
-            "the torque at them",
-            file=sys.stderr,
-        )
-
-
-def _effort_unit(robot: Any, j: int) -> str:
-    """``N`` for a prismatic joint ``j``, else ``N·m``."""
-    try:
-        kind = str(robot.model.joints[j + 1].shortname())
-    except (AttributeError, IndexError, TypeError):
-        return "N·m"
-    return "N" if "Prismatic" in kind or re.fullmatch(r"JointModelP[XYZ]", kind) else "N·m"
-
-
-def _table_meaning(t_settle: float) -> tuple[str, ...]:
-    """What the columns of the metrics table are (printed under it)."""
-    after = f"after {t_settle:g} s"
-    return (
-        f"  e = q - q_d is the tracking error; '{after}' leaves the start-up transient out.",
-        f"  RMSE {after}: root mean square of e over t >= {t_settle:g} s, of the worst joint "
-        "[rad or m].",
-        f"  max|e| {after}: the largest |e| over t >= {t_settle:g} s, of the worst joint "
-        "[rad or m].",
-        "  max|τ|: the largest commanded |torque| over the whole run, of the worst joint.",
-        f"  TV(τ) {after}: total variation sum |τ(k+1) - τ(k)| over t >= {t_settle:g} s, "
-        "summed over the joints [N·m]: how much the torque chatters.",
-        "  Per-joint values are in metrics.json.",
-    )
-
-
-def _print_table(metrics: dict[str, Any], t_settle: float = 1.0) -> None:
-    from ..results.metrics import metric_names
-
-    after = f"after {t_settle:g} s"
-    header = (
-        f"{'controller':>16} {f'RMSE {after} [rad]':>22} {f'max|e| {after}':>18} "
-        f"{'max|τ| [N·m]':>14} {f'TV(τ) {after}':>16}"
-    )
-    print(header)
-    if not metrics:
-        return
-    rmse_key, emax_key, tmax_key, tv_key = metric_names(t_settle)
-    for name, m in metrics.items():
-        rmse = max(m[rmse_key])
-        emax = max(m[emax_key])
-        tmax = max(m[tmax_key])
-        tv = sum(m[tv_key])
-        print(f"{name:>16} {rmse:22.3e} {emax:18.3e} {tmax:14.2f} {tv:16.3g}")
-    print("\n".join(_table_meaning(t_settle)))
