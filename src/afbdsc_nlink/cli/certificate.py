@@ -7,6 +7,7 @@ from pathlib import Path
 from typing import Any
 
 from ..registry import controller_entry
+from .figure_options import figure_file
 
 __all__ = ["certify_runs"]
 
@@ -14,7 +15,7 @@ __all__ = ["certify_runs"]
 def certify_runs(
     args: argparse.Namespace, names: list[str], results: dict[str, Any], robot: Any, out: Path
 ) -> dict[str, str]:
-    """Certify each run whose proof is Theorem 1; write ``certificate_<name>.png``; reports."""
+    """Certify each run whose proof is Theorem 1; write its figure ``certificate_<name>``."""
     from ..theorem import certify
     from ..tracking import default_reference
     from ..views.save import save_figure
@@ -27,6 +28,6 @@ def certify_runs(
             reports[name] = f"Theorem 1: {name} is not certified: its run diverged."
             continue
         cert = certify(result, reference=reference)
-        save_figure(cert.plot(), out / f"certificate_{name}.png", dpi=110)
+        save_figure(cert.plot(), figure_file(out, f"certificate_{name}", args), dpi=args.dpi)
         reports[name] = cert.report()
     return reports

@@ -12,6 +12,7 @@ from typing import Any
 
 from ..errors import InvalidInputError
 from ..registry import controller_entry, engine_names
+from .figure_options import add_figure_options, dpi_of, figure_file
 from .files import write_text_atomic
 from .json_output import conditions_of, emit_json
 from .logs import CLI_LOGGER
@@ -51,12 +52,14 @@ def add_parser(sub: Any) -> None:
             "controller on each, batched, in worker processes or on a Dask scheduler; write "
             "study.parquet (one row per run and controller), summary.json and summary.md (per "
             "controller: median, 95th percentile and worst of max |e| after 1 s, the fraction "
-            "within --tolerance), error_distribution.png and robustness_curve.png to --out. "
+            "within --tolerance), error_distribution and robustness_curve figures (--format) to "
+            "--out. "
             "A range with a negative LOW is written with '=': --q0-error=-0.05,0.05."
         ),
     )
     p.add_argument("--runs", type=int, default=100, help="sampled plants (default 100)")
     add_shared_options(p, robot="panda", controllers="all", batched_only=True)
+    add_figure_options(p)
     ranges = p.add_argument_group(
         "uncertainty", "each LOW,HIGH is sampled uniformly per plant; one value fixes it"
     )
@@ -149,6 +152,7 @@ def run(args: argparse.Namespace) -> int:
     """Run ``sweep``; returns the exit status."""
     names = controllers_of(args.controllers, batched_only=True)
     check_timing(args)
+    dpi_of(args)
     given = {field: _range(flag, getattr(args, field)) for flag, field, _ in RANGES}
     limit = torque_limit_of(args.torque_limit)
     gains, settings = gains_of(args, names, "sweep")
@@ -198,9 +202,13 @@ def run(args: argparse.Namespace) -> int:
                        indent=2, default=repr),
         )  # fmt: skip
         write_text_atomic(out / "summary.md", _markdown(study, summary, args.tolerance))
-        plot_error_distribution(study, out / "error_distribution.png", args.tolerance)
+        plot_error_distribution(
+            study, figure_file(out, "error_distribution", args), args.tolerance, dpi=args.dpi
+        )
         if uncertainty.varied():
-            plot_robustness_curve(study, out / "robustness_curve.png", args.curve)
+            plot_robustness_curve(
+                study, figure_file(out, "robustness_curve", args), args.curve, dpi=args.dpi
+            )
     print(_markdown(study, summary, args.tolerance))
     _log.info("wrote %s/ (study.parquet, summary.md, figures)", folder.out)
     if args.json:

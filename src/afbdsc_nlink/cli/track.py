@@ -15,6 +15,7 @@ from typing import Any
 from ..errors import DivergenceError, InvalidInputError, TorqueLimitWarning
 from ..registry import controller_entry, controller_names
 from .certificate import certify_runs
+from .figure_options import add_figure_options, dpi_of, figure_file
 from .files import atomic_file, check_file_target
 from .json_output import emit_json
 from .logs import CLI_LOGGER
@@ -127,12 +128,14 @@ def add_parser(sub: Any) -> None:
         "stderr",
     )
     add_shared_options(p, robot="two_link", controllers="afbdsc")
+    add_figure_options(p)
     p.set_defaults(func=run)
 
 
 def _check_numbers(args: argparse.Namespace) -> None:
     """Refuse the numbers no run can use, naming the option (before anything is loaded)."""
     check_timing(args)
+    dpi_of(args)
     if args.log_every < 1:
         raise InvalidInputError(f"--log-every must be an integer >= 1, got {args.log_every}")
     if getattr(args, "certify", False) and args.log_every != 1:
@@ -201,8 +204,9 @@ def _html_target(args: argparse.Namespace, folder: RunFolder) -> tuple[Path | No
         except ValueError:
             inside = None
     if inside is not None:
-        if inside.as_posix() in (MANIFEST, "metrics.json", "errors.png") or re.fullmatch(
-            r"(result_.*\.npz|tracking_.*\.png|certificate_.*\.png)", inside.as_posix()
+        if inside.as_posix() in (MANIFEST, "metrics.json") or re.fullmatch(
+            r"(result_.*\.npz|(errors|tracking_.*|certificate_.*)\.(png|pdf|svg))",
+            inside.as_posix(),
         ):
             raise InvalidInputError(
                 f"--html {text} would overwrite an output of the run ({inside}); choose "
@@ -246,10 +250,13 @@ def run(args: argparse.Namespace) -> int:
     for name, report in reports.items():
         print(f"\n{report}")
         if name in results:
-            _log.info("wrote %s/certificate_%s.png", folder.out, name)
+            _log.info("wrote %s", folder.final(figure_file(out, f"certificate_{name}", args)))
     if args.torque_limit is None:
         _warn_effort(robot, results)
-    _log.info("wrote %s/ (metrics.json, errors.png, tracking_*.png, result_*.npz)", folder.out)
+    fmt = args.figure_format
+    _log.info(
+        "wrote %s/ (metrics.json, errors.%s, tracking_*.%s, result_*.npz)", folder.out, fmt, fmt
+    )
     if html_written is not None:
         _log.info("wrote the animation to %s", html_written)
     if args.json:
@@ -346,9 +353,9 @@ def _track_all(
         results[name] = res
         metrics[name] = res.metrics
         res.save(out / f"result_{name}.npz")
-        plot_tracking(res, out / f"tracking_{name}.png", title=f"{robot.name}: {name}")
+        plot_tracking(res, figure_file(out, f"tracking_{name}", args), title=name, dpi=args.dpi)
     if results:
-        plot_errors(results, out / "errors.png", title=f"{robot.name}: tracking error")
+        plot_errors(results, figure_file(out, "errors", args), title="tracking error", dpi=args.dpi)
     (out / "metrics.json").write_text(json.dumps(metrics, indent=2), encoding="utf-8")
     html_written: Path | None = None
     if results and (html_inside is not None or html_alone is not None):

@@ -11,6 +11,7 @@ from typing import Any
 
 from ..errors import InvalidInputError
 from ..registry import CONTROLLER_ENTRIES, controller_entry
+from .figure_options import add_figure_options, dpi_of, figure_file
 from .files import write_text_atomic
 from .logs import CLI_LOGGER
 from .options import (
@@ -43,8 +44,9 @@ def add_parser(sub: Any) -> None:
             "Search the gains and settings of --controllers on --runs sampled plants of "
             "--robot: each trial is a batched sweep of the same plants, its objectives the "
             "95th percentile of max |e| after --t-settle and the median TV(tau). Writes to "
-            "--out gains.json (for track/sweep --gains), trials.parquet, history.png, "
-            "pareto.png, report.md and report.json (the paper's gains against the tuned ones "
+            "--out gains.json (for track/sweep --gains), trials.parquet, history and "
+            "pareto figures (--format), report.md and report.json (the paper's gains against the "
+            "tuned ones "
             "on the training and held-out plants, clipped and not, all and feasible plants), "
             "tuning.json. The study is kept in --storage: the same command again continues it."
         ),
@@ -53,6 +55,7 @@ def add_parser(sub: Any) -> None:
     add_controller_options(p, default="afbdsc", one=True)
     add_timing_options(p, duration=5.0)
     add_plant_options(p, torque_limit="urdf", engine=False)
+    add_figure_options(p)
     p.add_argument("--trials", type=int, default=100, help="trials in all (default 100)")
     p.add_argument("--runs", type=int, default=64, help="training plants (default 64)")
     p.add_argument("--seed", type=int, default=0, help="seed of the plants and sampler (default 0)")
@@ -102,6 +105,7 @@ def add_parser(sub: Any) -> None:
 def run(args: argparse.Namespace) -> int:
     """Run ``tune``; returns the exit status."""
     check_timing(args)
+    dpi_of(args)
     if args.plant_dt is not None:
         raise InvalidInputError(
             f"--plant-dt {args.plant_dt:g}: tune steps the plant once per control period "
@@ -129,6 +133,7 @@ def run(args: argparse.Namespace) -> int:
     from ..study import Uncertainty
     from ..tuning import tune
     from ..tuning.report import report_markdown, report_table
+    from ..views.save import save_figure
 
     uncertainty = Uncertainty(**given)
     robot = load_robot_of(args, "tune")
@@ -146,10 +151,8 @@ def run(args: argparse.Namespace) -> int:
         table = report_table(tuning, report_runs, executor=args.scheduler, workers=args.workers)
     with folder as out:
         tuning.save(out)
-        fig = tuning.plot_history()
-        fig.savefig(out / "history.png", dpi=120)
-        fig = tuning.plot_pareto()
-        fig.savefig(out / "pareto.png", dpi=120)
+        save_figure(tuning.plot_history(), figure_file(out, "history", args), dpi=args.dpi)
+        save_figure(tuning.plot_pareto(), figure_file(out, "pareto", args), dpi=args.dpi)
         if table is not None:
             rows = [{k: _plain(v) for k, v in r.items()} for r in table.to_dict("records")]
             write_text_atomic(out / "report.json", json.dumps(rows, indent=2) + "\n")
