@@ -35,6 +35,12 @@ def test_bench_cli_quick_prints_tables_and_writes_json(tmp_path, capsys):
     robots = [r["robot"] for r in doc["results"]["closed_loop"]]
     assert robots == ["two_link", "ur5", "panda"]
     assert set(doc["targets"]) >= {"panda_step_over_crba_nle", "panda_closed_loop_steps_per_s"}
+    # A 0.3 s loop cannot judge the steps/s target: said so, neither met nor MISSED.
+    rate = doc["targets"]["panda_closed_loop_steps_per_s"]
+    assert rate["judged"] is False and rate["met"] is None and "5 s" in rate["why"]
+    line = next(x for x in text.splitlines() if "panda_closed_loop_steps_per_s" in x)
+    assert "not judged at --quick size" in line and "MISSED" not in line
+    assert doc["targets"]["step_n30_over_n2_per_joint"]["value"] is None  # chain30 not run
 
 
 def test_bench_sweep_quick_compares_the_study_with_one_by_one_and_dask(tmp_path, capsys):
@@ -46,7 +52,10 @@ def test_bench_sweep_quick_compares_the_study_with_one_by_one_and_dask(tmp_path,
     assert {"dask 1 worker(s)", "dask 2 worker(s)"} <= set(cases)
     assert all(r["run_steps_per_s"] > 0 for r in doc["results"]["sweep"])
     assert set(doc["targets"]) >= {"sweep_run_steps_per_s", "sweep_over_one_by_one"}
-    assert "run-steps/s" in capsys.readouterr().out
+    assert not any(doc["targets"][k]["judged"] for k in ("sweep_run_steps_per_s",
+                                                         "sweep_over_one_by_one"))  # fmt: skip
+    text = capsys.readouterr().out
+    assert "run-steps/s" in text and "MISSED" not in text
 
 
 def test_bench_rejects_unknown_benchmark(tmp_path, capsys):
@@ -92,4 +101,41 @@ def test_bench_tune_quick_reports_the_tune_against_the_same_sweeps(tmp_path):
     cases = [r["case"] for r in doc["results"]["tune"]]
     assert cases[0].startswith("sweeps") and cases[1].startswith("tune")
     assert doc["results"]["tune"][1]["tune_over_sweeps"] > 0
-    assert "tune_over_sweeps" in doc["targets"]
+    assert doc["targets"]["tune_over_sweeps"]["judged"] is False  # 2 trials of 0.1 s
+
+
+def _results(step_ratio, loop_rate, study_rate, tune_ratio):
+    """Benchmark rows as the scripts give them, with the values a target looks at."""
+    return {
+        "step": [{"case": "panda", "step_over_crba_nle": step_ratio, "step_us": 30.0},
+                 {"case": "chain2", "step_us": 20.0}, {"case": "chain30", "step_us": 40.0}],
+        "closed_loop": [{"robot": "panda", "steps_per_s": loop_rate, "plain_over_ours": 5.0}],
+        "reference": [{"callable_over_sine": 1.0}],
+        "sweep": [{"run_steps_per_s": study_rate, "over_one_by_one": 2.0}],
+        "tune": [{}, {"tune_over_sweeps": tune_ratio}],
+    }  # fmt: skip
+
+
+def test_full_bench_judges_every_target_met_or_missed():
+    from afbdsc_nlink.cli.bench import _verdicts
+
+    verdicts = _verdicts(_results(20.0, 16_000.0, 50_000.0, 1.2), quick=False)
+    assert all(v["judged"] for v in verdicts.values())
+    assert verdicts["panda_step_over_crba_nle"]["met"] is False  # 20 > 15
+    assert verdicts["panda_closed_loop_steps_per_s"]["met"] is True
+    assert verdicts["sweep_run_steps_per_s"]["met"] is False
+    assert verdicts["tune_over_sweeps"]["met"] is True
+    assert verdicts["step_n30_over_n2_per_joint"]["value"] == 2.0
+
+
+def test_quick_bench_judges_only_the_per_step_ratios():
+    from afbdsc_nlink.cli.bench import NOT_JUDGED_QUICK, _verdicts
+
+    verdicts = _verdicts(_results(20.0, 1_000.0, 500.0, 9.0), quick=True)
+    unjudged = {k for k, v in verdicts.items() if not v["judged"]}
+    assert unjudged == set(NOT_JUDGED_QUICK)
+    assert all(verdicts[k]["met"] is None and verdicts[k]["why"] for k in unjudged)
+    judged = set(verdicts) - unjudged
+    assert judged == {"panda_step_over_crba_nle", "plain_over_ours_closed_loop_min",
+                      "callable_over_sine_reference"}  # fmt: skip
+    assert verdicts["panda_step_over_crba_nle"]["met"] is False  # a ratio: judged at any size

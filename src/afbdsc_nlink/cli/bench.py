@@ -35,6 +35,29 @@ TARGETS = {
     "tune_over_sweeps_max": 1.5,  # Optuna's overhead over the same runs as plain sweeps
 }
 
+#: The targets that ``--quick`` sizes cannot judge, and why: what only the full bench measures.
+#: A ratio of per-step costs measured side by side in one run (the step against Pinocchio's
+#: crba + nonLinearEffects, the plain implementation against ours, a plain ``q_d(t)`` against
+#: a ``SineReference``) is the same at any size and is judged at both.
+NOT_JUDGED_QUICK = {
+    "step_n30_over_n2_per_joint": "--quick does not run the 30-joint chain",
+    "panda_closed_loop_steps_per_s": (
+        "a rate of 0.3 s runs is dominated by their set-up; the full bench runs 5 s, 5 times"
+    ),
+    "sweep_run_steps_per_s": (
+        "8 runs of 50 ms cannot fill the batches and the worker processes; "
+        "the full bench runs 256 runs of 2 s"
+    ),
+    "sweep_over_one_by_one": (
+        "8 runs of 50 ms cannot fill the batches and the worker processes; "
+        "the full bench runs 256 runs of 2 s"
+    ),
+    "tune_over_sweeps": (
+        "Optuna's fixed cost dominates 2 trials of 2 plants x 0.1 s; "
+        "the full bench runs 3 trials of 8 plants x 1 s"
+    ),
+}
+
 
 def add_parser(sub: Any) -> None:
     """Register ``bench`` on the sub-parsers."""
@@ -50,7 +73,14 @@ def add_parser(sub: Any) -> None:
             "tune (3 trials x 8 plants x 1 s of Panda) against the same runs as sweeps."
         ),
     )
-    p.add_argument("--quick", action="store_true", help="tiny sizes (seconds, for CI)")
+    p.add_argument(
+        "--quick",
+        action="store_true",
+        help=(
+            "tiny sizes (seconds, for CI); judges only the targets a tiny size can (the ratios "
+            "of per-step costs) and says why for the others (default: the full sizes)"
+        ),
+    )
     p.add_argument(
         "--out",
         type=Path,
@@ -87,61 +117,60 @@ def _modules(folder: Path) -> dict[str, Any]:
     }
 
 
-def _verdicts(results: dict[str, list[dict]]) -> dict[str, Any]:
-    out: dict[str, Any] = {}
+def _verdict(key: str, value: float | None, op: str, bound: float, quick: bool) -> dict:
+    """One target: met (or MISSED) on a full run; ``judged: False`` and why at --quick."""
+    verdict: dict[str, Any] = {"value": value, "target": f"{op} {bound:g}"}
+    if value is None or (quick and key in NOT_JUDGED_QUICK):
+        why = NOT_JUDGED_QUICK.get(key, "not measured")
+        return {**verdict, "judged": False, "met": None, "why": why}
+    met = {"<=": value <= bound, "<": value < bound, ">=": value >= bound}[op]
+    return {**verdict, "judged": True, "met": met}
+
+
+def _verdicts(results: dict[str, list[dict]], quick: bool = False) -> dict[str, Any]:
+    """The targets the benchmarks that ran can speak to, each judged or said why not."""
+    found: list[tuple[str, float | None, str, float]] = []
     step = {r["case"]: r for r in results.get("step", [])}
     if "panda" in step:
-        ratio = step["panda"]["step_over_crba_nle"]
-        out["panda_step_over_crba_nle"] = {
-            "value": ratio, "target": f"<= {TARGETS['panda_step_over_crba_nle_max']:g}",
-            "met": ratio <= TARGETS["panda_step_over_crba_nle_max"],
-        }  # fmt: skip
+        found.append(("panda_step_over_crba_nle", step["panda"]["step_over_crba_nle"],
+                      "<=", TARGETS["panda_step_over_crba_nle_max"]))  # fmt: skip
     if "chain30" in step and "chain2" in step:
         ratio = step["chain30"]["step_us"] / step["chain2"]["step_us"]
-        out["step_n30_over_n2_per_joint"] = {
-            "value": ratio, "target": f"< {TARGETS['step_n30_over_n2_max']:g}",
-            "met": ratio < TARGETS["step_n30_over_n2_max"],
-        }  # fmt: skip
+        found.append(("step_n30_over_n2_per_joint", ratio, "<", TARGETS["step_n30_over_n2_max"]))
+    elif step and quick:  # not run at this size: said so rather than left out
+        found.append(("step_n30_over_n2_per_joint", None, "<", TARGETS["step_n30_over_n2_max"]))
     loop = {r["robot"]: r for r in results.get("closed_loop", [])}
     if "panda" in loop:
-        rate = loop["panda"]["steps_per_s"]
-        out["panda_closed_loop_steps_per_s"] = {
-            "value": rate, "target": f">= {TARGETS['panda_closed_loop_steps_per_s_min']:g}",
-            "met": rate >= TARGETS["panda_closed_loop_steps_per_s_min"],
-        }  # fmt: skip
+        found.append(("panda_closed_loop_steps_per_s", loop["panda"]["steps_per_s"],
+                      ">=", TARGETS["panda_closed_loop_steps_per_s_min"]))  # fmt: skip
     if loop:
         worst = min(r["plain_over_ours"] for r in loop.values())
-        out["plain_over_ours_closed_loop_min"] = {
-            "value": worst, "target": f">= {TARGETS['plain_over_ours_min']:g}",
-            "met": worst >= TARGETS["plain_over_ours_min"],
-        }  # fmt: skip
+        found.append(("plain_over_ours_closed_loop_min", worst,
+                      ">=", TARGETS["plain_over_ours_min"]))  # fmt: skip
     for r in results.get("reference", []):
-        ratio = r["callable_over_sine"]
-        out["callable_over_sine_reference"] = {
-            "value": ratio, "target": f">= {TARGETS['callable_over_sine_min']:g}",
-            "met": ratio >= TARGETS["callable_over_sine_min"],
-        }  # fmt: skip
+        found.append(("callable_over_sine_reference", r["callable_over_sine"],
+                      ">=", TARGETS["callable_over_sine_min"]))  # fmt: skip
     sweep = results.get("sweep", [])
     if sweep:
         study = sweep[0]
-        out["sweep_run_steps_per_s"] = {
-            "value": study["run_steps_per_s"],
-            "target": f">= {TARGETS['sweep_run_steps_per_s_min']:g}",
-            "met": study["run_steps_per_s"] >= TARGETS["sweep_run_steps_per_s_min"],
-        }
-        out["sweep_over_one_by_one"] = {
-            "value": study["over_one_by_one"],
-            "target": f">= {TARGETS['sweep_over_one_by_one_min']:g}",
-            "met": study["over_one_by_one"] >= TARGETS["sweep_over_one_by_one_min"],
-        }
+        found.append(("sweep_run_steps_per_s", study["run_steps_per_s"],
+                      ">=", TARGETS["sweep_run_steps_per_s_min"]))  # fmt: skip
+        found.append(("sweep_over_one_by_one", study["over_one_by_one"],
+                      ">=", TARGETS["sweep_over_one_by_one_min"]))  # fmt: skip
     tune = results.get("tune", [])
     if len(tune) > 1:
-        ratio = tune[1]["tune_over_sweeps"]
-        out["tune_over_sweeps"] = {
-            "value": ratio, "target": f"<= {TARGETS['tune_over_sweeps_max']:g}",
-            "met": ratio <= TARGETS["tune_over_sweeps_max"],
-        }  # fmt: skip
-    return out
+        found.append(("tune_over_sweeps", tune[1]["tune_over_sweeps"],
+                      "<=", TARGETS["tune_over_sweeps_max"]))  # fmt: skip
+    return {key: _verdict(key, value, op, bound, quick) for key, value, op, bound in found}
+
+
+def _verdict_line(key: str, v: dict) -> str:
+    """A target as printed: its value, the target, and met, MISSED or why it is not judged."""
+    value = "" if v["value"] is None else f"{v['value']:10.3g}"
+    head = f"{key:>34}: {value:>10}  (target {v['target']})"
+    if not v["judged"]:
+        return f"{head} not judged at --quick size ({v['why']})"
+    return f"{head} {'met' if v['met'] else 'MISSED'}"
 
 
 def run(args: argparse.Namespace) -> int:
@@ -159,12 +188,11 @@ def run(args: argparse.Namespace) -> int:
         rows = mods[name].run(quick=args.quick)
         results[name] = rows
         print(mods[name].table(rows), flush=True)
-    verdicts = _verdicts(results)
+    verdicts = _verdicts(results, quick=args.quick)
     if verdicts:
         print("== targets ==")
         for key, v in verdicts.items():
-            print(f"{key:>34}: {v['value']:10.3g}  (target {v['target']}) "
-                  f"{'met' if v['met'] else 'MISSED'}")  # fmt: skip
+            print(_verdict_line(key, v))
     doc = {
         "quick": args.quick,
         "machine": {"python": platform.python_version(), "platform": platform.platform()},
