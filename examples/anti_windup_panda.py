@@ -4,27 +4,29 @@ The README's plants (every link's inertia × 1–2, a 0–3 kg payload, the pape
 with an amplitude 0–1 rad/s²), the paper's gains, the torque clipped at Panda's URDF effort
 limits; the AFBDSC with each ``anti_windup`` scheme and BAFC with the paper's law and the
 recommended one. Prints, per scheme, the results by required effort (at most 0.9 of a limit,
-0.9–1, above 1), saves the table as ``afbdsc-out/anti_windup_panda.parquet`` and draws
-``afbdsc-out/anti_windup_panda.png`` (the error against the inertia scale). About 10 minutes
-on 2 cores for the defaults.
+0.9–1, above 1), saves the table as ``anti_windup_panda.parquet`` in ``--out`` and draws
+``anti_windup_panda.png`` (the error against the inertia scale) there, or, with
+``--refresh-docs``, into ``docs/figures/`` (the one ``docs/design.md`` shows). Seven studies
+of 200 plants x 10 s for the defaults: they took about 4.5 minutes each on the 2-core machine
+of ``docs/design.md`` (2 worker processes, beside other work).
 
-Run: ``python examples/anti_windup_panda.py [--runs N] [--duration S] [--seed K]``.
+Run: ``python examples/anti_windup_panda.py [--runs N] [--duration S] [--seed K] [--out DIR]
+[--refresh-docs]`` (default ``--out afbdsc-out/examples/anti_windup_panda``).
 """
 
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
+from _outputs import example_parser, figures_dir
 
 import afbdsc_nlink as A
 from afbdsc_nlink.control.gains import ANTI_WINDUP_SCHEMES
 from afbdsc_nlink.control.spec import ControllerSpec
 from afbdsc_nlink.views.study import plot_robustness_curve
 
-ROOT = Path(__file__).resolve().parents[1]
 UNCERTAINTY = {"inertia_scale": (1.0, 2.0), "payload": (0.0, 3.0), "disturbance": (0.0, 1.0)}
 #: Drawn in the figure (all schemes are in the table).
 DRAWN = ("afbdsc", "afbdsc, conditional", "afbdsc, bypass", "bafc")
@@ -52,14 +54,19 @@ def bands(table: pd.DataFrame, column: str) -> dict[str, str]:
     return out
 
 
+def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
+    parser = example_parser("anti_windup_panda", __doc__.splitlines()[0], refresh_docs=True)
+    parser.add_argument("--runs", type=int, default=200, help="plants (default 200)")
+    parser.add_argument("--duration", type=float, default=10.0, help="[s] (default 10)")
+    parser.add_argument("--seed", type=int, default=0, help="of the plants (default 0)")
+    return parser.parse_args(argv)
+
+
 def main() -> None:
-    parser = argparse.ArgumentParser()
-    parser.add_argument("--runs", type=int, default=200)
-    parser.add_argument("--duration", type=float, default=10.0)
-    parser.add_argument("--seed", type=int, default=0)
-    args = parser.parse_args()
-    out = ROOT / "afbdsc-out"
-    out.mkdir(exist_ok=True)
+    args = parse_args()
+    out = args.out
+    out.mkdir(parents=True, exist_ok=True)
+    figure = figures_dir(args) / "anti_windup_panda.png"
     cases = [("afbdsc", None)] + [("afbdsc", s) for s in ANTI_WINDUP_SCHEMES]
     cases += [("bafc", None), ("bafc", A.AfbdscSettings(anti_windup=True).anti_windup)]
     tables, info = [], {}
@@ -80,9 +87,9 @@ def main() -> None:
     drawn = combined[combined.controller.isin(DRAWN)]
     plot_robustness_curve(
         A.Study(drawn, {**info, "controllers": list(DRAWN)}),
-        out / "anti_windup_panda.png", "inertia_scale",
+        figure, "inertia_scale",
     )  # fmt: skip
-    print(f"wrote {out / 'anti_windup_panda.parquet'} and {out / 'anti_windup_panda.png'}")
+    print(f"wrote {out / 'anti_windup_panda.parquet'} and {figure}")
 
 
 if __name__ == "__main__":

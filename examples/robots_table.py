@@ -6,7 +6,7 @@ the worst joint's max |e| after 1 s of each, against the error bounds for any UR
 nominal, 2e-2 rad under model error), and the closed loop's speed (control steps per second
 of wall time, the uncertain run). Writes a Markdown table (the README's) and a JSON file.
 
-Run: ``python examples/robots_table.py [--duration 3] [--out afbdsc-out/robots]``.
+Run: ``python examples/robots_table.py [--duration 3] [--out afbdsc-out/examples/robots_table]``.
 """
 
 from __future__ import annotations
@@ -66,7 +66,7 @@ def table(rows: list[dict]) -> str:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--duration", type=float, default=3.0)
-    parser.add_argument("--out", type=Path, default=Path("afbdsc-out/robots"))
+    parser.add_argument("--out", type=Path, default=Path("afbdsc-out/examples/robots_table"))
     args = parser.parse_args()
     rows = []
     for info in A.list_robots():

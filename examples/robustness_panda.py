@@ -2,45 +2,51 @@
 
 Every link's inertia × 1–2, a 0–3 kg payload at the flange, the paper's disturbance with an
 amplitude 0–1 rad/s², 10 s, the paper's gains (the defaults). Writes
-``docs/figures/robustness_panda.png`` (error quantiles against the inertia scale),
-``docs/figures/robustness_panda_distribution.png``, the table as
-``afbdsc-out/robustness_panda.parquet`` and prints the summary; then the same study with the
-torque clipped at Panda's URDF effort limits (``torque_limit="urdf"``), as a real arm would,
-and its summary. Each summary has the results over all plants and over the feasible ones
-(``required_effort <= 0.9``: the torque a perfect controller needs along ``q_d`` leaves 10 %
-of the limits); the figures draw infeasible plants hollow. About 6 minutes on 2 cores.
+``robustness_panda.png`` (error quantiles against the inertia scale),
+``robustness_panda_distribution.png`` and the table ``robustness_panda.parquet`` to ``--out``
+and prints the summary; then the same study with the torque clipped at Panda's URDF effort
+limits (``torque_limit="urdf"``), as a real arm would, its figure
+``robustness_panda_clipped.png``, table and summary. ``--refresh-docs`` writes the three
+figures into ``docs/figures/`` (the README's) instead of ``--out``. Each summary has the
+results over all plants and over the feasible ones (``required_effort <= 0.9``: the torque a
+perfect controller needs along ``q_d`` leaves 10 % of the limits); the figures draw
+infeasible plants hollow. The studies resume from
+``--out``'s ``*.store`` folders when interrupted.
 
-Run: ``python examples/robustness_panda.py [--runs N] [--duration S]``.
+Run: ``python examples/robustness_panda.py [--runs N] [--duration S] [--out DIR]
+[--refresh-docs]`` (default ``--out afbdsc-out/examples/robustness_panda``).
 """
 
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
+
+from _outputs import example_parser, figures_dir
 
 import afbdsc_nlink as A
 from afbdsc_nlink.views.study import plot_error_distribution, plot_robustness_curve
 
-ROOT = Path(__file__).resolve().parents[1]
+
+def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
+    parser = example_parser("robustness_panda", __doc__.splitlines()[0], refresh_docs=True)
+    parser.add_argument("--runs", type=int, default=200, help="plants (default 200)")
+    parser.add_argument("--duration", type=float, default=10.0, help="[s] (default 10)")
+    parser.add_argument("--tolerance", type=float, default=1e-2, help="[rad] (default 1e-2)")
+    return parser.parse_args(argv)
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser()
-    parser.add_argument("--runs", type=int, default=200)
-    parser.add_argument("--duration", type=float, default=10.0)
-    parser.add_argument("--tolerance", type=float, default=1e-2)
-    args = parser.parse_args()
+    args = parse_args()
+    out = args.out
+    out.mkdir(parents=True, exist_ok=True)
+    figures = figures_dir(args)
     study = A.sweep(
         "panda", None, args.duration, runs=args.runs, seed=0, controllers="all",
         uncertainty=A.Uncertainty(inertia_scale=(1.0, 2.0), payload=(0.0, 3.0),
                                   disturbance=(0.0, 1.0)),
-        store=ROOT / "afbdsc-out" / "robustness_panda.store",
+        store=out / "robustness_panda.store",
     )  # fmt: skip
-    out = ROOT / "afbdsc-out"
-    out.mkdir(exist_ok=True)
     study.save(out / "robustness_panda.parquet")
-    figures = ROOT / "docs" / "figures"
-    figures.mkdir(parents=True, exist_ok=True)
     plot_robustness_curve(study, figures / "robustness_panda.png", "inertia_scale")
     plot_error_distribution(study, figures / "robustness_panda_distribution.png", args.tolerance)
     print(study.summary(args.tolerance).to_string(float_format=lambda v: f"{v:.3g}"))
@@ -57,7 +63,7 @@ def main() -> None:
         "panda", None, args.duration, runs=args.runs, seed=0, controllers="all",
         uncertainty=A.Uncertainty(inertia_scale=(1.0, 2.0), payload=(0.0, 3.0),
                                   disturbance=(0.0, 1.0)),
-        torque_limit="urdf", store=ROOT / "afbdsc-out" / "robustness_panda_clipped.store",
+        torque_limit="urdf", store=out / "robustness_panda_clipped.store",
     )  # fmt: skip
     clipped.save(out / "robustness_panda_clipped.parquet")
     plot_robustness_curve(clipped, figures / "robustness_panda_clipped.png", "inertia_scale")
@@ -68,6 +74,7 @@ def main() -> None:
           f"{int((effort > 0.9).sum())} of {effort.size} above 0.9 (infeasible)")  # fmt: skip
     sat = clipped.table.groupby("controller", sort=False)["saturated_fraction"].median()
     print("median fraction of samples saturated (worst joint):", sat.round(4).to_dict())
+    print(f"wrote the tables to {out} and the figures to {figures}")
 
 
 if __name__ == "__main__":

@@ -9,7 +9,8 @@ diagonal of M0(q0). Every run is done on both plants when MuJoCo is installed (t
 extra): our RK4 on Pinocchio, and MuJoCo's model compiled from the same URDF. Writes a metrics
 table (worst-joint max |e| after 1 s per engine) and ``showcase_errors.png`` (our plant).
 
-Run: ``python examples/showcase_nlink.py [--duration 10] [--out afbdsc-out/showcase]``.
+Run: ``python examples/showcase_nlink.py [--duration 10] [--out DIR]`` (default ``--out
+afbdsc-out/examples/showcase_nlink``).
 """
 
 from __future__ import annotations
@@ -80,7 +81,7 @@ def print_table(metrics: dict) -> None:
 if __name__ == "__main__":
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--duration", type=float, default=10.0)
-    parser.add_argument("--out", type=Path, default=Path("afbdsc-out/showcase"))
+    parser.add_argument("--out", type=Path, default=Path("afbdsc-out/examples/showcase_nlink"))
     args = parser.parse_args()
     print_table(run(args.duration, args.out))
     print(f"wrote {args.out}/showcase_errors.png and showcase_metrics.json")
