@@ -35,3 +35,59 @@ def test_the_command_line_help_cites_no_spec(capsys):
         texts += [sub.format_help() for sub in action.choices.values()]
     joined = "\n".join(texts)
     assert "SPEC" not in joined and "%%" not in joined
+
+
+# The README's blocks: every ```python and ```bash block runs as written, in order, in one
+# session (a fresh folder as the working directory), unless the line before its fence says
+# `<!-- not run: why -->`. A ```bash block runs each line as the command line would.
+
+FENCE = re.compile(
+    r"(?:^<!-- not run: (?P<why>[^\n]*?) -->\n)?^```(?P<lang>python|bash)\n(?P<code>.*?)^```$",
+    re.MULTILINE | re.DOTALL,
+)
+
+
+def readme_blocks():
+    """(line, language, code, why it is not run or None) of each README block, in order."""
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    for m in FENCE.finditer(text):
+        line = text.count("\n", 0, m.start("code")) + 1
+        yield line, m["lang"], m["code"], m["why"]
+
+
+def run_shell_block(line, code):
+    import shlex
+
+    from afbdsc_nlink.cli import main
+
+    for offset, command in enumerate(code.splitlines()):
+        if not command.strip():
+            continue
+        argv = shlex.split(command)
+        assert argv[0] == "afbdsc-nlink", f"README.md:{line + offset}: not a command of ours"
+        assert main(argv[1:]) == 0, f"README.md:{line + offset}: {command}"
+
+
+def test_the_readme_blocks_run_as_written(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    session = {"__name__": "__main__"}
+    ran = 0
+    for line, lang, code, why in readme_blocks():
+        if why is not None:
+            continue
+        if lang == "python":
+            exec(compile(code, f"README.md:{line}", "exec"), session)
+        else:
+            run_shell_block(line, code)
+        ran += 1
+    assert ran >= 6, "the short path's blocks run"
+
+
+def test_a_readme_block_not_run_says_why():
+    blocks = list(readme_blocks())
+    assert blocks, "the README has code blocks"
+    skipped = [(line, why) for line, _, _, why in blocks if why is not None]
+    assert all(len(why.split()) >= 3 for _, why in skipped), skipped
+    # The two commands are CI's contract: .ci/run runs them on a fresh clone, not this test.
+    first_line, lang, code, why = blocks[0]
+    assert lang == "bash" and why is not None and code.count("python3 -m venv") == 2
