@@ -28,6 +28,10 @@ from afbdsc_nlink.control.spec import ControllerSpec
 from afbdsc_nlink.views.study import plot_robustness_curve
 
 UNCERTAINTY = {"inertia_scale": (1.0, 2.0), "payload": (0.0, 3.0), "disturbance": (0.0, 1.0)}
+#: Runs per batch. A batch's payload arms are stacked in one Pinocchio model whose memory grows
+#: with the cube of its joints (5.1 GB for 64 Panda arms): 32 keeps it under 1 GB. The table is
+#: the same bits for any batch size.
+BATCH_SIZE = 32
 #: Drawn in the figure (all schemes are in the table).
 DRAWN = ("afbdsc", "afbdsc, conditional", "afbdsc, bypass", "bafc")
 
@@ -75,6 +79,7 @@ def main() -> None:
         study = A.sweep(
             "panda", None, args.duration, runs=args.runs, seed=args.seed, controllers=(spec,),
             uncertainty=A.Uncertainty(**UNCERTAINTY), torque_limit="urdf", workers=2,
+            batch_size=BATCH_SIZE,
         )  # fmt: skip
         label = name if scheme is None else f"{name}, {scheme}"
         table = study.table.assign(controller=label)

@@ -26,6 +26,11 @@ from _outputs import example_parser, figures_dir
 import afbdsc_nlink as A
 from afbdsc_nlink.views.study import plot_error_distribution, plot_robustness_curve
 
+#: Runs per batch. A batch's payload arms are stacked in one Pinocchio model whose memory grows
+#: with the cube of its joints (5.1 GB for 64 Panda arms): 32 keeps it under 1 GB. The table is
+#: the same bits for any batch size.
+BATCH_SIZE = 32
+
 
 def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     parser = example_parser("robustness_panda", __doc__.splitlines()[0], refresh_docs=True)
@@ -44,7 +49,7 @@ def main() -> None:
         "panda", None, args.duration, runs=args.runs, seed=0, controllers="all",
         uncertainty=A.Uncertainty(inertia_scale=(1.0, 2.0), payload=(0.0, 3.0),
                                   disturbance=(0.0, 1.0)),
-        store=out / "robustness_panda.store",
+        store=out / "robustness_panda.store", batch_size=BATCH_SIZE,
     )  # fmt: skip
     study.save(out / "robustness_panda.parquet")
     plot_robustness_curve(study, figures / "robustness_panda.png", "inertia_scale")
@@ -64,6 +69,7 @@ def main() -> None:
         uncertainty=A.Uncertainty(inertia_scale=(1.0, 2.0), payload=(0.0, 3.0),
                                   disturbance=(0.0, 1.0)),
         torque_limit="urdf", store=out / "robustness_panda_clipped.store",
+        batch_size=BATCH_SIZE,
     )  # fmt: skip
     clipped.save(out / "robustness_panda_clipped.parquet")
     plot_robustness_curve(clipped, figures / "robustness_panda_clipped.png", "inertia_scale")
