@@ -1,6 +1,7 @@
 """Weight drift over 600 s on the paper's printed two-link model, with and without safeguards.
 
-Run: python examples/long_run_drift.py   (about a minute per case on a 2-core machine)
+Run: python examples/long_run_drift.py   (600 s simulated per case; it writes nothing, each case
+prints its own wall time)
 
 Each run shows a progress bar on stderr and ends with a one-line summary; the table of the
 weight norms ``||theta||`` at a few times comes at the end.
