@@ -128,14 +128,12 @@ def test_full_bench_judges_every_target_met_or_missed():
     assert verdicts["step_n30_over_n2_per_joint"]["value"] == 2.0
 
 
-def test_quick_bench_judges_only_the_per_step_ratios():
+def test_quick_bench_judges_only_the_step_timed_per_call():
     from afbdsc_nlink.cli.bench import NOT_JUDGED_QUICK, _verdicts
 
     verdicts = _verdicts(_results(20.0, 1_000.0, 500.0, 9.0), quick=True)
     unjudged = {k for k, v in verdicts.items() if not v["judged"]}
     assert unjudged == set(NOT_JUDGED_QUICK)
     assert all(verdicts[k]["met"] is None and verdicts[k]["why"] for k in unjudged)
-    judged = set(verdicts) - unjudged
-    assert judged == {"panda_step_over_crba_nle", "plain_over_ours_closed_loop_min",
-                      "callable_over_sine_reference"}  # fmt: skip
-    assert verdicts["panda_step_over_crba_nle"]["met"] is False  # a ratio: judged at any size
+    assert set(verdicts) - unjudged == {"panda_step_over_crba_nle"}
+    assert verdicts["panda_step_over_crba_nle"]["met"] is False  # timed per call at any size

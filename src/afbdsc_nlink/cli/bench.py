@@ -36,14 +36,17 @@ TARGETS = {
 }
 
 #: The targets that ``--quick`` sizes cannot judge, and why: what only the full bench measures.
-#: A ratio of per-step costs measured side by side in one run (the step against Pinocchio's
-#: crba + nonLinearEffects, the plain implementation against ours, a plain ``q_d(t)`` against
-#: a ``SineReference``) is the same at any size and is judged at both.
+#: The Panda step against Pinocchio's crba + nonLinearEffects is timed per call, as medians of
+#: blocks of calls, at both sizes (fewer blocks at --quick), and is judged at both.
+_ONE_SHORT_LOOP = (
+    "one loop of 0.3 s (0.1 s for the plain one) per side: set-up and the machine's jitter "
+    "dominate; the full bench takes medians of several loops of 1-5 s"
+)
 NOT_JUDGED_QUICK = {
     "step_n30_over_n2_per_joint": "--quick does not run the 30-joint chain",
-    "panda_closed_loop_steps_per_s": (
-        "a rate of 0.3 s runs is dominated by their set-up; the full bench runs 5 s, 5 times"
-    ),
+    "panda_closed_loop_steps_per_s": _ONE_SHORT_LOOP,
+    "plain_over_ours_closed_loop_min": _ONE_SHORT_LOOP,
+    "callable_over_sine_reference": _ONE_SHORT_LOOP,
     "sweep_run_steps_per_s": (
         "8 runs of 50 ms cannot fill the batches and the worker processes; "
         "the full bench runs 256 runs of 2 s"
@@ -77,8 +80,9 @@ def add_parser(sub: Any) -> None:
         "--quick",
         action="store_true",
         help=(
-            "tiny sizes (seconds, for CI); judges only the targets a tiny size can (the ratios "
-            "of per-step costs) and says why for the others (default: the full sizes)"
+            "tiny sizes (seconds, for CI); judges only the target a tiny size can (the Panda "
+            "step against crba + nonLinearEffects, timed per call) and says why for the others "
+            "(default: the full sizes)"
         ),
     )
     p.add_argument(
