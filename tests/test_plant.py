@@ -111,3 +111,25 @@ def test_a_payload_row_of_a_batch_is_the_arm_alone(panda):
         for k in range(5):
             one.step(k * 1e-3, tau[i : i + 1], 1e-3)
         assert np.array_equal(one.x[:, 0], batch.x[:, i])
+
+
+def test_payload_arms_beyond_one_stack_are_stepped_in_blocks_each_with_its_own_bits(panda, rng):
+    # More payload arms than one stack holds (two full blocks and one arm): every block is
+    # its own stacked model, of at most STACK_ARMS arms, and every arm's q̈ is its own.
+    import pinocchio as pin
+
+    from afbdsc_nlink.model import Payload
+    from afbdsc_nlink.model.batch import ABA_CONVENTION
+    from afbdsc_nlink.sim.batch_plant import STACK_ARMS, BatchPlant
+    from afbdsc_nlink.sim.uncertainty import PlantDraw
+
+    count = 2 * STACK_ARMS + 1
+    masses = rng.uniform(0.1, 3.0, count)
+    batch = BatchPlant(panda, [PlantDraw(payload=float(m)) for m in masses])
+    assert batch._stacks is not None
+    assert [r.stop - r.start for r, _, _ in batch._stacks] == [STACK_ARMS, STACK_ARMS, 1]
+    assert all(model.nv <= STACK_ARMS * panda.n for _, model, _ in batch._stacks)
+    q, dq, tau = (rng.uniform(-1.0, 1.0, (count, panda.n)) for _ in range(3))
+    models = [panda.perturbed(1.0, Payload(float(m))).model for m in masses]
+    alone = [pin.aba(m, m.createData(), *x, ABA_CONVENTION) for m, *x in zip(models, q, dq, tau)]
+    assert np.array_equal(batch.acceleration(0.0, q, dq, tau), np.array(alone))

@@ -40,10 +40,15 @@ from .disturbance import CheckedDisturbance, RememberLast, SineDisturbance
 from .integrators import RK4
 from .uncertainty import PlantDraw
 
-__all__ = ["DISTURBANCE_FREQUENCY", "BatchPlant"]
+__all__ = ["DISTURBANCE_FREQUENCY", "STACK_ARMS", "BatchPlant"]
 
 #: Angular frequency of the paper's disturbance ``a sin 2t`` [rad/s].
 DISTURBANCE_FREQUENCY = 2.0
+#: Payload arms per stacked model. One ABA call per block: 6 Panda arms took 3.7 µs per
+#: arm against 3.5 µs for 32 in one model, and 4.2 µs for blocks of 4, while the memory of
+#: a stack's Data grows faster than its arm count (6 arms: 6 MB; 32: 0.7 GB; 64: 5 GB) —
+#: measured on this project's 2-core machine (docs/performance.md).
+STACK_ARMS = 6
 
 RowAcceleration = Callable[[np.ndarray, np.ndarray, np.ndarray, Any], np.ndarray]
 
@@ -196,12 +201,15 @@ class BatchPlant(InverseDynamics):
         self._all_loaded = bool(self._loaded.all())
         self._models = [o[0] for o in own if isinstance(o, tuple)]
         self._datas = [o[1] for o in own if isinstance(o, tuple)]
-        self._stack = None
+        self._stacks = None
         if len(self._models) > 1:
-            try:
-                self._stack = stacked_model(self._models)
+            try:  # blocks of STACK_ARMS arms: a stack's Data grows faster than its arm count
+                self._stacks = [
+                    (rows, *stacked_model(self._models[rows]))
+                    for rows in _blocks(len(self._models), STACK_ARMS)
+                ]
             except (ValueError, RuntimeError):  # a model appendModel refuses: row by row
-                self._stack = None
+                self._stacks = None
         self._rows = [
             (i, o) for i, o in enumerate(own) if o is not None and not isinstance(o, tuple)
         ]
@@ -370,12 +378,14 @@ class BatchPlant(InverseDynamics):
         force = inv_c * tau
         if self._continuous:
             q = dyn.robot.configuration(q)
-        if self._stack is None:  # one arm, or a model that cannot be stacked: its own call
+        if self._stacks is None:  # one arm, or a model that cannot be stacked: its own call
             arms = zip(self._models, self._datas, q, dq, force, strict=True)
             return np.array([pin.aba(m, d, *x, ABA_CONVENTION) for m, d, *x in arms])
-        model, data = self._stack
-        flat = (np.ascontiguousarray(a).reshape(-1) for a in (q, dq, force))
-        return pin.aba(model, data, *flat, ABA_CONVENTION).reshape(dq.shape)
+        out = np.empty(dq.shape)
+        for rows, model, data in self._stacks:
+            flat = (np.ascontiguousarray(a[rows]).reshape(-1) for a in (q, dq, force))
+            out[rows] = pin.aba(model, data, *flat, ABA_CONVENTION).reshape(out[rows].shape)
+        return out
 
     def __getstate__(self) -> dict[str, Any]:
         return {"args": self._args, "x": self.x, "rows": self._kept}
@@ -396,6 +406,11 @@ class BatchPlant(InverseDynamics):
 
     def __repr__(self) -> str:
         return f"BatchPlant({self.nominal!r}, {len(self.draws)} plants)"
+
+
+def _blocks(count: int, size: int) -> list[slice]:
+    """``count`` rows in consecutive blocks of at most ``size``."""
+    return [slice(i, min(i + size, count)) for i in range(0, count, size)]
 
 
 def _one_row(values: np.ndarray) -> float | np.ndarray:
