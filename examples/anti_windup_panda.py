@@ -28,10 +28,8 @@ from afbdsc_nlink.control.spec import ControllerSpec
 from afbdsc_nlink.views.study import plot_robustness_curve
 
 UNCERTAINTY = {"inertia_scale": (1.0, 2.0), "payload": (0.0, 3.0), "disturbance": (0.0, 1.0)}
-#: Runs per batch. A batch's payload arms are stacked in one Pinocchio model whose memory grows
-#: with the cube of its joints (5.1 GB for 64 Panda arms): 32 keeps it under 1 GB. The table is
-#: the same bits for any batch size.
-BATCH_SIZE = 32
+#: Runs per batch (the library's default); the table is the same bits for any batch size.
+BATCH_SIZE = 128
 #: Drawn in the figure (all schemes are in the table).
 DRAWN = ("afbdsc", "afbdsc, conditional", "afbdsc, bypass", "bafc")
 

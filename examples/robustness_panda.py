@@ -26,10 +26,8 @@ from _outputs import example_parser, figures_dir
 import afbdsc_nlink as A
 from afbdsc_nlink.views.study import plot_error_distribution, plot_robustness_curve
 
-#: Runs per batch. A batch's payload arms are stacked in one Pinocchio model whose memory grows
-#: with the cube of its joints (5.1 GB for 64 Panda arms): 32 keeps it under 1 GB. The table is
-#: the same bits for any batch size.
-BATCH_SIZE = 32
+#: Runs per batch (the library's default); the table is the same bits for any batch size.
+BATCH_SIZE = 128
 
 
 def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
