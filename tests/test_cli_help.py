@@ -9,8 +9,6 @@ from afbdsc_nlink.cli.main import build_parser, sub_parser
 from afbdsc_nlink.cli.parser import UsageError
 
 COMMANDS = ("track", "reproduce", "sweep", "tune", "bench", "robots")
-#: bench's --only and --benchmarks-dir do not say their defaults yet (strict: fails once they do).
-BENCH_PENDING = pytest.mark.xfail(strict=True, reason="bench's help is written elsewhere")
 
 
 def documented(parser: argparse.ArgumentParser):
@@ -23,9 +21,7 @@ def documented(parser: argparse.ArgumentParser):
         yield action
 
 
-@pytest.mark.parametrize(
-    "command", [c if c != "bench" else pytest.param(c, marks=BENCH_PENDING) for c in COMMANDS]
-)
+@pytest.mark.parametrize("command", COMMANDS)
 def test_every_option_that_takes_a_value_shows_its_default(command):
     parser = sub_parser(build_parser(), command)
     missing = [

@@ -94,10 +94,14 @@ def add_parser(sub: Any) -> None:
     p.add_argument(
         "--only",
         default="step,closed_loop,reference,engines,memory,sweep,tune",
-        help="comma-separated subset of step, closed_loop, reference, engines, memory, sweep, tune",
+        help="comma-separated subset of step, closed_loop, reference, engines, memory, sweep, "
+        "tune (default: all of them)",
     )
     p.add_argument(
-        "--benchmarks-dir", type=Path, default=_DEFAULT_DIR, help="the benchmarks/ folder"
+        "--benchmarks-dir",
+        type=Path,
+        default=_DEFAULT_DIR,
+        help="the benchmarks/ folder (default: the repository's benchmarks/)",
     )
     p.set_defaults(func=run)
 
