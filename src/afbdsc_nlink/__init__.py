@@ -35,6 +35,7 @@ from .errors import (
     AfbdscWarning,
     DivergenceError,
     InvalidInputError,
+    MetricKeyError,
     MimicJointWarning,
     MissingExtraError,
     ReferenceAccelerationWarning,
@@ -81,7 +82,7 @@ if TYPE_CHECKING:
         engine_entry,
         engine_names,
     )
-    from .results import TrackingResult, compute_metrics
+    from .results import Metrics, TrackingResult, compute_metrics
     from .runs import RunSpec, run, run_many
     from .sim import (
         BatchPlant,
@@ -125,7 +126,7 @@ _WHERE = {
          "engine_entry", "engine_names"),
         ".registry",  # the standard library only: names without numpy
     ),
-    **dict.fromkeys(("TrackingResult", "compute_metrics"), ".results"),
+    **dict.fromkeys(("Metrics", "TrackingResult", "compute_metrics"), ".results"),
     **dict.fromkeys(("RunSpec", "run", "run_many"), ".runs"),
     **dict.fromkeys(
         ("CallableReference", "MinimumJerkReference", "Plant", "Reference", "SampledReference",
@@ -167,6 +168,8 @@ __all__ = [
     "Friction",
     "FuzzyNetwork",
     "InvalidInputError",
+    "MetricKeyError",
+    "Metrics",
     "MimicJointWarning",
     "MinimumJerkReference",
     "MissingExtraError",

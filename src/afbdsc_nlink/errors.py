@@ -39,6 +39,13 @@ class DivergenceError(AfbdscError, RuntimeError):
         self.time = time
 
 
+class MetricKeyError(AfbdscError, KeyError):
+    """A metric that a run does not have, such as a key that names another window."""
+
+    def __str__(self) -> str:  # KeyError would print the message as a quoted repr
+        return str(self.args[0]) if self.args else ""
+
+
 class MissingExtraError(AfbdscError, ImportError):
     """An optional dependency (an ``extra``) is not installed."""
 

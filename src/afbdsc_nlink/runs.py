@@ -19,6 +19,7 @@ from typing import Any, Literal
 
 import numpy as np
 
+from ._describe import describe
 from ._validate import choice, integer, is_dask_client, number
 from .control import CONTROLLERS, AfbdscGains, AfbdscSettings, Controller, make_controller
 from .control.base import torque_limit_of
@@ -30,6 +31,7 @@ from .errors import (
     TorqueLimitWarning,
 )
 from .model import NominalModel, load_robot
+from .model.provenance import joint_types_of, robot_source_of
 from .registry import engine_entry, engine_names
 from .results import TrackingResult
 from .results.metrics import effort_ratios
@@ -41,7 +43,7 @@ from .sim import (
     simulate,
 )
 from .sim.batch_plant import BatchPlant
-from .sim.plant import UncertainPlant, engine_plants
+from .sim.plant import UncertainPlant, check_plant, engine_plants
 from .sim.reference import checked_samples, default_reference
 from .sim.timing import Timing
 from .sim.uncertainty import (
@@ -313,26 +315,22 @@ def run(spec: RunSpec, *, progress: Callable[[float], None] | None = None) -> Tr
         if isinstance(plant, PlantRows) and len(plant.plants) == 1:
             plant = plant.plants[0]  # one plant of another engine: simulated as it is
     else:
-        missing = [m for m in ("reset", "step") if not callable(getattr(plant, m, None))]
-        missing += [m for m in ("n", "state") if not hasattr(plant, m)]
-        if missing:  # by behaviour: instance attributes count as well as properties
-            raise InvalidInputError(
-                f"plant must implement the Plant protocol (n, state, reset, step); "
-                f"{type(plant).__name__} has no {', '.join(missing)}"
-            )
+        check_plant(plant)  # by behaviour: instance attributes count as well as properties
     limit = torque_limit_of(model, spec.torque_limit)
     if limit is None:  # a controller object that knows its actuators: the run counts them
         limit = getattr(ctrl, "torque_limit", None)
     info: dict[str, Any] = {
         "robot": model.name,
+        "robot_source": robot_source_of(model),  # how to load it again (None: by hand)
         "joint_names": list(model.joint_names),
+        "joint_types": joint_types_of(model),
         "n": n,
-        "reference": repr(ref),
-        "model_error": repr(spec.model_error),
-        "disturbance": repr(getattr(plant, "disturbance", spec.disturbance)),
+        "reference": describe(ref),
+        "model_error": describe(spec.model_error),
+        "disturbance": describe(getattr(plant, "disturbance", spec.disturbance)),
         "disturbance_level": spec.disturbance_level,
         "disturbance_sine": _disturbance_sine(plant),  # as numbers, for certify's eq. 6
-        "friction": repr(spec.friction),
+        "friction": describe(spec.friction),
         "uncertainty": None if spec.uncertainty is None else spec.uncertainty.describe(),
         "engine": spec.engine if spec.plant is None else f"plant: {type(plant).__name__}",
     }
@@ -341,7 +339,7 @@ def run(spec: RunSpec, *, progress: Callable[[float], None] | None = None) -> Tr
         info["seed"] = spec.seed
     if spec.label:
         info["label"] = spec.label
-    info.update(spec.info)
+    info.update(describe(dict(spec.info)))
     q0 = spec.q0
     if draw is not None and draw.q0_error != 0.0:
         if q0 is not None:
@@ -367,10 +365,10 @@ def _disturbance_sine(plant: Any) -> dict[str, Any] | None:
 
 def _warn_over_effort(model: NominalModel, result: TrackingResult, controller: str) -> None:
     """Warn once if the run asked more torque than the model's effort limits (not applied)."""
-    summary = result.summary if result.summary is not None else {}
-    if "max_abs_tau" not in summary:
+    metrics = result.run_metrics if result.run_metrics is not None else {}
+    if "max_abs_tau" not in metrics:
         return
-    peak = np.asarray(summary["max_abs_tau"], dtype=float)  # every sample, no window needed
+    peak = np.asarray(metrics["max_abs_tau"], dtype=float)  # every sample, no window needed
     ratio = effort_ratios(model.effort_limit, peak)
     over = np.nan_to_num(ratio) > 1.0
     if over.any():

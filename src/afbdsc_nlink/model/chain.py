@@ -18,6 +18,7 @@ from pathlib import Path
 
 from ..errors import InvalidInputError
 from .load import load_robot
+from .provenance import RobotSource
 from .robot import Robot
 
 __all__ = ["load_chain", "nlink_chain_urdf"]
@@ -155,4 +156,9 @@ def load_chain(n: int, *, gravity: float = 9.81, **kwargs: float | str) -> Robot
             tmp.unlink(missing_ok=True)
     robot = load_robot(path, gravity=gravity)
     robot.name = str(kwargs.get("name") or f"chain{n}")
+    # Recorded by its parameters, not by the cached file (which a cleaner may delete).
+    robot.source = RobotSource(
+        kind="nlink_chain", gravity=robot.source.gravity if robot.source else None,
+        parameters={"n": n, **kwargs},
+    )  # fmt: skip
     return robot

@@ -42,6 +42,7 @@ from .locking import (
     weld_chain_root,
 )
 from .mass_checks import check_mass_matrix
+from .provenance import source_of_load
 from .robot import Robot, gravity_vector, reduce_model
 from .sources import (
     BUILTIN_GRAVITY,
@@ -119,14 +120,15 @@ def load_robot(
         An unknown joint to lock, a chain link that is not in the URDF or a root link that is
         not above the tip, a ``locked_configuration`` of the wrong size, an unknown flange.
     """
-    name, urdf, pkg_dirs, default_locked, floating = resolve_source(source)
+    name, urdf, pkg_dirs, default_locked, floating, by_name = resolve_source(source)
     if isinstance(package_dirs, str | os.PathLike):  # one folder, not its characters
         package_dirs = [package_dirs]
     if not isinstance(package_dirs, Iterable):
         raise InvalidInputError(
             f"package_dirs must be a folder or a sequence of folders, got {package_dirs!r}"
         )
-    pkg_dirs = [*pkg_dirs, *map(os.fspath, package_dirs)]
+    given_dirs = [os.fspath(p) for p in package_dirs]
+    pkg_dirs = [*pkg_dirs, *given_dirs]
     if isinstance(locked_joints, str | bytes):
         raise InvalidInputError(
             f"locked_joints must be a sequence of joint names, got the string {locked_joints!r} "
@@ -200,7 +202,13 @@ def load_robot(
         chain=cut,
         notes=notes,
         _base=base,
-    )
+        source=source_of_load(
+            source, "name" if by_name else "urdf", urdf, chain=cut,
+            locked_joints=locked_joints, locked_configuration=locked_configuration,
+            package_dirs=given_dirs, gravity=None if gravity is None else gravity_vector(gravity),
+            flange=flange,
+        ),
+    )  # fmt: skip
     # After building the Robot, to reuse its Data (createData costs more than the check).
     check_mass_matrix(robot, urdf, tuple(lock), tree)
     return robot

@@ -26,49 +26,17 @@ import numpy as np
 import pinocchio as pin
 
 from .._html import html_table
-from .._validate import number, vector
 from ..errors import InvalidInputError, RobotLoadError
-from .stderr import quiet_stderr
+from .perturbed import Payload
+from .provenance import RobotSource
+from .reduction import gravity_vector, reduce_model
 
-__all__ = ["Payload", "Robot"]
+__all__ = ["Payload", "Robot", "gravity_vector", "reduce_model"]
 
 #: The frame convention of every ABA of the library, one state or many: the world frame, the
 #: one Pinocchio's batched ``abaInParallel`` uses (``pin.aba`` defaults to the local frame,
 #: which rounds differently), so that a run alone and a row of a batch give the same bits.
 ABA_CONVENTION = pin.Convention.WORLD
-
-
-@dataclass(frozen=True)
-class Payload:
-    """A point mass rigidly attached to a frame of the robot (for perturbed plants).
-
-    Parameters
-    ----------
-    mass : float
-        Mass [kg], > 0.
-    frame : str or None
-        Name of the frame it is attached to; ``None`` means the robot's flange
-        (:attr:`Robot.flange`: the tip of ``chain``, the frame named by ``flange=``, or the
-        last joint's frame).
-    offset : sequence of 3 floats
-        Position of the mass in that frame [m].
-    """
-
-    mass: float
-    frame: str | None = None
-    offset: tuple[float, float, float] = (0.0, 0.0, 0.0)
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "mass", number("Payload mass", self.mass, minimum=0.0, unit="kg"))
-        try:
-            off = tuple(float(x) for x in vector("Payload offset", self.offset))
-        except InvalidInputError:
-            off = ()
-        if len(off) != 3:
-            raise InvalidInputError(
-                f"Payload offset must be 3 finite numbers [m], got {self.offset}"
-            )
-        object.__setattr__(self, "offset", off)
 
 
 @dataclass
@@ -106,6 +74,10 @@ class Robot:
     notes : tuple of str
         What the loader changed or assumed (mimic joints locked, a ``<limit>`` without
         lower/upper read as no position limit), one sentence each.
+    source : RobotSource or None
+        How it was loaded (name or URDF path, chain, locked joints, package folders,
+        gravity, flange), as plain data; None for a robot built otherwise (by hand, a
+        perturbed copy). A run records it in ``result.info["robot_source"]``.
     """
 
     name: str
@@ -118,6 +90,7 @@ class Robot:
     flange: str | None = None
     chain: tuple[str, str] | None = None
     notes: tuple[str, ...] = ()
+    source: RobotSource | None = field(default=None, repr=False)
     _full_model: Any = field(default=None, repr=False)
     _locked_ids: tuple[int, ...] = field(default=(), repr=False)
     _locked_q: Any = field(default=None, repr=False)
@@ -181,7 +154,7 @@ class Robot:
         return state
 
     def __setstate__(self, state: dict[str, Any]) -> None:
-        self.__dict__.update(state)
+        self.__dict__.update({"source": None, **state})  # pickled before sources were kept
         self._make_data()
 
     # --- description -------------------------------------------------------------------
@@ -194,6 +167,41 @@ class Robot:
     def nq(self) -> int:
         """Length of Pinocchio's configuration (``n`` plus one per continuous joint)."""
         return int(self.model.nq)
+
+    @property
+    def joint_types(self) -> list[str]:
+        """``"revolute"``, ``"continuous"`` or ``"prismatic"`` for each of the ``n`` joints."""
+        model = self.model
+        out = []
+        for i in range(1, model.njoints):
+            joint = model.joints[i]
+            short = joint.shortname()
+            if joint.nq != joint.nv:
+                out.append("continuous")
+            elif "Prismatic" in short or short.startswith("JointModelP"):
+                out.append("prismatic")
+            else:
+                out.append("revolute")
+        return out
+
+    @property
+    def full_model(self) -> pin.Model:
+        """The model before joints were locked and a chain welded (this model if neither)."""
+        return self._full_model if self._full_model is not None else self.model
+
+    @property
+    def reduction(self) -> tuple[tuple[int, ...], Any, Any]:
+        """``(locked joint ids, locked configuration, welded root placement or None)``.
+
+        What turned :attr:`full_model` into :attr:`model` (ids and configuration of the full
+        model); the visuals are reduced the same way.
+        """
+        return self._locked_ids, self._locked_q, self._base
+
+    @property
+    def flange_frame_id(self) -> int:
+        """Index of the :attr:`flange` frame in :attr:`model`."""
+        return self._flange_id
 
     @property
     def continuous_joints(self) -> list[str]:
@@ -359,6 +367,8 @@ class Robot:
         re-expressed in the frame of the root link (what :attr:`gravity` then reports).
         """
         g = gravity_vector(gravity)
+        if self.source is not None:  # loaded again, it gets this gravity
+            self.source = self.source.with_gravity(g)
         if self._base is not None:  # a cut-out chain: the model's world is its root link
             g = np.asarray(self._base.rotation, dtype=float).T @ g
         self.model.gravity.linear = g
@@ -468,44 +478,24 @@ class Robot:
         return str(frames[-1].name)
 
     # --- perturbed copies (for uncertain plants) ---------------------------------------
-    def perturbed(
-        self,
-        inertia_scale: float = 1.0,
-        payload: Payload | None = None,
-    ) -> Robot:
+    def perturbed(self, inertia_scale: float = 1.0, payload: Payload | None = None) -> Robot:
         """A copy whose every link inertia is scaled and which may carry a payload.
 
-        Parameters
-        ----------
-        inertia_scale : float
-            Factor (> 0) applied to every link's mass and rotational inertia. Scaling all
-            inertias by ``c`` scales ``M0`` and ``h0`` by exactly ``c``.
-        payload : Payload or None
-            A point mass added at a frame (default: at :attr:`flange`).
-
-        Returns
-        -------
-        Robot
-            A new robot; the visual model is shared.
+        See :func:`~afbdsc_nlink.model.perturbed.perturbed_copy`: ``M0`` and ``h0`` scale by
+        exactly ``inertia_scale``; the payload goes to its frame (default: :attr:`flange`).
         """
-        inertia_scale = number("inertia_scale", inertia_scale, minimum=0.0)
-        model = pin.Model(self.model)
-        for i in range(1, model.njoints):
-            inertia = model.inertias[i]
-            model.inertias[i] = pin.Inertia(
-                inertia.mass * inertia_scale, inertia.lever, inertia.inertia * inertia_scale
-            )
-        if payload is not None:
-            fid = self._flange_id if payload.frame is None else self.frame_id(payload.frame)
-            frame = model.frames[fid]
-            joint = frame.parentJoint
-            placement = frame.placement
-            lever = placement.act(np.array(payload.offset))
-            model.appendBodyToJoint(
-                joint, pin.Inertia(payload.mass, lever, np.zeros((3, 3))), pin.SE3.Identity()
-            )
+        from .perturbed import perturbed_copy
+
+        return perturbed_copy(self, inertia_scale, payload)
+
+    def copy_with_model(self, name: str, model: pin.Model) -> Robot:
+        """This robot with another ``pin.Model`` of the same joints (a perturbed copy).
+
+        The visual model is shared; the copy records no :attr:`source` (it is not what the
+        loader gives).
+        """
         return Robot(
-            name=f"{self.name}(perturbed)",
+            name=name,
             model=model,
             urdf_path=self.urdf_path,
             package_dirs=self.package_dirs,
@@ -523,92 +513,15 @@ class Robot:
 
     # --- visuals ----------------------------------------------------------------------
     def load_visual_model(self) -> Any:
-        """The visual ``GeometryModel`` of this robot (loaded once from the URDF)."""
+        """The visual ``GeometryModel`` of this robot (loaded once from the URDF).
+
+        Raises
+        ------
+        RobotLoadError
+            The robot has no URDF, or its meshes cannot be found (give ``package_dirs``).
+        """
         if self.visual_model is None:
-            if self.urdf_path is None:
-                raise RobotLoadError(f"Robot {self.name!r} has no URDF to load visuals from")
-            full = self._full_model if self._full_model is not None else self.model
-            try:
-                with quiet_stderr():
-                    geom = pin.buildGeomFromUrdf(
-                        full,
-                        str(self.urdf_path),
-                        pin.GeometryType.VISUAL,
-                        package_dirs=self.package_dirs,
-                    )
-            except (ValueError, RuntimeError, OSError) as exc:  # a mesh not found, unreadable
-                raise RobotLoadError(
-                    f"Robot {self.name!r}: the visuals of {self.urdf_path} cannot be loaded "
-                    f"({' '.join(str(exc).split())}); give package_dirs (--package-dir) the "
-                    "folder that holds its meshes' package"
-                ) from exc
-            if self._locked_ids:
-                _, geom = reduce_model(full, self._locked_ids, self._locked_q, geom)
-            if self._base is not None:  # a cut-out chain: the world is its root link
-                world = self._base.inverse()
-                for obj in geom.geometryObjects:
-                    if obj.parentJoint == 0:
-                        obj.placement = world * obj.placement
-            self.visual_model = geom
+            from .visuals import visual_model_of
+
+            self.visual_model = visual_model_of(self)
         return self.visual_model
-
-
-# --- helpers shared with the loader -----------------------------------------------------
-def reduce_model(
-    full: pin.Model, locked_ids: Sequence[int], q_lock: np.ndarray, geom: Any = None
-) -> tuple[pin.Model, Any]:
-    """``pin.buildReducedModel`` that also takes a URDF whose joint and link share a name.
-
-    ``buildReducedModel`` finds the frame of each joint by the joint's name alone; a link
-    (BODY frame) or fixed joint of the same name makes that look-up ambiguous ("Several
-    frames match the filter", e.g. example-robot-data's ``so100``: joint and link
-    ``gripper``). Such frames (and any other duplicated frame name) are renamed to unique
-    names in a copy of ``full`` for the reduction, and their names restored in the reduced
-    model (and geometry) afterwards; frame indices of ``full`` are unchanged, so a geometry
-    built on ``full`` reduces with it.
-
-    Returns
-    -------
-    (pinocchio.Model, GeometryModel or None)
-        The reduced model, and the reduced geometry if ``geom`` was given.
-    """
-    joint_names = {str(name) for name in full.names}
-    counts: dict[str, int] = {}
-    for frame in full.frames:
-        counts[frame.name] = counts.get(frame.name, 0) + 1
-    work = full
-    renamed: dict[str, str] = {}
-    for i, frame in enumerate(full.frames):
-        own = frame.type == pin.FrameType.JOINT and full.names[frame.parentJoint] == frame.name
-        if i == 0 or own or (frame.name not in joint_names and counts[frame.name] == 1):
-            continue
-        if work is full:
-            work = pin.Model(full)  # a copy: the caller's model keeps its names
-        temporary = f"__afbdsc_nlink_frame_{i}__"
-        renamed[temporary] = frame.name
-        work.frames[i].name = temporary
-    ids = list(locked_ids)
-    if geom is None:
-        reduced, reduced_geom = pin.buildReducedModel(work, ids, q_lock), None
-    else:
-        reduced, reduced_geom = pin.buildReducedModel(work, geom, ids, q_lock)
-    if renamed:
-        for frame in reduced.frames:
-            if frame.name in renamed:
-                frame.name = renamed[frame.name]
-    return reduced, reduced_geom
-
-
-def gravity_vector(gravity: float | Sequence[float]) -> np.ndarray:
-    """Gravity as a 3-vector [m/s²]: a magnitude along −z, or a vector."""
-    try:
-        g = vector("gravity", gravity)
-    except InvalidInputError:
-        g = np.full(4, np.nan)  # refused below with the value in the message
-    if g.shape == (1,):
-        g = np.array([0.0, 0.0, -g[0]])
-    if g.shape != (3,) or not np.all(np.isfinite(g)):
-        raise InvalidInputError(
-            f"gravity must be a finite magnitude [m/s²] or a 3-vector, got {gravity!r}"
-        )
-    return g

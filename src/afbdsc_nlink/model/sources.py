@@ -86,8 +86,11 @@ def builtin_urdf_path(name: str) -> Path:
 
 def resolve_source(
     source: str | os.PathLike[str],
-) -> tuple[str, Path, list[str], tuple[str, ...], bool]:
-    """Return (name, urdf path, package dirs, default locked joints, floating) for a source."""
+) -> tuple[str, Path, list[str], tuple[str, ...], bool, bool]:
+    """Return (name, urdf path, package dirs, default locked joints, floating, by name).
+
+    ``by name``: the source is a built-in or example-robot-data name (else a URDF path).
+    """
     if not isinstance(source, str | os.PathLike):
         raise InvalidInputError(
             f"Robot source must be a name or a URDF path, got {type(source).__name__}"
@@ -98,7 +101,7 @@ def resolve_source(
             f"Robot source must be a name or a URDF path, got a bytes path {text!r}"
         )
     if text in BUILTIN_ROBOTS:
-        return text, builtin_urdf_path(text), [], (), False
+        return text, builtin_urdf_path(text), [], (), False, True
     if not text.strip():
         raise RobotLoadError(
             f"Robot source is {text!r}; expected a robot name such as 'two_link' or 'ur5', or "
@@ -138,11 +141,11 @@ def resolve_source(
             ) from exc
         if not is_file:
             raise RobotLoadError(f"URDF file {path} does not exist")
-        return path.stem, path.resolve(), [str(path.resolve().parent)], (), False
+        return path.stem, path.resolve(), [str(path.resolve().parent)], (), False, False
     if text in erd:
         found = resolve_erd(text)
         locked = DEFAULT_LOCKED.get(text, ())
-        return text, found.urdf, list(found.package_dirs), locked, found.free_flyer
+        return text, found.urdf, list(found.package_dirs), locked, found.free_flyer, True
     _refuse_directory(Path(text))
     candidates = [*BUILTIN_ROBOTS, *erd]
     close = difflib.get_close_matches(text, candidates, n=3, cutoff=0.5)

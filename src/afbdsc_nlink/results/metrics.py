@@ -3,6 +3,8 @@
 Per joint: RMSE and max ``|e|`` over ``t ≥ t_settle`` [rad]; max ``|τ|`` over the whole run
 [N·m]; the total variation ``Σ|τ_{k+1} − τ_k|`` over consecutive samples both in the window
 [N·m] (chattering); the fraction of samples whose torque was clipped; and the final ``‖θ‖``.
+The keys (:data:`METRIC_NAMES`) are the same whatever the window; the window is
+``result.info["t_settle"]`` (and :attr:`~afbdsc_nlink.results.Metrics.window_s`).
 
 :class:`MetricsStream` accumulates them while a simulation runs, a block of samples at a time,
 so they are the same whatever is logged; :func:`compute_metrics` computes them from arrays.
@@ -12,7 +14,9 @@ Both sum in sample order, so they agree bit for bit on the same samples.
 from __future__ import annotations
 
 import math
+import re
 import warnings
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
@@ -20,25 +24,71 @@ import numpy as np
 from ..errors import InvalidInputError, ShortRunWarning
 
 __all__ = [
+    "METRIC_NAMES",
     "MetricsStream",
     "compute_metrics",
     "effort_ratios",
     "first_window_sample",
     "metric_names",
+    "upgrade_keys",
+    "windowed_key",
 ]
 
 #: Samples at t >= t_settle − this fraction of a period count as "after t_settle" (float slack).
 TIME_SLACK = 1e-6
 
 
-def _suffix(t_settle: float) -> str:
-    return f"after_{float(t_settle):g}s"
+#: The per-joint metrics a run and a study's table always have, in this order.
+METRIC_NAMES = ("rmse", "max_abs_error", "max_abs_tau", "tau_total_variation")
+
+#: The metrics measured over the window ``t >= t_settle`` (the others over the whole run).
+WINDOWED = ("rmse", "max_abs_error", "tau_total_variation")
+
+#: ``rmse_after_1s`` and the like: the keys of releases that named the window in the key.
+_WINDOWED_KEY = re.compile(r"^(rmse|max_abs_error|tau_total_variation)_after_(.+)s$")
 
 
-def metric_names(t_settle: float = 1.0) -> tuple[str, ...]:
-    """The keys of the per-joint metrics for a settling time (``rmse_after_1s``, ...)."""
-    sfx = _suffix(t_settle)
-    return (f"rmse_{sfx}", f"max_abs_error_{sfx}", "max_abs_tau", f"tau_total_variation_{sfx}")
+def metric_names() -> tuple[str, ...]:
+    """The keys of the per-joint metrics (:data:`METRIC_NAMES`), whatever the window."""
+    return METRIC_NAMES
+
+
+def windowed_key(key: str) -> tuple[str, float] | None:
+    """``(name, t_settle)`` of a key that names its window (``rmse_after_0.5s``), else None."""
+    match = _WINDOWED_KEY.match(key)
+    if match is None:
+        return None
+    try:
+        return match.group(1), float(match.group(2))
+    except ValueError:
+        return None
+
+
+def upgrade_keys(values: Mapping[str, Any]) -> tuple[dict[str, Any], float | None]:
+    """Metrics whose keys name their window (an older file) under today's keys.
+
+    Returns the metrics under :data:`METRIC_NAMES` and the window ``t_settle`` [s] their keys
+    named (None if no key named one: the metrics are already today's).
+
+    Raises
+    ------
+    InvalidInputError
+        Two keys name different windows (``rmse_after_1s`` beside ``rmse_after_0.5s``).
+    """
+    out: dict[str, Any] = {}
+    windows: set[float] = set()
+    for key, value in values.items():
+        old = windowed_key(key)
+        if old is None:
+            out[key] = value
+        else:
+            out[old[0]] = value
+            windows.add(old[1])
+    if len(windows) > 1:
+        raise InvalidInputError(
+            f"metrics name {len(windows)} windows ({sorted(windows)} s): expected one t_settle"
+        )
+    return out, (windows.pop() if windows else None)
 
 
 def warn_empty_window(t_settle: float, t_end: float) -> None:
@@ -148,7 +198,7 @@ class MetricsStream:
 
         NaN where a run's window is empty (it ended, or diverged, before ``t_settle``).
         """
-        rmse, emax, tmax, tv = metric_names(self.t_settle)
+        rmse, emax, tmax, tv = METRIC_NAMES
         empty = (self.window_samples == 0)[:, None]
         count = np.maximum(self.window_samples, 1)[:, None]
         none = (self.samples == 0)[:, None]
@@ -176,14 +226,13 @@ def compute_metrics(
     """The metrics of samples ``t`` ``(K,)``, ``e`` and ``tau`` ``(K, n)``, ``theta_norm`` ``(K,)``.
 
     The window is ``t ≥ t_settle`` (inclusive, with a slack of 1e-6 of a sample period for
-    rounding); keys are named after ``t_settle`` (``rmse_after_1s``, ``rmse_after_0.5s``).
-    A window with no sample gives NaN and a :class:`~afbdsc_nlink.errors.ShortRunWarning`.
+    rounding); the keys are the same whatever ``t_settle`` (:data:`METRIC_NAMES`). A window with no sample gives NaN and a :class:`~afbdsc_nlink.errors.ShortRunWarning`.
 
     Returns
     -------
     dict
-        ``rmse_after_Xs``, ``max_abs_error_after_Xs`` [rad]; ``max_abs_tau`` over the whole
-        run [N·m]; ``tau_total_variation_after_Xs`` [N·m]; ``theta_norm_final``; and
+        ``rmse``, ``max_abs_error`` [rad] over the window; ``max_abs_tau`` over the whole
+        run [N·m]; ``tau_total_variation`` [N·m] over the window; ``theta_norm_final``; and
         ``saturated_fraction`` per joint when ``saturated`` is given.
     """
     t = np.asarray(t, dtype=float)
@@ -191,7 +240,7 @@ def compute_metrics(
         raise InvalidInputError("Cannot compute metrics of an empty result")
     dt = float(t[1] - t[0]) if t.size > 1 else 1.0
     window = t >= t_settle - TIME_SLACK * dt
-    rmse, emax, tmax, tv = metric_names(t_settle)
+    rmse, emax, tmax, tv = METRIC_NAMES
     n = e.shape[1]
     out: dict[str, Any] = {}
     if window.any():

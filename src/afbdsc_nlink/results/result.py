@@ -19,8 +19,9 @@ from typing import IO, TYPE_CHECKING, Any
 import numpy as np
 
 from ..errors import InvalidInputError
-from .metrics import compute_metrics, warn_empty_window
-from .tables import html_table, result_facts, result_frame, result_repr
+from .metric_set import Metrics
+from .metrics import compute_metrics, upgrade_keys, warn_empty_window
+from .tables import html_table, joint_labels, result_facts, result_frame, result_repr
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -58,11 +59,12 @@ class TrackingResult:
     saturated : (K, n) bool or None
         Where the torque was clipped by actuator limits (None without limits).
     info : dict
-        What produced the run (robot, controller, gains, settings, dt, ...), JSON-able.
-    summary : dict or None
-        The metrics of the default window (t >= 1 s) accumulated over *every* control
-        sample while the run was simulated, whatever ``log_every`` kept; ``metrics``
-        returns it. ``None`` for a result built by hand: the metrics then come from the log.
+        What produced the run (robot and how it was loaded, controller, gains, settings, dt,
+        the metrics window ``t_settle`` [s], ...), JSON-able descriptions.
+    run_metrics : dict or None
+        The metrics accumulated over *every* control sample while the run was simulated,
+        whatever ``log_every`` kept; :attr:`metrics` gives them with their joints, units and
+        window. ``None`` for a result built by hand: the metrics then come from the log.
     """
 
     t: np.ndarray
@@ -74,7 +76,7 @@ class TrackingResult:
     theta_norm: np.ndarray
     saturated: np.ndarray | None = None
     info: dict[str, Any] = field(default_factory=dict)
-    summary: dict[str, Any] | None = None
+    run_metrics: dict[str, Any] | None = None
 
     _ARRAYS = ("t", "q", "dq", "q_d", "dq_d", "tau", "theta_norm")
 
@@ -88,32 +90,73 @@ class TrackingResult:
         """Number of joints."""
         return int(self.q.shape[1])
 
-    def metrics_at(self, t_settle: float = 1.0) -> dict[str, Any]:
+    @property
+    def t_settle(self) -> float:
+        """Start of the metrics window ``t >= t_settle`` [s] (``info["t_settle"]``, else 1)."""
+        return float(self.info.get("t_settle", 1.0))
+
+    def metrics_at(self, t_settle: float = 1.0) -> Metrics:
         """The metrics (``docs/protocol.md``) of the logged samples with window ``t >= t_settle``.
 
-        Keys are named after ``t_settle`` (``rmse_after_0.5s``). Computed from the log: with
-        ``log_every > 1`` that is every ``log_every``-th sample; :attr:`metrics` is exact.
+        The keys are those of :attr:`metrics`, the window is ``metrics_at(...).window_s``.
+        Computed from the log: with ``log_every > 1`` that is every ``log_every``-th sample;
+        :attr:`metrics` is exact.
         """
-        return compute_metrics(
+        values = compute_metrics(
             self.t, self.e, self.tau, self.theta_norm, t_settle, saturated=self.saturated
         )
+        return self._metrics(values, t_settle)
 
     @property
-    def metrics(self) -> dict[str, Any]:
+    def metrics(self) -> Metrics:
         """The metrics over every control sample (``docs/protocol.md``), a copy.
 
-        The window is the run's ``t_settle`` (1 s unless the run chose another; the keys say
-        which: ``rmse_after_1s``). A run that ended before its window gives NaN there and a
+        A :class:`~afbdsc_nlink.results.Metrics`: ``metrics["rmse"]`` is the per-joint list;
+        it knows the ``joints``, the ``units`` of each key and the window ``window_s`` (the
+        run's ``t_settle``, 1 s unless it chose another), and gives a ``table()``. A run that
+        ended before its window gives NaN there and a
         :class:`~afbdsc_nlink.errors.ShortRunWarning`.
         """
-        if self.summary is not None:
-            summary = copy.deepcopy(self.summary)
-            for key, values in summary.items():
-                if key.startswith("rmse_after_") and any(math.isnan(v) for v in values):
-                    t_settle = float(key.removeprefix("rmse_after_").removesuffix("s"))
-                    warn_empty_window(t_settle, float(self.t[-1]) if self.t.size else 0.0)
-            return summary
-        return self.metrics_at(1.0)
+        if self.run_metrics is not None:
+            values = copy.deepcopy(self.run_metrics)
+            if any(math.isnan(v) for v in values.get("rmse", ())):
+                warn_empty_window(self.t_settle, float(self.t[-1]) if self.t.size else 0.0)
+            return self._metrics(values, self.t_settle)
+        return self.metrics_at(self.t_settle)
+
+    def summary(self) -> Any:
+        """The metrics as a table: one row per joint, one column per metric (needs pandas).
+
+        :meth:`Metrics.table <afbdsc_nlink.results.Metrics.table>` of :attr:`metrics`: the
+        units in ``attrs["units"]``, the window in ``attrs["window_s"]`` [s].
+        """
+        return self.metrics.table()
+
+    def _metrics(self, values: dict[str, Any], t_settle: float) -> Metrics:
+        types = self.info.get("joint_types")
+        return Metrics(
+            values, joints=joint_labels(self), window_s=t_settle,
+            joint_types=types if isinstance(types, list) and len(types) == self.n else None,
+        )  # fmt: skip
+
+    def load_robot(self) -> Any:
+        """The robot this run was on, loaded again from ``info["robot_source"]``.
+
+        A robot loaded by name or URDF path (with its ``chain``, locked joints, package
+        folders, gravity and flange) or a generated chain; what ``animate()`` shows and what a
+        rerun (``track(result.load_robot(), ...)``) drives.
+
+        Raises
+        ------
+        InvalidInputError
+            ``info`` records no source (a robot built by hand, or a result of a release that
+            did not record it: pass the robot yourself).
+        RobotLoadError
+            The source no longer loads (a URDF file moved).
+        """
+        from ..model.provenance import robot_from_info
+
+        return robot_from_info(self.info)
 
     def save(self, path: str | os.PathLike[str]) -> Path:
         """Write every array and ``info`` to ``.npz``; :meth:`load` returns them bit for bit.
@@ -149,8 +192,8 @@ class TrackingResult:
                     f"{'booleans' if name == 'saturated' else 'real numbers'}, got dtype "
                     f"{np.asarray(value).dtype}"
                 )
-        if self.summary is not None:
-            arrays["summary"] = np.array(json.dumps(self.summary))
+        if self.run_metrics is not None:
+            arrays["metrics"] = np.array(json.dumps(self.run_metrics))
         arrays["info"] = np.array(json.dumps(self.info, default=_json_default))
         if p.is_dir():
             raise IsADirectoryError(
@@ -186,7 +229,11 @@ class TrackingResult:
         InvalidInputError
             Naming the file and what is wrong: missing, a folder, empty, not an ``.npz``
             archive (text, a single ``.npy`` array, random bytes), truncated or corrupt, a
-            missing or inconsistent array, ``info`` or ``summary`` that is not a JSON object.
+            missing or inconsistent array, ``info`` or ``metrics`` that is not a JSON object.
+
+        A file of a release whose metric keys named the window (``rmse_after_1s``, in the
+        member ``summary``) loads with today's keys (``rmse``) and its window in
+        ``info["t_settle"]``.
         """
         p = Path(path)
         if p.is_dir():
@@ -216,26 +263,45 @@ class TrackingResult:
                 arrays = {k: _member(p, data, k) for k in cls._ARRAYS}
                 saturated = _member(p, data, "saturated") if "saturated" in keys else None
                 info_text = _member(p, data, "info")
-                summary_text = _member(p, data, "summary") if "summary" in keys else None
+                # "summary": the member of releases whose keys named the window
+                member = "metrics" if "metrics" in keys else "summary"
+                metrics_text = _member(p, data, member) if member in keys else None
         except InvalidInputError:
             raise
         except _READ_ERRORS as exc:
             raise InvalidInputError(_unreadable(p, "the archive", exc)) from exc
         _check_arrays(p, arrays, saturated)
         info = _json_object(p, "info", info_text)
-        summary = None if summary_text is None else _json_object(p, "summary", summary_text)
+        run_metrics = None
+        if metrics_text is not None:
+            run_metrics, window = _upgraded(p, _json_object(p, member, metrics_text))
+            if window is not None:
+                info.setdefault("t_settle", window)
         if isinstance(info.get("n"), int) and arrays["q"].shape[1] != info["n"]:
             raise InvalidInputError(
                 f"{p} is inconsistent: q has {arrays['q'].shape[1]} columns but info says "
                 f"n = {info['n']} joints"
             )
-        return cls(**arrays, saturated=saturated, info=info, summary=summary)
+        return cls(**arrays, saturated=saturated, info=info, run_metrics=run_metrics)
 
-    def truncated(self, count: int, summary: dict[str, Any] | None = None) -> TrackingResult:
-        """The first ``count`` logged samples (a copy), with the metrics ``summary`` of those."""
+    def truncated(self, count: int, run_metrics: dict[str, Any] | None = None) -> TrackingResult:
+        """The first ``count`` logged samples (a copy), with the ``run_metrics`` of those."""
         sat = None if self.saturated is None else self.saturated[:count].copy()
         arrays = {k: getattr(self, k)[:count].copy() for k in self._ARRAYS}
-        return TrackingResult(**arrays, saturated=sat, info=dict(self.info), summary=summary)
+        return TrackingResult(
+            **arrays, saturated=sat, info=dict(self.info), run_metrics=run_metrics
+        )
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        """Unpickle; a result pickled by a release that stored ``summary`` gets today's keys."""
+        if "summary" in state:
+            old = state.pop("summary")
+            info = dict(state.get("info") or {})
+            upgraded, window = (None, None) if old is None else upgrade_keys(old)
+            if window is not None:
+                info.setdefault("t_settle", window)
+            state = {**state, "run_metrics": upgraded, "info": info}
+        self.__dict__.update(state)
 
     def animate(self, robot: Any = None, **kwargs: Any) -> Path | str:
         """Animate this run in meshcat; see :func:`afbdsc_nlink.views.meshcat.animate`.
@@ -307,6 +373,14 @@ class TrackingResult:
     def _repr_html_(self) -> str:
         """The facts of :meth:`__repr__` as a small HTML table (a notebook shows it)."""
         return html_table("TrackingResult", result_facts(self))
+
+
+def _upgraded(p: Path, values: dict[str, Any]) -> tuple[dict[str, Any], float | None]:
+    """The stored metrics under today's keys, and the window their old keys named (or None)."""
+    try:
+        return upgrade_keys(values)
+    except InvalidInputError as exc:
+        raise InvalidInputError(f"{p}: its metrics are inconsistent: {exc}") from exc
 
 
 def _json_default(obj: object) -> object:

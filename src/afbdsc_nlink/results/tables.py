@@ -110,12 +110,12 @@ def _worst(values: Any) -> tuple[float, int] | None:
 
 
 def _headline(result: TrackingResult) -> dict[str, Any]:
-    """The run's metrics (its summary, else those of the log), without a warning."""
-    if result.summary is not None:
-        return result.summary
+    """The run's metrics (every sample's, else those of the log), without a warning."""
+    if result.run_metrics is not None:
+        return result.run_metrics
     with warnings.catch_warnings():  # a short run: NaN metrics, said in the repr
         warnings.simplefilter("ignore")
-        return result.metrics_at(float(result.info.get("t_settle", 1.0)))
+        return result.metrics_at(result.t_settle)
 
 
 def result_facts(result: TrackingResult) -> list[tuple[str, str]]:
@@ -143,12 +143,11 @@ def result_facts(result: TrackingResult) -> list[tuple[str, str]]:
         metrics = _headline(result)
     except (ValueError, IndexError, TypeError):  # a result built by hand, inconsistent
         return facts
-    for prefix, label, unit in (("max_abs_error_after_", "max |e|", "rad"),
-                                ("rmse_after_", "rmse", "rad")):  # fmt: skip
-        key = next((key for key in metrics if key.startswith(prefix)), None)
-        worst = _worst(metrics.get(key)) if key else None
-        if key and worst:
-            facts.append((f"{label} after {key.removeprefix(prefix)}", _value(worst, labels, unit)))
+    after = f"after {result.t_settle:g}s"
+    for key, label, unit in (("max_abs_error", "max |e|", "rad"), ("rmse", "rmse", "rad")):
+        worst = _worst(metrics.get(key))
+        if worst:
+            facts.append((f"{label} {after}", _value(worst, labels, unit)))
     worst = _worst(metrics.get("max_abs_tau"))
     if worst:
         facts.append(("max |τ|", _value(worst, labels, "N·m")))

@@ -42,7 +42,10 @@ from .uncertainty import (
     model_error_parts,
 )
 
-__all__ = ["Plant", "PlantRows", "UncertainPlant", "engine_plants", "pinocchio_plants", "plant_of"]
+__all__ = [
+    "Plant", "PlantRows", "UncertainPlant", "check_plant", "engine_plants", "pinocchio_plants",
+    "plant_of",
+]  # fmt: skip
 
 
 @runtime_checkable
@@ -66,6 +69,42 @@ class Plant(Protocol):
     def step(self, t: float, tau: np.ndarray, dt: float) -> None:
         """Advance from ``t`` to ``t + dt`` [s] with the torque ``tau`` ``(n,)`` [N·m] held."""
         ...
+
+
+#: The methods of :class:`Plant` (its attributes ``n`` and ``state`` may be plain attributes).
+PLANT_METHODS = ("reset", "step")
+
+
+def check_plant(plant: object) -> None:
+    """Refuse an object that does not behave as a :class:`Plant`, naming what it lacks.
+
+    Checked by behaviour, not by type: ``n`` may be a property or a plain (instance or class)
+    attribute, ``reset`` and ``step`` must be callable. ``state`` is checked once the run has
+    called ``reset`` (a plain attribute may first be set there): :class:`PlantRows` refuses a
+    plant without one, or with one that is not ``(2n,)`` floats.
+
+    Raises
+    ------
+    InvalidInputError
+        Naming the type and every missing member (or member that is not callable).
+    """
+    if isinstance(plant, BatchPlant):
+        return
+    missing = [m for m in ("n", *PLANT_METHODS) if not hasattr(plant, m)]
+    wrong = [m for m in PLANT_METHODS if hasattr(plant, m) and not callable(getattr(plant, m))]
+    if not hasattr(plant, "state") and not hasattr(type(plant), "state") and missing:
+        missing.append("state")  # said with the rest (without them, it is checked at reset)
+    if missing or wrong:
+        raise InvalidInputError(_protocol_error(plant, missing, wrong))
+
+
+def _protocol_error(plant: object, missing: Sequence[str], wrong: Sequence[str] = ()) -> str:
+    said = [f"has no {', '.join(missing)}"] if missing else []
+    said += [f"its {m} is not a method" for m in wrong]
+    return (
+        "plant must implement the Plant protocol (attributes n, state; methods reset(q0, dq0), "
+        f"step(t, tau, dt)); {type(plant).__name__} {' and '.join(said)}"
+    )
 
 
 def plant_of(
@@ -298,6 +337,8 @@ class PlantRows:
         n = self.n
         for i, plant in enumerate(self.plants):
             plant.reset(q0[i], dq0[i])
+            if not hasattr(plant, "state"):
+                raise InvalidInputError(_protocol_error(plant, ["state"]) + " after reset")
             x0 = plant.state
             if not (isinstance(x0, np.ndarray) and x0.shape == (2 * n,) and x0.dtype == np.float64):
                 raise InvalidInputError(

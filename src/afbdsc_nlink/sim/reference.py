@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
+from .._describe import function_name
 from .._validate import call_of_time, integer, number, vector
 from ..control import ReferenceSample
 from ..errors import InvalidInputError
@@ -61,6 +62,10 @@ class Reference:
                     f"({self.n},) each, got {sample!r}"
                 ) from exc
         return out[0], out[1], out[2]
+
+    def describe(self) -> dict[str, Any]:
+        """What this reference is, as plain data: ``{"kind": ..., "n": ..., parameters}``."""
+        return {"kind": type(self).__name__, "n": int(self.n)}
 
 
 class SineReference(Reference):
@@ -117,8 +122,19 @@ class SineReference(Reference):
         s = np.sin(arg)
         return self.offset + self.amplitude * s, self._aw * np.cos(arg), self._minus_aww * s
 
+    def describe(self) -> dict[str, Any]:
+        """``{"kind": "sine", "n", "amplitude", "frequency", "phase", "offset"}`` (lists)."""
+        return {
+            "kind": "sine", "n": self.n, "amplitude": self.amplitude.tolist(),
+            "frequency": self.frequency.tolist(), "phase": self.phase.tolist(),
+            "offset": self.offset.tolist(),
+        }  # fmt: skip
+
     def __repr__(self) -> str:
-        return f"SineReference(amplitude={self.amplitude}, frequency={self.frequency})"
+        return (
+            f"SineReference(amplitude={self.amplitude}, frequency={self.frequency}, "
+            f"phase={self.phase}, offset={self.offset})"
+        )
 
 
 class MinimumJerkReference(Reference):
@@ -147,6 +163,11 @@ class MinimumJerkReference(Reference):
         self.waypoints = w
         self.times = t
         self.n = int(w.shape[1])
+
+    def describe(self) -> dict[str, Any]:
+        """``{"kind": "minimum_jerk", "n", "waypoints" (k, n), "times" (k,) [s]}``."""
+        return {"kind": "minimum_jerk", "n": self.n, "waypoints": self.waypoints.tolist(),
+                "times": self.times.tolist()}  # fmt: skip
 
     def __call__(self, t: float) -> ReferenceSample:
         """Return the reference at time ``t`` [s]."""
@@ -204,6 +225,13 @@ class SampledReference(Reference):
         self._spline = CubicSpline(tt, qq, axis=0, bc_type=bc_type)
         self._d1 = self._spline.derivative(1)
         self._d2 = self._spline.derivative(2)
+        self._samples = int(tt.shape[0])
+
+    def describe(self) -> dict[str, Any]:
+        """``{"kind": "sampled", "n", "samples", "t0", "t1"}``: a spline through samples."""
+        samples = getattr(self, "_samples", None)
+        return {"kind": "sampled", "n": self.n, "samples": samples, "t0": self.t0,
+                "t1": self.t1}  # fmt: skip
 
     def __call__(self, t: float) -> ReferenceSample:
         """Return the reference at time ``t`` [s] (held at the ends outside the samples)."""
@@ -245,6 +273,19 @@ class CallableReference(Reference):
         self.finite_difference = ddq is None
         first = self._eval(q, 0.0, "q_d", n)
         self.n = int(first.shape[0])
+
+    def describe(self) -> dict[str, Any]:
+        """``{"kind": "callable", "n", "q_d"}`` and how the derivatives are had.
+
+        The functions by ``module.qualname``; ``"finite_difference_h"`` [s] for each
+        derivative taken by central differences.
+        """
+        out: dict[str, Any] = {"kind": "callable", "n": self.n, "q_d": function_name(self._q)}
+        for label, fn in (("dq_d", self._dq), ("ddq_d", self._ddq)):
+            out[label] = function_name(fn) if fn is not None else "finite differences"
+        if self._dq is None or self._ddq is None:
+            out["finite_difference_h"] = self.h
+        return out
 
     def _eval(self, fn: Callable, t: float, label: str, n: int | None = None) -> np.ndarray:
         raw = call_of_time(label, fn, t)

@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from .._describe import describe
 from .._validate import integer, number, vector
 from ..control import Controller
 from ..control.batch import SingleController
@@ -25,7 +26,7 @@ from ..results import TrackingResult
 from .batch_plant import BatchPlant
 from .feasibility import effort_limits, effort_metrics, required_effort
 from .loop import BLOCK, HUGE_ACCELERATION, LoopResult, closed_loop
-from .plant import Plant, rows_of
+from .plant import Plant, check_plant, rows_of
 from .reference import Reference
 
 __all__ = ["BLOCK", "HUGE_ACCELERATION", "plant_substeps", "run_summary", "simulate"]
@@ -139,6 +140,7 @@ def simulate(
         The state became non-finite or left ``divergence_bound``; ``.result`` holds the
         samples up to the last sane one, and their metrics.
     """
+    check_plant(plant)
     n = plant.n
     dt = controller.dt
     if controller.n != n:
@@ -180,7 +182,8 @@ def simulate(
         "plant_dt": dt / sub,
         "duration": steps * dt,
         "log_every": log_every,
-        "plant": repr(plant),
+        "t_settle": t_settle,
+        "plant": describe(plant),
         "torque_limit": None if limit is None else limit.tolist(),
     }
     if info:
@@ -205,7 +208,7 @@ def simulate(
     sat = None if log.saturated is None else log.saturated[:, 0]
     result = TrackingResult(
         log.t, log.q[:, 0], log.dq[:, 0], log.q_d, log.dq_d, log.tau[:, 0],  # type: ignore[arg-type]
-        log.theta_norm[:, 0], sat, meta, summary=run_summary(out, 0, limit is not None),
+        log.theta_norm[:, 0], sat, meta, run_metrics=run_summary(out, 0, limit is not None),
     )  # fmt: skip
     if np.isfinite(out.diverged_at[0]):
         t = float(out.diverged_at[0])
@@ -215,7 +218,7 @@ def simulate(
             f"The closed loop diverged at t = {t:.4f} s ({controller.name}): |q| or |dq| "
             f"exceeded {bound:g} or became non-finite; the partial result holds {row} samples "
             f"up to t = {log.t[row - 1] if row else 0.0:.4f} s",
-            result.truncated(row, result.summary),
+            result.truncated(row, result.run_metrics),
             t,
         )
     return result
