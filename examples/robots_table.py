@@ -40,7 +40,7 @@ def measure(info: A.RobotInfo, duration: float) -> dict:
                 row[key] = float("inf")
                 row[f"{key}_diverged_at"] = exc.time
                 continue
-            row[key] = float(max(res.metrics["max_abs_error_after_1s"]))
+            row[key] = float(max(res.metrics["max_abs_error"]))
             row["steps_per_s"] = round(duration / 1e-3 / res.info["wall_time_s"])
     row["tracks"] = row["nominal"] < NOMINAL_BOUND and row["uncertain"] < UNCERTAIN_BOUND
     return row

@@ -71,8 +71,8 @@ def print_table(metrics: dict) -> None:
     for robot, rows in metrics.items():
         for ctrl, by_engine in rows.items():
             m = by_engine["pinocchio"]
-            emax = " | ".join(f"{max(by_engine[e]['max_abs_error_after_1s']):.2e}" for e in ENGINES)
-            print(f"| {robot} | {ctrl} | {max(m['rmse_after_1s']):.2e} | {emax} | "
+            emax = " | ".join(f"{max(by_engine[e]['max_abs_error']):.2e}" for e in ENGINES)
+            print(f"| {robot} | {ctrl} | {max(m['rmse']):.2e} | {emax} | "
                   f"{max(m['max_abs_tau']):.1f} |")  # fmt: skip
     print("(worst joint; errors in rad; RMSE and max |τ| on our plant)")
 

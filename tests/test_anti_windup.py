@@ -176,7 +176,7 @@ def test_a_sweep_row_is_the_run_alone_with_each_scheme(two_link, scheme):
             warnings.simplefilter("ignore")
             one = A.track(two_link, ref, 0.5, uncertainty=plant, torque_limit=TIGHT,
                           settings=settings, t_settle=0.2)  # fmt: skip
-        for key in ("max_abs_error_after_0.2s", "max_abs_tau", "rmse_after_0.2s"):
+        for key in ("max_abs_error", "max_abs_tau", "rmse"):
             assert max(one.metrics[key]) == row[key], (scheme, key)
 
 
@@ -257,7 +257,7 @@ def test_bypass_holds_a_feasible_panda_plant_the_papers_law_lets_fall(panda):
     # without conditional integration) loses the arm within 10 s. 0.1 rad: "lost" in the
     # study of docs/design.md; 1e-2 rad: its "held".
     plant = Uncertainty(inertia_scale=1.857404, payload=0.391514, disturbance=0.649969)
-    key = "max_abs_error_after_1s"
+    key = "max_abs_error"
     runs = {
         scheme: A.track(panda, None, 10.0, uncertainty=plant, torque_limit="urdf",
                         settings=A.AfbdscSettings(anti_windup=scheme), t_settle=1.0)

@@ -121,7 +121,7 @@ def test_a_run_across_pi_tracks_without_a_jump(continuous):
     q = np.asarray(res.q)
     assert q[:, 0].max() > np.pi > q[:, 0].min() and q[:, 2].max() > -np.pi > q[:, 2].min()
     assert np.max(np.abs(np.diff(q, axis=0))) < 0.01  # rad per 1 ms sample: no 2π jump
-    assert max(res.metrics["max_abs_error_after_1s"]) < 1e-2
+    assert max(res.metrics["max_abs_error"]) < 1e-2
 
 
 def test_the_plant_integrates_angles_unwrapped(continuous):
@@ -219,7 +219,7 @@ def test_chain_payload_goes_to_the_flange_and_perturbed_keeps_the_chain(cut):
 def test_chain_tracks(cut):
     robot, _ = cut
     res = A.track(robot, A.default_reference(robot), 3.0, model_error=0.3, disturbance=0.5)
-    assert max(res.metrics["max_abs_error_after_1s"]) < 2e-2
+    assert max(res.metrics["max_abs_error"]) < 2e-2
 
 
 def test_chain_with_root_below_tip_is_refused_naming_both():

@@ -24,7 +24,7 @@ def _rows_equal_track(study, robot, ref, duration, uncertainty, **kw):
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", A.TorqueLimitWarning)
             one = A.track(robot, ref, duration, uncertainty=plant, **kw)
-        for key in ("max_abs_error_after_0.2s", "rmse_after_0.2s", "max_abs_tau"):
+        for key in ("max_abs_error", "rmse", "max_abs_tau"):
             assert max(one.metrics[key]) == row[key], (i, key)
 
 
@@ -66,9 +66,7 @@ def test_sweep_scales_a_disturbance_function_by_each_amplitude(two_link):
     study = sweep(two_link, ref, 0.5, runs=2, uncertainty=u, disturbance=bump, workers=1,
                   progress=False, t_settle=0.2)  # fmt: skip
     one = A.track(two_link, ref, 0.5, disturbance=bump, t_settle=0.2)
-    assert (
-        max(one.metrics["max_abs_error_after_0.2s"]) == study.table["max_abs_error_after_0.2s"][0]
-    )
+    assert max(one.metrics["max_abs_error"]) == study.table["max_abs_error"][0]
     with pytest.raises(A.InvalidInputError, match="amplitude, which is 0 here"):
         sweep(two_link, ref, 0.5, runs=2, disturbance=bump, workers=1, progress=False)
 
@@ -120,7 +118,7 @@ def test_a_plant_of_ones_own_enters_the_same_loop(two_link):
     ref = A.default_reference(two_link)
     res = A.track(two_link, ref, 0.5, plant=Ours(), controller="computed_torque")
     assert np.max(np.abs(res.e)) < 1e-2  # Euler at 1 kHz: tracks, slightly off RK4
-    assert res.info["plant"].startswith("<")
+    assert res.info["plant"]["type"].endswith(".Ours")  # its type, not its address
 
 
 def test_timing_and_its_shorthands_give_the_same_run(two_link):

@@ -66,7 +66,7 @@ def test_afbdsc_tracks_a_ten_link_chain_under_model_error():
     robot = A.load_chain(10)
     res = A.track(robot, A.default_reference(robot), 2.0, model_error=0.2, disturbance=0.5)
     assert res.info["structure"] == "per_joint"
-    assert max(res.metrics["max_abs_error_after_1s"]) < 0.01  # rad, on a 0.3 rad sine
+    assert max(res.metrics["max_abs_error"]) < 0.01  # rad, on a 0.3 rad sine
 
 
 def test_a_chain_file_is_written_through_a_temporary_file_of_this_process(tmp_path, monkeypatch):

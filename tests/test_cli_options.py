@@ -180,7 +180,7 @@ def test_track_measures_after_t_settle(tmp_path, capsys):
                "--out", str(out)])  # fmt: skip
     assert rc == 0
     metrics = json.loads((out / "metrics.json").read_text())["computed_torque"]
-    assert "rmse_after_0.5s" in metrics and "saturated_fraction" in metrics
+    assert "rmse" in metrics and "saturated_fraction" in metrics
     assert "RMSE after 0.5 s" in capsys.readouterr().out
 
 

@@ -17,17 +17,17 @@ ERROR_BOUND = 2e-3  # rad, after 1 s; see the module docstring
 def test_two_link_converges_on_uncertain_plant(two_link):
     res = A.track(two_link, A.SineReference([0.3, 0.5], 1.0), 4.0, q0=[0, 0], dq0=[0, 0],
                   model_error=0.2, disturbance=0.5)  # fmt: skip
-    assert max(res.metrics["max_abs_error_after_1s"]) < ERROR_BOUND
+    assert max(res.metrics["max_abs_error"]) < ERROR_BOUND
 
 
 def test_ur5_converges_with_defaults(ur5):
     res = A.track(ur5, A.default_reference(ur5), 3.0)
-    assert max(res.metrics["max_abs_error_after_1s"]) < ERROR_BOUND
+    assert max(res.metrics["max_abs_error"]) < ERROR_BOUND
 
 
 def test_ur5_converges_on_uncertain_plant(ur5):
     res = A.track(ur5, A.default_reference(ur5), 3.0, model_error=0.2, disturbance=0.5)
-    assert max(res.metrics["max_abs_error_after_1s"]) < ERROR_BOUND
+    assert max(res.metrics["max_abs_error"]) < ERROR_BOUND
 
 
 def test_ur5_from_off_reference_start_converges(ur5):
@@ -38,8 +38,8 @@ def test_ur5_from_off_reference_start_converges(ur5):
     with pytest.warns(A.TorqueLimitWarning, match="wrist_1_joint"):
         res = A.track(ur5, ref, 3.0, q0=ref(0.0).q + 0.05)
     assert np.max(np.abs(res.e[0])) == pytest.approx(0.05)
-    assert max(res.metrics["rmse_after_1s"]) < ERROR_BOUND / 2
-    assert max(res.metrics["max_abs_error_after_1s"]) < 0.05 / 10
+    assert max(res.metrics["rmse"]) < ERROR_BOUND / 2
+    assert max(res.metrics["max_abs_error"]) < 0.05 / 10
 
 
 def test_afbdsc_beats_computed_torque_on_heavier_plant(ur5):
@@ -47,4 +47,4 @@ def test_afbdsc_beats_computed_torque_on_heavier_plant(ur5):
     ref = A.default_reference(ur5)
     ours = A.track(ur5, ref, 3.0, model_error=heavy).metrics
     ct = A.track(ur5, ref, 3.0, model_error=heavy, controller="computed_torque").metrics
-    assert max(ours["rmse_after_1s"]) < 0.1 * max(ct["rmse_after_1s"])
+    assert max(ours["rmse"]) < 0.1 * max(ct["rmse"])

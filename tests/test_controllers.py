@@ -46,14 +46,14 @@ def test_printed_adaptation_sign_does_clearly_worse_on_printed_model():
     good = paper_track(model, duration=20.0).metrics
     bad = paper_track(model, duration=20.0,
                       settings=A.AfbdscSettings(adaptation_sign="printed")).metrics  # fmt: skip
-    assert max(bad["max_abs_error_after_1s"]) > 100 * max(good["max_abs_error_after_1s"])
-    assert max(bad["max_abs_error_after_1s"]) > 0.5  # rad: tracking is lost
+    assert max(bad["max_abs_error"]) > 100 * max(good["max_abs_error"])
+    assert max(bad["max_abs_error"]) > 0.5  # rad: tracking is lost
     assert bad["theta_norm_final"] > 100 * good["theta_norm_final"]
 
 
 def test_corrected_sign_keeps_lyapunov_surface_small_on_printed_model():
     res = paper_track(A.PrintedTwoLink())
-    assert max(res.metrics["max_abs_error_after_1s"]) < 5e-3
+    assert max(res.metrics["max_abs_error"]) < 5e-3
 
 
 def test_bafc_uses_unfiltered_virtual_control(two_link):

@@ -190,7 +190,7 @@ def test_a_diverged_run_keeps_its_required_effort(two_link):
             A.track(two_link, ref, 0.3, t_settle=0.1, controller="computed_torque",
                     controller_options={"kp": 1e9, "kd": 0.0})  # fmt: skip
     # τ* depends on the plant and q_d alone: the same as the run that did not diverge.
-    assert info.value.result.summary["required_effort"] == healthy.metrics["required_effort"]
+    assert info.value.result.run_metrics["required_effort"] == healthy.metrics["required_effort"]
 
 
 # --- a study: the column, the summary over the feasible plants, the store, the figures ----
@@ -203,7 +203,7 @@ def _study(efforts, errors, diverged=None):
     table = pd.DataFrame({
         "run": np.arange(count), "controller": ["afbdsc"] * count,
         "inertia_scale": np.linspace(1.0, 2.0, count),
-        "max_abs_error_after_1s": np.asarray(errors, dtype=float),
+        "max_abs_error": np.asarray(errors, dtype=float),
         "required_effort": np.asarray(efforts, dtype=float),
         "diverged": np.zeros(count, bool) if diverged is None else np.asarray(diverged),
     })  # fmt: skip

@@ -103,4 +103,4 @@ def test_reference_universes_track_panda(panda):
     ref = A.default_reference(panda)
     settings = A.AfbdscSettings(universe=A.reference_universes(ref, 3.0))
     res = A.track(panda, ref, 3.0, settings=settings, model_error=0.2, disturbance=0.5)
-    assert max(res.metrics["max_abs_error_after_1s"]) < 2e-3
+    assert max(res.metrics["max_abs_error"]) < 2e-3

@@ -10,7 +10,7 @@ PACKAGE = Path(A.__file__).parent
 #: In import order. A module belongs to the first layer whose prefix matches its dotted name
 #: (relative to the package); the package's own ``__init__`` is the facade over all of them.
 LAYERS: list[tuple[str, tuple[str, ...]]] = [
-    ("base", ("errors", "_html", "_validate", "_version", "progress", "registry")),
+    ("base", ("errors", "_describe", "_html", "_validate", "_version", "progress", "registry")),
     ("model", ("model",)),
     ("fuzzy", ("fuzzy",)),
     ("control", ("control",)),

@@ -39,11 +39,11 @@ def test_sigma_modification_stops_the_drift(unguarded):
     res = run(A.AfbdscSettings(leakage=0.1))
     assert norm_at(res, 20.0) <= norm_at(res, 10.0)
     assert norm_at(res, 20.0) < 0.6 * norm_at(unguarded, 20.0)
-    assert max(res.metrics["max_abs_error_after_1s"]) < 2e-3  # tracking is kept
+    assert max(res.metrics["max_abs_error"]) < 2e-3  # tracking is kept
 
 
 def test_projection_keeps_each_row_in_its_ball():
     res = run(A.AfbdscSettings(theta_max=5.0))
     # Two networks × two joints, each row ‖θ_i‖ <= 5 ⇒ total norm <= sqrt(4 · 25) = 10.
     assert res.theta_norm.max() <= 10.0 + 1e-9
-    assert max(res.metrics["max_abs_error_after_1s"]) < 2e-3
+    assert max(res.metrics["max_abs_error"]) < 2e-3

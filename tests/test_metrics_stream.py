@@ -37,16 +37,15 @@ def test_a_run_shorter_than_the_window_gives_nan_and_a_warning(two_link):
     res = A.track(two_link, REF2, 0.5)
     with pytest.warns(A.ShortRunWarning, match="before the metrics window"):
         m = res.metrics
-    assert all(np.isnan(m["rmse_after_1s"])) and np.isfinite(m["max_abs_tau"]).all()
+    assert all(np.isnan(m["rmse"])) and np.isfinite(m["max_abs_tau"]).all()
 
 
-def test_metrics_at_names_its_keys_after_the_window(two_link):
+def test_metrics_at_keeps_the_keys_and_records_its_window(two_link):
     res = A.track(two_link, REF2, 1.5)
     m = res.metrics_at(0.5)
-    assert {"rmse_after_0.5s", "max_abs_error_after_0.5s", "tau_total_variation_after_0.5s"} <= set(
-        m
-    )
-    assert not any(k.endswith("after_1s") for k in m)
+    assert list(m)[:4] == ["rmse", "max_abs_error", "max_abs_tau", "tau_total_variation"]
+    assert set(m) <= set(res.metrics)  # the log has no required effort (the plant's)
+    assert m.window_s == 0.5 and res.metrics.window_s == 1.0
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        assert res.metrics_at(1.0)["rmse_after_1s"] == res.metrics["rmse_after_1s"]
+        assert res.metrics_at(1.0)["rmse"] == res.metrics["rmse"]

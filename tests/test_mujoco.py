@@ -15,7 +15,7 @@ from afbdsc_nlink.sim.mujoco_plant import MujocoPlant, mujoco_urdf  # noqa: E402
 
 
 def _max_error(result):
-    return max(result.metrics["max_abs_error_after_1s"])
+    return max(result.metrics["max_abs_error"])
 
 
 def _arrays(plant, q, dq):
@@ -302,7 +302,7 @@ def test_the_track_command_runs_on_mujoco(tmp_path):
     assert rc == 0
     result = A.TrackingResult.load(out / "result_computed_torque.npz")
     assert result.info["engine"] == "mujoco"
-    assert max(result.metrics["max_abs_error_after_1s"]) < 2e-3
+    assert max(result.metrics["max_abs_error"]) < 2e-3
 
 
 def test_mujoco_compiles_limits_0_0_without_its_warning(capfd):

@@ -83,7 +83,7 @@ def test_track_all_goes_on_after_one_controller_diverges(tmp_path):
     assert set(metrics) == set(A.CONTROLLERS)
     assert metrics["bafc"]["diverged_at"] > 0
     for name in ("afbdsc", "computed_torque", "pd_gravity"):
-        assert "rmse_after_1s" in metrics[name]
+        assert "rmse" in metrics[name]
         assert (out / f"tracking_{name}.png").is_file() and (out / f"result_{name}.npz").is_file()
     assert (out / "result_bafc_partial.npz").is_file() and (out / "errors.png").is_file()
 

@@ -98,10 +98,7 @@ def test_saved_run_reloads_to_the_reported_metrics(short):
 
 def test_c3_forty_percent_model_error_enlarges_tracking_error(short):
     m = short.metrics["printed"]
-    assert np.all(
-        np.asarray(m["fig6a_afbdsc_40"]["rmse_after_1s"])
-        > np.asarray(m["fig4_afbdsc"]["rmse_after_1s"])
-    )
+    assert np.all(np.asarray(m["fig6a_afbdsc_40"]["rmse"]) > np.asarray(m["fig4_afbdsc"]["rmse"]))
     assert short.verdict("C3", "printed").holds
 
 
@@ -109,8 +106,8 @@ def test_c4_k1_200_restores_tracking_on_both_models(short):
     for model in MODELS:
         m = short.metrics[model]
         assert np.all(
-            np.asarray(m["fig6b_afbdsc_40_k1_200"]["rmse_after_1s"])
-            < np.asarray(m["fig6a_afbdsc_40"]["rmse_after_1s"])
+            np.asarray(m["fig6b_afbdsc_40_k1_200"]["rmse"])
+            < np.asarray(m["fig6a_afbdsc_40"]["rmse"])
         )
         assert short.verdict("C4", model).holds
 
@@ -118,7 +115,7 @@ def test_c4_k1_200_restores_tracking_on_both_models(short):
 def test_e1_printed_adaptation_sign_is_clearly_worse_on_printed_model(short):
     m = short.metrics["printed"]
     bad, good = m["printed_adaptation_sign"], m["fig4_afbdsc"]
-    ratio = max(bad["max_abs_error_after_1s"]) / max(good["max_abs_error_after_1s"])
+    ratio = max(bad["max_abs_error"]) / max(good["max_abs_error"])
     assert ratio > E1_FACTOR_SHORT
     assert bad["theta_norm_final"] > E1_FACTOR_SHORT * good["theta_norm_final"]
 
@@ -127,10 +124,8 @@ def test_smooth_variant_cuts_chattering_and_keeps_tracking(short):
     for model in MODELS:
         sign = short.smooth_metrics[model]["fig4_afbdsc"]
         smooth = short.smooth_metrics[model][SMOOTH_CASE.name]
-        tv = np.asarray(sign["tau_total_variation_after_1s"]) / np.asarray(
-            smooth["tau_total_variation_after_1s"]
-        )
-        rmse = np.asarray(smooth["rmse_after_1s"]) / np.asarray(sign["rmse_after_1s"])
+        tv = np.asarray(sign["tau_total_variation"]) / np.asarray(smooth["tau_total_variation"])
+        rmse = np.asarray(smooth["rmse"]) / np.asarray(sign["rmse"])
         assert np.all(tv > 10.0), tv
         assert np.all(rmse < 1.5), rmse
 

@@ -24,10 +24,10 @@ def test_result_has_aligned_time_series(result):
 def test_metrics_follow_spec_definitions(result):
     m = result.metrics
     window = result.t >= 1.0
-    np.testing.assert_allclose(m["rmse_after_1s"], np.sqrt(np.mean(result.e[window] ** 2, axis=0)))
+    np.testing.assert_allclose(m["rmse"], np.sqrt(np.mean(result.e[window] ** 2, axis=0)))
     np.testing.assert_allclose(m["max_abs_tau"], np.abs(result.tau).max(axis=0))
     tv = np.abs(np.diff(result.tau[window], axis=0)).sum(axis=0)
-    np.testing.assert_allclose(m["tau_total_variation_after_1s"], tv)
+    np.testing.assert_allclose(m["tau_total_variation"], tv)
     assert m["theta_norm_final"] == result.theta_norm[-1]
 
 

@@ -16,14 +16,14 @@ import afbdsc_nlink as A
 K, N = 6, 2
 
 
-def small_result(k: int = K, summary: bool = True) -> A.TrackingResult:
+def small_result(k: int = K, metrics: bool = True) -> A.TrackingResult:
     t = np.arange(k) * 1e-3
     rows = np.outer(np.arange(k), np.arange(1, N + 1)) * 0.01
     return A.TrackingResult(
         t=t, q=rows, dq=rows + 1, q_d=rows + 2, dq_d=rows + 3, tau=rows * 10,
         theta_norm=np.linspace(1.0, 2.0, k), saturated=np.zeros((k, N), dtype=bool),
         info={"controller": "afbdsc", "n": N, "robot": "two_link"},
-        summary={"rmse_after_1s": [0.1, 0.2]} if summary else None,
+        run_metrics={"rmse": [0.1, 0.2]} if metrics else None,
     )  # fmt: skip
 
 
@@ -32,7 +32,7 @@ def members(result: A.TrackingResult) -> dict[str, np.ndarray]:
     arrays = {k: getattr(result, k) for k in A.TrackingResult._ARRAYS}
     arrays["saturated"] = result.saturated
     arrays["info"] = np.array(json.dumps(result.info))
-    arrays["summary"] = np.array(json.dumps(result.summary))
+    arrays["metrics"] = np.array(json.dumps(result.run_metrics))
     return arrays
 
 
@@ -127,7 +127,7 @@ BAD_FILES = [
     ),
     ("info-a-list", lambda p, tmp: npz(p, info=np.array("[1, 2]")), "must be a JSON object"),
     ("info-numbers", lambda p, tmp: npz(p, info=np.zeros(3)), "info must be one JSON text"),
-    ("summary-not-json", lambda p, tmp: npz(p, summary=np.array("{'a': 1}")), "summary is not"),
+    ("metrics-not-json", lambda p, tmp: npz(p, metrics=np.array("{'a': 1}")), "metrics is not"),
 ]
 
 
@@ -161,13 +161,13 @@ def test_path_that_is_no_file_is_refused(tmp_path, make, piece):
 
 
 def test_valid_file_round_trips_with_and_without_optional_members(tmp_path):
-    for result in (small_result(), small_result(summary=False), small_result(k=0)):
-        result.saturated = None if result.summary is None else result.saturated
+    for result in (small_result(), small_result(metrics=False), small_result(k=0)):
+        result.saturated = None if result.run_metrics is None else result.saturated
         back = A.TrackingResult.load(result.save(tmp_path / "ok.npz"))
         for name in (*A.TrackingResult._ARRAYS, "saturated"):
             a, b = getattr(result, name), getattr(back, name)
             assert (a is None and b is None) or np.array_equal(a, b)
-        assert back.info == result.info and back.summary == result.summary
+        assert back.info == result.info and back.run_metrics == result.run_metrics
 
 
 def test_save_replaces_the_old_file_and_leaves_no_temporary_file(tmp_path):

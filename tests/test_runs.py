@@ -76,7 +76,7 @@ def test_track_drives_an_injected_plant(two_link):
     assert isinstance(plant, A.Plant)
     res = A.track(two_link, REF2, 1.5, plant=plant, plant_dt=2.5e-4)
     assert plant.steps == 4 * 1500
-    assert max(res.metrics["max_abs_error_after_1s"]) < 2e-3  # the convergence bound
+    assert max(res.metrics["max_abs_error"]) < 2e-3  # the convergence bound
     rk4 = A.track(two_link, REF2, 1.5, plant_dt=2.5e-4)
     assert not np.array_equal(res.q, rk4.q)  # another integrator, the same arm
 

@@ -93,7 +93,7 @@ def test_a_batch_file_with_a_missing_row_is_computed_again(store, fresh):
 
 def test_a_batch_file_whose_numbers_changed_is_computed_again(store, fresh):
     def nudge(frame):
-        frame["rmse_after_0.1s"] = frame["rmse_after_0.1s"] * 2
+        frame["rmse"] = frame["rmse"] * 2
         return frame
 
     rewrite(store / "batch-00000.parquet", nudge)

@@ -380,7 +380,7 @@ def test_a_plain_function_reference_resumes(tmp_path):
 def test_a_curve_where_every_run_diverged_is_drawn(tmp_path):
     table = pd.DataFrame({
         "run": [0, 1, 2, 3], "controller": ["afbdsc"] * 4, "inertia_scale": [1.0, 1.1, 1.9, 2.0],
-        "max_abs_error_after_1s": [1e-3, 2e-3, np.nan, np.nan],
+        "max_abs_error": [1e-3, 2e-3, np.nan, np.nan],
         "diverged": [False, False, True, True],
     })  # fmt: skip
     study = Study(table, {"controllers": ["afbdsc"], "varied": ["inertia_scale"], "runs": 4,

@@ -79,25 +79,25 @@ def test_a_tune_on_a_dask_local_cluster_gives_the_trials_of_one_process():
 def test_objectives_stay_finite_when_plants_diverge():
     columns = {
         "run": np.arange(3),
-        "max_abs_error_after_1s": np.array([1e-3, np.nan, np.inf]),
-        "tau_total_variation_after_1s": np.array([2.0, np.nan, np.inf]),
+        "max_abs_error": np.array([1e-3, np.nan, np.inf]),
+        "tau_total_variation": np.array([2.0, np.nan, np.inf]),
         "diverged": np.array([False, True, True]),
     }
-    error, tv, count = objectives([columns], 1.0)
+    error, tv, count = objectives([columns])
     assert error == DIVERGED_ERROR and np.isfinite(tv) and count == 3
     every = {**columns, "diverged": np.ones(3, dtype=bool)}
-    assert np.isfinite(objectives([every], 1.0)[:2]).all()
+    assert np.isfinite(objectives([every])[:2]).all()
 
 
 def test_infeasible_plants_are_left_out_of_the_objectives():
     columns = {
         "run": np.arange(2),
-        "max_abs_error_after_1s": np.array([1e-3, 5.0]),
-        "tau_total_variation_after_1s": np.array([1.0, 1.0]),
+        "max_abs_error": np.array([1e-3, 5.0]),
+        "tau_total_variation": np.array([1.0, 1.0]),
         "diverged": np.array([False, False]),
         "required_effort": np.array([0.5, 3.0]),
     }
-    error, _, count = objectives([columns], 1.0)
+    error, _, count = objectives([columns])
     assert error - 1e-3 == EXACT and count == 1
 
 

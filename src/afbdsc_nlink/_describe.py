@@ -38,7 +38,8 @@ def describe(value: Any) -> Any:
     ``None``, booleans, integers, floats and text as they are; numpy scalars
     and arrays as numbers and lists; paths as text; sequences and mappings element by
     element; an object with a ``describe()`` method its result; a function
-    ``{"function": "module.qualname"}``; anything else its ``repr`` without the address.
+    ``{"function": "module.qualname"}``; an object whose ``repr`` is Python's default
+    ``{"type": "module.qualname"}``; anything else its ``repr`` without an address.
     """
     if value is None or isinstance(value, bool | int | str):
         return value
@@ -64,4 +65,6 @@ def describe(value: Any) -> Any:
             return describe(dict(described))
     if inspect.isfunction(value) or inspect.ismethod(value) or inspect.isbuiltin(value):
         return {"function": function_name(value)}
+    if type(value).__repr__ is object.__repr__:  # says only its type and address
+        return {"type": f"{type(value).__module__}.{type(value).__qualname__}"}
     return _ADDRESS.sub("", repr(value))

@@ -50,7 +50,9 @@ class Payload:
         object.__setattr__(self, "offset", off)
 
 
-def perturbed_copy(robot: Robot, inertia_scale: float = 1.0, payload: Payload | None = None) -> Robot:
+def perturbed_copy(
+    robot: Robot, inertia_scale: float = 1.0, payload: Payload | None = None
+) -> Robot:
     """A copy of ``robot`` whose every link inertia is scaled and which may carry a payload.
 
     Parameters

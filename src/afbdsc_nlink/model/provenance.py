@@ -6,31 +6,29 @@ configuration, the package folders, the gravity, the flange), :func:`load_chain
 <afbdsc_nlink.model.chain.load_chain>` the parameters of its generated chain. A run stores
 :meth:`RobotSource.describe` in ``result.info["robot_source"]``, so that ``animate()``, a
 result loaded from its file and a rerun can rebuild the same arm without being handed it
-(:func:`robot_from_info`).
+(:func:`~afbdsc_nlink.model.reload.robot_from_info`).
 """
 
 from __future__ import annotations
 
 import os
-import warnings
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field, replace
 from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
-from ..errors import InvalidInputError, MimicJointWarning
+from ..errors import InvalidInputError
 
 if TYPE_CHECKING:
     from .protocol import NominalModel
-    from .robot import Robot
 
-__all__ = ["RobotSource", "joint_types_of", "robot_from_info", "robot_source_of"]
+__all__ = ["RobotSource", "joint_types_of", "robot_source_of", "source_of_load"]
 
 
 @dataclass(frozen=True)
 class RobotSource:
-    """What a robot was loaded from; :meth:`load` loads it again.
+    """What a robot was loaded from; :func:`~afbdsc_nlink.model.reload.load_source` loads it again.
 
     Attributes
     ----------
@@ -105,7 +103,9 @@ class RobotSource:
         known = {f for f in cls.__dataclass_fields__}
         unknown = sorted(set(data) - known)
         if unknown:
-            raise InvalidInputError(f"a robot source has no fields {unknown}; it has {sorted(known)}")
+            raise InvalidInputError(
+                f"a robot source has no fields {unknown}; it has {sorted(known)}"
+            )
 
         def tup(value: Any) -> tuple[Any, ...] | None:
             return None if value is None else tuple(value)
@@ -124,36 +124,6 @@ class RobotSource:
             flange=data.get("flange"),
             parameters=dict(data.get("parameters") or {}),
         )
-
-    def load(self) -> Robot:
-        """Load the robot again, as it was loaded (mimic-joint warnings said then, not again).
-
-        Raises
-        ------
-        RobotLoadError
-            The source does not load any more (a URDF file moved or changed).
-        """
-        from .chain import load_chain
-        from .load import load_robot
-
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", MimicJointWarning)
-            if self.kind == "nlink_chain":
-                params = dict(self.parameters)
-                robot = load_chain(params.pop("n"), **params)
-                if self.gravity is not None:
-                    robot.set_gravity(self.gravity)
-                return robot
-            assert self.source is not None  # checked at construction
-            return load_robot(
-                self.source,
-                locked_joints=None if self.locked_joints is None else list(self.locked_joints),
-                locked_configuration=self.locked_configuration,
-                gravity=self.gravity,
-                package_dirs=list(self.package_dirs),
-                chain=self.chain,
-                flange=self.flange,
-            )
 
 
 def source_of_load(
@@ -195,27 +165,3 @@ def joint_types_of(model: NominalModel) -> list[str] | None:
     """``"revolute"``, ``"continuous"`` or ``"prismatic"`` per joint (None: not a Robot)."""
     types = getattr(model, "joint_types", None)
     return list(types) if types is not None else None
-
-
-def robot_from_info(info: Mapping[str, Any]) -> Robot:
-    """The robot a run's ``info`` was recorded on, loaded again from ``info["robot_source"]``.
-
-    Raises
-    ------
-    InvalidInputError
-        ``info`` records no source (a robot built by hand, or a result of a release that did
-        not record it), or one that is not a description of a source.
-    RobotLoadError
-        The source does not load any more.
-    """
-    data = info.get("robot_source")
-    if data is None:
-        raise InvalidInputError(
-            f"result.info records no robot source for robot {info.get('robot')!r} (a robot "
-            "built by hand, or a result of a release that did not record it): pass the robot"
-        )
-    robot = RobotSource.from_description(data).load()
-    name = info.get("robot")
-    if isinstance(name, str) and name:
-        robot.name = name  # a robot renamed after loading keeps its name
-    return robot

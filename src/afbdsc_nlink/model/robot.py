@@ -489,9 +489,9 @@ class Robot:
         return perturbed_copy(self, inertia_scale, payload)
 
     def copy_with_model(self, name: str, model: pin.Model) -> Robot:
-        """This robot with another ``pin.Model`` of the same joints (a perturbed copy).
+        """A copy of this robot on another ``pin.Model`` of the same joints (a perturbed copy).
 
-        The visual model is shared; the copy records no :attr:`source` (it is not what the
+        The visual model is shared. The copy records no :attr:`source` (it is not what the
         loader gives).
         """
         return Robot(

@@ -77,14 +77,14 @@ def judge_claims(metrics: dict[str, dict[str, Any]], model: str) -> list[ClaimVe
     def m(case: str, key: str) -> np.ndarray:
         return np.asarray(metrics[case][key], dtype=float)
 
-    rmse4, rmse5 = m("fig4_afbdsc", "rmse_after_1s"), m("fig5_bafc", "rmse_after_1s")
-    rmse6a = m("fig6a_afbdsc_40", "rmse_after_1s")
-    rmse6b = m("fig6b_afbdsc_40_k1_200", "rmse_after_1s")
-    tv4 = m("fig4_afbdsc", "tau_total_variation_after_1s")
-    tv5 = m("fig5_bafc", "tau_total_variation_after_1s")
+    rmse4, rmse5 = m("fig4_afbdsc", "rmse"), m("fig5_bafc", "rmse")
+    rmse6a = m("fig6a_afbdsc_40", "rmse")
+    rmse6b = m("fig6b_afbdsc_40_k1_200", "rmse")
+    tv4 = m("fig4_afbdsc", "tau_total_variation")
+    tv5 = m("fig5_bafc", "tau_total_variation")
     tmax4, tmax5 = m("fig4_afbdsc", "max_abs_tau"), m("fig5_bafc", "max_abs_tau")
-    emax4 = m("fig4_afbdsc", "max_abs_error_after_1s")
-    emax_e1 = m("printed_adaptation_sign", "max_abs_error_after_1s")
+    emax4 = m("fig4_afbdsc", "max_abs_error")
+    emax_e1 = m("printed_adaptation_sign", "max_abs_error")
     th4 = float(metrics["fig4_afbdsc"]["theta_norm_final"])
     th_e1 = float(metrics["printed_adaptation_sign"]["theta_norm_final"])
 

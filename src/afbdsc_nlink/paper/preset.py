@@ -68,10 +68,10 @@ PAPER_GAINS = AfbdscGains(
 )
 #: Metrics written to ``metrics.json`` (``docs/protocol.md``).
 METRICS: tuple[str, ...] = (
-    "rmse_after_1s",
-    "max_abs_error_after_1s",
+    "rmse",
+    "max_abs_error",
     "max_abs_tau",
-    "tau_total_variation_after_1s",
+    "tau_total_variation",
     "theta_norm_final",
 )
 #: Boundary-layer width of the smooth variant [rad/s]: with ``ρ = d0 + σ1 + σ2 = 5`` the

@@ -95,17 +95,17 @@ class ReproductionReport:
 
 #: What each metric is, without its unit (for tables of ratios or relative changes).
 _METRIC_NAMES = {
-    "rmse_after_1s": "RMSE, t ≥ 1 s",
-    "max_abs_error_after_1s": "max \\|e\\|, t ≥ 1 s",
+    "rmse": "RMSE, t ≥ 1 s",
+    "max_abs_error": "max \\|e\\|, t ≥ 1 s",
     "max_abs_tau": "max \\|τ\\|, whole run",
-    "tau_total_variation_after_1s": "TV(τ), t ≥ 1 s",
+    "tau_total_variation": "TV(τ), t ≥ 1 s",
     "theta_norm_final": "final ‖θ‖",
 }
 _METRIC_UNITS = {
-    "rmse_after_1s": " [rad]",
-    "max_abs_error_after_1s": " [rad]",
+    "rmse": " [rad]",
+    "max_abs_error": " [rad]",
     "max_abs_tau": " [N·m]",
-    "tau_total_variation_after_1s": " [N·m]",
+    "tau_total_variation": " [N·m]",
     "theta_norm_final": "",
 }
 #: What each metric is, with its unit (for tables of values).
@@ -336,9 +336,9 @@ def _claim_line(report: ReproductionReport, claim: str, model: str) -> str:
     def a(case: str, key: str) -> np.ndarray:
         return np.asarray(mm[case][key], dtype=float)
 
-    rmse4, rmse5 = a("fig4_afbdsc", "rmse_after_1s"), a("fig5_bafc", "rmse_after_1s")
-    rmse6a = a("fig6a_afbdsc_40", "rmse_after_1s")
-    rmse6b = a("fig6b_afbdsc_40_k1_200", "rmse_after_1s")
+    rmse4, rmse5 = a("fig4_afbdsc", "rmse"), a("fig5_bafc", "rmse")
+    rmse6a = a("fig6a_afbdsc_40", "rmse")
+    rmse6b = a("fig6b_afbdsc_40_k1_200", "rmse")
     word = "**holds**" if v.holds else "**does not hold**"
     if claim == "C1":
         ratio = rmse4 / rmse5
@@ -348,8 +348,8 @@ def _claim_line(report: ReproductionReport, claim: str, model: str) -> str:
         )
     if claim == "C2":
         tv4, tv5 = (
-            a("fig4_afbdsc", "tau_total_variation_after_1s"),
-            a("fig5_bafc", "tau_total_variation_after_1s"),
+            a("fig4_afbdsc", "tau_total_variation"),
+            a("fig5_bafc", "tau_total_variation"),
         )
         t4, t5 = a("fig4_afbdsc", "max_abs_tau"), a("fig5_bafc", "max_abs_tau")
         return (
@@ -379,8 +379,8 @@ def _claim_line(report: ReproductionReport, claim: str, model: str) -> str:
 def _e1_evidence(report: ReproductionReport, model: str) -> str:
     mm = report.metrics[model]
     bad, good = mm["printed_adaptation_sign"], mm["fig4_afbdsc"]
-    emax_bad = np.asarray(bad["max_abs_error_after_1s"], dtype=float)
-    emax_good = np.asarray(good["max_abs_error_after_1s"], dtype=float)
+    emax_bad = np.asarray(bad["max_abs_error"], dtype=float)
+    emax_good = np.asarray(good["max_abs_error"], dtype=float)
     ratio = float(emax_bad.max() / emax_good.max())
     return (
         f"max |e| printed sign {_vec(emax_bad)} rad vs corrected {_vec(emax_good)} rad, "
@@ -461,7 +461,7 @@ def _errata(report: ReproductionReport, results: dict[tuple[str, str], TrackingR
             "q̇2(q̇1 + q̇2) for q̇2(2q̇1 + q̇2), its gravity is (m1 + m2) g cos q2 on joint 1 and "
             "nothing on joint 2. The printed column runs the paper's (wrong) model as plant and "
             "nominal model, the physical column the real arm. On fig4 it changes RMSE from "
-            f"{_vec(p['rmse_after_1s'])} (printed) to {_vec(f['rmse_after_1s'])} rad "
+            f"{_vec(p['rmse'])} (printed) to {_vec(f['rmse'])} rad "
             f"(physical), max |τ| from {_vec(p['max_abs_tau'])} to {_vec(f['max_abs_tau'])} "
             f"N·m and the final ‖θ‖ from {_num(p['theta_norm_final'])} to "
             f"{_num(f['theta_norm_final'])}. E1's loss of tracking shows on the printed model "
@@ -486,7 +486,7 @@ def _errata(report: ReproductionReport, results: dict[tuple[str, str], TrackingR
     )
     e5 = []
     for model in models:
-        tv = np.asarray(m[model]["fig4_afbdsc"]["tau_total_variation_after_1s"])
+        tv = np.asarray(m[model]["fig4_afbdsc"]["tau_total_variation"])
         per = tv / max(1, round((report.horizon - 1.0) / PAPER_DT))
         e5.append(
             f"{model}: TV(τ) after 1 s = {_vec(tv)} N·m, i.e. a mean |τ_(k+1) − τ_k| of "
@@ -512,7 +512,7 @@ def _smooth(report: ReproductionReport) -> str:
     ]
     for model, cases in report.smooth_metrics.items():
         a, b = cases["fig4_afbdsc"], cases[SMOOTH_CASE.name]
-        for key in ("rmse_after_1s", "max_abs_error_after_1s", "tau_total_variation_after_1s"):
+        for key in ("rmse", "max_abs_error", "tau_total_variation"):
             ratio = np.asarray(b[key]) / np.asarray(a[key])
             out.append(
                 f"| {model} | {_METRIC_LABELS[key]} | {_cell(a[key])} | {_cell(b[key])} | "
@@ -521,10 +521,8 @@ def _smooth(report: ReproductionReport) -> str:
     verdicts = []
     for model, cases in report.smooth_metrics.items():
         a, b = cases["fig4_afbdsc"], cases[SMOOTH_CASE.name]
-        tv_ratio = np.asarray(a["tau_total_variation_after_1s"]) / np.asarray(
-            b["tau_total_variation_after_1s"]
-        )
-        rmse_ratio = np.asarray(b["rmse_after_1s"]) / np.asarray(a["rmse_after_1s"])
+        tv_ratio = np.asarray(a["tau_total_variation"]) / np.asarray(b["tau_total_variation"])
+        rmse_ratio = np.asarray(b["rmse"]) / np.asarray(a["rmse"])
         verdicts.append(
             f"{model}: chattering falls by a factor {_vec(tv_ratio)} "
             f"({_vec(np.log10(tv_ratio))} orders of magnitude) while the RMSE changes by a factor "

@@ -88,8 +88,9 @@ class Metrics(dict[str, Any]):
         """
         out = {}
         for key in self:
-            units = set(self.joint_units(key))
-            out[key] = units.pop() if len(units) == 1 else " or ".join(sorted(units, key=len))
+            units = list(dict.fromkeys(self.joint_units(key)))  # revolute's first
+            units.sort(key=lambda u: u in _PRISMATIC.values())
+            out[key] = " or ".join(units)
         return out
 
     def joint_units(self, key: str) -> tuple[str, ...]:
@@ -98,8 +99,7 @@ class Metrics(dict[str, Any]):
         if not self.joint_types:
             return (unit,)
         return tuple(
-            _PRISMATIC.get(unit, unit) if kind == "prismatic" else unit
-            for kind in self.joint_types
+            _PRISMATIC.get(unit, unit) if kind == "prismatic" else unit for kind in self.joint_types
         )
 
     def table(self) -> Any:
@@ -168,9 +168,7 @@ class Metrics(dict[str, Any]):
         items = ", ".join(
             f"{k!r}: {_short(v)}{f' [{units[k]}]' if units.get(k) else ''}" for k, v in self.items()
         )
-        return (
-            f"Metrics(window t >= {self.window_s:g} s, joints {list(self.joints)}, {{{items}}})"
-        )
+        return f"Metrics(window t >= {self.window_s:g} s, joints {list(self.joints)}, {{{items}}})"
 
 
 def _per_joint(value: Any) -> bool:

@@ -226,7 +226,8 @@ def compute_metrics(
     """The metrics of samples ``t`` ``(K,)``, ``e`` and ``tau`` ``(K, n)``, ``theta_norm`` ``(K,)``.
 
     The window is ``t ≥ t_settle`` (inclusive, with a slack of 1e-6 of a sample period for
-    rounding); the keys are the same whatever ``t_settle`` (:data:`METRIC_NAMES`). A window with no sample gives NaN and a :class:`~afbdsc_nlink.errors.ShortRunWarning`.
+    rounding); the keys are the same whatever ``t_settle`` (:data:`METRIC_NAMES`). A window
+    with no sample gives NaN and a :class:`~afbdsc_nlink.errors.ShortRunWarning`.
 
     Returns
     -------

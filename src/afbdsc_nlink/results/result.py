@@ -154,7 +154,7 @@ class TrackingResult:
         RobotLoadError
             The source no longer loads (a URDF file moved).
         """
-        from ..model.provenance import robot_from_info
+        from ..model.reload import robot_from_info
 
         return robot_from_info(self.info)
 

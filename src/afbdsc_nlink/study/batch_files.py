@@ -63,7 +63,7 @@ def batch_columns(task: BatchTask) -> list[str]:
     """The table's columns of a batch's rows, in order."""
     saturation = [] if task.torque_limit is None else ["saturated_fraction"]
     return [
-        "run", "controller", *(f[0] for f in DRAW_FIELDS), *metric_names(task.t_settle),
+        "run", "controller", *(f[0] for f in DRAW_FIELDS), *metric_names(),
         *saturation, "effort_ratio", "required_effort", "theta_norm_final", "diverged",
         "diverged_at_s", "wall_time_s",
     ]  # fmt: skip

@@ -177,7 +177,7 @@ def run_batch(task: BatchTask) -> dict[str, np.ndarray]:
     columns: dict[str, np.ndarray] = {"run": np.asarray(task.runs, dtype=np.int64)}
     for name, *_ in DRAW_FIELDS:
         columns[name] = np.array([getattr(d, name) for d in task.draws], dtype=float)
-    for name in metric_names(task.t_settle):
+    for name in metric_names():
         values = result.metrics[name]
         # The worst joint; NaN only where every joint is NaN (an empty window).
         worst = np.full(count, np.nan)

@@ -32,9 +32,10 @@ _STORE_FILE = "study.json"
 
 #: The layout of a stored batch; part of the store's key, so that batches written by a
 #: release with other columns are never mixed into this one's table (4: ``required_effort``;
-#: 5: each batch file describes itself, with a digest, and its logs are stored beside it; a
-#: store of an older format is refused, naming its format).
-_STORE_FORMAT = 5
+#: 5: each batch file describes itself, with a digest, and its logs are stored beside it;
+#: 6: the metric columns no longer name the window, ``max_abs_error`` for
+#: ``max_abs_error_after_1s``; a store of an older format is refused, naming its format).
+_STORE_FORMAT = 6
 
 
 def study_key(

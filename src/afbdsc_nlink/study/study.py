@@ -17,6 +17,7 @@ import numpy as np
 from .._html import html_table
 from .._validate import number
 from ..errors import InvalidInputError, MissingExtraError
+from ..results.metrics import windowed_key
 from ..sim.feasibility import FEASIBLE_EFFORT
 
 if TYPE_CHECKING:
@@ -49,7 +50,9 @@ class Study:
     ----------
     table : pandas.DataFrame
         One row per (run, controller): ``run``, ``controller``, the uncertainty fields,
-        the metrics (each the worst joint's value), ``effort_ratio`` (the largest
+        the metrics (each the worst joint's value: ``rmse``, ``max_abs_error`` [rad] and
+        ``tau_total_variation`` [N·m] over ``t >= t_settle``, ``max_abs_tau`` [N·m]; the same
+        names whatever the window, which is ``info["t_settle"]``), ``effort_ratio`` (the largest
         ``max |τ_i| / effort_i`` over joints with an effort limit), ``required_effort``
         (the plant's: the largest ``max |τ*_i| / limit_i`` of the torque a perfect controller
         needs along ``q_d``, :mod:`~afbdsc_nlink.sim.feasibility`), ``theta_norm_final``,
@@ -74,8 +77,8 @@ class Study:
 
     @property
     def error_column(self) -> str:
-        """The column of the worst joint's max |e| after ``t_settle``."""
-        return f"max_abs_error_after_{self.t_settle:g}s"
+        """The column of the worst joint's max |e| after ``t_settle``: ``max_abs_error``."""
+        return "max_abs_error"
 
     def summary(self, tolerance: float = 1e-2, feasible: float = FEASIBLE_EFFORT) -> Any:
         """Per controller: median, 95th percentile and worst max |e|, and the fraction within.
@@ -205,12 +208,15 @@ class Study:
     def load(cls, path: str | os.PathLike[str]) -> Study:
         """Read a study written by :meth:`save`.
 
+        A study of a release whose metric columns named the window (``max_abs_error_after_1s``)
+        loads with today's columns (``max_abs_error``); its window is ``info["t_settle"]``.
+
         Raises
         ------
         InvalidInputError
             The file is missing, not Parquet, or not a study: no description, a description
             that is not a JSON object, or a table without a study's columns (``run``,
-            ``controller``, ``diverged`` and the error column of its ``t_settle``).
+            ``controller``, ``diverged`` and ``max_abs_error``).
         """
         require_sweep_extra()
         import pyarrow.parquet as pq
@@ -243,12 +249,14 @@ class Study:
             raise InvalidInputError(
                 f"{p} is not a study: its t_settle is {info['t_settle']!r}"
             ) from exc
-        needed = ["run", "controller", "diverged", f"max_abs_error_after_{t_settle:g}s"]
-        missing = [c for c in needed if c not in table.column_names]
+        study.table = _upgraded_columns(p, study.table, t_settle)
+        needed = ["run", "controller", "diverged", "max_abs_error"]
+        columns = list(study.table.columns)
+        missing = [c for c in needed if c not in columns]
         if missing:
             raise InvalidInputError(
                 f"{p} is not a study: its table lacks the columns {missing} (it has "
-                f"{table.column_names[:8]}{' ...' if table.num_columns > 8 else ''})"
+                f"{columns[:8]}{' ...' if len(columns) > 8 else ''})"
             )
         return study
 
@@ -292,6 +300,28 @@ class Study:
     def _repr_html_(self) -> str:
         """The facts of :meth:`__repr__` as a small HTML table (a notebook shows it)."""
         return html_table("Study", self.facts())
+
+
+def _upgraded_columns(p: Path, table: Any, t_settle: float) -> Any:
+    """The table with columns that named the window (an older file) under today's names.
+
+    Raises
+    ------
+    InvalidInputError
+        A column names another window than the study's ``t_settle``.
+    """
+    renames = {}
+    for column in table.columns:
+        old = windowed_key(str(column))
+        if old is None:
+            continue
+        if f"{old[1]:g}" != f"{t_settle:g}":
+            raise InvalidInputError(
+                f"{p} is inconsistent: its column {column!r} names the window t >= {old[1]:g} s "
+                f"but the study's t_settle is {t_settle:g} s"
+            )
+        renames[column] = old[0]
+    return table.rename(columns=renames) if renames else table
 
 
 def _headline(row: Any) -> str:

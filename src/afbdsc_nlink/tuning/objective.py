@@ -55,23 +55,25 @@ def feasible_rows(columns: Mapping[str, np.ndarray]) -> np.ndarray:
     return ~(need > FEASIBLE_EFFORT)  # NaN compares False: feasible
 
 
-def _errors(columns: Mapping[str, np.ndarray], t_settle: float) -> tuple[np.ndarray, np.ndarray]:
-    err = np.asarray(columns[f"max_abs_error_after_{t_settle:g}s"], dtype=float).copy()
-    tv = np.asarray(columns[f"tau_total_variation_after_{t_settle:g}s"], dtype=float).copy()
+def _errors(columns: Mapping[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    err = np.asarray(columns["max_abs_error"], dtype=float).copy()
+    tv = np.asarray(columns["tau_total_variation"], dtype=float).copy()
     bad = np.asarray(columns["diverged"], dtype=bool) | ~np.isfinite(err)
     err[bad] = DIVERGED_ERROR
     tv[bad | ~np.isfinite(tv)] = DIVERGED_TV
     return np.minimum(err, DIVERGED_ERROR), np.minimum(tv, DIVERGED_TV)
 
 
-def objectives(
-    parts: Sequence[Mapping[str, np.ndarray]], t_settle: float
-) -> tuple[float, float, int]:
-    """``(error, tv, feasible plants)`` of the runs of ``parts`` (batches' columns) together."""
+def objectives(parts: Sequence[Mapping[str, np.ndarray]]) -> tuple[float, float, int]:
+    """``(error, tv, feasible plants)`` of the runs of ``parts`` (batches' columns) together.
+
+    Over each batch's window ``t >= t_settle`` (its columns ``max_abs_error`` and
+    ``tau_total_variation``).
+    """
     errs, tvs = [], []
     for columns in parts:
         keep = feasible_rows(columns)
-        err, tv = _errors(columns, t_settle)
+        err, tv = _errors(columns)
         errs.append(err[keep])
         tvs.append(tv[keep])
     err = np.concatenate(errs) if errs else np.empty(0)

@@ -48,7 +48,7 @@ def report_table(
                 progress=progress,
             )  # fmt: skip
             col = study.error_column
-            tv_col = f"tau_total_variation_after_{study.t_settle:g}s"
+            tv_col = "tau_total_variation"
             for name, group in study.table.groupby("controller", sort=False):
                 feasible = np.ones(len(group), dtype=bool)
                 if "required_effort" in group:

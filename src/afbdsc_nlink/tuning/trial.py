@@ -100,14 +100,13 @@ def evaluate(
     for stage in range(len(plan.stages)):
         for _, columns in execute(plan.tasks(spec, stage), where, 1):
             parts.append(columns)
-        error, tv, count = objectives(parts, plan.t_settle)
+        error, tv, count = objectives(parts)
         stage_errors.append(error)
         last = stage == len(plan.stages) - 1
         if prune and not last and should_prune(error, stage, others, startup=startup):
             pruned = True
             break
-    err_col = f"max_abs_error_after_{plan.t_settle:g}s"
-    errs = np.concatenate([np.asarray(c[err_col], dtype=float) for c in parts])
+    errs = np.concatenate([np.asarray(c["max_abs_error"], dtype=float) for c in parts])
     diverged = int(sum(int(np.sum(c["diverged"])) for c in parts))
     attrs = {
         "stage_errors": stage_errors,

@@ -69,8 +69,9 @@ def animate(
     result : TrackingResult
         The run: ``t`` ``(K,)`` [s], ``q`` and ``q_d`` ``(K, n)`` [rad or m].
     robot : Robot, optional
-        The robot it was run on. Default: ``load_robot(result.info["robot"])``, which works
-        for the built-in and example-robot-data robots loaded by name.
+        The robot it was run on. Default: loaded again from ``result.info["robot_source"]``
+        (its name or URDF path, chain, locked joints, package folders, gravity, flange), or
+        for a result that records no source, ``load_robot(result.info["robot"])``.
     html : path, optional
         Write one self-contained HTML file here (parent folders are created). It inlines
         the viewer and the meshes, fetches nothing and plays the animation on load, with the
@@ -177,8 +178,18 @@ def animate(
 
 def _robot_of(result: Any) -> Robot:
     from ...model import load_robot
+    from ...model.reload import robot_from_info
 
-    name = getattr(result, "info", {}).get("robot")
+    info = getattr(result, "info", {})
+    name = info.get("robot")
+    if info.get("robot_source") is not None:  # how the run's robot was loaded
+        try:
+            return robot_from_info(info)
+        except (InvalidInputError, RobotLoadError) as exc:
+            raise InvalidInputError(
+                f"animate could not load robot {name!r} again from result.info['robot_source'] "
+                f"({exc}); pass robot= (the Robot the run was on)"
+            ) from exc
     if not isinstance(name, str) or not name:
         raise InvalidInputError(
             "animate needs robot=...: result.info has no 'robot' name to load it from"
@@ -194,11 +205,11 @@ def _robot_of(result: Any) -> Robot:
         ) from exc
     q = np.asarray(getattr(result, "q", None), dtype=float)
     if q.ndim == 2 and q.shape[1] != robot.n:
-        # result.info names the robot, not its chain, flange or locked joints.
+        # A result of a release that recorded the name only, not the chain or locked joints.
         raise InvalidInputError(
             f"animate: result.q has {q.shape[1]} joints but load_robot({name!r}) (the name in "
             f"result.info) has {robot.n}; the run was on an arm cut out with chain= or with "
-            "joints locked, which result.info does not record: pass robot= (the Robot the run "
-            "was on)"
+            "joints locked, which this result's info does not record: pass robot= (the Robot "
+            "the run was on)"
         )
     return robot
