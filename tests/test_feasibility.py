@@ -291,7 +291,7 @@ def test_the_store_names_the_format_of_an_older_release(tmp_path):
     sweep("two_link", None, 0.2, store=store, **kwargs)
     marker = store / "study.json"
     saved = json.loads(marker.read_text())
-    assert saved["format"] == 5  # the batches describe themselves, with a digest
+    assert saved["format"] == 6  # the metric columns no longer name the window
     del saved["format"]  # what format 3 wrote: no format of its own
     marker.write_text(json.dumps(saved))
     with pytest.raises(A.InvalidInputError, match="store format 3"):

@@ -48,7 +48,7 @@ def _one(robot, ref, duration, draw, **kw):
 
 def _assert_row(one, batch, i):
     """A run of a batch is the same bits as the run alone: every metric of it."""
-    for key, value in one.summary.items():
+    for key, value in one.run_metrics.items():
         assert np.array_equal(np.asarray(value), batch.metrics[key][i], equal_nan=True), (i, key)
 
 

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -85,4 +85,8 @@ def perturbed_copy(
         model.appendBodyToJoint(
             joint, pin.Inertia(payload.mass, lever, np.zeros((3, 3))), pin.SE3.Identity()
         )
-    return robot.copy_with_model(f"{robot.name}(perturbed)", model)
+    # The same robot on the new model (a new Data); not what the loader gives: no source.
+    return replace(
+        robot, name=f"{robot.name}(perturbed)", model=model, source=None,
+        flange=robot.flange if robot.flange_named else None,
+    )  # fmt: skip

@@ -26,7 +26,8 @@ import numpy as np
 import pinocchio as pin
 
 from .._html import html_table
-from ..errors import InvalidInputError, RobotLoadError
+from ..errors import InvalidInputError
+from .joint_layout import JointLayout
 from .perturbed import Payload
 from .provenance import RobotSource
 from .reduction import gravity_vector, reduce_model
@@ -123,30 +124,11 @@ class Robot:
 
     def _index_joints(self) -> None:
         """Where each joint's angle goes in Pinocchio's configuration (nq = nv: identity)."""
-        model = self.model
-        plain_v: list[int] = []
-        plain_q: list[int] = []
-        cont_v: list[int] = []
-        cont_q: list[int] = []
-        for i in range(1, model.njoints):
-            joint = model.joints[i]
-            if joint.nq == joint.nv:
-                plain_v.extend(range(joint.idx_v, joint.idx_v + joint.nv))
-                plain_q.extend(range(joint.idx_q, joint.idx_q + joint.nq))
-            elif joint.nq == 2 and joint.nv == 1:
-                cont_v.append(joint.idx_v)
-                cont_q.append(joint.idx_q)
-            else:
-                raise RobotLoadError(
-                    f"Robot {self.name!r}: joint {model.names[i]!r} ({joint.shortname()}) has "
-                    f"nq = {joint.nq}, nv = {joint.nv}; expected revolute, prismatic or "
-                    "continuous joints (lock it, or cut the arm out with chain=)"
-                )
-        self._plain_v = np.array(plain_v, dtype=np.intp)
-        self._plain_q = np.array(plain_q, dtype=np.intp)
-        self._cont_v = np.array(cont_v, dtype=np.intp)
-        self._cos_q = np.array(cont_q, dtype=np.intp)
-        self._sin_q = self._cos_q + 1
+        layout = JointLayout.of(self.model, self.name)
+        self._layout = layout
+        # The maps the per-call paths (_config1, _limits) read, one attribute away.
+        self._plain_v, self._plain_q, self._cont_v = layout.plain_v, layout.plain_q, layout.cont_v
+        self._cos_q, self._sin_q = layout.cos_q, layout.sin_q
 
     def __getstate__(self) -> dict[str, Any]:
         state = dict(self.__dict__)
@@ -171,18 +153,7 @@ class Robot:
     @property
     def joint_types(self) -> list[str]:
         """``"revolute"``, ``"continuous"`` or ``"prismatic"`` for each of the ``n`` joints."""
-        model = self.model
-        out = []
-        for i in range(1, model.njoints):
-            joint = model.joints[i]
-            short = joint.shortname()
-            if joint.nq != joint.nv:
-                out.append("continuous")
-            elif "Prismatic" in short or short.startswith("JointModelP"):
-                out.append("prismatic")
-            else:
-                out.append("revolute")
-        return out
+        return list(self._layout.types)
 
     @property
     def full_model(self) -> pin.Model:
@@ -204,14 +175,14 @@ class Robot:
         return self._flange_id
 
     @property
+    def flange_named(self) -> bool:
+        """Whether the flange was named (at load, or ``chain``'s tip), not the last joint's."""
+        return self._flange_named
+
+    @property
     def continuous_joints(self) -> list[str]:
         """Names of the continuous joints (unbounded angles, ``(cos, sin)`` in Pinocchio)."""
-        model = self.model
-        return [
-            str(model.names[i])
-            for i in range(1, model.njoints)
-            if model.joints[i].nq != model.joints[i].nv
-        ]
+        return list(self._layout.continuous)
 
     def configuration(self, q: np.ndarray) -> np.ndarray:
         """Pinocchio's configuration of joint angles: a continuous angle θ -> (cos θ, sin θ).
@@ -241,14 +212,7 @@ class Robot:
                 f"Robot {self.name!r}.configuration: q must be joint positions of shape "
                 f"(..., {n}), got {np.asarray(q, dtype=object).shape}"
             )
-        if self.model.nq == n:
-            return arr.copy()
-        out = np.empty((*arr.shape[:-1], self.model.nq))
-        out[..., self._plain_q] = arr[..., self._plain_v]
-        angles = arr[..., self._cont_v]
-        out[..., self._cos_q] = np.cos(angles)
-        out[..., self._sin_q] = np.sin(angles)
-        return out
+        return self._layout.configuration(arr)
 
     def angles(self, configuration: np.ndarray) -> np.ndarray:
         """Joint angles of Pinocchio configurations, the inverse of :meth:`configuration`.
@@ -268,12 +232,7 @@ class Robot:
                 f"Robot {self.name!r}.angles: expected configurations of shape (..., "
                 f"{self.nq}), got {arr.shape}"
             )
-        if self.model.nq == self.n:
-            return arr.copy()
-        out = np.empty((*arr.shape[:-1], self.n))
-        out[..., self._plain_v] = arr[..., self._plain_q]
-        out[..., self._cont_v] = np.arctan2(arr[..., self._sin_q], arr[..., self._cos_q])
-        return out
+        return self._layout.angles(arr)
 
     def _config1(self, method: str, label: str, q: np.ndarray) -> np.ndarray:
         """One ``(n,)`` angle vector as Pinocchio's configuration (a robot with continuous joints).
@@ -487,29 +446,6 @@ class Robot:
         from .perturbed import perturbed_copy
 
         return perturbed_copy(self, inertia_scale, payload)
-
-    def copy_with_model(self, name: str, model: pin.Model) -> Robot:
-        """A copy of this robot on another ``pin.Model`` of the same joints (a perturbed copy).
-
-        The visual model is shared. The copy records no :attr:`source` (it is not what the
-        loader gives).
-        """
-        return Robot(
-            name=name,
-            model=model,
-            urdf_path=self.urdf_path,
-            package_dirs=self.package_dirs,
-            visual_model=self.visual_model,
-            locked_joints=self.locked_joints,
-            home=self.home,
-            flange=self.flange if self._flange_named else None,
-            chain=self.chain,
-            notes=self.notes,
-            _full_model=self._full_model,
-            _locked_ids=self._locked_ids,
-            _locked_q=self._locked_q,
-            _base=self._base,
-        )
 
     # --- visuals ----------------------------------------------------------------------
     def load_visual_model(self) -> Any:

@@ -48,8 +48,12 @@ WINDOWED = ("rmse", "max_abs_error", "tau_total_variation")
 _WINDOWED_KEY = re.compile(r"^(rmse|max_abs_error|tau_total_variation)_after_(.+)s$")
 
 
-def metric_names() -> tuple[str, ...]:
-    """The keys of the per-joint metrics (:data:`METRIC_NAMES`), whatever the window."""
+def metric_names(t_settle: float | None = None) -> tuple[str, ...]:
+    """The keys of the per-joint metrics (:data:`METRIC_NAMES`).
+
+    The same for every window: a ``t_settle`` [s] may be given (as callers written when the
+    keys named it do) and changes nothing.
+    """
     return METRIC_NAMES
 
 
