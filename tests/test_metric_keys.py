@@ -137,3 +137,18 @@ def test_the_study_table_uses_the_metric_keys(two_link):
         warnings.simplefilter("error")
         one = A.track(two_link, REF2, 0.6, t_settle=0.3)
     assert max(one.metrics["rmse"]) == pytest.approx(study.table["rmse"].iloc[0], rel=1e-12)
+
+
+def test_the_repr_gives_a_prismatic_joints_error_in_metres():
+    t = np.arange(1500) * 1e-3
+    q = np.zeros((t.size, 2))
+    e = np.tile([1e-3, 4e-3], (t.size, 1))
+    result = A.TrackingResult(
+        t=t, q=q + e, dq=q, q_d=q, dq_d=q, tau=np.tile([1.0, 9.0], (t.size, 1)),
+        theta_norm=np.zeros(t.size),
+        info={"robot": "slider", "joint_names": ["turn", "slide"],
+              "joint_types": ["revolute", "prismatic"]},
+    )  # fmt: skip
+    text = repr(result)
+    assert "max |e| after 1s: 0.004 m (slide)" in text and "max |τ|: 9 N (slide)" in text
+    assert result.metrics.joint_units("max_abs_error") == ("rad", "m")

@@ -334,7 +334,7 @@ def run(spec: RunSpec, *, progress: Callable[[float], None] | None = None) -> Tr
         "uncertainty": None if spec.uncertainty is None else spec.uncertainty.describe(),
         "engine": spec.engine if spec.plant is None else f"plant: {type(plant).__name__}",
     }
-    info.update({k: v for k, v in ctrl.describe().items() if k != "controller"})
+    info.update({k: describe(v) for k, v in ctrl.describe().items() if k != "controller"})
     if spec.seed is not None:
         info["seed"] = spec.seed
     if spec.label:

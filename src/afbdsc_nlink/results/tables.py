@@ -122,7 +122,8 @@ def result_facts(result: TrackingResult) -> list[tuple[str, str]]:
     """``(label, text)`` pairs of the reprs: the run, the plant and the headline metrics.
 
     The metrics are each the worst joint's (named): max |e| and RMSE after ``t_settle``
-    [rad], max |τ| [N·m], and the plant's required effort if the run has it.
+    [rad, m for a prismatic joint], max |τ| [N·m or N], and the plant's required effort if the
+    run has it.
     """
     info = result.info
     labels = joint_labels(result)
@@ -144,13 +145,17 @@ def result_facts(result: TrackingResult) -> list[tuple[str, str]]:
     except (ValueError, IndexError, TypeError):  # a result built by hand, inconsistent
         return facts
     after = f"after {result.t_settle:g}s"
-    for key, label, unit in (("max_abs_error", "max |e|", "rad"), ("rmse", "rmse", "rad")):
+    kinds = info.get("joint_types")
+    prismatic = [k == "prismatic" for k in kinds] if isinstance(kinds, list) else []
+    for key, label in (("max_abs_error", "max |e|"), ("rmse", "rmse"), ("max_abs_tau", "max |τ|")):
         worst = _worst(metrics.get(key))
         if worst:
-            facts.append((f"{label} {after}", _value(worst, labels, unit)))
-    worst = _worst(metrics.get("max_abs_tau"))
-    if worst:
-        facts.append(("max |τ|", _value(worst, labels, "N·m")))
+            linear = len(prismatic) == result.n and prismatic[worst[1]]
+            unit = (
+                ("m" if linear else "rad") if key != "max_abs_tau" else ("N" if linear else "N·m")
+            )
+            facts.append((f"{label} {after}" if key != "max_abs_tau" else label,
+                          _value(worst, labels, unit)))  # fmt: skip
     effort = metrics.get("required_effort")
     if isinstance(effort, (int, float)) and not math.isnan(effort):
         facts.append(("required effort", f"{effort:.3g} (of the torque limit)"))
