@@ -260,3 +260,13 @@ def test_save_refuses_what_load_would_refuse(tmp_path):
     with pytest.raises(A.InvalidInputError, match="tau must hold real numbers, got dtype object"):
         bad.save(tmp_path / "r.npz")
     assert os.listdir(tmp_path) == []
+
+
+def test_an_object_in_info_is_saved_as_its_description_not_its_address(tmp_path):
+    class Probe:
+        pass
+
+    result = small_result()
+    result.info["probe"] = Probe()
+    back = A.TrackingResult.load(result.save(tmp_path / "r.npz"))
+    assert back.info["probe"] == {"type": f"{__name__}.{Probe.__qualname__}"}

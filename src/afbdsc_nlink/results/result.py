@@ -8,17 +8,28 @@ import errno
 import json
 import math
 import os
-import secrets
-import zipfile
-import zlib
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import IO, TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..errors import InvalidInputError
+from .files import (
+    NPY_MAGIC,
+    READ_ERRORS,
+    ZIP_MAGIC,
+    check_arrays,
+    json_default,
+    json_object,
+    member,
+    not_npz,
+    save_error,
+    temp_file,
+    unreadable,
+    upgraded,
+)
 from .metric_set import Metrics
 from .metrics import compute_metrics, upgrade_keys, warn_empty_window
 from .tables import html_table, joint_labels, result_facts, result_frame, result_repr
@@ -27,17 +38,6 @@ if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
 __all__ = ["TrackingResult"]
-
-#: How a ``.npz`` (a zip archive) and a single ``.npy`` array start.
-_ZIP_MAGIC = b"PK"
-_NPY_MAGIC = b"\x93NUMPY"
-
-#: What numpy, zipfile and zlib raise on a truncated or corrupt archive (an encrypted
-#: member is a RuntimeError, an unknown compression a NotImplementedError).
-_READ_ERRORS = (
-    OSError, EOFError, ValueError, KeyError, zipfile.BadZipFile, zlib.error, RuntimeError,
-    NotImplementedError,
-)  # fmt: skip
 
 
 @dataclass
@@ -194,7 +194,7 @@ class TrackingResult:
                 )
         if self.run_metrics is not None:
             arrays["metrics"] = np.array(json.dumps(self.run_metrics))
-        arrays["info"] = np.array(json.dumps(self.info, default=_json_default))
+        arrays["info"] = np.array(json.dumps(self.info, default=json_default))
         if p.is_dir():
             raise IsADirectoryError(
                 errno.EISDIR, "cannot save a result: the path is a folder, expected a file", str(p)
@@ -202,7 +202,7 @@ class TrackingResult:
         tmp: Path | None = None
         try:
             p.parent.mkdir(parents=True, exist_ok=True)
-            tmp, f = _temp_file(p)
+            tmp, f = temp_file(p)
             with f:
                 np.savez(f, **arrays)
                 f.flush()
@@ -210,7 +210,7 @@ class TrackingResult:
             os.replace(tmp, p)
             tmp = None
         except OSError as exc:
-            raise _save_error(exc, p) from exc
+            raise save_error(exc, p) from exc
         finally:
             if tmp is not None:
                 with contextlib.suppress(OSError):
@@ -244,13 +244,13 @@ class TrackingResult:
             raise InvalidInputError(f"{p} is not a regular file, expected a result file (.npz)")
         try:
             with open(p, "rb") as f:
-                head = f.read(len(_NPY_MAGIC))
+                head = f.read(len(NPY_MAGIC))
         except OSError as exc:
             raise InvalidInputError(
                 f"cannot read the result file {p}: {exc.strerror or exc}"
             ) from exc
-        if not head.startswith(_ZIP_MAGIC):
-            raise InvalidInputError(_not_npz(p, head))
+        if not head.startswith(ZIP_MAGIC):
+            raise InvalidInputError(not_npz(p, head))
         try:  # our own file object: numpy leaks the one it opens when the archive is bad
             with open(p, "rb") as f, np.load(f, allow_pickle=False) as data:
                 keys = set(data.files)
@@ -260,21 +260,21 @@ class TrackingResult:
                         f"{p} is not a TrackingResult file: missing {missing} "
                         f"(it holds {sorted(keys)})"
                     )
-                arrays = {k: _member(p, data, k) for k in cls._ARRAYS}
-                saturated = _member(p, data, "saturated") if "saturated" in keys else None
-                info_text = _member(p, data, "info")
+                arrays = {k: member(p, data, k) for k in cls._ARRAYS}
+                saturated = member(p, data, "saturated") if "saturated" in keys else None
+                info_text = member(p, data, "info")
                 # "summary": the member of releases whose keys named the window
-                member = "metrics" if "metrics" in keys else "summary"
-                metrics_text = _member(p, data, member) if member in keys else None
+                stored = "metrics" if "metrics" in keys else "summary"
+                metrics_text = member(p, data, stored) if stored in keys else None
         except InvalidInputError:
             raise
-        except _READ_ERRORS as exc:
-            raise InvalidInputError(_unreadable(p, "the archive", exc)) from exc
-        _check_arrays(p, arrays, saturated)
-        info = _json_object(p, "info", info_text)
+        except READ_ERRORS as exc:
+            raise InvalidInputError(unreadable(p, "the archive", exc)) from exc
+        check_arrays(p, arrays, saturated)
+        info = json_object(p, "info", info_text)
         run_metrics = None
         if metrics_text is not None:
-            run_metrics, window = _upgraded(p, _json_object(p, member, metrics_text))
+            run_metrics, window = upgraded(p, json_object(p, stored, metrics_text))
             if window is not None:
                 info.setdefault("t_settle", window)
         if isinstance(info.get("n"), int) and arrays["q"].shape[1] != info["n"]:
@@ -373,128 +373,3 @@ class TrackingResult:
     def _repr_html_(self) -> str:
         """The facts of :meth:`__repr__` as a small HTML table (a notebook shows it)."""
         return html_table("TrackingResult", result_facts(self))
-
-
-def _upgraded(p: Path, values: dict[str, Any]) -> tuple[dict[str, Any], float | None]:
-    """The stored metrics under today's keys, and the window their old keys named (or None)."""
-    try:
-        return upgrade_keys(values)
-    except InvalidInputError as exc:
-        raise InvalidInputError(f"{p}: its metrics are inconsistent: {exc}") from exc
-
-
-def _json_default(obj: object) -> object:
-    if isinstance(obj, np.ndarray):
-        return obj.tolist()
-    if isinstance(obj, np.generic):
-        return obj.item()
-    if isinstance(obj, Path):
-        return str(obj)
-    return repr(obj)
-
-
-def _save_error(exc: OSError, p: Path) -> OSError:
-    """``exc`` of the same class and errno, naming ``p`` and saying nothing was replaced."""
-    message = (
-        f"could not save the result ({exc.strerror or exc}); "
-        "a previous file of that name is left unchanged"
-    )
-    try:
-        return type(exc)(exc.errno, message, str(p))
-    except TypeError:  # an OSError subclass with a constructor of its own
-        return OSError(exc.errno, message, str(p))
-
-
-def _temp_file(target: Path) -> tuple[Path, IO[bytes]]:
-    """A new file ``.<name>.<random>.tmp`` next to ``target``, opened for writing.
-
-    Created with the permissions a plain ``open`` would give (mode 0o666 less the umask).
-    """
-    flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0)
-    while True:
-        tmp = target.with_name(f".{target.name}.{secrets.token_hex(4)}.tmp")
-        try:
-            fd = os.open(tmp, flags, 0o666)
-        except FileExistsError:
-            continue
-        return tmp, os.fdopen(fd, "wb")
-
-
-def _unreadable(p: Path, what: str, exc: BaseException) -> str:
-    """Why ``what`` of the file ``p`` cannot be read, from the error numpy or zipfile gave."""
-    text = str(exc).strip() or type(exc).__name__
-    if "pickle" in text.lower():  # numpy's message advises allow_pickle=True: never do that
-        return (
-            f"{p}: {what} holds Python objects (pickled data), which are never loaded; "
-            "a result file holds only numbers and JSON text"
-        )
-    return f"{p}: {what} cannot be read (a truncated or corrupt .npz archive?): {text}"
-
-
-def _not_npz(p: Path, head: bytes) -> str:
-    """Why a file that does not start like a zip archive is not a result file."""
-    if not head:
-        return f"{p} is empty (0 bytes), not a result file (.npz)"
-    if head.startswith(_NPY_MAGIC):
-        return f"{p} is a single numpy array (.npy), not a result file (.npz archive)"
-    try:
-        head.decode("utf-8")
-    except UnicodeDecodeError:
-        kind = "does not start like a zip archive"
-    else:
-        kind = "looks like a text file" if head.isascii() and head.strip() else "is not a zip"
-    return f"{p} is not a result file (.npz archive written by TrackingResult.save): it {kind}"
-
-
-def _member(p: Path, data: Any, key: str) -> np.ndarray:
-    """The array ``key`` of the archive; a member that fails to read names itself."""
-    try:
-        return np.asarray(data[key])
-    except _READ_ERRORS as exc:
-        raise InvalidInputError(_unreadable(p, f"the array {key!r}", exc)) from exc
-
-
-def _check_arrays(p: Path, arrays: dict[str, np.ndarray], saturated: np.ndarray | None) -> None:
-    """Every array has the shape ``(K,)`` or ``(K, n)`` of the others, and holds numbers."""
-    t = arrays["t"]
-    if t.ndim != 1:
-        raise InvalidInputError(f"{p} is inconsistent: t must be 1-D (K,), got shape {t.shape}")
-    k = t.shape[0]
-    q = arrays["q"]
-    if q.ndim != 2 or q.shape[0] != k or q.shape[1] < 1:
-        raise InvalidInputError(
-            f"{p} is inconsistent: q must have shape (K, n) with K = {k} rows like t, "
-            f"got shape {q.shape}"
-        )
-    n = q.shape[1]
-    for name, arr in (*arrays.items(), ("saturated", saturated)):
-        if arr is None:
-            continue
-        want = (k,) if name in ("t", "theta_norm") else (k, n)
-        if arr.shape != want:
-            raise InvalidInputError(
-                f"{p} is inconsistent: {name} must have shape {want} (K = {k} samples of t, "
-                f"n = {n} joints of q), got {arr.shape}"
-            )
-        kinds = "b" if name == "saturated" else "fiu"
-        if arr.dtype.kind not in kinds:
-            what = "booleans" if name == "saturated" else "real numbers"
-            raise InvalidInputError(
-                f"{p} is inconsistent: {name} must hold {what}, got dtype {arr.dtype}"
-            )
-
-
-def _json_object(p: Path, name: str, arr: np.ndarray) -> dict[str, Any]:
-    """The JSON object stored as the 0-d text array ``name``."""
-    if arr.shape != () or arr.dtype.kind != "U":
-        raise InvalidInputError(
-            f"{p}: {name} must be one JSON text, got an array of shape {arr.shape} "
-            f"and dtype {arr.dtype}"
-        )
-    try:
-        value = json.loads(str(arr))
-    except ValueError as exc:
-        raise InvalidInputError(f"{p}: {name} is not valid JSON ({exc})") from exc
-    if not isinstance(value, dict):
-        raise InvalidInputError(f"{p}: {name} must be a JSON object, got {type(value).__name__}")
-    return value
