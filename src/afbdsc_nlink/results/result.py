@@ -8,35 +8,36 @@ import errno
 import json
 import math
 import os
-import secrets
-import zipfile
-import zlib
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import IO, TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..errors import InvalidInputError
-from .metrics import compute_metrics, warn_empty_window
-from .tables import html_table, result_facts, result_frame, result_repr
+from .files import (
+    NPY_MAGIC,
+    READ_ERRORS,
+    ZIP_MAGIC,
+    check_arrays,
+    json_default,
+    json_object,
+    member,
+    not_npz,
+    save_error,
+    temp_file,
+    unreadable,
+    upgraded,
+)
+from .metric_set import Metrics
+from .metrics import compute_metrics, upgrade_keys, warn_empty_window
+from .tables import html_table, joint_labels, result_facts, result_frame, result_repr
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
 __all__ = ["TrackingResult"]
-
-#: How a ``.npz`` (a zip archive) and a single ``.npy`` array start.
-_ZIP_MAGIC = b"PK"
-_NPY_MAGIC = b"\x93NUMPY"
-
-#: What numpy, zipfile and zlib raise on a truncated or corrupt archive (an encrypted
-#: member is a RuntimeError, an unknown compression a NotImplementedError).
-_READ_ERRORS = (
-    OSError, EOFError, ValueError, KeyError, zipfile.BadZipFile, zlib.error, RuntimeError,
-    NotImplementedError,
-)  # fmt: skip
 
 
 @dataclass
@@ -58,11 +59,12 @@ class TrackingResult:
     saturated : (K, n) bool or None
         Where the torque was clipped by actuator limits (None without limits).
     info : dict
-        What produced the run (robot, controller, gains, settings, dt, ...), JSON-able.
-    summary : dict or None
-        The metrics of the default window (t >= 1 s) accumulated over *every* control
-        sample while the run was simulated, whatever ``log_every`` kept; ``metrics``
-        returns it. ``None`` for a result built by hand: the metrics then come from the log.
+        What produced the run (robot and how it was loaded, controller, gains, settings, dt,
+        the metrics window ``t_settle`` [s], ...), JSON-able descriptions.
+    run_metrics : dict or None
+        The metrics accumulated over *every* control sample while the run was simulated,
+        whatever ``log_every`` kept; :attr:`metrics` gives them with their joints, units and
+        window. ``None`` for a result built by hand: the metrics then come from the log.
     """
 
     t: np.ndarray
@@ -74,7 +76,7 @@ class TrackingResult:
     theta_norm: np.ndarray
     saturated: np.ndarray | None = None
     info: dict[str, Any] = field(default_factory=dict)
-    summary: dict[str, Any] | None = None
+    run_metrics: dict[str, Any] | None = None
 
     _ARRAYS = ("t", "q", "dq", "q_d", "dq_d", "tau", "theta_norm")
 
@@ -88,32 +90,73 @@ class TrackingResult:
         """Number of joints."""
         return int(self.q.shape[1])
 
-    def metrics_at(self, t_settle: float = 1.0) -> dict[str, Any]:
+    @property
+    def t_settle(self) -> float:
+        """Start of the metrics window ``t >= t_settle`` [s] (``info["t_settle"]``, else 1)."""
+        return float(self.info.get("t_settle", 1.0))
+
+    def metrics_at(self, t_settle: float = 1.0) -> Metrics:
         """The metrics (``docs/protocol.md``) of the logged samples with window ``t >= t_settle``.
 
-        Keys are named after ``t_settle`` (``rmse_after_0.5s``). Computed from the log: with
-        ``log_every > 1`` that is every ``log_every``-th sample; :attr:`metrics` is exact.
+        The keys are those of :attr:`metrics`, the window is ``metrics_at(...).window_s``.
+        Computed from the log: with ``log_every > 1`` that is every ``log_every``-th sample;
+        :attr:`metrics` is exact.
         """
-        return compute_metrics(
+        values = compute_metrics(
             self.t, self.e, self.tau, self.theta_norm, t_settle, saturated=self.saturated
         )
+        return self._metrics(values, t_settle)
 
     @property
-    def metrics(self) -> dict[str, Any]:
+    def metrics(self) -> Metrics:
         """The metrics over every control sample (``docs/protocol.md``), a copy.
 
-        The window is the run's ``t_settle`` (1 s unless the run chose another; the keys say
-        which: ``rmse_after_1s``). A run that ended before its window gives NaN there and a
+        A :class:`~afbdsc_nlink.results.Metrics`: ``metrics["rmse"]`` is the per-joint list;
+        it knows the ``joints``, the ``units`` of each key and the window ``window_s`` (the
+        run's ``t_settle``, 1 s unless it chose another), and gives a ``table()``. A run that
+        ended before its window gives NaN there and a
         :class:`~afbdsc_nlink.errors.ShortRunWarning`.
         """
-        if self.summary is not None:
-            summary = copy.deepcopy(self.summary)
-            for key, values in summary.items():
-                if key.startswith("rmse_after_") and any(math.isnan(v) for v in values):
-                    t_settle = float(key.removeprefix("rmse_after_").removesuffix("s"))
-                    warn_empty_window(t_settle, float(self.t[-1]) if self.t.size else 0.0)
-            return summary
-        return self.metrics_at(1.0)
+        if self.run_metrics is not None:
+            values = copy.deepcopy(self.run_metrics)
+            if any(math.isnan(v) for v in values.get("rmse", ())):
+                warn_empty_window(self.t_settle, float(self.t[-1]) if self.t.size else 0.0)
+            return self._metrics(values, self.t_settle)
+        return self.metrics_at(self.t_settle)
+
+    def summary(self) -> Any:
+        """The metrics as a table: one row per joint, one column per metric (needs pandas).
+
+        :meth:`Metrics.table <afbdsc_nlink.results.Metrics.table>` of :attr:`metrics`: the
+        units in ``attrs["units"]``, the window in ``attrs["window_s"]`` [s].
+        """
+        return self.metrics.table()
+
+    def _metrics(self, values: dict[str, Any], t_settle: float) -> Metrics:
+        types = self.info.get("joint_types")
+        return Metrics(
+            values, joints=joint_labels(self), window_s=t_settle,
+            joint_types=types if isinstance(types, list) and len(types) == self.n else None,
+        )  # fmt: skip
+
+    def load_robot(self) -> Any:
+        """The robot this run was on, loaded again from ``info["robot_source"]``.
+
+        A robot loaded by name or URDF path (with its ``chain``, locked joints, package
+        folders, gravity and flange) or a generated chain; what ``animate()`` shows and what a
+        rerun (``track(result.load_robot(), ...)``) drives.
+
+        Raises
+        ------
+        InvalidInputError
+            ``info`` records no source (a robot built by hand, or a result of a release that
+            did not record it: pass the robot yourself).
+        RobotLoadError
+            The source no longer loads (a URDF file moved).
+        """
+        from ..model.reload import robot_from_info
+
+        return robot_from_info(self.info)
 
     def save(self, path: str | os.PathLike[str]) -> Path:
         """Write every array and ``info`` to ``.npz``; :meth:`load` returns them bit for bit.
@@ -149,9 +192,9 @@ class TrackingResult:
                     f"{'booleans' if name == 'saturated' else 'real numbers'}, got dtype "
                     f"{np.asarray(value).dtype}"
                 )
-        if self.summary is not None:
-            arrays["summary"] = np.array(json.dumps(self.summary))
-        arrays["info"] = np.array(json.dumps(self.info, default=_json_default))
+        if self.run_metrics is not None:
+            arrays["metrics"] = np.array(json.dumps(self.run_metrics))
+        arrays["info"] = np.array(json.dumps(self.info, default=json_default))
         if p.is_dir():
             raise IsADirectoryError(
                 errno.EISDIR, "cannot save a result: the path is a folder, expected a file", str(p)
@@ -159,7 +202,7 @@ class TrackingResult:
         tmp: Path | None = None
         try:
             p.parent.mkdir(parents=True, exist_ok=True)
-            tmp, f = _temp_file(p)
+            tmp, f = temp_file(p)
             with f:
                 np.savez(f, **arrays)
                 f.flush()
@@ -167,7 +210,7 @@ class TrackingResult:
             os.replace(tmp, p)
             tmp = None
         except OSError as exc:
-            raise _save_error(exc, p) from exc
+            raise save_error(exc, p) from exc
         finally:
             if tmp is not None:
                 with contextlib.suppress(OSError):
@@ -186,7 +229,11 @@ class TrackingResult:
         InvalidInputError
             Naming the file and what is wrong: missing, a folder, empty, not an ``.npz``
             archive (text, a single ``.npy`` array, random bytes), truncated or corrupt, a
-            missing or inconsistent array, ``info`` or ``summary`` that is not a JSON object.
+            missing or inconsistent array, ``info`` or ``metrics`` that is not a JSON object.
+
+        A file of a release whose metric keys named the window (``rmse_after_1s``, in the
+        member ``summary``) loads with today's keys (``rmse``) and its window in
+        ``info["t_settle"]``.
         """
         p = Path(path)
         if p.is_dir():
@@ -197,13 +244,13 @@ class TrackingResult:
             raise InvalidInputError(f"{p} is not a regular file, expected a result file (.npz)")
         try:
             with open(p, "rb") as f:
-                head = f.read(len(_NPY_MAGIC))
+                head = f.read(len(NPY_MAGIC))
         except OSError as exc:
             raise InvalidInputError(
                 f"cannot read the result file {p}: {exc.strerror or exc}"
             ) from exc
-        if not head.startswith(_ZIP_MAGIC):
-            raise InvalidInputError(_not_npz(p, head))
+        if not head.startswith(ZIP_MAGIC):
+            raise InvalidInputError(not_npz(p, head))
         try:  # our own file object: numpy leaks the one it opens when the archive is bad
             with open(p, "rb") as f, np.load(f, allow_pickle=False) as data:
                 keys = set(data.files)
@@ -213,29 +260,48 @@ class TrackingResult:
                         f"{p} is not a TrackingResult file: missing {missing} "
                         f"(it holds {sorted(keys)})"
                     )
-                arrays = {k: _member(p, data, k) for k in cls._ARRAYS}
-                saturated = _member(p, data, "saturated") if "saturated" in keys else None
-                info_text = _member(p, data, "info")
-                summary_text = _member(p, data, "summary") if "summary" in keys else None
+                arrays = {k: member(p, data, k) for k in cls._ARRAYS}
+                saturated = member(p, data, "saturated") if "saturated" in keys else None
+                info_text = member(p, data, "info")
+                # "summary": the member of releases whose keys named the window
+                stored = "metrics" if "metrics" in keys else "summary"
+                metrics_text = member(p, data, stored) if stored in keys else None
         except InvalidInputError:
             raise
-        except _READ_ERRORS as exc:
-            raise InvalidInputError(_unreadable(p, "the archive", exc)) from exc
-        _check_arrays(p, arrays, saturated)
-        info = _json_object(p, "info", info_text)
-        summary = None if summary_text is None else _json_object(p, "summary", summary_text)
+        except READ_ERRORS as exc:
+            raise InvalidInputError(unreadable(p, "the archive", exc)) from exc
+        check_arrays(p, arrays, saturated)
+        info = json_object(p, "info", info_text)
+        run_metrics = None
+        if metrics_text is not None:
+            run_metrics, window = upgraded(p, json_object(p, stored, metrics_text))
+            if window is not None:
+                info.setdefault("t_settle", window)
         if isinstance(info.get("n"), int) and arrays["q"].shape[1] != info["n"]:
             raise InvalidInputError(
                 f"{p} is inconsistent: q has {arrays['q'].shape[1]} columns but info says "
                 f"n = {info['n']} joints"
             )
-        return cls(**arrays, saturated=saturated, info=info, summary=summary)
+        return cls(**arrays, saturated=saturated, info=info, run_metrics=run_metrics)
 
-    def truncated(self, count: int, summary: dict[str, Any] | None = None) -> TrackingResult:
-        """The first ``count`` logged samples (a copy), with the metrics ``summary`` of those."""
+    def truncated(self, count: int, run_metrics: dict[str, Any] | None = None) -> TrackingResult:
+        """The first ``count`` logged samples (a copy), with the ``run_metrics`` of those."""
         sat = None if self.saturated is None else self.saturated[:count].copy()
         arrays = {k: getattr(self, k)[:count].copy() for k in self._ARRAYS}
-        return TrackingResult(**arrays, saturated=sat, info=dict(self.info), summary=summary)
+        return TrackingResult(
+            **arrays, saturated=sat, info=dict(self.info), run_metrics=run_metrics
+        )
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        """Unpickle; a result pickled by a release that stored ``summary`` gets today's keys."""
+        if "summary" in state:
+            old = state.pop("summary")
+            info = dict(state.get("info") or {})
+            upgraded, window = (None, None) if old is None else upgrade_keys(old)
+            if window is not None:
+                info.setdefault("t_settle", window)
+            state = {**state, "run_metrics": upgraded, "info": info}
+        self.__dict__.update(state)
 
     def animate(self, robot: Any = None, **kwargs: Any) -> Path | str:
         """Animate this run in meshcat; see :func:`afbdsc_nlink.views.meshcat.animate`.
@@ -307,120 +373,3 @@ class TrackingResult:
     def _repr_html_(self) -> str:
         """The facts of :meth:`__repr__` as a small HTML table (a notebook shows it)."""
         return html_table("TrackingResult", result_facts(self))
-
-
-def _json_default(obj: object) -> object:
-    if isinstance(obj, np.ndarray):
-        return obj.tolist()
-    if isinstance(obj, np.generic):
-        return obj.item()
-    if isinstance(obj, Path):
-        return str(obj)
-    return repr(obj)
-
-
-def _save_error(exc: OSError, p: Path) -> OSError:
-    """``exc`` of the same class and errno, naming ``p`` and saying nothing was replaced."""
-    message = (
-        f"could not save the result ({exc.strerror or exc}); "
-        "a previous file of that name is left unchanged"
-    )
-    try:
-        return type(exc)(exc.errno, message, str(p))
-    except TypeError:  # an OSError subclass with a constructor of its own
-        return OSError(exc.errno, message, str(p))
-
-
-def _temp_file(target: Path) -> tuple[Path, IO[bytes]]:
-    """A new file ``.<name>.<random>.tmp`` next to ``target``, opened for writing.
-
-    Created with the permissions a plain ``open`` would give (mode 0o666 less the umask).
-    """
-    flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0)
-    while True:
-        tmp = target.with_name(f".{target.name}.{secrets.token_hex(4)}.tmp")
-        try:
-            fd = os.open(tmp, flags, 0o666)
-        except FileExistsError:
-            continue
-        return tmp, os.fdopen(fd, "wb")
-
-
-def _unreadable(p: Path, what: str, exc: BaseException) -> str:
-    """Why ``what`` of the file ``p`` cannot be read, from the error numpy or zipfile gave."""
-    text = str(exc).strip() or type(exc).__name__
-    if "pickle" in text.lower():  # numpy's message advises allow_pickle=True: never do that
-        return (
-            f"{p}: {what} holds Python objects (pickled data), which are never loaded; "
-            "a result file holds only numbers and JSON text"
-        )
-    return f"{p}: {what} cannot be read (a truncated or corrupt .npz archive?): {text}"
-
-
-def _not_npz(p: Path, head: bytes) -> str:
-    """Why a file that does not start like a zip archive is not a result file."""
-    if not head:
-        return f"{p} is empty (0 bytes), not a result file (.npz)"
-    if head.startswith(_NPY_MAGIC):
-        return f"{p} is a single numpy array (.npy), not a result file (.npz archive)"
-    try:
-        head.decode("utf-8")
-    except UnicodeDecodeError:
-        kind = "does not start like a zip archive"
-    else:
-        kind = "looks like a text file" if head.isascii() and head.strip() else "is not a zip"
-    return f"{p} is not a result file (.npz archive written by TrackingResult.save): it {kind}"
-
-
-def _member(p: Path, data: Any, key: str) -> np.ndarray:
-    """The array ``key`` of the archive; a member that fails to read names itself."""
-    try:
-        return np.asarray(data[key])
-    except _READ_ERRORS as exc:
-        raise InvalidInputError(_unreadable(p, f"the array {key!r}", exc)) from exc
-
-
-def _check_arrays(p: Path, arrays: dict[str, np.ndarray], saturated: np.ndarray | None) -> None:
-    """Every array has the shape ``(K,)`` or ``(K, n)`` of the others, and holds numbers."""
-    t = arrays["t"]
-    if t.ndim != 1:
-        raise InvalidInputError(f"{p} is inconsistent: t must be 1-D (K,), got shape {t.shape}")
-    k = t.shape[0]
-    q = arrays["q"]
-    if q.ndim != 2 or q.shape[0] != k or q.shape[1] < 1:
-        raise InvalidInputError(
-            f"{p} is inconsistent: q must have shape (K, n) with K = {k} rows like t, "
-            f"got shape {q.shape}"
-        )
-    n = q.shape[1]
-    for name, arr in (*arrays.items(), ("saturated", saturated)):
-        if arr is None:
-            continue
-        want = (k,) if name in ("t", "theta_norm") else (k, n)
-        if arr.shape != want:
-            raise InvalidInputError(
-                f"{p} is inconsistent: {name} must have shape {want} (K = {k} samples of t, "
-                f"n = {n} joints of q), got {arr.shape}"
-            )
-        kinds = "b" if name == "saturated" else "fiu"
-        if arr.dtype.kind not in kinds:
-            what = "booleans" if name == "saturated" else "real numbers"
-            raise InvalidInputError(
-                f"{p} is inconsistent: {name} must hold {what}, got dtype {arr.dtype}"
-            )
-
-
-def _json_object(p: Path, name: str, arr: np.ndarray) -> dict[str, Any]:
-    """The JSON object stored as the 0-d text array ``name``."""
-    if arr.shape != () or arr.dtype.kind != "U":
-        raise InvalidInputError(
-            f"{p}: {name} must be one JSON text, got an array of shape {arr.shape} "
-            f"and dtype {arr.dtype}"
-        )
-    try:
-        value = json.loads(str(arr))
-    except ValueError as exc:
-        raise InvalidInputError(f"{p}: {name} is not valid JSON ({exc})") from exc
-    if not isinstance(value, dict):
-        raise InvalidInputError(f"{p}: {name} must be a JSON object, got {type(value).__name__}")
-    return value

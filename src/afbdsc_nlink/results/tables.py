@@ -110,19 +110,20 @@ def _worst(values: Any) -> tuple[float, int] | None:
 
 
 def _headline(result: TrackingResult) -> dict[str, Any]:
-    """The run's metrics (its summary, else those of the log), without a warning."""
-    if result.summary is not None:
-        return result.summary
+    """The run's metrics (every sample's, else those of the log), without a warning."""
+    if result.run_metrics is not None:
+        return result.run_metrics
     with warnings.catch_warnings():  # a short run: NaN metrics, said in the repr
         warnings.simplefilter("ignore")
-        return result.metrics_at(float(result.info.get("t_settle", 1.0)))
+        return result.metrics_at(result.t_settle)
 
 
 def result_facts(result: TrackingResult) -> list[tuple[str, str]]:
     """``(label, text)`` pairs of the reprs: the run, the plant and the headline metrics.
 
     The metrics are each the worst joint's (named): max |e| and RMSE after ``t_settle``
-    [rad], max |τ| [N·m], and the plant's required effort if the run has it.
+    [rad, m for a prismatic joint], max |τ| [N·m or N], and the plant's required effort if the
+    run has it.
     """
     info = result.info
     labels = joint_labels(result)
@@ -143,15 +144,18 @@ def result_facts(result: TrackingResult) -> list[tuple[str, str]]:
         metrics = _headline(result)
     except (ValueError, IndexError, TypeError):  # a result built by hand, inconsistent
         return facts
-    for prefix, label, unit in (("max_abs_error_after_", "max |e|", "rad"),
-                                ("rmse_after_", "rmse", "rad")):  # fmt: skip
-        key = next((key for key in metrics if key.startswith(prefix)), None)
-        worst = _worst(metrics.get(key)) if key else None
-        if key and worst:
-            facts.append((f"{label} after {key.removeprefix(prefix)}", _value(worst, labels, unit)))
-    worst = _worst(metrics.get("max_abs_tau"))
-    if worst:
-        facts.append(("max |τ|", _value(worst, labels, "N·m")))
+    after = f"after {result.t_settle:g}s"
+    kinds = info.get("joint_types")
+    prismatic = [k == "prismatic" for k in kinds] if isinstance(kinds, list) else []
+    for key, label in (("max_abs_error", "max |e|"), ("rmse", "rmse"), ("max_abs_tau", "max |τ|")):
+        worst = _worst(metrics.get(key))
+        if worst:
+            linear = len(prismatic) == result.n and prismatic[worst[1]]
+            unit = (
+                ("m" if linear else "rad") if key != "max_abs_tau" else ("N" if linear else "N·m")
+            )
+            facts.append((f"{label} {after}" if key != "max_abs_tau" else label,
+                          _value(worst, labels, unit)))  # fmt: skip
     effort = metrics.get("required_effort")
     if isinstance(effort, (int, float)) and not math.isnan(effort):
         facts.append(("required effort", f"{effort:.3g} (of the torque limit)"))
