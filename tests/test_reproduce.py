@@ -204,3 +204,24 @@ def test_cli_constants_agree_with_the_library():
     assert tuple(A.CONTROLLERS) == A.controller_names()
     assert cli_reproduce.MODELS == A.paper.MODELS
     assert cli_reproduce.PAPER_HORIZON == A.paper.PAPER_HORIZON
+
+
+def test_figures_in_another_format_are_linked_by_the_report(tmp_path):
+    import re
+
+    rep = reproduce(
+        tmp_path, horizon=HORIZON, progress=False, html=False, smooth=False,
+        sensitivity=False, figure_format="svg", dpi=80,
+    )  # fmt: skip
+    drawn = sorted(p.name for p in tmp_path.iterdir() if p.suffix in (".png", ".pdf", ".svg"))
+    assert drawn and all(name.endswith(".svg") for name in drawn), drawn
+    linked = re.findall(r"!\[[^]]*\]\(([^)]+)\)", (tmp_path / "report.md").read_text())
+    assert "fig4.svg" in linked and "tracking_error.svg" in linked
+    assert all((tmp_path / name).is_file() for name in linked)
+    assert set(rep.files) >= set(linked)
+
+
+def test_a_figure_format_it_cannot_write_is_refused_before_any_run(tmp_path):
+    with pytest.raises(A.InvalidInputError, match="png, pdf or svg"):
+        reproduce(tmp_path / "out", horizon=HORIZON, progress=False, figure_format="jpg")
+    assert not (tmp_path / "out").exists()

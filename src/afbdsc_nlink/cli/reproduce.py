@@ -9,6 +9,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import InvalidInputError
+from .figure_options import add_figure_options, dpi_of
 from .logs import CLI_LOGGER
 from .memory import check_log_fits
 from .run_folder import MANIFEST, RunFolder
@@ -36,8 +37,8 @@ def add_parser(sub: Any) -> None:
             "every case (fig4 AFBDSC, fig5 BAFC, fig6a 40 % model error, fig6b 40 % and "
             "k1 = 200, the printed adaptation sign of E1), a smooth boundary-layer variant and "
             "two reruns nudged by 1e-12 rad that measure the sensitivity to rounding; "
-            "write fig4.png, fig5.png, fig6a.png, fig6b.png, tracking_error.png, "
-            "smooth_variant.png, metrics.json, smooth_variant.json, sensitivity.json, report.md, "
+            "write the figures fig4, fig5, fig6a, fig6b, tracking_error (--format: png), "
+            "smooth_variant, metrics.json, smooth_variant.json, sensitivity.json, report.md, "
             "runs/<model>/<case>.npz and fig4_two_link.html (if the viewer is installed) to --out. "
             "The folder is written aside and then replaces --out as a whole: an interrupted or "
             "failed run leaves the previous outputs as they were."
@@ -86,6 +87,7 @@ def add_parser(sub: Any) -> None:
     p.add_argument(
         "--no-html", action="store_true", help="do not write the fig4_two_link.html animation"
     )
+    add_figure_options(p)
     p.set_defaults(func=run)
 
 
@@ -107,6 +109,7 @@ def run(args: argparse.Namespace) -> int:
         raise InvalidInputError(
             f"--horizon must be a finite number > 1 s (metrics start at 1 s), got {args.horizon:g}"
         )
+    dpi_of(args)  # refused before anything is written
     if args.workers is not None and args.workers < 1:
         raise InvalidInputError(f"--workers must be an integer >= 1, got {args.workers}")
     folder = RunFolder(
@@ -136,6 +139,8 @@ def run(args: argparse.Namespace) -> int:
             smooth=not args.no_smooth,
             sensitivity=not args.no_sensitivity,
             html=not args.no_html,
+            figure_format=args.figure_format,
+            dpi=dpi_of(args),
         )
         if report.html is None:
             # a viewer that failed half-way may have left part of a page

@@ -45,7 +45,8 @@ def add_parser(sub: Any) -> None:
         description=(
             "Track a sine per joint (about the middle of each joint's range) with one or several "
             "controllers on a possibly uncertain plant; write result_<controller>.npz, "
-            "metrics.json, tracking_<controller>.png and errors.png to --out. The folder is "
+            "metrics.json (per controller: its window_s and per-joint metrics), the figures "
+            "tracking_<controller> and errors (--format) to --out. The folder is "
             "written aside and then replaces --out as a whole: an interrupted or failed run "
             "leaves the previous outputs as they were."
         ),
@@ -351,7 +352,7 @@ def _track_all(
             metrics[name] = {"diverged_at": exc.time}
             continue
         results[name] = res
-        metrics[name] = res.metrics
+        metrics[name] = {"window_s": res.metrics.window_s, **res.metrics}  # keys name no window
         res.save(out / f"result_{name}.npz")
         plot_tracking(res, figure_file(out, f"tracking_{name}", args), title=name, dpi=args.dpi)
     if results:

@@ -88,7 +88,7 @@ def print_table(metrics: dict[str, Any], t_settle: float = 1.0) -> None:
     print(header)
     if not metrics:
         return
-    rmse_key, emax_key, tmax_key, tv_key = metric_names(t_settle)
+    rmse_key, emax_key, tmax_key, tv_key = metric_names()
     for name, m in metrics.items():
         rmse = max(m[rmse_key])
         emax = max(m[emax_key])

@@ -10,6 +10,7 @@ import numpy as np
 from ..results import TrackingResult
 from ..theorem import Certificate, certify
 from .preset import PAPER_REFERENCE
+from .report_format import written
 
 __all__ = [
     "FIG4",
@@ -35,14 +36,14 @@ def figure_name(model: str) -> str:
     return f"certificate_fig4_{model}.png"
 
 
-def write_certificate_figures(certs: dict[str, Certificate], out: Path) -> dict[str, Path]:
-    """Write each certificate's figure into ``out``; ``{file name: path}``."""
+def write_certificate_figures(
+    certs: dict[str, Certificate], out: Path, *, dpi: float = 150.0, suffix: str = ".png"
+) -> dict[str, Path]:
+    """Write each certificate's figure into ``out`` (format ``suffix``); ``{file name: path}``."""
     from ..views.save import save_figure
 
-    return {
-        figure_name(m): save_figure(c.plot(), out / figure_name(m), dpi=110)
-        for m, c in certs.items()
-    }
+    names = {m: figure_name(m).removesuffix(".png") + suffix for m in certs}
+    return {names[m]: save_figure(c.plot(), out / names[m], dpi=dpi) for m, c in certs.items()}
 
 
 def _line(model: str, cert: Certificate) -> str:
@@ -94,7 +95,7 @@ def certificate_section(certs: dict[str, Certificate], files: dict[str, Path]) -
         "`docs/method.md` (Certify) says how each condition is evaluated.",
     ]
     for m in certs:
-        name = figure_name(m)
-        if name in files:
+        name = written(files, figure_name(m))
+        if name is not None:
             lines += ["", f"![Theorem 1 along Fig. 4's run, {m}]({name})"]
     return "\n".join(lines)

@@ -19,7 +19,7 @@ from .outcome import ReproductionReport
 from .preset import (
     CASES,
 )
-from .report_format import FIGURES, figure, metrics_table, num
+from .report_format import FIGURES, canonical, figure, metrics_table, num, written
 from .report_sections import (
     CLAIM_FIGURES,
     FILE_NOTES,
@@ -83,7 +83,7 @@ def render_report(
     add("")
     add(metrics_table(m, [c.name for c in CASES]))
     add("")
-    if "tracking_error.png" in report.files:
+    if written(report.files, "tracking_error.png") is not None:
         add(
             "The tracking error of every case above (log scale, metrics window right of the "
             "vertical line at t = 1 s):"
@@ -142,7 +142,8 @@ def render_report(
         if label.count("/") == 1 and not label.endswith(".json"):
             continue  # the npz files, listed once below
         rel = Path(path).relative_to(report.out_dir).as_posix()
-        what = FIGURES[rel][1] if rel in FIGURES else FILE_NOTES.get(rel, "")
+        known = canonical(rel)  # a figure in another format: described as its .png
+        what = FIGURES[known][1] if known in FIGURES else FILE_NOTES.get(known, "")
         add(f"- [`{rel}`]({rel})" + (f": {what}" if what else ""))
     add("- `runs/<model>/<case>.npz`: every run (`TrackingResult.load`), cases " +
         ", ".join(f"`{c}`" for c in next(iter(report.run_times_s.values()))))  # fmt: skip

@@ -88,11 +88,29 @@ def cell(value: Any) -> str:
     return num(value)
 
 
+#: The formats the reproduction's figures may be written in; the report names them ``.png``.
+FIGURE_SUFFIXES = (".png", ".pdf", ".svg")
+
+
+def canonical(name: str) -> str:
+    """A figure's file name as the report knows it (``fig4.pdf`` → ``fig4.png``)."""
+    stem, dot, suffix = name.rpartition(".")
+    return f"{stem}.png" if dot and f".{suffix}" in FIGURE_SUFFIXES else name
+
+
+def written(files: Any, name: str) -> str | None:
+    """The file written for figure ``name`` (``fig4.png``), in whichever format; None if none."""
+    return next((label for label in files if canonical(label) == name), None)
+
+
 def figure(report: ReproductionReport, *names: str) -> str:
     """Relative Markdown image links to the figures among ``names`` that were written."""
-    return "\n\n".join(
-        f"![{FIGURES[n][0]}]({n})" for n in names if n in report.files and n in FIGURES
-    )
+    links = []
+    for n in names:
+        label = written(report.files, n)
+        if label is not None and n in FIGURES:
+            links.append(f"![{FIGURES[n][0]}]({label})")
+    return "\n\n".join(links)
 
 
 def metrics_table(metrics: dict[str, dict[str, dict[str, Any]]], cases: Sequence[str]) -> str:

@@ -59,6 +59,8 @@ def reproduce(
     html: bool = True,
     figures: bool = True,
     sensitivity: bool = True,
+    figure_format: str = "png",
+    dpi: float = 150.0,
 ) -> ReproductionReport:
     """Regenerate the paper's Figs. 4, 5 and 6 with metrics and an honest report.
 
@@ -90,6 +92,10 @@ def reproduce(
         Also rerun fig4 and the printed sign with ``q1(0) = 1e-12 rad``
         (:data:`SENSITIVITY_CASES`, ``sensitivity.json``) to show how far two correct
         implementations of the protocol can be expected to agree.
+    figure_format : {"png", "pdf", "svg"}
+        The figures' file format; ``report.md`` links whichever was written.
+    dpi : float
+        The figures' resolution [dots per inch], in [10, 2400].
 
     Returns
     -------
@@ -108,6 +114,10 @@ def reproduce(
             raise InvalidInputError(f"paper model must be one of {list(MODELS)}, got {name!r}")
     if len(set(models)) != len(models):
         raise InvalidInputError(f"models must not repeat, got {list(models)}")
+    if figure_format not in ("png", "pdf", "svg"):
+        raise InvalidInputError(f"figure_format must be png, pdf or svg, got {figure_format!r}")
+    if not (isinstance(dpi, int | float) and math.isfinite(dpi) and 10 <= dpi <= 2400):
+        raise InvalidInputError(f"dpi must be dots per inch in [10, 2400], got {dpi!r}")
     n_workers = _default_workers() if workers is None else workers
     if not (isinstance(n_workers, int) and n_workers >= 1):
         raise InvalidInputError(f"workers must be an integer >= 1, got {workers!r}")
@@ -173,13 +183,16 @@ def reproduce(
     if figures:
         from ..views import paper_figures
 
-        files.update(paper_figures.write_all(results, models, cases, out))
+        suffix = f".{figure_format}"
+        files.update(paper_figures.write_all(results, models, cases, out, dpi=dpi, suffix=suffix))
     else:
         notes.append("figures not drawn (figures=False)")
 
     certificates = fig4_certificates(results, models)  # Theorem 1 along Fig. 4's run
     if figures:
-        files.update(write_certificate_figures(certificates, out))
+        files.update(
+            write_certificate_figures(certificates, out, dpi=dpi, suffix=f".{figure_format}")
+        )
 
     html_path = None
     if html and "physical" in models:

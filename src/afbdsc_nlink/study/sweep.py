@@ -13,19 +13,20 @@ the rest (:mod:`~afbdsc_nlink.study.store`).
 from __future__ import annotations
 
 import os
-import types
 import warnings
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
 
+from .._describe import describe
 from .._validate import choice, integer, number
 from .._version import __version__
 from ..control import AfbdscGains, AfbdscSettings
 from ..control.spec import ControllerSpec, as_spec
 from ..errors import InvalidInputError, TorqueLimitWarning
 from ..model import NominalModel, Robot, load_robot
+from ..model.provenance import robot_source_of
 from ..registry import CONTROLLER_ENTRIES, controller_entry, engine_entry
 from ..runs import ENGINES, torque_limit_of
 from ..sim.disturbance import CheckedDisturbance
@@ -222,12 +223,13 @@ def sweep(
         "robot": model.name,
         "n": n,
         "joint_names": list(model.joint_names),
-        "reference": repr(reference),
+        "robot_source": robot_source_of(model),  # how to load it again (None: by hand)
+        "reference": describe(reference),
         "duration": duration,
         "dt": period,
         "plant_dt": period / timing.substeps,
         "engine": engine,
-        "disturbance": None if disturbance is None else _describe(disturbance),
+        "disturbance": None if disturbance is None else describe(disturbance),
         "disturbance_level": disturbance_level,
         "t_settle": t_settle,
         "runs": runs,
@@ -361,13 +363,6 @@ def _check_engine(engine: str, uncertainty: Uncertainty) -> None:
                     f"{engine!r}; use engine='pinocchio'"
                 )
     engine_plants(engine)  # MissingExtraError without the engine's extra
-
-
-def _describe(fn: Any) -> str:
-    """A stable description of a function (its repr would hold an address)."""
-    if isinstance(fn, types.FunctionType):
-        return f"function {fn.__module__}.{fn.__qualname__}"
-    return repr(fn)
 
 
 def _warn_over_effort(table: Any, robot: str) -> None:

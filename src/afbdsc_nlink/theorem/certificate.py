@@ -220,8 +220,9 @@ class Certificate:
             if later is not None and later.r > self.bound.r:
                 bounds.append((f"restarted at t = {later.t0:.3g} s", later(self.t)))
         return plot_certificate(
-            self.t, self.margins, self.r_t, self.e_norm, bounds, self.holds_from, self.r
-        )
+            self.t, self.margins, self.r_t, self.e_norm, bounds, self.holds_from, self.r,
+            info=self.info,
+        )  # fmt: skip
 
 
 def _pandas() -> Any:
@@ -286,7 +287,9 @@ def certify(
         bound = ErrorBound(holds_from, r, float(rp.c[start]))
         witnessed = bool(np.all(rp.c[start:] <= bound.c_bar(result.t[start:]) * (1 + _ULP)))
     e_norm = np.sqrt(np.einsum("ki,ki->k", rp.e, rp.e))
-    keys = ("robot", "controller", "paper_case", "label", "diverged_at")
+    keys = ("robot", "controller", "paper_case", "label", "diverged_at", "model_error",
+            "disturbance", "disturbance_level", "friction", "uncertainty", "gains", "settings",
+            "torque_limit")  # fmt: skip
     info = {k: result.info[k] for k in keys if k in result.info}
     t = np.array(result.t, dtype=float)  # a copy: the certificate's arrays are read-only
     return Certificate(

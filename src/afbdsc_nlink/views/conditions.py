@@ -13,6 +13,7 @@ so that a change of what ``info`` holds is met in one place.
 
 from __future__ import annotations
 
+import re
 import textwrap
 from collections.abc import Mapping, Sequence
 from dataclasses import fields
@@ -32,7 +33,6 @@ __all__ = [
     "run_conditions",
     "study_conditions",
     "study_plant",
-    "t_settle_of",
     "torque_limit_of",
     "one_line",
     "varied_fields",
@@ -84,23 +84,6 @@ def controller_of(info: Mapping[str, Any]) -> str:
     name = str(info.get("controller") or "controller")
     label = info.get("label")
     return f"{label}: {name}" if label and label != name else name
-
-
-def t_settle_of(info: Mapping[str, Any], metrics: Mapping[str, Any] | None = None) -> float:
-    """Start of the metrics window [s].
-
-    ``info["t_settle"]``, else read off the metrics' keys (``rmse_after_0.5s``), else 1 s.
-    """
-    value = info.get("t_settle")
-    if isinstance(value, (int, float)) and not isinstance(value, bool):
-        return float(value)
-    for key in metrics or {}:
-        if key.startswith("rmse_after_") and key.endswith("s"):
-            try:
-                return float(key.removeprefix("rmse_after_").removesuffix("s"))
-            except ValueError:
-                break
-    return 1.0
 
 
 def torque_limit_of(info: Mapping[str, Any]) -> list[float] | None:
@@ -170,7 +153,7 @@ def plant_of(info: Mapping[str, Any]) -> list[str]:
                              ("friction", "friction", "")):  # fmt: skip
         value = info.get(key)
         if value not in _NONE:
-            text = _g(value)
+            text = _described(value)
             text = text if len(text) <= 40 else text[:39] + "…"
             level = info.get("disturbance_level", "acceleration")
             if key == "disturbance" and level == "torque":
@@ -180,6 +163,17 @@ def plant_of(info: Mapping[str, Any]) -> list[str]:
     if isinstance(uncertainty, Mapping):
         parts += _uncertainty_parts(uncertainty)
     return parts
+
+
+def _described(value: Any) -> str:
+    """A plant field of ``info`` in a few words: a number, a function's name, a model's name."""
+    if isinstance(value, Mapping) and "function" in value:  # a callable, by its qualified name
+        return f"{str(value['function']).rsplit('.', 1)[-1]}(t)"
+    if isinstance(value, str):
+        named = re.match(r"Robot\(name='([^']*)'", value)  # a model given as the true plant
+        if named:
+            return named.group(1)
+    return _g(value)
 
 
 def varied_fields(info: Mapping[str, Any]) -> list[str]:

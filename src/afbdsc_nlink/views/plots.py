@@ -22,7 +22,7 @@ from matplotlib.patches import Patch
 
 from ..errors import InvalidInputError
 from ..results.tables import joint_labels
-from .conditions import controller_conditions, run_conditions, t_settle_of, wrapped
+from .conditions import controller_conditions, run_conditions, wrapped
 from .panels import (
     TORQUE_WINDOW,
     error_floor,
@@ -54,7 +54,7 @@ _HEADS = {
 
 
 def _settle(result: TrackingResult) -> float:
-    return t_settle_of(result.info, result.summary)
+    return result.t_settle
 
 
 def _draw_tracking(ax: Any, result: TrackingResult, i: int) -> None:
