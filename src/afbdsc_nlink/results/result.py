@@ -319,10 +319,10 @@ class TrackingResult:
         Parameters
         ----------
         kind : {"tracking", "error", "torque"}
-            ``"tracking"``: q and q_d [rad]; ``"error"``: |e| [rad] on a log axis (its lower
-            limit clipped, so e(0) = 0 does not stretch it; a dotted line at ``t_settle``);
-            ``"torque"``: τ [N·m], the raw signal thin and light (the sign term makes it
-            chatter at the sampling rate) under its 50 ms moving average.
+            ``"tracking"``: q and q_d [rad]; ``"error"``: |e| [rad] on a log axis floored at
+            half the 1st percentile of |e| > 0 after ``t_settle`` (the floor is in the axis
+            label; a dotted line at ``t_settle``); ``"torque"``: τ [N·m] as its min/max band
+            and mean over 50 ms windows (the sign term makes it chatter at the sampling rate).
         joints : sequence of int or str, optional
             The joints to draw, by index or name (default: all), in a grid of up to 4 columns.
 
