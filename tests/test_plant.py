@@ -131,5 +131,6 @@ def test_payload_arms_beyond_one_stack_are_stepped_in_blocks_each_with_its_own_b
     assert all(model.nv <= STACK_ARMS * panda.n for _, model, _ in batch._stacks)
     q, dq, tau = (rng.uniform(-1.0, 1.0, (count, panda.n)) for _ in range(3))
     models = [panda.perturbed(1.0, Payload(float(m))).model for m in masses]
-    alone = [pin.aba(m, m.createData(), *x, ABA_CONVENTION) for m, *x in zip(models, q, dq, tau)]
+    rows = zip(models, q, dq, tau, strict=True)
+    alone = [pin.aba(m, m.createData(), *x, ABA_CONVENTION) for m, *x in rows]
     assert np.array_equal(batch.acceleration(0.0, q, dq, tau), np.array(alone))

@@ -382,9 +382,9 @@ class BatchPlant(InverseDynamics):
             arms = zip(self._models, self._datas, q, dq, force, strict=True)
             return np.array([pin.aba(m, d, *x, ABA_CONVENTION) for m, d, *x in arms])
         out = np.empty(dq.shape)
-        for rows, model, data in self._stacks:
-            flat = (np.ascontiguousarray(a[rows]).reshape(-1) for a in (q, dq, force))
-            out[rows] = pin.aba(model, data, *flat, ABA_CONVENTION).reshape(out[rows].shape)
+        for block, model, data in self._stacks:
+            flat = (np.ascontiguousarray(a[block]).reshape(-1) for a in (q, dq, force))
+            out[block] = pin.aba(model, data, *flat, ABA_CONVENTION).reshape(out[block].shape)
         return out
 
     def __getstate__(self) -> dict[str, Any]:
