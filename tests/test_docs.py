@@ -41,14 +41,6 @@ def test_the_command_line_help_cites_no_spec(capsys):
 
 # --- the figures under docs/figures -------------------------------------------------------
 FIGURES = ROOT / "docs" / "figures"
-#: Drawn by examples/robustness_panda.py (two 200-plant Panda studies, about 12 CPU-minutes)
-#: before titles carried the conditions and files their title and 150 dpi; a rerun of that
-#: example makes these pass (and then the strict xfail fails: remove the entry).
-DRAWN_BEFORE_TITLES = {
-    "robustness_panda.png",
-    "robustness_panda_clipped.png",
-    "robustness_panda_distribution.png",
-}
 #: What each figure's title must name: its robot, and whether its torque was clipped.
 TITLES = {
     "anti_windup_panda.png": ("panda", "200 plants", "torque clipped at ±[87×4, 12×3] N·m"),
@@ -57,13 +49,6 @@ TITLES = {
     "robustness_panda_clipped.png": ("panda", "200 plants", "torque clipped at"),
     "robustness_panda_distribution.png": ("panda", "200 plants", "torque not clipped"),
 }
-
-
-def _figure_png(name):
-    marks = []
-    if name in DRAWN_BEFORE_TITLES:
-        marks.append(pytest.mark.xfail(strict=True, reason="drawn before titles carried it"))
-    return pytest.param(name, marks=marks)
 
 
 def _figures_named():
@@ -91,7 +76,7 @@ def test_every_figure_has_a_title_entry():
     assert {p.name for p in FIGURES.glob("*.png")} == set(TITLES)
 
 
-@pytest.mark.parametrize("name", [_figure_png(n) for n in sorted(TITLES)])
+@pytest.mark.parametrize("name", sorted(TITLES))
 def test_a_figure_is_written_at_150_dpi_with_its_conditions_in_its_title(name):
     from PIL import Image
 
