@@ -16,7 +16,7 @@ import pytest
 import afbdsc_nlink as A
 from afbdsc_nlink.errors import InvalidInputError
 from afbdsc_nlink.results.metrics import metric_names
-from afbdsc_nlink.sim.reference import default_reference
+from afbdsc_nlink.sim.reference_input import default_reference
 from afbdsc_nlink.sim.uncertainty import PlantDraw
 from afbdsc_nlink.study import Study, Uncertainty, sweep
 from afbdsc_nlink.study.batches import simulate_draws

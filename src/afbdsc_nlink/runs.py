@@ -44,7 +44,7 @@ from .sim import (
 )
 from .sim.batch_plant import BatchPlant
 from .sim.plant import UncertainPlant, check_plant, engine_plants
-from .sim.reference import checked_samples, default_reference
+from .sim.reference_input import checked_samples, default_reference
 from .sim.timing import Timing
 from .sim.uncertainty import (
     DisturbanceSpec,
@@ -79,7 +79,7 @@ class RunSpec:
         What :func:`~afbdsc_nlink.model.load_robot` accepts (``"two_link"``, ``"ur5"``, a
         URDF path), or a model object (a :class:`~afbdsc_nlink.model.Robot` pickles).
     reference : Reference, callable, (t, q) samples, constant (n,) or None
-        ``q_d``; None: :func:`~afbdsc_nlink.sim.reference.default_reference` of the robot. A
+        ``q_d``; None: :func:`~afbdsc_nlink.sim.reference_input.default_reference` of the robot. A
         plain function pickles only with cloudpickle (Dask uses it); a ``Reference`` object
         pickles anywhere.
     duration : float

@@ -19,7 +19,7 @@ from .model import NominalModel, Robot
 from .results import TrackingResult
 from .runs import ReferenceLimitWarning, RunSpec, run
 from .sim import Plant, Reference
-from .sim.reference import default_reference, reference_universes
+from .sim.reference_input import default_reference, reference_universes
 from .sim.timing import Timing
 from .sim.uncertainty import Friction, Uncertainty
 

@@ -15,10 +15,8 @@ from .reference import (
     Reference,
     SampledReference,
     SineReference,
-    as_reference,
-    default_reference,
-    reference_universes,
 )
+from .reference_input import as_reference, default_reference, reference_universes
 from .simulate import plant_substeps, simulate
 from .uncertainty import Friction, PlantDraw, Uncertainty
 

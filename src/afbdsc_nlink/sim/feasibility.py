@@ -28,7 +28,8 @@ from ..results.metrics import effort_ratios
 from .batch_plant import BatchPlant
 from .loop import BLOCK
 from .plant import PlantRows
-from .reference import Reference, checked_samples
+from .reference import Reference
+from .reference_input import checked_samples
 
 __all__ = [
     "FEASIBLE_EFFORT",

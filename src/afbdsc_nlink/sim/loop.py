@@ -28,7 +28,8 @@ import numpy as np
 from ..control.batch import BatchController
 from ..errors import ReferenceAccelerationWarning
 from ..results.metrics import MetricsStream
-from .reference import CallableReference, Reference, checked_samples
+from .reference import CallableReference, Reference
+from .reference_input import checked_samples
 
 __all__ = ["BLOCK", "HUGE_ACCELERATION", "LoopLog", "LoopResult", "Plants", "closed_loop"]
 

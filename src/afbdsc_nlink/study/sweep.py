@@ -31,7 +31,7 @@ from ..registry import CONTROLLER_ENTRIES, controller_entry, engine_entry
 from ..runs import ENGINES, torque_limit_of
 from ..sim.disturbance import CheckedDisturbance
 from ..sim.plant import engine_plants
-from ..sim.reference import as_reference, checked_samples, default_reference
+from ..sim.reference_input import as_reference, checked_samples, default_reference
 from ..sim.timing import Timing
 from ..sim.uncertainty import Uncertainty
 from .batch_files import BatchLogs, batch_frame, batch_logs
@@ -93,7 +93,7 @@ def sweep(
         loaded once, here; every batch carries that robot (pickled), so a file changed
         during the study changes none of its runs.
     q_d : reference, optional
-        As in ``track``; default :func:`~afbdsc_nlink.sim.reference.default_reference`.
+        As in ``track``; default :func:`~afbdsc_nlink.sim.reference_input.default_reference`.
     duration : float
         Horizon of every run [s].
     runs : int

@@ -40,7 +40,7 @@ from ..errors import InvalidInputError
 from ..model import Robot
 from ..registry import controller_entry
 from ..runs import torque_limit_of
-from ..sim.reference import as_reference, checked_samples, default_reference
+from ..sim.reference_input import as_reference, checked_samples, default_reference
 from ..sim.uncertainty import Uncertainty
 from ..study.executors import check_executor
 from ..study.study import require_sweep_extra
@@ -88,7 +88,7 @@ def tune(
     robot : Robot, str or path
         As ``sweep`` takes it.
     q_d : reference, optional
-        As in ``track``; default :func:`~afbdsc_nlink.sim.reference.default_reference`.
+        As in ``track``; default :func:`~afbdsc_nlink.sim.reference_input.default_reference`.
     duration : float
         Horizon of every run [s].
     uncertainty : Uncertainty
