@@ -35,15 +35,27 @@ class ControllerSpec:
         For the controllers that take them (the AFBDSC and BAFC); default the paper's.
     options : mapping
         Keyword options of the others (``kp``, ``kd``).
+    label : str, optional
+        What a study calls this controller (its ``controller`` column, its figures' legends);
+        default the name. Two specs of one controller in one ``sweep`` (the paper's gains
+        against others) need labels of their own.
     """
 
     name: str
     gains: AfbdscGains | None = None
     settings: AfbdscSettings | None = None
     options: Mapping[str, Any] = field(default_factory=dict)
+    label: str | None = None
 
     def __post_init__(self) -> None:
         entry = controller_entry(self.name)  # an unknown name: the choices, a near match
+        if self.label is not None and (
+            not isinstance(self.label, str) or not self.label.strip() or "\n" in self.label
+        ):
+            raise InvalidInputError(
+                f"label must be a non-empty one-line string (a study's name for the "
+                f"controller), got {self.label!r}"
+            )
         if (self.gains is not None or self.settings is not None) and not entry.takes_gains:
             raise InvalidInputError(
                 f"{self.name} takes no gains or settings (the AfbdscGains/AfbdscSettings of the "
@@ -68,6 +80,11 @@ class ControllerSpec:
             )
         object.__setattr__(self, "options", dict(self.options))
 
+    @property
+    def key(self) -> str:
+        """What a study calls it: the label, else the name."""
+        return self.name if self.label is None else self.label
+
     def build(self, model: NominalModel, dt: float = 1e-3, torque_limit: Any = None) -> Controller:
         """The controller on ``model`` with period ``dt`` [s] and the actuators' limits."""
         return make_controller(
@@ -80,8 +97,8 @@ class ControllerSpec:
         return replace(self, **changes)
 
     def describe(self) -> dict[str, Any]:
-        """JSON-able: the name and the parameters given (None: the defaults)."""
-        return {
+        """JSON-able: the name, the label if given, the parameters given (None: the defaults)."""
+        out = {
             "controller": self.name,
             "gains": None if self.gains is None else dict(vars(self.gains)),
             "settings": None
@@ -89,6 +106,9 @@ class ControllerSpec:
             else {k: repr(v) for k, v in vars(self.settings).items()},
             "options": {k: repr(v) for k, v in self.options.items()},
         }
+        if self.label is not None:  # only when given: an unlabelled spec describes as before
+            out["label"] = self.label
+        return out
 
     def __repr__(self) -> str:
         parts = [repr(self.name)]
@@ -97,6 +117,8 @@ class ControllerSpec:
                 parts.append(f"{label}={getattr(self, label)!r}")
         if self.options:
             parts.append(f"options={self.options!r}")
+        if self.label is not None:
+            parts.append(f"label={self.label!r}")
         return f"ControllerSpec({', '.join(parts)})"
 
 

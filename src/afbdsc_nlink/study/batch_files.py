@@ -81,7 +81,7 @@ def batch_frame(task: BatchTask, columns: dict[str, np.ndarray], pd: Any) -> tup
         logs = (columns["log_t"], columns["log_q"], columns["log_tau"])
     data = {k: columns[k] for k in batch_columns(task) if k != "controller"}
     frame = pd.DataFrame(data)
-    frame.insert(1, "controller", task.controller.name)
+    frame.insert(1, "controller", task.controller.key)
     return frame, logs
 
 
@@ -92,7 +92,7 @@ def batch_logs(
     if logs is None:
         return {}
     t, q, tau = logs
-    return {(task.controller.name, int(r)): (t, q[i], tau[i]) for i, r in enumerate(task.runs)}
+    return {(task.controller.key, int(r)): (t, q[i], tau[i]) for i, r in enumerate(task.runs)}
 
 
 def _frame_digest(frame: Any) -> str:
@@ -210,7 +210,7 @@ def _checked(
             return None, f"has column {name} of type {frame[name].dtype}"
     if len(frame) != len(task.runs) or meta.get("rows") != len(task.runs):
         return None, f"has {len(frame)} rows, not the batch's {len(task.runs)}"
-    if list(frame["run"]) != list(task.runs) or set(frame["controller"]) != {task.controller.name}:
+    if list(frame["run"]) != list(task.runs) or set(frame["controller"]) != {task.controller.key}:
         return None, "holds other runs than its batch's"
     if meta.get("digest") != _frame_digest(frame):
         return None, "does not match its digest (its rows changed after it was written)"

@@ -65,7 +65,7 @@ def study_key(
     except ImportError:
         dumped = pickle.dumps(parameters, protocol=4)
     digest.update(dumped)
-    digest.update(repr([(t.controller.name, t.runs, t.draws) for t in tasks]).encode())
+    digest.update(repr([(t.controller.key, t.runs, t.draws) for t in tasks]).encode())
     return digest.hexdigest()[:20]
 
 

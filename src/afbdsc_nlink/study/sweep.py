@@ -104,7 +104,9 @@ def sweep(
         The distribution of plants (default: the nominal plant every time).
     controllers : names, ControllerSpecs or "all"
         Of the registry's controllers that run batched (``afbdsc``, ``bafc``,
-        ``computed_torque``, ``pd_gravity``); a ``ControllerSpec`` carries its own gains.
+        ``computed_torque``, ``pd_gravity``); a ``ControllerSpec`` carries its own gains,
+        and its ``label`` (default its name) is its name in the table: two specs of one
+        controller (the paper's gains against others) run side by side with labels.
     timing : Timing, optional
         Control period, plant step, metrics window and log (``dt``, ``plant_dt``,
         ``t_settle`` and ``log_every`` are its shorthands). Default 1 ms, one RK4 step per
@@ -154,7 +156,7 @@ def sweep(
     n = model.n
     timing = _timing(timing, dt=dt, plant_dt=plant_dt, t_settle=t_settle, log_every=log_every)
     specs = _specs(controllers, gains, settings, controller_options)
-    names = [spec.name for spec in specs]
+    names = [spec.key for spec in specs]  # what the table calls each: its label or name
     runs = integer("runs", runs, minimum=1)
     seed = integer("seed", seed, minimum=0)
     batch_size = integer("batch_size", batch_size, minimum=1)
@@ -235,7 +237,7 @@ def sweep(
         "runs": runs,
         "seed": seed,
         "controllers": names,
-        "controller_specs": {spec.name: spec.describe() for spec in specs},
+        "controller_specs": {spec.key: spec.describe() for spec in specs},
         "gains": None if gains is None else dict(vars(gains)),  # the shorthands given
         "settings": None if settings is None else {k: repr(v) for k, v in vars(settings).items()},
         "uncertainty": uncertainty.describe(),
@@ -314,8 +316,13 @@ def _specs(
             raise InvalidInputError(
                 f"controller {name!r} has no batched form; a sweep cannot run it"
             )
-    if len(set(names)) != len(names):
-        raise InvalidInputError(f"controllers names one twice: {names}")
+    keys = [item if isinstance(item, str) else item.key for item in items]
+    if len(set(keys)) != len(keys):
+        twice = sorted({k for k in keys if keys.count(k) > 1})
+        raise InvalidInputError(
+            f"controllers names {twice} twice ({keys}); two specs of one controller need "
+            "labels of their own: ControllerSpec(name, gains=..., label='...')"
+        )
     per_name = _options(options, names)
     takers = [n for n in names if controller_entry(n).takes_gains]
     if (gains is not None or settings is not None) and not takers:

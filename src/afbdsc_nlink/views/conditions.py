@@ -261,7 +261,7 @@ def study_plant(info: Mapping[str, Any], skip: Sequence[str] = ()) -> list[str]:
 def _spec_info(info: Mapping[str, Any], name: str) -> dict[str, Any]:
     """A study controller's parameters as a run's ``info`` holds them (the specs' own)."""
     spec = (info.get("controller_specs") or {}).get(name) or {}
-    out: dict[str, Any] = {"controller": name}
+    out: dict[str, Any] = {"controller": spec.get("controller", name)}  # a label: its controller
     for key in ("gains", "settings"):
         value = spec.get(key) if spec.get(key) is not None else info.get(key)
         if value is not None:
