@@ -201,7 +201,11 @@ def test_a_diverging_arm_is_reported_not_reset(ur5):
 
 def test_without_mujoco_the_extra_is_named(ur5, monkeypatch):
     monkeypatch.setitem(sys.modules, "mujoco", None)  # makes `import mujoco` fail
-    for name in ("afbdsc_nlink.sim.mujoco_plant", "afbdsc_nlink.sim.mujoco_engine"):
+    for name in (
+        "afbdsc_nlink.sim.mujoco_build",
+        "afbdsc_nlink.sim.mujoco_plant",
+        "afbdsc_nlink.sim.mujoco_engine",
+    ):
         monkeypatch.delitem(sys.modules, name, raising=False)  # imported again, without it
     with pytest.raises(A.MissingExtraError, match=re.escape('pip install "afbdsc-nlink[mujoco]"')):
         A.track(ur5, A.default_reference(ur5), 0.01, engine="mujoco")

@@ -41,25 +41,12 @@ from typing import Any, Literal
 import numpy as np
 
 from .._validate import choice, vector
-from ..errors import InvalidInputError, MissingExtraError, RobotLoadError
+from ..errors import InvalidInputError, RobotLoadError
 from ..model import Robot
 from .disturbance import CheckedDisturbance, SineDisturbance
-from .mujoco_model import TINY_INERTIA, mujoco_urdf
+from .mujoco_build import compile_model, degenerate, map_joints, mujoco, principal
+from .mujoco_model import mujoco_urdf
 from .uncertainty import ModelError, disturbance_function, model_error_parts
-
-try:
-    import mujoco
-except ImportError as _exc:  # pragma: no cover - exercised by hiding the module in a test
-    raise MissingExtraError(
-        "The MuJoCo plant (engine='mujoco') needs MuJoCo, which is not installed (import "
-        f'failed: {_exc}); install the mujoco extra: pip install "afbdsc-nlink[mujoco]"'
-    ) from _exc
-
-if int(str(mujoco.__version__).split(".")[0]) < 4:  # pragma: no cover - the extra pins >= 4
-    raise MissingExtraError(
-        f"The MuJoCo plant needs mujoco >= 4.0, found {mujoco.__version__}; upgrade it: "
-        'pip install "afbdsc-nlink[mujoco]"'
-    )
 
 __all__ = ["MujocoPlant", "mujoco_urdf"]
 
@@ -82,30 +69,6 @@ _MODEL_FIELDS = (
     "dof_frictionloss",
     "dof_armature",
 )
-
-
-def _compile(text: str, name: str) -> Any:
-    try:
-        return mujoco.MjModel.from_xml_string(text)
-    except ValueError as exc:
-        raise RobotLoadError(f"MuJoCo cannot compile the URDF of robot {name!r}: {exc}") from exc
-
-
-def _degenerate(inertia: Any) -> bool:
-    """Whether MuJoCo would refuse this body: a mass or a principal moment ~0."""
-    moments = np.linalg.eigvalsh(np.asarray(inertia.inertia, dtype=float))
-    return bool(float(inertia.mass) < TINY_INERTIA or moments[0] < TINY_INERTIA)
-
-
-def _principal(inertia: Any) -> tuple[float, np.ndarray, np.ndarray, np.ndarray]:
-    """A Pinocchio inertia as MuJoCo's ``(mass, ipos (3,), iquat (4,), principal moments (3,))``."""
-    tensor = np.asarray(inertia.inertia, dtype=float)
-    moments, axes = np.linalg.eigh(0.5 * (tensor + tensor.T))
-    if np.linalg.det(axes) < 0.0:
-        axes[:, 2] = -axes[:, 2]
-    quat = np.zeros(4)
-    mujoco.mju_mat2Quat(quat, np.ascontiguousarray(axes).reshape(9))
-    return float(inertia.mass), np.asarray(inertia.lever, dtype=float), quat, moments
 
 
 class MujocoPlant:
@@ -225,12 +188,14 @@ class MujocoPlant:
         else:
             self._effort = None
         inertias = list(truth.model.inertias)[1:]
-        self._exact = [truth is not robot or _degenerate(inertia) for inertia in inertias]
+        self._exact = [truth is not robot or degenerate(inertia) for inertia in inertias]
         self.urdf_text = mujoco_urdf(
             truth, keep_geometry=self.keep_geometry, bound_inertia=any(self._exact)
         )
-        model = _compile(self.urdf_text, truth.name)
-        self._map_joints(model)
+        model = compile_model(self.urdf_text, truth.name)
+        self.qpos_index, self.dof_index, self._bodies = map_joints(
+            model, truth.joint_names, truth.name
+        )
         self._set_inertias(model)
         if not self.damping:
             model.dof_damping[:] = 0.0
@@ -276,44 +241,6 @@ class MujocoPlant:
             )
         return error, 1.0
 
-    def _map_joints(self, model: Any) -> None:
-        """Our joint i -> MuJoCo's joint, qpos and dof, by name; refuse what is not ours."""
-        names = self.truth.joint_names
-        where = f"MuJoCo's model of robot {self.truth.name!r}"
-        mj_names = [model.joint(j).name for j in range(model.njnt)]
-        if sorted(mj_names) != sorted(names):
-            raise RobotLoadError(
-                f"{where} has joints {mj_names}, Pinocchio's has {names}; expected the same "
-                "moving joints"
-            )
-        qpos, dof, bodies = [], [], []
-        moving = (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE))
-        for name in names:
-            j = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, name)
-            jtype = int(model.jnt_type[j])
-            if jtype not in moving:
-                kind = mujoco.mjtJoint(jtype).name
-                raise RobotLoadError(
-                    f"{where}: joint {name!r} is {kind}; only hinge (revolute) and slide "
-                    "(prismatic) joints are supported, not free, ball or continuous ones"
-                )
-            body = int(model.jnt_bodyid[j])
-            if int(model.body_jntnum[body]) != 1:
-                raise RobotLoadError(
-                    f"{where}: body {model.body(body).name!r} has {int(model.body_jntnum[body])} "
-                    "joints; expected one joint per moving body"
-                )
-            qpos.append(int(model.jnt_qposadr[j]))
-            dof.append(int(model.jnt_dofadr[j]))
-            bodies.append(body)
-        if model.nq != self._n or model.nv != self._n:
-            raise RobotLoadError(
-                f"{where} has nq = {model.nq}, nv = {model.nv}; expected {self._n} (one per joint)"
-            )
-        self.qpos_index = np.array(qpos, dtype=int)
-        self.dof_index = np.array(dof, dtype=int)
-        self._bodies = np.array(bodies, dtype=int)
-
     def _set_inertias(self, model: Any) -> None:
         """The true arm's link inertias into MuJoCo's bodies.
 
@@ -326,7 +253,7 @@ class MujocoPlant:
         pinocchio_inertias = self.truth.model.inertias
         for i, body in enumerate(self._bodies):
             if self._exact[i]:
-                mass, ipos, iquat, moments = _principal(pinocchio_inertias[i + 1])
+                mass, ipos, iquat, moments = principal(pinocchio_inertias[i + 1])
                 model.body_mass[body] = mass
                 model.body_ipos[body] = ipos
                 model.body_iquat[body] = iquat
@@ -337,7 +264,7 @@ class MujocoPlant:
 
     def _build(self) -> None:
         """Compile ``urdf_text``, write the saved fields and options, and make a fresh state."""
-        model = _compile(self.urdf_text, self.truth.name)
+        model = compile_model(self.urdf_text, self.truth.name)
         for f, value in self._fields.items():
             getattr(model, f)[:] = value
         mujoco.mj_setConst(model, mujoco.MjData(model))
