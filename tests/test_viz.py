@@ -303,7 +303,9 @@ def test_live_view_prints_url_serves_until_played_then_stops(two_link, monkeypat
 
 LIVE_SCRIPT = textwrap.dedent(
     """
-    import sys, numpy as np
+    import signal, sys, numpy as np
+    # Ctrl-C as a terminal gives it: a job started in the background inherits SIGINT ignored
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     import afbdsc_nlink as A
     from afbdsc_nlink.views import meshcat as viz
     robot = A.load_robot("two_link")
