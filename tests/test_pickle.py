@@ -91,3 +91,17 @@ def test_a_robot_pickles_with_its_dynamics(dumper, panda, rng):
     assert np.array_equal(back.mass_matrix(q), panda.mass_matrix(q))
     assert np.array_equal(back.nonlinear_effects(q, dq), panda.nonlinear_effects(q, dq))
     assert back.joint_names == panda.joint_names
+
+
+def test_a_robot_pickles_without_its_meshes_and_loads_them_again():
+    # A robot shown once (animate loads its meshes) is still light to ship to a worker: the
+    # visual model is left out and loaded again from the URDF when asked for.
+    robot = A.load_robot("ur5")
+    before = len(pickle.dumps(robot))
+    shown = robot.load_visual_model()
+    data = pickle.dumps(robot)
+    assert len(data) == before  # not the meshes' tens of megabytes
+    back = pickle.loads(data)
+    assert back.visual_model is None and robot.visual_model is shown  # the original keeps them
+    again = back.load_visual_model()
+    assert [o.name for o in again.geometryObjects] == [o.name for o in shown.geometryObjects]

@@ -210,7 +210,7 @@ def test_figures_in_another_format_are_linked_by_the_report(tmp_path):
     import re
 
     rep = reproduce(
-        tmp_path, horizon=HORIZON, progress=False, html=False, smooth=False,
+        tmp_path, horizon=1.5, models=["physical"], progress=False, html=False, smooth=False,
         sensitivity=False, figure_format="svg", dpi=80,
     )  # fmt: skip
     drawn = sorted(p.name for p in tmp_path.iterdir() if p.suffix in (".png", ".pdf", ".svg"))

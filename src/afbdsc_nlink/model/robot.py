@@ -133,6 +133,8 @@ class Robot:
     def __getstate__(self) -> dict[str, Any]:
         state = dict(self.__dict__)
         state.pop("data", None)  # rebuilt from the model: a Data is scratch space
+        if self.urdf_path is not None:  # the meshes (176 MB for UR5): loaded again on demand
+            state["visual_model"] = None
         return state
 
     def __setstate__(self, state: dict[str, Any]) -> None:
