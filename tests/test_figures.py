@@ -17,6 +17,7 @@ from afbdsc_nlink.views.study import (
     plot_robustness_curve,
     robustness_curve_figure,
 )
+from synthetic_results import synthetic_result
 
 #: The run's conditions, as ``track`` records them in ``info``.
 INFO = {
@@ -30,17 +31,8 @@ INFO = {
 
 
 def synthetic(n: int = 7, duration: float = 2.0, dt: float = 1e-3, **info) -> A.TrackingResult:
-    """A result built by hand: sines for q_d, a small error (0 at t = 0), a chattering τ."""
-    t = np.arange(0.0, duration + dt / 2, dt)
-    k = t.size
-    q_d = 0.3 * np.sin(np.outer(t, np.arange(1, n + 1)))
-    e = 1e-3 * np.outer(np.sin(5.0 * t), np.ones(n))
-    tau = np.outer(np.cos(t), np.arange(1.0, n + 1)) + 5.0 * (-1.0) ** np.arange(k)[:, None]
-    return A.TrackingResult(
-        t=t, q=q_d + e, dq=np.zeros((k, n)), q_d=q_d, dq_d=np.zeros((k, n)), tau=tau,
-        theta_norm=np.zeros(k),
-        info={**INFO, "joint_names": [f"j{i + 1}" for i in range(n)], **info},
-    )  # fmt: skip
+    """A result built by hand (:func:`synthetic_result`) with this file's conditions."""
+    return synthetic_result(n, duration, dt, info={**INFO, **info})
 
 
 @pytest.fixture(scope="module")

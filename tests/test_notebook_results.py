@@ -7,21 +7,13 @@ import pytest
 from matplotlib.figure import Figure
 
 import afbdsc_nlink as A
+from synthetic_results import synthetic_result
 
 
 def synthetic(n: int = 7, duration: float = 2.0, dt: float = 1e-3) -> A.TrackingResult:
-    """A result built by hand: sines for q_d, a small error, a torque that chatters."""
-    t = np.arange(0.0, duration + dt / 2, dt)
-    k = t.size
-    q_d = 0.3 * np.sin(np.outer(t, np.arange(1, n + 1)))
-    e = 1e-3 * np.outer(np.sin(5.0 * t), np.ones(n))
-    tau = np.outer(np.cos(t), np.arange(1.0, n + 1)) + 5.0 * (-1.0) ** np.arange(k)[:, None]
-    return A.TrackingResult(
-        t=t, q=q_d + e, dq=np.zeros((k, n)), q_d=q_d, dq_d=np.zeros((k, n)), tau=tau,
-        theta_norm=np.zeros(k),
-        info={"robot": "arm", "controller": "afbdsc", "dt": dt, "model_error": "0.2",
-              "joint_names": [f"j{i + 1}" for i in range(n)]},
-    )  # fmt: skip
+    """A result built by hand (:func:`synthetic_result`): a small error, a chattering τ."""
+    info = {"robot": "arm", "controller": "afbdsc", "dt": dt, "model_error": "0.2"}
+    return synthetic_result(n, duration, dt, info=info)
 
 
 @pytest.fixture(scope="module")
