@@ -107,6 +107,15 @@ def test_an_unclipped_run_says_so_and_default_gains_are_called_default():
     )
 
 
+def test_a_true_model_and_a_disturbance_function_are_named_in_the_title(two_link):
+    heavy = two_link.perturbed(1.3, A.Payload(1.0))
+    res = A.track(two_link, A.default_reference(two_link), 0.2, model_error=heavy,
+                  disturbance=lambda t: np.full(2, 0.1))  # fmt: skip
+    assert res.info["model_error"]["robot"] == heavy.name  # plain data, no address
+    line = run_conditions(res.info)
+    assert f"model error {heavy.name}" in line and "disturbance <lambda>(t)" in line
+
+
 def test_the_clipped_study_title_differs_from_the_unclipped_one():
     plain = robustness_curve_figure(study_of(), "inertia_scale")
     clipped = robustness_curve_figure(study_of([87.0] * 4 + [12.0] * 3), "inertia_scale")

@@ -189,3 +189,12 @@ def test_study_plot_curve_takes_the_field(study):
     assert fig.axes[0].get_xlabel().startswith("payload [kg]")
     with pytest.raises(A.InvalidInputError, match="no column"):
         study.plot_curve("mass")
+
+
+def test_the_repr_names_a_true_model_and_a_disturbance_function(two_link):
+    heavy = two_link.perturbed(1.3)
+    res = A.track(two_link, A.default_reference(two_link), 0.2, model_error=heavy,
+                  disturbance=lambda t: np.full(2, 0.1))  # fmt: skip
+    text = repr(res)
+    assert f"plant: model error {heavy.name}, disturbance <lambda>(t)" in text
+    assert "0x" not in text and "0x" not in res._repr_html_()

@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["describe", "function_name"]
+__all__ = ["describe", "function_name", "in_words"]
 
 #: The address in a default repr: `` at 0x7f3a...``.
 _ADDRESS = re.compile(r" at 0x[0-9a-fA-F]+")
@@ -68,3 +68,20 @@ def describe(value: Any) -> Any:
     if type(value).__repr__ is object.__repr__:  # says only its type and address
         return {"type": f"{type(value).__module__}.{type(value).__qualname__}"}
     return _ADDRESS.sub("", repr(value))
+
+
+def in_words(value: Any) -> str | None:
+    """A description :func:`describe` made, in a few words; None for any other value.
+
+    A function ``{"function": "mod.q_d"}`` is ``q_d(t)``, a model ``{"robot": name, ...}``
+    its name, an object ``{"type": "mod.Kind"}`` its type's name (a title, a repr).
+    """
+    if not isinstance(value, Mapping):
+        return None
+    if "function" in value:
+        return f"{str(value['function']).rsplit('.', 1)[-1]}(t)"
+    if "robot" in value:
+        return str(value["robot"])
+    if "type" in value:
+        return str(value["type"]).rsplit(".", 1)[-1]
+    return None

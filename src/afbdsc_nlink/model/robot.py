@@ -334,6 +334,11 @@ class Robot:
             g = np.asarray(self._base.rotation, dtype=float).T @ g
         self.model.gravity.linear = g
 
+    def describe(self) -> dict[str, Any]:
+        """JSON-able: the robot's name, ``n``, joints and URDF file (a run's ``info``)."""
+        urdf = None if self.urdf_path is None else str(self.urdf_path)
+        return {"robot": self.name, "n": self.n, "joints": list(self.joint_names), "urdf": urdf}
+
     def __repr__(self) -> str:
         source = "" if self.urdf_path is None else f", urdf={Path(self.urdf_path).name!r}"
         return f"Robot(name={self.name!r}, n={self.n}, joints={self.joint_names}{source})"

@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from .._describe import in_words
 from .._html import html_table
 from ..errors import MissingExtraError
 
@@ -68,6 +69,9 @@ def result_frame(result: TrackingResult, wide: bool = False) -> Any:
 
 def _short(value: Any) -> str:
     """A value of ``info`` in a few characters (a long list is summarised)."""
+    words = in_words(value)  # a function, a model: by name
+    if words is not None:
+        return words
     if isinstance(value, float):
         return f"{value:g}"
     if isinstance(value, Sequence) and not isinstance(value, str):

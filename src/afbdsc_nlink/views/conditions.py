@@ -13,12 +13,12 @@ so that a change of what ``info`` holds is met in one place.
 
 from __future__ import annotations
 
-import re
 import textwrap
 from collections.abc import Mapping, Sequence
 from dataclasses import fields
 from typing import Any
 
+from .._describe import in_words
 from ..control.gains import AfbdscGains, AfbdscSettings
 from ..sim.uncertainty import DRAW_FIELDS
 
@@ -167,13 +167,8 @@ def plant_of(info: Mapping[str, Any]) -> list[str]:
 
 def _described(value: Any) -> str:
     """A plant field of ``info`` in a few words: a number, a function's name, a model's name."""
-    if isinstance(value, Mapping) and "function" in value:  # a callable, by its qualified name
-        return f"{str(value['function']).rsplit('.', 1)[-1]}(t)"
-    if isinstance(value, str):
-        named = re.match(r"Robot\(name='([^']*)'", value)  # a model given as the true plant
-        if named:
-            return named.group(1)
-    return _g(value)
+    words = in_words(value)
+    return _g(value) if words is None else words
 
 
 def varied_fields(info: Mapping[str, Any]) -> list[str]:
