@@ -39,6 +39,27 @@ class DivergenceError(AfbdscError, RuntimeError):
         self.time = time
 
 
+class PathInfeasibleError(InvalidInputError):
+    """A task-space path cannot be followed: out of reach, a joint or velocity limit, a singularity.
+
+    Attributes
+    ----------
+    cause : str
+        ``"reach"``, ``"position_limit"``, ``"velocity_limit"``, ``"acceleration_limit"`` or
+        ``"singularity"``.
+    time : float
+        Path time [s] of the first sample where it fails.
+    joint : str or None
+        The joint at fault (limits), else None.
+    """
+
+    def __init__(self, message: str, cause: str, time: float, joint: str | None = None) -> None:
+        super().__init__(message)
+        self.cause = cause
+        self.time = time
+        self.joint = joint
+
+
 class MetricKeyError(AfbdscError, KeyError):
     """A metric that a run does not have, such as a key that names another window."""
 
