@@ -38,6 +38,7 @@ from .errors import (
     MetricKeyError,
     MimicJointWarning,
     MissingExtraError,
+    PathInfeasibleError,
     ReferenceAccelerationWarning,
     ReferenceLimitWarning,
     RobotLoadError,
@@ -82,7 +83,7 @@ if TYPE_CHECKING:
         engine_entry,
         engine_names,
     )
-    from .results import Metrics, TrackingResult, compute_metrics
+    from .results import Metrics, TrackingResult, compute_metrics, task_metrics
     from .runs import RunSpec, run, run_many
     from .sim import (
         BatchPlant,
@@ -94,10 +95,15 @@ if TYPE_CHECKING:
         SampledReference,
         SineDisturbance,
         SineReference,
+        TaskPath,
+        TaskReference,
         UncertainPlant,
         default_reference,
+        frame_position,
+        read_task_path,
         reference_universes,
         simulate,
+        task_reference,
     )
     from .sim.mujoco_plant import MujocoPlant
     from .sim.timing import Timing
@@ -126,7 +132,7 @@ _WHERE = {
          "engine_entry", "engine_names"),
         ".registry",  # the standard library only: names without numpy
     ),
-    **dict.fromkeys(("Metrics", "TrackingResult", "compute_metrics"), ".results"),
+    **dict.fromkeys(("Metrics", "TrackingResult", "compute_metrics", "task_metrics"), ".results"),
     **dict.fromkeys(("RunSpec", "run", "run_many"), ".runs"),
     **dict.fromkeys(
         ("CallableReference", "MinimumJerkReference", "Plant", "Reference", "SampledReference",
@@ -141,6 +147,10 @@ _WHERE = {
     "Timing": ".sim.timing",
     "ControllerSpec": ".control.spec",
     **dict.fromkeys(("BatchPlant", "PlantRows"), ".sim"),
+    **dict.fromkeys(
+        ("TaskPath", "TaskReference", "frame_position", "read_task_path", "task_reference"),
+        ".sim",  # task space: a path of a frame as a joint reference
+    ),
     "track": ".tracking",
     **dict.fromkeys(("Tuning", "tune"), ".tuning"),  # Optuna on first tune: the tune extra
     "animate": ".views.meshcat",
@@ -176,6 +186,7 @@ __all__ = [
     "MujocoPlant",
     "NominalModel",
     "PDGravity",
+    "PathInfeasibleError",
     "Payload",
     "Plant",
     "PlantRows",
@@ -195,6 +206,8 @@ __all__ = [
     "SineReference",
     "StoreWarning",
     "Study",
+    "TaskPath",
+    "TaskReference",
     "Timing",
     "TorqueLimitWarning",
     "TrackingResult",
@@ -212,16 +225,20 @@ __all__ = [
     "default_reference",
     "engine_entry",
     "engine_names",
+    "frame_position",
     "list_robots",
     "load_chain",
     "load_robot",
     "make_controller",
     "nlink_chain_urdf",
+    "read_task_path",
     "reference_universes",
     "run",
     "run_many",
     "simulate",
     "sweep",
+    "task_metrics",
+    "task_reference",
     "track",
     "tune",
 ]

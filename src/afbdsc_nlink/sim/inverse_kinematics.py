@@ -25,7 +25,7 @@ import pinocchio as pin
 
 from ..model import Robot
 
-__all__ = ["MAX_STEP", "IkSolution", "solve_path"]
+__all__ = ["MAX_STEP", "IkSolution", "frame_position", "solve_path"]
 
 #: Largest joint step of one Newton iteration [rad or m]: a far first pose is approached in
 #: several steps instead of one that the linearisation cannot predict.
@@ -51,8 +51,9 @@ class IkSolution:
     orientation_error : (K,)
         Angle from the frame's orientation to the desired one [rad] (0 without orientation).
     sigma_min : (K,)
-        Smallest singular value of the frame's Jacobian (6 or 3 rows, world-aligned) at the
-        solution [m/rad for its translation rows, 1 for its rotation rows].
+        Smallest of the ``min(rows, n)`` singular values of the frame's Jacobian (6 or 3
+        rows, world-aligned) at the solution [m/rad for its translation rows, 1 for its
+        rotation rows]: 0 where the arm loses a direction it had.
     iterations : (K,)
         Newton iterations taken at each sample.
     """
@@ -62,6 +63,24 @@ class IkSolution:
     orientation_error: np.ndarray
     sigma_min: np.ndarray
     iterations: np.ndarray
+
+
+def frame_position(
+    robot: Robot, q: np.ndarray | None = None, frame: str | None = None
+) -> np.ndarray:
+    """Where a frame is in the world ``(3,)`` [m] at ``q`` ``(n,)`` [rad or m].
+
+    ``q`` defaults to the robot's home pose (the middle of its limits without one), where a
+    task reference's IK starts by default; ``frame`` to the tool frame. A convenient origin
+    for a path: ``TaskPath.circle(frame_position(robot) - [0.1, 0, 0], 0.1, 0.1)``.
+    """
+    from .reference_input import default_reference
+
+    q = np.array(default_reference(robot).offset if q is None else q, dtype=float)
+    frame_id = robot.frame_id(frame if frame is not None else robot.end_effector_frame())
+    data = robot.model.createData()
+    pin.forwardKinematics(robot.model, data, robot.configuration(q))
+    return np.array(pin.updateFramePlacement(robot.model, data, frame_id).translation)
 
 
 def solve_path(
@@ -132,7 +151,7 @@ def solve_path(
             ang_err[k] = float(np.linalg.norm(pin.log3(placement.rotation.T @ rotations[k])))
         J_world = pin.computeFrameJacobian(model, data, c, frame_id, pin.LOCAL_WORLD_ALIGNED)
         J_task = J_world if rotations is not None else J_world[:3]
-        sigma[k] = float(np.linalg.svd(J_task, compute_uv=False)[-1]) if n >= rows else 0.0
+        sigma[k] = float(np.linalg.svd(J_task, compute_uv=False)[-1])
         out_q[k] = q
     return IkSolution(out_q, pos_err, ang_err, sigma, iters)
 

@@ -154,7 +154,8 @@ def task_reference(
         Default: the robot's home pose, else the middle of its joint limits.
     orientation : bool
         Follow the orientation too (6 task rows; the path's, or the frame's at the start
-        held), or the position only (3 rows, for an arm of fewer than 6 joints).
+        held), or the position only (3 rows: an arm of fewer than 6 joints reaches few
+        orientations; a planar arm, the positions in its plane).
     dt : float
         Spacing of the IK samples [s], > 0; the spline's knots.
     acceleration_limit : float or (n,), optional
@@ -186,12 +187,6 @@ def task_reference(
     singular_value = number("singular_value", singular_value, minimum=0.0, strict=False)
     frame = path.frame if path.frame is not None else robot.end_effector_frame()
     frame_id = robot.frame_id(frame)
-    rows = 6 if orientation else 3
-    if robot.n < rows:
-        raise InvalidInputError(
-            f"Robot {robot.name!r} has {robot.n} joints: it cannot follow a {rows}-D task; "
-            "pass orientation=False to follow the position only"
-        )
     if q_start is None:
         q0 = np.array(default_reference(robot).offset, dtype=float)
     else:
@@ -214,37 +209,47 @@ def task_reference(
         held = np.array(start.rotation)
         rotations = np.broadcast_to(held, (count, 3, 3)).copy()
     ik = solve_path(robot, frame_id, positions, rotations, q0)
-    _check_reach(ik, knots, positions, frame)
-    _check_singularity(ik, knots, frame, singular_value)
     bc = "clamped" if path.speed is not None else "not-a-knot"  # rest to rest: q̇ = 0 at ends
     ref = TaskReference(path, frame, knots, ik.q, held, orientation, bc)
-    _check_limits(robot, ref, path, accel)
+    failures = [
+        _reach(ik, knots, positions, frame),
+        _singularity(ik, knots, frame, singular_value),
+        *_limits(robot, ref, path, accel),
+    ]
+    found = [f for f in failures if f is not None]
+    if found:  # the first in path time; at one time, in the order above
+        raise min(enumerate(found), key=lambda item: (item[1].time, item[0]))[1]
     return ref
 
 
-def _check_reach(ik: Any, knots: np.ndarray, positions: np.ndarray, frame: str) -> None:
+def _reach(
+    ik: Any, knots: np.ndarray, positions: np.ndarray, frame: str
+) -> PathInfeasibleError | None:
     far = np.maximum(ik.position_error, ik.orientation_error)
     if np.all(far <= REACH_TOLERANCE):
-        return
+        return None
     k = int(np.flatnonzero(far > REACH_TOLERANCE)[0])
+    last = int(np.flatnonzero(far > REACH_TOLERANCE)[-1])
     worst = int(np.argmax(ik.position_error))
-    raise PathInfeasibleError(
-        f"The path is out of reach from t = {knots[k]:.4g} s: frame {frame!r} stays "
-        f"{ik.position_error[k]:.4g} m from the position {np.round(positions[k], 4).tolist()} "
-        f"and {math.degrees(ik.orientation_error[k]):.3g}° from the orientation (at worst "
-        f"{ik.position_error[worst]:.4g} m, at t = {knots[worst]:.4g} s); move the path closer "
-        "to the robot's base or change its orientation",
+    return PathInfeasibleError(
+        f"The path is out of reach from t = {knots[k]:.4g} s to {knots[last]:.4g} s: frame "
+        f"{frame!r} stays up to {ik.position_error[worst]:.4g} m from it (at t = "
+        f"{knots[worst]:.4g} s, the position {np.round(positions[worst], 4).tolist()} m) and "
+        f"up to {math.degrees(float(ik.orientation_error.max())):.3g}° from its orientation; "
+        "move the path closer to the robot's base or change its orientation",
         "reach",
         float(knots[k]),
     )
 
 
-def _check_singularity(ik: Any, knots: np.ndarray, frame: str, threshold: float) -> None:
+def _singularity(
+    ik: Any, knots: np.ndarray, frame: str, threshold: float
+) -> PathInfeasibleError | None:
     low = ik.sigma_min < threshold
     if not low.any():
-        return
+        return None
     k = int(np.flatnonzero(low)[0])
-    raise PathInfeasibleError(
+    return PathInfeasibleError(
         f"The path passes near a singularity at t = {knots[k]:.4g} s: the smallest singular "
         f"value of frame {frame!r}'s Jacobian is {ik.sigma_min[k]:.3g} < {threshold:g} (the "
         "joints would need unbounded speeds there); move the path away from the arm's "
@@ -254,51 +259,48 @@ def _check_singularity(ik: Any, knots: np.ndarray, frame: str, threshold: float)
     )
 
 
-def _check_limits(
+def _limits(
     robot: Robot, ref: TaskReference, path: TaskPath, accel: np.ndarray | None
-) -> None:
+) -> list[PathInfeasibleError | None]:
     """Position, velocity and acceleration limits on the knots and the midpoints between."""
     knots = ref.knots
     grid = np.sort(np.concatenate([knots, 0.5 * (knots[1:] + knots[:-1])]))
     q, dq, ddq = ref.samples(grid)
     names = robot.joint_names
+    units = ["m" if kind == "prismatic" else "rad" for kind in robot.joint_types]
+    out: list[PathInfeasibleError | None] = []
     lower, upper = np.asarray(robot.lower, float), np.asarray(robot.upper, float)
     outside = (q < lower) | (q > upper)
     if outside.any():
         k, i = (int(v) for v in np.argwhere(outside)[0])
-        raise PathInfeasibleError(
+        out.append(PathInfeasibleError(
             f"The path takes joint {names[i]!r} to {q[k, i]:.4g} at t = {grid[k]:.4g} s, "
             f"outside its limits [{lower[i]:.4g}, {upper[i]:.4g}]; start the IK elsewhere "
             "(q_start) or move the path",
-            "position_limit",
-            float(grid[k]),
-            names[i],
-        )
+            "position_limit", float(grid[k]), names[i],
+        ))  # fmt: skip
     vlim = np.asarray(robot.velocity_limit, float)
     has = np.isfinite(vlim) & (vlim > 0)
     ratio = np.where(has, np.abs(dq) / np.where(has, vlim, 1.0), 0.0)
     if ratio.max() > 1.0:
-        k, i = (int(v) for v in np.unravel_index(int(np.argmax(ratio > 1.0)), ratio.shape))
-        raise PathInfeasibleError(
-            f"The path asks joint {names[i]!r} for {abs(dq[k, i]):.4g} /s at t = "
-            f"{grid[k]:.4g} s, over its velocity limit {vlim[i]:.4g} /s; "
+        k, i = (int(v) for v in np.argwhere(ratio > 1.0)[0])
+        out.append(PathInfeasibleError(
+            f"The path asks joint {names[i]!r} for {abs(dq[k, i]):.4g} {units[i]}/s at t = "
+            f"{grid[k]:.4g} s, over its velocity limit {vlim[i]:.4g} {units[i]}/s; "
             + _what_fits(path, grid, dq, vlim, has),
-            "velocity_limit",
-            float(grid[k]),
-            names[i],
-        )
+            "velocity_limit", float(grid[k]), names[i],
+        ))  # fmt: skip
     if accel is not None:
         over = np.abs(ddq) > accel
         if over.any():
             k, i = (int(v) for v in np.argwhere(over)[0])
-            raise PathInfeasibleError(
-                f"The path asks joint {names[i]!r} for {abs(ddq[k, i]):.4g} /s² at t = "
-                f"{grid[k]:.4g} s, over its acceleration limit {accel[i]:.4g} /s²; lower the "
-                "path's acceleration or speed",
-                "acceleration_limit",
-                float(grid[k]),
-                names[i],
-            )
+            out.append(PathInfeasibleError(
+                f"The path asks joint {names[i]!r} for {abs(ddq[k, i]):.4g} {units[i]}/s² at t "
+                f"= {grid[k]:.4g} s, over its acceleration limit {accel[i]:.4g} {units[i]}/s²; "
+                "lower the path's acceleration or speed",
+                "acceleration_limit", float(grid[k]), names[i],
+            ))  # fmt: skip
+    return out
 
 
 def fitting_speed(
