@@ -107,13 +107,17 @@ def _window(
     if not inside.any():
         nan = np.full(position.shape[1:], np.nan)
         return dict.fromkeys(TASK_METRICS, nan)
-    pos_mm, ang_deg = 1e3 * position[inside], np.degrees(orientation[inside])
-    return {
-        "position_rmse_mm": np.sqrt(np.mean(pos_mm**2, axis=0)),
-        "position_max_mm": np.max(pos_mm, axis=0),
-        "orientation_rmse_deg": np.sqrt(np.mean(ang_deg**2, axis=0)),
-        "orientation_max_deg": np.max(ang_deg, axis=0),
-    }
+    out = {key: np.empty(position.shape[1]) for key in TASK_METRICS}
+    # One contiguous column per run, so that a row of a batch sums in the order a run alone
+    # does (numpy's pairwise sum over a strided axis rounds differently): the same bits.
+    for b in range(position.shape[1]):
+        pos_mm = 1e3 * np.ascontiguousarray(position[inside, b])
+        ang_deg = np.degrees(np.ascontiguousarray(orientation[inside, b]))
+        out["position_rmse_mm"][b] = np.sqrt(np.mean(pos_mm**2))
+        out["position_max_mm"][b] = np.max(pos_mm)
+        out["orientation_rmse_deg"][b] = np.sqrt(np.mean(ang_deg**2))
+        out["orientation_max_deg"][b] = np.max(ang_deg)
+    return out
 
 
 def task_metrics_of_log(
