@@ -24,6 +24,7 @@ __all__ = [
     "TASK_METRICS",
     "TaskTarget",
     "frame_errors",
+    "frame_path",
     "task_metrics",
     "task_metrics_of_log",
 ]
@@ -46,6 +47,24 @@ class TaskTarget(Protocol):
     def target(self, times: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
         """Desired positions ``(K, 3)`` [m] and rotations ``(K, 3, 3)`` or None at ``times``."""
         ...  # pragma: no cover - protocol
+
+
+def frame_path(robot: Robot, q: np.ndarray, frame: str) -> np.ndarray:
+    """Positions ``(K, 3)`` [m] of ``frame`` in the world along joint positions ``q`` ``(K, n)``.
+
+    NaN rows where ``q`` is not finite.
+    """
+    q = np.asarray(q, dtype=float)
+    if q.ndim != 2 or q.shape[1] != robot.n:
+        raise InvalidInputError(f"q must have shape (K, n={robot.n}), got {q.shape}")
+    frame_id = robot.frame_id(frame)
+    model, data = robot.model, robot.model.createData()
+    out = np.full((q.shape[0], 3), np.nan)
+    for k, qk in enumerate(q):
+        if np.all(np.isfinite(qk)):
+            pin.forwardKinematics(model, data, robot.configuration(qk))
+            out[k] = pin.updateFramePlacement(model, data, frame_id).translation
+    return out
 
 
 def frame_errors(

@@ -36,6 +36,7 @@ from .server import ViewerServer, ViewerServerError
 if TYPE_CHECKING:
     from ...model import Robot
     from ...results import TrackingResult
+    from ...results.task_metrics import TaskTarget
 
 __all__ = ["ViewerServer", "ViewerServerError", "animate"]
 
@@ -58,6 +59,7 @@ def animate(
     repetitions: int = 1,
     server: ViewerServer | None = None,
     block: bool = True,
+    task: TaskTarget | None = None,
 ) -> Path | str:
     """Animate a tracked trajectory in meshcat: offline HTML file or live browser view.
 
@@ -100,6 +102,10 @@ def animate(
         With ``live`` and a new server: wait until a browser has opened the URL and the
         animation has played (plus 3 s), or until Ctrl-C, then stop the server. With
         ``block=False`` the new server runs until the interpreter exits.
+    task : TaskReference, optional
+        The task reference the run tracked: with ``paths``, its frame's desired path is
+        drawn as a green line and the path it reached as an orange trail that grows as the
+        robot moves, instead of the end-effector paths of ``q`` and ``q_d``.
 
     Returns
     -------
@@ -139,6 +145,11 @@ def animate(
         "paths": paths,
         "repetitions": repetitions,
     }
+    if task is not None:
+        from ...results.task_metrics import frame_path
+
+        options["task_desired"] = task.target(times)[0]
+        options["task_reached"] = frame_path(robot, qs, task.frame)
     duration = float(t[-1] - t[0])
 
     if html is not None:
@@ -151,7 +162,7 @@ def animate(
         path.write_text(
             recorder.html(
                 title,
-                legend(robot, result, duration, speed, ghost),
+                legend(robot, result, duration, speed, ghost, task.frame if task else None),
                 start=float(t[0]),
                 speed=float(speed),
                 end=float(t[-1]),

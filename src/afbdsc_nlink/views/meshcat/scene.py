@@ -27,6 +27,10 @@ GHOST_COLOR = (0.10, 0.65, 0.30, 0.15)
 ACTUAL_PATH_COLOR = 0xE8590C
 REFERENCE_PATH_COLOR = 0x2B9348
 
+#: A task path's reached trail is cut into at most this many pieces, each shown from the
+#: frame its last point is reached at (meshcat animates properties, not a line's length).
+TRAIL_PIECES = 120
+
 #: Background gradient (top, bottom), RGB in [0, 1]: light, so the arm stands out.
 _BACKGROUND = ((0.96, 0.96, 0.97), (0.78, 0.80, 0.84))
 
@@ -174,8 +178,16 @@ def build_scene(
     ghost: bool,
     paths: bool,
     repetitions: int,
+    task_desired: np.ndarray | None = None,
+    task_reached: np.ndarray | None = None,
 ) -> None:
-    """Send the robot, the ghost, the paths, the camera and the animation to ``vis``."""
+    """Send the robot, the ghost, the paths, the camera and the animation to ``vis``.
+
+    With a task path, ``task_desired`` and ``task_reached`` ``(F, 3)`` [m] (its frame's
+    desired and reached positions at the animation's frames): the desired path is drawn as
+    a line and the reached one as a trail that grows as the frame moves, instead of the
+    end-effector paths of ``q`` and ``q_d``.
+    """
     meshcat, MeshcatVisualizer = import_meshcat()
     qs, qds = robot.configuration(qs), robot.configuration(qds)  # angles -> Pinocchio's q
     g = meshcat.geometry
@@ -199,7 +211,15 @@ def build_scene(
     frame_id = robot.frame_id(robot.end_effector_frame())
     ee, points = _kinematics(robot, qs, frame_id)
     ee_d, points_d = _kinematics(robot, qds, frame_id)
-    if paths and len(times) > 1:
+    task = task_desired is not None and task_reached is not None
+    if paths and len(times) > 1 and task:
+        vis["paths/task_desired"].set_object(
+            g.Line(
+                g.PointsGeometry(np.asarray(task_desired).T.astype(np.float32)),
+                g.LineBasicMaterial(color=REFERENCE_PATH_COLOR, linewidth=2),
+            )
+        )
+    elif paths and len(times) > 1:
         for name, xyz, color in (
             ("actual", ee, ACTUAL_PATH_COLOR),
             ("reference", ee_d, REFERENCE_PATH_COLOR),
@@ -222,6 +242,8 @@ def build_scene(
     )
 
     anim = meshcat.animation.Animation(default_framerate=fps)
+    if paths and len(times) > 1 and task:
+        _trail(vis, anim, np.asarray(task_reached), ACTUAL_PATH_COLOR)
     for view, q_frames in views:
         viewer = view.viewer
         try:
@@ -236,19 +258,52 @@ def build_scene(
         vis.set_animation(anim, play=True, repetitions=repetitions)
 
 
+def _trail(vis: Any, anim: Any, xyz: np.ndarray, color: int) -> None:
+    """The reached path ``(F, 3)`` as pieces ``paths/task_reached/<j>``, each shown once reached.
+
+    Piece ``j`` joins frames ``[a_j, b_j]`` (consecutive pieces share their end point); it is
+    hidden at frame 0 and shown from frame ``b_j`` on, so the trail grows with the motion
+    and starts again with each repetition.
+    """
+    g = import_meshcat()[0].geometry
+    count = xyz.shape[0]
+    edges = np.unique(np.linspace(0, count - 1, min(TRAIL_PIECES, count - 1) + 1).astype(int))
+    for j, (a, b) in enumerate(zip(edges[:-1], edges[1:], strict=True)):
+        node = f"paths/task_reached/{j}"
+        vis[node].set_object(
+            g.Line(
+                g.PointsGeometry(xyz[a : b + 1].T.astype(np.float32)),
+                g.LineBasicMaterial(color=color, linewidth=3),
+            )
+        )
+        vis[node].set_property("visible", False)
+        with anim.at_frame(vis, 0) as frame:
+            frame[node].set_property("visible", "boolean", False)
+        with anim.at_frame(vis, int(b)) as frame:
+            frame[node].set_property("visible", "boolean", True)
+
+
 def _translation(p: np.ndarray) -> np.ndarray:
     T = np.eye(4)
     T[:3, 3] = p
     return T
 
 
-def legend(robot: Robot, result: Any, duration: float, speed: float, ghost: bool) -> str:
-    """The one-line legend under the view (the clock ``t = ... s`` is drawn beside it)."""
+def legend(
+    robot: Robot, result: Any, duration: float, speed: float, ghost: bool, task: str | None = None
+) -> str:
+    """The one-line legend under the view (the clock ``t = ... s`` is drawn beside it).
+
+    ``task``: the frame of a task path, whose desired path and reached trail are drawn.
+    """
     ctrl = getattr(result, "info", {}).get("controller", "")
     parts = [f"afbdsc-nlink: {robot.name}" + (f", {ctrl}" if ctrl else "")]
     parts.append(f"{duration:.2f} s at {speed:g}x")
     parts.append("solid: measured q")
     if ghost:
         parts.append("green wireframe: reference q_d")
-    parts.append("lines: end-effector path (orange measured, green reference)")
+    if task is not None:
+        parts.append(f"frame {task!r}: green line the desired path, orange trail the reached one")
+    else:
+        parts.append("lines: end-effector path (orange measured, green reference)")
     return " | ".join(parts)
