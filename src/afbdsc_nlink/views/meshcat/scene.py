@@ -263,7 +263,9 @@ def _trail(vis: Any, anim: Any, xyz: np.ndarray, color: int) -> None:
 
     Piece ``j`` joins frames ``[a_j, b_j]`` (consecutive pieces share their end point); it is
     hidden at frame 0 and shown from frame ``b_j`` on, so the trail grows with the motion
-    and starts again with each repetition.
+    and starts again with each repetition. It is drawn last and over everything (no depth
+    test): within a millimetre of the desired line, a depth-tested trail would z-fight with
+    it and show as a few orange dots.
     """
     g = import_meshcat()[0].geometry
     count = xyz.shape[0]
@@ -273,7 +275,7 @@ def _trail(vis: Any, anim: Any, xyz: np.ndarray, color: int) -> None:
         vis[node].set_object(
             g.Line(
                 g.PointsGeometry(xyz[a : b + 1].T.astype(np.float32)),
-                g.LineBasicMaterial(color=color, linewidth=3),
+                g.LineBasicMaterial(color=color, linewidth=3, transparent=True, depthTest=False),
             )
         )
         vis[node].set_property("visible", False)
