@@ -11,9 +11,9 @@ Prints, per run, the frame's position error (RMSE and max after 1 s) [mm], its o
 error [deg], and the largest joint position and speed as shares of the URDF's limits; writes
 ``task_space.csv`` (that table) and, for the UR5 circle and the Panda square, the figure
 ``task_space_<robot>_<path>.png`` and the browser page ``task_space_<robot>_<path>.html`` in
-``--out`` (the figures into ``docs/figures/`` with ``--refresh-docs``). Seven runs of 4 to
-11 s; about 40 s in all on the 2-core machine of ``docs/task_space.md``, shared with other
-work.
+``--out`` (the figures into ``docs/figures/`` with ``--refresh-docs``). Five runs of 4 to
+11 s: 28 s in all on the shared 2-core machine of ``docs/task_space.md`` (load average 5-6
+from other work).
 
 Run: ``python examples/task_space.py [--out DIR] [--refresh-docs] [--no-pages]``
 (default ``--out afbdsc-out/examples/task_space``).

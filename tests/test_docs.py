@@ -48,6 +48,8 @@ TITLES = {
     "robustness_panda.png": ("panda", "200 plants", "torque not clipped"),
     "robustness_panda_clipped.png": ("panda", "200 plants", "torque clipped at"),
     "robustness_panda_distribution.png": ("panda", "200 plants", "torque not clipped"),
+    "task_space_panda_square.png": ("panda", "payload 1 kg", "torque not clipped"),
+    "task_space_ur5_circle.png": ("ur5", "payload 1 kg", "torque not clipped"),
 }
 
 
