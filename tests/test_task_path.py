@@ -149,6 +149,22 @@ def test_a_batch_row_with_a_task_path_is_its_track_run_to_the_last_bit(ur5):
             assert np.array_equal(np.asarray(value), batch.metrics[key][i], equal_nan=True), key
 
 
+def test_a_sweep_row_with_a_task_path_is_its_track_run_to_the_last_bit(ur5):
+    pytest.importorskip("pandas")
+    p0 = A.frame_position(ur5)
+    ref = A.task_reference(ur5, A.TaskPath.line(p0, p0 + [0.0, 0.05, 0.0], 0.1))
+    uncertainty = A.Uncertainty(inertia_scale=(1.0, 1.3), payload=(0.0, 1.0))
+    study = A.sweep(ur5, ref, 0.3, runs=2, seed=1, uncertainty=uncertainty, workers=2,
+                    progress=False, t_settle=0.1)  # fmt: skip  # two processes: it pickles
+    for _, row in study.table.iterrows():
+        draw = A.Uncertainty(inertia_scale=row["inertia_scale"], payload=row["payload"])
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", A.TorqueLimitWarning)
+            one = A.track(ur5, ref, 0.3, uncertainty=draw, t_settle=0.1)
+        for key in ("rmse", "max_abs_error", "max_abs_tau"):  # the worst joint's, in the table
+            assert row[key] == np.max(one.run_metrics[key]), key
+
+
 # --- refusals -----------------------------------------------------------------------------
 def test_a_pose_out_of_reach_is_refused_naming_the_distance(ur5):
     # UR5 reaches about 0.95 m from its shoulder: a line 2 m out stays over 1 m beyond.
