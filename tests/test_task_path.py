@@ -9,7 +9,7 @@ import pytest
 
 import afbdsc_nlink as A
 from afbdsc_nlink.results.task_metrics import frame_errors
-from afbdsc_nlink.sim.task_path import RestToRest
+from afbdsc_nlink.sim.path_timing import RestToRest
 from afbdsc_nlink.sim.task_reference import REACH_TOLERANCE, fitting_speed
 from afbdsc_nlink.sim.uncertainty import PlantDraw
 from afbdsc_nlink.study.batches import simulate_draws

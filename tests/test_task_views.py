@@ -70,3 +70,15 @@ def test_the_browser_view_draws_the_desired_path_and_a_growing_trail(
     times = [shown[j] for j in pieces]
     assert times == sorted(times) and times[0] > 0  # each piece appears once it is reached
     assert "green line the desired path, orange trail the reached one" in text
+
+
+def test_the_example_writes_into_its_own_folder_and_the_docs_only_when_asked(monkeypatch):
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    monkeypatch.syspath_prepend(str(root / "examples"))
+    import task_space
+
+    args = task_space.parse_args([])
+    assert args.out == Path("afbdsc-out") / "examples" / "task_space" and not args.refresh_docs
+    assert task_space.parse_args(["--refresh-docs", "--no-pages"]).no_pages

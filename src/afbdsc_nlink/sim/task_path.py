@@ -11,12 +11,9 @@ frame has at the start). It is built from
 - samples of poses over time (:meth:`TaskPath.samples`): a cubic spline through the
   positions, and orientations interpolated by slerp between samples.
 
-The timing law of a rest-to-rest motion of length ``L`` at cruise speed ``v`` with peak
-acceleration ``a``: the speed rises as ``ṡ = v σ(t / T_r)``, ``σ(x) = 10x³ − 15x⁴ + 6x⁵``
-(continuous acceleration, zero at both ends of the ramp), over ``T_r = 1.875 v / a`` (the
-peak of ``σ'`` is 1.875); cruises; falls symmetrically. A segment too short to reach ``v``
-peaks at ``v' = sqrt(L a / 1.875)``. ``s``, ``ṡ``, ``s̈`` are closed forms, so the path's
-velocity is exact wherever it is needed. Everything here is plain numpy data and pickles.
+The timed kinds move rest to rest along each segment or arc by the timing law of
+:mod:`.path_timing`, whose ``s``, ``ṡ``, ``s̈`` are closed forms, so the path's velocity is
+exact wherever it is needed. Everything here is plain numpy data and pickles.
 """
 
 from __future__ import annotations
@@ -30,84 +27,12 @@ from numpy.typing import ArrayLike
 
 from .._validate import number
 from ..errors import InvalidInputError
+from .path_timing import DEFAULT_ACCELERATION, RestToRest
 
-__all__ = ["DEFAULT_ACCELERATION", "RestToRest", "TaskPath", "quaternion_to_matrix"]
+__all__ = ["KINDS", "TaskPath", "quaternion_to_matrix"]
 
-#: Peak acceleration along the path [m/s²] of a line, circle or waypoints' speed ramps when
-#: none is given: 0.5 m/s² reaches 0.1 m/s in 0.375 s, gently for a payload of kilograms.
-DEFAULT_ACCELERATION = 0.5
-
-#: The peak of σ'(x) = 30x²(1 − x)², at x = 1/2: a ramp of duration T_r to speed v peaks at
-#: acceleration 1.875 v / T_r.
-_RAMP_PEAK = 1.875
-
-
-@dataclass(frozen=True)
-class RestToRest:
-    """A rest-to-rest timing law ``s(t)`` along a length, with closed-form derivatives.
-
-    Attributes
-    ----------
-    length : float
-        Distance covered [m], > 0.
-    speed : float
-        The cruise speed asked [m/s], > 0 (the peak is lower if the length is too short).
-    acceleration : float
-        Peak acceleration along the path [m/s²], > 0.
-    """
-
-    length: float = field(metadata={"unit": "m", "help": "distance covered", "minimum": 0.0,
-                                    "strict": True})  # fmt: skip
-    speed: float = field(metadata={"unit": "m/s", "help": "cruise speed along the path",
-                                   "minimum": 0.0, "strict": True})  # fmt: skip
-    acceleration: float = field(
-        default=DEFAULT_ACCELERATION,
-        metadata={"unit": "m/s²", "help": "peak acceleration along the path", "minimum": 0.0,
-                  "strict": True},
-    )  # fmt: skip
-
-    def __post_init__(self) -> None:
-        for name in ("length", "speed", "acceleration"):
-            unit = {"length": "m", "speed": "m/s", "acceleration": "m/s²"}[name]
-            object.__setattr__(self, name, number(name, getattr(self, name), minimum=0.0,
-                                                  unit=unit))  # fmt: skip
-
-    @property
-    def peak_speed(self) -> float:
-        """The speed reached [m/s]: ``speed``, or less on a segment too short for it."""
-        v = self.speed
-        if self.length < v * _RAMP_PEAK * v / self.acceleration:  # the two ramps cover v T_r
-            v = math.sqrt(self.length * self.acceleration / _RAMP_PEAK)
-        return v
-
-    @property
-    def ramp(self) -> float:
-        """Duration of each speed ramp ``T_r`` [s]."""
-        return _RAMP_PEAK * self.peak_speed / self.acceleration
-
-    @property
-    def duration(self) -> float:
-        """Total time [s]: two ramps and the cruise between them."""
-        v, tr = self.peak_speed, self.ramp
-        return 2.0 * tr + max(self.length - v * tr, 0.0) / v
-
-    def __call__(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """``(s, ṡ, s̈)`` at times ``t`` ``(K,)`` [s] (held at 0 before, at ``length`` after)."""
-        t = np.clip(np.asarray(t, dtype=float), 0.0, self.duration)
-        v, tr, total = self.peak_speed, self.ramp, self.duration
-        s, ds, dds = np.empty_like(t), np.empty_like(t), np.empty_like(t)
-        up, down = t <= tr, t >= total - tr
-        cruise = ~(up | down)
-        for mask, sign in ((up, 1.0), (down, -1.0)):
-            tau = t[mask] if sign > 0 else total - t[mask]
-            x = tau / tr
-            ramp_s = v * tr * x**4 * (2.5 - 3.0 * x + x * x)  # ∫ v σ
-            s[mask] = ramp_s if sign > 0 else self.length - ramp_s
-            ds[mask] = v * x**3 * (10.0 - 15.0 * x + 6.0 * x * x)  # v σ(x)
-            dds[mask] = sign * v * 30.0 * x * x * (1.0 - x) ** 2 / tr  # v σ'(x) / T_r
-        s[cruise] = 0.5 * v * tr + v * (t[cruise] - tr)
-        ds[cruise], dds[cruise] = v, 0.0
-        return s, ds, dds
+#: The kinds of path.
+KINDS = ("line", "circle", "arc", "waypoints", "samples")
 
 
 def quaternion_to_matrix(quaternions: ArrayLike) -> np.ndarray:
@@ -201,8 +126,10 @@ class TaskPath:
 
     kind: str
     frame: str | None
-    duration: float
-    speed: float | None
+    duration: float = field(metadata={"unit": "s", "help": "when the path ends (it starts at 0)",
+                                      "minimum": 0.0, "strict": True})  # fmt: skip
+    speed: float | None = field(metadata={"unit": "m/s", "help": "cruise speed along the path",
+                                          "minimum": 0.0, "strict": True})  # fmt: skip
     #: Line and waypoints: the vertices (k, 3) [m]; circle and arc: centre, u and w axes.
     _points: np.ndarray = field(repr=False)
     #: Orientations at the vertices or samples (k, 4) (x, y, z, w), or None (held).
@@ -215,6 +142,20 @@ class TaskPath:
     #: Samples: times (k,) [s] and the spline of the positions.
     _times: np.ndarray | None = field(default=None, repr=False)
     _spline: Any = field(default=None, repr=False)
+
+    def __post_init__(self) -> None:
+        if self.kind not in KINDS:
+            raise InvalidInputError(f"kind must be one of {KINDS}, got {self.kind!r}")
+        if self.frame is not None and not isinstance(self.frame, str):
+            raise InvalidInputError(f"frame must be a frame name or None, got {self.frame!r}")
+        number("duration", self.duration, minimum=0.0, unit="s")
+        if self.speed is not None:
+            number("speed", self.speed, minimum=0.0, unit="m/s")
+        if (self.speed is None) != (self.kind == "samples"):
+            raise InvalidInputError(
+                f"a path of kind {self.kind!r} {'has no' if self.kind == 'samples' else 'needs a'}"
+                f" speed, got {self.speed!r}"
+            )
 
     # --- constructors ------------------------------------------------------------------
     @classmethod
