@@ -87,6 +87,23 @@ def test_a_path_velocity_is_the_derivative_of_its_position():
     np.testing.assert_allclose(diff, dp, rtol=0, atol=1e-8)  # as the timing law's: 7e-9
 
 
+def test_timed_waypoints_arrive_at_their_times_at_rest():
+    points = [[0, 0, 0], [0.1, 0, 0], [0.1, 0.1, 0]]
+    path = A.TaskPath.waypoints(points, times=[0.0, 1.0, 3.0])
+    p, dp = path.position(np.array([0.0, 1.0, 3.0]))
+    np.testing.assert_allclose(p, points, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(dp, 0.0, atol=1e-15)
+    # minimum jerk: peak speed 1.875 L / T at mid-segment
+    assert np.linalg.norm(path.position(np.array([2.0]))[1]) == pytest.approx(1.875 * 0.1 / 2)
+
+
+def test_a_timed_path_too_fast_is_told_how_much_slower_to_go(ur5):
+    p0 = A.frame_position(ur5)
+    path = A.TaskPath.waypoints([p0, p0 + [0.0, 0.3, 0.0]], times=[0.0, 0.1])
+    with pytest.raises(A.PathInfeasibleError, match=r"slow the path down by a factor of at least"):
+        A.task_reference(ur5, path)
+
+
 def test_waypoints_with_orientations_slerp_between_them():
     half = [0.0, 0.0, math.sin(math.pi / 4), math.cos(math.pi / 4)]  # 90° about z
     path = A.TaskPath.waypoints([[0, 0, 0], [0.2, 0, 0]], speed=0.1,
@@ -225,6 +242,21 @@ def test_an_acceleration_limit_is_checked_when_given(ur5):
     assert e.value.cause == "acceleration_limit"
 
 
+def test_a_jerk_limit_is_checked_on_each_piece_when_given(ur5, ur5_circle):
+    peak = float(np.abs(ur5_circle.jerk(_midpoints(ur5_circle))).max())
+    with pytest.raises(A.PathInfeasibleError, match=r"jerk of .* over its limit") as e:
+        A.task_reference(ur5, ur5_circle.path, jerk_limit=0.5 * peak)
+    assert e.value.cause == "jerk_limit"
+    A.task_reference(ur5, ur5_circle.path, jerk_limit=1.01 * peak)  # just above: accepted
+
+
+def test_the_jerk_is_the_derivative_of_the_acceleration(ur5_circle):
+    t = _midpoints(ur5_circle)
+    ddq_p, ddq_m = ur5_circle.samples(t + 1e-4)[2], ur5_circle.samples(t - 1e-4)[2]
+    # q̈ of a cubic piece is linear: its central difference is exact up to rounding
+    np.testing.assert_allclose((ddq_p - ddq_m) / 2e-4, ur5_circle.jerk(t), rtol=0, atol=1e-8)
+
+
 def test_the_reach_tolerance_is_far_above_a_converged_solve(ur5_circle, ur5):
     position, _ = frame_errors(ur5, ur5_circle.knots, ur5_circle.q_knots, ur5_circle)
     assert position.max() < 1e-3 * REACH_TOLERANCE
@@ -237,6 +269,8 @@ def test_the_reach_tolerance_is_far_above_a_converged_solve(ur5_circle, ur5):
         (lambda: A.TaskPath.circle([0, 0, 0], -0.1, 0.1), "radius must be"),
         (lambda: A.TaskPath.line([0, 0, 0], [1, 0, 0], 0.0), "speed must be"),
         (lambda: A.TaskPath.samples([0, 1, 1, 2], np.zeros((4, 3))), "strictly increasing"),
+        (lambda: A.TaskPath.waypoints([[0, 0, 0], [1, 0, 0]]), "exactly one of speed"),
+        (lambda: A.TaskPath.waypoints([[0, 0, 0], [1, 0, 0]], times=[0, 0]), "increase strictly"),
         (lambda: A.TaskPath.waypoints([[0, 0, 0], [1, 0, 0]], speed=0.1,
                                       orientations=[[0, 0, 0, 2], [0, 0, 0, 1]]), "row 0"),
     ],

@@ -45,8 +45,8 @@ class PathInfeasibleError(InvalidInputError):
     Attributes
     ----------
     cause : str
-        ``"reach"``, ``"position_limit"``, ``"velocity_limit"``, ``"acceleration_limit"`` or
-        ``"singularity"``.
+        ``"reach"``, ``"singularity"``, ``"position_limit"``, ``"velocity_limit"``,
+        ``"acceleration_limit"`` or ``"jerk_limit"``.
     time : float
         Path time [s] of the first sample where it fails.
     joint : str or None

@@ -4,7 +4,8 @@ A rest-to-rest motion of length ``L`` at cruise speed ``v`` with peak accelerati
 the speed rises as ``ṡ = v σ(t / T_r)``, ``σ(x) = 10x³ − 15x⁴ + 6x⁵`` (continuous
 acceleration, zero at both ends of the ramp), over ``T_r = 1.875 v / a`` (the peak of ``σ'``
 is 1.875); cruises; falls symmetrically. A segment too short to reach ``v`` peaks at
-``v' = sqrt(L a / 1.875)``. ``s``, ``ṡ``, ``s̈`` are closed forms.
+``v' = sqrt(L a / 1.875)``. ``s``, ``ṡ``, ``s̈`` are closed forms. A segment given its
+duration instead of a speed moves by the minimum-jerk profile (:class:`TimedRestToRest`).
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ import numpy as np
 
 from .._validate import number
 
-__all__ = ["DEFAULT_ACCELERATION", "RestToRest"]
+__all__ = ["DEFAULT_ACCELERATION", "RestToRest", "TimedRestToRest"]
 
 #: Peak acceleration along the path [m/s²] of a line, circle or waypoints' speed ramps when
 #: none is given: 0.5 m/s² reaches 0.1 m/s in 0.375 s, gently for a payload of kilograms.
@@ -92,4 +93,41 @@ class RestToRest:
             dds[mask] = sign * v * 30.0 * x * x * (1.0 - x) ** 2 / tr  # v σ'(x) / T_r
         s[cruise] = 0.5 * v * tr + v * (t[cruise] - tr)
         ds[cruise], dds[cruise] = v, 0.0
+        return s, ds, dds
+
+
+@dataclass(frozen=True)
+class TimedRestToRest:
+    """Rest to rest along a length in a given time: ``s = L (10x³ − 15x⁴ + 6x⁵)``, ``x = t/T``.
+
+    The minimum-jerk profile (as :class:`~afbdsc_nlink.sim.reference.MinimumJerkReference`
+    moves a joint): at rest with zero acceleration at both ends, peak speed ``1.875 L / T``
+    and peak acceleration ``5.77 L / T²``.
+
+    Attributes
+    ----------
+    length : float
+        Distance covered [m], > 0.
+    duration : float
+        Time it takes [s], > 0.
+    """
+
+    length: float = field(metadata={"unit": "m", "help": "distance covered", "minimum": 0.0,
+                                    "strict": True})  # fmt: skip
+    duration: float = field(metadata={"unit": "s", "help": "time the segment takes",
+                                      "minimum": 0.0, "strict": True})  # fmt: skip
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "length", number("length", self.length, minimum=0.0, unit="m"))
+        object.__setattr__(
+            self, "duration", number("duration", self.duration, minimum=0.0, unit="s")
+        )
+
+    def __call__(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(s, ṡ, s̈)`` at times ``t`` ``(K,)`` [s] (held at 0 before, at ``length`` after)."""
+        T, L = self.duration, self.length
+        x = np.clip(np.asarray(t, dtype=float), 0.0, T) / T
+        s = L * x**3 * (10.0 - 15.0 * x + 6.0 * x * x)
+        ds = L * 30.0 * x * x * (1.0 - x) ** 2 / T
+        dds = L * 60.0 * x * (1.0 - x) * (1.0 - 2.0 * x) / (T * T)
         return s, ds, dds

@@ -27,7 +27,7 @@ from numpy.typing import ArrayLike
 
 from .._validate import number
 from ..errors import InvalidInputError
-from .path_timing import DEFAULT_ACCELERATION, RestToRest
+from .path_timing import DEFAULT_ACCELERATION, RestToRest, TimedRestToRest
 
 __all__ = ["KINDS", "TaskPath", "quaternion_to_matrix"]
 
@@ -135,7 +135,7 @@ class TaskPath:
     #: Orientations at the vertices or samples (k, 4) (x, y, z, w), or None (held).
     _quaternions: np.ndarray | None = field(repr=False)
     #: Line and waypoints: one timing law per segment and their start times; circle: one.
-    _laws: tuple[RestToRest, ...] = field(default=(), repr=False)
+    _laws: tuple[RestToRest | TimedRestToRest, ...] = field(default=(), repr=False)
     _starts: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
     #: Circle and arc: (radius [m], start angle [rad], sweep [rad]).
     _arc: tuple[float, float, float] | None = field(default=None, repr=False)
@@ -151,11 +151,8 @@ class TaskPath:
         number("duration", self.duration, minimum=0.0, unit="s")
         if self.speed is not None:
             number("speed", self.speed, minimum=0.0, unit="m/s")
-        if (self.speed is None) != (self.kind == "samples"):
-            raise InvalidInputError(
-                f"a path of kind {self.kind!r} {'has no' if self.kind == 'samples' else 'needs a'}"
-                f" speed, got {self.speed!r}"
-            )
+        if self.speed is None and self.kind not in ("samples", "waypoints"):
+            raise InvalidInputError(f"a path of kind {self.kind!r} needs a speed, got None")
 
     # --- constructors ------------------------------------------------------------------
     @classmethod
@@ -182,20 +179,25 @@ class TaskPath:
         cls,
         points: ArrayLike,
         *,
-        speed: float,
+        speed: float | None = None,
+        times: ArrayLike | None = None,
         orientations: ArrayLike | None = None,
         acceleration: float = DEFAULT_ACCELERATION,
         frame: str | None = None,
         kind: str = "waypoints",
     ) -> TaskPath:
-        """Straight segments through ``points`` (k, 3) [m], at rest at each, at ``speed``.
+        """Straight segments through ``points`` (k, 3) [m], at rest at each, by speed or times.
 
         Parameters
         ----------
         points : (k, 3)
             The vertices [m], ``k ≥ 2``, consecutive ones distinct.
-        speed : float
-            Cruise speed along each segment [m/s].
+        speed : float, optional
+            Cruise speed along each segment [m/s]; or
+        times : (k,), optional
+            Arrival times at the points [s], strictly increasing from 0: each segment then
+            moves by the minimum-jerk profile in its time. Exactly one of ``speed`` and
+            ``times``.
         orientations : (k, 4), optional
             Unit quaternions ``(x, y, z, w)`` at the vertices, slerped along each segment in
             step with the position; None: the start orientation is held.
@@ -207,7 +209,11 @@ class TaskPath:
         pts = _points("points", points)
         if pts.shape[0] < 2:
             raise InvalidInputError(f"points must have at least 2 rows, got {pts.shape[0]}")
-        speed = number("speed", speed, minimum=0.0, unit="m/s")
+        if (speed is None) == (times is None):
+            raise InvalidInputError(
+                f"waypoints need exactly one of speed= [m/s] and times= [s], got speed={speed!r}"
+                f" and times={times!r}"
+            )
         acceleration = number("acceleration", acceleration, minimum=0.0, unit="m/s²")
         lengths = np.linalg.norm(np.diff(pts, axis=0), axis=1)
         if np.any(lengths < 1e-9):
@@ -216,7 +222,23 @@ class TaskPath:
                 f"points {i} and {i + 1} are the same position {pts[i]}; each segment must have "
                 "a length > 1e-9 m"
             )
-        laws = tuple(RestToRest(float(L), speed, acceleration) for L in lengths)
+        laws: tuple[RestToRest | TimedRestToRest, ...]
+        if times is not None:
+            t = np.asarray(times, dtype=float)
+            if t.shape != (pts.shape[0],) or not np.all(np.isfinite(t)) or t[0] != 0.0:
+                raise InvalidInputError(
+                    f"times must be {pts.shape[0]} finite arrival times [s] from 0, got {times!r}"
+                )
+            if np.any(np.diff(t) <= 0):
+                i = int(np.flatnonzero(np.diff(t) <= 0)[0]) + 1
+                raise InvalidInputError(
+                    f"times must increase strictly: point {i} at {t[i]:g} s after {t[i - 1]:g} s"
+                )
+            laws = tuple(TimedRestToRest(float(L), float(T))
+                         for L, T in zip(lengths, np.diff(t), strict=True))  # fmt: skip
+        else:
+            speed = number("speed", speed, minimum=0.0, unit="m/s")
+            laws = tuple(RestToRest(float(L), speed, acceleration) for L in lengths)
         starts = np.concatenate([[0.0], np.cumsum([law.duration for law in laws])])
         quats = _quaternions("orientations", orientations, pts.shape[0])
         return cls(kind, frame, float(starts[-1]), speed, pts, quats, laws, starts)
@@ -375,6 +397,11 @@ class TaskPath:
         return seg, s, ds
 
     @property
+    def at_rest(self) -> bool:
+        """Whether the path starts and ends at rest (every kind but samples)."""
+        return self.kind != "samples"
+
+    @property
     def length(self) -> float:
         """Length of the path [m] (of the spline's polyline through the samples for samples)."""
         if self._laws:
@@ -384,9 +411,15 @@ class TaskPath:
     def scaled_speed(self, speed: float) -> TaskPath:
         """The same geometry at another cruise ``speed`` [m/s] (line, circle, arc, waypoints)."""
         if self.speed is None:
-            raise InvalidInputError("a path of samples has no speed to change; retime its samples")
+            raise InvalidInputError(
+                f"a path of {self.kind} timed by the user has no speed to change; retime it"
+            )
         speed = number("speed", speed, minimum=0.0, unit="m/s")
-        laws = tuple(RestToRest(law.length, speed, law.acceleration) for law in self._laws)
+        laws = tuple(
+            RestToRest(law.length, speed, law.acceleration)
+            for law in self._laws
+            if isinstance(law, RestToRest)
+        )
         starts = np.concatenate([[0.0], np.cumsum([law.duration for law in laws])])
         if self._arc is not None:
             starts = np.zeros(1)

@@ -107,6 +107,12 @@ class TaskReference(Reference):
             np.where(inside, self._d2(tc), 0.0),
         )
 
+    def jerk(self, times: np.ndarray) -> np.ndarray:
+        """The spline's third derivative ``(K, n)`` at ``times`` [rad/s³] (0 outside the path)."""
+        t = np.asarray(times, dtype=float)
+        inside = ((t >= 0.0) & (t <= self.t1))[:, None]
+        return np.where(inside, self._spline(np.clip(t, 0.0, self.t1), 3), 0.0)
+
     def target(self, times: ArrayLike) -> tuple[np.ndarray, np.ndarray | None]:
         """The frame's desired position ``(K, 3)`` [m] and rotation ``(K, 3, 3)`` at ``times``.
 
@@ -139,6 +145,7 @@ def task_reference(
     orientation: bool = True,
     dt: float = 0.01,
     acceleration_limit: ArrayLike | None = None,
+    jerk_limit: ArrayLike | None = None,
     singular_value: float = SINGULAR_VALUE,
 ) -> TaskReference:
     """The joint reference that moves a frame of ``robot`` along ``path``, or a clear refusal.
@@ -160,6 +167,9 @@ def task_reference(
         Spacing of the IK samples [s], > 0; the spline's knots.
     acceleration_limit : float or (n,), optional
         Joint acceleration limits [rad/s² or m/s²] to check (a URDF has none); None: none.
+    jerk_limit : float or (n,), optional
+        Joint jerk limits [rad/s³ or m/s³] to check on the spline's third derivative (constant
+        on each piece between knots); None: none.
     singular_value : float
         Refuse a sample where the frame Jacobian's smallest singular value is below this.
 
@@ -172,8 +182,8 @@ def task_reference(
     PathInfeasibleError
         The path cannot be followed; the message names the cause, the path time [s] and
         the joint or distance: a pose out of reach (how far the frame stays from it), a
-        singularity, a joint position limit, a velocity limit (and the speed that fits) or
-        an acceleration limit.
+        singularity, a joint position limit, a velocity limit (and the speed that fits), an
+        acceleration or a jerk limit.
     InvalidInputError
         A bad argument (unknown frame, wrong shape).
     """
@@ -191,11 +201,8 @@ def task_reference(
         q0 = np.array(default_reference(robot).offset, dtype=float)
     else:
         q0 = vector("q_start", q_start, robot.n, broadcast=False)
-    accel = None
-    if acceleration_limit is not None:
-        accel = vector("acceleration_limit", acceleration_limit, robot.n)
-        if np.any(accel <= 0):
-            raise InvalidInputError(f"acceleration_limit must be > 0, got {accel}")
+    accel = _limit("acceleration_limit", acceleration_limit, robot.n)
+    jerk = _limit("jerk_limit", jerk_limit, robot.n)
 
     count = max(4, math.ceil(path.duration / dt - 1e-9) + 1)
     knots = np.linspace(0.0, path.duration, count)
@@ -209,17 +216,26 @@ def task_reference(
         held = np.array(start.rotation)
         rotations = np.broadcast_to(held, (count, 3, 3)).copy()
     ik = solve_path(robot, frame_id, positions, rotations, q0)
-    bc = "clamped" if path.speed is not None else "not-a-knot"  # rest to rest: q̇ = 0 at ends
+    bc = "clamped" if path.at_rest else "not-a-knot"  # rest to rest: q̇ = 0 at both ends
     ref = TaskReference(path, frame, knots, ik.q, held, orientation, bc)
     failures = [
         _reach(ik, knots, positions, frame),
         _singularity(ik, knots, frame, singular_value),
-        *_limits(robot, ref, path, accel),
+        *_limits(robot, ref, path, accel, jerk),
     ]
     found = [f for f in failures if f is not None]
     if found:  # the first in path time; at one time, in the order above
         raise min(enumerate(found), key=lambda item: (item[1].time, item[0]))[1]
     return ref
+
+
+def _limit(name: str, value: ArrayLike | None, n: int) -> np.ndarray | None:
+    if value is None:
+        return None
+    out = vector(name, value, n)
+    if np.any(out <= 0):
+        raise InvalidInputError(f"{name} must be > 0 for every joint, got {out}")
+    return out
 
 
 def _reach(
@@ -260,9 +276,13 @@ def _singularity(
 
 
 def _limits(
-    robot: Robot, ref: TaskReference, path: TaskPath, accel: np.ndarray | None
+    robot: Robot,
+    ref: TaskReference,
+    path: TaskPath,
+    accel: np.ndarray | None,
+    jerk: np.ndarray | None,
 ) -> list[PathInfeasibleError | None]:
-    """Position, velocity and acceleration limits on the knots and the midpoints between."""
+    """Position, velocity, acceleration limits on the knots and midpoints; jerk on midpoints."""
     knots = ref.knots
     grid = np.sort(np.concatenate([knots, 0.5 * (knots[1:] + knots[:-1])]))
     q, dq, ddq = ref.samples(grid)
@@ -300,6 +320,18 @@ def _limits(
                 "lower the path's acceleration or speed",
                 "acceleration_limit", float(grid[k]), names[i],
             ))  # fmt: skip
+    if jerk is not None:
+        middle = 0.5 * (knots[1:] + knots[:-1])  # the third derivative is constant on a piece
+        dddq = ref.jerk(middle)
+        over = np.abs(dddq) > jerk
+        if over.any():
+            k, i = (int(v) for v in np.argwhere(over)[0])
+            out.append(PathInfeasibleError(
+                f"The path asks joint {names[i]!r} for a jerk of {abs(dddq[k, i]):.4g} "
+                f"{units[i]}/s³ between t = {knots[k]:.4g} and {knots[k + 1]:.4g} s, over its "
+                f"limit {jerk[i]:.4g} {units[i]}/s³; lower the path's acceleration or speed",
+                "jerk_limit", float(knots[k]), names[i],
+            ))  # fmt: skip
     return out
 
 
@@ -327,10 +359,7 @@ def _what_fits(
 ) -> str:
     ratio = float(np.max(np.where(has, np.abs(dq) / np.where(has, vlim, 1.0), 0.0)))
     if path.speed is None:
-        return (
-            f"slow the samples down by a factor of at least {ratio:.3g} (multiply their times "
-            "by it)"
-        )
+        return f"slow the path down by a factor of at least {ratio:.3g} (multiply its times by it)"
     v = fitting_speed(path, times, dq, vlim, has)
     fit = math.floor(v * 0.99 * 1e3) / 1e3 if v >= 1e-3 else v * 0.99
     return f"at {path.speed:g} m/s it does not fit; it fits at a speed of {fit:.4g} m/s or less"
