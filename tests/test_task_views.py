@@ -82,3 +82,43 @@ def test_the_example_writes_into_its_own_folder_and_the_docs_only_when_asked(mon
     args = task_space.parse_args([])
     assert args.out == Path("afbdsc-out") / "examples" / "task_space" and not args.refresh_docs
     assert task_space.parse_args(["--refresh-docs", "--no-pages"]).no_pages
+
+
+def _trail_pixels(img):
+    """The trail's flat orange (0xE8590C = 0.91, 0.35, 0.05), unlit, within antialiasing."""
+    target = np.array([0xE8, 0x59, 0x0C]) / 255.0
+    return np.all(np.abs(img - target) < 0.08, axis=-1)
+
+
+def test_the_trail_grows_in_a_real_browser(two_link, tmp_path):
+    from test_browser import screenshot  # the browser test's headless Chromium call
+
+    browser = _chromium_path()
+    # A 30 cm circle, big enough in the view: its centre 0.3 m from the tool toward the base.
+    q0 = np.array([0.3, 1.2])
+    p0 = A.frame_position(two_link, q0)
+    path = A.TaskPath.circle(p0 * (1 - 0.3 / np.linalg.norm(p0)), 0.3, 0.6, normal=(0, 1, 0),
+                             start_angle=-0.7, acceleration=3.0)  # fmt: skip
+    ref = A.task_reference(two_link, path, q_start=q0, orientation=False)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", A.TorqueLimitWarning)
+        result = A.track(two_link, ref, 2.0)
+    html = result.animate(two_link, html=tmp_path / "trail.html", task=ref)
+    early = screenshot(browser, f"{html.resolve().as_uri()}#t=0.3", tmp_path, "trail_early")
+    late = screenshot(browser, f"{html.resolve().as_uri()}#t=1.9", tmp_path, "trail_late")
+    grown, started = _trail_pixels(late).sum(), _trail_pixels(early).sum()
+    assert grown > 3 * max(started, 10), (started, grown)
+
+
+def _chromium_path():
+    import os
+    import shutil
+
+    path = shutil.which("chromium") or (
+        "/usr/bin/chromium" if os.path.exists("/usr/bin/chromium") else None
+    )
+    if path is None:
+        if os.environ.get("CI"):
+            pytest.fail("chromium is not installed: the browser test needs it in CI")
+        pytest.skip("chromium is not installed (apt-get install -y chromium)")
+    return path

@@ -103,9 +103,9 @@ def animate(
         animation has played (plus 3 s), or until Ctrl-C, then stop the server. With
         ``block=False`` the new server runs until the interpreter exits.
     task : TaskReference, optional
-        The task reference the run tracked: with ``paths``, its frame's desired path is
-        drawn as a green line and the path it reached as an orange trail that grows as the
-        robot moves, instead of the end-effector paths of ``q`` and ``q_d``.
+        The task reference the run tracked: with ``paths``, its frame's desired path (the
+        whole path) is drawn as a green line and the path it reached as an orange trail that
+        grows as the robot moves, instead of the end-effector paths of ``q`` and ``q_d``.
 
     Returns
     -------
@@ -148,7 +148,9 @@ def animate(
     if task is not None:
         from ...results.task_metrics import frame_path
 
-        options["task_desired"] = task.target(times)[0]
+        # The whole path, also where the run stops before its end.
+        end = float(getattr(getattr(task, "path", None), "duration", times[-1]))
+        options["task_desired"] = task.target(np.union1d(times, np.linspace(0.0, end, 401)))[0]
         options["task_reached"] = frame_path(robot, qs, task.frame)
     duration = float(t[-1] - t[0])
 
