@@ -32,13 +32,15 @@ UNITS: dict[str, str] = {
     "max_abs_tau": "N·m",
     "tau_total_variation": "N·m",
     "saturated_fraction": "",  # of the samples
+    "max_tau_rate": "N·m/s",  # of the commanded torque
+    "rate_exceeded_fraction": "",  # of the sample pairs, above the rate limit
     "required_effort": "",  # of the torque limit
     "required_effort_per_joint": "",
     "theta_norm_final": "",  # the adaptive weights' norm (no one physical unit)
 }
 
 #: The same units on a prismatic joint.
-_PRISMATIC = {"rad": "m", "N·m": "N"}
+_PRISMATIC = {"rad": "m", "N·m": "N", "N·m/s": "N/s"}
 
 
 class Metrics(dict[str, Any]):

@@ -25,6 +25,7 @@ from ..errors import InvalidInputError, ShortRunWarning
 
 __all__ = [
     "METRIC_NAMES",
+    "RATE_METRICS",
     "MetricsStream",
     "compute_metrics",
     "effort_ratios",
@@ -40,6 +41,11 @@ TIME_SLACK = 1e-6
 
 #: The per-joint metrics a run and a study's table always have, in this order.
 METRIC_NAMES = ("rmse", "max_abs_error", "max_abs_tau", "tau_total_variation")
+
+#: The metrics of the commanded torque's rate ``|τ_c,k+1 − τ_c,k| / dt`` [N·m/s], over the whole
+#: run: its largest value per joint and, with a rate limit, the fraction of the sample pairs
+#: above it. On what the controller commands, before an actuation filters or limits it.
+RATE_METRICS = ("max_tau_rate", "rate_exceeded_fraction")
 
 #: The metrics measured over the window ``t >= t_settle`` (the others over the whole run).
 WINDOWED = ("rmse", "max_abs_error", "tau_total_variation")
@@ -147,7 +153,13 @@ class MetricsStream:
     """
 
     def __init__(
-        self, batch: int, n: int, dt: float, t_settle: float = 1.0, saturation: bool = False
+        self,
+        batch: int,
+        n: int,
+        dt: float,
+        t_settle: float = 1.0,
+        saturation: bool = False,
+        rate_limit: np.ndarray | None = None,
     ) -> None:
         self.k_settle = first_window_sample(dt, t_settle)
         self.batch, self.n, self.dt, self.t_settle = batch, n, float(dt), float(t_settle)
@@ -160,6 +172,11 @@ class MetricsStream:
         self._last_tau = np.zeros((batch, n))
         self._window_started = False
         self._sat = np.zeros((batch, n)) if saturation else None
+        self._max_rate = np.zeros((batch, n))
+        self._last_cmd = np.zeros((batch, n))
+        self._rate_pairs = np.zeros(batch, dtype=np.int64)
+        self._rate_limit = None if rate_limit is None else np.asarray(rate_limit, dtype=float)
+        self._over = np.zeros((batch, n))
 
     def add(
         self,
@@ -168,14 +185,26 @@ class MetricsStream:
         tau: np.ndarray,
         rows: np.ndarray,
         saturated: np.ndarray | None = None,
+        commanded: np.ndarray | None = None,
     ) -> None:
         """Samples ``k0 … k0 + c − 1`` of the runs ``rows``: ``e``, ``tau`` ``(c, R, n)``.
 
         ``saturated`` ``(c, R, n)``: where the torque was clipped (with ``saturation``).
+        ``commanded`` ``(c, R, n)``: the torque the controller commanded, when an actuation
+        made ``tau`` (what reached the joints) differ from it; the rates are of it.
         """
         count = e.shape[0]
         if count == 0:
             return
+        cmd = tau if commanded is None else commanded
+        pairs_c = np.concatenate((self._last_cmd[rows][None], cmd)) if k0 > 0 else cmd
+        if pairs_c.shape[0] > 1:
+            rate = np.abs(np.diff(pairs_c, axis=0)) / self.dt
+            self._max_rate[rows] = np.maximum(self._max_rate[rows], np.max(rate, axis=0))
+            self._rate_pairs[rows] += rate.shape[0]
+            if self._rate_limit is not None:
+                self._over[rows] += np.count_nonzero(rate > self._rate_limit, axis=0)
+        self._last_cmd[rows] = cmd[-1]
         self._max_tau[rows] = np.maximum(self._max_tau[rows], np.max(np.abs(tau), axis=0))
         if self._sat is not None and saturated is not None:
             self._sat[rows] += np.count_nonzero(saturated, axis=0)
@@ -216,6 +245,11 @@ class MetricsStream:
         if self._sat is not None:
             samples = np.maximum(self.samples, 1)[:, None]
             out["saturated_fraction"] = np.where(none, np.nan, self._sat / samples)
+        no_pair = (self._rate_pairs == 0)[:, None]
+        out["max_tau_rate"] = np.where(no_pair, np.nan, self._max_rate)
+        if self._rate_limit is not None:
+            pairs = np.maximum(self._rate_pairs, 1)[:, None]
+            out["rate_exceeded_fraction"] = np.where(no_pair, np.nan, self._over / pairs)
         return out
 
 
@@ -226,6 +260,8 @@ def compute_metrics(
     theta_norm: np.ndarray,
     t_settle: float = 1.0,
     saturated: np.ndarray | None = None,
+    commanded: np.ndarray | None = None,
+    rate_limit: np.ndarray | None = None,
 ) -> dict[str, Any]:
     """The metrics of samples ``t`` ``(K,)``, ``e`` and ``tau`` ``(K, n)``, ``theta_norm`` ``(K,)``.
 
@@ -238,7 +274,10 @@ def compute_metrics(
     dict
         ``rmse``, ``max_abs_error`` [rad] over the window; ``max_abs_tau`` over the whole
         run [N·m]; ``tau_total_variation`` [N·m] over the window; ``theta_norm_final``; and
-        ``saturated_fraction`` per joint when ``saturated`` is given.
+        ``saturated_fraction`` per joint when ``saturated`` is given; ``max_tau_rate``
+        [N·m/s] of ``commanded`` (default ``tau``) over consecutive samples, and
+        ``rate_exceeded_fraction`` with a ``rate_limit`` ``(n,)`` [N·m/s]
+        (:data:`RATE_METRICS`).
     """
     t = np.asarray(t, dtype=float)
     if t.size == 0:
@@ -263,4 +302,15 @@ def compute_metrics(
     out["theta_norm_final"] = float(theta_norm[-1])
     if saturated is not None:
         out["saturated_fraction"] = np.mean(saturated, axis=0).tolist()
+    cmd = np.asarray(tau if commanded is None else commanded, dtype=float)
+    if cmd.shape[0] > 1:
+        rate = np.abs(np.diff(cmd, axis=0)) / dt
+        out["max_tau_rate"] = np.max(rate, axis=0).tolist()
+        if rate_limit is not None:
+            over = np.count_nonzero(rate > np.asarray(rate_limit, dtype=float), axis=0)
+            out["rate_exceeded_fraction"] = (over / rate.shape[0]).tolist()
+    else:
+        out["max_tau_rate"] = [float("nan")] * n
+        if rate_limit is not None:
+            out["rate_exceeded_fraction"] = [float("nan")] * n
     return out
