@@ -32,12 +32,17 @@ from .perturbed import Payload
 from .provenance import RobotSource
 from .reduction import gravity_vector, reduce_model
 
-__all__ = ["Payload", "Robot", "gravity_vector", "reduce_model"]
+__all__ = ["TORQUE_RATE_LIMITS", "Payload", "Robot", "gravity_vector", "reduce_model"]
 
 #: The frame convention of every ABA of the library, one state or many: the world frame, the
 #: one Pinocchio's batched ``abaInParallel`` uses (``pin.aba`` defaults to the local frame,
 #: which rounds differently), so that a run alone and a row of a batch give the same bits.
 ABA_CONVENTION = pin.Convention.WORLD
+
+
+#: Torque-rate limits [N·m/s], every joint alike, of the arms whose interface publishes one:
+#: the Panda's is libfranka's ``kMaxTorqueRate`` (``rate_limiting.h``). UR publishes none.
+TORQUE_RATE_LIMITS: dict[str, float] = {"panda": 1000.0, "panda_collision": 1000.0}
 
 
 @dataclass
@@ -283,6 +288,14 @@ class Robot:
     def effort_limit(self) -> np.ndarray:
         """Effort limits from the URDF, ``(n,)`` [N·m or N]."""
         return np.array(self.model.effortLimit, dtype=float)
+
+    @property
+    def torque_rate_limit(self) -> np.ndarray:
+        """Published torque-rate limits, ``(n,)`` [N·m/s per joint]; NaN where none is known.
+
+        A URDF has no such field: known by the robot's name (:data:`TORQUE_RATE_LIMITS`).
+        """
+        return np.full(self.n, TORQUE_RATE_LIMITS.get(self.name, np.nan))
 
     @property
     def velocity_limit(self) -> np.ndarray:

@@ -49,11 +49,12 @@ class TrackingResult:
     t : (K,)
         Sample times [s].
     q, dq : (K, n)
-        Joint positions [rad] and velocities [rad/s] of the plant.
+        Joint positions [rad] and velocities [rad/s] of the plant: the true state, whatever
+        the controller measured.
     q_d, dq_d : (K, n)
         Reference positions and velocities.
     tau : (K, n)
-        Torque applied over the period that starts at each sample [N·m].
+        Torque that reached the joints over the period that starts at each sample [N·m].
     theta_norm : (K,)
         Norm of all adaptive weights (0 for non-adaptive controllers).
     saturated : (K, n) bool or None
@@ -65,6 +66,10 @@ class TrackingResult:
         The metrics accumulated over *every* control sample while the run was simulated,
         whatever ``log_every`` kept; :attr:`metrics` gives them with their joints, units and
         window. ``None`` for a result built by hand: the metrics then come from the log.
+    q_measured, dq_measured : (K, n) or None
+        What the controller saw (a run with a ``Sensing``), else None: it saw ``q``, ``dq``.
+    tau_commanded : (K, n) or None
+        What the controller commanded (a run with an ``Actuation``), else None: ``tau``.
     """
 
     t: np.ndarray
@@ -77,8 +82,13 @@ class TrackingResult:
     saturated: np.ndarray | None = None
     info: dict[str, Any] = field(default_factory=dict)
     run_metrics: dict[str, Any] | None = None
+    q_measured: np.ndarray | None = None
+    dq_measured: np.ndarray | None = None
+    tau_commanded: np.ndarray | None = None
 
     _ARRAYS = ("t", "q", "dq", "q_d", "dq_d", "tau", "theta_norm")
+    #: The optional ``(K, n)`` arrays of what was seen and commanded.
+    _SIGNALS = ("q_measured", "dq_measured", "tau_commanded")
 
     @property
     def e(self) -> np.ndarray:
@@ -102,9 +112,11 @@ class TrackingResult:
         Computed from the log: with ``log_every > 1`` that is every ``log_every``-th sample;
         :attr:`metrics` is exact.
         """
+        rate = self.info.get("torque_rate_limit")
         values = compute_metrics(
-            self.t, self.e, self.tau, self.theta_norm, t_settle, saturated=self.saturated
-        )
+            self.t, self.e, self.tau, self.theta_norm, t_settle, saturated=self.saturated,
+            commanded=self.tau_commanded, rate_limit=None if rate is None else np.asarray(rate),
+        )  # fmt: skip
         return self._metrics(values, t_settle)
 
     @property
@@ -184,6 +196,9 @@ class TrackingResult:
         arrays: dict[str, Any] = {name: getattr(self, name) for name in self._ARRAYS}
         if self.saturated is not None:
             arrays["saturated"] = self.saturated
+        for name in self._SIGNALS:
+            if getattr(self, name) is not None:
+                arrays[name] = getattr(self, name)
         for name, value in arrays.items():  # what load would refuse is not written
             kind = np.asarray(value).dtype.kind
             if kind not in ("b" if name == "saturated" else "fiu"):
@@ -262,6 +277,7 @@ class TrackingResult:
                     )
                 arrays = {k: member(p, data, k) for k in cls._ARRAYS}
                 saturated = member(p, data, "saturated") if "saturated" in keys else None
+                signals = {k: member(p, data, k) for k in cls._SIGNALS if k in keys}
                 info_text = member(p, data, "info")
                 # "summary": the member of releases whose keys named the window
                 stored = "metrics" if "metrics" in keys else "summary"
@@ -271,6 +287,12 @@ class TrackingResult:
         except READ_ERRORS as exc:
             raise InvalidInputError(unreadable(p, "the archive", exc)) from exc
         check_arrays(p, arrays, saturated)
+        for name, value in signals.items():
+            if value.shape != arrays["q"].shape or value.dtype.kind not in "fiu":
+                raise InvalidInputError(
+                    f"{p} is inconsistent: {name} must be real numbers of q's shape "
+                    f"{arrays['q'].shape}, got {value.dtype} of shape {value.shape}"
+                )
         info = json_object(p, "info", info_text)
         run_metrics = None
         if metrics_text is not None:
@@ -282,14 +304,19 @@ class TrackingResult:
                 f"{p} is inconsistent: q has {arrays['q'].shape[1]} columns but info says "
                 f"n = {info['n']} joints"
             )
-        return cls(**arrays, saturated=saturated, info=info, run_metrics=run_metrics)
+        return cls(**arrays, saturated=saturated, info=info, run_metrics=run_metrics, **signals)
 
     def truncated(self, count: int, run_metrics: dict[str, Any] | None = None) -> TrackingResult:
         """The first ``count`` logged samples (a copy), with the ``run_metrics`` of those."""
         sat = None if self.saturated is None else self.saturated[:count].copy()
         arrays = {k: getattr(self, k)[:count].copy() for k in self._ARRAYS}
+        signals = {
+            k: getattr(self, k)[:count].copy()
+            for k in self._SIGNALS
+            if getattr(self, k) is not None
+        }
         return TrackingResult(
-            **arrays, saturated=sat, info=dict(self.info), run_metrics=run_metrics
+            **arrays, saturated=sat, info=dict(self.info), run_metrics=run_metrics, **signals
         )
 
     def __setstate__(self, state: dict[str, Any]) -> None:

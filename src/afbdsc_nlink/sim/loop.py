@@ -8,10 +8,17 @@ controller and reference (:mod:`afbdsc_nlink.study`). The loop knows the plants 
 members (``x``, ``reset``, ``step``, ``keep``) and the controller through
 :class:`~afbdsc_nlink.control.batch.BatchController`.
 
-A run whose state leaves ``divergence_bound`` (or is not finite), or whose torque is not
-finite, is dropped at that sample: its metrics and log so far are kept, with the time; the
-others go on. The metrics use every sample (:class:`~afbdsc_nlink.results.MetricsStream`),
-whatever the log keeps; the reference is evaluated a block of samples at a time.
+A run whose true state leaves ``divergence_bound`` (or is not finite), whose true error
+leaves ``error_bound``, or whose commanded torque is not finite or leaves ``torque_bound``, is
+dropped at that sample: its metrics and log so far are kept, with the time; the others go on.
+
+With a :class:`~afbdsc_nlink.sim.sensing.Sensing` per run the controller sees the measured
+state, and with an :class:`~afbdsc_nlink.sim.actuation.Actuation` the joints receive what the
+actuator makes of the command; the log's ``q`` and ``tau`` and every metric stay the truth
+(the plant's state, the torque that reached the joints), with what was seen and commanded
+logged beside. The torque-rate metrics are of the commanded torque. The metrics use every
+sample (:class:`~afbdsc_nlink.results.MetricsStream`), whatever the log keeps; the reference
+is evaluated a block of samples at a time.
 """
 
 from __future__ import annotations
@@ -28,8 +35,10 @@ import numpy as np
 from ..control.batch import BatchController
 from ..errors import ReferenceAccelerationWarning
 from ..results.metrics import MetricsStream
+from .actuation import Actuation, Actuators
 from .reference import CallableReference, Reference
 from .reference_input import checked_samples
+from .sensing import Sensing, Sensors
 
 __all__ = ["BLOCK", "HUGE_ACCELERATION", "LoopLog", "LoopResult", "Plants", "closed_loop"]
 
@@ -68,7 +77,9 @@ class LoopLog:
 
     ``t`` ``(K,)``; ``q``, ``tau`` ``(K, B, n)``; with ``full``: ``dq`` ``(K, B, n)``,
     ``q_d``, ``dq_d`` ``(K, n)``, ``theta_norm`` ``(K, B)`` and, with a torque limit,
-    ``saturated`` ``(K, B, n)``. ``rows`` ``(B,)``: how many samples each run logged.
+    ``saturated`` ``(K, B, n)``; with a sensing, ``q_measured`` and ``dq_measured``, with an
+    actuation ``tau_commanded`` ``(K, B, n)``. ``rows`` ``(B,)``: how many samples each run
+    logged.
     """
 
     t: np.ndarray
@@ -80,6 +91,9 @@ class LoopLog:
     dq_d: np.ndarray | None = None
     theta_norm: np.ndarray | None = None
     saturated: np.ndarray | None = None
+    q_measured: np.ndarray | None = None
+    dq_measured: np.ndarray | None = None
+    tau_commanded: np.ndarray | None = None
 
 
 @dataclass
@@ -139,6 +153,11 @@ def closed_loop(
     divergence_bound: float = 1e4,
     t_settle: float = 1.0,
     progress: Callable[[float], None] | None = None,
+    sensing: tuple[Sensing, ...] | None = None,
+    actuation: tuple[Actuation, ...] | None = None,
+    torque_rate_limit: np.ndarray | None = None,
+    error_bound: float | None = None,
+    torque_bound: float | None = None,
 ) -> LoopResult:
     """Run ``B`` closed loops for ``steps`` control periods of ``controller.dt``.
 
@@ -174,13 +193,34 @@ def closed_loop(
         Start of the metrics window [s].
     progress : callable(fraction), optional
         Called about 50 times with the fraction done.
+    sensing : tuple of B Sensing, optional
+        What each run's controller measures (:mod:`~afbdsc_nlink.sim.sensing`); None: the
+        true state. Perfect ones are not applied.
+    actuation : tuple of B Actuation, optional
+        What each run's actuators make of the command (:mod:`~afbdsc_nlink.sim.actuation`),
+        after the clipping at ``torque_limit``; None: the command as it is.
+    torque_rate_limit : (n,), optional
+        The arm's torque-rate limit [N·m/s]: the metric ``rate_exceeded_fraction`` counts the
+        commanded torque's rates above it.
+    error_bound : float, optional
+        Largest true ``|q − q_d|`` [rad] of a sane run (None: not judged).
+    torque_bound : float, optional
+        Largest commanded ``|τ|`` [N·m] of a sane run (None: only a non-finite one is not).
     """
     dt = controller.dt
     B, n = q0.shape
     bound = divergence_bound
     limit = torque_limit
     h = dt / substeps
-    stream = MetricsStream(B, n, dt, t_settle, saturation=limit is not None)
+    stream = MetricsStream(
+        B, n, dt, t_settle, saturation=limit is not None, rate_limit=torque_rate_limit
+    )
+    sensors = None
+    if sensing is not None and not all(s.perfect for s in sensing):
+        sensors = Sensors(sensing, n, dt)
+    actuators = None
+    if actuation is not None and not all(a.perfect for a in actuation):
+        actuators = Actuators(actuation, n, dt)
     diverged_at = np.full(B, np.nan)
     stopped_at = np.full(B, steps + 1, dtype=np.int64)
     theta_final = np.full(B, np.nan)
@@ -209,15 +249,25 @@ def closed_loop(
             log.theta_norm = np.full((size, B), np.nan)
             if limit is not None:
                 log.saturated = np.zeros((size, B, n), dtype=bool)
+            if sensors is not None:
+                log.q_measured = np.full((size, B, n), np.nan)
+                log.dq_measured = np.full((size, B, n), np.nan)
+            if actuators is not None:
+                log.tau_commanded = np.full((size, B, n), np.nan)
         next_log = 0
-    LQ = LTAU = LDQ = LQD = LDQD = LTH = LSAT = None  # the log's arrays, as locals
+    LQ = LTAU = LDQ = LQD = LDQD = LTH = LSAT = LQM = LDQM = LTC = None  # the log, as locals
     if log is not None:
         LQ, LTAU, LDQ, LQD, LDQD = log.q, log.tau, log.dq, log.q_d, log.dq_d
         LTH, LSAT = log.theta_norm, log.saturated
+        LQM, LDQM, LTC = log.q_measured, log.dq_measured, log.tau_commanded
     whole = True  # every run still going: the log is written by row, no fancy index
 
     plants.reset(q0, dq0)
     controller.reset(B)
+    if sensors is not None:
+        sensors.reset()
+    if actuators is not None:
+        actuators.reset()
     fd_reference = isinstance(reference, CallableReference) and reference.finite_difference
     warned_acceleration = False
     every_progress = max(1, steps // 50)
@@ -231,17 +281,23 @@ def closed_loop(
             warned_acceleration = _warn_huge_acceleration(DDQDb, times)
         Q = np.empty((count, active.size, n))  # the errors are Q − q_d, per chunk
         TAU = np.empty((count, active.size, n))
+        CMD = np.empty((count, active.size, n)) if actuators is not None else None
         SAT = np.zeros((count, active.size, n), dtype=bool) if limit is not None else None
+        if sensors is not None:
+            sensors.block(count)
+        if actuators is not None:
+            actuators.block(count)
         first = 0  # first sample of the current chunk of this block (runs change at a drop)
 
         def drop(
             ok: np.ndarray, j: int, k: int, row: int, k0: int = k0, QDb: np.ndarray = QDb
         ) -> None:
             """Runs ``~ok`` stop at sample ``k`` (the ``j``-th of the block)."""
-            nonlocal active, Q, TAU, SAT, first, whole
+            nonlocal active, Q, TAU, CMD, SAT, first, whole
             sat = None if SAT is None else SAT[first:j]
             E = Q[first:j] - QDb[first:j, None]
-            stream.add(k0 + first, E, TAU[first:j], active, sat)
+            cmd = None if CMD is None else CMD[first:j]
+            stream.add(k0 + first, E, TAU[first:j], active, sat, cmd)
             gone = active[~ok]
             diverged_at[gone] = k * dt
             stopped_at[gone] = k
@@ -255,10 +311,16 @@ def closed_loop(
             keep = np.flatnonzero(ok)
             controller.keep(keep)
             plants.keep(keep)
+            if sensors is not None:
+                sensors.keep(keep)
+            if actuators is not None:
+                actuators.keep(keep)
             active = active[keep]
             whole = False
             Q = np.ascontiguousarray(Q[:, keep])
             TAU = np.ascontiguousarray(TAU[:, keep])
+            if CMD is not None:
+                CMD = np.ascontiguousarray(CMD[:, keep])
             if SAT is not None:
                 SAT = np.ascontiguousarray(SAT[:, keep])
             first = j
@@ -273,15 +335,24 @@ def closed_loop(
                 if active.size == 0:
                     break
                 x = plants.x
+            qd = QDb[j]
+            if error_bound is not None and not np.max(np.abs(x[0] - qd)) < error_bound:
+                drop(np.max(np.abs(x[0] - qd), axis=1) < error_bound, j, k, row)
+                if active.size == 0:
+                    break
+                x = plants.x
             q = x[0]
             dq = x[1]
-            qd = QDb[j]
-            tau = controller.torque(t, q, dq, qd, DQDb[j], DDQDb[j])
+            qs, dqs = (q, dq) if sensors is None else sensors.measure(j, q, dq)
+            tau = controller.torque(t, qs, dqs, qd, DQDb[j], DDQDb[j])
             # τ·τ is inf or NaN iff a τ_i is (no FP warning); a finite overflow (|τ| > 1e154)
             # counts as divergence too.
             flat = tau.reshape(-1)
-            if not math.isfinite(flat.dot(flat)):  # a τ_i is not finite, or a sum overflows:
+            huge = torque_bound is not None and not np.max(np.abs(flat)) <= torque_bound
+            if huge or not math.isfinite(flat.dot(flat)):  # a τ_i not finite, a sum overflows:
                 ok = np.isfinite(np.einsum("ij,ij->i", tau, tau))  # which runs, τ·τ per run
+                if torque_bound is not None:
+                    ok &= np.max(np.abs(tau), axis=1) <= torque_bound
                 if not ok.all():
                     drop(ok, j, k, row)
                     if active.size == 0:
@@ -290,11 +361,16 @@ def closed_loop(
                     x = plants.x
                     q = x[0]
                     dq = x[1]
+                    qs, dqs = qs[ok], dqs[ok]
             sat_k = None
             if limit is not None:  # ours clip already (they know their actuators); others not
                 tau = np.clip(tau, -limit, limit)
                 sat_k = np.abs(tau) >= limit  # at a limit: asked for that much or more
                 SAT[j] = sat_k  # type: ignore[index]
+            commanded = tau
+            if actuators is not None:
+                CMD[j] = tau  # type: ignore[index]
+                tau = actuators.apply(j, tau)
             Q[j] = q
             TAU[j] = tau
             if k == next_log:
@@ -308,6 +384,11 @@ def closed_loop(
                     LTH[at] = controller.theta_norm()  # type: ignore[index]
                     if LSAT is not None:
                         LSAT[at] = sat_k
+                    if LQM is not None:
+                        LQM[at] = qs
+                        LDQM[at] = dqs  # type: ignore[index]
+                    if LTC is not None:
+                        LTC[at] = commanded
                 row += 1
                 next_log = kept[row] if row < len(kept) else steps + 1
             if k == steps:
@@ -317,7 +398,8 @@ def closed_loop(
             if progress is not None and k and k % every_progress == 0:
                 progress(k / steps)
         stream.add(k0 + first, Q[first:count] - QDb[first:count, None], TAU[first:count],
-                   active, None if SAT is None else SAT[first:count])  # fmt: skip
+                   active, None if SAT is None else SAT[first:count],
+                   None if CMD is None else CMD[first:count])  # fmt: skip
         if active.size == 0:
             break
     if active.size:

@@ -23,11 +23,13 @@ from ..control import Controller
 from ..control.batch import SingleController
 from ..errors import DivergenceError, InvalidInputError
 from ..results import TrackingResult
+from .actuation import Actuation
 from .batch_plant import BatchPlant
 from .feasibility import effort_limits, effort_metrics, required_effort
 from .loop import BLOCK, HUGE_ACCELERATION, LoopResult, closed_loop
 from .plant import Plant, check_plant, rows_of
 from .reference import Reference
+from .sensing import Sensing
 
 __all__ = ["BLOCK", "HUGE_ACCELERATION", "plant_substeps", "run_summary", "simulate"]
 
@@ -80,6 +82,42 @@ def run_summary(result: LoopResult, i: int, saturation: bool) -> dict[str, Any] 
     return out
 
 
+def rate_limit_of(
+    value: Sequence[float] | np.ndarray | None, nominal: Any, n: int
+) -> np.ndarray | None:
+    """The torque-rate limit ``(n,)`` [N·m/s]: given, or the nominal robot's if it has one."""
+    if value is not None:
+        limit = vector("torque_rate_limit", value, n)
+        if not np.all(limit > 0):
+            raise InvalidInputError(
+                f"torque_rate_limit must be {n} values > 0 N·m/s, got {np.asarray(value)}"
+            )
+        return limit
+    known = getattr(nominal, "torque_rate_limit", None)
+    if known is None or not np.all(np.isfinite(known)):
+        return None
+    return np.asarray(known, dtype=float)
+
+
+def signal_settings(
+    sensing: Sensing | None, actuation: Actuation | None
+) -> tuple[tuple[Sensing, ...] | None, tuple[Actuation, ...] | None]:
+    """One run's ``Sensing`` and ``Actuation`` as the loop takes them, or a clear error."""
+    if sensing is not None and not isinstance(sensing, Sensing):
+        raise InvalidInputError(f"sensing must be a Sensing(...) or None, got {sensing!r}")
+    if actuation is not None and not isinstance(actuation, Actuation):
+        raise InvalidInputError(f"actuation must be an Actuation(...) or None, got {actuation!r}")
+    return (
+        None if sensing is None else (sensing,),
+        None if actuation is None else (actuation,),
+    )
+
+
+def optional_bound(name: str, value: float | None, unit: str) -> float | None:
+    """An ``error_bound`` or ``torque_bound``: None, or a number > 0."""
+    return None if value is None else number(name, value, minimum=0.0, unit=unit)
+
+
 def simulate(
     plant: Plant,
     controller: Controller,
@@ -95,6 +133,11 @@ def simulate(
     progress: Callable[[float], None] | None = None,
     info: dict[str, Any] | None = None,
     t_settle: float = 1.0,
+    sensing: Sensing | None = None,
+    actuation: Actuation | None = None,
+    torque_rate_limit: Sequence[float] | np.ndarray | None = None,
+    error_bound: float | None = None,
+    torque_bound: float | None = None,
 ) -> TrackingResult:
     """Run the closed loop for ``duration`` seconds; return the log and the metrics.
 
@@ -129,6 +172,22 @@ def simulate(
         Merged into ``result.info``.
     t_settle : float
         Start of the metrics window [s] (default 1 s, the protocol's).
+    sensing : Sensing, optional
+        What the controller measures (:mod:`~afbdsc_nlink.sim.sensing`); default the true
+        state. ``result.q`` stays the true state; what was seen is ``result.q_measured``.
+    actuation : Actuation, optional
+        What the actuators make of the command (:mod:`~afbdsc_nlink.sim.actuation`); default
+        the command itself. ``result.tau`` is what reached the joints; the command is
+        ``result.tau_commanded``.
+    torque_rate_limit : (n,), optional
+        The limit [N·m/s] the metric ``rate_exceeded_fraction`` counts against; default the
+        plant's nominal robot's (``Robot.torque_rate_limit``, the Panda's 1000), none if
+        unknown.
+    error_bound : float, optional
+        A run whose true ``|q − q_d|`` reaches it [rad] is diverged (default: not judged).
+    torque_bound : float, optional
+        A run whose commanded ``|τ|`` exceeds it [N·m] is diverged (default: only a
+        non-finite torque).
 
     Returns
     -------
@@ -173,6 +232,10 @@ def simulate(
                 f"progress must be a function of one argument, the fraction done: {exc}"
             ) from exc
     t_settle = number("t_settle", t_settle, minimum=0.0, strict=False, unit="s")
+    sensed, actuated = signal_settings(sensing, actuation)
+    rate_limit = rate_limit_of(torque_rate_limit, getattr(plant, "nominal", None), n)
+    e_bound = optional_bound("error_bound", error_bound, "rad")
+    t_bound = optional_bound("torque_bound", torque_bound, "N·m")
     r0 = reference(0.0)
     q = initial_state("q0", q0, np.asarray(r0.q, dtype=float), bound)
     dq = initial_state("dq0", dq0, np.asarray(r0.dq, dtype=float), bound)
@@ -186,6 +249,12 @@ def simulate(
         "plant": describe(plant),
         "torque_limit": None if limit is None else limit.tolist(),
     }
+    if rate_limit is not None:
+        meta["torque_rate_limit"] = rate_limit.tolist()
+    if sensing is not None and not sensing.perfect:
+        meta["sensing"] = sensing.describe()
+    if actuation is not None and not actuation.perfect:
+        meta["actuation"] = actuation.describe()
     if info:
         meta.update(info)
     rows = rows_of(plant)
@@ -199,7 +268,9 @@ def simulate(
     out = closed_loop(
         rows, SingleController(controller), reference, steps, q[None], dq[None],
         substeps=sub, torque_limit=limit, log_every=log_every, full_log=True,
-        divergence_bound=bound, t_settle=t_settle, progress=progress,
+        divergence_bound=bound, t_settle=t_settle, progress=progress, sensing=sensed,
+        actuation=actuated, torque_rate_limit=rate_limit, error_bound=e_bound,
+        torque_bound=t_bound,
     )  # fmt: skip
     out.metrics.update(effort_metrics(effort))
     meta["wall_time_s"] = out.wall_time_s
@@ -209,16 +280,30 @@ def simulate(
     result = TrackingResult(
         log.t, log.q[:, 0], log.dq[:, 0], log.q_d, log.dq_d, log.tau[:, 0],  # type: ignore[arg-type]
         log.theta_norm[:, 0], sat, meta, run_metrics=run_summary(out, 0, limit is not None),
+        q_measured=None if log.q_measured is None else log.q_measured[:, 0],
+        dq_measured=None if log.dq_measured is None else log.dq_measured[:, 0],
+        tau_commanded=None if log.tau_commanded is None else log.tau_commanded[:, 0],
     )  # fmt: skip
     if np.isfinite(out.diverged_at[0]):
         t = float(out.diverged_at[0])
         row = int(log.rows[0])
         meta["diverged_at"] = t
         raise DivergenceError(
-            f"The closed loop diverged at t = {t:.4f} s ({controller.name}): |q| or |dq| "
-            f"exceeded {bound:g} or became non-finite; the partial result holds {row} samples "
+            f"The closed loop diverged at t = {t:.4f} s ({controller.name}): the true |q| or "
+            f"|dq| exceeded {bound:g} or became non-finite{_bounds(e_bound, t_bound)}; the "
+            f"partial result holds {row} samples "
             f"up to t = {log.t[row - 1] if row else 0.0:.4f} s",
             result.truncated(row, result.run_metrics),
             t,
         )
     return result
+
+
+def _bounds(error_bound: float | None, torque_bound: float | None) -> str:
+    """The optional bounds of a divergence message."""
+    parts = []
+    if error_bound is not None:
+        parts.append(f"|q − q_d| reached {error_bound:g} rad")
+    if torque_bound is not None:
+        parts.append(f"|τ| exceeded {torque_bound:g} N·m")
+    return "".join(f", or {p}" for p in parts)
