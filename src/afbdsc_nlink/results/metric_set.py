@@ -36,6 +36,8 @@ UNITS: dict[str, str] = {
     "rate_exceeded_fraction": "",  # of the sample pairs, above the rate limit
     "required_effort": "",  # of the torque limit
     "required_effort_per_joint": "",
+    "required_rate": "",  # of the torque-rate limit
+    "required_rate_per_joint": "",
     "theta_norm_final": "",  # the adaptive weights' norm (no one physical unit)
 }
 

@@ -15,6 +15,11 @@ a joint without a finite limit > 0 is not counted, and a plant with no such join
 whose inverse dynamics is not known (a foreign plant without ``required_torque``), has NaN:
 its feasibility is unknown. ``docs/design.md`` ("Feasibility") says how ``τ*`` is computed
 for each kind of plant.
+
+Beside it, the *required rate* ``max_k max_i |τ*_i(t_{k+1}) − τ*_i(t_k)| / (dt ρ_i)`` against a
+torque-rate limit ``ρ`` [N·m/s] (libfranka's 1000 on a Panda): above 1 the interface must
+distort even a perfect controller's torque. A plant is feasible in effort and, with a rate
+limit, feasible in rate; both thresholds are :data:`FEASIBLE_EFFORT` (the same margin).
 """
 
 from __future__ import annotations
@@ -35,6 +40,7 @@ __all__ = [
     "FEASIBLE_EFFORT",
     "effort_limits",
     "effort_metrics",
+    "required_demands",
     "required_effort",
     "required_torques",
     "worst_joint",
@@ -108,18 +114,43 @@ def required_effort(
         NaN where the joint has no limit (or ``limit`` is None), or the plant no inverse
         dynamics; :func:`worst_joint` gives the plant's required effort.
     """
+    return required_demands(plants, reference, times, limit, None)[0]
+
+
+def required_demands(
+    plants: Any,
+    reference: Reference,
+    times: np.ndarray,
+    limit: np.ndarray | None,
+    rate_limit: np.ndarray | None,
+) -> tuple[np.ndarray, np.ndarray | None]:
+    """:func:`required_effort` and the required rate ``(B, n)`` (None without a rate limit).
+
+    The rate is ``max_k |τ*_{k+1} − τ*_k| / (t_{k+1} − t_k)`` over consecutive ``times``
+    divided by ``rate_limit`` ``(n,)`` [N·m/s]; one pass over ``τ*`` for both.
+    """
     n = int(plants.n)
     size = plants.size if isinstance(plants, BatchPlant) else len(plants.plants)
-    if limit is None:
-        return np.full((size, n), np.nan)
+    if limit is None and rate_limit is None:
+        return np.full((size, n), np.nan), None
     times = np.asarray(times, dtype=float)
     peak = np.zeros((size, n))
+    peak_rate = np.zeros((size, n))
+    last: np.ndarray | None = None
     for k0 in range(0, times.size, BLOCK):
         block = times[k0 : k0 + BLOCK]
         q, dq, ddq = checked_samples(reference, block, n)
         tau = required_torques(plants, block, q, dq, ddq)
         peak = np.maximum(peak, np.max(np.abs(tau), axis=0))  # NaN stays NaN
-    return effort_ratios(limit, peak)
+        if rate_limit is not None:
+            span = times[max(k0 - 1, 0) : k0 + block.size]
+            pairs = tau if last is None else np.concatenate((last[None], tau))
+            if pairs.shape[0] > 1:
+                rate = np.abs(np.diff(pairs, axis=0)) / np.diff(span)[:, None, None]
+                peak_rate = np.maximum(peak_rate, np.max(rate, axis=0))
+            last = tau[-1]
+    effort = np.full((size, n), np.nan) if limit is None else effort_ratios(limit, peak)
+    return effort, None if rate_limit is None else effort_ratios(rate_limit, peak_rate)
 
 
 def worst_joint(ratios: np.ndarray) -> np.ndarray:
@@ -131,10 +162,18 @@ def worst_joint(ratios: np.ndarray) -> np.ndarray:
     return out
 
 
-def effort_metrics(ratios: np.ndarray) -> dict[str, np.ndarray]:
+def effort_metrics(
+    ratios: np.ndarray, rate_ratios: np.ndarray | None = None
+) -> dict[str, np.ndarray]:
     """The metrics of :func:`required_effort`'s ``(B, n)``, as the loop's metrics hold them.
 
     ``required_effort`` ``(B,)``, the worst joint's (a ``TrackingResult``'s float, a study's
-    column), and ``required_effort_per_joint`` ``(B, n)``; NaN without limits.
+    column), and ``required_effort_per_joint`` ``(B, n)``; NaN without limits. With the
+    required rates of :func:`required_demands`, ``required_rate`` and
+    ``required_rate_per_joint`` alike.
     """
-    return {"required_effort": worst_joint(ratios), "required_effort_per_joint": ratios}
+    out = {"required_effort": worst_joint(ratios), "required_effort_per_joint": ratios}
+    if rate_ratios is not None:
+        out["required_rate"] = worst_joint(rate_ratios)
+        out["required_rate_per_joint"] = rate_ratios
+    return out

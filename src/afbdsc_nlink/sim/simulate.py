@@ -25,7 +25,7 @@ from ..errors import DivergenceError, InvalidInputError
 from ..results import TrackingResult
 from .actuation import Actuation
 from .batch_plant import BatchPlant
-from .feasibility import effort_limits, effort_metrics, required_effort
+from .feasibility import effort_limits, effort_metrics, required_demands
 from .loop import BLOCK, HUGE_ACCELERATION, LoopResult, closed_loop
 from .plant import Plant, check_plant, rows_of
 from .reference import Reference
@@ -261,9 +261,9 @@ def simulate(
     if isinstance(rows, BatchPlant):
         rows.restore()  # a plant that diverged in an earlier run has its arm back
     # τ* along q_d, before the loop steps (and, on divergence, drops) the plant.
-    effort = required_effort(
+    effort, rate = required_demands(
         rows, reference, np.arange(steps + 1) * dt,
-        effort_limits(limit, getattr(plant, "nominal", None)),
+        effort_limits(limit, getattr(plant, "nominal", None)), rate_limit,
     )  # fmt: skip
     out = closed_loop(
         rows, SingleController(controller), reference, steps, q[None], dq[None],
@@ -272,7 +272,7 @@ def simulate(
         actuation=actuated, torque_rate_limit=rate_limit, error_bound=e_bound,
         torque_bound=t_bound,
     )  # fmt: skip
-    out.metrics.update(effort_metrics(effort))
+    out.metrics.update(effort_metrics(effort, rate))
     meta["wall_time_s"] = out.wall_time_s
     log = out.log
     assert log is not None and log.dq is not None and log.theta_norm is not None

@@ -5,6 +5,11 @@ its parameters, the plants of some runs) and pickles; ``run_batch(task)`` return
 columns, one row per run, so a worker needs neither pandas nor the parent's state. A batch's
 numbers depend only on the task, not on where it runs: the same bits on this machine, in a
 process pool or on a Dask worker.
+
+A task's sensing and actuation are one :class:`~afbdsc_nlink.sim.sensing.Sensing` and one
+:class:`~afbdsc_nlink.sim.actuation.Actuation` per run, each with its own seed
+(:func:`signal_rows`): a row is ``simulate`` of its plant with its row's settings, to the last
+bit, noise and all.
 """
 
 from __future__ import annotations
@@ -25,13 +30,38 @@ from ..model import NominalModel, Robot, load_robot
 from ..model.batch import BatchDynamics
 from ..results.metrics import effort_ratios, metric_names
 from ..sim import BatchPlant, closed_loop
-from ..sim.feasibility import effort_limits, effort_metrics, required_effort
+from ..sim.actuation import Actuation
+from ..sim.feasibility import effort_limits, effort_metrics, required_demands, worst_joint
 from ..sim.loop import LoopResult
 from ..sim.plant import engine_plants
 from ..sim.reference import Reference
+from ..sim.sensing import Sensing
+from ..sim.simulate import rate_limit_of
 from ..sim.uncertainty import DRAW_FIELDS, PlantDraw
 
-__all__ = ["BatchTask", "run_batch", "simulate_draws"]
+__all__ = ["RATE_COLUMNS", "BatchTask", "run_batch", "signal_rows", "simulate_draws"]
+
+#: The torque-rate columns of every study's table (NaN where the robot has no known limit):
+#: the worst joint's largest commanded rate [N·m/s], its fraction of sample pairs above the
+#: limit, and the plant's required rate along q_d (:mod:`~afbdsc_nlink.sim.feasibility`).
+RATE_COLUMNS = ("max_tau_rate", "rate_exceeded_fraction", "required_rate")
+
+
+def signal_rows(
+    sensing: Sensing | None, actuation: Actuation | None, runs: Sequence[int]
+) -> tuple[tuple[Sensing, ...] | None, tuple[Actuation, ...] | None]:
+    """One study's sensing and actuation as its rows take them: each run's own seed.
+
+    Run ``r`` gets ``sensing.for_run(r)`` and ``actuation.for_run(r)``, so its noise does not
+    depend on the batch it falls in; perfect settings give None (nothing is applied).
+    """
+    rows_s = None if sensing is None or sensing.perfect else tuple(sensing.for_run(r) for r in runs)
+    rows_a = (
+        None
+        if actuation is None or actuation.perfect
+        else tuple(actuation.for_run(r) for r in runs)
+    )
+    return rows_s, rows_a
 
 
 @dataclass(frozen=True, eq=False)
@@ -64,6 +94,16 @@ class BatchTask:
     disturbance : callable t -> (n,), optional
         The disturbance's shape, scaled by each run's amplitude (default the paper's sine).
     disturbance_level : {"acceleration", "torque"}
+    sensing : tuple of Sensing, optional
+        One per run (:func:`signal_rows`); None: every controller sees the true state.
+    actuation : tuple of Actuation, optional
+        One per run; None: the command reaches the joints as it is.
+    torque_rate_limit : tuple of n floats, optional
+        The limit [N·m/s] of ``rate_exceeded_fraction`` and ``required_rate``; default the
+        robot's (``Robot.torque_rate_limit``), none if unknown.
+    error_bound, torque_bound : float, optional
+        A run whose true ``|q − q_d|`` [rad] or commanded ``|τ|`` [N·m] reaches them is
+        diverged (:func:`~afbdsc_nlink.sim.loop.closed_loop`).
     """
 
     batch: int
@@ -83,6 +123,22 @@ class BatchTask:
     disturbance: Any = None
     disturbance_level: str = "acceleration"
     extra: Mapping[str, Any] = field(default_factory=dict)
+    sensing: tuple[Sensing, ...] | None = None
+    actuation: tuple[Actuation, ...] | None = None
+    torque_rate_limit: tuple[float, ...] | None = None
+    error_bound: float | None = None
+    torque_bound: float | None = None
+
+    def __post_init__(self) -> None:
+        for name, kind in (("sensing", Sensing), ("actuation", Actuation)):
+            value = getattr(self, name)
+            if value is None:
+                continue
+            if len(value) != len(self.runs) or not all(isinstance(v, kind) for v in value):
+                raise InvalidInputError(
+                    f"BatchTask {name} must be one {kind.__name__} per run ({len(self.runs)}), "
+                    f"got {value!r}"
+                )
 
 
 @functools.lru_cache(maxsize=8)
@@ -122,6 +178,11 @@ def simulate_draws(
     divergence_bound: float = 1e4,
     log_every: int | None = None,
     torque_limit: np.ndarray | None = None,
+    sensing: tuple[Sensing, ...] | None = None,
+    actuation: tuple[Actuation, ...] | None = None,
+    torque_rate_limit: np.ndarray | None = None,
+    error_bound: float | None = None,
+    torque_bound: float | None = None,
 ) -> LoopResult:
     """Run ``controller`` (its batched form) on one plant per draw, together.
 
@@ -129,7 +190,9 @@ def simulate_draws(
     makes of its draw, to the last bit; the arguments are a study's, checked by ``sweep``.
     The metrics hold, besides the loop's, each plant's ``required_effort`` ``(B,)`` and
     ``required_effort_per_joint`` ``(B, n)`` (:mod:`~afbdsc_nlink.sim.feasibility`, against
-    ``torque_limit`` or else the robot's effort limits), computed before the loop.
+    ``torque_limit`` or else the robot's effort limits), computed before the loop, and with
+    a torque-rate limit (given, or the robot's) ``required_rate`` alike. ``sensing`` and
+    ``actuation`` are one per draw (:func:`signal_rows`).
     """
     plants = engine_plants(engine)(
         robot, draws, disturbance=disturbance, disturbance_level=disturbance_level
@@ -140,16 +203,19 @@ def simulate_draws(
     dq0 = np.repeat(np.asarray(r0.dq, dtype=float)[None], len(draws), axis=0)
     steps = int(round(duration / controller.dt))
     # Each plant's τ* along q_d, before the loop steps (and drops) them; as simulate does.
-    effort = required_effort(
+    rate_limit = rate_limit_of(torque_rate_limit, robot, robot.n)
+    effort, rate = required_demands(
         plants, reference, np.arange(steps + 1) * controller.dt,
-        effort_limits(torque_limit, robot),
+        effort_limits(torque_limit, robot), rate_limit,
     )  # fmt: skip
     result = closed_loop(
         plants, batched(controller, dynamics), reference, steps,
         q0, dq0, substeps=substeps, torque_limit=torque_limit, log_every=log_every,
-        divergence_bound=divergence_bound, t_settle=t_settle,
+        divergence_bound=divergence_bound, t_settle=t_settle, sensing=sensing,
+        actuation=actuation, torque_rate_limit=rate_limit, error_bound=error_bound,
+        torque_bound=torque_bound,
     )  # fmt: skip
-    result.metrics.update(effort_metrics(effort))
+    result.metrics.update(effort_metrics(effort, rate))
     return result
 
 
@@ -160,7 +226,8 @@ def run_batch(task: BatchTask) -> dict[str, np.ndarray]:
     ``effort_ratio`` (the largest ``max |τ_i| / effort_i``), ``required_effort`` (the
     largest ``max |τ*_i| / limit_i`` of the plant along ``q_d``,
     :mod:`~afbdsc_nlink.sim.feasibility`), ``theta_norm_final``,
-    ``diverged``, ``diverged_at_s`` and ``wall_time_s`` (the batch's wall time shared
+    the torque-rate columns :data:`RATE_COLUMNS`, ``diverged``, ``diverged_at_s`` and
+    ``wall_time_s`` (the batch's wall time shared
     equally by its runs); with ``log_every``, also ``log_t`` ``(K,)``,
     ``log_q`` and ``log_tau`` ``(runs, K, n)`` (not table columns).
     """
@@ -172,6 +239,11 @@ def run_batch(task: BatchTask) -> dict[str, np.ndarray]:
         disturbance_level=task.disturbance_level, t_settle=task.t_settle,
         divergence_bound=task.divergence_bound, log_every=task.log_every,
         torque_limit=None if task.torque_limit is None else np.asarray(task.torque_limit),
+        sensing=task.sensing, actuation=task.actuation,
+        torque_rate_limit=(
+            None if task.torque_rate_limit is None else np.asarray(task.torque_rate_limit)
+        ),
+        error_bound=task.error_bound, torque_bound=task.torque_bound,
     )  # fmt: skip
     count = len(task.runs)
     columns: dict[str, np.ndarray] = {"run": np.asarray(task.runs, dtype=np.int64)}
@@ -196,6 +268,13 @@ def run_batch(task: BatchTask) -> dict[str, np.ndarray]:
     columns["required_effort"] = result.metrics["required_effort"]
     if "saturated_fraction" in result.metrics:
         columns["saturated_fraction"] = np.max(result.metrics["saturated_fraction"], axis=1)
+    # The commanded torque's rate, and the plant's required one (NaN: no known rate limit).
+    columns["max_tau_rate"] = worst_joint(result.metrics["max_tau_rate"])
+    over = result.metrics.get("rate_exceeded_fraction")
+    columns["rate_exceeded_fraction"] = (
+        np.full(count, np.nan) if over is None else worst_joint(over)
+    )
+    columns["required_rate"] = result.metrics.get("required_rate", np.full(count, np.nan))
     columns["theta_norm_final"] = result.metrics["theta_norm_final"]
     columns["diverged"] = np.isfinite(result.diverged_at)
     columns["diverged_at_s"] = result.diverged_at
