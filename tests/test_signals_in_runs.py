@@ -41,12 +41,13 @@ def test_perfect_sensing_and_actuation_give_the_bits_of_none(two_link):
 @pytest.mark.parametrize("controller", ["afbdsc", "computed_torque"])
 def test_a_batch_row_is_its_single_run_to_the_last_bit_with_noise_on(two_link, controller):
     runs = (0, 1, 2)
-    sensing, actuation = signal_rows(NOISY, LIMITED, runs)
     task = BatchTask(
         batch=0, robot=two_link, reference=A.default_reference(two_link),
         controller=ControllerSpec(controller), dt=DT, duration=0.6, t_settle=0.2, runs=runs,
-        draws=DRAWS, sensing=sensing, actuation=actuation,
+        draws=DRAWS, sensing=NOISY, actuation=LIMITED,
     )  # fmt: skip
+    sensing, actuation = signal_rows(NOISY, LIMITED, runs, DRAWS)
+    assert sensing is not None and actuation is not None
     rows = run_batch(task)
     for i, draw in enumerate(DRAWS):
         one = _one(two_link, draw, controller, sensing=sensing[i], actuation=actuation[i])
@@ -133,10 +134,39 @@ def test_what_was_seen_and_commanded_is_saved_and_loaded_bit_for_bit(two_link, t
     assert back.info["sensing"]["delay"] == 2 and back.info["actuation"]["rate_limit"] == 1000.0
 
 
-def test_a_batch_refuses_sensing_that_is_not_one_per_run(two_link):
-    with pytest.raises(A.InvalidInputError, match="one Sensing per run"):
+def test_a_batch_refuses_sensing_that_is_not_a_sensing(two_link):
+    with pytest.raises(A.InvalidInputError, match=r"must be a Sensing\(...\) or None"):
         BatchTask(
             batch=0, robot=two_link, reference=A.default_reference(two_link),
             controller=ControllerSpec("afbdsc"), dt=DT, duration=0.6, t_settle=0.2,
             runs=(0, 1), draws=DRAWS[:2], sensing=(NOISY,),
         )  # fmt: skip
+
+
+def test_an_uncertainty_range_of_noise_and_delay_reaches_each_run(two_link):
+    u = A.Uncertainty(q_noise=(0.0, 1e-3), sensing_delay=[0, 2, 4], actuation_delay=[1, 0, 0])
+    draws = u.draws(3, seed=7)
+    sensing, actuation = signal_rows(Sensing(dq_noise=1e-3), None, (0, 1, 2), draws)
+    assert [s.delay for s in sensing] == [0, 2, 4] and [a.delay for a in actuation] == [1, 0, 0]
+    assert [s.q_noise for s in sensing] == [d.q_noise for d in draws]
+    assert all(s.dq_noise == 1e-3 for s in sensing) and len(set(u.sample(3, 7)["q_noise"])) == 3
+    # Without a Sensing, a study's range of noise still reaches its runs (the sweep's path).
+    task = BatchTask(
+        batch=0, robot=two_link, reference=A.default_reference(two_link),
+        controller=ControllerSpec("computed_torque"), dt=DT, duration=0.6, t_settle=0.2,
+        runs=(0, 1, 2), draws=tuple(draws),
+    )  # fmt: skip
+    rows = run_batch(task)
+    alone, _ = signal_rows(None, None, (0, 1, 2), draws)
+    for i, draw in enumerate(draws):
+        one = _one(two_link, draw, "computed_torque", sensing=alone[i], actuation=actuation[i])
+        assert max(one.metrics["max_abs_error"]) == rows["max_abs_error"][i]
+    assert np.array_equal(rows["sensing_delay"], [0.0, 2.0, 4.0])
+
+
+def test_the_existing_plant_draws_do_not_move_when_signal_fields_are_added():
+    u = A.Uncertainty(inertia_scale=(0.8, 1.3), payload=(0, 1), q_noise=(0, 1e-3))
+    plain = A.Uncertainty(inertia_scale=(0.8, 1.3), payload=(0, 1))
+    a, b = u.sample(5, 3), plain.sample(5, 3)
+    assert np.array_equal(a["inertia_scale"], b["inertia_scale"])
+    assert np.array_equal(a["payload"], b["payload"])

@@ -151,6 +151,11 @@ DRAW_FIELDS: tuple[tuple[str, float, float | None, bool, str], ...] = (
     ("viscous_friction", 0.0, 0.0, False, "N·m·s/rad"),
     ("coulomb_friction", 0.0, 0.0, False, "N·m"),
     ("q0_error", 0.0, None, False, "rad"),
+    # The signals: added to the study's Sensing and Actuation (study.batches.signal_rows).
+    ("q_noise", 0.0, 0.0, False, "rad"),
+    ("dq_noise", 0.0, 0.0, False, "rad/s"),
+    ("sensing_delay", 0.0, 0.0, False, "samples"),
+    ("actuation_delay", 0.0, 0.0, False, "samples"),
 )
 
 
@@ -170,6 +175,10 @@ class PlantDraw:
         ``b`` [N·m·s/rad] and ``f_c`` [N·m] of every joint (>= 0).
     q0_error : float
         Initial error on every joint [rad]: ``q(0) = q_d(0) + q0_error``.
+    q_noise, dq_noise : float
+        Added to the ``Sensing``'s noise std on ``q`` [rad] and ``q̇`` [rad/s] (>= 0).
+    sensing_delay, actuation_delay : float
+        Added, rounded to whole samples, to the ``Sensing``'s and ``Actuation``'s delay.
     """
 
     inertia_scale: float = 1.0
@@ -178,6 +187,10 @@ class PlantDraw:
     viscous_friction: float = 0.0
     coulomb_friction: float = 0.0
     q0_error: float = 0.0
+    q_noise: float = 0.0
+    dq_noise: float = 0.0
+    sensing_delay: float = 0.0
+    actuation_delay: float = 0.0
 
     def __post_init__(self) -> None:
         for name, _, low, strict, unit in DRAW_FIELDS:
@@ -208,6 +221,12 @@ class Uncertainty:
         nominal model has none.
     q0_error : default 0
         Initial error on every joint [rad]: ``q(0) = q_d(0) + q0_error``.
+    q_noise, dq_noise : default 0
+        Added to the run's ``Sensing`` noise std on ``q`` [rad] and ``q̇`` [rad/s], >= 0, so a
+        study asks up to what noise a controller holds.
+    sensing_delay, actuation_delay : default 0
+        Added to the run's ``Sensing`` and ``Actuation`` delay [samples], >= 0; a drawn value
+        is rounded to whole samples.
     """
 
     inertia_scale: Spec = 1.0
@@ -216,6 +235,10 @@ class Uncertainty:
     viscous_friction: Spec = 0.0
     coulomb_friction: Spec = 0.0
     q0_error: Spec = 0.0
+    q_noise: Spec = 0.0
+    dq_noise: Spec = 0.0
+    sensing_delay: Spec = 0.0
+    actuation_delay: Spec = 0.0
     #: Not a field: friction has two coefficients of different units (refused with a hint).
     friction: None = field(default=None, repr=False)
 

@@ -6,10 +6,10 @@ columns, one row per run, so a worker needs neither pandas nor the parent's stat
 numbers depend only on the task, not on where it runs: the same bits on this machine, in a
 process pool or on a Dask worker.
 
-A task's sensing and actuation are one :class:`~afbdsc_nlink.sim.sensing.Sensing` and one
-:class:`~afbdsc_nlink.sim.actuation.Actuation` per run, each with its own seed
-(:func:`signal_rows`): a row is ``simulate`` of its plant with its row's settings, to the last
-bit, noise and all.
+A task's sensing and actuation are the study's :class:`~afbdsc_nlink.sim.sensing.Sensing`
+and :class:`~afbdsc_nlink.sim.actuation.Actuation`; each run gets its own seed and its draw's
+signal fields (:func:`signal_rows`), and a row is ``simulate`` of its plant with its row's
+settings, to the last bit, noise and all.
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ from __future__ import annotations
 import functools
 import os
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -48,20 +48,37 @@ RATE_COLUMNS = ("max_tau_rate", "rate_exceeded_fraction", "required_rate")
 
 
 def signal_rows(
-    sensing: Sensing | None, actuation: Actuation | None, runs: Sequence[int]
+    sensing: Sensing | None,
+    actuation: Actuation | None,
+    runs: Sequence[int],
+    draws: Sequence[PlantDraw] | None = None,
 ) -> tuple[tuple[Sensing, ...] | None, tuple[Actuation, ...] | None]:
     """One study's sensing and actuation as its rows take them: each run's own seed.
 
     Run ``r`` gets ``sensing.for_run(r)`` and ``actuation.for_run(r)``, so its noise does not
-    depend on the batch it falls in; perfect settings give None (nothing is applied).
+    depend on the batch it falls in, plus its draw's ``q_noise``, ``dq_noise``,
+    ``sensing_delay`` and ``actuation_delay`` (the ranges of ``Uncertainty``; a delay rounded
+    to whole samples). Settings perfect for every run give None (nothing is applied).
     """
-    rows_s = None if sensing is None or sensing.perfect else tuple(sensing.for_run(r) for r in runs)
-    rows_a = (
-        None
-        if actuation is None or actuation.perfect
-        else tuple(actuation.for_run(r) for r in runs)
+    base_s = Sensing() if sensing is None else sensing
+    base_a = Actuation() if actuation is None else actuation
+    rows_s, rows_a = [], []
+    for i, r in enumerate(runs):
+        d = PlantDraw() if draws is None else draws[i]
+        rows_s.append(
+            replace(
+                base_s.for_run(r), q_noise=base_s.q_noise + d.q_noise,
+                dq_noise=base_s.dq_noise + d.dq_noise,
+                delay=base_s.delay + int(round(d.sensing_delay)),
+            )
+        )  # fmt: skip
+        rows_a.append(
+            replace(base_a.for_run(r), delay=base_a.delay + int(round(d.actuation_delay)))
+        )
+    return (
+        None if all(s.perfect for s in rows_s) else tuple(rows_s),
+        None if all(a.perfect for a in rows_a) else tuple(rows_a),
     )
-    return rows_s, rows_a
 
 
 @dataclass(frozen=True, eq=False)
@@ -94,10 +111,11 @@ class BatchTask:
     disturbance : callable t -> (n,), optional
         The disturbance's shape, scaled by each run's amplitude (default the paper's sine).
     disturbance_level : {"acceleration", "torque"}
-    sensing : tuple of Sensing, optional
-        One per run (:func:`signal_rows`); None: every controller sees the true state.
-    actuation : tuple of Actuation, optional
-        One per run; None: the command reaches the joints as it is.
+    sensing : Sensing, optional
+        The study's (each run's is :func:`signal_rows`'); None: perfect, unless a draw's
+        ``q_noise``, ``dq_noise`` or ``sensing_delay`` is not 0.
+    actuation : Actuation, optional
+        The study's, as ``sensing``; None: perfect, unless a draw's ``actuation_delay``.
     torque_rate_limit : tuple of n floats, optional
         The limit [N·m/s] of ``rate_exceeded_fraction`` and ``required_rate``; default the
         robot's (``Robot.torque_rate_limit``), none if unknown.
@@ -123,8 +141,8 @@ class BatchTask:
     disturbance: Any = None
     disturbance_level: str = "acceleration"
     extra: Mapping[str, Any] = field(default_factory=dict)
-    sensing: tuple[Sensing, ...] | None = None
-    actuation: tuple[Actuation, ...] | None = None
+    sensing: Sensing | None = None
+    actuation: Actuation | None = None
     torque_rate_limit: tuple[float, ...] | None = None
     error_bound: float | None = None
     torque_bound: float | None = None
@@ -132,12 +150,9 @@ class BatchTask:
     def __post_init__(self) -> None:
         for name, kind in (("sensing", Sensing), ("actuation", Actuation)):
             value = getattr(self, name)
-            if value is None:
-                continue
-            if len(value) != len(self.runs) or not all(isinstance(v, kind) for v in value):
+            if value is not None and not isinstance(value, kind):
                 raise InvalidInputError(
-                    f"BatchTask {name} must be one {kind.__name__} per run ({len(self.runs)}), "
-                    f"got {value!r}"
+                    f"BatchTask {name} must be a {kind.__name__}(...) or None, got {value!r}"
                 )
 
 
@@ -233,13 +248,14 @@ def run_batch(task: BatchTask) -> dict[str, np.ndarray]:
     """
     robot = task_robot(task)
     ctrl = task.controller.build(robot, task.dt, task.torque_limit)
+    sensing, actuation = signal_rows(task.sensing, task.actuation, task.runs, task.draws)
     result = simulate_draws(
         robot, ctrl, task.reference, task.duration, task.draws, engine=task.engine,
         substeps=task.substeps, disturbance=task.disturbance,
         disturbance_level=task.disturbance_level, t_settle=task.t_settle,
         divergence_bound=task.divergence_bound, log_every=task.log_every,
         torque_limit=None if task.torque_limit is None else np.asarray(task.torque_limit),
-        sensing=task.sensing, actuation=task.actuation,
+        sensing=sensing, actuation=actuation,
         torque_rate_limit=(
             None if task.torque_rate_limit is None else np.asarray(task.torque_rate_limit)
         ),
