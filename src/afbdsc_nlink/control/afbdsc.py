@@ -155,6 +155,7 @@ class AFBDSC(Controller):
             anti_windup=s.anti_windup,  # type: ignore[arg-type]
             leak=1.0 - dt * k2 if s.anti_windup == "projection" else None,
             hold=windup.bypass_samples(tau_f, dt) if s.anti_windup == "bypass" else None,
+            acceleration_gain=dt / (dt + 1.0 / (2.0 * np.pi * s.acceleration_cutoff)),
         )
 
     def _universes(self, spec: object) -> tuple[Universe, Universe, Universe]:

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, field, fields
 from typing import Any, Literal
 
 import numpy as np
@@ -92,7 +92,7 @@ class AfbdscGains:
 
 
 Robust = Literal["sign", "tanh", "sat"]
-Acceleration = Literal["finite_difference", "reference", "none"]
+Acceleration = Literal["finite_difference", "filtered_difference", "reference", "none"]
 AntiWindup = Literal["conditional", "augmented", "projection", "bypass"]
 
 #: The anti-windup schemes built (none is in the paper: ``docs/design.md`` compares them).
@@ -114,8 +114,12 @@ class AfbdscSettings:
         Fuzzy sets of the inputs ``(q, q̇, q̈)``: the paper's five sets on every input, sets
         spread over the URDF position and velocity limits (``q̈`` keeps the paper's), or three
         explicit ``Universe`` objects of ``n`` inputs each.
-    acceleration : {"finite_difference", "reference", "none"}
-        The ``q̈`` fed to φ̂²: ``(q̇_k − q̇_{k−1})/dt`` (0 at k = 0), ``q̈_d``, or no φ̂² network.
+    acceleration : {"finite_difference", "filtered_difference", "reference", "none"}
+        The ``q̈`` fed to φ̂² (not measured; the paper is silent): ``(q̇_k − q̇_{k−1})/dt``
+        (0 at k = 0; under q̇ noise of std σ its noise is √2 σ/dt), that difference low-passed
+        at ``acceleration_cutoff``, ``q̈_d`` (noise-free), or no φ̂² network.
+    acceleration_cutoff : float
+        Cutoff [Hz] of ``filtered_difference``'s first-order low-pass (libfranka's form).
     robust : {"sign", "tanh", "sat"}
         The robust term of eq. 25: ``sgn(s)`` (the paper) or a boundary layer of width
         ``epsilon``.
@@ -148,6 +152,11 @@ class AfbdscSettings:
     structure: Literal["auto", "coupled", "per_joint"] = "auto"
     universe: str | tuple[Universe, Universe, Universe] = "paper"
     acceleration: Acceleration = "finite_difference"
+    acceleration_cutoff: float = field(
+        default=50.0,
+        metadata={"unit": "Hz", "help": "low-pass cutoff of filtered_difference's q̈",
+                  "minimum": 0.0, "strict": True},
+    )  # fmt: skip
     robust: Robust = "sign"
     epsilon: float = 0.01
     adaptation_sign: Literal["corrected", "printed"] = "corrected"
@@ -177,7 +186,11 @@ class AfbdscSettings:
                 "universe must be 'paper', 'limits' or a tuple of three Universe objects "
                 f"(q, dq, ddq), got {self.universe!r}"
             )
-        choice("acceleration", self.acceleration, ("finite_difference", "reference", "none"))
+        choice(
+            "acceleration", self.acceleration,
+            ("finite_difference", "filtered_difference", "reference", "none"),
+        )  # fmt: skip
+        number("acceleration_cutoff", self.acceleration_cutoff, minimum=0.0, unit="Hz")
         choice("robust", self.robust, ("sign", "tanh", "sat"))
         choice("adaptation_sign", self.adaptation_sign, ("corrected", "printed"))
         number("epsilon", self.epsilon, minimum=0.0, unit="rad/s")

@@ -119,6 +119,7 @@ class LawParameters:
     anti_windup: str | None = None  # the scheme of control.windup, None: the paper's law
     leak: np.ndarray | None = None  # (n,) 1 − dt k2: the projection scheme's leak per sample
     hold: np.ndarray | None = None  # (n,) the bypass scheme's samples of bypass after saturation
+    acceleration_gain: float = 1.0  # filtered_difference's a = dt / (dt + 1/(2π f_c))
     networks: int = field(init=False)  # m: 1 (φ̂¹ only) or 2 (φ̂¹ and φ̂²)
 
     def __post_init__(self) -> None:
@@ -161,6 +162,7 @@ class LawState:
     chi: np.ndarray
     theta_bound: np.ndarray
     hold: np.ndarray
+    ddq_prev: np.ndarray | None = None  # filtered_difference's last q̈ [rad/s²]
 
     @classmethod
     def zeros(cls, p: LawParameters, batch: tuple[int, ...] = ()) -> LawState:
@@ -176,6 +178,7 @@ class LawState:
             chi=np.zeros((*batch, n)),
             theta_bound=np.full((*batch, n), np.inf),
             hold=np.zeros((*batch, n)),
+            ddq_prev=np.zeros((*batch, n)) if p.acceleration == "filtered_difference" else None,
         )
 
     def keep(self, rows: np.ndarray) -> None:
@@ -188,6 +191,8 @@ class LawState:
         self.chi = self.chi[rows]
         self.theta_bound = self.theta_bound[rows]
         self.hold = self.hold[rows]
+        if self.ddq_prev is not None:
+            self.ddq_prev = self.ddq_prev[rows]
 
 
 Step = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]
@@ -239,13 +244,18 @@ def network_acceleration(
 ) -> np.ndarray:
     """The ``q̈`` φ̂²(q, q̈) sees: it is not measured, and the paper is silent on it.
 
-    ``finite_difference``: ``(q̇_k − q̇_{k−1}) / dt``, 0 at k = 0; ``reference``: ``q̈_d``.
+    ``finite_difference``: ``(q̇_k − q̇_{k−1}) / dt``, 0 at k = 0; ``filtered_difference``: it
+    low-passed, ``a x_k + (1 − a) q̈_{k−1}`` (not in the paper); ``reference``: ``q̈_d``.
     """
     if p.acceleration == "reference":  # one q̈_d (n,) for a whole batch (..., n)
         return ddq_d if ddq_d.shape == dq.shape else np.broadcast_to(ddq_d, dq.shape)
     if st.k == 0:
         return np.zeros_like(dq)
-    return (dq - st.dq_prev) / p.dt
+    ddq = (dq - st.dq_prev) / p.dt
+    if st.ddq_prev is not None:  # filtered_difference
+        a = p.acceleration_gain
+        return a * ddq + (1.0 - a) * st.ddq_prev
+    return ddq
 
 
 def advance(
@@ -283,6 +293,8 @@ def advance(
         project(st.theta, p.theta_max)  # projection (not in the paper)
     if bound is not None:
         project_rows(st.theta, bound)  # the projection scheme's ball per joint
+    if st.ddq_prev is not None:  # the filtered q̈ this sample's control used
+        st.ddq_prev = network_acceleration(p, st, dq, dq)
     st.dq_prev = np.array(dq, dtype=float)
     st.s = s
     st.u = u
