@@ -45,6 +45,7 @@ FIGURES = ROOT / "docs" / "figures"
 TITLES = {
     "anti_windup_panda.png": ("panda", "200 plants", "torque clipped at ±[87×4, 12×3] N·m"),
     "certificate_fig4.png": ("Theorem 1", "two_link", "torque not clipped"),
+    "realism_panda.png": ("panda", "nominal plant", "torque clipped at ±[87×4, 12×3] N·m"),
     "robustness_panda.png": ("panda", "200 plants", "torque not clipped"),
     "robustness_panda_clipped.png": ("panda", "200 plants", "torque clipped at"),
     "robustness_panda_distribution.png": ("panda", "200 plants", "torque not clipped"),

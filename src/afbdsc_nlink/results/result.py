@@ -345,11 +345,15 @@ class TrackingResult:
 
         Parameters
         ----------
-        kind : {"tracking", "error", "torque"}
-            ``"tracking"``: q and q_d [rad]; ``"error"``: |e| [rad] on a log axis floored at
-            half the 1st percentile of |e| > 0 after ``t_settle`` (the floor is in the axis
-            label; a dotted line at ``t_settle``); ``"torque"``: τ [N·m] as its min/max band
-            and mean over 50 ms windows (the sign term makes it chatter at the sampling rate).
+        kind : {"tracking", "error", "torque", "torque_rate"}
+            ``"tracking"``: q and q_d [rad]; ``"error"``: the true |e| [rad] on a log axis
+            floored at half the 1st percentile of |e| > 0 after ``t_settle`` (the floor is in
+            the axis label; a dotted line at ``t_settle``), and what the controller saw
+            beside it when it had a sensing; ``"torque"``: τ [N·m] as its min/max band and
+            mean over 50 ms windows (the sign term makes it chatter at the sampling rate);
+            ``"torque_rate"``: the commanded torque's |dτ/dt| [N·m/s] between logged
+            samples on a log axis, the applied one's after an actuation, and the arm's
+            rate limit when known.
         joints : sequence of int or str, optional
             The joints to draw, by index or name (default: all), in a grid of up to 4 columns.
 

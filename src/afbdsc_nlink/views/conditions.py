@@ -205,6 +205,38 @@ def _uncertainty_parts(uncertainty: Mapping[str, Any], skip: Sequence[str] = ())
     return parts
 
 
+#: How a sensing's and an actuation's fields are named in a title: (label, unit).
+_SIGNAL_WORDS = {
+    "resolution": ("q grid", "rad"), "q_noise": ("q noise", "rad"),
+    "dq_noise": ("q̇ noise", "rad/s"), "q_bias": ("q bias", "rad"),
+    "velocity_cutoff": ("q̇ low-pass", "Hz"), "delay": ("delay", "samples"),
+    "loss": ("loss", ""), "cutoff": ("low-pass", "Hz"), "rate_limit": ("rate limit", "N·m/s"),
+    "drop": ("drop", ""),
+}  # fmt: skip
+
+
+def signals_of(info: Mapping[str, Any]) -> str:
+    """``sensing …, actuation …``: the fields that are not perfect, or ``""`` (none)."""
+    out = []
+    for key in ("sensing", "actuation"):
+        value = info.get(key)
+        if not isinstance(value, Mapping):
+            continue
+        parts = []
+        for name, raw in value.items():
+            if name == "velocity":
+                if raw == "difference":
+                    parts.append("q̇ differenced")
+                continue
+            if name not in _SIGNAL_WORDS or not raw:
+                continue
+            label, unit = _SIGNAL_WORDS[name]
+            parts.append(f"{label} {_g(raw)} {unit}".rstrip())
+        if parts:
+            out.append(f"{key} {', '.join(parts)}")
+    return "; ".join(out)
+
+
 # --- the lines -------------------------------------------------------------------------
 def _limit_text(info: Mapping[str, Any]) -> str:
     limit = torque_limit_of(info)
@@ -236,6 +268,9 @@ def run_conditions(info: Mapping[str, Any], controller: bool = True) -> str:
     if controller:
         parts.append(_controller_text(info))
     parts.append(_limit_text(info))
+    signals = signals_of(info)
+    if signals:
+        parts.append(signals)
     return " · ".join(parts)
 
 

@@ -44,12 +44,16 @@ __all__ = [
 ]  # fmt: skip
 
 #: The kinds of :func:`result_figure`.
-KINDS = ("tracking", "error", "torque")
-_WHAT = {"tracking": "q and q_d", "error": "tracking error |e|", "torque": "torque τ"}
+KINDS = ("tracking", "error", "torque", "torque_rate")
+#: The kinds of the written tracking figure (:func:`tracking_figure`), one row or column each.
+_WRITTEN = ("tracking", "error", "torque")
+_WHAT = {"tracking": "q and q_d", "error": "tracking error |e|", "torque": "torque τ",
+         "torque_rate": "torque rate |dτ/dt|"}  # fmt: skip
 _HEADS = {
     "tracking": "Position q and reference q_d per joint",
     "error": "Tracking error |e| per joint",
     "torque": "Torque τ per joint",
+    "torque_rate": "Torque rate |dτ/dt| per joint",
 }
 
 
@@ -70,8 +74,34 @@ def _draw_error(ax: Any, result: TrackingResult, i: int) -> None:
     ax.plot(result.t, np.where(err > 0, err, np.nan), "k-", lw=0.8, label="|e|")
     top = float(np.nanmax(err)) if err.size and np.any(err > 0) else None
     log_error(ax, error_floor(result.t, err, settle), top)
+    if result.q_measured is not None:  # what the controller saw: a delay hides the error
+        seen = np.abs(result.q_measured[:, i] - result.q_d[:, i])
+        ax.plot(result.t, np.where(seen > 0, seen, np.nan), color="tab:blue", lw=0.6, alpha=0.7)
     if result.t.size and result.t[0] < settle < result.t[-1]:
         ax.axvline(settle, color="0.5", lw=0.8, ls=":", label=f"t_settle = {settle:g} s")
+
+
+def _rates(result: TrackingResult, tau: np.ndarray) -> np.ndarray:
+    """``|τ_{k+1} − τ_k| / (t_{k+1} − t_k)`` ``(K − 1, n)`` [N·m/s] between logged samples."""
+    return np.abs(np.diff(tau, axis=0)) / np.diff(result.t)[:, None]
+
+
+def _draw_torque_rate(ax: Any, result: TrackingResult, i: int) -> None:
+    """The commanded torque's rate (and, after an actuation, the applied one's), log axis."""
+    if result.t.size < 2:
+        return
+    mid = 0.5 * (result.t[1:] + result.t[:-1])
+    commanded = result.tau if result.tau_commanded is None else result.tau_commanded
+    rate = _rates(result, commanded)[:, i]
+    ax.plot(mid, np.where(rate > 0, rate, np.nan), color="tab:purple", lw=0.6)
+    if result.tau_commanded is not None:
+        applied = _rates(result, result.tau)[:, i]
+        ax.plot(mid, np.where(applied > 0, applied, np.nan), color="tab:green", lw=0.8)
+    limit = result.info.get("torque_rate_limit")
+    if limit is not None:
+        ax.axhline(float(limit[i]), color="k", ls="--", lw=0.8)
+    ax.set_yscale("log")
+    ax.set_ylabel("|dτ/dt| [N·m/s]")
 
 
 def _draw_torque(ax: Any, result: TrackingResult, i: int) -> None:
@@ -79,7 +109,12 @@ def _draw_torque(ax: Any, result: TrackingResult, i: int) -> None:
     ax.set_ylabel("torque τ [N·m]")
 
 
-_DRAW = {"tracking": _draw_tracking, "error": _draw_error, "torque": _draw_torque}
+_DRAW = {
+    "tracking": _draw_tracking,
+    "error": _draw_error,
+    "torque": _draw_torque,
+    "torque_rate": _draw_torque_rate,
+}
 
 
 def _handles(kind: str, result: TrackingResult) -> list[Any]:
@@ -94,7 +129,20 @@ def _handles(kind: str, result: TrackingResult) -> list[Any]:
                          label=f"t_settle = {settle:g} s (metrics window from here)")],
         "torque": [Patch(color="tab:green", alpha=0.25, label=f"τ: min–max per {ms}"),
                    Line2D([], [], color="tab:green", lw=1.3, label=f"τ: mean per {ms}")],
+        "torque_rate": [Line2D([], [], color="tab:purple", lw=0.6,
+                               label="commanded τ (what the controller asked)")],
     }  # fmt: skip
+    if result.q_measured is not None:
+        handles["error"].insert(1, Line2D([], [], color="tab:blue", lw=0.6,
+                                          label="|q̃ − q_d|: what the controller saw"))  # fmt: skip
+    if result.tau_commanded is not None:
+        handles["torque_rate"].append(
+            Line2D([], [], color="tab:green", lw=0.8, label="applied τ (after the actuation)")
+        )
+    if result.info.get("torque_rate_limit") is not None:
+        handles["torque_rate"].append(
+            Line2D([], [], color="k", ls="--", lw=0.8, label="the arm's torque-rate limit")
+        )
     return handles[kind]
 
 
@@ -204,7 +252,7 @@ def tracking_figure(result: TrackingResult, title: str = "") -> Figure:
         size = (12.5, 2.2 * n + 1.8) if by_joint else (3.9 * n + 0.8, 8.6)
         fig, axes = subplots(rows, cols, figsize=size, squeeze=False, sharex=True)
         for i in range(n):
-            for k, kind in enumerate(KINDS):
+            for k, kind in enumerate(_WRITTEN):
                 ax = axes[i, k] if by_joint else axes[k, i]
                 _DRAW[kind](ax, result, i)
                 ax.grid(True, which="both", alpha=0.3)
@@ -214,7 +262,7 @@ def tracking_figure(result: TrackingResult, title: str = "") -> Figure:
                     ax.set_title(labels[i])
         for ax in axes[-1, :]:
             ax.set_xlabel("t [s]")
-        handles = [h for kind in KINDS for h in _handles(kind, result)]
+        handles = [h for kind in _WRITTEN for h in _handles(kind, result)]
         legend_below(fig, handles, ncol=3)
         head = title or "q and q_d, tracking error |e| and torque τ per joint"
         fig.suptitle(run_title(result, head))
