@@ -126,8 +126,9 @@ def result_facts(result: TrackingResult) -> list[tuple[str, str]]:
     """``(label, text)`` pairs of the reprs: the run, the plant and the headline metrics.
 
     The metrics are each the worst joint's (named): max |e| and RMSE after ``t_settle``
-    [rad, m for a prismatic joint], max |τ| [N·m or N], and the plant's required effort if the
-    run has it.
+    [rad, m for a prismatic joint], max |τ| [N·m or N], the plant's required effort if the
+    run has it, the commanded torque's largest rate [N·m/s] and, with a rate limit, its
+    fraction of samples above it.
     """
     info = result.info
     labels = joint_labels(result)
@@ -163,6 +164,14 @@ def result_facts(result: TrackingResult) -> list[tuple[str, str]]:
     effort = metrics.get("required_effort")
     if isinstance(effort, (int, float)) and not math.isnan(effort):
         facts.append(("required effort", f"{effort:.3g} (of the torque limit)"))
+    rate = _worst(metrics.get("max_tau_rate"))
+    if rate:
+        unit = "N/s" if len(prismatic) == result.n and prismatic[rate[1]] else "N·m/s"
+        facts.append(("max commanded |dτ/dt|", _value(rate, labels, unit)))
+    over = _worst(metrics.get("rate_exceeded_fraction"))
+    if over and not math.isnan(over[0]):
+        share = f"{100 * over[0]:.3g} % of samples ({labels[over[1]]})"
+        facts.append(("over the rate limit", share))
     return facts
 
 
