@@ -73,3 +73,33 @@ def test_a_run_title_names_its_sensing_and_actuation_and_a_perfect_one_nothing()
     assert "q̇ differenced" in flat and "delay 1 samples" in flat
     assert "rate limit 1000 N·m/s" in flat and "low-pass 100 Hz" in flat
     assert "sensing" not in synthetic_result(n=2).plot("error").get_suptitle()
+
+
+@pytest.fixture(scope="module")
+def study():
+    import afbdsc_nlink as A
+
+    return A.sweep("two_link", None, 0.4, runs=4, seed=2, workers=1, progress=False, t_settle=0.2,
+                   uncertainty=A.Uncertainty(inertia_scale=(0.8, 1.3), dq_noise=(0.0, 1e-2)),
+                   controllers=("afbdsc", "computed_torque"))  # fmt: skip
+
+
+def test_a_study_table_has_the_rate_columns_and_its_drawn_signal_ranges(study):
+    table = study.table
+    for column in ("max_tau_rate", "rate_exceeded_fraction", "required_rate", "dq_noise"):
+        assert column in table.columns
+    assert table["rate_exceeded_fraction"].isna().all()  # the two-link arm has no known limit
+    assert table["max_tau_rate"].gt(0).all() and table["dq_noise"].nunique() == 4
+
+
+def test_the_robustness_curve_draws_the_commanded_rate_with_the_limit(study):
+    import afbdsc_nlink as A
+    from afbdsc_nlink.views.study import robustness_curve_figure
+
+    limited = A.Study(study.table, {**study.info, "torque_rate_limit": [1000.0, 1000.0]})
+    fig = robustness_curve_figure(limited, "dq_noise", bins=2, metric="max_tau_rate")
+    ax = fig.axes[0]
+    assert "dτ/dt" in ax.get_ylabel() and "Commanded torque rate" in fig.get_suptitle()
+    assert any(line.get_label() == "rate limit 1000 N·m/s" for line in ax.lines)
+    with pytest.raises(A.InvalidInputError, match="metric must be one of"):
+        robustness_curve_figure(limited, "dq_noise", metric="rmse")

@@ -7,6 +7,10 @@ fields vary inside every bin. A plant that no controller could hold, its ``requi
 (the torque a perfect controller needs along ``q_d``, :mod:`~afbdsc_nlink.sim.feasibility`) above
 ``feasible``, is drawn as a hollow marker: a failure there is the plant's, not the
 controller's.
+
+The robustness curve draws the error by default; ``metric="max_tau_rate"`` draws the
+commanded torque's largest rate [N·m/s] instead, with the robot's torque-rate limit dashed
+(Franka's 1000 N·m/s on a Panda): how often a real interface would have to distort it.
 """
 
 from __future__ import annotations
@@ -20,6 +24,7 @@ from matplotlib.figure import Figure
 
 from .._validate import number
 from ..errors import InvalidInputError
+from ..model.robot import TORQUE_RATE_LIMITS
 from ..sim.feasibility import FEASIBLE_EFFORT
 from ..sim.uncertainty import DRAW_FIELDS
 from .conditions import study_conditions, study_plant, varied_fields, wrapped
@@ -53,9 +58,16 @@ def _colours(controllers: list[str]) -> dict[str, str]:
     return out
 
 
-def _errors(study: Any, controller: str) -> tuple[Any, np.ndarray]:
+#: The metrics a robustness curve draws: (axis label, unit).
+CURVE_METRICS = {
+    "max_abs_error": ("worst joint's max |e|", "rad"),
+    "max_tau_rate": ("worst joint's max commanded |dτ/dt|", "N·m/s"),
+}
+
+
+def _errors(study: Any, controller: str, column: str | None = None) -> tuple[Any, np.ndarray]:
     rows = study.table[study.table["controller"] == controller]
-    err = rows[study.error_column].to_numpy(dtype=float).copy()
+    err = rows[column or study.error_column].to_numpy(dtype=float).copy()
     err[rows["diverged"].to_numpy(dtype=bool) | np.isnan(err)] = np.inf
     return rows, err
 
@@ -157,20 +169,29 @@ def plot_robustness_curve(
     feasible: float = FEASIBLE_EFFORT,
     *,
     dpi: float = DEFAULT_DPI,
+    metric: str = "max_abs_error",
 ) -> Path:
     """:func:`robustness_curve_figure`, written to ``path`` (its folder created).
 
     The suffix of ``path`` is the format (``.png``, ``.pdf``, ``.svg``); ``dpi`` the
     resolution [dots per inch]. Returns the file written.
     """
-    figure = robustness_curve_figure(study, parameter, bins, feasible)
+    figure = robustness_curve_figure(study, parameter, bins, feasible, metric=metric)
     return save_figure(figure, path, dpi=dpi)
 
 
 def robustness_curve_figure(
-    study: Any, parameter: str | None = None, bins: int = 8, feasible: float = FEASIBLE_EFFORT
+    study: Any,
+    parameter: str | None = None,
+    bins: int = 8,
+    feasible: float = FEASIBLE_EFFORT,
+    *,
+    metric: str = "max_abs_error",
 ) -> Figure:
     """Median and 95th percentile of max |e| against one swept parameter, per controller.
+
+    ``metric``: ``"max_abs_error"`` (default) or ``"max_tau_rate"``, the commanded torque's
+    largest rate [N·m/s] with the robot's rate limit dashed when one is known.
 
     The runs are binned by ``parameter`` (default: the first varied field); each point is
     the quantile of the runs in its bin (a diverged run is an infinite error), and above
@@ -182,6 +203,13 @@ def robustness_curve_figure(
     axes.
     """
     feasible = number("feasible", feasible, minimum=0.0, strict=False)
+    if metric not in CURVE_METRICS:
+        raise InvalidInputError(f"metric must be one of {list(CURVE_METRICS)}, got {metric!r}")
+    if metric not in study.table.columns:
+        raise InvalidInputError(
+            f"the study has no column {metric!r} (a study saved before it was measured)"
+        )
+    column = None if metric == "max_abs_error" else metric
     varied = varied_fields(study.info)
     if parameter is None:
         if not varied:
@@ -196,7 +224,7 @@ def robustness_curve_figure(
     edges = np.linspace(lo, hi, bins + 1)
     runs = []
     for controller in study.info.get("controllers", []):
-        rows, err = _errors(study, controller)
+        rows, err = _errors(study, controller, column)
         runs.append((controller, rows[parameter].to_numpy(dtype=float), err,
                      _infeasible(rows, feasible)))  # fmt: skip
     with fonts():
@@ -208,10 +236,19 @@ def robustness_curve_figure(
         pad = 0.02 * (edges[-1] - edges[0])  # the dots at the ends stay whole
         ax.set_xlim(edges[0] - pad, edges[-1] + pad)
         ax.set_xlabel(_parameter_label(study.info, parameter))
-        ax.set_ylabel(f"worst joint's max |e| after {study.t_settle:g} s [rad] (log)")
+        what, unit = CURVE_METRICS[metric]
+        window = f" after {study.t_settle:g} s" if column is None else ""
+        ax.set_ylabel(f"{what}{window} [{unit}] (log)")
+        limit = study.info.get("torque_rate_limit") or TORQUE_RATE_LIMITS.get(
+            str(study.info.get("robot"))
+        )
+        if column is not None and limit is not None:
+            rate = float(np.max(limit))
+            ax.axhline(rate, color="k", ls="-.", lw=1.0, label=f"rate limit {rate:g} N·m/s")
         ax.grid(True, which="both", alpha=0.3)
         _legend_beside(axes[0, 0])
-        fig.suptitle(_title(study, f"Robustness against {parameter}"))
+        head = "Robustness" if column is None else "Commanded torque rate"
+        fig.suptitle(_title(study, f"{head} against {parameter}"))
     return fig
 
 
