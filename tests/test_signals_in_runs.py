@@ -170,3 +170,10 @@ def test_the_existing_plant_draws_do_not_move_when_signal_fields_are_added():
     a, b = u.sample(5, 3), plain.sample(5, 3)
     assert np.array_equal(a["inertia_scale"], b["inertia_scale"])
     assert np.array_equal(a["payload"], b["payload"])
+
+
+def test_a_differenced_velocity_in_a_run_is_the_difference_of_what_was_seen(two_link):
+    out = _one(two_link, DRAWS[1], duration=0.3, sensing=Sensing(velocity="difference"))
+    assert np.array_equal(out.q_measured, out.q)  # no delay, no noise: the true q
+    assert np.array_equal(out.dq_measured[1:], np.diff(out.q_measured, axis=0) / DT)
+    assert np.max(np.abs(out.dq_measured[1:] - out.dq[1:])) > 0

@@ -125,12 +125,14 @@ class Actuators:
         self.step = np.where(rate > 0, rate * self.dt, math.inf)[:, None]  # ρ dt [N·m]
         self.limited = (rate > 0)[:, None]
         self.limit = bool(np.any(rate > 0))
+        self.dropping = any(a.drop > 0 for a in self.actuation)
 
     def reset(self) -> None:
         """Before sample 0."""
         B = len(self.actuation)
         self.rows = np.arange(B)
         self._rng = [stream(a.seed, _DROP) for a in self.actuation]
+        self.p = {"delay": self.delay, "a": self.a, "step": self.step, "limited": self.limited}
         self.k = 0
         self.buf = np.zeros((self.depth, B, self.n))
         self.last = np.zeros((B, self.n))
@@ -144,22 +146,25 @@ class Actuators:
 
     def apply(self, j: int, tau: np.ndarray) -> np.ndarray:
         """The torque reaching the joints at the ``j``-th sample of the block, ``(R, n)``."""
-        rows = self.rows
-        if self.k == 0:
-            self.buf[:] = tau
-        else:
-            self.buf[self.k % self.depth] = tau
-        read = (self.k - self.delay[rows]) % self.depth  # k < d: k = 0's (see Sensors)
-        out = self.buf[read, np.arange(rows.size)]
+        p = self.p
+        out = np.array(tau, dtype=float)
+        if self.depth > 1:
+            if self.k == 0:
+                self.buf[:] = tau
+            else:
+                self.buf[self.k % self.depth] = tau
+            read = (self.k - p["delay"]) % self.depth  # k < d: k = 0's (see Sensors)
+            out = self.buf[read, np.arange(read.size)]
         if self.k > 0:
             last = self.last
             if self.filter:
-                a = self.a[rows]
+                a = p["a"]
                 out = a * out + (1.0 - a) * last
             if self.limit:
-                step = self.step[rows]  # a run without a limit keeps its bits: not re-added
-                out = np.where(self.limited[rows], last + np.clip(out - last, -step, step), out)
-            out = np.where(self.dropped[j][:, None], last, out)
+                step = p["step"]  # a run without a limit keeps its bits: not re-added
+                out = np.where(p["limited"], last + np.clip(out - last, -step, step), out)
+            if self.dropping and self.dropped[j].any():
+                out = np.where(self.dropped[j][:, None], last, out)
         self.last = out
         self.k += 1
         return out
@@ -167,6 +172,7 @@ class Actuators:
     def keep(self, keep: np.ndarray) -> None:
         """Keep only the runs at ``keep`` (indices into the current ones)."""
         self.rows = self.rows[keep]
+        self.p = {name: value[keep] for name, value in self.p.items()}
         self.buf = self.buf[:, keep]
         self.last = self.last[keep]
         self.dropped = self.dropped[:, keep]

@@ -116,27 +116,38 @@ class Sensors:
         self.sensing = tuple(sensing)
         B = len(self.sensing)
         self.n, self.dt = n, float(dt)
-        self.res = np.array([per_joint_values("Sensing", "resolution", s.resolution, n)
-                             for s in self.sensing])  # fmt: skip
-        self.quantise = bool(np.any(self.res > 0))
-        self.sq = np.array([s.q_noise for s in self.sensing])[:, None]
-        self.sdq = np.array([s.dq_noise for s in self.sensing])[:, None]
-        self.diff = np.array([s.velocity == "difference" for s in self.sensing])[:, None]
-        self.a = np.array([lowpass_gain(s.velocity_cutoff, dt) for s in self.sensing])[:, None]
-        self.filter = bool(np.any(self.a < 1.0))
-        self.delay = np.array([s.delay for s in self.sensing], dtype=np.int64)
-        self.depth = int(self.delay.max(initial=0)) + 1
-        self.p_loss = np.array([s.loss for s in self.sensing])
-        self.bias = np.zeros((B, n))
+        res = np.array([per_joint_values("Sensing", "resolution", s.resolution, n)
+                        for s in self.sensing])  # fmt: skip
+        bias = np.zeros((B, n))
         for r, s in enumerate(self.sensing):
             if s.q_bias > 0:
-                self.bias[r] = s.q_bias * stream(s.seed, _BIAS).standard_normal(n)
-        self.rows = np.arange(B)
+                bias[r] = s.q_bias * stream(s.seed, _BIAS).standard_normal(n)
+        # Each run's parameters, (B, 1) or (B, n): sliced with the runs (keep), not per sample.
+        self._all = {
+            "res": res,
+            "safe": np.where(res > 0, res, 1.0),
+            "bias": bias,
+            "sq": np.array([s.q_noise for s in self.sensing])[:, None],
+            "sdq": np.array([s.dq_noise for s in self.sensing])[:, None],
+            "diff": np.array([s.velocity == "difference" for s in self.sensing])[:, None],
+            "a": np.array([lowpass_gain(s.velocity_cutoff, dt) for s in self.sensing])[:, None],
+            "delay": np.array([s.delay for s in self.sensing], dtype=np.int64),
+        }
+        # What no run does is skipped (a run that does not do it gets x + 0 from the others).
+        self.noisy = bool(np.any(bias) or np.any(self._all["sq"] > 0))
+        self.quantise = bool(np.any(res > 0))
+        self.measured_noise = bool(np.any(self._all["sdq"] > 0))
+        self.any_diff = bool(np.any(self._all["diff"]))
+        self.all_diff = bool(np.all(self._all["diff"]))
+        self.filter = bool(np.any(self._all["a"] < 1.0))
+        self.depth = int(self._all["delay"].max(initial=0)) + 1
+        self.lossy = any(s.loss > 0 for s in self.sensing)
 
     def reset(self) -> None:
         """Before sample 0."""
         B, n = len(self.sensing), self.n
         self.rows = np.arange(B)
+        self.p = dict(self._all)
         self._rng = [
             (stream(s.seed, _Q_NOISE), stream(s.seed, _DQ_NOISE), stream(s.seed, _LOSS))
             for s in self.sensing
@@ -166,47 +177,46 @@ class Sensors:
 
     def measure(self, j: int, q: np.ndarray, dq: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """What the runs see at the ``j``-th sample of the block: ``(q̃, q̇̃)`` ``(R, n)``."""
-        rows = self.rows
-        qm = q + self.bias[rows] + self.sq[rows] * self.wq[j]
+        p, k = self.p, self.k
+        # New arrays, never views of the plant's state (which it may step in place).
+        qm = q + p["bias"] + p["sq"] * self.wq[j] if self.noisy else q.copy()
         if self.quantise:
-            res = self.res[rows]
-            safe = np.where(res > 0, res, 1.0)
-            qm = np.where(res > 0, np.round(qm / safe) * safe, qm)
-        measured = dq + self.sdq[rows] * self.wdq[j]
-        if self.k == 0:
-            differenced = dq
-        else:
+            safe = p["safe"]
+            qm = np.where(p["res"] > 0, np.round(qm / safe) * safe, qm)
+        dqm = dq + p["sdq"] * self.wdq[j] if self.measured_noise else dq.copy()
+        if self.any_diff and k > 0:
             differenced = (qm - self.q_prev) / self.dt
-        dqm = np.where(self.diff[rows], differenced, measured)
+            dqm = differenced if self.all_diff else np.where(p["diff"], differenced, dqm)
         self.q_prev = qm
         if self.filter:
-            if self.k > 0:
-                a = self.a[rows]
+            if k > 0:
+                a = p["a"]
                 dqm = a * dqm + (1.0 - a) * self.y_prev
             self.y_prev = dqm
-        slot = self.k % self.depth
-        if self.k == 0:  # before the first measurement arrives, the first one
-            self.buf_q[:] = qm
-            self.buf_dq[:] = dqm
-        else:
-            self.buf_q[slot] = qm
-            self.buf_dq[slot] = dqm
-        # Slot (k − d) mod depth; for k < d a slot not yet written since k = 0's fill.
-        read = (self.k - self.delay[rows]) % self.depth
-        col = np.arange(rows.size)
-        out_q = self.buf_q[read, col]
-        out_dq = self.buf_dq[read, col]
-        if self.k > 0:
+        if self.depth > 1:
+            if k == 0:  # before the first measurement arrives, the first one
+                self.buf_q[:] = qm
+                self.buf_dq[:] = dqm
+            else:
+                slot = k % self.depth
+                self.buf_q[slot] = qm
+                self.buf_dq[slot] = dqm
+            # Slot (k − d) mod depth; for k < d a slot not yet written since k = 0's fill.
+            read = (k - p["delay"]) % self.depth
+            col = np.arange(read.size)
+            qm, dqm = self.buf_q[read, col], self.buf_dq[read, col]
+        if self.lossy and k > 0 and self.lost[j].any():
             lost = self.lost[j][:, None]
-            out_q = np.where(lost, self.seen_q, out_q)
-            out_dq = np.where(lost, self.seen_dq, out_dq)
-        self.seen_q, self.seen_dq = out_q, out_dq
+            qm = np.where(lost, self.seen_q, qm)
+            dqm = np.where(lost, self.seen_dq, dqm)
+        self.seen_q, self.seen_dq = qm, dqm
         self.k += 1
-        return out_q, out_dq
+        return qm, dqm
 
     def keep(self, keep: np.ndarray) -> None:
         """Keep only the runs at ``keep`` (indices into the current ones)."""
         self.rows = self.rows[keep]
+        self.p = {name: value[keep] for name, value in self.p.items()}
         for name in ("q_prev", "y_prev", "seen_q", "seen_dq"):
             setattr(self, name, getattr(self, name)[keep])
         self.buf_q = self.buf_q[:, keep]
