@@ -177,3 +177,17 @@ def test_a_differenced_velocity_in_a_run_is_the_difference_of_what_was_seen(two_
     assert np.array_equal(out.q_measured, out.q)  # no delay, no noise: the true q
     assert np.array_equal(out.dq_measured[1:], np.diff(out.q_measured, axis=0) / DT)
     assert np.max(np.abs(out.dq_measured[1:] - out.dq[1:])) > 0
+
+
+def test_a_task_with_signals_pickles_and_gives_the_same_rows(two_link):
+    import pickle
+
+    task = BatchTask(
+        batch=0, robot=two_link, reference=A.default_reference(two_link),
+        controller=ControllerSpec("afbdsc"), dt=DT, duration=0.3, t_settle=0.1, runs=(0, 1),
+        draws=DRAWS[:2], sensing=NOISY, actuation=LIMITED,
+    )  # fmt: skip
+    again = pickle.loads(pickle.dumps(task))
+    a, b = run_batch(task), run_batch(again)
+    for key in ("max_abs_error", "max_tau_rate", "rmse"):
+        assert np.array_equal(a[key], b[key])

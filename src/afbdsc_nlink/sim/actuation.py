@@ -1,5 +1,7 @@
 """What the actuator does with a command: :class:`Actuation`, and :class:`Actuators` in a loop.
 
+The paper is silent on actuation: its torque reaches the joints at once (``docs/realism.md``).
+
 At control sample ``k`` the commanded ``τ_c`` becomes the torque that reaches the joints over
 the period, in this order (each step off by default):
 

@@ -1,5 +1,7 @@
 """What the controller measures: :class:`Sensing`, and :class:`Sensors`, its state in a loop.
 
+The paper is silent on sensing: its controller reads the exact state (``docs/realism.md``).
+
 At control sample ``k`` the plant's true ``(q_k, q̇_k)`` becomes the ``(q̃, q̇̃)`` the
 controller sees, in this order (each step off by default):
 
