@@ -95,6 +95,13 @@ class ControllerEntry:
     proven : bool
         The paper's Theorem 1 is its proof: :func:`~afbdsc_nlink.theorem.certify` checks
         its runs (the AFBDSC's; the default False for any other).
+    gains : str or None
+        ``"module:Class"`` of the frozen dataclass whose fields are its ``options`` (each
+        with ``unit``, ``help``, ``minimum``, ``strict`` in its field metadata, read by the
+        command line), or None (the AFBDSC's ``AfbdscGains`` go by ``takes_gains``).
+    tune_space : str or None
+        ``"module:NAME"`` of its default tune search space (a dict of the tuner's
+        vocabulary, with the controller), or None (the tuner's own for the AFBDSC).
     """
 
     name: str
@@ -105,6 +112,8 @@ class ControllerEntry:
     options: tuple[str, ...]
     batched: bool
     proven: bool = False
+    gains: str | None = None
+    tune_space: str | None = None
 
     def __post_init__(self) -> None:
         if not (isinstance(self.name, str) and self.name.isidentifier()):
@@ -119,6 +128,10 @@ class ControllerEntry:
                 f"controller {self.name!r}: options must be a tuple of keyword names, got "
                 f"{self.options!r}"
             )
+        for label in ("gains", "tune_space"):
+            value = getattr(self, label)
+            if value is not None:
+                _check_target(self.name, value, label)
         reserved = sorted(_RESERVED & set(self.options))
         if reserved:
             raise InvalidInputError(
@@ -194,11 +207,12 @@ def _is_dotted(text: str) -> bool:
     return bool(text) and all(part.isidentifier() for part in text.split("."))
 
 
-def _check_target(name: str, target: object) -> None:
+def _check_target(name: str, target: object, label: str = "target") -> None:
     module, colon, attribute = target.partition(":") if isinstance(target, str) else ("", "", "")
     if not (colon and _is_dotted(module) and attribute.isidentifier()):
+        what = "Class" if label == "target" else "NAME"
         raise InvalidInputError(
-            f"controller {name!r}: target must be 'package.module:Class', got {target!r}"
+            f"controller {name!r}: {label} must be 'package.module:{what}', got {target!r}"
         )
 
 
@@ -251,6 +265,28 @@ _CONTROLLERS = (
         takes_gains=False,
         options=("kp", "kd"),
         batched=True,
+    ),
+    ControllerEntry(
+        name="slotine_li",
+        target="afbdsc_nlink.control.slotine_li:SlotineLi",
+        summary="Slotine–Li adaptive control Y_r θ̂ − K_D s on the URDF's inertial parameters",
+        adaptive=True,
+        takes_gains=False,
+        options=("lam", "kd", "gamma", "friction", "projection", "anti_windup"),
+        batched=True,
+        gains="afbdsc_nlink.control.slotine_li:SlotineLiGains",
+        tune_space="afbdsc_nlink.control.slotine_li:TUNE_SPACE",
+    ),
+    ControllerEntry(
+        name="sliding_mode",
+        target="afbdsc_nlink.control.sliding_mode:SlidingMode",
+        summary="sliding mode M0 q̈_r + C0 q̇_r + g0 − K sat(s/φ) on the nominal model",
+        adaptive=False,
+        takes_gains=False,
+        options=("lam", "k", "phi"),
+        batched=True,
+        gains="afbdsc_nlink.control.sliding_mode:SlidingModeGains",
+        tune_space="afbdsc_nlink.control.sliding_mode:TUNE_SPACE",
     ),
 )
 

@@ -160,6 +160,11 @@ class _BatchBaseline(BatchController):
             if isinstance(value, np.ndarray) and value.ndim == 2:
                 setattr(self._single, name, value[rows])
 
+    def theta_norm(self) -> np.ndarray:
+        """``‖θ‖`` of every run: the class's ``theta_norms()`` if it adapts, else zeros."""
+        norms = getattr(self._single, "theta_norms", None)
+        return np.zeros(self._batch) if norms is None else np.asarray(norms())
+
 
 class SingleController(BatchController):
     """One controller object as a batch of one: how a single run enters the loop.
