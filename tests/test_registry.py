@@ -1,6 +1,7 @@
 """The registry: one entry per controller and engine, and what each entry says is true."""
 
 import dataclasses
+import importlib
 import importlib.util
 import subprocess
 import sys
@@ -21,7 +22,9 @@ NAMES = registry.controller_names()
 
 def test_the_factories_are_the_entries_in_the_same_order():
     assert tuple(A.CONTROLLERS) == NAMES == tuple(registry.CONTROLLER_ENTRIES)
-    assert NAMES == ("afbdsc", "bafc", "computed_torque", "pd_gravity")
+    assert NAMES == (
+        "afbdsc", "bafc", "computed_torque", "pd_gravity", "slotine_li", "sliding_mode"
+    )
 
 
 @pytest.mark.parametrize("name", NAMES)
@@ -48,7 +51,12 @@ def test_takes_gains_says_whether_gains_and_settings_are_accepted(two_link, name
 @pytest.mark.parametrize("name", NAMES)
 def test_the_entry_options_are_accepted_and_no_other(two_link, name):
     entry = registry.controller_entry(name)
-    A.make_controller(name, two_link, **dict.fromkeys(entry.options, 50.0))
+    values: dict[str, object] = dict.fromkeys(entry.options, 50.0)
+    if entry.gains is not None:  # its options are a gains dataclass's fields: flags are bools
+        module, _, attribute = entry.gains.partition(":")
+        gains = getattr(importlib.import_module(module), attribute)
+        values.update({f.name: True for f in dataclasses.fields(gains) if f.type == "bool"})
+    A.make_controller(name, two_link, **values)
     with pytest.raises(A.InvalidInputError, match=rf"{name} has no option\(s\) \['kq'\]"):
         A.make_controller(name, two_link, kq=1.0)
 

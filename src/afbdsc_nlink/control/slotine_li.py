@@ -76,8 +76,9 @@ class SlotineLiGains:
     The defaults track the default references of the shipped arms from the URDF's parameters
     (``docs/method.md``, Baselines): ``Λ = 10 1/s`` and ``K_D = 20 · diag M0(q0)`` make the
     nominal error loop ``ë + 30 ė + 200 e``, near computed torque's ``ë + 20 ė + 100 e``;
-    ``Γ = 10`` halves Panda's max |e| under ``model_error=0.2, disturbance=0.5`` against
-    ``Γ = 1`` (1.4e-2 against 2.8e-2 rad over 5 s).
+    ``Γ = 1`` because ``Γ`` is not normalised by the arm: ``Γ = 10`` halves Panda's max |e|
+    under ``model_error=0.2, disturbance=0.5`` (1.4e-2 against 2.8e-2 rad over 5 s) but makes
+    the discrete adaptation loop of the lighter xArm7 diverge within 19 ms.
 
     Parameters
     ----------
@@ -98,7 +99,7 @@ class SlotineLiGains:
     lam: float = field(default=10.0, metadata=_meta("1/s", "sliding surface s = ė + Λ e", 0.0))
     kd: float = field(default=20.0, metadata=_meta("1/s", "damping K_D = kd · M0(q0) on s", 0.0))
     gamma: float = field(
-        default=10.0, metadata=_meta("", "adaptation gain Γ = gamma · 1 of θ̂̇ = −Γ Yᵀ s", 0.0)
+        default=1.0, metadata=_meta("", "adaptation gain Γ = gamma · 1 of θ̂̇ = −Γ Yᵀ s", 0.0)
     )
     friction: bool = field(
         default=False, metadata=_meta("", "adapt viscous and Coulomb friction per joint", None)
