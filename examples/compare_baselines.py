@@ -4,7 +4,9 @@ The question a control researcher asks of an adaptive fuzzy controller: is it be
 classic adaptive controller for manipulators (Slotine–Li, ``slotine_li``) and than the robust
 law whose chattering its robust term shares (sliding mode with a boundary layer,
 ``sliding_mode``)? Every controller runs with its defaults (the AFBDSC and BAFC with the
-paper's gains) on the same sampled plants:
+paper's gains) on the same sampled plants, and Slotine–Li once more with a σ-modification
+(``slotine_li_sigma10``: ``leakage=10`` 1/s), the textbook fix for the drift a disturbance
+outside its model class causes:
 
 * **Panda**, the plants of ``examples/robustness_panda.py``: every link's inertia × 1–2, a
   0–3 kg payload at the flange, the paper's disturbance with an amplitude 0–1 rad/s²; once
@@ -37,6 +39,13 @@ from afbdsc_nlink.views.study import plot_error_distribution
 
 #: Runs per batch (the library's default); the table is the same bits for any batch size.
 BATCH_SIZE = 128
+
+#: The six registered controllers with their defaults, and Slotine–Li with a σ-modification
+#: (``leakage`` 10 1/s toward the URDF's parameters), which its own law does not have.
+CONTROLLERS = (
+    *A.controller_names(),
+    A.ControllerSpec("slotine_li", options={"leakage": 10.0}, label="slotine_li_sigma10"),
+)
 
 
 def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
@@ -88,7 +97,7 @@ def main() -> None:
     for label, robot, runs, duration, uncertainty, limit in studies:
         start = time.perf_counter()
         study = A.sweep(
-            robot, None, duration, runs=runs, seed=0, controllers="all",
+            robot, None, duration, runs=runs, seed=0, controllers=CONTROLLERS,
             uncertainty=uncertainty, torque_limit=limit, workers=args.workers,
             store=out / f"{label}.store", batch_size=BATCH_SIZE,
         )  # fmt: skip

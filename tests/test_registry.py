@@ -23,7 +23,12 @@ NAMES = registry.controller_names()
 def test_the_factories_are_the_entries_in_the_same_order():
     assert tuple(A.CONTROLLERS) == NAMES == tuple(registry.CONTROLLER_ENTRIES)
     assert NAMES == (
-        "afbdsc", "bafc", "computed_torque", "pd_gravity", "slotine_li", "sliding_mode"
+        "afbdsc",
+        "bafc",
+        "computed_torque",
+        "pd_gravity",
+        "slotine_li",
+        "sliding_mode",
     )
 
 

@@ -88,7 +88,12 @@ def test_an_injected_plant_excludes_model_error(two_link):
 
 def test_the_registry_builds_every_controller(ur5):
     assert list(A.CONTROLLERS) == [
-        "afbdsc", "bafc", "computed_torque", "pd_gravity", "slotine_li", "sliding_mode"
+        "afbdsc",
+        "bafc",
+        "computed_torque",
+        "pd_gravity",
+        "slotine_li",
+        "sliding_mode",
     ]
     for name in A.CONTROLLERS:
         ctrl = A.make_controller(name, ur5)

@@ -6,7 +6,9 @@ Per control sample, with ``e = q − q_d``:
 * ``τ = Y_r(q, q̇, q̇_r, q̈_r) θ̂ − K_D s`` (``Y_r θ = M q̈_r + C(q, q̇) q̇_r + g``:
   :class:`~afbdsc_nlink.model.regressor.Regressor`; optional friction columns ``[diag q̇,
   diag sgn q̇]`` for the plant's ``b q̇ + f_c sgn q̇``)
-* ``θ̂ ← θ̂ − dt Γ Y_rᵀ s`` (forward Euler of ``θ̂̇ = −Γ Y_rᵀ s``), ``θ̂(0)`` the URDF's
+* ``θ̂ ← θ̂ − dt (Γ Y_rᵀ s + σ (θ̂ − θ̂(0)))`` (forward Euler of ``θ̂̇ = −Γ Y_rᵀ s``, plus the
+  optional σ-modification toward the URDF's ``θ̂(0)``, 0 by default: Slotine and Li's law has
+  none, and without it a disturbance outside the model class can drive ``θ̂`` to diverge)
 * optionally, each body's ``θ̂`` projected to a positive-definite pseudo-inertia and the friction
   coefficients to ``>= 0`` (the discrete projection is Euclidean in ``J``, not in the ``Γ⁻¹``
   metric of the Lyapunov proof: a practical safeguard, not a proven one)
@@ -94,6 +96,9 @@ class SlotineLiGains:
         Keep each body's pseudo-inertia positive definite and friction ``>= 0``.
     anti_windup : bool
         Conditional integration while the torque is saturated (with a ``torque_limit`` only).
+    leakage : float
+        ``σ`` [1/s] >= 0 of the σ-modification ``− σ (θ̂ − θ̂(0))`` (not in Slotine and Li's
+        law; 0 by default): it bounds ``θ̂`` against a disturbance the model cannot explain.
     """
 
     lam: float = field(default=10.0, metadata=_meta("1/s", "sliding surface s = ė + Λ e", 0.0))
@@ -109,6 +114,10 @@ class SlotineLiGains:
     )
     anti_windup: bool = field(
         default=True, metadata=_meta("", "conditional integration at the torque limits", None)
+    )
+    leakage: float = field(
+        default=0.0,
+        metadata=_meta("1/s", "σ-modification rate toward the URDF's θ (0: none)", 0.0, False),
     )
 
     def __post_init__(self) -> None:
@@ -189,6 +198,11 @@ class SlotineLi(Controller):
         self.n = int(model.n)
         self.dt = check_dt(dt)
         self.torque_limit = torque_limit_of(model, torque_limit)
+        if self.dt * gains.leakage >= 1.0:
+            raise InvalidInputError(
+                f"{self.name}: leakage = {gains.leakage} 1/s with dt = {self.dt} s: the factor "
+                "1 − dt·leakage must stay > 0 (leakage < 1/dt)"
+            )
         self.regressor = Regressor(model)
         extra = np.zeros(2 * self.n if gains.friction else 0)
         theta0 = np.concatenate((self.regressor.theta, extra))
@@ -263,6 +277,7 @@ class SlotineLi(Controller):
         tau = np.empty(Q.shape)
         limit = self.torque_limit
         step = self.dt * g.gamma
+        leak = self.dt * g.leakage
         for b in range(Q.shape[0]):
             qb, dqb = Q[b], DQ[b]
             e = qb - q_d
@@ -280,6 +295,8 @@ class SlotineLi(Controller):
                     s = windup.conditional_surface(s, windup.excess(tau_b, clipped), self._ones)
                 tau_b = clipped
             row = theta[b] - step * (Y.T @ s)  # θ̂̇ = −Γ Yᵀ s, forward Euler
+            if leak:
+                row = row - leak * (theta[b] - self.theta0)  # σ-modification (not Slotine–Li's)
             if g.projection:
                 row = self._project(row)
             theta[b] = row

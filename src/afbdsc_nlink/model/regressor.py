@@ -17,8 +17,9 @@ and ``computeGeneralizedGravity``).
 The physically consistent set is that of Wensing, Kim and Slotine (2017): a body's parameters
 are realisable by a positive mass density iff its 4 × 4 pseudo-inertia
 ``J = [[Σ, h], [hᵀ, m]]`` (``Σ = ½ tr(I) 1 − I``, ``h = m c``) is positive definite;
-:func:`project_consistent` moves each body's ``J`` to the nearest (Frobenius) matrix whose
-eigenvalues are at least a floor.
+:func:`project_consistent` moves each body whose ``J`` has a negative eigenvalue to the
+nearest (Frobenius) matrix whose eigenvalues are at least a small floor (a URDF's point mass,
+positive semi-definite, is left as it is).
 """
 
 from __future__ import annotations
@@ -34,6 +35,7 @@ from .robot import Robot
 __all__ = [
     "PARAMETER_NAMES",
     "PSEUDO_INERTIA_FLOOR",
+    "ROUNDING",
     "Regressor",
     "from_pseudo_inertia",
     "project_consistent",
@@ -46,6 +48,10 @@ PARAMETER_NAMES = ("m", "mc_x", "mc_y", "mc_z", "I_xx", "I_xy", "I_yy", "I_xz", 
 #: The smallest eigenvalue :func:`project_consistent` leaves a pseudo-inertia (its entries are
 #: kg, kg·m and kg·m²): below any real link's (Panda's smallest is 8.6e-7), above rounding.
 PSEUDO_INERTIA_FLOOR = 1e-10
+
+#: How far below zero an eigenvalue of a consistent ``J`` may be computed, relative to ``‖J‖``:
+#: a few ulps (a point mass's zero eigenvalue comes out as ±1e-17 or so).
+ROUNDING = 64 * np.finfo(float).eps
 
 
 class Regressor:
@@ -183,16 +189,18 @@ def from_pseudo_inertia(J: np.ndarray) -> np.ndarray:
 
 
 def project_consistent(theta: np.ndarray, floor: float = PSEUDO_INERTIA_FLOOR) -> np.ndarray:
-    """``theta`` ``(..., 10·bodies)`` with every body's pseudo-inertia at least ``floor`` · 1.
+    """``theta`` ``(..., 10·bodies)``, each inconsistent body's pseudo-inertia made ``>= floor``.
 
-    A body whose ``J`` already has all eigenvalues ``>= floor`` keeps its parameters to the last
-    bit; another gets ``V max(Λ, floor) Vᵀ`` of ``J = V Λ Vᵀ``, the nearest such matrix in the
-    Frobenius norm. Returns a new array.
+    A body whose ``J`` is positive semi-definite (its smallest eigenvalue not below ``−ROUNDING
+    ‖J‖``: a URDF's point mass has a zero one) keeps its parameters to the last bit; another gets
+    ``V max(Λ, floor) Vᵀ`` of ``J = V Λ Vᵀ``, the nearest matrix in the Frobenius norm whose
+    eigenvalues are all at least ``floor``: positive definite. Returns a new array.
     """
     out = np.array(theta, dtype=float)
     J = pseudo_inertia(out)
     values, vectors = np.linalg.eigh(J)
-    bad = values[..., 0] < floor  # (..., bodies)
+    scale = np.sqrt(np.einsum("...ij,...ij->...", J, J))  # ‖J‖_F per body
+    bad = values[..., 0] < -ROUNDING * scale  # (..., bodies): not realisable by any mass
     if not bad.any():
         return out
     fixed = np.einsum(
