@@ -60,3 +60,13 @@ def test_track_records_the_gains_in_info(two_link, name):
     result = A.track(two_link, default_reference(two_link), 1.1, controller=name,
                      controller_options={"lam": 7.0})  # fmt: skip
     assert result.info["controller"] == name and result.info["lam"] == 7.0
+
+
+@pytest.mark.parametrize("name", NEW)
+def test_each_has_its_own_default_tune_space(name):
+    from afbdsc_nlink.registry import controller_entry
+    from afbdsc_nlink.tuning.space import DEFAULT_SPACE, default_space_of
+
+    module = controller_entry(name).tune_space.partition(":")[0]
+    assert default_space_of(name) == __import__(module, fromlist=["TUNE_SPACE"]).TUNE_SPACE
+    assert default_space_of("afbdsc") == DEFAULT_SPACE

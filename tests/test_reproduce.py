@@ -138,6 +138,16 @@ def test_sensitivity_reruns_are_written_and_reported(short):
     assert "## Sensitivity" in (short.out_dir / "report.md").read_text()
 
 
+def test_slotine_li_and_sliding_mode_are_reported_beside_bafc(short):
+    data = json.loads((short.out_dir / "baselines.json").read_text())
+    assert set(data) == {"slotine_li", "sliding_mode"}
+    saved = A.TrackingResult.load(short.out_dir / "runs" / "physical" / "fig5_bafc.npz")
+    assert len(data["slotine_li"]["rmse"]) == saved.q.shape[1] == 2
+    text = (short.out_dir / "report.md").read_text()
+    assert "## Beside BAFC: Slotine–Li and sliding mode" in text
+    assert "| slotine_li |" in text and "| BAFC (Fig. 5) |" in text
+
+
 def test_report_certifies_fig4_and_links_its_figures(short):
     text = (short.out_dir / "report.md").read_text()
     section = text.split("## Theorem 1 along Fig. 4's run")[1].split("\n## ")[0]

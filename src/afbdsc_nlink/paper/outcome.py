@@ -48,6 +48,10 @@ class ReproductionReport:
         Anything that was skipped, and why.
     certificates : dict
         ``{model: Certificate}`` of Fig. 4's run (:func:`~afbdsc_nlink.theorem.certify`).
+    baseline_metrics : dict
+        ``{controller: {metric: value}}`` of Slotine–Li and sliding mode under Fig. 4's
+        conditions on the physical model (:mod:`~afbdsc_nlink.paper.baselines`; empty if
+        not run).
     """
 
     out_dir: Path
@@ -65,6 +69,7 @@ class ReproductionReport:
     html: Path | None = None
     notes: list[str] = field(default_factory=list)
     certificates: dict[str, Any] = field(default_factory=dict)
+    baseline_metrics: dict[str, dict[str, Any]] = field(default_factory=dict)
 
     def verdict(self, claim: str, model: str) -> ClaimVerdict:
         """The verdict of ``claim`` (``C1`` … ``C4``, ``E1``) on ``model``."""

@@ -13,6 +13,8 @@ from pathlib import Path
 import numpy as np
 
 from ..results import TrackingResult
+from .baselines import MODEL as BASELINE_MODEL
+from .baselines import baselines_section
 from .certificate import certificate_section
 from .claims import CLAIMS
 from .outcome import ReproductionReport
@@ -125,6 +127,11 @@ def render_report(
         add("## Smooth variant: boundary-layer robust term")
         add("")
         add(smooth(report))
+        add("")
+    if report.baseline_metrics:
+        add("## Beside BAFC: Slotine–Li and sliding mode (a comparison the paper did not make)")
+        add("")
+        add(baselines_section(m.get(BASELINE_MODEL, {}), report.baseline_metrics))
         add("")
     if report.sensitivity_metrics:
         add("## Sensitivity: how far two correct implementations can agree")

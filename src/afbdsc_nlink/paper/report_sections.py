@@ -54,6 +54,7 @@ FILE_NOTES = {
     "metrics.json": "every metric of the table above, full precision",
     "smooth_variant.json": "the metrics of the smooth variant and of fig4 beside it",
     "sensitivity.json": "the metrics of the nudged reruns",
+    "baselines.json": "the metrics of Slotine–Li and sliding mode under Fig. 4's conditions",
     "report.md": "this report",
     "fig4_two_link.html": "the fig4 physical run, animated (meshcat)",
     **{

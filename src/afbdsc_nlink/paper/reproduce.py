@@ -20,6 +20,8 @@ from ..model import load_robot
 from ..results import TrackingResult
 from ..runs import run_many
 from ..study.workers import local_pool
+from .baselines import BASELINES, baseline_spec
+from .baselines import MODEL as BASELINE_MODEL
 from .certificate import fig4_certificates, write_certificate_figures
 from .claims import judge_claims
 from .preset import (
@@ -61,6 +63,7 @@ def reproduce(
     sensitivity: bool = True,
     figure_format: str = "png",
     dpi: float = 150.0,
+    baselines: bool = True,
 ) -> ReproductionReport:
     """Regenerate the paper's Figs. 4, 5 and 6 with metrics and an honest report.
 
@@ -96,6 +99,10 @@ def reproduce(
         The figures' file format; ``report.md`` links whichever was written.
     dpi : float
         The figures' resolution [dots per inch], in [10, 2400].
+    baselines : bool
+        With the ``physical`` model, also run Slotine–Li and sliding mode under Fig. 4's
+        conditions (:mod:`~afbdsc_nlink.paper.baselines`, ``baselines.json``, a section of
+        the report): a comparison the paper did not make.
 
     Returns
     -------
@@ -135,6 +142,8 @@ def reproduce(
     bar = _progress(progress, len(jobs))
     sim_started = time.perf_counter()
     specs = [paper_spec(m, c, float(horizon)) for m, c in jobs]
+    extra = BASELINES if baselines and BASELINE_MODEL in models else ()
+    specs += [baseline_spec(name, float(horizon)) for name in extra]
     if n_workers == 1:
         done = run_many(specs, progress=bar)
     else:
@@ -143,9 +152,12 @@ def reproduce(
             local_pool(n_workers) as pool,
         ):
             done = run_many(specs, pool, progress=bar)
-    for (m, c), res in zip(jobs, done, strict=True):
+    for (m, c), res in zip(jobs, done[: len(jobs)], strict=True):
         results[(m, c.name)] = res
         times[m][c.name] = float(res.info.get("wall_time_s", math.nan))
+    baseline_metrics: dict[str, dict[str, Any]] = {}
+    for name, res in zip(extra, done[len(jobs) :], strict=True):
+        baseline_metrics[name] = _metrics_of(res)
     simulation_time = time.perf_counter() - sim_started
 
     files: dict[str, Path] = {}
@@ -179,6 +191,8 @@ def reproduce(
         files["smooth_variant.json"] = _write_json(out / "smooth_variant.json", smooth_metrics)
     if sensitivity:
         files["sensitivity.json"] = _write_json(out / "sensitivity.json", sensitivity_metrics)
+    if baseline_metrics:
+        files["baselines.json"] = _write_json(out / "baselines.json", baseline_metrics)
 
     if figures:
         from ..views import paper_figures
@@ -219,6 +233,7 @@ def reproduce(
         html=html_path,
         notes=notes,
         certificates=certificates,
+        baseline_metrics=baseline_metrics,
     )
     report.run_time_s = time.perf_counter() - started
     files["report.md"] = out / "report.md"

@@ -12,18 +12,21 @@ paper value. Optuna is imported by the caller; this module is plain Python.
 from __future__ import annotations
 
 import dataclasses
+import importlib
 import math
 from collections.abc import Mapping
 from typing import Any
 
 from ..control import AfbdscGains, AfbdscSettings
 from ..errors import InvalidInputError
+from ..registry import controller_entry
 
 __all__ = [
     "DEFAULT_SPACE",
     "GAIN_PARAMETERS",
     "SETTING_PARAMETERS",
     "controller_of",
+    "default_space_of",
     "has_anti_windup",
     "paper_point",
     "resolve_space",
@@ -214,3 +217,22 @@ def suggest(trial: Any, space: Mapping[str, Any]) -> dict[str, Any]:
         else:
             point[name] = entry
     return point
+
+
+def default_space_of(controller: str) -> dict[str, Any]:
+    """The default search space of ``controller``: its registry entry's ``tune_space``.
+
+    A controller without one (the AFBDSC and BAFC) has :data:`DEFAULT_SPACE`. The others keep
+    theirs with their class (``afbdsc_nlink.control.slotine_li:TUNE_SPACE``), in this module's
+    vocabulary; a copy is returned.
+
+    Raises
+    ------
+    InvalidInputError
+        For an unknown controller (with the choices).
+    """
+    entry = controller_entry(controller)
+    if entry.tune_space is None:
+        return dict(DEFAULT_SPACE)
+    module, _, name = entry.tune_space.partition(":")
+    return dict(getattr(importlib.import_module(module), name))
