@@ -45,6 +45,9 @@ FIGURES = ROOT / "docs" / "figures"
 TITLES = {
     "anti_windup_panda.png": ("panda", "200 plants", "torque clipped at ±[87×4, 12×3] N·m"),
     "certificate_fig4.png": ("Theorem 1", "two_link", "torque not clipped"),
+    "compare_baselines_panda.png": ("panda", "32 plants", "slotine_li", "torque not clipped"),
+    "compare_baselines_panda_clipped.png": ("panda", "32 plants", "torque clipped at"),
+    "compare_baselines_xarm7_clipped.png": ("xarm7", "32 plants", "torque clipped at"),
     "robustness_panda.png": ("panda", "200 plants", "torque not clipped"),
     "robustness_panda_clipped.png": ("panda", "200 plants", "torque clipped at"),
     "robustness_panda_distribution.png": ("panda", "200 plants", "torque not clipped"),
