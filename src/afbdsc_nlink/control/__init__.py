@@ -1,5 +1,9 @@
 """The controller layer: the paper's AFBDSC (eqs. 16–26), BAFC, and the baselines.
 
+The baselines are computed torque, PD + gravity, Slotine–Li adaptive control on the arm's
+inertial parameters (:class:`SlotineLi`) and boundary-layer sliding mode
+(:class:`SlidingMode`).
+
 The law is :mod:`~afbdsc_nlink.control.law`, one array function per equation; the classes
 hold parameters and state and call it; :data:`CONTROLLERS` builds any of them by name.
 """
@@ -10,6 +14,8 @@ from .baselines import ComputedTorque, PDGravity
 from .gains import AfbdscGains, AfbdscSettings
 from .law import LawParameters, LawState
 from .registry import CONTROLLERS, make_controller
+from .sliding_mode import SlidingMode, SlidingModeGains
+from .slotine_li import SlotineLi, SlotineLiGains
 
 __all__ = [
     "AFBDSC",
@@ -23,5 +29,9 @@ __all__ = [
     "LawState",
     "PDGravity",
     "ReferenceSample",
+    "SlidingMode",
+    "SlidingModeGains",
+    "SlotineLi",
+    "SlotineLiGains",
     "make_controller",
 ]
