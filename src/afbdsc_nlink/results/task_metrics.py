@@ -22,6 +22,7 @@ from ..model import Robot
 
 __all__ = [
     "TASK_METRICS",
+    "TaskMetricsStream",
     "TaskTarget",
     "frame_errors",
     "frame_path",
@@ -137,6 +138,79 @@ def _window(
         out["orientation_rmse_deg"][b] = np.sqrt(np.mean(ang_deg**2))
         out["orientation_max_deg"][b] = np.max(ang_deg)
     return out
+
+
+class TaskMetricsStream:
+    """The task-space metrics of ``B`` runs, fed the true ``q`` a block of samples at a time.
+
+    What a study's batch keeps instead of a log: the frame's position and orientation errors
+    at the samples of the window only, ``(W, B)`` each, not ``q`` ``(K, B, n)``; the loop
+    (:func:`~afbdsc_nlink.sim.loop.closed_loop`) calls :meth:`add` where it accumulates its
+    joint metrics. :meth:`result` is :func:`task_metrics` of each run logged at every sample,
+    to the last bit: the same forward kinematics per sample and the same window sums.
+
+    Parameters
+    ----------
+    robot : Robot
+        The nominal model (its kinematics).
+    target : TaskTarget
+        The task reference the runs track.
+    runs : int
+        ``B``.
+    samples : int
+        Control samples of a run, ``steps + 1`` (``t_k = k·dt``).
+    dt : float
+        Control period [s].
+    t_settle : float
+        Start of the window [s].
+    """
+
+    def __init__(
+        self,
+        robot: Robot,
+        target: TaskTarget,
+        runs: int,
+        samples: int,
+        dt: float,
+        t_settle: float,
+    ) -> None:
+        self.robot, self.target, self.t_settle = robot, target, t_settle
+        self.times = np.arange(samples) * dt  # the loop's k·dt
+        inside = np.flatnonzero(self.times >= t_settle)
+        self.first = int(inside[0]) if inside.size else samples  # the window's first sample
+        width = samples - self.first
+        self.position = np.full((width, runs), np.nan)  # NaN: not reached (a run that stopped)
+        self.orientation = np.full((width, runs), np.nan)
+        self._frame = robot.frame_id(target.frame)
+        self._data = robot.model.createData()
+
+    def add(self, k0: int, Q: np.ndarray, rows: np.ndarray) -> None:
+        """Samples ``k0 .. k0 + C − 1`` of the runs ``rows`` ``(R,)``: true ``Q`` ``(C, R, n)``."""
+        start = max(k0, self.first)
+        stop = k0 + Q.shape[0]
+        if stop <= start:
+            return
+        p_d, R_d = self.target.target(self.times[start:stop])
+        model, data, frame = self.robot.model, self._data, self._frame
+        configuration = self.robot.configuration
+        for k in range(start, stop):
+            i, w = k - start, k - self.first
+            for b, run in enumerate(rows):
+                qk = Q[k - k0, b]
+                if not np.all(np.isfinite(qk)):
+                    continue
+                pin.forwardKinematics(model, data, configuration(qk))
+                placement = pin.updateFramePlacement(model, data, frame)
+                self.position[w, run] = np.linalg.norm(placement.translation - p_d[i])
+                self.orientation[w, run] = (
+                    np.linalg.norm(pin.log3(placement.rotation.T @ R_d[i]))
+                    if R_d is not None
+                    else 0.0
+                )
+
+    def result(self) -> dict[str, np.ndarray]:
+        """:data:`TASK_METRICS` keys, each ``(B,)`` (NaN for a run that stopped in the window)."""
+        return _window(self.times[self.first :], self.position, self.orientation, self.t_settle)
 
 
 def task_metrics_of_log(

@@ -18,7 +18,10 @@ actuator makes of the command; the log's ``q`` and ``tau`` and every metric stay
 (the plant's state, the torque that reached the joints), with what was seen and commanded
 logged beside. The torque-rate metrics are of the commanded torque. The metrics use every
 sample (:class:`~afbdsc_nlink.results.MetricsStream`), whatever the log keeps; the reference
-is evaluated a block of samples at a time.
+is evaluated a block of samples at a time. A task reference's metrics are accumulated the same
+way, from the true ``q`` of every block
+(:class:`~afbdsc_nlink.results.task_metrics.TaskMetricsStream`), and an adaptive controller's
+parameters ``θ̂`` can be logged beside ``q``.
 """
 
 from __future__ import annotations
@@ -35,6 +38,7 @@ import numpy as np
 from ..control.batch import BatchController
 from ..errors import ReferenceAccelerationWarning
 from ..results.metrics import MetricsStream
+from ..results.task_metrics import TaskMetricsStream
 from .actuation import Actuation, Actuators
 from .reference import CallableReference, Reference
 from .reference_input import checked_samples
@@ -78,8 +82,8 @@ class LoopLog:
     ``t`` ``(K,)``; ``q``, ``tau`` ``(K, B, n)``; with ``full``: ``dq`` ``(K, B, n)``,
     ``q_d``, ``dq_d`` ``(K, n)``, ``theta_norm`` ``(K, B)`` and, with a torque limit,
     ``saturated`` ``(K, B, n)``; with a sensing, ``q_measured`` and ``dq_measured``, with an
-    actuation ``tau_commanded`` ``(K, B, n)``. ``rows`` ``(B,)``: how many samples each run
-    logged.
+    actuation ``tau_commanded`` ``(K, B, n)``, with a ``parameters`` callable ``theta_hat``
+    ``(K, B, p)``. ``rows`` ``(B,)``: how many samples each run logged.
     """
 
     t: np.ndarray
@@ -94,6 +98,7 @@ class LoopLog:
     q_measured: np.ndarray | None = None
     dq_measured: np.ndarray | None = None
     tau_commanded: np.ndarray | None = None
+    theta_hat: np.ndarray | None = None
 
 
 @dataclass
@@ -158,6 +163,8 @@ def closed_loop(
     torque_rate_limit: np.ndarray | None = None,
     error_bound: float | None = None,
     torque_bound: float | None = None,
+    task_stream: TaskMetricsStream | None = None,
+    parameters: Callable[[], np.ndarray | None] | None = None,
 ) -> LoopResult:
     """Run ``B`` closed loops for ``steps`` control periods of ``controller.dt``.
 
@@ -206,6 +213,14 @@ def closed_loop(
         Largest true ``|q − q_d|`` [rad] of a sane run (None: not judged).
     torque_bound : float, optional
         Largest commanded ``|τ|`` [N·m] of a sane run (None: only a non-finite one is not).
+    task_stream : TaskMetricsStream, optional
+        Fed the true ``q`` of every block (the runs still going); its metrics
+        (:data:`~afbdsc_nlink.results.task_metrics.TASK_METRICS`, ``(B,)`` each) join the
+        result's.
+    parameters : callable () -> (R, p), optional
+        The controller's adaptive parameters of the runs still going, logged (with
+        ``full_log``) as ``theta_hat`` after each logged sample's torque (the estimate that
+        sample produced).
     """
     dt = controller.dt
     B, n = q0.shape
@@ -254,11 +269,14 @@ def closed_loop(
                 log.dq_measured = np.full((size, B, n), np.nan)
             if actuators is not None:
                 log.tau_commanded = np.full((size, B, n), np.nan)
+            if parameters is not None:
+                width = np.asarray(parameters()).shape[1]
+                log.theta_hat = np.full((size, B, width), np.nan)
         next_log = 0
-    LQ = LTAU = LDQ = LQD = LDQD = LTH = LSAT = LQM = LDQM = LTC = None  # the log, as locals
+    LQ = LTAU = LDQ = LQD = LDQD = LTH = LSAT = LQM = LDQM = LTC = LP = None  # the log
     if log is not None:
         LQ, LTAU, LDQ, LQD, LDQD = log.q, log.tau, log.dq, log.q_d, log.dq_d
-        LTH, LSAT = log.theta_norm, log.saturated
+        LTH, LSAT, LP = log.theta_norm, log.saturated, log.theta_hat
         LQM, LDQM, LTC = log.q_measured, log.dq_measured, log.tau_commanded
     whole = True  # every run still going: the log is written by row, no fancy index
 
@@ -298,6 +316,8 @@ def closed_loop(
             E = Q[first:j] - QDb[first:j, None]
             cmd = None if CMD is None else CMD[first:j]
             stream.add(k0 + first, E, TAU[first:j], active, sat, cmd)
+            if task_stream is not None:
+                task_stream.add(k0 + first, Q[first:j], active)
             gone = active[~ok]
             diverged_at[gone] = k * dt
             stopped_at[gone] = k
@@ -389,6 +409,8 @@ def closed_loop(
                         LDQM[at] = dqs  # type: ignore[index]
                     if LTC is not None:
                         LTC[at] = commanded
+                    if LP is not None:
+                        LP[at] = parameters()  # type: ignore[misc]
                 row += 1
                 next_log = kept[row] if row < len(kept) else steps + 1
             if k == steps:
@@ -400,6 +422,8 @@ def closed_loop(
         stream.add(k0 + first, Q[first:count] - QDb[first:count, None], TAU[first:count],
                    active, None if SAT is None else SAT[first:count],
                    None if CMD is None else CMD[first:count])  # fmt: skip
+        if task_stream is not None:
+            task_stream.add(k0 + first, Q[first:count], active)
         if active.size == 0:
             break
     if active.size:
@@ -408,8 +432,11 @@ def closed_loop(
             log.rows[active] = row
     if progress is not None:
         progress(1.0)
+    metrics = stream.result(theta_final)
+    if task_stream is not None:
+        metrics.update(task_stream.result())
     return LoopResult(
-        metrics=stream.result(theta_final),
+        metrics=metrics,
         diverged_at=diverged_at,
         samples=np.minimum(stopped_at, steps + 1),
         wall_time_s=_time.perf_counter() - started,

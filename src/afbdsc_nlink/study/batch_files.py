@@ -28,7 +28,7 @@ import numpy as np
 from ..errors import StoreWarning
 from ..results.metrics import metric_names
 from ..sim.uncertainty import DRAW_FIELDS
-from .batches import RATE_COLUMNS, BatchTask
+from .batches import RATE_COLUMNS, BatchTask, task_columns
 
 __all__ = [
     "BatchLogs",
@@ -64,7 +64,8 @@ def batch_columns(task: BatchTask) -> list[str]:
     saturation = [] if task.torque_limit is None else ["saturated_fraction"]
     return [
         "run", "controller", *(f[0] for f in DRAW_FIELDS), *metric_names(),
-        *saturation, "effort_ratio", "required_effort", *RATE_COLUMNS, "theta_norm_final",
+        *saturation, "effort_ratio", "required_effort", *RATE_COLUMNS,
+        *task_columns(task.reference), "theta_norm_final",
         "diverged",
         "diverged_at_s", "wall_time_s",
     ]  # fmt: skip

@@ -10,6 +10,11 @@ A task's sensing and actuation are the study's :class:`~afbdsc_nlink.sim.sensing
 and :class:`~afbdsc_nlink.sim.actuation.Actuation`; each run gets its own seed and its draw's
 signal fields (:func:`signal_rows`), and a row is ``simulate`` of its plant with its row's
 settings, to the last bit, noise and all.
+
+A study whose reference is a :class:`~afbdsc_nlink.sim.task_reference.TaskReference` gets the
+task-space metrics (:data:`~afbdsc_nlink.results.task_metrics.TASK_METRICS`) as columns too,
+accumulated in the loop at every sample (no log is kept for them): a row's are
+``task_metrics`` of its run's ``track`` result, to the last bit.
 """
 
 from __future__ import annotations
@@ -29,6 +34,7 @@ from ..errors import InvalidInputError
 from ..model import NominalModel, Robot, load_robot
 from ..model.batch import BatchDynamics
 from ..results.metrics import effort_ratios, metric_names
+from ..results.task_metrics import TASK_METRICS, TaskMetricsStream
 from ..sim import BatchPlant, closed_loop
 from ..sim.actuation import Actuation
 from ..sim.feasibility import effort_limits, effort_metrics, required_demands, worst_joint
@@ -37,14 +43,27 @@ from ..sim.plant import engine_plants
 from ..sim.reference import Reference
 from ..sim.sensing import Sensing
 from ..sim.simulate import rate_limit_of
+from ..sim.task_reference import TaskReference
 from ..sim.uncertainty import DRAW_FIELDS, PlantDraw
 
-__all__ = ["RATE_COLUMNS", "BatchTask", "run_batch", "signal_rows", "simulate_draws"]
+__all__ = [
+    "RATE_COLUMNS",
+    "BatchTask",
+    "run_batch",
+    "signal_rows",
+    "simulate_draws",
+    "task_columns",
+]
 
 #: The torque-rate columns of every study's table (NaN where the robot has no known limit):
 #: the worst joint's largest commanded rate [N·m/s], its fraction of sample pairs above the
 #: limit, and the plant's required rate along q_d (:mod:`~afbdsc_nlink.sim.feasibility`).
 RATE_COLUMNS = ("max_tau_rate", "rate_exceeded_fraction", "required_rate")
+
+
+def task_columns(reference: Reference) -> tuple[str, ...]:
+    """The task-space columns of a study on ``reference``: :data:`TASK_METRICS` or none."""
+    return tuple(TASK_METRICS) if isinstance(reference, TaskReference) else ()
 
 
 def signal_rows(
@@ -207,7 +226,9 @@ def simulate_draws(
     ``required_effort_per_joint`` ``(B, n)`` (:mod:`~afbdsc_nlink.sim.feasibility`, against
     ``torque_limit`` or else the robot's effort limits), computed before the loop, and with
     a torque-rate limit (given, or the robot's) ``required_rate`` alike. ``sensing`` and
-    ``actuation`` are one per draw (:func:`signal_rows`).
+    ``actuation`` are one per draw (:func:`signal_rows`). On a
+    :class:`~afbdsc_nlink.sim.task_reference.TaskReference` the metrics also hold the
+    task-space ones (:data:`TASK_METRICS`, ``(B,)`` each) of the nominal model's frame.
     """
     plants = engine_plants(engine)(
         robot, draws, disturbance=disturbance, disturbance_level=disturbance_level
@@ -223,12 +244,17 @@ def simulate_draws(
         plants, reference, np.arange(steps + 1) * controller.dt,
         effort_limits(torque_limit, robot), rate_limit,
     )  # fmt: skip
+    task_stream = None
+    if isinstance(reference, TaskReference):
+        task_stream = TaskMetricsStream(
+            robot, reference, len(draws), steps + 1, controller.dt, t_settle
+        )
     result = closed_loop(
         plants, batched(controller, dynamics), reference, steps,
         q0, dq0, substeps=substeps, torque_limit=torque_limit, log_every=log_every,
         divergence_bound=divergence_bound, t_settle=t_settle, sensing=sensing,
         actuation=actuation, torque_rate_limit=rate_limit, error_bound=error_bound,
-        torque_bound=torque_bound,
+        torque_bound=torque_bound, task_stream=task_stream,
     )  # fmt: skip
     result.metrics.update(effort_metrics(effort, rate))
     return result
@@ -241,7 +267,8 @@ def run_batch(task: BatchTask) -> dict[str, np.ndarray]:
     ``effort_ratio`` (the largest ``max |τ_i| / effort_i``), ``required_effort`` (the
     largest ``max |τ*_i| / limit_i`` of the plant along ``q_d``,
     :mod:`~afbdsc_nlink.sim.feasibility`), ``theta_norm_final``,
-    the torque-rate columns :data:`RATE_COLUMNS`, ``diverged``, ``diverged_at_s`` and
+    the torque-rate columns :data:`RATE_COLUMNS`, on a task reference the task-space ones
+    (:func:`task_columns`), ``diverged``, ``diverged_at_s`` and
     ``wall_time_s`` (the batch's wall time shared
     equally by its runs); with ``log_every``, also ``log_t`` ``(K,)``,
     ``log_q`` and ``log_tau`` ``(runs, K, n)`` (not table columns).
@@ -291,6 +318,8 @@ def run_batch(task: BatchTask) -> dict[str, np.ndarray]:
         np.full(count, np.nan) if over is None else worst_joint(over)
     )
     columns["required_rate"] = result.metrics.get("required_rate", np.full(count, np.nan))
+    for name in task_columns(task.reference):
+        columns[name] = result.metrics[name]
     columns["theta_norm_final"] = result.metrics["theta_norm_final"]
     columns["diverged"] = np.isfinite(result.diverged_at)
     columns["diverged_at_s"] = result.diverged_at

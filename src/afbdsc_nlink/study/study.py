@@ -18,6 +18,7 @@ from .._html import html_table
 from .._validate import number
 from ..errors import InvalidInputError, MissingExtraError
 from ..results.metrics import windowed_key
+from ..results.task_metrics import TASK_METRICS
 from ..sim.feasibility import FEASIBLE_EFFORT
 
 if TYPE_CHECKING:
@@ -97,6 +98,10 @@ class Study:
         ``unknown_runs``; with no feasible plant the quantiles and the fraction over the
         feasible plants are NaN (and ``diverged_feasible`` 0).
 
+        A study on a task reference also gets ``median_<m>`` and ``worst_<m>`` of each
+        task-space metric ``<m>`` (:data:`~afbdsc_nlink.results.task_metrics.TASK_METRICS`,
+        [mm] and [deg]), a diverged run counting as infinite.
+
         Parameters
         ----------
         tolerance : float
@@ -144,6 +149,7 @@ class Study:
                     "feasible_runs": int(holdable.sum()),
                     "unknown_runs": int((~known).sum()),
                     **_over_feasible(err[holdable], diverged[holdable], tolerance),
+                    **_task_summary(group, diverged),
                 }
             )
         return pd.DataFrame(rows).set_index("controller")
@@ -344,6 +350,18 @@ def _over_feasible(err: np.ndarray, diverged: np.ndarray, tolerance: float) -> d
         "within_tolerance_feasible": float(np.mean(err <= tolerance)),
         "diverged_feasible": int(diverged.sum()),
     }
+
+
+def _task_summary(group: Any, diverged: np.ndarray) -> dict[str, float]:
+    """``median_<m>`` and ``worst_<m>`` of the task-space columns the table has (none: {})."""
+    out = {}
+    for key in TASK_METRICS:
+        if key in group:
+            values = group[key].to_numpy(dtype=float).copy()
+            values[diverged | np.isnan(values)] = np.inf
+            out[f"median_{key}"] = float(np.median(values))
+            out[f"worst_{key}"] = float(np.max(values))
+    return out
 
 
 def _over_effort(group: Any) -> float:
