@@ -169,6 +169,18 @@ class Controller(ABC):
         """Norm of all adaptive weights (0 for controllers that do not adapt)."""
         return 0.0
 
+    def adaptive_parameters(self) -> np.ndarray | None:
+        """The adapted parameters of every run now, ``(B, p)`` (a copy), or None if it has none.
+
+        A controller that returns an array here also gives :meth:`parameter_names`; a run
+        then logs them as ``TrackingResult.theta_hat`` ``(K, p)``. The default: none.
+        """
+        return None
+
+    def parameter_names(self) -> list[str]:
+        """The ``p`` labels of :meth:`adaptive_parameters` (none by default)."""
+        return []
+
     def describe(self) -> dict[str, Any]:
         """What the controller is, JSON-able (stored in ``TrackingResult.info``)."""
         return {"controller": self.name}

@@ -235,6 +235,10 @@ class SlotineLi(Controller):
         """``θ̂`` of the (first) run now, ``(p,)`` (the URDF's before the first sample), a copy."""
         return np.array(self.theta0 if self.theta is None else self.theta[0])
 
+    def adaptive_parameters(self) -> np.ndarray:
+        """``θ̂`` of every run now, ``(B, p)``, a copy (the URDF's ``(1, p)`` before a sample)."""
+        return np.array(self.theta0[None] if self.theta is None else self.theta)
+
     def describe(self) -> dict[str, Any]:
         """Controller and gains."""
         return {"controller": self.name, **dataclasses.asdict(self.gains)}

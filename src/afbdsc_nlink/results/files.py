@@ -21,7 +21,8 @@ from ..errors import InvalidInputError
 from .metrics import upgrade_keys
 
 __all__ = [
-    "NPY_MAGIC", "READ_ERRORS", "ZIP_MAGIC", "check_arrays", "json_default", "json_object",
+    "NPY_MAGIC", "READ_ERRORS", "ZIP_MAGIC", "check_arrays", "check_parameters",
+    "json_default", "json_object",
     "member", "not_npz", "save_error", "temp_file", "unreadable", "upgraded",
 ]  # fmt: skip
 
@@ -142,6 +143,23 @@ def check_arrays(p: Path, arrays: dict[str, np.ndarray], saturated: np.ndarray |
             raise InvalidInputError(
                 f"{p} is inconsistent: {name} must hold {what}, got dtype {arr.dtype}"
             )
+
+
+def check_parameters(p: Path, theta_hat: np.ndarray, samples: int, names: Any) -> None:
+    """``theta_hat`` is real numbers ``(K, p)``, ``p`` the count of ``names`` when given."""
+    width = len(names) if isinstance(names, list) else None
+    if (
+        theta_hat.ndim != 2
+        or theta_hat.shape[0] != samples
+        or theta_hat.dtype.kind not in "fiu"
+        or (width is not None and theta_hat.shape[1] != width)
+    ):
+        want = f"({samples}, {'p' if width is None else width})"
+        raise InvalidInputError(
+            f"{p} is inconsistent: theta_hat must be real numbers of shape {want} (K = "
+            f"{samples} samples of t, p parameters of info['parameter_names']), got "
+            f"{theta_hat.dtype} of shape {theta_hat.shape}"
+        )
 
 
 def json_object(p: Path, name: str, arr: np.ndarray) -> dict[str, Any]:

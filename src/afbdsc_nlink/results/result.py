@@ -21,6 +21,7 @@ from .files import (
     READ_ERRORS,
     ZIP_MAGIC,
     check_arrays,
+    check_parameters,
     json_default,
     json_object,
     member,
@@ -70,6 +71,10 @@ class TrackingResult:
         What the controller saw (a run with a ``Sensing``), else None: it saw ``q``, ``dq``.
     tau_commanded : (K, n) or None
         What the controller commanded (a run with an ``Actuation``), else None: ``tau``.
+    theta_hat : (K, p) or None
+        The adaptive controller's parameter estimate after each logged sample's update (a
+        controller with ``adaptive_parameters``, as Slotine–Li), else None; its names are
+        ``info["parameter_names"]``, its start ``info["theta_hat_initial"]``.
     """
 
     t: np.ndarray
@@ -85,6 +90,7 @@ class TrackingResult:
     q_measured: np.ndarray | None = None
     dq_measured: np.ndarray | None = None
     tau_commanded: np.ndarray | None = None
+    theta_hat: np.ndarray | None = None
 
     _ARRAYS = ("t", "q", "dq", "q_d", "dq_d", "tau", "theta_norm")
     #: The optional ``(K, n)`` arrays of what was seen and commanded.
@@ -196,7 +202,7 @@ class TrackingResult:
         arrays: dict[str, Any] = {name: getattr(self, name) for name in self._ARRAYS}
         if self.saturated is not None:
             arrays["saturated"] = self.saturated
-        for name in self._SIGNALS:
+        for name in (*self._SIGNALS, "theta_hat"):
             if getattr(self, name) is not None:
                 arrays[name] = getattr(self, name)
         for name, value in arrays.items():  # what load would refuse is not written
@@ -278,6 +284,7 @@ class TrackingResult:
                 arrays = {k: member(p, data, k) for k in cls._ARRAYS}
                 saturated = member(p, data, "saturated") if "saturated" in keys else None
                 signals = {k: member(p, data, k) for k in cls._SIGNALS if k in keys}
+                theta_hat = member(p, data, "theta_hat") if "theta_hat" in keys else None
                 info_text = member(p, data, "info")
                 # "summary": the member of releases whose keys named the window
                 stored = "metrics" if "metrics" in keys else "summary"
@@ -294,6 +301,8 @@ class TrackingResult:
                     f"{arrays['q'].shape}, got {value.dtype} of shape {value.shape}"
                 )
         info = json_object(p, "info", info_text)
+        if theta_hat is not None:
+            check_parameters(p, theta_hat, arrays["t"].shape[0], info.get("parameter_names"))
         run_metrics = None
         if metrics_text is not None:
             run_metrics, window = upgraded(p, json_object(p, stored, metrics_text))
@@ -304,7 +313,10 @@ class TrackingResult:
                 f"{p} is inconsistent: q has {arrays['q'].shape[1]} columns but info says "
                 f"n = {info['n']} joints"
             )
-        return cls(**arrays, saturated=saturated, info=info, run_metrics=run_metrics, **signals)
+        return cls(
+            **arrays, saturated=saturated, info=info, run_metrics=run_metrics,
+            theta_hat=theta_hat, **signals,
+        )  # fmt: skip
 
     def truncated(self, count: int, run_metrics: dict[str, Any] | None = None) -> TrackingResult:
         """The first ``count`` logged samples (a copy), with the ``run_metrics`` of those."""
@@ -315,9 +327,11 @@ class TrackingResult:
             for k in self._SIGNALS
             if getattr(self, k) is not None
         }
+        theta_hat = None if self.theta_hat is None else self.theta_hat[:count].copy()
         return TrackingResult(
-            **arrays, saturated=sat, info=dict(self.info), run_metrics=run_metrics, **signals
-        )
+            **arrays, saturated=sat, info=dict(self.info), run_metrics=run_metrics,
+            theta_hat=theta_hat, **signals,
+        )  # fmt: skip
 
     def __setstate__(self, state: dict[str, Any]) -> None:
         """Unpickle; a result pickled by a release that stored ``summary`` gets today's keys."""
@@ -345,7 +359,7 @@ class TrackingResult:
 
         Parameters
         ----------
-        kind : {"tracking", "error", "torque", "torque_rate"}
+        kind : {"tracking", "error", "torque", "torque_rate", "theta_hat"}
             ``"tracking"``: q and q_d [rad]; ``"error"``: the true |e| [rad] on a log axis
             floored at half the 1st percentile of |e| > 0 after ``t_settle`` (the floor is in
             the axis label; a dotted line at ``t_settle``), and what the controller saw
@@ -353,7 +367,9 @@ class TrackingResult:
             mean over 50 ms windows (the sign term makes it chatter at the sampling rate);
             ``"torque_rate"``: the commanded torque's |dτ/dt| [N·m/s] between logged
             samples on a log axis, the applied one's after an actuation, and the arm's
-            rate limit when known.
+            rate limit when known; ``"theta_hat"`` (an adaptive controller's run): ``θ̂(t) −
+            θ̂(0)`` of each body's parameters (θ̂(0) is the URDF's for Slotine–Li), one panel
+            per body, ``joints`` choosing the bodies by the joint that carries them.
         joints : sequence of int or str, optional
             The joints to draw, by index or name (default: all), in a grid of up to 4 columns.
 

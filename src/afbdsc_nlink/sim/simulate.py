@@ -192,6 +192,10 @@ def simulate(
     Returns
     -------
     TrackingResult
+        With ``theta_hat`` ``(K, p)`` when the controller adapts parameters of its own
+        (:meth:`~afbdsc_nlink.control.Controller.adaptive_parameters`, as Slotine–Li), their
+        names in ``info["parameter_names"]`` and their start ``θ̂(0)`` in
+        ``info["theta_hat_initial"]``.
 
     Raises
     ------
@@ -257,6 +261,14 @@ def simulate(
         meta["actuation"] = actuation.describe()
     if info:
         meta.update(info)
+    parameters = None
+    if type(controller).adaptive_parameters is not Controller.adaptive_parameters:
+        controller.reset()  # as the loop does: θ̂(0), what the run starts from
+        start = controller.adaptive_parameters()
+        if start is not None:
+            parameters = controller.adaptive_parameters
+            meta["parameter_names"] = list(controller.parameter_names())
+            meta["theta_hat_initial"] = np.asarray(start, dtype=float)[0].tolist()
     rows = rows_of(plant)
     if isinstance(rows, BatchPlant):
         rows.restore()  # a plant that diverged in an earlier run has its arm back
@@ -270,7 +282,7 @@ def simulate(
         substeps=sub, torque_limit=limit, log_every=log_every, full_log=True,
         divergence_bound=bound, t_settle=t_settle, progress=progress, sensing=sensed,
         actuation=actuated, torque_rate_limit=rate_limit, error_bound=e_bound,
-        torque_bound=t_bound,
+        torque_bound=t_bound, parameters=parameters,
     )  # fmt: skip
     out.metrics.update(effort_metrics(effort, rate))
     meta["wall_time_s"] = out.wall_time_s
@@ -283,6 +295,7 @@ def simulate(
         q_measured=None if log.q_measured is None else log.q_measured[:, 0],
         dq_measured=None if log.dq_measured is None else log.dq_measured[:, 0],
         tau_commanded=None if log.tau_commanded is None else log.tau_commanded[:, 0],
+        theta_hat=None if log.theta_hat is None else log.theta_hat[:, 0],
     )  # fmt: skip
     if np.isfinite(out.diverged_at[0]):
         t = float(out.diverged_at[0])

@@ -33,18 +33,21 @@ from .panels import (
     subplots,
     torque_band,
 )
+from .parameters import theta_hat_figure
 from .save import DEFAULT_DPI, save_figure
 
 if TYPE_CHECKING:  # only for annotations: results imports this module lazily (result.plot)
     from ..results import TrackingResult
 
 __all__ = [
-    "KINDS", "errors_figure", "grid", "plot_errors", "plot_tracking", "result_figure", "subplots",
-    "tracking_figure",
+    "KINDS", "PARAMETER_KIND", "errors_figure", "grid", "plot_errors", "plot_tracking",
+    "result_figure", "subplots", "tracking_figure",
 ]  # fmt: skip
 
 #: The kinds of :func:`result_figure`.
 KINDS = ("tracking", "error", "torque", "torque_rate")
+#: The kind of an adaptive controller's run only (its parameters logged): one panel per body.
+PARAMETER_KIND = "theta_hat"
 #: The kinds of the written tracking figure (:func:`tracking_figure`), one row or column each.
 _WRITTEN = ("tracking", "error", "torque")
 _WHAT = {"tracking": "q and q_d", "error": "tracking error |e|", "torque": "torque τ",
@@ -189,8 +192,10 @@ def result_figure(
     The title is ``what`` and the run's conditions (robot, plant, controller and the gains
     that differ from the defaults, torque limit); the legend is below the grid.
     """
+    if kind == PARAMETER_KIND:  # one panel per body, not per joint
+        return theta_hat_figure(result, joints)
     if kind not in _DRAW:
-        raise InvalidInputError(f"kind must be one of {list(KINDS)}, got {kind!r}")
+        raise InvalidInputError(f"kind must be one of {[*KINDS, PARAMETER_KIND]}, got {kind!r}")
     chosen = _joints(result, joints)
     labels = joint_labels(result)
     rows, cols = grid(len(chosen))
