@@ -146,13 +146,13 @@ def test_a_xacro_file_is_refused_as_a_xacro_file(tmp_path):
         A.load_robot(path)
 
 
-def test_runspec_takes_none_for_its_mappings(two_link):
+def test_a_scenario_takes_none_for_its_mappings(two_link):
     spec = A.RunSpec(two_link, None, 1.2, controller_options=None, info=None)
-    assert spec.controller_options == {} and spec.info == {}
+    assert spec.specs[0].options == {} and spec.info == {}
 
 
 @pytest.mark.parametrize("name", ["controller_options", "info"])
-def test_runspec_refuses_a_mapping_field_that_is_not_a_mapping(two_link, name):
+def test_a_scenario_refuses_a_mapping_field_that_is_not_a_mapping(two_link, name):
     with pytest.raises(A.InvalidInputError, match=f"{name} must be a mapping, got list"):
         A.RunSpec(two_link, None, 1.2, **{name: [1, 2]})
 

@@ -129,7 +129,7 @@ def test_timing_and_its_shorthands_give_the_same_run(two_link):
     b = A.track(two_link, ref, 0.6, gains=A.AfbdscGains(k1=50.0), plant_dt=5e-4, t_settle=0.5,
                 log_every=2)  # fmt: skip
     assert np.array_equal(a.q, b.q) and a.metrics == b.metrics and a.t.size == 301
-    with pytest.raises(A.InvalidInputError, match="either timing= or its shorthands dt"):
+    with pytest.raises(A.InvalidInputError, match="either timing= or its shorthand dt="):
         A.track(two_link, ref, 0.6, timing=Timing(), dt=1e-3)
     with pytest.raises(A.InvalidInputError, match="carries its own gains"):
         A.track(two_link, ref, 0.6, controller=spec, gains=A.AfbdscGains())

@@ -19,7 +19,7 @@ LAYERS: list[tuple[str, tuple[str, ...]]] = [
     ("control", ("control",)),
     ("results", ("results",)),
     ("sim", ("sim",)),
-    ("runs", ("runs", "tracking")),
+    ("runs", ("scenario", "runs", "tracking")),
     ("study", ("study",)),
     ("tuning", ("tuning",)),
     ("views", ("views",)),

@@ -10,13 +10,15 @@ The public API in five lines::
 
 Controllers (``AFBDSC``, ``BAFC``, ``ComputedTorque``, ``PDGravity``) also work on their own:
 ``ctrl.reset()`` then ``tau = ctrl.step(t, q, dq, (q_d, dq_d, ddq_d))`` every control period.
-Runs are data: ``run(RunSpec(...))``, ``run_many(specs, executor)``. Robustness over many
-plants: ``sweep(robot, q_d, duration, runs=..., uncertainty=Uncertainty(...))`` gives a
-``Study`` table (the ``sweep`` extra). Gains for your arm: ``tune(robot, q_d, duration,
-uncertainty=...)`` gives a ``Tuning`` (the ``tune`` extra, Optuna).
+What is run is one object, a ``Scenario(robot, reference, duration, controller=...,
+timing=Timing(...), uncertainty=Uncertainty(...), torque_limit=...)``, checked once; the
+verbs take it: ``track(scenario)``, ``sweep(scenario, runs=..., seed=...)`` gives a ``Study``
+table (the ``sweep`` extra), ``tune(scenario, trials=...)`` a ``Tuning`` (the ``tune`` extra,
+Optuna). The flat calls (``track(robot, ref, 10.0, model_error=0.2, dt=2e-3)``) build the
+scenario through one table of shorthands (``ALIASES``). ``run_many(scenarios, executor)``.
 
 The layers, each importing only those before it: ``model`` → ``fuzzy`` → ``control`` →
-``results`` → ``sim`` → ``runs``, ``tracking`` → ``study`` → ``tune`` → ``views`` →
+``results`` → ``sim`` → ``scenario``, ``runs``, ``tracking`` → ``study`` → ``tune`` → ``views`` →
 ``theorem`` (``certify``) → ``paper`` → ``cli``.
 Below them, ``errors`` and ``registry`` (the controllers and engines by name, with what each
 can do: ``controller_entry("afbdsc").takes_gains``) import only the standard library.
@@ -84,6 +86,7 @@ if TYPE_CHECKING:
     )
     from .results import Metrics, TrackingResult, compute_metrics
     from .runs import RunSpec, run, run_many
+    from .scenario import ALIASES, Scenario, scenario_of
     from .sim import (
         BatchPlant,
         CallableReference,
@@ -106,6 +109,7 @@ if TYPE_CHECKING:
     from .theorem import Certificate, ErrorBound, certify
     from .tracking import track
     from .tuning import Tuning, tune
+    from .tuning.search import Search
     from .views.meshcat import animate
 
 #: Public name -> the module that defines it (imported on first access).
@@ -128,6 +132,8 @@ _WHERE = {
     ),
     **dict.fromkeys(("Metrics", "TrackingResult", "compute_metrics"), ".results"),
     **dict.fromkeys(("RunSpec", "run", "run_many"), ".runs"),
+    **dict.fromkeys(("ALIASES", "Scenario", "scenario_of"), ".scenario"),
+    "Search": ".tuning.search",
     **dict.fromkeys(
         ("CallableReference", "MinimumJerkReference", "Plant", "Reference", "SampledReference",
          "SineDisturbance", "SineReference", "UncertainPlant", "default_reference",
@@ -148,6 +154,7 @@ _WHERE = {
 }  # fmt: skip
 
 __all__ = [
+    "ALIASES",
     "AFBDSC",
     "AfbdscError",
     "AfbdscGains",
@@ -188,6 +195,8 @@ __all__ = [
     "RobotInfo",
     "RobotLoadError",
     "RunSpec",
+    "Scenario",
+    "Search",
     "SampledReference",
     "ScaledModel",
     "ShortRunWarning",
@@ -219,6 +228,7 @@ __all__ = [
     "nlink_chain_urdf",
     "reference_universes",
     "run",
+    "scenario_of",
     "run_many",
     "simulate",
     "sweep",

@@ -15,7 +15,42 @@ class AfbdscError(Exception):
 
 
 class InvalidInputError(AfbdscError, ValueError):
-    """An argument has the wrong shape, type, value or name."""
+    """An argument has the wrong shape, type, value or name.
+
+    Attributes
+    ----------
+    field : str or None
+        The field refused, as a dotted path from the object the caller gave (``"duration"``,
+        ``"gains.tau_f"``, ``"timing.dt"``, ``"uncertainty.payload"``); None where the error
+        is not about one field. The command line maps it to its flag.
+    value : object
+        The value refused (None where ``field`` is None).
+    """
+
+    def __init__(self, message: str, *, field: str | None = None, value: Any = None) -> None:
+        super().__init__(message)
+        self.field = field
+        self.value = value
+
+    def within(self, prefix: str) -> InvalidInputError:
+        """Put ``field`` under ``prefix`` (``"tau_f"`` in ``"gains"``: ``"gains.tau_f"``).
+
+        An error without a field gets ``prefix`` itself; returns ``self`` (to ``raise``).
+        """
+        self.field = prefix if self.field is None else f"{prefix}.{self.field}"
+        return self
+
+    def __reduce__(self) -> Any:  # pickles with its field and value (a worker's error)
+        return (_rebuild, (type(self), self.args, self.field, self.value))
+
+
+def _rebuild(
+    cls: type[InvalidInputError], args: tuple[Any, ...], field: str | None, value: Any
+) -> InvalidInputError:
+    err = cls.__new__(cls)
+    Exception.__init__(err, *args)
+    err.field, err.value = field, value
+    return err
 
 
 class RobotLoadError(InvalidInputError):

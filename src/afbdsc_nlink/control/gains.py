@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, field, fields
 from typing import Any, Literal
 
 import numpy as np
 
-from .._validate import choice, number
+from .._validate import check_numbers, choice, meta
 from ..errors import InvalidInputError
 from ..fuzzy import Universe
 
@@ -29,18 +29,24 @@ GainValue = float | tuple[float, ...]
 def gain_tuple(name: str, value: Any, *, allow_zero: bool) -> GainValue:
     """A gain as a float or a tuple of per-joint floats, finite and > 0 (>= 0 if allowed)."""
     if isinstance(value, bool | str | bytes) or value is None:
-        raise InvalidInputError(f"{name} must be a number or a 1-D sequence, got {value!r}")
+        raise InvalidInputError(
+            f"{name} must be a number or a 1-D sequence, got {value!r}", field=name, value=value
+        )
     try:
         arr = np.atleast_1d(np.asarray(value, dtype=float))
     except (TypeError, ValueError) as exc:
         msg = f"{name} must be a number or a 1-D sequence, got {value!r}"
-        raise InvalidInputError(msg) from exc
+        raise InvalidInputError(msg, field=name, value=value) from exc
     if arr.ndim != 1 or arr.size == 0:
-        raise InvalidInputError(f"{name} must be a number or a 1-D sequence, got {value!r}")
+        raise InvalidInputError(
+            f"{name} must be a number or a 1-D sequence, got {value!r}", field=name, value=value
+        )
     ok = arr >= 0 if allow_zero else arr > 0
     if not (np.all(np.isfinite(arr)) and np.all(ok)):
         need = ">= 0" if allow_zero else "> 0"
-        raise InvalidInputError(f"{name} must be finite and {need}, got {value!r}")
+        raise InvalidInputError(
+            f"{name} must be finite and {need}, got {value!r}", field=name, value=value
+        )
     return float(arr[0]) if arr.size == 1 and np.ndim(value) == 0 else tuple(arr.tolist())
 
 
@@ -64,18 +70,26 @@ class AfbdscGains:
         Approximation-error bounds of eq. 14 [rad/s²], >= 0.
     """
 
-    k1: GainValue = 100.0
-    k2: GainValue = 25.0
-    tau_f: GainValue = 0.04
-    gamma1: GainValue = 0.01
-    gamma2: GainValue = 0.01
-    d0: GainValue = 1.0
-    sigma1: GainValue = 2.0
-    sigma2: GainValue = 2.0
+    k1: GainValue = field(default=100.0, metadata=meta("virtual-control gain (eq. 20)", "1/s", 0.0))
+    k2: GainValue = field(default=25.0, metadata=meta("surface gain (eq. 25)", "1/s", 0.0))
+    tau_f: GainValue = field(
+        default=0.04, metadata=meta("DSC filter time constant (eq. 21), >= dt", "s", 0.0)
+    )
+    gamma1: GainValue = field(default=0.01, metadata=meta("adaptation gain Γ1 (eq. 26)", "", 0.0))
+    gamma2: GainValue = field(default=0.01, metadata=meta("adaptation gain Γ2 (eq. 26)", "", 0.0))
+    d0: GainValue = field(
+        default=1.0, metadata=meta("disturbance bound (eq. 6)", "rad/s²", 0.0, strict=False)
+    )
+    sigma1: GainValue = field(
+        default=2.0, metadata=meta("approximation-error bound σ1 (eq. 14)", "rad/s²", 0.0, False)
+    )
+    sigma2: GainValue = field(
+        default=2.0, metadata=meta("approximation-error bound σ2 (eq. 14)", "rad/s²", 0.0, False)
+    )
 
     def __post_init__(self) -> None:
-        for f in fields(self):
-            allow_zero = f.name in ("d0", "sigma1", "sigma2")
+        for f in fields(self):  # the bound of each gain is its metadata's
+            allow_zero = not f.metadata["strict"]
             object.__setattr__(
                 self, f.name, gain_tuple(f.name, getattr(self, f.name), allow_zero=allow_zero)
             )
@@ -149,10 +163,16 @@ class AfbdscSettings:
     universe: str | tuple[Universe, Universe, Universe] = "paper"
     acceleration: Acceleration = "finite_difference"
     robust: Robust = "sign"
-    epsilon: float = 0.01
+    epsilon: float = field(
+        default=0.01, metadata=meta("boundary-layer width (tanh, sat)", "rad/s", 0.0)
+    )
     adaptation_sign: Literal["corrected", "printed"] = "corrected"
-    leakage: float = 0.0
-    theta_max: float | None = None
+    leakage: float = field(
+        default=0.0, metadata=meta("σ-modification rate of the weights", "1/s", 0.0, False)
+    )
+    theta_max: float | None = field(
+        default=None, metadata=meta("radius of each weight row's projection ball", "", 0.0)
+    )
     anti_windup: AntiWindup | bool | None = None
 
     def __post_init__(self) -> None:
@@ -163,8 +183,9 @@ class AfbdscSettings:
         elif self.anti_windup is not None and self.anti_windup not in ANTI_WINDUP_SCHEMES:
             raise InvalidInputError(
                 f"anti_windup must be None, True, False or one of {list(ANTI_WINDUP_SCHEMES)}, "
-                f"got {self.anti_windup!r}"
-            )
+                f"got {self.anti_windup!r}",
+                field="anti_windup", value=self.anti_windup,
+            )  # fmt: skip
         choice("structure", self.structure, ("auto", "coupled", "per_joint"))
         if isinstance(self.universe, str):
             choice("universe", self.universe, ("paper", "limits"))
@@ -180,7 +201,4 @@ class AfbdscSettings:
         choice("acceleration", self.acceleration, ("finite_difference", "reference", "none"))
         choice("robust", self.robust, ("sign", "tanh", "sat"))
         choice("adaptation_sign", self.adaptation_sign, ("corrected", "printed"))
-        number("epsilon", self.epsilon, minimum=0.0, unit="rad/s")
-        number("leakage", self.leakage, minimum=0.0, strict=False, unit="1/s")
-        if self.theta_max is not None:
-            number("theta_max", self.theta_max, minimum=0.0)
+        check_numbers(self)  # epsilon, leakage, theta_max: their metadata's bounds

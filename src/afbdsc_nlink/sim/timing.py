@@ -2,10 +2,11 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from typing import Any
 
-from .._validate import integer, number
+from .._validate import integer, meta, number
+from ..errors import InvalidInputError
 from .simulate import plant_substeps
 
 __all__ = ["Timing"]
@@ -28,17 +29,29 @@ class Timing:
         sample, ``sweep`` none, to keep a large study in memory).
     """
 
-    dt: float = 1e-3
-    plant_dt: float | None = None
-    t_settle: float = 1.0
-    log_every: int | None = None
+    dt: float = field(default=1e-3, metadata=meta("control period", "s", 0.0))
+    plant_dt: float | None = field(
+        default=None, metadata=meta("plant RK4 step, a whole fraction of dt (default dt)", "s", 0.0)
+    )
+    t_settle: float = field(
+        default=1.0, metadata=meta("start of the metrics window", "s", 0.0, strict=False)
+    )
+    log_every: int | None = field(
+        default=None, metadata=meta("keep every k-th sample in the log", "", 1.0, strict=False)
+    )
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "dt", number("control period dt", self.dt, minimum=0.0, unit="s"))
+        object.__setattr__(self, "dt", number("control period dt", self.dt, minimum=0.0, unit="s",
+                                              field="dt"))  # fmt: skip
         if self.plant_dt is not None:
             object.__setattr__(self, "plant_dt", number("plant_dt", self.plant_dt, minimum=0.0,
                                                         unit="s"))  # fmt: skip
-        plant_substeps(self.dt, self.plant_dt)  # a whole number of plant steps per period
+        try:
+            plant_substeps(self.dt, self.plant_dt)  # a whole number of plant steps per period
+        except InvalidInputError as exc:
+            if exc.field is None:
+                exc.within("plant_dt")
+            raise
         object.__setattr__(self, "t_settle", number("t_settle", self.t_settle, minimum=0.0,
                                                     strict=False, unit="s"))  # fmt: skip
         if self.log_every is not None:

@@ -231,11 +231,15 @@ class Uncertainty:
                 if len(value) != 2:
                     raise InvalidInputError(
                         f"Uncertainty {name}: a tuple is a range (low, high), got {value!r}; "
-                        "give explicit values as a list or an array"
-                    )
+                        "give explicit values as a list or an array",
+                        field=name, value=value,
+                    )  # fmt: skip
                 lo, hi = (_finite(name, v) for v in value)
                 if hi < lo:
-                    raise InvalidInputError(f"Uncertainty {name}: range {value!r} has high < low")
+                    raise InvalidInputError(
+                        f"Uncertainty {name}: range {value!r} has high < low",
+                        field=name, value=value,
+                    )  # fmt: skip
                 values = np.array([lo, hi])
             elif _real(value):
                 values = np.array([_finite(name, value)])
@@ -245,8 +249,9 @@ class Uncertainty:
             if low is not None and np.any(values <= low if strict else values < low):
                 bound = f"> {low:g}" if strict else f">= {low:g}"
                 raise InvalidInputError(
-                    f"Uncertainty {name} must be {bound} {unit}, got {value!r}".rstrip()
-                )
+                    f"Uncertainty {name} must be {bound} {unit}, got {value!r}".rstrip(),
+                    field=name, value=value,
+                )  # fmt: skip
 
     def kind(self, name: str) -> str:
         """``constant``, ``range`` or ``values``."""
@@ -298,8 +303,9 @@ class Uncertainty:
         if sampled:
             raise InvalidInputError(
                 f"track runs one plant: Uncertainty {', '.join(sampled)} must be a number, not "
-                f"a range or values ({self!r}); sweep samples ranges"
-            )
+                f"a range or values ({self!r}); sweep samples ranges",
+                field=sampled[0], value=getattr(self, sampled[0]),
+            )  # fmt: skip
         return PlantDraw(**{name: float(getattr(self, name)) for name, *_ in DRAW_FIELDS})
 
     def describe(self) -> dict[str, Any]:
@@ -333,11 +339,14 @@ def _finite(name: str, value: Any) -> float:
     if not _real(value):
         raise InvalidInputError(
             f"Uncertainty {name} must be a number, a (low, high) range or a list of values, got "
-            f"{value!r}"
-        )
+            f"{value!r}",
+            field=name, value=value,
+        )  # fmt: skip
     out = float(value)
     if not np.isfinite(out):
-        raise InvalidInputError(f"Uncertainty {name} must be a finite number, got {value!r}")
+        raise InvalidInputError(
+            f"Uncertainty {name} must be a finite number, got {value!r}", field=name, value=value
+        )
     return out
 
 
@@ -345,8 +354,9 @@ def _explicit(name: str, value: Any) -> np.ndarray:
     """One value per run: a 1-D sequence of finite numbers."""
     bad = InvalidInputError(
         f"Uncertainty {name} must be a number, a (low, high) tuple or one finite number per "
-        f"run (a list or a 1-D array), got {value!r}"
-    )
+        f"run (a list or a 1-D array), got {value!r}",
+        field=name, value=value,
+    )  # fmt: skip
     if isinstance(value, str | bytes):
         raise bad
     try:

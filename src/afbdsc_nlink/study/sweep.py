@@ -14,25 +14,25 @@ from __future__ import annotations
 
 import os
 import warnings
-from collections.abc import Callable, Iterable, Mapping, Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
 
 from .._describe import describe
-from .._validate import choice, integer, number
+from .._validate import integer
 from .._version import __version__
-from ..control import AfbdscGains, AfbdscSettings
-from ..control.spec import ControllerSpec, as_spec
+from ..control import Controller
+from ..control.spec import ControllerSpec
 from ..errors import InvalidInputError, TorqueLimitWarning
 from ..model import NominalModel, Robot, load_robot
 from ..model.provenance import robot_source_of
-from ..registry import CONTROLLER_ENTRIES, controller_entry, engine_entry
-from ..runs import ENGINES, torque_limit_of
+from ..registry import controller_entry, engine_entry
+from ..runs import torque_limit_of
+from ..scenario import NOT_GIVEN, Scenario, scenario_of, settle_window, whole_periods
 from ..sim.disturbance import CheckedDisturbance
 from ..sim.plant import engine_plants
 from ..sim.reference_input import as_reference, checked_samples, default_reference
-from ..sim.timing import Timing
 from ..sim.uncertainty import Uncertainty
 from .batch_files import BatchLogs, batch_frame, batch_logs
 from .batches import BatchTask
@@ -53,79 +53,47 @@ _DIVERGENCE_BOUND = 1e4
 
 
 def sweep(
-    robot: Robot | str | os.PathLike[str],
-    q_d: Any = None,
-    duration: float = 10.0,
+    scenario: Scenario | Robot | str | os.PathLike[str],
+    q_d: Any = NOT_GIVEN,
+    duration: Any = NOT_GIVEN,
     *,
     runs: int = 100,
     seed: int = 0,
-    uncertainty: Uncertainty | None = None,
-    controllers: Sequence[str | ControllerSpec] | str | ControllerSpec = ("afbdsc",),
-    timing: Timing | None = None,
-    torque_limit: Sequence[float] | np.ndarray | str | None = None,
-    engine: str = "pinocchio",
-    disturbance: Callable[[float], np.ndarray] | None = None,
-    disturbance_level: str = "acceleration",
     executor: Any = None,
     workers: int | None = None,
     batch_size: int = BATCH_SIZE,
     store: str | os.PathLike[str] | None = None,
     progress: bool | Callable[[int, int], None] = True,
-    gains: AfbdscGains | None = None,
-    settings: AfbdscSettings | None = None,
-    controller_options: Mapping[str, Mapping[str, Any]] | None = None,
-    dt: float | None = None,
-    plant_dt: float | None = None,
-    t_settle: float | None = None,
-    log_every: int | None = None,
+    **shorthands: Any,
 ) -> Study:
-    """Run every controller on ``runs`` sampled plants; return the table of their metrics.
+    """Run every controller of a scenario on ``runs`` sampled plants; the table of their metrics.
 
-    The plant, the controllers and the timing are the objects ``track`` takes
-    (``Uncertainty``, names or ``ControllerSpec``, ``Timing``); a row is ``track`` of its
-    plant, to the last bit.
+    ``sweep(scenario, runs=..., seed=...)``, or the flat form ``sweep(robot, q_d, duration,
+    uncertainty=..., controllers=..., ...)`` with the words of ``track``
+    (:func:`~afbdsc_nlink.scenario.scenario_of`). A row is ``track`` of its plant, to the last
+    bit.
 
     Parameters
     ----------
-    robot : Robot, str or path
-        What :func:`~afbdsc_nlink.tracking.track` accepts (a Robot, not another model; a
-        chain or a robot with locked joints goes to the workers as it is). A name or path is
-        loaded once, here; every batch carries that robot (pickled), so a file changed
-        during the study changes none of its runs.
-    q_d : reference, optional
-        As in ``track``; default :func:`~afbdsc_nlink.sim.reference_input.default_reference`.
-    duration : float
-        Horizon of every run [s].
+    scenario : Scenario, or the robot of the flat form
+        What is run: its ``uncertainty`` is the distribution of plants (default the nominal
+        plant every time), its controllers those of the registry that run batched (a
+        ``ControllerSpec``'s ``label`` is its name in the table), its ``timing`` the periods,
+        metrics window and log (``log_every=k`` keeps every k-th sample of ``q`` and ``τ`` of
+        every run in ``study.logs``; default none), its ``disturbance`` a function ``t ->
+        (n,)``: the shape each run's ``uncertainty.disturbance`` amplitude scales. The robot
+        (a Robot, not another model) is loaded once, here; every batch carries it (pickled),
+        so a file changed during the study changes none of its runs. A torque limit clips the
+        torque and gives the table a ``saturated_fraction`` column; without one the table's
+        ``effort_ratio`` says how far the runs went past the URDF's effort limits, and one
+        :class:`~afbdsc_nlink.errors.TorqueLimitWarning` says how many did.
+    q_d, duration, **shorthands
+        The flat form, as in :func:`~afbdsc_nlink.tracking.track` (``controllers`` is
+        ``controller``; ``controller_options`` maps a controller name to its options).
     runs : int
-        Plants sampled from ``uncertainty``; every controller sees the same ones.
+        Plants sampled from the uncertainty; every controller sees the same ones.
     seed : int
         Seed of the sampling (a study is reproducible bit for bit).
-    uncertainty : Uncertainty
-        The distribution of plants (default: the nominal plant every time).
-    controllers : names, ControllerSpecs or "all"
-        Of the registry's controllers that run batched (``afbdsc``, ``bafc``,
-        ``computed_torque``, ``pd_gravity``); a ``ControllerSpec`` carries its own gains,
-        and its ``label`` (default its name) is its name in the table: two specs of one
-        controller (the paper's gains against others) run side by side with labels.
-    timing : Timing, optional
-        Control period, plant step, metrics window and log (``dt``, ``plant_dt``,
-        ``t_settle`` and ``log_every`` are its shorthands). Default 1 ms, one RK4 step per
-        period, ``t_settle = 1 s``, no log (``log_every=k`` keeps every k-th sample of ``q``
-        and ``τ`` of every run in ``study.logs``).
-    torque_limit : (n,), "urdf" or None
-        Actuator saturation as in ``track``: the torque is clipped and the table gains a
-        ``saturated_fraction`` column. Default none: the torque is not clipped, the table's
-        ``effort_ratio`` says how far it went past the URDF's effort limits, and one
-        :class:`~afbdsc_nlink.errors.TorqueLimitWarning` says how many runs did.
-    engine : {"pinocchio", "mujoco"}
-        The plants: our batched RK4 on Pinocchio (default), or one MuJoCo model per run (the
-        ``mujoco`` extra); a row equals ``track(engine=...)`` on the same plant.
-    disturbance : callable t -> (n,), optional
-        The disturbance's shape, in place of the paper's ``sin 2t``; each run's is its
-        ``uncertainty.disturbance`` amplitude times it (give ``Uncertainty(disturbance=1.0)``
-        to run it as it is).
-    disturbance_level : {"acceleration", "torque"}
-        As in ``track``: ``f = M0(q) d`` (the paper's) or ``f = d``.
     executor : None, concurrent.futures.Executor, dask.distributed.Client or str
         None: worker processes on this machine (``workers``, default one per core); an
         executor of yours; a Dask client or a scheduler address (``tcp://host:8786``),
@@ -139,60 +107,47 @@ def sweep(
         same ``store`` resumes. A folder holding another study is refused.
     progress : bool or callable(done, total)
         A progress bar over runs on stderr (default), none, or your callback.
-    gains, settings : optional
-        Shorthands: the gains of every named controller that takes them (``afbdsc``,
-        ``bafc``).
-    controller_options : mapping, optional
-        Shorthand: per controller name, its options: ``{"computed_torque": {"kp": 50.0}}``.
-    dt, plant_dt, t_settle, log_every : optional
-        Shorthands of ``timing``.
 
     Returns
     -------
     Study
     """
     pd = require_sweep_extra()
-    model, _ = study_robot(robot)  # loaded once: every task carries this robot
+    sc = scenario_of(scenario, q_d, duration, **shorthands)
+    _study_only(sc, "sweep")
+    model, _ = study_robot(sc.robot)  # loaded once: every task carries this robot
     n = model.n
-    timing = _timing(timing, dt=dt, plant_dt=plant_dt, t_settle=t_settle, log_every=log_every)
-    specs = _specs(controllers, gains, settings, controller_options)
+    timing, engine = sc.timing, sc.engine
+    disturbance, disturbance_level = sc.disturbance, sc.disturbance_level
+    specs = list(sc.specs)
+    for spec in specs:
+        if not controller_entry(spec.name).batched:
+            raise InvalidInputError(
+                f"controller {spec.name!r} has no batched form; a sweep cannot run it",
+                field="controller", value=spec.name,
+            )  # fmt: skip
     names = [spec.key for spec in specs]  # what the table calls each: its label or name
     runs = integer("runs", runs, minimum=1)
     seed = integer("seed", seed, minimum=0)
     batch_size = integer("batch_size", batch_size, minimum=1)
     check_progress(progress)
-    uncertainty = Uncertainty() if uncertainty is None else uncertainty
-    if not isinstance(uncertainty, Uncertainty):
-        raise InvalidInputError(
-            f"uncertainty must be an Uncertainty(...), got {type(uncertainty).__name__}"
-        )
+    uncertainty = Uncertainty() if sc.uncertainty is None else sc.uncertainty
     period, t_settle = timing.dt, timing.t_settle
-    choice("engine", engine, ENGINES)
-    choice("disturbance_level", disturbance_level, ("acceleration", "torque"))
     if disturbance is not None:
         _check_disturbance(disturbance, n, uncertainty)
     _check_engine(engine, uncertainty)
-    duration = number("duration", duration, minimum=0.0, unit="s")
-    periods = duration / period
-    if periods < 1 or abs(periods - round(periods)) > 1e-6 * max(1.0, periods):
-        raise InvalidInputError(
-            f"duration {duration} s must be a whole number (>= 1) of control periods "
-            f"dt = {period} s"
-        )
-    if t_settle >= duration:
-        raise InvalidInputError(
-            f"t_settle = {t_settle:g} s is not before the end of the runs ({duration:g} s): "
-            "every error metric would be empty; give a longer duration or a smaller t_settle"
-        )
-    clip = torque_limit_of(model, torque_limit)
+    duration = float(sc.duration)
+    steps = whole_periods(duration, period)
+    settle_window(t_settle, duration)
+    clip = torque_limit_of(model, sc.torque_limit)
     limit = None if clip is None else tuple(float(v) for v in clip)
     check_executor(executor)
-    reference = default_reference(model) if q_d is None else as_reference(q_d, n)
-    times = np.arange(round(periods) + 1) * period
+    reference = default_reference(model) if sc.reference is None else as_reference(sc.reference, n)
+    times = np.arange(steps + 1) * period
     seen = checked_samples(reference, times, n, model.joint_names)  # every sample the runs see
     for spec in specs:  # refuse bad gains and options here, not in a worker
         spec.build(model, period, limit)
-    steps, every = round(periods), timing.log_every
+    every = timing.log_every
     check_memory(study_bytes(runs, len(specs), n, steps, batch_size,
                              None if every is None else steps // every + 1),
                  f"a study of {runs} runs of {len(specs)} controller(s)")  # fmt: skip
@@ -203,8 +158,11 @@ def sweep(
         i = int(np.argmax(np.max(start_q, axis=1)))
         raise InvalidInputError(
             f"run {i}: q0_error = {offsets[i]:g} rad puts q(0) outside the divergence bound "
-            f"|q| < {_DIVERGENCE_BOUND:g}"
-        )
+            f"|q| < {_DIVERGENCE_BOUND:g}",
+            field="uncertainty.q0_error", value=offsets[i],
+        )  # fmt: skip
+    gains = _shared(specs, "gains")
+    settings = _shared(specs, "settings")
 
     tasks: list[BatchTask] = []
     for spec in specs:
@@ -273,75 +231,26 @@ def sweep(
     return Study(table, info, logs)
 
 
-def _timing(timing: Timing | None, **shorthands: Any) -> Timing:
-    """The study's timing: ``timing`` or the one its shorthands describe (not both)."""
-    given = {k: v for k, v in shorthands.items() if v is not None}
-    if timing is None:
-        return Timing(**given)
-    if not isinstance(timing, Timing):
-        raise InvalidInputError(f"timing must be a Timing(...), got {type(timing).__name__}")
-    if given:
+def _study_only(sc: Scenario, verb: str) -> None:
+    """Refuse what a study cannot run: one plant's shorthands, a plant or controller object."""
+    for name in ("model_error", "friction", "plant", "q0", "dq0"):
+        if getattr(sc, name) is not None:
+            raise InvalidInputError(
+                f"{verb} samples its plants from the uncertainty; {name}= is one run's (give "
+                "Uncertainty(inertia_scale=..., viscous_friction=..., q0_error=...))",
+                field=name, value=getattr(sc, name),
+            )  # fmt: skip
+    if isinstance(sc.controller, Controller):
         raise InvalidInputError(
-            f"Give either timing= or its shorthands {', '.join(given)}, not both"
-        )
-    return timing
+            f"{verb} runs controllers by name or ControllerSpec, not a Controller object",
+            field="controller", value=sc.controller,
+        )  # fmt: skip
 
 
-def _specs(
-    controllers: Any,
-    gains: AfbdscGains | None,
-    settings: AfbdscSettings | None,
-    options: Mapping[str, Mapping[str, Any]] | None,
-) -> list[ControllerSpec]:
-    """One :class:`ControllerSpec` per controller; the shorthands go to those that take them."""
-    if controllers == "all":
-        controllers = [e.name for e in CONTROLLER_ENTRIES.values() if e.batched]
-    elif isinstance(controllers, str | ControllerSpec):
-        controllers = [controllers]
-    if not isinstance(controllers, Iterable):
-        raise InvalidInputError(
-            f"controllers must be names, ControllerSpecs or 'all', got {controllers!r}"
-        )
-    items = list(controllers)
-    if not items:
-        raise InvalidInputError("controllers is empty; name at least one")
-    for item in items:
-        if not isinstance(item, str | ControllerSpec):
-            raise InvalidInputError(
-                f"controllers must be names or ControllerSpecs, got {type(item).__name__}"
-            )
-    names = [item if isinstance(item, str) else item.name for item in items]
-    for name in names:
-        if not controller_entry(name).batched:  # an unknown name: the choices
-            raise InvalidInputError(
-                f"controller {name!r} has no batched form; a sweep cannot run it"
-            )
-    keys = [item if isinstance(item, str) else item.key for item in items]
-    if len(set(keys)) != len(keys):
-        twice = sorted({k for k in keys if keys.count(k) > 1})
-        raise InvalidInputError(
-            f"controllers names {twice} twice ({keys}); two specs of one controller need "
-            "labels of their own: ControllerSpec(name, gains=..., label='...')"
-        )
-    per_name = _options(options, names)
-    takers = [n for n in names if controller_entry(n).takes_gains]
-    if (gains is not None or settings is not None) and not takers:
-        raise InvalidInputError(
-            f"gains and settings are for controllers that take them; the controllers are {names}"
-        )
-    specs = []
-    for item, name in zip(items, names, strict=True):
-        if isinstance(item, ControllerSpec):
-            if name in per_name:
-                raise InvalidInputError(
-                    f"{item!r} carries its own options; give them to the ControllerSpec"
-                )
-            specs.append(item)
-            continue
-        takes = name in takers
-        specs.append(as_spec(name, gains if takes else None, settings if takes else None,
-                             per_name.get(name)))  # fmt: skip
-    return specs
+def _shared(specs: Sequence[ControllerSpec], name: str) -> Any:
+    """The gains (or settings) the named specs share, as the shorthand gave them (None: none)."""
+    values = [getattr(s, name) for s in specs if getattr(s, name) is not None]
+    return values[0] if values and all(v is values[0] for v in values) else None
 
 
 def _check_disturbance(disturbance: Any, n: int, uncertainty: Uncertainty) -> None:
@@ -389,31 +298,6 @@ def _warn_over_effort(table: Any, robot: str) -> None:
         TorqueLimitWarning,
         stacklevel=3,
     )
-
-
-def _options(
-    controller_options: Mapping[str, Mapping[str, Any]] | None, names: Sequence[str]
-) -> dict[str, dict[str, Any]]:
-    if controller_options is None:
-        return {}
-    if not isinstance(controller_options, Mapping):
-        raise InvalidInputError(
-            "controller_options must map a controller name to its options, e.g. "
-            f"{{'computed_torque': {{'kp': 50.0}}}}, got {type(controller_options).__name__}"
-        )
-    out = {}
-    for name, value in controller_options.items():
-        if name not in names:
-            raise InvalidInputError(
-                f"controller_options names {name!r}, which is not among the controllers {names}"
-            )
-        if not isinstance(value, Mapping):
-            raise InvalidInputError(
-                f"controller_options[{name!r}] must be a mapping of options (kp=..., kd=...), "
-                f"got {value!r}"
-            )
-        out[name] = dict(value)
-    return out
 
 
 def study_robot(robot: Any, caller: str = "sweep") -> tuple[Robot, str | Robot]:

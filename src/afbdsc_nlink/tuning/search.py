@@ -27,19 +27,21 @@ import json
 import math
 import os
 import warnings
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field, fields
 from typing import Any
 
 import numpy as np
 
 from .._log import get_logger
-from .._validate import integer, number
+from .._validate import integer, meta
 from .._version import __version__
 from ..control.spec import ControllerSpec
 from ..errors import InvalidInputError
 from ..model import Robot
 from ..registry import controller_entry
 from ..runs import torque_limit_of
+from ..scenario import NOT_GIVEN, Scenario, scenario_of, settle_window, whole_periods
 from ..sim.reference_input import as_reference, checked_samples, default_reference
 from ..sim.uncertainty import Uncertainty
 from ..study.executors import check_executor
@@ -50,7 +52,7 @@ from .result import Tuning, describe_uncertainty
 from .space import controller_of, paper_point, resolve_space, suggest
 from .trial import TunePlan, evaluate
 
-__all__ = ["PRUNE_STARTUP", "tune"]
+__all__ = ["PRUNE_STARTUP", "Search", "open_study", "study_key", "tune"]
 
 _log = get_logger(__name__)
 
@@ -58,50 +60,80 @@ _log = get_logger(__name__)
 PRUNE_STARTUP = 5
 
 
-def tune(
-    robot: Robot | str | os.PathLike[str],
-    q_d: Any = None,
-    duration: float = 5.0,
-    *,
-    uncertainty: Uncertainty,
-    runs: int = 64,
-    trials: int = 100,
-    controller: str = "afbdsc",
-    torque_limit: Sequence[float] | np.ndarray | str | None = "urdf",
-    seed: int = 0,
-    storage: str | None = None,
-    executor: Any = None,
-    space: Mapping[str, Any] | None = None,
-    workers: int | None = None,
-    parallel: int = 1,
-    stages: int = 2,
-    prune: bool = True,
-    study_name: str | None = None,
-    dt: float = 1e-3,
-    t_settle: float = 1.0,
-    progress: bool | Callable[[dict[str, Any]], None] = True,
-) -> Tuning:
-    """Search the gains and settings of ``controller`` for ``robot`` over uncertain plants.
+@dataclass(frozen=True)
+class Search:
+    """How a tune searches, beside what it runs (its :class:`~afbdsc_nlink.scenario.Scenario`).
 
     Parameters
     ----------
-    robot : Robot, str or path
-        As ``sweep`` takes it.
-    q_d : reference, optional
-        As in ``track``; default :func:`~afbdsc_nlink.sim.reference_input.default_reference`.
-    duration : float
-        Horizon of every run [s].
-    uncertainty : Uncertainty
-        The distribution of the training plants.
-    runs : int
-        Training plants, the same ``runs`` draws (seeded by ``seed``) for every trial.
+    space : mapping, optional
+        Overrides of :data:`~afbdsc_nlink.tuning.space.DEFAULT_SPACE` (see
+        :mod:`~afbdsc_nlink.tuning.space`).
+    parallel : int
+        Trials in flight at once (1: reproducible).
+    stages : int
+        Pruning stages (parts of the plants); 1 disables the pruning as ``prune=False`` does.
+    prune : bool
+        Stop a trial whose first stages are worse than the median.
+    study_name : str, optional
+        Default: one derived from the robot and everything the trials depend on, so a call
+        with the same arguments and storage continues the same study.
+    """
+
+    space: Mapping[str, Any] | None = None
+    parallel: int = field(default=1, metadata=meta("trials in flight at once", "", 1.0, False))
+    stages: int = field(default=2, metadata=meta("pruning stages", "", 1.0, False))
+    prune: bool = True
+    study_name: str | None = None
+
+    def __post_init__(self) -> None:
+        integer("parallel", self.parallel, minimum=1)
+        integer("stages", self.stages, minimum=1)
+        if self.space is not None and not isinstance(self.space, Mapping):
+            raise InvalidInputError(
+                f"space must be a mapping of overrides, got {self.space!r}", field="space"
+            )
+
+
+def tune(
+    scenario: Scenario | Robot | str | os.PathLike[str],
+    q_d: Any = NOT_GIVEN,
+    duration: Any = NOT_GIVEN,
+    *,
+    trials: int = 100,
+    runs: int = 64,
+    seed: int = 0,
+    storage: str | None = None,
+    executor: Any = None,
+    workers: int | None = None,
+    search: Search | None = None,
+    progress: bool | Callable[[dict[str, Any]], None] = True,
+    **shorthands: Any,
+) -> Tuning:
+    """Search the gains and settings of a scenario's controller over its uncertain plants.
+
+    ``tune(scenario, trials=..., runs=...)``, or the flat form ``tune(robot, q_d, duration,
+    uncertainty=..., controller=..., torque_limit=...)`` with the words of ``track``
+    (:func:`~afbdsc_nlink.scenario.scenario_of`); the fields of :class:`Search` may be
+    given flat too (``parallel=2``), not beside ``search=``.
+
+    Parameters
+    ----------
+    scenario : Scenario, or the robot of the flat form
+        What every trial runs: its one controller (``afbdsc`` or ``bafc``, by name: its gains
+        are what is searched), its ``uncertainty`` (the distribution of the training plants;
+        default the nominal one), its ``timing`` (``dt``, ``t_settle``; one plant step per
+        period, no log) and its torque limit (default none, as in every verb: give
+        ``torque_limit="urdf"`` to tune under the URDF's effort limits, where the
+        anti-windup schemes act).
+    q_d, duration, **shorthands
+        The flat form, as in :func:`~afbdsc_nlink.tracking.track`.
     trials : int
         The study's total of finished trials (complete, pruned, or refused by the controller):
         a call on a storage that already holds ``k`` runs ``trials - k`` more (none if
         ``k >= trials``).
-    controller : {"afbdsc", "bafc"}
-    torque_limit : "urdf", (n,) or None
-        Actuator saturation of every run, as in ``sweep`` (default: the URDF's effort).
+    runs : int
+        Training plants, the same ``runs`` draws (seeded by ``seed``) for every trial.
     seed : int
         Seeds the plants and the sampler; trial 0 is the paper's gains when the space holds
         them.
@@ -112,22 +144,10 @@ def tune(
     executor : None, concurrent.futures.Executor, dask.distributed.Client or str
         Where the batches run, as in ``sweep``: None is ``workers`` local processes for the
         whole tune; a Dask client or scheduler address sends each batch as a task.
-    space : mapping, optional
-        Overrides of :data:`~afbdsc_nlink.tuning.space.DEFAULT_SPACE` (see
-        :mod:`~afbdsc_nlink.tuning.space`).
     workers : int, optional
         Local processes for ``executor=None`` (default one per core; 1: in this process).
-    parallel : int
-        Trials in flight at once (1: reproducible).
-    stages : int
-        Pruning stages (parts of the plants); 1 disables the pruning as ``prune=False`` does.
-    prune : bool
-        Stop a trial whose first stages are worse than the median.
-    study_name : str, optional
-        Default: one derived from the robot and everything the trials depend on, so a call
-        with the same arguments and storage continues the same study.
-    dt, t_settle : float
-        Control period and start of the metrics window [s].
+    search : Search, optional
+        The space, the trials in flight, the pruning and the study's name.
     progress : bool or callable(row)
         One INFO record per finished trial on the ``afbdsc_nlink.tuning.search`` logger
         (default; ``logging.basicConfig(level=logging.INFO)`` shows them, the command line
@@ -139,43 +159,28 @@ def tune(
     """
     optuna = require_tune_extra()
     require_sweep_extra()
-    model, source = robot_of(robot)
+    search = _search_of(search, shorthands)
+    sc = scenario_of(scenario, q_d, duration, **shorthands)
+    _tunable(sc)
+    model, source = robot_of(sc.robot)
     n = model.n
-    if not isinstance(uncertainty, Uncertainty):
-        raise InvalidInputError(
-            f"uncertainty must be an Uncertainty(...), got {type(uncertainty).__name__}"
-        )
+    uncertainty = Uncertainty() if sc.uncertainty is None else sc.uncertainty
     runs = integer("runs", runs, minimum=1)
     trials = integer("trials", trials, minimum=1)
     seed = integer("seed", seed, minimum=0)
-    parallel = integer("parallel", parallel, minimum=1)
-    stages = integer("stages", stages, minimum=1)
-    dt = number("dt", dt, minimum=0.0, unit="s")
-    t_settle = number("t_settle", t_settle, minimum=0.0, strict=False, unit="s")
-    duration = number("duration", duration, minimum=0.0, unit="s")
-    periods = duration / dt
-    if periods < 1 or abs(periods - round(periods)) > 1e-6 * max(1.0, periods):
-        raise InvalidInputError(
-            f"duration {duration} s must be a whole number (>= 1) of control periods dt = {dt} s"
-        )
-    if t_settle >= duration:
-        raise InvalidInputError(
-            f"t_settle = {t_settle:g} s is not before the end of the runs ({duration:g} s)"
-        )
-    entry = controller_entry(controller)
-    if not (entry.takes_gains and entry.batched):
-        raise InvalidInputError(
-            f"tune searches AfbdscGains: controller must be afbdsc or bafc, got {controller!r}"
-        )
+    dt, t_settle, duration = sc.timing.dt, sc.timing.t_settle, float(sc.duration)
+    steps = whole_periods(duration, dt)
+    settle_window(t_settle, duration)
+    controller = sc.specs[0].name
     check_executor(executor)
-    clip = torque_limit_of(model, torque_limit)
+    clip = torque_limit_of(model, sc.torque_limit)
     limit = None if clip is None else tuple(float(v) for v in clip)
-    reference = default_reference(model) if q_d is None else as_reference(q_d, n)
-    times = np.arange(round(periods) + 1) * dt
+    reference = default_reference(model) if sc.reference is None else as_reference(sc.reference, n)
+    times = np.arange(steps + 1) * dt
     checked_samples(reference, times, n, model.joint_names)
-    resolved = resolve_space(space, dt, clipped=limit is not None)
+    resolved = resolve_space(search.space, dt, clipped=limit is not None)
     draws = tuple(uncertainty.draws(runs, seed))
-    stages = min(stages, runs) if prune else 1
+    stages = min(search.stages, runs) if search.prune else 1
     cuts = np.linspace(0, runs, stages + 1).round().astype(int)
     stage_bounds = tuple((int(a), int(b)) for a, b in zip(cuts[:-1], cuts[1:], strict=True))
 
@@ -183,7 +188,7 @@ def tune(
         "robot": model.name,
         "source": source if isinstance(source, str) else None,
         "reference": repr(reference),
-        "default_reference": q_d is None,
+        "default_reference": sc.reference is None,
         "duration": duration,
         "dt": dt,
         "t_settle": t_settle,
@@ -196,30 +201,9 @@ def tune(
         "stages": [list(b) for b in stage_bounds],
         "version": __version__,
     }
-    key = hashlib.sha256(json.dumps(config, sort_keys=True, default=repr).encode()).hexdigest()
-    name = study_name or f"afbdsc-tune-{model.name}-{key[:12]}"
-
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
-        sampler = optuna.samplers.TPESampler(seed=seed, constant_liar=parallel > 1)
-    optuna.logging.set_verbosity(optuna.logging.WARNING)
-    study = optuna.create_study(
-        storage=storage, study_name=name, directions=["minimize", "minimize"],
-        sampler=sampler, load_if_exists=True,
-    )  # fmt: skip
-    held = study.user_attrs.get("config_key")
-    if held is None:
-        study.set_user_attr("config_key", key)
-        study.set_user_attr("config", json.loads(json.dumps(config, default=repr)))
-        study.set_user_attr("objectives", ["error_p95", "tv_median"])
-        first = paper_point(resolved)
-        if first is not None and not study.trials:
-            study.enqueue_trial(first, user_attrs={"paper": True})
-    elif held != key:
-        raise InvalidInputError(
-            f"storage {storage!r} holds a study {name!r} of another tune (other robot, plants, "
-            "space or timing); give another study_name or storage"
-        )
+    key = study_key(config)
+    name = search.study_name or f"afbdsc-tune-{model.name}-{key[:12]}"
+    study = open_study(optuna, storage, name, key, config, resolved, seed, search.parallel)
 
     state = optuna.trial.TrialState
     finished = [
@@ -235,9 +219,105 @@ def tune(
                 stages=stage_bounds,
                 batch_size=max(1, math.ceil(max(b - a for a, b in stage_bounds) / count)),
             )  # fmt: skip
-            _search(optuna, study, plan, model, resolved, todo, parallel, where, prune, progress)
-    return Tuning(study=study, config=config, space=resolved, robot=model, q_d=q_d,
+            _search(optuna, study, plan, model, resolved, todo, search.parallel, where,
+                    search.prune, progress)  # fmt: skip
+    return Tuning(study=study, config=config, space=resolved, robot=model, q_d=sc.reference,
                   uncertainty=uncertainty, storage=storage)  # fmt: skip
+
+
+def _search_of(search: Search | None, shorthands: dict[str, Any]) -> Search:
+    """``search``, or the one its fields given flat describe (taken out of ``shorthands``)."""
+    flat = {f.name: shorthands.pop(f.name) for f in fields(Search) if f.name in shorthands}
+    if search is None:
+        return Search(**flat)
+    if not isinstance(search, Search):
+        raise InvalidInputError(f"search must be a Search(...), got {search!r}", field="search")
+    if flat:
+        name = next(iter(flat))
+        raise InvalidInputError(
+            f"Give either search= or its shorthand {name}=, not both", field=name,
+            value=flat[name],
+        )  # fmt: skip
+    return search
+
+
+def _tunable(sc: Scenario) -> None:
+    """Refuse what a tune's trials cannot run (they are a sweep's batches, one plant step)."""
+    for name in ("model_error", "friction", "plant", "q0", "dq0", "disturbance"):
+        if getattr(sc, name) is not None:
+            raise InvalidInputError(
+                f"tune samples its plants from the uncertainty; {name}= is not a tune's",
+                field=name, value=getattr(sc, name),
+            )  # fmt: skip
+    if sc.engine != "pinocchio" or sc.disturbance_level != "acceleration":
+        which = "engine" if sc.engine != "pinocchio" else "disturbance_level"
+        raise InvalidInputError(
+            f"tune runs the pinocchio engine's plants with the paper's acceleration "
+            f"disturbance; {which}={getattr(sc, which)!r} is not a tune's",
+            field=which, value=getattr(sc, which),
+        )  # fmt: skip
+    for name in ("plant_dt", "log_every"):
+        if getattr(sc.timing, name) is not None:
+            raise InvalidInputError(
+                f"tune steps the plant once per control period and logs nothing; leave "
+                f"{name} out",
+                field=f"timing.{name}", value=getattr(sc.timing, name),
+            )  # fmt: skip
+    specs = sc.specs
+    entry = controller_entry(specs[0].name)
+    if (
+        len(specs) != 1
+        or not (entry.takes_gains and entry.batched)
+        or (specs[0].gains is not None or specs[0].settings is not None)
+    ):
+        raise InvalidInputError(
+            "tune searches AfbdscGains: controller must be one name, afbdsc or bafc (its "
+            f"gains are searched), got {[s.key for s in specs]}",
+            field="controller", value=specs,
+        )  # fmt: skip
+
+
+def study_key(config: Mapping[str, Any]) -> str:
+    """The key of a tune's study: a digest of everything its trials depend on."""
+    return hashlib.sha256(json.dumps(config, sort_keys=True, default=repr).encode()).hexdigest()
+
+
+def open_study(
+    optuna: Any,
+    storage: str | None,
+    name: str,
+    key: str,
+    config: Mapping[str, Any],
+    space: Mapping[str, Any],
+    seed: int,
+    parallel: int,
+) -> Any:
+    """The Optuna study of this tune in ``storage``: new (trial 0 the paper's), or continued.
+
+    A study of that name holding another tune (another key) is refused.
+    """
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
+        sampler = optuna.samplers.TPESampler(seed=seed, constant_liar=parallel > 1)
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    study = optuna.create_study(
+        storage=storage, study_name=name, directions=["minimize", "minimize"],
+        sampler=sampler, load_if_exists=True,
+    )  # fmt: skip
+    held = study.user_attrs.get("config_key")
+    if held is None:
+        study.set_user_attr("config_key", key)
+        study.set_user_attr("config", json.loads(json.dumps(config, default=repr)))
+        study.set_user_attr("objectives", ["error_p95", "tv_median"])
+        first = paper_point(space)
+        if first is not None and not study.trials:
+            study.enqueue_trial(first, user_attrs={"paper": True})
+    elif held != key:
+        raise InvalidInputError(
+            f"storage {storage!r} holds a study {name!r} of another tune (other robot, plants, "
+            "space or timing); give another study_name or storage"
+        )
+    return study
 
 
 def _search(
