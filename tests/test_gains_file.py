@@ -74,3 +74,22 @@ def test_tune_writes_gains_that_track_and_sweep_use_exactly(tmp_path):
     study = Study.load(tmp_path / "sweep" / "study.parquet")
     assert study.info["gains"] == dict(vars(gains))
     assert study.info["settings"] == {k: repr(v) for k, v in vars(settings).items()}
+
+
+def test_a_gains_file_carries_what_it_was_tuned_under(tmp_path):
+    from afbdsc_nlink.tuning.gains_file import read_tuned_under
+
+    path = tmp_path / "gains.json"
+    under = {"torque_limit": "urdf", "dt": 2e-3, "t_settle": 0.5}
+    write_gains_file(path, A.AfbdscGains(), A.AfbdscSettings(anti_windup="projection"),
+                     tuned_under=under)  # fmt: skip
+    assert read_tuned_under(path) == under
+    assert read_gains_file(path)[2].anti_windup == "projection"
+
+
+@pytest.mark.parametrize("limit", ["max", [1.0, -2.0], True])
+def test_a_tuned_under_torque_limit_of_another_kind_is_refused_naming_it(tmp_path, limit):
+    with pytest.raises(A.InvalidInputError) as info:
+        write_gains_file(tmp_path / "g.json", A.AfbdscGains(), A.AfbdscSettings(),
+                         tuned_under={"torque_limit": limit})  # fmt: skip
+    assert info.value.field == "tuned_under.torque_limit"

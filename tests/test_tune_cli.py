@@ -5,6 +5,7 @@ import json
 import pytest
 
 from afbdsc_nlink.cli import main
+from afbdsc_nlink.cli.run_folder import MANIFEST
 
 
 def test_tune_refuses_a_plant_step_it_does_not_take(tmp_path, capsys):
@@ -30,3 +31,17 @@ def test_tune_writes_the_gains_the_table_the_figures_and_the_report(tmp_path):
         for s in ("all", "feasible") for g in ("paper", "tuned")
     }  # fmt: skip
     assert (tmp_path / "tune.db").is_file()  # the default storage, beside --out
+
+
+def test_track_runs_a_tunes_gains_file_with_no_other_flag(tmp_path, monkeypatch):
+    pytest.importorskip("optuna")
+    monkeypatch.chdir(tmp_path)  # track writes its default folder here
+    out = tmp_path / "tune"
+    argv = ["tune", "--robot", "two_link", "--duration", "1.2", "--trials", "3", "--runs", "2",
+            "--workers", "1", "--report-runs", "0", "--quiet", "--out", str(out)]  # fmt: skip
+    assert main(argv) == 0
+    doc = json.loads((out / "gains.json").read_text())
+    assert doc["tuned_under"] == {"torque_limit": "urdf", "dt": 1e-3, "t_settle": 1.0}
+    assert main(["track", "--robot", "two_link", "--gains", str(out / "gains.json")]) == 0
+    (manifest,) = [p for p in tmp_path.rglob(MANIFEST) if "tune" not in p.parts]
+    assert json.loads(manifest.read_text())["arguments"]["torque_limit"] == "urdf"

@@ -24,6 +24,7 @@ __all__ = [
     "add_gain_options",
     "controllers_of",
     "gains_of",
+    "tuned_under_limit",
 ]
 
 _log = logging.getLogger(CLI_LOGGER)
@@ -274,6 +275,29 @@ def gains_of(args: argparse.Namespace, names: list[str], program: str) -> tuple[
     if base_gains is not None:
         return base_gains.replace(**changes), settings
     return (AfbdscGains(**changes) if changes else None), settings
+
+
+def tuned_under_limit(args: argparse.Namespace, program: str) -> None:
+    """Without ``--torque-limit``, a ``--gains FILE`` run takes the torque limit of the tune.
+
+    Sets ``args.torque_limit`` to the file's ``tuned_under.torque_limit`` in the flag's own
+    spelling (``urdf``, ``none``, ``T1,...,Tn``); a file without one changes nothing.
+    """
+    if getattr(args, "gains", None) is None or args.torque_limit is not None:
+        return
+    from ..tuning.gains_file import read_tuned_under
+
+    try:
+        under = read_tuned_under(args.gains)
+    except InvalidInputError as exc:
+        raise InvalidInputError(f"--gains: {exc}") from exc
+    if under is None or "torque_limit" not in under:
+        return
+    limit = under["torque_limit"]
+    text = "none" if limit is None else limit if limit == "urdf" else ",".join(map(str, limit))
+    args.torque_limit = text
+    _log.info("afbdsc-nlink %s: --torque-limit %s (what --gains %s was tuned under)", program,
+              text, args.gains)  # fmt: skip
 
 
 def _gains_file(args: argparse.Namespace, names: list[str], program: str) -> tuple[Any, Any]:

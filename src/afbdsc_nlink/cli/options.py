@@ -19,6 +19,7 @@ from .controller_options import (
     add_gain_options,
     controllers_of,
     gains_of,
+    tuned_under_limit,
 )
 from .robot_options import add_robot_options, load_options, load_robot_of
 from .run_options import add_plant_options, add_timing_options, check_timing, torque_limit_of
@@ -37,6 +38,7 @@ __all__ = [
     "load_options",
     "load_robot_of",
     "torque_limit_of",
+    "tuned_under_limit",
 ]
 
 

@@ -23,6 +23,7 @@ from .options import (
     gains_of,
     load_robot_of,
     torque_limit_of,
+    tuned_under_limit,
 )
 from .run_folder import MANIFEST, RunFolder
 
@@ -154,6 +155,7 @@ def run(args: argparse.Namespace) -> int:
     check_timing(args)
     dpi_of(args)
     given = {field: _range(flag, getattr(args, field)) for flag, field, _ in RANGES}
+    tuned_under_limit(args, "sweep")
     limit = torque_limit_of(args.torque_limit)
     gains, settings = gains_of(args, names, "sweep")
     if not any(controller_entry(name).takes_gains for name in names):

@@ -27,6 +27,7 @@ from .options import (
     gains_of,
     load_robot_of,
     torque_limit_of,
+    tuned_under_limit,
 )
 from .run_folder import MANIFEST, RunFolder
 from .track_report import document, print_table
@@ -229,6 +230,7 @@ def run(args: argparse.Namespace) -> int:
             f"--certify checks Theorem 1, the proof of {', '.join(proven)}: add "
             f"{proven[0]} to --controllers (got {', '.join(names)})"
         )
+    tuned_under_limit(args, "track")
     limit = torque_limit_of(args.torque_limit)
     # refused values fail here, before anything is written
     gains, settings = gains_of(args, names, "track")

@@ -132,6 +132,7 @@ def run(args: argparse.Namespace) -> int:
 
     from ..study import Uncertainty
     from ..tuning import tune
+    from ..tuning.gains_file import write_gains_file
     from ..tuning.report import report_markdown, report_table
     from ..views.save import save_figure
 
@@ -151,6 +152,10 @@ def run(args: argparse.Namespace) -> int:
         table = report_table(tuning, report_runs, executor=args.scheduler, workers=args.workers)
     with folder as out:
         tuning.save(out)
+        write_gains_file(  # with what they were tuned under, for track/sweep --gains
+            out / "gains.json", tuning.best_gains, tuning.best_settings, controller,
+            tuned_under={"torque_limit": limit, "dt": args.dt, "t_settle": args.t_settle},
+        )  # fmt: skip
         save_figure(tuning.plot_history(), figure_file(out, "history", args), dpi=args.dpi)
         save_figure(tuning.plot_pareto(), figure_file(out, "pareto", args), dpi=args.dpi)
         if table is not None:

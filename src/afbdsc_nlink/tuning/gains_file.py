@@ -4,12 +4,17 @@ The format (what ``afbdsc-nlink tune`` writes and ``track``/``sweep --gains FILE
 
     {"controller": "afbdsc",
      "gains": {"k1": 100.0, "k2": 25.0, ..., "sigma2": 2.0},
-     "settings": {"structure": "auto", "universe": "paper", "robust": "sign", ...}}
+     "settings": {"structure": "auto", "universe": "paper", "robust": "sign", ...},
+     "tuned_under": {"torque_limit": "urdf", "dt": 0.001, "t_settle": 1.0}}
 
 Every field of ``gains`` is an :class:`~afbdsc_nlink.control.AfbdscGains` field (a number or
 one per joint); every field of ``settings`` an :class:`~afbdsc_nlink.control.AfbdscSettings`
 field (a universe given by name only). A field that is missing keeps its default; an unknown
-one is refused. Plain Python and numpy only: reading a file needs no extra.
+one is refused. ``tuned_under`` (optional; ``tune`` writes it) is what the gains were tuned
+under: the torque limit (``"urdf"``, values [N·m] or null) and the timing [s]; a ``track``
+or ``sweep --gains FILE`` without ``--torque-limit`` runs under the file's limit, so the
+anti-windup scheme a tune chose has the actuators' limits it acts on. Plain Python and numpy
+only: reading a file needs no extra.
 """
 
 from __future__ import annotations
@@ -21,19 +26,30 @@ import secrets
 from pathlib import Path
 from typing import Any
 
+from .._validate import number
 from ..control import AfbdscGains, AfbdscSettings
 from ..errors import InvalidInputError
 from ..registry import controller_entry
 
-__all__ = ["gains_document", "read_gains_file", "write_gains_file"]
+__all__ = ["gains_document", "read_gains_file", "read_tuned_under", "write_gains_file"]
 
-_KEYS = ("controller", "gains", "settings")
+_KEYS = ("controller", "gains", "settings", "tuned_under")
+
+#: The entries of ``tuned_under``.
+_TUNED_UNDER = ("torque_limit", "dt", "t_settle")
 
 
 def gains_document(
-    gains: AfbdscGains, settings: AfbdscSettings, controller: str = "afbdsc"
+    gains: AfbdscGains,
+    settings: AfbdscSettings,
+    controller: str = "afbdsc",
+    tuned_under: dict[str, Any] | None = None,
 ) -> dict[str, Any]:
-    """The JSON-able document of a controller's gains and settings (every field written)."""
+    """The JSON-able document of a controller's gains and settings (every field written).
+
+    ``tuned_under``: what they were tuned under (``torque_limit``, ``dt``, ``t_settle``), or
+    None to write no such entry.
+    """
     if not controller_entry(controller).takes_gains:
         raise InvalidInputError(
             f"controller {controller!r} takes no AfbdscGains; a gains file is for afbdsc or bafc"
@@ -47,11 +63,40 @@ def gains_document(
                 "Universe objects"
             )
         values[f.name] = value
-    return {
+    doc = {
         "controller": controller,
         "gains": {f.name: _plain(getattr(gains, f.name)) for f in dataclasses.fields(gains)},
         "settings": values,
     }
+    if tuned_under is not None:
+        doc["tuned_under"] = _checked_tuned_under(tuned_under, "tuned_under")
+    return doc
+
+
+def _checked_tuned_under(value: Any, where: str) -> dict[str, Any]:
+    """``{"torque_limit": None | "urdf" | [values > 0], "dt": s, "t_settle": s}`` (a subset)."""
+    if not isinstance(value, dict) or not set(value) <= set(_TUNED_UNDER):
+        raise InvalidInputError(
+            f"{where} must be an object with some of {list(_TUNED_UNDER)}, got {value!r}",
+            field="tuned_under", value=value,
+        )  # fmt: skip
+    limit = value.get("torque_limit")
+    ok = limit is None or limit == "urdf" or (
+        isinstance(limit, list | tuple) and limit
+        and all(isinstance(v, int | float) and not isinstance(v, bool) and v > 0 for v in limit)
+    )  # fmt: skip
+    if not ok:
+        raise InvalidInputError(
+            f"{where}: torque_limit must be null, \"urdf\" or values > 0 N·m, got {limit!r}",
+            field="tuned_under.torque_limit", value=limit,
+        )  # fmt: skip
+    out = {"torque_limit": list(limit) if isinstance(limit, tuple) else limit}
+    for key in ("dt", "t_settle"):
+        if key in value:
+            number(f"{where}: {key}", value[key], minimum=0.0, strict=key == "dt", unit="s",
+                   field=f"tuned_under.{key}")  # fmt: skip
+            out[key] = float(value[key])
+    return out
 
 
 def _plain(value: Any) -> Any:
@@ -63,10 +108,12 @@ def write_gains_file(
     gains: AfbdscGains,
     settings: AfbdscSettings,
     controller: str = "afbdsc",
+    tuned_under: dict[str, Any] | None = None,
 ) -> Path:
     """Write the gains file atomically (a temporary file, then ``os.replace``)."""
     p = Path(path)
-    write_text_atomic(p, json.dumps(gains_document(gains, settings, controller), indent=2) + "\n")
+    doc = gains_document(gains, settings, controller, tuned_under)
+    write_text_atomic(p, json.dumps(doc, indent=2) + "\n")
     return p
 
 
@@ -81,15 +128,18 @@ def write_text_atomic(path: Path, text: str) -> None:
             tmp.unlink()
 
 
-def read_gains_file(path: str | os.PathLike[str]) -> tuple[str, AfbdscGains, AfbdscSettings]:
-    """``(controller, gains, settings)`` of a gains file.
+def read_tuned_under(path: str | os.PathLike[str]) -> dict[str, Any] | None:
+    """What the gains of a gains file were tuned under (``torque_limit``, ``dt``, ``t_settle``).
 
-    Raises
-    ------
-    InvalidInputError
-        If the file is missing, not JSON, has an unknown key or field, or a refused value.
+    None for a file without it (one written by hand, or before tunes wrote it).
     """
-    p = Path(path)
+    doc = _document(Path(path))
+    if "tuned_under" not in doc:
+        return None
+    return _checked_tuned_under(doc["tuned_under"], f"gains file {path}: tuned_under")
+
+
+def _document(p: Path) -> dict[str, Any]:
     if not p.is_file():
         raise InvalidInputError(f"No gains file {p}")
     try:
@@ -100,6 +150,21 @@ def read_gains_file(path: str | os.PathLike[str]) -> tuple[str, AfbdscGains, Afb
         raise InvalidInputError(
             f"gains file {p} must be an object with 'controller', 'gains' and 'settings'"
         )
+    return doc
+
+
+def read_gains_file(path: str | os.PathLike[str]) -> tuple[str, AfbdscGains, AfbdscSettings]:
+    """``(controller, gains, settings)`` of a gains file.
+
+    Raises
+    ------
+    InvalidInputError
+        If the file is missing, not JSON, has an unknown key or field, or a refused value.
+    """
+    p = Path(path)
+    doc = _document(p)
+    if "tuned_under" in doc:
+        _checked_tuned_under(doc["tuned_under"], f"gains file {p}: tuned_under")
     unknown = sorted(set(doc) - set(_KEYS))
     if unknown:
         raise InvalidInputError(f"gains file {p} has unknown key(s) {unknown}; expected {_KEYS}")
