@@ -2,14 +2,12 @@
 
 import json
 import re
-from types import SimpleNamespace
 
 import numpy as np
 import pytest
 
 import afbdsc_nlink as A
 from afbdsc_nlink.cli import main
-from afbdsc_nlink.cli import track as track_cli
 
 REF2 = A.SineReference([0.3, 0.5], 1.0)
 
@@ -88,42 +86,18 @@ def test_track_all_goes_on_after_one_controller_diverges(tmp_path):
     assert (out / "result_bafc_partial.npz").is_file() and (out / "errors.png").is_file()
 
 
-def fake(limit, tau, joints=("j1", "j2")):
-    robot = SimpleNamespace(effort_limit=np.asarray(limit, dtype=float), joint_names=list(joints))
-    tau = np.asarray(tau, dtype=float)
-    result = SimpleNamespace(tau=tau, metrics={"max_abs_tau": np.abs(tau).max(axis=0).tolist()})
-    return robot, result
-
-
-def test_effort_warning_names_joint_peak_and_limit(capsys):
-    robot, res = fake([87.0, np.inf], [[10.0, 500.0], [-89.2, 1.0]])
-    track_cli._warn_effort(robot, {"afbdsc": res, "pd_gravity": fake([87, 87], [[1, 1]])[1]})
-    lines = capsys.readouterr().err.strip().splitlines()
-    assert len(lines) == 1
-    assert "warning" in lines[0] and "afbdsc asks 89.2 N·m of joint j1 (limit 87 N·m)" in lines[0]
-    assert "pd_gravity" not in lines[0] and "--torque-limit urdf" in lines[0]
-
-
-def test_no_effort_warning_within_or_without_limits(capsys):
-    track_cli._warn_effort(*_as_call(fake([87.0, 87.0], [[86.0, -87.0]])))
-    track_cli._warn_effort(*_as_call(fake([np.inf, 0.0], [[1e6, 1e6]])))
-    assert capsys.readouterr().err == ""
-
-
-def _as_call(pair):
-    robot, res = pair
-    return robot, {"afbdsc": res}
-
-
+@pytest.mark.filterwarnings("always::afbdsc_nlink.errors.TorqueLimitWarning")
 def test_panda_over_its_effort_limit_warns_once_unless_limited(tmp_path, capsys):
     argv = ["track", "--robot", "panda", "--payload", "8", "--duration", "1.1", "--log-every",
             "10"]  # fmt: skip
     assert main([*argv, "--out", str(tmp_path / "a")]) == 0
     err = capsys.readouterr().err
-    (line,) = [x for x in err.splitlines() if "effort limits" in x]
-    assert re.search(r"afbdsc asks [0-9.]+ N·m of joint panda_joint\d \(limit 87 N·m\)", line)
+    (line,) = [x for x in err.splitlines() if "effort limit" in x]  # the library's, as it is
+    said = r"afbdsc asked [0-9.]+ N·m of joint 'panda_joint\d', above its effort limit 87 N·m"
+    assert re.search(said + r" \(not applied; --torque-limit urdf saturates", line)
+    assert line.startswith("afbdsc-nlink track: warning: ") and "(TorqueLimitWarning)" in line
     assert main([*argv, "--out", str(tmp_path / "b"), "--torque-limit", "urdf"]) == 0
-    assert "effort limits" not in capsys.readouterr().err
+    assert "effort limit" not in capsys.readouterr().err
 
 
 def test_track_warns_once_when_the_torque_exceeds_the_effort_limits(panda):

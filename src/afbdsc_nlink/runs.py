@@ -221,7 +221,11 @@ def _disturbance_sine(plant: Any) -> dict[str, Any] | None:
 
 
 def _warn_over_effort(model: NominalModel, result: TrackingResult, controller: str) -> None:
-    """Warn once if the run asked more torque than the model's effort limits (not applied)."""
+    """Warn once if the run asked more torque than the model's effort limits (not applied).
+
+    The one effort warning of a run: the command line shows it as it is (its wording turns
+    ``torque_limit='urdf'`` into ``--torque-limit urdf``).
+    """
     metrics = result.run_metrics if result.run_metrics is not None else {}
     if "max_abs_tau" not in metrics:
         return
@@ -231,10 +235,12 @@ def _warn_over_effort(model: NominalModel, result: TrackingResult, controller: s
     if over.any():
         i = int(np.nanargmax(ratio))
         effort = np.asarray(model.effort_limit, dtype=float)
+        unit = "N" if (joint_types_of(model) or [""] * model.n)[i] == "prismatic" else "N·m"
         warnings.warn(
-            f"{controller} asked {peak[i]:.4g} N·m of joint {model.joint_names[i]!r}, above its "
-            f"effort limit {effort[i]:.4g} N·m (not applied; torque_limit='urdf' saturates at "
-            f"the limits){f', and {int(over.sum()) - 1} more joint(s)' if over.sum() > 1 else ''}",
+            f"{controller} asked {peak[i]:.4g} {unit} of joint {model.joint_names[i]!r}, above "
+            f"its effort limit {effort[i]:.4g} {unit} (not applied; torque_limit='urdf' "
+            "saturates at the limits)"
+            f"{f', and {int(over.sum()) - 1} more joint(s)' if over.sum() > 1 else ''}",
             TorqueLimitWarning,
             stacklevel=4,
         )

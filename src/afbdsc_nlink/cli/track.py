@@ -8,11 +8,10 @@ import logging
 import math
 import os
 import re
-import warnings
 from pathlib import Path
 from typing import Any
 
-from ..errors import DivergenceError, InvalidInputError, TorqueLimitWarning
+from ..errors import DivergenceError, InvalidInputError
 from ..registry import controller_entry, controller_names
 from .certificate import certify_runs
 from .figure_options import add_figure_options, dpi_of, figure_file
@@ -31,7 +30,6 @@ from .options import (
 )
 from .run_folder import MANIFEST, RunFolder
 from .track_report import document, print_table
-from .track_report import warn_effort as _warn_effort
 
 __all__ = ["add_parser", "run"]
 
@@ -254,8 +252,6 @@ def run(args: argparse.Namespace) -> int:
         print(f"\n{report}")
         if name in results:
             _log.info("wrote %s", folder.final(figure_file(out, f"certificate_{name}", args)))
-    if args.torque_limit is None:
-        _warn_effort(robot, results)
     fmt = args.figure_format
     _log.info(
         "wrote %s/ (metrics.json, errors.%s, tracking_*.%s, result_*.npz)", folder.out, fmt, fmt
@@ -329,17 +325,14 @@ def _track_all(
             if gains is not None:
                 kwargs["gains"] = gains
         try:
-            with warnings.catch_warnings():
-                # The command reports the effort limits in one line of its own after the runs.
-                warnings.simplefilter("ignore", TorqueLimitWarning)
-                res = track(
-                    robot, ref, args.duration, controller=name, model_error=model_error,
-                    disturbance=args.disturbance, dt=args.dt, plant_dt=args.plant_dt,
-                    torque_limit=torque_limit, log_every=args.log_every,
-                    progress=None if args.quiet else progress_bar(f"{name:>16}"),
-                    engine=args.engine,
-                    t_settle=args.t_settle, **kwargs,
-                )  # fmt: skip
+            res = track(  # the library's effort warning is the command's, shown as it is
+                robot, ref, args.duration, controller=name, model_error=model_error,
+                disturbance=args.disturbance, dt=args.dt, plant_dt=args.plant_dt,
+                torque_limit=torque_limit, log_every=args.log_every,
+                progress=None if args.quiet else progress_bar(f"{name:>16}"),
+                engine=args.engine,
+                t_settle=args.t_settle, **kwargs,
+            )  # fmt: skip
         except DivergenceError as exc:
             path = exc.result.save(out / f"result_{name}_partial.npz")
             _log.warning(

@@ -1,63 +1,15 @@
-"""What ``track`` shows: the metrics table, the effort-limit warning, the ``--json`` document."""
+"""What ``track`` shows: the metrics table and the ``--json`` document."""
 
 from __future__ import annotations
 
 import argparse
-import re
-import sys
 from pathlib import Path
 from typing import Any
 
 from .json_output import conditions_of
 from .run_folder import RunFolder
 
-__all__ = ["document", "print_table", "warn_effort"]
-
-
-def warn_effort(robot: Any, results: dict[str, Any]) -> None:
-    """One stderr line if a run commanded more torque than the URDF's effort limits.
-
-    Without ``--torque-limit`` the limits are not applied, so such a run asks for a torque
-    the real robot cannot give; for each controller the line names the joint most beyond
-    its limit, the peak and the limit. Peaks come from the metrics (every control sample)
-    and the saved ``result.tau``.
-    """
-    import numpy as np
-
-    from ..results.metrics import effort_ratios
-
-    limit = np.asarray(robot.effort_limit, dtype=float)
-    over: list[str] = []
-    for name, res in results.items():
-        peak = np.max(np.abs(np.asarray(res.tau, dtype=float)), axis=0, initial=0.0)
-        peak = np.maximum(peak, np.asarray(res.metrics.get("max_abs_tau", peak), dtype=float))
-        ratio = np.nan_to_num(effort_ratios(limit, peak))  # 0 where the URDF gives no limit
-        j = int(np.argmax(ratio))
-        if ratio[j] > 1.0:
-            unit = _effort_unit(robot, j)
-            more = int(np.sum(ratio > 1.0)) - 1
-            also = f", {more} other joint(s) over their limits too" if more else ""
-            over.append(
-                f"{name} asks {peak[j]:.4g} {unit} of joint {robot.joint_names[j]} (limit "
-                f"{limit[j]:.4g} {unit}){also}"
-            )
-    if over:
-        # A warning: shown whatever the level (--quiet too), on stderr as it is.
-        print(
-            "afbdsc-nlink track: warning: the commanded torque exceeds the URDF effort limits, "
-            f"which this run does not apply: {'; '.join(over)}; --torque-limit urdf saturates "
-            "the torque at them",
-            file=sys.stderr,
-        )
-
-
-def _effort_unit(robot: Any, j: int) -> str:
-    """``N`` for a prismatic joint ``j``, else ``N·m``."""
-    try:
-        kind = str(robot.model.joints[j + 1].shortname())
-    except (AttributeError, IndexError, TypeError):
-        return "N·m"
-    return "N" if "Prismatic" in kind or re.fullmatch(r"JointModelP[XYZ]", kind) else "N·m"
+__all__ = ["document", "print_table"]
 
 
 def _table_meaning(t_settle: float) -> tuple[str, ...]:
