@@ -170,9 +170,9 @@ def test_a_mistyped_controller_is_refused_with_a_suggestion(tmp_path, capsys, co
 @pytest.mark.parametrize(
     ("extra", "words"),
     [
-        (["--plant-dt", "0"], "--plant-dt must be a finite number > 0 s"),
-        (["--t-settle", "-1"], "--t-settle must be a finite number >= 0 s"),
-        (["--dt", "nan"], "--dt must be a finite number > 0 s"),
+        (["--plant-dt", "0"], "--plant-dt: plant_dt must be a finite number > 0 s, got 0.0"),
+        (["--t-settle", "-1"], "--t-settle: t_settle must be a finite number >= 0 s, got -1.0"),
+        (["--dt", "nan"], "--dt: control period dt must be a finite number > 0 s, got nan"),
         (["--chain", "base"], "--chain 'base' must be two link names ROOT,TIP"),
         (["--sigma", "-1"], "--sigma -1 is refused: sigma1 must be finite and >= 0"),
     ],
@@ -300,3 +300,21 @@ def test_sweep_takes_torque_limit_values(tmp_path):
                "--workers", "1", "--quiet", "--out", str(out)])  # fmt: skip
     assert rc == 0
     assert Study.load(out / "study.parquet").info["torque_limit"] == [150.0, 80.0]
+
+
+@pytest.mark.parametrize(
+    ("flags", "library"),
+    [
+        (["--dt", "0"], lambda: A.Timing(dt=0.0)),
+        (["--plant-dt", "3e-4"], lambda: A.Timing(plant_dt=3e-4)),
+        (["--duration", "-2"], lambda: A.Scenario("two_link", None, -2.0)),
+    ],
+)  # fmt: skip
+def test_the_command_line_says_the_librarys_message_with_the_flag_of_its_field(
+    tmp_path, capsys, flags, library
+):
+    with pytest.raises(A.InvalidInputError) as info:
+        library()
+    rc = main(["track", "--robot", "two_link", "--out", str(tmp_path / "o"), *flags])
+    err = capsys.readouterr().err.strip().splitlines()[-1]
+    assert rc == 2 and err == f"afbdsc-nlink track: error: {flags[0]}: {info.value}"

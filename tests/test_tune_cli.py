@@ -11,7 +11,7 @@ from afbdsc_nlink.cli.run_folder import MANIFEST
 def test_tune_refuses_a_plant_step_it_does_not_take(tmp_path, capsys):
     argv = ["tune", "--robot", "two_link", "--plant-dt", "5e-4", "--out", str(tmp_path / "t")]
     assert main(argv) == 2
-    assert "--plant-dt 0.0005: tune steps the plant once per control period" in (
+    assert "error: --plant-dt: tune steps the plant once per control period" in (
         capsys.readouterr().err
     )
 

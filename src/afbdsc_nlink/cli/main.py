@@ -17,7 +17,7 @@ from collections.abc import Sequence
 from typing import Any
 
 from .._version import __version__
-from ..errors import AfbdscError
+from ..errors import AfbdscError, InvalidInputError
 from .json_output import conditions_of, json_stdout
 from .logs import CLI_LOGGER, cli_logging, level_of
 from .messages import one_line_warnings, os_error_message
@@ -25,7 +25,7 @@ from .parser import Parser, UsageError, unknown_options_error
 from .run_folder import Terminated
 from .wording import cli_wording
 
-__all__ = ["build_parser", "main", "one_line_warnings", "os_error_message"]
+__all__ = ["build_parser", "flag_of", "main", "one_line_warnings", "os_error_message"]
 
 #: Sub-command modules; each has ``add_parser(subparsers)`` and ``run(args) -> int``.
 COMMANDS = ("track", "reproduce", "sweep", "tune", "bench", "robots")
@@ -80,6 +80,23 @@ def sub_parser(parser: argparse.ArgumentParser, command: str) -> Parser:
     return found
 
 
+def flag_of(parser: argparse.ArgumentParser, exc: BaseException) -> str | None:
+    """The option of ``parser`` that the refused field of ``exc`` (its ``.field``) came from.
+
+    The field's last part, spelled as a flag (``timing.plant_dt``: ``--plant-dt``,
+    ``gains.sigma1``: ``--sigma``, the flag that sets both); None if the command has none.
+    """
+    field = exc.field if isinstance(exc, InvalidInputError) else None
+    if not field:
+        return None
+    name = "--" + field.rsplit(".", 1)[-1].replace("_", "-")
+    flags = parser._option_string_actions
+    for candidate in (name, name.rstrip("0123456789")):
+        if candidate in flags and flags[candidate].help != argparse.SUPPRESS:
+            return candidate
+    return None
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the console script; returns the exit status."""
     parser = build_parser()
@@ -102,7 +119,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             )
             return int(args.func(args))
     except AfbdscError as exc:
-        print(f"afbdsc-nlink {command}: error: {cli_wording(str(exc))}", file=sys.stderr)
+        flag = flag_of(sub_parser(parser, command), exc)
+        text = cli_wording(str(exc))
+        said = f"{flag}: {text}" if flag and not text.startswith(flag) else text
+        print(f"afbdsc-nlink {command}: error: {said}", file=sys.stderr)
         return 2
     except OSError as exc:  # a path or a resource of the machine, never a bug of ours
         print(f"afbdsc-nlink {command}: error: {os_error_message(exc)}", file=sys.stderr)

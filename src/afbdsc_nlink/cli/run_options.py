@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import argparse
 import difflib
-import math
 
 from ..errors import InvalidInputError
 from ..registry import ENGINE_ENTRIES, engine_names
@@ -73,14 +72,16 @@ def add_plant_options(
 
 
 def check_timing(args: argparse.Namespace) -> None:
-    """Refuse a ``--duration``, ``--dt``, ``--plant-dt`` or ``--t-settle`` no run can use."""
-    for flag, value in (("--duration", args.duration), ("--dt", args.dt)):
-        if not (math.isfinite(value) and value > 0):
-            raise InvalidInputError(f"{flag} must be a finite number > 0 s, got {value:g}")
-    if args.plant_dt is not None and not (math.isfinite(args.plant_dt) and args.plant_dt > 0):
-        raise InvalidInputError(f"--plant-dt must be a finite number > 0 s, got {args.plant_dt:g}")
-    if not (math.isfinite(args.t_settle) and args.t_settle >= 0):
-        raise InvalidInputError(f"--t-settle must be a finite number >= 0 s, got {args.t_settle:g}")
+    """Refuse a ``--duration``, ``--dt``, ``--plant-dt`` or ``--t-settle`` no run can use.
+
+    Checked by the library's own rules (:class:`~afbdsc_nlink.sim.timing.Timing`, the
+    scenario's duration), whose errors name the field; the command names its flag from it.
+    """
+    from .._validate import number
+    from ..sim.timing import Timing
+
+    number("duration", args.duration, minimum=0.0, unit="s")
+    Timing(dt=args.dt, plant_dt=args.plant_dt, t_settle=args.t_settle)
 
 
 def torque_limit_of(text: str | None) -> str | list[float] | None:

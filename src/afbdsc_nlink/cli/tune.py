@@ -106,15 +106,6 @@ def run(args: argparse.Namespace) -> int:
     """Run ``tune``; returns the exit status."""
     check_timing(args)
     dpi_of(args)
-    if args.plant_dt is not None:
-        raise InvalidInputError(
-            f"--plant-dt {args.plant_dt:g}: tune steps the plant once per control period "
-            "(--dt); leave --plant-dt out"
-        )
-    for flag in ("--trials", "--runs", "--parallel", "--stages"):
-        value = getattr(args, flag[2:])
-        if value < 1:
-            raise InvalidInputError(f"{flag} must be >= 1, got {value}")
     (controller,) = _one_controller(args.controllers)
     limit = torque_limit_of(args.torque_limit)
     given = {field: _range(flag, getattr(args, field)) for flag, field, _ in RANGES}
@@ -144,7 +135,7 @@ def run(args: argparse.Namespace) -> int:
         trials=args.trials, controller=controller, torque_limit=limit, seed=args.seed,
         storage=storage, executor=args.scheduler, workers=args.workers,
         parallel=args.parallel, stages=args.stages, prune=not args.no_prune,
-        dt=args.dt, t_settle=args.t_settle, progress=not args.quiet,
+        dt=args.dt, plant_dt=args.plant_dt, t_settle=args.t_settle, progress=not args.quiet,
     )  # fmt: skip
     table = None
     if report_runs:
