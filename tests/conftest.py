@@ -1,6 +1,8 @@
-"""Fixtures shared by the tests: the robots, a seeded generator, a short two-link track run."""
+"""Fixtures shared by the tests: the robots, a seeded generator, a short two-link track run, a
+real Dask cluster on this machine."""
 
-from collections.abc import Callable
+import contextlib
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import numpy as np
@@ -43,3 +45,26 @@ def run_track() -> Callable[..., tuple[int, Path]]:
         return main(argv), out
 
     return run
+
+
+@contextlib.contextmanager
+def _local_dask(processes: bool) -> Iterator[tuple[object, object]]:
+    distributed = pytest.importorskip("distributed")
+    with (
+        distributed.LocalCluster(
+            n_workers=2, threads_per_worker=1, processes=processes, dashboard_address=None,
+            host="127.0.0.1", protocol="tcp://",
+        ) as cluster,
+        distributed.Client(cluster) as client,
+    ):  # fmt: skip
+        yield cluster, client
+
+
+@pytest.fixture(scope="session")
+def local_dask() -> Callable[..., contextlib.AbstractContextManager[tuple[object, object]]]:
+    """``with local_dask(processes=True) as (cluster, client):`` a real Dask cluster here.
+
+    A scheduler and two single-thread workers on TCP (``processes=False``: in this process,
+    as threads); skipped without the ``distributed`` package.
+    """
+    return _local_dask

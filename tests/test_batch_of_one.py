@@ -10,6 +10,7 @@ from afbdsc_nlink.control.spec import ControllerSpec
 from afbdsc_nlink.model.batch import BatchDynamics
 from afbdsc_nlink.sim.timing import Timing
 from afbdsc_nlink.study import Uncertainty, sweep
+from plants import EulerPlant
 
 pytestmark = pytest.mark.filterwarnings("ignore::afbdsc_nlink.errors.TorqueLimitWarning")
 
@@ -99,26 +100,10 @@ def test_a_subclass_of_the_plant_is_stepped_itself(two_link):
 
 
 def test_a_plant_of_ones_own_enters_the_same_loop(two_link):
-    class Ours:
-        """The nominal arm by explicit Euler: a plant written from the protocol alone."""
-
-        n = 2
-
-        def __init__(self):
-            self.state = np.zeros(4)
-
-        def reset(self, q0, dq0):
-            self.state = np.concatenate((q0, dq0))
-
-        def step(self, t, tau, dt):
-            q, dq = self.state[:2], self.state[2:]
-            ddq = two_link.forward_dynamics(q, dq, tau)
-            self.state = np.concatenate((q + dt * dq, dq + dt * ddq))
-
     ref = A.default_reference(two_link)
-    res = A.track(two_link, ref, 0.5, plant=Ours(), controller="computed_torque")
+    res = A.track(two_link, ref, 0.5, plant=EulerPlant(two_link), controller="computed_torque")
     assert np.max(np.abs(res.e)) < 1e-2  # Euler at 1 kHz: tracks, slightly off RK4
-    assert res.info["plant"]["type"].endswith(".Ours")  # its type, not its address
+    assert res.info["plant"]["type"].endswith(".EulerPlant")  # its type, not its address
 
 
 def test_timing_and_its_shorthands_give_the_same_run(two_link):

@@ -22,15 +22,9 @@ REF = A.SineReference([0.3, 0.5], 1.0)
 
 
 @pytest.fixture(scope="module")
-def client():
+def client(local_dask):
     """A real Dask cluster in this process (threads), on TCP: a scheduler and two workers."""
-    with (
-        distributed.LocalCluster(
-            n_workers=2, threads_per_worker=1, processes=False, dashboard_address=None,
-            host="127.0.0.1", protocol="tcp://",
-        ) as cluster,
-        distributed.Client(cluster) as c,
-    ):  # fmt: skip
+    with local_dask(processes=False) as (_, c):
         yield c
 
 

@@ -4,26 +4,13 @@ import numpy as np
 import pytest
 
 import afbdsc_nlink as A
+from plants import EulerPlant
 
 REF2 = A.SineReference([0.3, 0.5], 1.0)
 
 
-class AttributePlant:
-    """The nominal arm by explicit Euler, ``n`` and ``state`` plain instance attributes."""
-
-    def __init__(self, model):
-        self.model = model
-        self.n = model.n
-        self.state = np.zeros(2 * model.n)
-
-    def reset(self, q0, dq0):
-        self.state = np.concatenate((q0, dq0))
-
-    def step(self, t, tau, dt):
-        n = self.n
-        q, dq = self.state[:n], self.state[n:]
-        ddq = self.model.forward_dynamics(q, dq, tau)
-        self.state = np.concatenate((q + dt * dq, dq + dt * ddq))
+#: The nominal arm by explicit Euler, ``n`` and ``state`` plain instance attributes.
+AttributePlant = EulerPlant
 
 
 class PropertyPlant(AttributePlant):
@@ -110,5 +97,5 @@ def test_every_missing_member_is_named_at_once(two_link):
 def test_a_step_that_is_no_method_is_refused_naming_it(two_link):
     plant = AttributePlant(two_link)
     plant.step = 0.0
-    with pytest.raises(A.InvalidInputError, match=r"AttributePlant its step is not a method"):
+    with pytest.raises(A.InvalidInputError, match=r"EulerPlant its step is not a method"):
         A.track(two_link, REF2, 0.1, plant=plant)

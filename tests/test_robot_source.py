@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 import afbdsc_nlink as A
+from plants import EulerPlant
 
 DATA = Path(__file__).parent / "data"
 TILTED = DATA / "tilted_mount.urdf"
@@ -93,29 +94,15 @@ def test_a_robot_built_by_hand_records_no_source_and_says_so(two_link):
 
 
 def test_info_holds_descriptions_never_addresses(two_link):
-    class Euler:
-        n = 2
-
-        def __init__(self):
-            self.state = np.zeros(4)
-
-        def reset(self, q0, dq0):
-            self.state = np.concatenate((q0, dq0))
-
-        def step(self, t, tau, dt):
-            q, dq = self.state[:2], self.state[2:]
-            ddq = two_link.forward_dynamics(q, dq, tau)
-            self.state = np.concatenate((q + dt * dq, dq + dt * ddq))
-
     def q_d(t):
         return np.array([0.1 * np.sin(t), 0.0])
 
-    res = A.track(two_link, q_d, 0.02, plant=Euler(), controller="computed_torque")
+    res = A.track(two_link, q_d, 0.02, plant=EulerPlant(two_link), controller="computed_torque")
     text = json.dumps(res.info)
     assert " at 0x" not in text and "object at" not in text
     assert res.info["reference"]["kind"] == "callable"
     assert res.info["reference"]["q_d"].endswith("q_d") and res.info["plant"]["type"].endswith(
-        "Euler"
+        "EulerPlant"
     )
     disturbed = A.track(
         two_link, A.default_reference(two_link), 0.02, disturbance=lambda t: np.zeros(2)

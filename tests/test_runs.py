@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 import afbdsc_nlink as A
+from plants import EulerPlant
 
 REF2 = A.SineReference([0.3, 0.5], 1.0)
 
@@ -48,31 +49,8 @@ def test_run_many_keeps_a_diverging_run_as_its_partial_result(two_link):
         A.run_many(specs[1:], on_divergence="raise")
 
 
-class EulerPlant:
-    """A second engine in a dozen lines: semi-implicit Euler on a model (the Plant protocol)."""
-
-    def __init__(self, model):
-        self.model = model
-        self.n = model.n
-        self.steps = 0
-        self._x = np.zeros(2 * self.n)
-
-    @property
-    def state(self):
-        return self._x
-
-    def reset(self, q0, dq0):
-        self._x = np.concatenate((q0, dq0))
-
-    def step(self, t, tau, dt):
-        q, dq = self._x[: self.n], self._x[self.n :]
-        dq = dq + dt * self.model.forward_dynamics(q, dq, tau)
-        self._x = np.concatenate((q + dt * dq, dq))
-        self.steps += 1
-
-
 def test_track_drives_an_injected_plant(two_link):
-    plant = EulerPlant(two_link)
+    plant = EulerPlant(two_link, semi_implicit=True)
     assert isinstance(plant, A.Plant)
     res = A.track(two_link, REF2, 1.5, plant=plant, plant_dt=2.5e-4)
     assert plant.steps == 4 * 1500
@@ -83,7 +61,9 @@ def test_track_drives_an_injected_plant(two_link):
 
 def test_an_injected_plant_excludes_model_error(two_link):
     with pytest.raises(A.InvalidInputError, match="either plant= or model_error"):
-        A.track(two_link, REF2, 1.0, plant=EulerPlant(two_link), model_error=0.2)
+        A.track(
+            two_link, REF2, 1.0, plant=EulerPlant(two_link, semi_implicit=True), model_error=0.2
+        )
 
 
 def test_the_registry_builds_every_controller(ur5):

@@ -260,15 +260,8 @@ def test_resume_after_a_kill(tmp_path):
     _same(fresh.table, resumed.table)
 
 
-def test_dask_local_cluster_gives_the_same_table_bit_for_bit(small_study):
-    distributed = pytest.importorskip("distributed")
-    with (
-        distributed.LocalCluster(
-            n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
-            host="127.0.0.1",
-        ) as cluster,
-        distributed.Client(cluster) as client,
-    ):  # fmt: skip
+def test_dask_local_cluster_gives_the_same_table_bit_for_bit(small_study, local_dask):
+    with local_dask(processes=True) as (cluster, client):
         on_dask = sweep("panda", None, executor=client, **SMALL)
         by_address = sweep("panda", None, executor=cluster.scheduler_address, **SMALL)
         # Two studies at once on one client: each gets its own tasks back.

@@ -62,16 +62,9 @@ def test_a_storage_holding_another_tune_under_that_name_is_refused(tmp_path):
         tune("two_link", None, trials=1, storage=storage, study_name="s", **other)
 
 
-def test_a_tune_on_a_dask_local_cluster_gives_the_trials_of_one_process():
-    distributed = pytest.importorskip("distributed")
+def test_a_tune_on_a_dask_local_cluster_gives_the_trials_of_one_process(local_dask):
     here = tune("two_link", None, trials=2, **SMALL)
-    with (
-        distributed.LocalCluster(
-            n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
-            host="127.0.0.1",
-        ) as cluster,
-        distributed.Client(cluster) as client,
-    ):  # fmt: skip
+    with local_dask(processes=True) as (_, client):
         on_dask = tune("two_link", None, trials=2, executor=client, **SMALL)
     assert _rows(on_dask).equals(_rows(here))
 

@@ -275,12 +275,21 @@ def _fold_controller(current: Any, given: dict[str, Any]) -> Any:
     ``controller_options`` is one controller's options, or a mapping per controller name.
     """
     names = given.get("controllers", current)
-    if isinstance(names, Controller | ControllerSpec) and not (given.keys() <= {"controllers"}):
+    extra = [k for k in given if k != "controllers"]
+    if isinstance(names, Controller) and extra:
         raise _error(
-            next(k for k in given if k != "controllers"), names,
-            f"Give either a {type(names).__name__} or its shorthands "
-            f"{', '.join(k for k in given if k != 'controllers')}, not both",
-        )  # fmt: skip
+            extra[0],
+            given[extra[0]],
+            "Pass gains, settings and options to the controller object itself",
+        )
+    if isinstance(names, ControllerSpec) and extra:  # the spec's own rule, said by it
+        try:
+            as_spec(
+                names, given.get("gains"), given.get("settings"), given.get("controller_options")
+            )
+        except InvalidInputError as exc:
+            exc.field, exc.value = extra[0], given[extra[0]]
+            raise
     if isinstance(names, Controller):
         return names
     if not isinstance(names, str | ControllerSpec) and isinstance(names, Iterable):
