@@ -19,7 +19,7 @@ LAYERS: list[tuple[str, tuple[str, ...]]] = [
     ("control", ("control",)),
     ("results", ("results",)),
     ("sim", ("sim",)),
-    ("runs", ("scenario", "runs", "tracking")),
+    ("runs", ("scenario", "scenario_checks", "runs", "tracking")),
     ("study", ("study",)),
     ("tuning", ("tuning",)),
     ("views", ("views",)),

@@ -33,7 +33,8 @@ from .model.provenance import joint_types_of, robot_source_of
 from .registry import engine_names
 from .results import TrackingResult
 from .results.metrics import effort_ratios
-from .scenario import Scenario, scenario_of, whole_periods
+from .scenario import Scenario, scenario_of
+from .scenario_checks import whole_periods
 from .sim import PlantRows, Reference, as_reference, simulate
 from .sim.batch_plant import BatchPlant
 from .sim.plant import UncertainPlant, engine_plants

@@ -1,4 +1,4 @@
-"""What is run, as one object: :class:`Scenario`, its shorthands, and the rules checked once.
+"""What is run, as one object: :class:`Scenario`, and the one alias table of its shorthands.
 
 A scenario is the robot, the reference, the horizon, the controller(s), the timing, the plant
 (the :class:`~afbdsc_nlink.sim.uncertainty.Uncertainty` or one plant's shorthands), the
@@ -7,12 +7,13 @@ same object; beside it each takes only what is its own (how many runs, which see
 run, where to store, how to report progress).
 
 The flat calls (``track(robot, q_d, duration, model_error=0.2, dt=2e-3)``) build a scenario
-through :func:`scenario_of` and the one alias table :data:`ALIASES`: a shorthand means the
-same in every verb and is refused, naming both, beside the field it shorthands.
+through :func:`scenario_of` and the one alias table :data:`ALIASES` (in the spirit of
+python-control's one table of keyword aliases): a shorthand means the same in every verb and
+is refused, naming both, beside the field it shorthands.
 
 Adding a field (what the controller measures, what the actuator does, ...) is one field here
 (with ``metadata={"kind": TheClass}``: checked by type, None allowed) and, for each of its
-shorthands, one entry of :data:`ALIASES` (``"noise": ("sensing", Sensing)``): the flat calls
+shorthands, one entry of ``ALIASES`` (``"noise": ("sensing", Sensing)``): the flat calls
 of every verb then take it (``docs/architecture.md``).
 """
 
@@ -20,31 +21,22 @@ from __future__ import annotations
 
 import dataclasses
 import os
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
 from ._validate import choice, meta, number, vector
 from .control.base import Controller
-from .control.gains import AfbdscGains, AfbdscSettings
-from .control.spec import ControllerSpec, as_spec
+from .control.spec import ControllerSpec
 from .errors import InvalidInputError
 from .model import NominalModel
-from .registry import CONTROLLER_ENTRIES, controller_entry, engine_entry, engine_names
+from .registry import engine_entry, engine_names
+from .scenario_checks import controllers, error, fold_controller, fold_reference, torque_limit_form
 from .sim.plant import check_plant
 from .sim.timing import Timing
 from .sim.uncertainty import Friction, Uncertainty
 
-__all__ = [
-    "ALIASES",
-    "Scenario",
-    "scenario_of",
-    "settle_window",
-    "whole_periods",
-]
-
-#: A keyword's absence (``None`` is a value: the default reference).
-NOT_GIVEN: Any = type("NotGiven", (), {"__repr__": lambda self: "NOT_GIVEN"})()
+__all__ = ["ALIASES", "NOT_GIVEN", "Scenario", "scenario_of"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -119,7 +111,7 @@ class Scenario:
 
     def __post_init__(self) -> None:
         if not isinstance(self.robot, str | os.PathLike | NominalModel):
-            raise _error(
+            raise error(
                 "robot", self.robot,
                 "robot must be a name, a URDF path or a model (load_robot)",
             )  # fmt: skip
@@ -129,16 +121,16 @@ class Scenario:
             value = getattr(self, f.name)
             if kind is not None and value is not None and not isinstance(value, kind):
                 article = "an" if kind.__name__[0] in "AEIOU" else "a"
-                raise _error(f.name, value, f"{f.name} must be {article} {kind.__name__}(...)")
-        object.__setattr__(self, "controller", _controllers(self.controller))
-        object.__setattr__(self, "torque_limit", _torque_limit(self.torque_limit))
+                raise error(f.name, value, f"{f.name} must be {article} {kind.__name__}(...)")
+        object.__setattr__(self, "controller", controllers(self.controller))
+        object.__setattr__(self, "torque_limit", torque_limit_form(self.torque_limit))
         choice("disturbance_level", self.disturbance_level, ("acceleration", "torque"))
         choice("engine", self.engine, engine_names())
         for name in ("q0", "dq0"):
             if getattr(self, name) is not None:
                 vector(name, getattr(self, name))
         if self.friction is not None and not engine_entry(self.engine).friction:
-            raise _error(
+            raise error(
                 "friction", self.friction,
                 "friction is modelled by the pinocchio engine's plant only; use "
                 "engine='pinocchio' (MuJoCo's own dof_damping/frictionloss are not mapped)",
@@ -148,28 +140,28 @@ class Scenario:
             given = [k for k in ("model_error", "disturbance", "friction", "uncertainty")
                      if getattr(self, k) is not None]  # fmt: skip
             if given:
-                raise _error(
+                raise error(
                     "plant", self.plant,
                     f"Give either plant= or {'/'.join(given)} (which build the plant), not both",
                 )  # fmt: skip
             if self.engine != "pinocchio":
-                raise _error(
+                raise error(
                     "plant", self.plant,
                     f"Give either plant= or engine={self.engine!r} (which builds the plant), "
                     "not both",
                 )  # fmt: skip
         if not isinstance(self.label, str):
-            raise _error("label", self.label, "label must be a string")
+            raise error("label", self.label, "label must be a string")
         info = {} if self.info is None else self.info
         if not isinstance(info, Mapping):
-            raise _error("info", info, f"info must be a mapping, got {type(info).__name__}:")
+            raise error("info", info, f"info must be a mapping, got {type(info).__name__}:")
         object.__setattr__(self, "info", dict(info))
 
     @property
     def specs(self) -> tuple[ControllerSpec, ...]:
         """The controllers as specs (a controller object: refused, naming it)."""
         if isinstance(self.controller, Controller):
-            raise _error(
+            raise error(
                 "controller", self.controller,
                 "a controller object runs in track only; give a name or a ControllerSpec",
             )  # fmt: skip
@@ -177,8 +169,7 @@ class Scenario:
 
     def replace(self, **changes: Any) -> Scenario:
         """A new scenario with some fields (or their shorthands) changed, checked again."""
-        _unknown(changes)
-        return _build({f.name: getattr(self, f.name) for f in dataclasses.fields(self)}, changes)
+        return _replaced(self, changes)
 
     def describe(self) -> dict[str, Any]:
         """The fields as short JSON-able text (for a log or a report)."""
@@ -187,66 +178,8 @@ class Scenario:
         return {f.name: describe(getattr(self, f.name)) for f in dataclasses.fields(self)}
 
 
-def _error(name: str, value: Any, message: str) -> InvalidInputError:
-    """The error of field ``name``: the message, then the value (after a colon, or ``got``)."""
-    tail = f" {_short(value)}" if message.endswith(":") else f", got {_short(value)}"
-    return InvalidInputError(message + tail, field=name, value=value)
-
-
-def _short(value: Any) -> str:
-    text = repr(value)
-    return text if len(text) <= 80 else f"{type(value).__name__} {text[:60]}..."
-
-
-def _controllers(value: Any) -> tuple[ControllerSpec, ...] | Controller:
-    """One controller object, or the controllers as a tuple of specs (distinct keys)."""
-    if isinstance(value, Controller):
-        return value
-    if isinstance(value, str) and value == "all":
-        value = [e.name for e in CONTROLLER_ENTRIES.values() if e.batched]
-    elif isinstance(value, str | ControllerSpec):
-        value = [value]
-    if not isinstance(value, Iterable):
-        raise _error(
-            "controller", value,
-            "controllers must be names or ControllerSpecs (or 'all', or one Controller object)",
-        )  # fmt: skip
-    items = list(value)
-    if not items:
-        raise _error("controller", value, "controller is empty; name at least one")
-    specs = []
-    for item in items:
-        if not isinstance(item, str | ControllerSpec):
-            raise _error(
-                "controller", item, "controllers must be names or ControllerSpecs (a Controller "
-                "object runs alone)",
-            )  # fmt: skip
-        try:
-            specs.append(as_spec(item))
-        except InvalidInputError as exc:
-            raise exc.within("controller") from None
-    keys = [spec.key for spec in specs]
-    if len(set(keys)) != len(keys):
-        twice = sorted({k for k in keys if keys.count(k) > 1})
-        raise _error(
-            "controller", value,
-            f"controllers names {twice} twice ({keys}); two specs of one controller need "
-            "labels of their own: ControllerSpec(name, gains=..., label='...')",
-        )  # fmt: skip
-    return tuple(specs)
-
-
-def _torque_limit(value: Any) -> str | tuple[float, ...] | None:
-    """None, ``"urdf"`` or finite values (a tuple); their sign and size: ``torque_limit_of``."""
-    if value is None or (isinstance(value, str) and value == "urdf"):
-        return value
-    if isinstance(value, str):
-        raise _error("torque_limit", value, "torque_limit must be limits [N·m], 'urdf' or None")
-    return tuple(float(v) for v in vector("torque_limit", value))  # > 0: torque_limit_of
-
-
-# ----------------------------------------------------------------------------------------
-# The one alias table: a shorthand -> (the field it shorthands, the class it builds or None).
+#: A keyword's absence (``None`` is a value: the default reference).
+NOT_GIVEN: Any = type("NotGiven", (), {"__repr__": lambda self: "NOT_GIVEN"})()
 
 
 #: Every shorthand of the package's verbs: ``name -> (field, class)``. A shorthand of a field
@@ -265,103 +198,10 @@ ALIASES: dict[str, tuple[str, type | None]] = {
 }
 
 
-def _fold_reference(current: Any, given: dict[str, Any]) -> Any:
-    return given["q_d"]
-
-
-def _fold_controller(current: Any, given: dict[str, Any]) -> Any:
-    """The specs of a name (or names) with the shorthands of the controllers that take them.
-
-    ``controller_options`` is one controller's options, or a mapping per controller name.
-    """
-    names = given.get("controllers", current)
-    extra = [k for k in given if k != "controllers"]
-    if isinstance(names, Controller) and extra:
-        raise _error(
-            extra[0],
-            given[extra[0]],
-            "Pass gains, settings and options to the controller object itself",
-        )
-    if isinstance(names, ControllerSpec) and extra:  # the spec's own rule, said by it
-        try:
-            as_spec(
-                names, given.get("gains"), given.get("settings"), given.get("controller_options")
-            )
-        except InvalidInputError as exc:
-            exc.field, exc.value = extra[0], given[extra[0]]
-            raise
-    if isinstance(names, Controller):
-        return names
-    if not isinstance(names, str | ControllerSpec) and isinstance(names, Iterable):
-        names = list(names)  # a generator is read once
-    gains, settings = given.get("gains"), given.get("settings")
-    for key, cls in (("gains", AfbdscGains), ("settings", AfbdscSettings)):
-        if given.get(key) is not None and not isinstance(given[key], cls):
-            raise _error(key, given[key], f"{key} must be {cls.__name__}(...)")
-    specs = _controllers(names)
-    assert not isinstance(specs, Controller)
-    plain = [s.name for s in specs]
-    options = given.get("controller_options") or {}
-    if not isinstance(options, Mapping):
-        raise _error(
-            "controller_options", options,
-            f"controller_options must be a mapping, got {type(options).__name__}:",
-        )  # fmt: skip
-    if options and any(isinstance(v, Mapping) or k in CONTROLLER_ENTRIES
-                       for k, v in options.items()):  # fmt: skip
-        for k, v in options.items():  # per controller name
-            if not isinstance(v, Mapping):
-                raise _error(
-                    "controller_options", options,
-                    f"controller_options[{k!r}] must be a mapping of options (kp=..., kd=...)",
-                )  # fmt: skip
-        per_name = {k: dict(v) for k, v in options.items()}
-    else:  # one controller's options
-        per_name = {plain[0]: dict(options)} if options else {}
-    for name in per_name:
-        if name not in plain:
-            raise _error(
-                "controller_options", options,
-                f"controller_options names {name!r}, which is not among the controllers "
-                f"{plain}; give one controller's options, or a mapping per controller name",
-            )  # fmt: skip
-    takers = [s.name for s in specs if controller_entry(s.name).takes_gains]
-    if (gains is not None or settings is not None) and not takers:
-        raise _error(
-            "gains" if gains is not None else "settings", gains or settings,
-            f"gains and settings are for the controllers that take them; the controllers are "
-            f"{plain}",
-        )  # fmt: skip
-    out = []
-    for spec, item in zip(specs, _as_list(names), strict=True):
-        if isinstance(item, ControllerSpec):  # a spec carries its own parameters
-            if spec.name in per_name:
-                raise _error(
-                    "controller_options",
-                    options,
-                    f"{item!r} carries its own options; give them to the ControllerSpec",
-                )
-            out.append(spec)
-            continue
-        takes = spec.name in takers
-        try:
-            out.append(as_spec(spec.name, gains if takes else None, settings if takes else None,
-                               per_name.get(spec.name)))  # fmt: skip
-        except InvalidInputError as exc:
-            raise (exc if exc.field else exc.within("controller_options")) from None
-    return tuple(out)
-
-
-def _as_list(names: Any) -> list[Any]:
-    if isinstance(names, str) and names == "all":
-        return [e.name for e in CONTROLLER_ENTRIES.values() if e.batched]
-    return [names] if isinstance(names, str | ControllerSpec) else list(names)
-
-
 #: The folds of the shorthands of class None: ``fold(current value, shorthands given)``.
 _FOLDS: dict[str, Callable[[Any, dict[str, Any]], Any]] = {
-    "reference": _fold_reference,
-    "controller": _fold_controller,
+    "reference": fold_reference,
+    "controller": fold_controller,
 }
 
 #: The fields whose value beside their shorthands is allowed: a controller *name* with its
@@ -400,7 +240,7 @@ def scenario_of(
         if extra:
             name = next(iter(extra))
             what = "shorthand" if name in ALIASES else "field"
-            raise _error(
+            raise error(
                 name, extra[name],
                 f"Give either a Scenario or its {what} {name}=, not both; "
                 f"scenario.replace({name}=...) makes the one you mean",
@@ -408,7 +248,7 @@ def scenario_of(
         return scenario
     _unknown(given)
     if "reference" in given and "q_d" in flat:
-        raise _error("reference", given["reference"], "Give either q_d or reference=, not both")
+        raise error("reference", given["reference"], "Give either q_d or reference=, not both")
     return _build({"robot": scenario}, {**given, **flat})
 
 
@@ -426,7 +266,7 @@ def _build(base: dict[str, Any], given: dict[str, Any]) -> Scenario:
     for target, part in by_target.items():
         if target in fields and target not in _BESIDE_OK:
             name = next(iter(part))
-            raise _error(
+            raise error(
                 name, part[name], f"Give either {target}= or its shorthand {name}=, not both"
             )
     values = {**base, **fields}
@@ -436,13 +276,13 @@ def _build(base: dict[str, Any], given: dict[str, Any]) -> Scenario:
         if cls is None:
             if target == "controller" and "controller" in base and "controllers" not in part:
                 if "controller" not in fields and isinstance(current, tuple):
-                    raise _error(
+                    raise error(
                         next(iter(part)), part[next(iter(part))],
                         "replace(gains=..., settings=..., controller_options=...) needs the "
                         "controller(s) they are for: replace(controller=name, gains=...)",
                     )  # fmt: skip
             if target == "controller" and "controller" in fields and "controllers" in part:
-                raise _error(
+                raise error(
                     "controllers",
                     part["controllers"],
                     "Give either controller= or controllers=, not both",
@@ -479,31 +319,8 @@ def _unknown(given: Mapping[str, Any]) -> None:
         )  # fmt: skip
 
 
-# ----------------------------------------------------------------------------------------
-# The rules a run's numbers obey, each in one place.
-
-
-def whole_periods(duration: float, dt: float) -> int:
-    """The control periods of ``duration`` [s] at ``dt`` [s]; refused unless a whole number >= 1.
-
-    1e-6 of a period per period: far below any horizon a user means (0.6 s at dt = 1 s is 0.6
-    periods), above float32 rounding of the duration (``np.float32(0.05)`` is 0.05 + 7e-10).
-    """
-    periods = duration / dt
-    if periods < 1 or abs(periods - round(periods)) > 1e-6 * max(1.0, periods):
-        raise InvalidInputError(
-            f"duration {duration} s is not a whole number of control periods dt = {dt} s "
-            f"({periods:.6g} periods)",
-            field="duration", value=duration,
-        )  # fmt: skip
-    return round(periods)
-
-
-def settle_window(t_settle: float, duration: float) -> None:
-    """A study's metrics window must start before its runs end (else every error is empty)."""
-    if t_settle >= duration:
-        raise InvalidInputError(
-            f"t_settle = {t_settle:g} s is not before the end of the runs ({duration:g} s): "
-            "every error metric would be empty; give a longer duration or a smaller t_settle",
-            field="timing.t_settle", value=t_settle,
-        )  # fmt: skip
+def _replaced(scenario: Scenario, changes: dict[str, Any]) -> Scenario:
+    """``scenario.replace(**changes)``: fields and shorthands folded in, checked again."""
+    _unknown(changes)
+    return _build({f.name: getattr(scenario, f.name) for f in dataclasses.fields(Scenario)},
+                  changes)  # fmt: skip

@@ -29,7 +29,8 @@ from ..model import NominalModel, Robot, load_robot
 from ..model.provenance import robot_source_of
 from ..registry import controller_entry, engine_entry
 from ..runs import torque_limit_of
-from ..scenario import NOT_GIVEN, Scenario, scenario_of, settle_window, whole_periods
+from ..scenario import NOT_GIVEN, Scenario, scenario_of
+from ..scenario_checks import settle_window, whole_periods
 from ..sim.disturbance import CheckedDisturbance
 from ..sim.plant import engine_plants
 from ..sim.reference_input import as_reference, checked_samples, default_reference

@@ -41,7 +41,8 @@ from ..errors import InvalidInputError
 from ..model import Robot
 from ..registry import controller_entry
 from ..runs import torque_limit_of
-from ..scenario import NOT_GIVEN, Scenario, scenario_of, settle_window, whole_periods
+from ..scenario import NOT_GIVEN, Scenario, scenario_of
+from ..scenario_checks import settle_window, whole_periods
 from ..sim.reference_input import as_reference, checked_samples, default_reference
 from ..sim.uncertainty import Uncertainty
 from ..study.executors import check_executor
