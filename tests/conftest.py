@@ -52,7 +52,7 @@ def _local_dask(processes: bool) -> Iterator[tuple[object, object]]:
     distributed = pytest.importorskip("distributed")
     with (
         distributed.LocalCluster(
-            n_workers=2, threads_per_worker=1, processes=processes, dashboard_address=None,
+            n_workers=2, threads_per_worker=1, processes=processes, dashboard_address=":0",
             host="127.0.0.1", protocol="tcp://",
         ) as cluster,
         distributed.Client(cluster) as client,

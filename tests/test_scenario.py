@@ -181,3 +181,19 @@ def test_each_verb_takes_at_most_eight_parameters_of_its_own():
         params = inspect.signature(verb).parameters.values()
         own = [p for p in params if p.kind is p.KEYWORD_ONLY]
         assert len(own) <= 8, (verb.__name__, [p.name for p in own])
+
+
+def test_every_verb_reports_progress_as_done_of_total():
+    pytest.importorskip("optuna")
+    seen = {"track": [], "sweep": [], "tune": []}
+    scenario = _scenario()
+    A.track(scenario.replace(uncertainty=None), progress=lambda d, t: seen["track"].append((d, t)))
+    A.sweep(scenario, runs=2, workers=1, progress=lambda d, t: seen["sweep"].append((d, t)))
+    A.tune(scenario, trials=2, runs=2, workers=1,
+           progress=lambda d, t: seen["tune"].append((d, t)))  # fmt: skip
+    assert seen["track"][-1] == (600, 600) and seen["sweep"][-1] == (2, 2)
+    assert seen["tune"] == [(1, 2), (2, 2)]
+    for verb in (A.track, A.sweep, A.tune):
+        with pytest.raises(A.InvalidInputError, match=r"callable\(done, total\)") as info:
+            verb(scenario, progress=lambda fraction: None)
+        assert info.value.field == "progress"

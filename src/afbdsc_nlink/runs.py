@@ -34,7 +34,7 @@ from .registry import engine_names
 from .results import TrackingResult
 from .results.metrics import effort_ratios
 from .scenario import Scenario, scenario_of
-from .scenario_checks import whole_periods
+from .scenario_checks import check_progress, whole_periods
 from .sim import PlantRows, Reference, as_reference, simulate
 from .sim.batch_plant import BatchPlant
 from .sim.plant import UncertainPlant, engine_plants
@@ -114,10 +114,11 @@ def _check_reference(model: NominalModel, ref: Reference, duration: float) -> No
         )
 
 
-def run(spec: Scenario, *, progress: Callable[[float], None] | None = None) -> TrackingResult:
+def run(spec: Scenario, *, progress: Callable[[int, int], None] | None = None) -> TrackingResult:
     """Simulate the one run of a :class:`~afbdsc_nlink.scenario.Scenario`.
 
-    The result's ``info`` records what it was.
+    The result's ``info`` records what it was; ``progress(done, total)`` is called as the
+    control periods are done.
 
     Raises
     ------
@@ -129,6 +130,7 @@ def run(spec: Scenario, *, progress: Callable[[float], None] | None = None) -> T
     """
     if not isinstance(spec, Scenario):
         raise InvalidInputError(f"run needs a Scenario, got {type(spec).__name__}")
+    check_progress(progress, bar=False)
     model = spec.robot if isinstance(spec.robot, NominalModel) else load_robot(spec.robot)
     n = model.n
     duration = float(spec.duration)
@@ -154,7 +156,8 @@ def run(spec: Scenario, *, progress: Callable[[float], None] | None = None) -> T
                 field="controller", value=specs,
             )  # fmt: skip
         ctrl = specs[0].build(model, timing.dt, spec.torque_limit)
-    whole_periods(duration, ctrl.dt)
+    steps = whole_periods(duration, ctrl.dt)
+    report = None if progress is None else _periods_done(progress, steps)
     plant: Any = spec.plant
     draw = None if spec.uncertainty is None else _one_draw(spec.uncertainty)
     if plant is None:  # the engine's plant of this run (its registry entry's factory)
@@ -198,11 +201,20 @@ def run(spec: Scenario, *, progress: Callable[[float], None] | None = None) -> T
     result = simulate(
         plant, ctrl, ref, duration, q0=q0, dq0=spec.dq0, plant_dt=timing.plant_dt,
         torque_limit=limit, log_every=1 if timing.log_every is None else timing.log_every,
-        progress=progress, info=info, t_settle=timing.t_settle,
+        progress=report, info=info, t_settle=timing.t_settle,
     )  # fmt: skip
     if limit is None:
         _warn_over_effort(model, result, ctrl.name)
     return result
+
+
+def _periods_done(progress: Callable[[int, int], None], steps: int) -> Callable[[float], None]:
+    """The loop's ``f(fraction)`` as the verbs' ``progress(done, total)`` of control periods."""
+
+    def report(fraction: float) -> None:
+        progress(round(fraction * steps), steps)
+
+    return report
 
 
 def _one_draw(uncertainty: Uncertainty) -> PlantDraw:

@@ -8,6 +8,7 @@ number of control periods (:func:`whole_periods`) and the metrics window of a st
 
 from __future__ import annotations
 
+import inspect
 from collections.abc import Iterable, Mapping
 from typing import Any
 
@@ -19,6 +20,7 @@ from .errors import InvalidInputError
 from .registry import CONTROLLER_ENTRIES, controller_entry
 
 __all__ = [
+    "check_progress",
     "controllers",
     "error",
     "fold_controller",
@@ -179,6 +181,35 @@ def _as_list(names: Any) -> list[Any]:
     if isinstance(names, str) and names == "all":
         return [e.name for e in CONTROLLER_ENTRIES.values() if e.batched]
     return [names] if isinstance(names, str | ControllerSpec) else list(names)
+
+
+def check_progress(progress: Any, *, bar: bool) -> None:
+    """The one shape of a verb's progress callback: ``progress(done, total)``.
+
+    ``done`` of ``total`` control periods (``track``), runs (``sweep``) or trials (``tune``).
+    None: no report; with ``bar`` (``sweep``, ``tune``) also True or False (a bar, or the log
+    lines, or nothing). Raises :class:`InvalidInputError` with ``.field`` ``"progress"``.
+    """
+    if progress is None or (bar and isinstance(progress, bool)):
+        return
+    kinds = "True, False or a callable(done, total)" if bar else "None or a callable(done, total)"
+    if not callable(progress):
+        raise InvalidInputError(
+            f"progress must be {kinds}, got {progress!r}", field="progress", value=progress
+        )
+    try:
+        signature = inspect.signature(progress)
+    except (TypeError, ValueError):  # a builtin without a signature: trusted
+        return
+    try:
+        signature.bind(0, 0)
+    except TypeError:
+        raise InvalidInputError(
+            f"progress must be a callable(done, total), got "
+            f"{getattr(progress, '__qualname__', progress)!r} with signature {signature}",
+            field="progress",
+            value=progress,
+        ) from None
 
 
 def whole_periods(duration: float, dt: float) -> int:

@@ -32,7 +32,7 @@ def track(
     q_d: Any = NOT_GIVEN,
     duration: Any = NOT_GIVEN,
     *,
-    progress: Callable[[float], None] | None = None,
+    progress: Callable[[int, int], None] | None = None,
     **shorthands: Any,
 ) -> TrackingResult:
     """Run a :class:`~afbdsc_nlink.scenario.Scenario` once; return the closed-loop result.
@@ -50,8 +50,9 @@ def track(
         Flat form: the reference (see :func:`as_reference`; None: the robot's default).
     duration : float
         Flat form: the horizon [s] (default 10 s).
-    progress : callable(fraction), optional
-        Called as the run advances.
+    progress : callable(done, total), optional
+        Called as the run advances: ``done`` of ``total`` control periods (the one shape of
+        every verb's callback).
     **shorthands
         Flat form: any field of ``Scenario`` (``controller``, ``uncertainty``,
         ``model_error``, ``disturbance``, ``disturbance_level``, ``friction``, ``timing``,

@@ -329,7 +329,7 @@ def _track_all(
                 robot, ref, args.duration, controller=name, model_error=model_error,
                 disturbance=args.disturbance, dt=args.dt, plant_dt=args.plant_dt,
                 torque_limit=torque_limit, log_every=args.log_every,
-                progress=None if args.quiet else progress_bar(f"{name:>16}"),
+                progress=None if args.quiet else _bar(progress_bar(f"{name:>16}")),
                 engine=args.engine,
                 t_settle=args.t_settle, **kwargs,
             )  # fmt: skip
@@ -367,3 +367,8 @@ def _track_all(
                 animate(shown, robot, html=tmp)
             html_written = html_alone
     return results, metrics, diverged, html_written, robot
+
+
+def _bar(bar: Any) -> Any:
+    """The bar's ``f(fraction)`` as the verbs' ``progress(done, total)``."""
+    return lambda done, total: bar(done / total)

@@ -30,7 +30,7 @@ from ..model.provenance import robot_source_of
 from ..registry import controller_entry, engine_entry
 from ..runs import torque_limit_of
 from ..scenario import NOT_GIVEN, Scenario, scenario_of
-from ..scenario_checks import settle_window, whole_periods
+from ..scenario_checks import check_progress, settle_window, whole_periods
 from ..sim.disturbance import CheckedDisturbance
 from ..sim.plant import engine_plants
 from ..sim.reference_input import as_reference, checked_samples, default_reference
@@ -38,7 +38,7 @@ from ..sim.uncertainty import Uncertainty
 from .batch_files import BatchLogs, batch_frame, batch_logs
 from .batches import BatchTask
 from .executors import check_executor, execute
-from .limits import check_memory, check_progress, study_bytes
+from .limits import check_memory, study_bytes
 from .store import open_store, store_batch, stored_batches, study_key
 from .study import Study, require_sweep_extra
 
@@ -107,7 +107,8 @@ def sweep(
         A folder where each finished batch is written; rerunning the same study with the
         same ``store`` resumes. A folder holding another study is refused.
     progress : bool or callable(done, total)
-        A progress bar over runs on stderr (default), none, or your callback.
+        A progress bar over runs on stderr (default), none, or your callback (``done`` of
+        ``total`` runs).
 
     Returns
     -------
@@ -131,7 +132,7 @@ def sweep(
     runs = integer("runs", runs, minimum=1)
     seed = integer("seed", seed, minimum=0)
     batch_size = integer("batch_size", batch_size, minimum=1)
-    check_progress(progress)
+    check_progress(progress, bar=True)
     uncertainty = Uncertainty() if sc.uncertainty is None else sc.uncertainty
     period, t_settle = timing.dt, timing.t_settle
     if disturbance is not None:

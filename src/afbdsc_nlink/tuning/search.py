@@ -42,7 +42,7 @@ from ..model import Robot
 from ..registry import controller_entry
 from ..runs import torque_limit_of
 from ..scenario import NOT_GIVEN, Scenario, scenario_of
-from ..scenario_checks import settle_window, whole_periods
+from ..scenario_checks import check_progress, settle_window, whole_periods
 from ..sim.reference_input import as_reference, checked_samples, default_reference
 from ..sim.uncertainty import Uncertainty
 from ..study.executors import check_executor
@@ -108,7 +108,7 @@ def tune(
     executor: Any = None,
     workers: int | None = None,
     search: Search | None = None,
-    progress: bool | Callable[[dict[str, Any]], None] = True,
+    progress: bool | Callable[[int, int], None] = True,
     **shorthands: Any,
 ) -> Tuning:
     """Search the gains and settings of a scenario's controller over its uncertain plants.
@@ -149,10 +149,11 @@ def tune(
         Local processes for ``executor=None`` (default one per core; 1: in this process).
     search : Search, optional
         The space, the trials in flight, the pruning and the study's name.
-    progress : bool or callable(row)
+    progress : bool or callable(done, total)
         One INFO record per finished trial on the ``afbdsc_nlink.tuning.search`` logger
         (default; ``logging.basicConfig(level=logging.INFO)`` shows them, the command line
-        does), none, or your callback with the trial's table row as a dict.
+        does), none, or your callback: ``done`` of this call's ``total`` trials (the
+        trial's row is ``tuning.table`` after).
 
     Returns
     -------
@@ -169,6 +170,7 @@ def tune(
     runs = integer("runs", runs, minimum=1)
     trials = integer("trials", trials, minimum=1)
     seed = integer("seed", seed, minimum=0)
+    check_progress(progress, bar=True)
     dt, t_settle, duration = sc.timing.dt, sc.timing.t_settle, float(sc.duration)
     steps = whole_periods(duration, dt)
     settle_window(t_settle, duration)
@@ -385,16 +387,13 @@ def _reporter(progress: Any, total: int) -> Callable[[Any], None]:
     def line(frozen: Any) -> None:
         count[0] += 1
         attrs = frozen.user_attrs
+        if callable(progress):
+            progress(count[0], total)
+            return
         if "refused" in attrs:
-            if progress and not callable(progress):
+            if progress:
                 _log.info("tune: trial %d (%d/%d) refused by the controller: %s",
                           frozen.number, count[0], total, attrs["refused"])  # fmt: skip
-            elif callable(progress):
-                progress({"number": frozen.number, "state": frozen.state.name, **attrs})
-            return
-        if callable(progress):
-            progress({"number": frozen.number, "state": frozen.state.name,
-                      "values": frozen.values, **attrs})  # fmt: skip
             return
         if not progress:
             return
