@@ -45,7 +45,7 @@ def _add_global_options(parser: argparse.ArgumentParser, *, on_sub_command: bool
         action="count",
         help="show the library's details (DEBUG) besides its progress (default: progress "
         "and what was written, INFO)",
-        **({"default": 0} | unset),
+        **({"default": 0, **unset}),
     )
     group.add_argument(
         "-q",
@@ -53,7 +53,7 @@ def _add_global_options(parser: argparse.ArgumentParser, *, on_sub_command: bool
         action="store_true",
         help="no progress bars and no progress lines, only warnings and errors (default: "
         "progress shown)",
-        **({"default": False} | unset),
+        **({"default": False, **unset}),
     )
 
 
