@@ -5,6 +5,7 @@ import json
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 import afbdsc_nlink as A
@@ -318,3 +319,22 @@ def test_the_command_line_says_the_librarys_message_with_the_flag_of_its_field(
     rc = main(["track", "--robot", "two_link", "--out", str(tmp_path / "o"), *flags])
     err = capsys.readouterr().err.strip().splitlines()[-1]
     assert rc == 2 and err == f"afbdsc-nlink track: error: {flags[0]}: {info.value}"
+
+
+def test_track_takes_the_friction_and_initial_error_flags_as_the_librarys_uncertainty(tmp_path):
+    out = tmp_path / "o"
+    argv = ["track", "--robot", "two_link", "--duration", "1.1", "--controllers", "afbdsc",
+            "--viscous-friction", "0.3", "--coulomb-friction", "0.1", "--q0-error", "0.02",
+            "--quiet", "--out", str(out)]  # fmt: skip
+    assert main(argv) == 0
+    ran = A.TrackingResult.load(out / "result_afbdsc.npz")
+    plant = A.Uncertainty(viscous_friction=0.3, coulomb_friction=0.1, q0_error=0.02)
+    same = A.track("two_link", None, 1.1, uncertainty=plant)
+    assert np.array_equal(ran.q, same.q) and np.array_equal(ran.tau, same.tau)
+
+
+def test_a_refused_friction_flag_is_named(tmp_path, capsys):
+    argv = ["track", "--robot", "two_link", "--viscous-friction=-1", "--out", str(tmp_path / "o")]
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()[-1]
+    assert err.startswith("afbdsc-nlink track: error: --viscous-friction: Uncertainty")

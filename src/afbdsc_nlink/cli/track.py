@@ -29,6 +29,7 @@ from .options import (
     tuned_under_limit,
 )
 from .run_folder import MANIFEST, RunFolder
+from .sweep import RANGES
 from .track_report import document, print_table
 
 __all__ = ["add_parser", "run"]
@@ -81,6 +82,11 @@ def add_parser(sub: Any) -> None:
         default=None,
         help="amplitude of d = a sin(2t) on every joint [rad/s²] (default: none)",
     )
+    for flag, _, unit in RANGES:  # the plant fields sweep samples, one value each here
+        if flag not in ("--inertia-scale", "--payload", "--disturbance"):
+            p.add_argument(flag, type=float, default=None, metavar="X",
+                           help=f"the plant's {flag[2:].replace('-', ' ')} [{unit}] "
+                           "(default: none)")  # fmt: skip
     p.add_argument(
         "--log-every",
         type=int,
@@ -297,6 +303,7 @@ def _track_all(
     from ..model import Payload
     from ..progress import progress_bar
     from ..results import TrackingResult
+    from ..sim.uncertainty import Uncertainty
     from ..tracking import default_reference, track
     from ..views.plots import plot_errors, plot_tracking
 
@@ -312,6 +319,9 @@ def _track_all(
         model_error = robot.perturbed(
             1.0 if args.inertia_scale is None else args.inertia_scale, payload
         )
+    plant = {field: getattr(args, field) for _, field, _ in RANGES[3:]}
+    plant = {k: v for k, v in plant.items() if v is not None}
+    uncertainty = Uncertainty(**plant) if plant else None  # its errors name their field
     _check_memory(args, robot.n, len(names))
     _log.info("robot %s: n = %d joints %s", robot.name, robot.n, robot.joint_names)
     results: dict[str, TrackingResult] = {}
@@ -328,6 +338,7 @@ def _track_all(
             res = track(  # the library's effort warning is the command's, shown as it is
                 robot, ref, args.duration, controller=name, model_error=model_error,
                 disturbance=args.disturbance, dt=args.dt, plant_dt=args.plant_dt,
+                uncertainty=uncertainty,
                 torque_limit=torque_limit, log_every=args.log_every,
                 progress=None if args.quiet else _bar(progress_bar(f"{name:>16}")),
                 engine=args.engine,
