@@ -45,9 +45,15 @@ FIGURES = ROOT / "docs" / "figures"
 TITLES = {
     "anti_windup_panda.png": ("panda", "200 plants", "torque clipped at ±[87×4, 12×3] N·m"),
     "certificate_fig4.png": ("Theorem 1", "two_link", "torque not clipped"),
+    "compare_baselines_panda.png": ("panda", "32 plants", "slotine_li", "torque not clipped"),
+    "compare_baselines_panda_clipped.png": ("panda", "32 plants", "torque clipped at"),
+    "compare_baselines_xarm7_clipped.png": ("xarm7", "32 plants", "torque clipped at"),
+    "realism_panda.png": ("panda", "nominal plant", "torque clipped at ±[87×4, 12×3] N·m"),
     "robustness_panda.png": ("panda", "200 plants", "torque not clipped"),
     "robustness_panda_clipped.png": ("panda", "200 plants", "torque clipped at"),
     "robustness_panda_distribution.png": ("panda", "200 plants", "torque not clipped"),
+    "task_space_panda_square.png": ("panda", "payload 1 kg", "torque not clipped"),
+    "task_space_ur5_circle.png": ("ur5", "payload 1 kg", "torque not clipped"),
 }
 
 

@@ -197,3 +197,10 @@ def test_every_verb_reports_progress_as_done_of_total():
         with pytest.raises(A.InvalidInputError, match=r"callable\(done, total\)") as info:
             verb(scenario, progress=lambda fraction: None)
         assert info.value.field == "progress"
+
+
+def test_a_subclass_error_keeps_its_own_attributes_across_pickle():
+    err = A.errors.PathInfeasibleError("out of reach", "reach", 0.5, "joint1")
+    back = pickle.loads(pickle.dumps(err))
+    assert (back.cause, back.time, back.joint, back.field, str(back)) == (
+        "reach", 0.5, "joint1", None, "out of reach")  # fmt: skip

@@ -40,6 +40,7 @@ from .errors import (
     MetricKeyError,
     MimicJointWarning,
     MissingExtraError,
+    PathInfeasibleError,
     ReferenceAccelerationWarning,
     ReferenceLimitWarning,
     RobotLoadError,
@@ -84,7 +85,7 @@ if TYPE_CHECKING:
         engine_entry,
         engine_names,
     )
-    from .results import Metrics, TrackingResult, compute_metrics
+    from .results import Metrics, TrackingResult, compute_metrics, task_metrics
     from .runs import RunSpec, run, run_many
     from .scenario import ALIASES, Scenario, scenario_of
     from .sim import (
@@ -97,10 +98,15 @@ if TYPE_CHECKING:
         SampledReference,
         SineDisturbance,
         SineReference,
+        TaskPath,
+        TaskReference,
         UncertainPlant,
         default_reference,
+        frame_position,
+        read_task_path,
         reference_universes,
         simulate,
+        task_reference,
     )
     from .sim.mujoco_plant import MujocoPlant
     from .sim.timing import Timing
@@ -130,7 +136,7 @@ _WHERE = {
          "engine_entry", "engine_names"),
         ".registry",  # the standard library only: names without numpy
     ),
-    **dict.fromkeys(("Metrics", "TrackingResult", "compute_metrics"), ".results"),
+    **dict.fromkeys(("Metrics", "TrackingResult", "compute_metrics", "task_metrics"), ".results"),
     **dict.fromkeys(("RunSpec", "run", "run_many"), ".runs"),
     **dict.fromkeys(("ALIASES", "Scenario", "scenario_of"), ".scenario"),
     "Search": ".tuning.search",
@@ -147,6 +153,10 @@ _WHERE = {
     "Timing": ".sim.timing",
     "ControllerSpec": ".control.spec",
     **dict.fromkeys(("BatchPlant", "PlantRows"), ".sim"),
+    **dict.fromkeys(
+        ("TaskPath", "TaskReference", "frame_position", "read_task_path", "task_reference"),
+        ".sim",  # task space: a path of a frame as a joint reference
+    ),
     "track": ".tracking",
     **dict.fromkeys(("Tuning", "tune"), ".tuning"),  # Optuna on first tune: the tune extra
     "animate": ".views.meshcat",
@@ -183,6 +193,7 @@ __all__ = [
     "MujocoPlant",
     "NominalModel",
     "PDGravity",
+    "PathInfeasibleError",
     "Payload",
     "Plant",
     "PlantRows",
@@ -204,6 +215,8 @@ __all__ = [
     "SineReference",
     "StoreWarning",
     "Study",
+    "TaskPath",
+    "TaskReference",
     "Timing",
     "TorqueLimitWarning",
     "TrackingResult",
@@ -221,17 +234,21 @@ __all__ = [
     "default_reference",
     "engine_entry",
     "engine_names",
+    "frame_position",
     "list_robots",
     "load_chain",
     "load_robot",
     "make_controller",
     "nlink_chain_urdf",
+    "read_task_path",
     "reference_universes",
     "run",
     "scenario_of",
     "run_many",
     "simulate",
     "sweep",
+    "task_metrics",
+    "task_reference",
     "track",
     "tune",
 ]

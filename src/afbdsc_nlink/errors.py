@@ -40,17 +40,14 @@ class InvalidInputError(AfbdscError, ValueError):
         self.field = prefix if self.field is None else f"{prefix}.{self.field}"
         return self
 
-    def __reduce__(self) -> Any:  # pickles with its field and value (a worker's error)
-        return (_rebuild, (type(self), self.args, self.field, self.value))
+    def __reduce__(self) -> Any:  # pickles with its field, value and a subclass's attributes
+        return (_rebuild, (type(self), self.args), dict(vars(self)))
 
 
-def _rebuild(
-    cls: type[InvalidInputError], args: tuple[Any, ...], field: str | None, value: Any
-) -> InvalidInputError:
+def _rebuild(cls: type[InvalidInputError], args: tuple[Any, ...]) -> InvalidInputError:
     err = cls.__new__(cls)
     Exception.__init__(err, *args)
-    err.field, err.value = field, value
-    return err
+    return err  # its attributes: the state pickle restores next
 
 
 class RobotLoadError(InvalidInputError):
@@ -72,6 +69,27 @@ class DivergenceError(AfbdscError, RuntimeError):
         super().__init__(message)
         self.result = result
         self.time = time
+
+
+class PathInfeasibleError(InvalidInputError):
+    """A task-space path cannot be followed: out of reach, a joint or velocity limit, a singularity.
+
+    Attributes
+    ----------
+    cause : str
+        ``"reach"``, ``"singularity"``, ``"position_limit"``, ``"velocity_limit"``,
+        ``"acceleration_limit"`` or ``"jerk_limit"``.
+    time : float
+        Path time [s] of the first sample where it fails.
+    joint : str or None
+        The joint at fault (limits), else None.
+    """
+
+    def __init__(self, message: str, cause: str, time: float, joint: str | None = None) -> None:
+        super().__init__(message)
+        self.cause = cause
+        self.time = time
+        self.joint = joint
 
 
 class MetricKeyError(AfbdscError, KeyError):
