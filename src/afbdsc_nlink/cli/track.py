@@ -8,11 +8,10 @@ import logging
 import math
 import os
 import re
-import warnings
 from pathlib import Path
 from typing import Any
 
-from ..errors import DivergenceError, InvalidInputError, TorqueLimitWarning
+from ..errors import DivergenceError, InvalidInputError
 from ..registry import controller_entry, controller_names
 from .certificate import certify_runs
 from .figure_options import add_figure_options, dpi_of, figure_file
@@ -27,10 +26,11 @@ from .options import (
     gains_of,
     load_robot_of,
     torque_limit_of,
+    tuned_under_limit,
 )
 from .run_folder import MANIFEST, RunFolder
+from .sweep import RANGES
 from .track_report import document, print_table
-from .track_report import warn_effort as _warn_effort
 
 __all__ = ["add_parser", "run"]
 
@@ -82,6 +82,11 @@ def add_parser(sub: Any) -> None:
         default=None,
         help="amplitude of d = a sin(2t) on every joint [rad/s²] (default: none)",
     )
+    for flag, _, unit in RANGES:  # the plant fields sweep samples, one value each here
+        if flag not in ("--inertia-scale", "--payload", "--disturbance"):
+            p.add_argument(flag, type=float, default=None, metavar="X",
+                           help=f"the plant's {flag[2:].replace('-', ' ')} [{unit}] "
+                           "(default: none)")  # fmt: skip
     p.add_argument(
         "--log-every",
         type=int,
@@ -229,6 +234,7 @@ def run(args: argparse.Namespace) -> int:
             f"--certify checks Theorem 1, the proof of {', '.join(proven)}: add "
             f"{proven[0]} to --controllers (got {', '.join(names)})"
         )
+    tuned_under_limit(args, "track")
     limit = torque_limit_of(args.torque_limit)
     # refused values fail here, before anything is written
     gains, settings = gains_of(args, names, "track")
@@ -252,8 +258,6 @@ def run(args: argparse.Namespace) -> int:
         print(f"\n{report}")
         if name in results:
             _log.info("wrote %s", folder.final(figure_file(out, f"certificate_{name}", args)))
-    if args.torque_limit is None:
-        _warn_effort(robot, results)
     fmt = args.figure_format
     _log.info(
         "wrote %s/ (metrics.json, errors.%s, tracking_*.%s, result_*.npz)", folder.out, fmt, fmt
@@ -299,6 +303,7 @@ def _track_all(
     from ..model import Payload
     from ..progress import progress_bar
     from ..results import TrackingResult
+    from ..sim.uncertainty import Uncertainty
     from ..tracking import default_reference, track
     from ..views.plots import plot_errors, plot_tracking
 
@@ -314,6 +319,9 @@ def _track_all(
         model_error = robot.perturbed(
             1.0 if args.inertia_scale is None else args.inertia_scale, payload
         )
+    plant = {field: getattr(args, field) for _, field, _ in RANGES[3:]}
+    plant = {k: v for k, v in plant.items() if v is not None}
+    uncertainty = Uncertainty(**plant) if plant else None  # its errors name their field
     _check_memory(args, robot.n, len(names))
     _log.info("robot %s: n = %d joints %s", robot.name, robot.n, robot.joint_names)
     results: dict[str, TrackingResult] = {}
@@ -327,17 +335,15 @@ def _track_all(
             if gains is not None:
                 kwargs["gains"] = gains
         try:
-            with warnings.catch_warnings():
-                # The command reports the effort limits in one line of its own after the runs.
-                warnings.simplefilter("ignore", TorqueLimitWarning)
-                res = track(
-                    robot, ref, args.duration, controller=name, model_error=model_error,
-                    disturbance=args.disturbance, dt=args.dt, plant_dt=args.plant_dt,
-                    torque_limit=torque_limit, log_every=args.log_every,
-                    progress=None if args.quiet else progress_bar(f"{name:>16}"),
-                    engine=args.engine,
-                    t_settle=args.t_settle, **kwargs,
-                )  # fmt: skip
+            res = track(  # the library's effort warning is the command's, shown as it is
+                robot, ref, args.duration, controller=name, model_error=model_error,
+                disturbance=args.disturbance, dt=args.dt, plant_dt=args.plant_dt,
+                uncertainty=uncertainty,
+                torque_limit=torque_limit, log_every=args.log_every,
+                progress=None if args.quiet else _bar(progress_bar(f"{name:>16}")),
+                engine=args.engine,
+                t_settle=args.t_settle, **kwargs,
+            )  # fmt: skip
         except DivergenceError as exc:
             path = exc.result.save(out / f"result_{name}_partial.npz")
             _log.warning(
@@ -372,3 +378,8 @@ def _track_all(
                 animate(shown, robot, html=tmp)
             html_written = html_alone
     return results, metrics, diverged, html_written, robot
+
+
+def _bar(bar: Any) -> Any:
+    """The bar's ``f(fraction)`` as the verbs' ``progress(done, total)``."""
+    return lambda done, total: bar(done / total)
