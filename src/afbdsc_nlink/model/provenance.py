@@ -11,6 +11,8 @@ result loaded from its file and a rerun can rebuild the same arm without being h
 
 from __future__ import annotations
 
+import hashlib
+import json
 import os
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field, replace
@@ -23,7 +25,14 @@ from ..errors import InvalidInputError
 if TYPE_CHECKING:
     from .protocol import NominalModel
 
-__all__ = ["RobotSource", "joint_types_of", "robot_source_of", "source_of_load"]
+__all__ = [
+    "RobotSource",
+    "dynamics_digest",
+    "dynamics_facts",
+    "joint_types_of",
+    "robot_source_of",
+    "source_of_load",
+]
 
 
 @dataclass(frozen=True)
@@ -165,3 +174,59 @@ def joint_types_of(model: NominalModel) -> list[str] | None:
     """``"revolute"``, ``"continuous"`` or ``"prismatic"`` per joint (None: not a Robot)."""
     types = getattr(model, "joint_types", None)
     return list(types) if types is not None else None
+
+
+def dynamics_facts(model: Any) -> dict[str, Any] | None:
+    """What a robot's dynamics are made of, as plain data (None: not a Pinocchio ``Robot``).
+
+    The joints (names, types, ``nq``, ``nv``), every body's mass, centre of mass and
+    rotational inertia, every joint placement, the position, velocity and effort limits, the
+    gravity, the chain, the flange and the locked joints with their positions: what
+    :func:`dynamics_digest` hashes, and what a changed robot is compared on. The name is not
+    part of it (a renamed robot is the same arm).
+    """
+    pm = getattr(model, "model", None)
+    if pm is None or not hasattr(pm, "inertias"):
+        return None
+    bodies = []
+    for i in range(1, pm.njoints):
+        inertia = pm.inertias[i]
+        bodies.append(
+            {
+                "mass": float(inertia.mass),
+                "lever": [float(v) for v in np.asarray(inertia.lever, dtype=float)],
+                "inertia": [float(v) for v in np.asarray(inertia.inertia, dtype=float).ravel()],
+                "placement": [
+                    float(v) for v in np.asarray(pm.jointPlacements[i].homogeneous).ravel()
+                ],
+            }
+        )
+    chain = getattr(model, "chain", None)
+    return {
+        "joints": list(model.joint_names),
+        "joint_types": joint_types_of(model),
+        "nq": int(pm.nq),
+        "nv": int(pm.nv),
+        "bodies": bodies,
+        "lower": [float(v) for v in np.asarray(pm.lowerPositionLimit, dtype=float)],
+        "upper": [float(v) for v in np.asarray(pm.upperPositionLimit, dtype=float)],
+        "velocity": [float(v) for v in np.asarray(pm.velocityLimit, dtype=float)],
+        "effort": [float(v) for v in np.asarray(pm.effortLimit, dtype=float)],
+        "gravity": [float(v) for v in np.asarray(pm.gravity.linear, dtype=float)],
+        "chain": None if chain is None else [str(chain[0]), str(chain[1])],
+        "flange": getattr(model, "flange", None),
+        "locked": {str(k): float(v) for k, v in dict(model.locked_positions).items()},
+    }
+
+
+def dynamics_digest(model: Any) -> str | None:
+    """A SHA-256 digest of :func:`dynamics_facts` (exact float reprs); None: not a ``Robot``.
+
+    Two robots of one digest have the same dynamics to the last bit; a URDF edited after a
+    run (a mass, a limit, a joint more) loads a robot of another digest.
+    """
+    facts = dynamics_facts(model)
+    if facts is None:
+        return None
+    text = json.dumps(facts, sort_keys=True, allow_nan=True)
+    return hashlib.sha256(text.encode()).hexdigest()

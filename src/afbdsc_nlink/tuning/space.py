@@ -13,8 +13,11 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import numbers
 from collections.abc import Mapping
 from typing import Any
+
+import numpy as np
 
 from ..control import AfbdscGains, AfbdscSettings
 from ..errors import InvalidInputError
@@ -103,6 +106,17 @@ def resolve_space(
         known = set(GAIN_PARAMETERS) | set(SETTING_PARAMETERS)
         if not windup:
             known.discard("anti_windup")
+            if "anti_windup" in space and has_anti_windup():
+                raise InvalidInputError(
+                    "space['anti_windup'] needs a torque limit (torque_limit='urdf' or one per "
+                    "joint): an anti-windup scheme acts on the actuators' limits, and this tune "
+                    "runs without one"
+                )
+        names = [k for k in space if not isinstance(k, str)]
+        if names:
+            raise InvalidInputError(
+                f"space must map parameter names (text) to entries, got the key(s) {names!r}"
+            )
         unknown = sorted(set(space) - known)
         if unknown:
             raise InvalidInputError(
@@ -124,6 +138,11 @@ def _checked(name: str, entry: Any, dt: float) -> Any:
             )
         if name in SETTING_PARAMETERS and name != "epsilon":
             raise InvalidInputError(f"space[{name!r}] is a choice: give a list, got {entry!r}")
+        if not all(_is_number(v) for v in entry[:2]):
+            raise InvalidInputError(
+                f"space[{name!r}] must be a numeric range (low, high[, 'log'|'linear']), got "
+                f"{entry!r}"
+            )
         low, high = float(entry[0]), float(entry[1])
         log = len(entry) == 2 or entry[2] == "log"
         if not (math.isfinite(low) and math.isfinite(high) and low < high):
@@ -150,10 +169,28 @@ def _checked(name: str, entry: Any, dt: float) -> Any:
                     f"{list(ANTI_WINDUP_CHOICES)}"
                 )
         for choice in entry:
+            if name in GAIN_PARAMETERS or name == "epsilon":
+                _checked(name, choice, dt)  # a number, tau_f >= dt
             _point({name: choice})  # each choice is a value the controller takes
         return list(entry)
+    if name in GAIN_PARAMETERS or name == "epsilon":
+        if not _is_number(entry):
+            raise InvalidInputError(
+                f"space[{name!r}] must be a number, a range (low, high[, 'log'|'linear']) or a "
+                f"list of choices, got {type(entry).__name__} {entry!r}"
+            )
+        if name == "tau_f" and float(entry) < dt:
+            raise InvalidInputError(
+                f"space['tau_f'] = {float(entry):g} s is below the control period {dt:g} s "
+                "(the DSC filter needs tau_f >= dt)"
+            )
     _point({name: entry})
     return entry
+
+
+def _is_number(value: Any) -> bool:
+    """A real number (not a bool, not text)."""
+    return isinstance(value, numbers.Real) and not isinstance(value, bool | np.bool_)
 
 
 def _anti_windup(value: Any) -> Any:
@@ -169,7 +206,12 @@ def _point(point: Mapping[str, Any]) -> tuple[AfbdscGains, AfbdscSettings]:
     gains: dict[str, Any] = {}
     for name, fields in GAIN_PARAMETERS.items():
         if name in point:
-            gains.update(dict.fromkeys(fields, float(point[name])))
+            value = point[name]
+            if not _is_number(value):
+                raise InvalidInputError(
+                    f"space: {name} must be a number, got {type(value).__name__} {value!r}"
+                )
+            gains.update(dict.fromkeys(fields, float(value)))
     settings: dict[str, Any] = {}
     for name in SETTING_PARAMETERS:
         if name in point:
@@ -177,7 +219,7 @@ def _point(point: Mapping[str, Any]) -> tuple[AfbdscGains, AfbdscSettings]:
             settings[name] = _anti_windup(value) if name == "anti_windup" else value
     try:
         return AfbdscGains(**gains), AfbdscSettings(**settings)
-    except (InvalidInputError, TypeError) as exc:
+    except (InvalidInputError, TypeError, ValueError) as exc:
         raise InvalidInputError(f"space: the point {dict(point)!r} is refused: {exc}") from exc
 
 

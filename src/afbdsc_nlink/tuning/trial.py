@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import inspect
 import os
 import time
 from collections.abc import Sequence
@@ -11,6 +12,7 @@ from typing import Any
 import numpy as np
 
 from ..control.spec import ControllerSpec
+from ..errors import InvalidInputError
 from ..model import Robot
 from ..sim.reference import Reference
 from ..sim.uncertainty import PlantDraw
@@ -18,7 +20,7 @@ from ..study import BatchTask
 from ..study.executors import execute
 from .objective import objectives, should_prune
 
-__all__ = ["DIVERGENCE_BOUND", "PRUNE_STARTUP", "TunePlan", "evaluate"]
+__all__ = ["DIVERGENCE_BOUND", "PRUNE_STARTUP", "TunePlan", "check_tune_progress", "evaluate"]
 
 #: Largest |q| [rad] or |q̇| [rad/s] of a sane run (as ``sweep``'s).
 DIVERGENCE_BOUND = 1e4
@@ -117,3 +119,34 @@ def evaluate(
         "wall_s": time.perf_counter() - started,
     }
     return {"pruned": pruned, "values": [error, tv], "attrs": attrs}
+
+
+def check_tune_progress(progress: Any) -> None:
+    """Refuse a tune's ``progress`` that is not a bool, None or a callable of one row.
+
+    Checked before the first trial: a callback of another shape (``(done, total)``, as
+    ``sweep``'s) is refused here, not after a trial has run.
+
+    Raises
+    ------
+    InvalidInputError
+        Naming ``progress`` and the form expected.
+    """
+    if progress is None or isinstance(progress, bool):
+        return
+    if not callable(progress):
+        raise InvalidInputError(
+            f"progress must be True, False or a callable(row) (one trial's row, a dict), got "
+            f"{type(progress).__name__} {progress!r}"
+        )
+    try:
+        signature = inspect.signature(progress)
+    except (TypeError, ValueError):  # a builtin without a signature: trusted
+        return
+    try:
+        signature.bind({})
+    except TypeError:
+        raise InvalidInputError(
+            f"progress must be a callable(row) (one trial's row, a dict), got "
+            f"{getattr(progress, '__qualname__', progress)!r} with signature {signature}"
+        ) from None
