@@ -22,7 +22,6 @@ timing.
 from __future__ import annotations
 
 import concurrent.futures as cf
-import hashlib
 import json
 import math
 import os
@@ -45,10 +44,12 @@ from ..sim.uncertainty import Uncertainty
 from ..study.executors import check_executor
 from ..study.study import require_sweep_extra
 from .extra import require_tune_extra
+from .identity import ensure_paper_trial, tune_identity
 from .pool import BatchExecutor, robot_of
 from .result import Tuning, describe_uncertainty
 from .space import controller_of, paper_point, resolve_space, suggest
-from .trial import TunePlan, evaluate
+from .storage import checked_storage, masked, open_study
+from .trial import TunePlan, check_tune_progress, evaluate
 
 __all__ = ["PRUNE_STARTUP", "tune"]
 
@@ -168,21 +169,20 @@ def tune(
             f"tune searches AfbdscGains: controller must be afbdsc or bafc, got {controller!r}"
         )
     check_executor(executor)
+    storage = checked_storage(storage)  # before Optuna: the scheme, the folder, the file
+    check_tune_progress(progress)
     clip = torque_limit_of(model, torque_limit)
     limit = None if clip is None else tuple(float(v) for v in clip)
     reference = default_reference(model) if q_d is None else as_reference(q_d, n)
     times = np.arange(round(periods) + 1) * dt
-    checked_samples(reference, times, n, model.joint_names)
+    samples = checked_samples(reference, times, n, model.joint_names)
     resolved = resolve_space(space, dt, clipped=limit is not None)
     draws = tuple(uncertainty.draws(runs, seed))
     stages = min(stages, runs) if prune else 1
     cuts = np.linspace(0, runs, stages + 1).round().astype(int)
     stage_bounds = tuple((int(a), int(b)) for a, b in zip(cuts[:-1], cuts[1:], strict=True))
 
-    config: dict[str, Any] = {
-        "robot": model.name,
-        "source": source if isinstance(source, str) else None,
-        "reference": repr(reference),
+    described: dict[str, Any] = {
         "default_reference": q_d is None,
         "duration": duration,
         "dt": dt,
@@ -196,30 +196,34 @@ def tune(
         "stages": [list(b) for b in stage_bounds],
         "version": __version__,
     }
-    key = hashlib.sha256(json.dumps(config, sort_keys=True, default=repr).encode()).hexdigest()
+    config, key = tune_identity(model, source, reference, samples, described)
     name = study_name or f"afbdsc-tune-{model.name}-{key[:12]}"
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
         sampler = optuna.samplers.TPESampler(seed=seed, constant_liar=parallel > 1)
     optuna.logging.set_verbosity(optuna.logging.WARNING)
-    study = optuna.create_study(
-        storage=storage, study_name=name, directions=["minimize", "minimize"],
-        sampler=sampler, load_if_exists=True,
-    )  # fmt: skip
-    held = study.user_attrs.get("config_key")
-    if held is None:
-        study.set_user_attr("config_key", key)
-        study.set_user_attr("config", json.loads(json.dumps(config, default=repr)))
-        study.set_user_attr("objectives", ["error_p95", "tv_median"])
-        first = paper_point(resolved)
-        if first is not None and not study.trials:
-            study.enqueue_trial(first, user_attrs={"paper": True})
-    elif held != key:
-        raise InvalidInputError(
-            f"storage {storage!r} holds a study {name!r} of another tune (other robot, plants, "
-            "space or timing); give another study_name or storage"
-        )
+
+    def create(where: Any) -> Any:
+        return optuna.create_study(
+            storage=where, study_name=name, directions=["minimize", "minimize"],
+            sampler=sampler, load_if_exists=True,
+        )  # fmt: skip
+
+    def setup(study: Any) -> None:
+        held = study.user_attrs.get("config_key")
+        if held is None:
+            study.set_user_attr("config_key", key)
+            study.set_user_attr("config", json.loads(json.dumps(config, default=repr)))
+            study.set_user_attr("objectives", ["error_p95", "tv_median"])
+        elif held != key:
+            raise InvalidInputError(
+                f"storage {masked(storage)!r} holds a study {name!r} of another tune (other "
+                "robot, reference, plants, space or timing); give another study_name or storage"
+            )
+        ensure_paper_trial(study, paper_point(resolved), optuna)  # again if killed in it
+
+    study = open_study(optuna, storage, create, setup)
 
     state = optuna.trial.TrialState
     finished = [
