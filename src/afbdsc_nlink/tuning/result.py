@@ -22,6 +22,7 @@ from ..sim.uncertainty import DRAW_FIELDS, Uncertainty
 from ..study.study import Study, require_sweep_extra, write_parquet_atomic
 from .gains_file import gains_document, write_gains_file, write_text_atomic
 from .space import controller_of
+from .storage import STORAGE_ENV, checked_storage, masked, open_study, storage_of_file
 
 __all__ = ["Tuning", "describe_uncertainty", "uncertainty_of"]
 
@@ -75,7 +76,8 @@ class Tuning:
     robot, q_d, uncertainty : optional
         What :meth:`validate` runs again (a loaded tune: the robot by name or path).
     storage : str or None
-        The storage URL.
+        The storage URL (with its password: held here, never written or shown; ``repr``,
+        :meth:`save` and every message hide it).
     """
 
     study: Any
@@ -267,7 +269,7 @@ class Tuning:
         doc = {
             "config": self.config,
             "space": {k: list(v) if isinstance(v, tuple) else v for k, v in self.space.items()},
-            "storage": self.storage,
+            "storage": masked(self.storage),  # the password never reaches the file
             "study_name": None if self.study is None else self.study.study_name,
             "best_point": self._best_point(),
             "best_values": list(self.best_values),
@@ -283,28 +285,51 @@ class Tuning:
         return out
 
     @classmethod
-    def load(cls, folder: str | os.PathLike[str]) -> Tuning:
-        """Read a folder written by :meth:`save` (the study from its storage, if any)."""
+    def load(cls, folder: str | os.PathLike[str], storage: str | None = None) -> Tuning:
+        """Read a folder written by :meth:`save` (the study from its storage, if any).
+
+        Parameters
+        ----------
+        folder : str or path
+            What :meth:`save` wrote.
+        storage : str, optional
+            The storage URL, password included, when ``tuning.json`` holds it masked
+            (``postgresql://bob:***@host/db``); default: the environment variable
+            ``AFBDSC_NLINK_TUNE_STORAGE`` (:data:`~afbdsc_nlink.tuning.storage.STORAGE_ENV`),
+            else the file's own copy.
+
+        Raises
+        ------
+        InvalidInputError
+            Naming the file: no ``tuning.json``, one that is not a tune's JSON (truncated,
+            edited), a SQLite storage file that no longer exists, a storage that does not
+            hold the study, a masked URL with no storage given, or an unreadable
+            ``trials.parquet``.
+        """
         require_sweep_extra()
         import pyarrow.parquet as pq
 
         p = Path(folder)
-        if not (p / "tuning.json").is_file():
+        path = p / "tuning.json"
+        if not path.is_file():
             raise InvalidInputError(f"No tuning in {p} (no tuning.json)")
-        doc = json.loads((p / "tuning.json").read_text(encoding="utf-8"))
+        doc = _document(path)
         space = {k: tuple(v) if _is_range(v) else v for k, v in doc["space"].items()}
         config = dict(doc["config"])
         config["best_point"] = doc["best_point"]
         config["best_values"] = doc["best_values"]
         config["paper_values"] = doc["paper_values"]
         study = None
-        if doc.get("storage") is not None:
-            from .extra import require_tune_extra
-
-            optuna = require_tune_extra()
-            study = optuna.load_study(study_name=doc["study_name"], storage=doc["storage"])
-        table = pq.read_table(p / "trials.parquet").to_pandas()
-        return cls(study=study, config=config, space=space, storage=doc.get("storage"),
+        url = _storage_for(path, doc.get("storage"), storage)
+        if url is not None:
+            study = _load_study(path, doc.get("study_name"), url)
+        try:
+            table = pq.read_table(p / "trials.parquet").to_pandas()
+        except Exception as exc:  # pyarrow's ArrowInvalid, OSError, ...: the file is damaged
+            raise InvalidInputError(
+                f"{p / 'trials.parquet'} cannot be read as the tune's trials: {exc}"
+            ) from exc
+        return cls(study=study, config=config, space=space, storage=url,
                    _table=table)  # fmt: skip
 
     def __repr__(self) -> str:
@@ -313,6 +338,79 @@ class Tuning:
             f"Tuning(robot={self.config.get('robot')!r}, controller="
             f"{self.config.get('controller')!r}, trials={count})"
         )
+
+
+#: The keys every ``tuning.json`` holds (:meth:`Tuning.save`).
+_DOCUMENT_KEYS = ("config", "space", "storage", "study_name", "best_point", "best_values",
+                  "paper_values")  # fmt: skip
+
+
+def _document(path: Path) -> dict[str, Any]:
+    """``tuning.json`` read and checked to be a tune's, or an error naming the file."""
+    try:
+        doc = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, ValueError) as exc:
+        raise InvalidInputError(
+            f"{path} is not a tune's description (truncated or edited?): {exc}"
+        ) from exc
+    if not isinstance(doc, dict):
+        raise InvalidInputError(
+            f"{path} is not a tune's description: a JSON {type(doc).__name__}, expected an object"
+        )
+    missing = [k for k in _DOCUMENT_KEYS if k not in doc]
+    if missing:
+        raise InvalidInputError(f"{path} is not a tune's description: it lacks {missing}")
+    for key in ("config", "space"):
+        if not isinstance(doc[key], dict):
+            raise InvalidInputError(
+                f"{path} is not a tune's description: its {key!r} is a "
+                f"{type(doc[key]).__name__}, expected an object"
+            )
+    return doc
+
+
+def _storage_for(path: Path, saved: Any, given: str | None) -> str | None:
+    """The storage to load the study from: the caller's, the environment's, or the file's."""
+    if given is None:
+        given = os.environ.get(STORAGE_ENV) or None
+    if given is not None:
+        checked_storage(given)
+        return given
+    if saved is None:
+        return None
+    if not isinstance(saved, str):
+        raise InvalidInputError(f"{path}: its storage must be a URL, got {saved!r}")
+    if "***" in saved:
+        raise InvalidInputError(
+            f"{path} holds its storage {saved!r} with the password hidden: pass "
+            f"Tuning.load(folder, storage=URL) or set {STORAGE_ENV}"
+        )
+    return saved
+
+
+def _load_study(path: Path, name: Any, url: str) -> Any:
+    """The saved study from its storage, or an error naming ``tuning.json`` and the storage."""
+    from .extra import require_tune_extra
+
+    optuna = require_tune_extra()
+    shown = masked(url)
+    file = storage_of_file(url)
+    if file is not None and not file.is_file():
+        raise InvalidInputError(
+            f"{path}: its storage {shown!r} is gone ({file} does not exist); the trials' table "
+            "is in trials.parquet, the study itself is lost"
+        )
+    checked_storage(url)
+    if not isinstance(name, str):
+        raise InvalidInputError(f"{path}: its study_name must be text, got {name!r}")
+
+    def create(where: Any) -> Any:
+        return optuna.load_study(study_name=name, storage=where)
+
+    try:
+        return open_study(optuna, url, create, lambda study: None)
+    except KeyError:  # Optuna: no study of that name in the storage
+        raise InvalidInputError(f"{path}: its storage {shown!r} holds no study {name!r}") from None
 
 
 def _is_range(value: Any) -> bool:
