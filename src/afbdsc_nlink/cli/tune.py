@@ -133,6 +133,7 @@ def run(args: argparse.Namespace) -> int:
     from ..study import Uncertainty
     from ..tuning import tune
     from ..tuning.report import report_markdown, report_table
+    from ..tuning.storage import masked
     from ..views.save import save_figure
 
     uncertainty = Uncertainty(**given)
@@ -167,7 +168,7 @@ def run(args: argparse.Namespace) -> int:
         tv,
         folder.out,
         ", report" if report_runs else "",
-        storage,
+        masked(storage),  # the password hidden
     )
     return 0
 
