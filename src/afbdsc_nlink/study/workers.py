@@ -12,6 +12,12 @@ process id changes when it is re-parented). The resource tracker then sees its p
 ends too. Each worker also shows its warnings as the process that started it does: the
 parent's ``warnings.showwarning``, when it pickles (the command line's one-line display does),
 is put in place in the worker.
+
+Ctrl-C in a terminal sends SIGINT to the whole process group, the workers too. A worker
+ignores it (its initializer sets ``SIG_IGN``): the parent alone is interrupted, and the pool
+(:class:`LocalPool`), left by an exception, ends its workers itself (SIGTERM, then
+``shutdown``) instead of waiting for their batches. Before, each worker raised its own
+``KeyboardInterrupt`` and sometimes printed its traceback under the parent's one-line message.
 """
 
 from __future__ import annotations
@@ -20,14 +26,15 @@ import concurrent.futures as cf
 import multiprocessing
 import os
 import pickle
+import signal
 import threading
 import time
 import warnings
-from typing import Any
+from typing import Any, Literal
 
 from .._validate import integer
 
-__all__ = ["WATCH_PERIOD_S", "local_pool", "watch_parent"]
+__all__ = ["WATCH_PERIOD_S", "LocalPool", "local_pool", "watch_parent"]
 
 #: Seconds between two looks of a worker's watchdog at its parent.
 WATCH_PERIOD_S = 0.5
@@ -49,7 +56,8 @@ def watch_parent(parent: int) -> None:
 
 
 def _start_worker(parent: int, show: Any) -> None:
-    """A worker's initializer: watch ``parent``; show warnings with ``show`` if given."""
+    """A worker's initializer: ignore Ctrl-C, watch ``parent``, show warnings with ``show``."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent is interrupted and ends us
     watch_parent(parent)
     if show is not None:
         warnings.showwarning = show
@@ -67,15 +75,41 @@ def _display_of_warnings() -> Any:
     return show
 
 
-def local_pool(workers: int) -> cf.ProcessPoolExecutor:
+class LocalPool(cf.ProcessPoolExecutor):
+    """A process pool that ends its workers when left by an exception (Ctrl-C among them).
+
+    ``with pool:`` left normally shuts down as any pool does (waiting for the work); left by
+    an exception it calls :meth:`terminate`, so an interrupted study does not wait for the
+    batches in flight.
+    """
+
+    def terminate(self) -> None:
+        """End every worker now (SIGTERM), cancel what is queued, and reap them."""
+        processes = list((getattr(self, "_processes", None) or {}).values())
+        for process in processes:
+            if process.is_alive():
+                process.terminate()
+        self.shutdown(wait=True, cancel_futures=True)
+        for process in processes:
+            process.join()
+
+    def __exit__(self, exc_type: Any, exc: Any, tb: Any) -> Literal[False]:
+        if exc_type is None:
+            self.shutdown(wait=True)
+        else:
+            self.terminate()
+        return False
+
+
+def local_pool(workers: int) -> LocalPool:
     """A pool of ``workers`` spawned processes, each ending with this process however it ends.
 
     Spawned, not forked: a fork of a process holding threads (a progress bar, a Dask client)
     can deadlock. The workers show their warnings as this process does when its
-    ``warnings.showwarning`` pickles.
+    ``warnings.showwarning`` pickles, and ignore SIGINT (see the module).
     """
     count = integer("workers", workers, minimum=1)
-    return cf.ProcessPoolExecutor(
+    return LocalPool(
         max_workers=count,
         mp_context=multiprocessing.get_context("spawn"),
         initializer=_start_worker,

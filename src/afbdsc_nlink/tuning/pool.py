@@ -21,7 +21,7 @@ class BatchExecutor:
 
     def __init__(self, executor: Any, workers: int | None) -> None:
         self.executor, self.workers = executor, workers
-        self.close: Callable[[], None] = lambda: None
+        self.close: Callable[..., Any] = lambda *exc: None
 
     def __enter__(self) -> tuple[Any, int]:
         executor = self.executor
@@ -32,7 +32,7 @@ class BatchExecutor:
             )
         if isinstance(executor, str):
             client = connect_scheduler(executor)
-            self.close = client.close
+            self.close = lambda *exc: client.close()
             executor = client
         if executor is not None:  # a Dask client
             count = max(1, sum(executor.nthreads().values()))
@@ -45,11 +45,11 @@ class BatchExecutor:
         if count == 1:
             return None, 1
         pool = local_pool(count)  # workers that end with this process however it ends
-        self.close = lambda: pool.shutdown(cancel_futures=True)
+        self.close = pool.__exit__  # left by an exception (Ctrl-C): it ends its workers
         return pool, count
 
     def __exit__(self, *exc: object) -> None:
-        self.close()
+        self.close(*exc)
 
 
 def robot_of(robot: Any) -> tuple[Robot, str | Robot]:
