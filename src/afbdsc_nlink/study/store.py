@@ -98,6 +98,11 @@ def open_store(store: str | os.PathLike[str], info: Mapping[str, Any], key: str)
             saved = json.loads(marker.read_text(encoding="utf-8"))
         except (OSError, ValueError) as exc:
             raise InvalidInputError(f"store {folder}: cannot read {marker.name}: {exc}") from exc
+        if not isinstance(saved, dict):
+            raise InvalidInputError(
+                f"store {folder}: its {marker.name} is a JSON {type(saved).__name__}, expected "
+                "an object (a study's description); use another folder or delete it"
+            )
         if saved.get("format", 3) != _STORE_FORMAT:  # format 3 did not record its own
             raise InvalidInputError(
                 f"store {folder} holds batches of store format {saved.get('format', 3)}, from "

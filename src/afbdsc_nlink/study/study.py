@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from .._html import html_table
-from .._validate import number
+from .._validate import integer, number
 from ..errors import InvalidInputError, MissingExtraError
 from ..results.metrics import windowed_key
 from ..sim.feasibility import FEASIBLE_EFFORT
@@ -161,10 +161,25 @@ class Study:
         Raises
         ------
         InvalidInputError
-            The study varies nothing, has no column ``field``, or ``field`` does not vary.
+            The study varies nothing, has no column ``field``, ``field`` is not text or not a
+            numeric column (``controller``), ``field`` does not vary, or ``bins`` is not an
+            integer >= 1.
         """
         from ..views.study import robustness_curve_figure  # the view layer, only when asked
 
+        bins = integer("bins", bins, minimum=1)
+        if field is not None:
+            if not isinstance(field, str):
+                raise InvalidInputError(
+                    f"field must be the name of a column (text), got {type(field).__name__} "
+                    f"{field!r}"
+                )
+            column = self.table[field] if field in self.table.columns else None
+            if column is not None and (column.dtype.kind not in "fiu" or column.dtype.kind == "b"):
+                raise InvalidInputError(
+                    f"field {field!r} holds {column.dtype} values, not numbers: the curve is "
+                    "drawn along a numeric column (a varied uncertainty field)"
+                )
         return robustness_curve_figure(self, field, bins, feasible)
 
     def plot_distribution(
