@@ -44,6 +44,10 @@ class ErrorBound:
     .. math::  \bar C(t) = C(t_0)\, e^{-2r(t-t_0)} + \frac{1 - e^{-2r(t-t_0)}}{4r},
                \qquad \|e\|^2 \le 2C
 
+    ``1 − e^{−x}`` is evaluated as ``−expm1(−x)``: at a small rate (``r = 1e-18``) ``1 − exp``
+    rounds to 0 and the bound would fall to ``C(t0)``, below the true ``‖e‖``; ``expm1`` keeps
+    it ``≈ (t − t0)/2``, the bound's true value.
+
     Attributes
     ----------
     t0 : float
@@ -75,8 +79,8 @@ class ErrorBound:
         """The bound ``C̄(t)`` on ``C`` at ``t`` [s] (NaN before ``t0``), shape of ``t``."""
         t = np.asarray(t, dtype=float)
         span = t - self.t0
-        decay = np.exp(-2.0 * self.r * np.maximum(span, 0.0))
-        c = self.c0 * decay + (1.0 - decay) / (4.0 * self.r)
+        x = -2.0 * self.r * np.maximum(span, 0.0)
+        c = self.c0 * np.exp(x) - np.expm1(x) / (4.0 * self.r)  # 1 - e^x without cancellation
         return np.where(span >= 0.0, c, np.nan)
 
     def __call__(self, t: np.ndarray | float) -> np.ndarray:

@@ -20,7 +20,16 @@ from ..errors import InvalidInputError
 from ..registry import controller_entry, controller_names
 from ..results import TrackingResult
 
-__all__ = ["LoggedGains", "Replay", "logged_gains", "replay"]
+__all__ = ["MIN_SAMPLES", "LoggedGains", "Replay", "check_log", "logged_gains", "replay"]
+
+#: Fewest logged samples certify takes: q̈_d is the second-order difference of q̇_d.
+MIN_SAMPLES = 3
+
+#: The gains a run's ``info["gains"]`` must hold for the replay.
+_GAIN_KEYS = ("k1", "k2", "tau_f", "d0", "sigma1", "sigma2")
+
+#: The logged arrays the replay and the bound read.
+_LOGGED = ("t", "q", "dq", "q_d", "dq_d", "tau")
 
 
 @dataclass(frozen=True, eq=False)
@@ -86,18 +95,19 @@ def logged_gains(result: TrackingResult) -> LoggedGains:
             f"certify replays the DSC filter sample by sample and needs every control sample "
             f"logged (log_every = 1); this result has log_every = {log_every!r}"
         )
-    if result.t.size < 2:
+    if result.t.size < MIN_SAMPLES:
         raise InvalidInputError(
-            f"certify needs at least 2 logged samples, this result has {result.t.size}"
+            f"certify needs at least {MIN_SAMPLES} logged samples (q̈_d is a second-order "
+            f"difference of q̇_d), this result has {result.t.size}"
         )
+    check_log(result)
     n = result.n
-    try:
-        k1, k2, tau_f = (per_joint(k, gains[k], n) for k in ("k1", "k2", "tau_f"))
-        d0, sigma1, sigma2 = (per_joint(k, gains[k], n) for k in ("d0", "sigma1", "sigma2"))
-    except KeyError as exc:
+    missing = [k for k in _GAIN_KEYS if k not in gains]
+    if missing:
         raise InvalidInputError(
-            f"result.info['gains'] has no {exc.args[0]!r}; it holds {sorted(gains)}"
-        ) from exc
+            f"result.info['gains'] has no {missing[0]!r}; it holds {sorted(gains)}"
+        )
+    k1, k2, tau_f, d0, sigma1, sigma2 = (_gain(k, gains[k], n) for k in _GAIN_KEYS)
     dt = info.get("dt")
     if not isinstance(dt, float | int) or not dt > 0:
         raise InvalidInputError(f"result.info['dt'] must be the control period > 0 s, got {dt!r}")
@@ -109,6 +119,56 @@ def logged_gains(result: TrackingResult) -> LoggedGains:
         )
     robust = settings.get("robust", "sign") if isinstance(settings, dict) else "sign"
     return LoggedGains(k1, k2, tau_f, d0, d0 + sigma1 + sigma2, float(dt), str(robust))
+
+
+def check_log(result: TrackingResult) -> None:
+    """Refuse a log with a non-finite sample, or times that do not increase.
+
+    Raises
+    ------
+    InvalidInputError
+        Naming the array (``t``, ``q``, ``dq``, ``q_d``, ``dq_d``, ``tau``) and its first
+        bad sample.
+    """
+    for name in _LOGGED:
+        values = np.asarray(getattr(result, name))
+        if values.dtype.kind not in "fiu":
+            raise InvalidInputError(
+                f"certify needs numbers in result.{name}, got dtype {values.dtype}"
+            )
+        bad = ~np.isfinite(values)
+        if bad.any():
+            k = int(np.argwhere(bad)[0][0])
+            raise InvalidInputError(
+                f"certify needs a finite log: result.{name} is not finite at sample {k} "
+                f"(t = {float(result.t[k]) if np.isfinite(result.t[k]) else result.t[k]} s)"
+            )
+    steps = np.diff(np.asarray(result.t, dtype=float))
+    if np.any(steps <= 0.0):
+        k = int(np.flatnonzero(steps <= 0.0)[0]) + 1
+        raise InvalidInputError(
+            f"certify needs increasing times: result.t[{k}] = {result.t[k]!r} s is not after "
+            f"result.t[{k - 1}] = {result.t[k - 1]!r} s"
+        )
+
+
+def _gain(name: str, value: Any, n: int) -> np.ndarray:
+    """One logged gain as ``(n,)`` finite floats, or an error naming it."""
+    if isinstance(value, bool) or (
+        isinstance(value, list) and any(isinstance(v, bool) for v in value)
+    ):
+        raise InvalidInputError(f"result.info['gains'][{name!r}] must be a number, got {value!r}")
+    try:
+        out = per_joint(name, value, n)
+    except (TypeError, ValueError) as exc:
+        if isinstance(exc, InvalidInputError):
+            raise
+        raise InvalidInputError(
+            f"result.info['gains'][{name!r}] must be a number or one per joint, got {value!r}"
+        ) from None
+    if not np.all(np.isfinite(out)):
+        raise InvalidInputError(f"result.info['gains'][{name!r}] must be finite, got {value!r}")
+    return out
 
 
 @dataclass(frozen=True, eq=False)
