@@ -32,6 +32,7 @@ from .errors import (
 )
 from .model import NominalModel, load_robot
 from .model.provenance import joint_types_of, robot_source_of
+from .model.reload import robot_identity
 from .registry import engine_entry, engine_names
 from .results import TrackingResult
 from .results.metrics import effort_ratios
@@ -322,6 +323,7 @@ def run(spec: RunSpec, *, progress: Callable[[float], None] | None = None) -> Tr
     info: dict[str, Any] = {
         "robot": model.name,
         "robot_source": robot_source_of(model),  # how to load it again (None: by hand)
+        **robot_identity(model),  # its dynamics: load_robot() refuses another arm
         "joint_names": list(model.joint_names),
         "joint_types": joint_types_of(model),
         "n": n,
