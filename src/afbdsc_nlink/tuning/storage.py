@@ -137,7 +137,28 @@ def checked_storage(storage: Any) -> Any:
         )
     if backend == "sqlite" and url.database not in (None, "", ":memory:"):
         _check_sqlite_file(shown, Path(url.database))
+    elif backend != "sqlite":
+        _check_driver(shown, url)
     return storage
+
+
+def _check_driver(shown: str | None, url: Any) -> None:
+    """Refuse a PostgreSQL or MySQL URL whose driver (SQLAlchemy's DBAPI) is not installed."""
+    try:
+        dialect = url.get_dialect()
+        dialect.import_dbapi()
+    except ImportError as exc:
+        driver = getattr(locals().get("dialect"), "driver", None) or url.get_driver_name()
+        raise InvalidInputError(
+            f"storage {shown!r} needs the database driver {driver!r}, which is not installed "
+            f"({exc}); install it or name another driver in the URL "
+            f"({url.get_backend_name()}+DRIVER://...)"
+        ) from None
+    except Exception as exc:  # SQLAlchemy's NoSuchModuleError: an unknown +driver
+        raise InvalidInputError(
+            f"storage {shown!r}: SQLAlchemy has no driver {url.get_driver_name()!r} "
+            f"({type(exc).__name__})"
+        ) from None
 
 
 def _short(value: Any) -> str:
@@ -247,7 +268,7 @@ def open_study(
                     f"kept creating it ({CREATION_ATTEMPTS} attempts)"
                 ) from None
             time.sleep(0.1 * (attempt + 1))
-        except (SQLAlchemyError, OSError) as exc:
+        except (SQLAlchemyError, OSError, ImportError) as exc:
             raise InvalidInputError(
                 f"storage {shown!r} cannot be opened: {scrubbed(_first_line(exc), storage)}"
             ) from None
