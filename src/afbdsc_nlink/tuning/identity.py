@@ -53,7 +53,8 @@ def tune_identity(
     source : str or Robot
         What the tune was given (a name or path is kept, for ``validate`` after ``load``).
     reference : Reference
-        The trials' reference; its description (no address) is kept for the reader.
+        The trials' reference; its description (no address) is kept for the reader, not
+        keyed: two functions of other names and the same values are one reference.
     samples : tuple of 3 (K, n) arrays
         ``q_d``, ``q̇_d`` and ``q̈_d`` on the run's grid [rad, rad/s, rad/s²]: the reference
         by value, what the key holds of it.
@@ -76,7 +77,8 @@ def tune_identity(
         "reference_digest": reference_digest(samples),
         **described,
     }
-    text = json.dumps(config, sort_keys=True, default=repr)
+    keyed = {k: v for k, v in config.items() if k != "reference"}  # by value: the digest
+    text = json.dumps(keyed, sort_keys=True, default=repr)
     return config, hashlib.sha256(text.encode()).hexdigest()
 
 
