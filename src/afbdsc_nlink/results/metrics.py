@@ -123,6 +123,8 @@ def first_window_sample(dt: float, t_settle: float) -> int:
     dt, t_settle = float(dt), float(t_settle)
     threshold = t_settle - TIME_SLACK * dt
     k = max(0, math.ceil(threshold / dt))
+    if k >= 2**52:  # past float's integers k*dt no longer moves with k: no run reaches it
+        return k
     while k > 0 and (k - 1) * dt >= threshold:
         k -= 1
     while k * dt < threshold:
