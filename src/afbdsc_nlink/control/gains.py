@@ -160,7 +160,9 @@ class AfbdscSettings:
             object.__setattr__(self, "anti_windup", RECOMMENDED_ANTI_WINDUP)
         elif self.anti_windup is False:
             object.__setattr__(self, "anti_windup", None)
-        elif self.anti_windup is not None and self.anti_windup not in ANTI_WINDUP_SCHEMES:
+        elif self.anti_windup is not None and not (
+            isinstance(self.anti_windup, str) and self.anti_windup in ANTI_WINDUP_SCHEMES
+        ):
             raise InvalidInputError(
                 f"anti_windup must be None, True, False or one of {list(ANTI_WINDUP_SCHEMES)}, "
                 f"got {self.anti_windup!r}"
