@@ -111,10 +111,10 @@ def checked_storage(storage: Any) -> Any:
         return None
     if not isinstance(storage, str):
         try:
-            import optuna
-        except ImportError:
-            optuna = None
-        if optuna is not None and isinstance(storage, optuna.storages.BaseStorage):
+            from optuna.storages import BaseStorage
+        except ImportError:  # the tune extra is missing: no storage object is one
+            BaseStorage = ()  # type: ignore[assignment,misc]  # noqa: N806
+        if isinstance(storage, BaseStorage):
             return storage
         raise InvalidInputError(
             f"storage must be a URL (sqlite:///tune.db, postgresql://..., mysql://...), an "
