@@ -20,7 +20,15 @@ from ..errors import InvalidInputError
 from ..registry import controller_entry, controller_names
 from ..results import TrackingResult
 
-__all__ = ["MIN_SAMPLES", "LoggedGains", "Replay", "check_log", "logged_gains", "replay"]
+__all__ = [
+    "MIN_SAMPLES",
+    "LoggedGains",
+    "Replay",
+    "check_log",
+    "check_scheme",
+    "logged_gains",
+    "replay",
+]
 
 #: Fewest logged samples certify takes: q̈_d is the second-order difference of q̇_d.
 MIN_SAMPLES = 3
@@ -112,13 +120,22 @@ def logged_gains(result: TrackingResult) -> LoggedGains:
     if not isinstance(dt, float | int) or not dt > 0:
         raise InvalidInputError(f"result.info['dt'] must be the control period > 0 s, got {dt!r}")
     settings = info.get("settings") or {}
-    if isinstance(settings, dict) and settings.get("anti_windup") == "bypass":
-        raise InvalidInputError(
-            "certify replays the DSC filter of eq. 21, which anti_windup='bypass' replaces by "
-            "x̄₂ while the torque saturates; certify a run of another scheme or without one"
-        )
+    if isinstance(settings, dict):
+        check_scheme(settings.get("anti_windup"))
     robust = settings.get("robust", "sign") if isinstance(settings, dict) else "sign"
     return LoggedGains(k1, k2, tau_f, d0, d0 + sigma1 + sigma2, float(dt), str(robust))
+
+
+def check_scheme(anti_windup: Any, what: str = "anti_windup='bypass'") -> None:
+    """Refuse the ``bypass`` anti-windup, whose filter is not eq. 21's (``what`` names it).
+
+    Called by :func:`logged_gains` on a run, and by the command line before any run.
+    """
+    if isinstance(anti_windup, str) and anti_windup == "bypass":
+        raise InvalidInputError(
+            f"certify replays the DSC filter of eq. 21, which {what} replaces by x̄₂ while the "
+            "torque saturates; certify a run of another scheme or without one"
+        )
 
 
 def check_log(result: TrackingResult) -> None:
