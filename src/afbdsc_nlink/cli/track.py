@@ -232,6 +232,10 @@ def run(args: argparse.Namespace) -> int:
     limit = torque_limit_of(args.torque_limit)
     # refused values fail here, before anything is written
     gains, settings = gains_of(args, names, "track")
+    if args.certify:  # the filter bypass is refused before any run, as the rest is
+        from ..theorem.replay import check_scheme
+
+        check_scheme(getattr(settings, "anti_windup", None), "--anti-windup bypass")
     folder = RunFolder(
         args.out,
         "track",
