@@ -44,8 +44,8 @@ def plant_substeps(control_dt: float, plant_dt: float | None) -> int:
     k = round(ratio)
     if k < 1 or abs(ratio - k) > _RATIO_TOL * ratio:
         raise InvalidInputError(
-            f"The plant step plant_dt = {plant_dt} s must divide the control period dt = "
-            f"{control_dt} s a whole number of times (ratio {ratio:.6g})"
+            f"The plant step {plant_dt} s must divide the control period {control_dt} s a whole "
+            f"number of times (dt / plant_dt = {ratio:.6g})"
         )
     return int(k)
 
