@@ -45,6 +45,30 @@ def upgraded(p: Path, values: dict[str, Any]) -> tuple[dict[str, Any], float | N
         raise InvalidInputError(f"{p}: its metrics are inconsistent: {exc}") from exc
 
 
+def check_metrics(p: Path, values: dict[str, Any], n: int) -> None:
+    """Refuse stored metrics whose value is not a number or a list of ``n`` numbers.
+
+    Raises
+    ------
+    InvalidInputError
+        Naming the file, the key and what it holds.
+    """
+
+    def plain(v: Any) -> bool:
+        return v is None or (isinstance(v, int | float) and not isinstance(v, bool))
+
+    for key, value in values.items():
+        if plain(value):
+            continue
+        if isinstance(value, list) and len(value) == n and all(plain(v) for v in value):
+            continue
+        held = f"{len(value)} values" if isinstance(value, list) else type(value).__name__
+        raise InvalidInputError(
+            f"{p}: its metrics are inconsistent: {key!r} must be a number or {n} numbers (one "
+            f"per joint), got {held}: {str(value)[:60]}"
+        )
+
+
 def json_default(obj: object) -> object:
     """What ``json.dumps`` cannot write itself: arrays, numpy scalars, paths, objects.
 

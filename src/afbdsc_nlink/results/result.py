@@ -15,12 +15,14 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from .._validate import number
 from ..errors import InvalidInputError
 from .files import (
     NPY_MAGIC,
     READ_ERRORS,
     ZIP_MAGIC,
     check_arrays,
+    check_metrics,
     json_default,
     json_object,
     member,
@@ -102,6 +104,7 @@ class TrackingResult:
         Computed from the log: with ``log_every > 1`` that is every ``log_every``-th sample;
         :attr:`metrics` is exact.
         """
+        t_settle = number("t_settle", t_settle, minimum=0.0, strict=False, unit="s")
         values = compute_metrics(
             self.t, self.e, self.tau, self.theta_norm, t_settle, saturated=self.saturated
         )
@@ -282,6 +285,8 @@ class TrackingResult:
                 f"{p} is inconsistent: q has {arrays['q'].shape[1]} columns but info says "
                 f"n = {info['n']} joints"
             )
+        if run_metrics is not None:
+            check_metrics(p, run_metrics, arrays["q"].shape[1])
         return cls(**arrays, saturated=saturated, info=info, run_metrics=run_metrics)
 
     def truncated(self, count: int, run_metrics: dict[str, Any] | None = None) -> TrackingResult:
