@@ -240,13 +240,13 @@ def field_info(cls: Any) -> tuple[FieldInfo, ...]:
 def check_numbers(obj: Any, *, skip: Sequence[str] = ()) -> None:
     """Check every :func:`meta` field of ``obj`` that holds one number against its metadata.
 
-    The one reader of the metadata's bounds; a field of ``skip`` (or one holding a sequence,
-    or None where None is its default) is left to the class's own check. Raises
-    :class:`InvalidInputError` with ``.field`` the field's name.
+    The one reader of the metadata's bounds; a field of ``skip`` (or None where None is its
+    default) is left to the class's own check; a sequence is refused as not one number.
+    Raises :class:`InvalidInputError` with ``.field`` the field's name.
     """
     for info in field_info(obj):
         value = getattr(obj, info.name)
-        if info.name in skip or isinstance(value, tuple | list | np.ndarray):
+        if info.name in skip:
             continue
         if value is None and info.default is None:
             continue

@@ -125,6 +125,7 @@ def run(args: argparse.Namespace) -> int:
     from ..tuning import tune
     from ..tuning.gains_file import write_gains_file
     from ..tuning.report import report_markdown, report_table
+    from ..tuning.storage import masked
     from ..views.save import save_figure
 
     uncertainty = Uncertainty(**given)
@@ -163,7 +164,7 @@ def run(args: argparse.Namespace) -> int:
         tv,
         folder.out,
         ", report" if report_runs else "",
-        storage,
+        masked(storage),  # the password hidden
     )
     return 0
 

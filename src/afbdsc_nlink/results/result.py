@@ -15,12 +15,14 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from .._validate import number
 from ..errors import InvalidInputError
 from .files import (
     NPY_MAGIC,
     READ_ERRORS,
     ZIP_MAGIC,
     check_arrays,
+    check_metrics,
     check_parameters,
     json_default,
     json_object,
@@ -118,6 +120,7 @@ class TrackingResult:
         Computed from the log: with ``log_every > 1`` that is every ``log_every``-th sample;
         :attr:`metrics` is exact.
         """
+        t_settle = number("t_settle", t_settle, minimum=0.0, strict=False, unit="s")
         rate = self.info.get("torque_rate_limit")
         values = compute_metrics(
             self.t, self.e, self.tau, self.theta_norm, t_settle, saturated=self.saturated,
@@ -313,6 +316,8 @@ class TrackingResult:
                 f"{p} is inconsistent: q has {arrays['q'].shape[1]} columns but info says "
                 f"n = {info['n']} joints"
             )
+        if run_metrics is not None:
+            check_metrics(p, run_metrics, arrays["q"].shape[1])
         return cls(
             **arrays, saturated=saturated, info=info, run_metrics=run_metrics,
             theta_hat=theta_hat, **signals,

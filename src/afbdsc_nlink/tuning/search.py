@@ -22,7 +22,6 @@ timing.
 from __future__ import annotations
 
 import concurrent.futures as cf
-import hashlib
 import json
 import math
 import os
@@ -48,12 +47,14 @@ from ..sim.uncertainty import Uncertainty
 from ..study.executors import check_executor
 from ..study.study import require_sweep_extra
 from .extra import require_tune_extra
+from .identity import ensure_paper_trial, tune_identity
 from .pool import BatchExecutor, robot_of
 from .result import Tuning, describe_uncertainty
 from .space import controller_of, paper_point, resolve_space, suggest
+from .storage import checked_storage, masked, open_study
 from .trial import TunePlan, evaluate
 
-__all__ = ["PRUNE_STARTUP", "Search", "open_study", "study_key", "tune"]
+__all__ = ["PRUNE_STARTUP", "Search", "tune"]
 
 _log = get_logger(__name__)
 
@@ -176,21 +177,19 @@ def tune(
     settle_window(t_settle, duration)
     controller = sc.specs[0].name
     check_executor(executor)
+    storage = checked_storage(storage)  # before Optuna: the scheme, the folder, the file
     clip = torque_limit_of(model, sc.torque_limit)
     limit = None if clip is None else tuple(float(v) for v in clip)
     reference = default_reference(model) if sc.reference is None else as_reference(sc.reference, n)
     times = np.arange(steps + 1) * dt
-    checked_samples(reference, times, n, model.joint_names)
+    samples = checked_samples(reference, times, n, model.joint_names)
     resolved = resolve_space(search.space, dt, clipped=limit is not None)
     draws = tuple(uncertainty.draws(runs, seed))
     stages = min(search.stages, runs) if search.prune else 1
     cuts = np.linspace(0, runs, stages + 1).round().astype(int)
     stage_bounds = tuple((int(a), int(b)) for a, b in zip(cuts[:-1], cuts[1:], strict=True))
 
-    config: dict[str, Any] = {
-        "robot": model.name,
-        "source": source if isinstance(source, str) else None,
-        "reference": repr(reference),
+    described: dict[str, Any] = {
         "default_reference": sc.reference is None,
         "duration": duration,
         "dt": dt,
@@ -204,9 +203,9 @@ def tune(
         "stages": [list(b) for b in stage_bounds],
         "version": __version__,
     }
-    key = study_key(config)
+    config, key = tune_identity(model, source, reference, samples, described)
     name = search.study_name or f"afbdsc-tune-{model.name}-{key[:12]}"
-    study = open_study(optuna, storage, name, key, config, resolved, seed, search.parallel)
+    study = _open(optuna, storage, name, key, config, resolved, seed, search.parallel)
 
     state = optuna.trial.TrialState
     finished = [
@@ -280,14 +279,9 @@ def _tunable(sc: Scenario) -> None:
         )  # fmt: skip
 
 
-def study_key(config: Mapping[str, Any]) -> str:
-    """The key of a tune's study: a digest of everything its trials depend on."""
-    return hashlib.sha256(json.dumps(config, sort_keys=True, default=repr).encode()).hexdigest()
-
-
-def open_study(
+def _open(
     optuna: Any,
-    storage: str | None,
+    storage: Any,
     name: str,
     key: str,
     config: Mapping[str, Any],
@@ -295,32 +289,38 @@ def open_study(
     seed: int,
     parallel: int,
 ) -> Any:
-    """The Optuna study of this tune in ``storage``: new (trial 0 the paper's), or continued.
+    """The Optuna study of this tune in ``storage``: new, or continued; trial 0 the paper's.
 
-    A study of that name holding another tune (another key) is refused.
+    A study of that name holding another tune (another key) is refused; the paper's trial is
+    enqueued again when a killed tune left it unfinished
+    (:func:`~afbdsc_nlink.tuning.identity.ensure_paper_trial`).
     """
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
         sampler = optuna.samplers.TPESampler(seed=seed, constant_liar=parallel > 1)
     optuna.logging.set_verbosity(optuna.logging.WARNING)
-    study = optuna.create_study(
-        storage=storage, study_name=name, directions=["minimize", "minimize"],
-        sampler=sampler, load_if_exists=True,
-    )  # fmt: skip
-    held = study.user_attrs.get("config_key")
-    if held is None:
-        study.set_user_attr("config_key", key)
-        study.set_user_attr("config", json.loads(json.dumps(config, default=repr)))
-        study.set_user_attr("objectives", ["error_p95", "tv_median"])
-        first = paper_point(space)
-        if first is not None and not study.trials:
-            study.enqueue_trial(first, user_attrs={"paper": True})
-    elif held != key:
-        raise InvalidInputError(
-            f"storage {storage!r} holds a study {name!r} of another tune (other robot, plants, "
-            "space or timing); give another study_name or storage"
-        )
-    return study
+
+    def create(where: Any) -> Any:
+        return optuna.create_study(
+            storage=where, study_name=name, directions=["minimize", "minimize"],
+            sampler=sampler, load_if_exists=True,
+        )  # fmt: skip
+
+    def setup(study: Any) -> None:
+        held = study.user_attrs.get("config_key")
+        if held is None:
+            study.set_user_attr("config_key", key)
+            study.set_user_attr("config", json.loads(json.dumps(config, default=repr)))
+            study.set_user_attr("objectives", ["error_p95", "tv_median"])
+        elif held != key:
+            raise InvalidInputError(
+                f"storage {masked(storage)!r} holds a study {name!r} of another tune (other "
+                "robot, reference, plants, space or timing); give another study_name or storage",
+                field="storage",
+            )
+        ensure_paper_trial(study, paper_point(space), optuna)  # again if killed in it
+
+    return open_study(optuna, storage, create, setup)
 
 
 def _search(
