@@ -55,9 +55,7 @@ def test_a_fixed_tau_f_at_dt_is_taken():
     assert resolve_space({"tau_f": 1e-3}, 1e-3)["tau_f"] == 1e-3
 
 
-@pytest.mark.parametrize(
-    "progress", [lambda row: None, "yes", 3], ids=["one-arg", "text", "int"]
-)
+@pytest.mark.parametrize("progress", [lambda row: None, "yes", 3], ids=["one-arg", "text", "int"])
 def test_a_progress_of_the_wrong_shape_is_refused_before_the_first_trial(progress, tmp_path):
     db = tmp_path / "tune.db"
     with pytest.raises(A.InvalidInputError, match="progress must be"):
