@@ -30,6 +30,7 @@ from ..fuzzy.basis import rule_count, stacked_sets
 from ..model import NominalModel
 from . import windup
 from .base import Controller, check_dt, torque_limit_of
+from .fused import FusedLaw, fusable
 from .gains import AfbdscGains, AfbdscSettings
 from .law import LawParameters, LawState, Step, advance, control
 
@@ -101,6 +102,8 @@ class AFBDSC(Controller):
         self._universes_used = self._universes(self.settings.universe)
         self.params = self._parameters()
         self.state = LawState.zeros(self.params)
+        #: The same law with its temporaries in buffers (per_joint networks; the same bits).
+        self._fused = FusedLaw(self.params) if fusable(self.params) else None
 
     def _parameters(self) -> LawParameters:
         g, s, n, dt = self.gains, self.settings, self.n, self.dt
@@ -287,17 +290,21 @@ class AFBDSC(Controller):
             exact = self.state.hold > 0.0
             if not exact.any():
                 exact = None
-        sample = control(p, self.state, q, dq, q_d, dq_d, ddq_d, exact=exact)  # eqs. 16–25
+        fused = self._fused if exact is None else None
+        if fused is not None:  # the same equations, their temporaries in buffers
+            sample = fused.control(self.state, q, dq, q_d, dq_d, ddq_d)  # eqs. 16–25
+        else:
+            sample = control(p, self.state, q, dq, q_d, dq_d, ddq_d, exact=exact)
         tau = self.model.inverse_dynamics(q, dq, sample[0])  # eq. 3: h0 + M0 u
         limit = p.limit
-        if limit is None:
-            advance(p, self.state, sample, dq)  # eqs. 21, 26 by forward Euler
-            return tau
-        applied = np.clip(tau, -limit, limit)  # the actuators (not in the paper)
-        if p.anti_windup is None:
-            advance(p, self.state, sample, dq)  # the paper's law, blind to the clipping
-        else:
-            self._advance_anti_windup(sample, q, dq, tau, applied)
+        if p.anti_windup is None:  # eqs. 21, 26 by forward Euler (blind to any clipping)
+            if fused is not None:
+                fused.advance(self.state, sample, dq)
+            else:
+                advance(p, self.state, sample, dq)
+            return tau if limit is None else np.clip(tau, -limit, limit)  # the actuators
+        applied = np.clip(tau, -limit, limit)  # type: ignore[operator]
+        self._advance_anti_windup(sample, q, dq, tau, applied)
         return applied
 
     def _advance_anti_windup(

@@ -225,6 +225,7 @@ class BatchPlant(InverseDynamics):
             # The coefficients as Python floats or (n,) arrays: the operations on (n,) views
             # take numpy's fast paths (no broadcasting iterator), with the same values.
             self._c1 = float(self._inv_c[0, 0])
+            self._c1v = np.full(self.n, self._c1)  # 1/c as an array: numpy's cheaper operand
             self._b1 = _one_row(self._b)
             self._fc1 = _one_row(self._fc)
             self._a1 = _one_row(self._amp)
@@ -331,10 +332,10 @@ class BatchPlant(InverseDynamics):
                 d = self._a1 * d
             if self._torque_level:
                 tau = tau + d
-        f = tau if self._unscaled else self._c1 * tau
+        f = tau if self._unscaled else self._c1v * tau
         a = self._aba(self._model, self._data, q[0], v, f, self._convention)
         if d is not None and not self._torque_level:
-            return a + self._c1 * d
+            return a + self._c1v * d
         return a
 
     def _pooled_acceleration(

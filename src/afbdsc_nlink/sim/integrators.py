@@ -8,6 +8,7 @@ arm's numbers do not depend on how many others are stepped with it.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 
 import numpy as np
@@ -23,12 +24,13 @@ class RK4:
 
     ``K1 = f(x)``, ``K2 = f(x + h/2 K1)``, ``K3 = f(x + h/2 K2)``, ``K4 = f(x + h K3)``,
     ``x ← x + h/6 (K1 + 2 (K2 + K3) + K4)`` with ``f(q, q̇) = [q̇; q̈(t, q, q̇)]``. The stage
-    states and slopes live in buffers allocated once per batch size; :meth:`step` returns a
-    new array.
+    states and slopes live in buffers allocated once per batch size (and the step's scalars
+    in arrays made once per step size); :meth:`step` returns a new array.
     """
 
     def __init__(self) -> None:
         self._shape: tuple[int, ...] = ()
+        self._h = math.nan
 
     def _make_buffers(self, shape: tuple[int, ...]) -> None:
         self._shape = shape
@@ -40,18 +42,32 @@ class RK4:
         self._xv = tuple(x[1] for x in self._x)
         self._kv = tuple(k[0] for k in self._k)  # K's first half is a velocity
         self._ka = tuple(k[1] for k in self._k)  # and its second an acceleration
+        self._h = math.nan  # the step's scalars, as arrays of this shape: made for each h
+
+    def _make_scalars(self, h: float) -> None:
+        # h/2, h, h/6 and 2 as arrays of the state's shape: numpy multiplies an array by an
+        # array for less than by a Python float, and each element's product is the same.
+        self._h = h
+        shape = self._shape
+        self._half = np.full(shape, 0.5 * h)
+        self._full = np.full(shape, h)
+        self._sixth = np.full(shape, h / 6.0)
+        self._two = np.full(shape, 2.0)
 
     def __getstate__(self) -> dict[str, object]:
         return {}  # scratch buffers are rebuilt
 
     def __setstate__(self, state: dict[str, object]) -> None:
         self._shape = ()
+        self._h = math.nan
 
     def step(self, accel: Acceleration, t: float, x: np.ndarray, h: float,
              tau: np.ndarray) -> np.ndarray:  # fmt: skip
         """``x(t + h)`` ``(2, R, n)`` from ``x(t)`` with ``q̈ = accel(t, q, q̇, tau)`` held."""
         if x.shape != self._shape:
             self._make_buffers(x.shape)
+        if h != self._h:
+            self._make_scalars(h)
         x2, x3, x4 = self._x
         q2, q3, q4 = self._xq
         v2, v3, v4 = self._xv
@@ -60,16 +76,22 @@ class RK4:
         k1a, k2a, k3a, k4a = self._ka
         tmp = self._tmp
         half = 0.5 * h
+        mul, add = np.multiply, np.add
         dq = x[1]
         k1v[...] = dq
         k1a[...] = accel(t, x[0], dq, tau)
-        np.add(x, np.multiply(half, k1, out=tmp), out=x2)
+        add(x, mul(self._half, k1, tmp), x2)
         k2v[...] = v2
         k2a[...] = accel(t + half, q2, v2, tau)
-        np.add(x, np.multiply(half, k2, out=tmp), out=x3)
+        add(x, mul(self._half, k2, tmp), x3)
         k3v[...] = v3
         k3a[...] = accel(t + half, q3, v3, tau)
-        np.add(x, np.multiply(h, k3, out=tmp), out=x4)
+        add(x, mul(self._full, k3, tmp), x4)
         k4v[...] = v4
         k4a[...] = accel(t + h, q4, v4, tau)
-        return x + h / 6.0 * (k1 + 2.0 * (k2 + k3) + k4)
+        add(k2, k3, tmp)  # x + h/6 (K1 + 2 (K2 + K3) + K4), in that order
+        mul(self._two, tmp, tmp)
+        add(k1, tmp, tmp)
+        add(tmp, k4, tmp)
+        mul(self._sixth, tmp, tmp)
+        return x + tmp
