@@ -33,6 +33,9 @@ TARGETS = {
     "sweep_run_steps_per_s_min": 100_000.0,  # a 256-run Panda study, 2 cores
     "sweep_over_one_by_one_min": 5.0,
     "tune_over_sweeps_max": 1.5,  # Optuna's overhead over the same runs as plain sweeps
+    # Counted by callgrind (--instructions): Panda, AFBDSC, 1 kHz, RK4.
+    "panda_instructions_per_step_max": 300_000.0,  # one run
+    "batch128_payload_instructions_per_run_step_max": 50_000.0,  # 128 runs with payloads
 }
 
 #: The targets that ``--quick`` sizes cannot judge, and why: what only the full bench measures.
@@ -98,6 +101,15 @@ def add_parser(sub: Any) -> None:
         "tune (default: all of them)",
     )
     p.add_argument(
+        "--instructions",
+        action="store_true",
+        help=(
+            "count instructions per step (one Panda run) and per run-step (batches of 128) "
+            "under valgrind's callgrind instead of timing (minutes; --quick: Panda's run only); "
+            "says so and counts nothing without valgrind"
+        ),
+    )
+    p.add_argument(
         "--benchmarks-dir",
         type=Path,
         default=_DEFAULT_DIR,
@@ -122,6 +134,7 @@ def _modules(folder: Path) -> dict[str, Any]:
         "memory": importlib.import_module("bench_memory"),
         "sweep": importlib.import_module("bench_sweep"),
         "tune": importlib.import_module("bench_tune"),
+        "instructions": importlib.import_module("instructions"),
     }
 
 
@@ -165,6 +178,14 @@ def _verdicts(results: dict[str, list[dict]], quick: bool = False) -> dict[str, 
                       ">=", TARGETS["sweep_run_steps_per_s_min"]))  # fmt: skip
         found.append(("sweep_over_one_by_one", study["over_one_by_one"],
                       ">=", TARGETS["sweep_over_one_by_one_min"]))  # fmt: skip
+    counted = {r["case"]: r for r in results.get("instructions", [])}
+    if "panda" in counted:
+        found.append(("panda_instructions_per_step", counted["panda"]["per_step"],
+                      "<=", TARGETS["panda_instructions_per_step_max"]))  # fmt: skip
+    if "batch128_payload" in counted:
+        found.append(("batch128_payload_instructions_per_run_step",
+                      counted["batch128_payload"]["per_run_step"], "<=",
+                      TARGETS["batch128_payload_instructions_per_run_step_max"]))  # fmt: skip
     tune = results.get("tune", [])
     if len(tune) > 1:
         found.append(("tune_over_sweeps", tune[1]["tune_over_sweeps"],
@@ -184,6 +205,8 @@ def _verdict_line(key: str, v: dict) -> str:
 def run(args: argparse.Namespace) -> int:
     """Run ``bench``; returns the exit status (0 even when a target is missed)."""
     wanted = [w.strip() for w in args.only.split(",") if w.strip()]
+    if getattr(args, "instructions", False):  # counted, not timed: on its own
+        wanted = ["instructions"]
     out = check_file_target(args.out, "--out")  # before the benchmarks, not after
     mods = _modules(args.benchmarks_dir)
     unknown = sorted(set(wanted) - set(mods))

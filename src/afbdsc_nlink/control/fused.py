@@ -72,10 +72,10 @@ class FusedLaw:
         self._row = np.empty((*batch, inputs))  # min over the sets, then their sum
         self._row_b = self._row[..., None, :]
         self._x_b = self._x[..., None, :]
-        self._mu = np.empty((*batch, inputs, L))  # memberships, inputs first
-        self._z_t = np.swapaxes(self._z, -1, -2)
-        self._mu_q = self._mu[..., None, :n, :, None]  # (..., 1, n, L, 1)
-        self._mu_x = self._mu[..., n:, :].reshape(*batch, m, n, 1, L)
+        mu = np.swapaxes(self._z, -1, -2)  # the memberships inputs first: a strided view
+        self._mu_q = mu[..., None, :n, :, None]  # (..., 1, n, L, 1)
+        self._mu_x = mu[..., n:, :].reshape(*batch, m, n, 1, L)  # a view too
+        assert np.shares_memory(self._mu_x, self._z)
         self._psi4 = np.empty((*batch, m, n, L, L))
         self._psi = self._psi4.reshape(*batch, m, n, L * L)
         self._psi_rows = self._psi.reshape(-1, L * L)
@@ -83,6 +83,7 @@ class FusedLaw:
         self._phi = self._phi_flat.reshape(*batch, m, n)
         self._phi_k = [self._phi[..., k, :] for k in range(m)]
         self._tmp = np.empty((*batch, n))
+        self._acc = np.empty((*batch, n))  # the finite-difference q̈
         self._robust = np.empty((*batch, n))
         self._rates = np.empty((*batch, m, n))
         self._rates_b = self._rates[..., None]
@@ -129,6 +130,11 @@ class FusedLaw:
         x = self._x
         if p.networks == 1:
             np.concatenate((q, dq), axis=-1, out=x)
+        elif p.acceleration == "finite_difference" and st.k:  # (q̇_k − q̇_{k−1}) / dt
+            acc = self._acc
+            np.subtract(dq, st.dq_prev, acc)
+            np.divide(acc, self._dt, acc)
+            np.concatenate((q, dq, acc), axis=-1, out=x)
         else:  # q̈ is not measured (the paper is silent): law.network_acceleration
             np.concatenate((q, dq, network_acceleration(p, st, dq, ddq_d)), axis=-1, out=x)
         z = self._z  # eq. 8's memberships, as fuzzy.memberships computes them
@@ -141,8 +147,7 @@ class FusedLaw:
         np.exp(z, z)
         np.add.reduce(z, axis=-2, out=row)
         z /= self._row_b
-        self._mu[...] = self._z_t
-        np.multiply(self._mu_q, self._mu_x, self._psi4)  # ψ¹, ψ² (eq. 8), per joint
+        np.multiply(self._mu_q, self._mu_x, self._psi4)  # ψ¹, ψ² (eq. 8), from the view of z
         _c_einsum("ij,ij->i", self._theta_rows(st.theta), self._psi_rows, out=self._phi_flat)
         robust = self._robust  # eq. 25's robust term, as law.robust_term
         if p.robust == "sign":
