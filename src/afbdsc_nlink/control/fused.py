@@ -83,7 +83,8 @@ class FusedLaw:
         self._phi = self._phi_flat.reshape(*batch, m, n)
         self._phi_k = [self._phi[..., k, :] for k in range(m)]
         self._tmp = np.empty((*batch, n))
-        self._acc = np.empty((*batch, n))  # the finite-difference q̈
+        x = self._x
+        self._x_parts = (x[..., :n], x[..., n : 2 * n], x[..., 2 * n :])
         self._robust = np.empty((*batch, n))
         self._rates = np.empty((*batch, m, n))
         self._rates_b = self._rates[..., None]
@@ -127,16 +128,15 @@ class FusedLaw:
             tmp *= p.k1
             alpha_dot = np.subtract(ddq_d, tmp)
         s = dq - alpha  # eq. 23
-        x = self._x
-        if p.networks == 1:
-            np.concatenate((q, dq), axis=-1, out=x)
-        elif p.acceleration == "finite_difference" and st.k:  # (q̇_k − q̇_{k−1}) / dt
-            acc = self._acc
-            np.subtract(dq, st.dq_prev, acc)
-            np.divide(acc, self._dt, acc)
-            np.concatenate((q, dq, acc), axis=-1, out=x)
-        else:  # q̈ is not measured (the paper is silent): law.network_acceleration
-            np.concatenate((q, dq, network_acceleration(p, st, dq, ddq_d)), axis=-1, out=x)
+        x_q, x_dq, x_acc = self._x_parts  # x = [q, q̇, (q̈)], written in place
+        x_q[...] = q
+        x_dq[...] = dq
+        if p.networks == 2:  # q̈ is not measured (the paper is silent)
+            if p.acceleration == "finite_difference" and st.k:  # (q̇_k − q̇_{k−1}) / dt
+                np.subtract(dq, st.dq_prev, x_acc)
+                np.divide(x_acc, self._dt, x_acc)
+            else:  # law.network_acceleration's other estimates
+                x_acc[...] = network_acceleration(p, st, dq, ddq_d)
         z = self._z  # eq. 8's memberships, as fuzzy.memberships computes them
         row = self._row
         np.subtract(self._x_b, p.centres_t, z)
