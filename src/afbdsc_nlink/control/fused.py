@@ -13,7 +13,9 @@ anti-windup's keywords; :class:`~afbdsc_nlink.control.afbdsc.AFBDSC` calls the p
 functions otherwise.
 
 What the state keeps (``α``, ``s``, ``u``, ``q̇``) is a fresh array each sample, as before:
-only what dies within the sample lives in the buffers.
+only what dies within the sample lives in the buffers. The in-place updates are ufunc calls
+with a positional output (``np.subtract(u, x, u)``), which numpy serves for less than the
+operator ``u -= x`` (that builds the ``out=`` keyword for the same call).
 """
 
 from __future__ import annotations
@@ -121,11 +123,11 @@ class FusedLaw:
         if p.filtered:
             alpha = xbar if st.k == 0 else st.alpha  # α(0) = x̄₂(0)
             alpha_dot = np.subtract(xbar, alpha)
-            alpha_dot /= p.tau_f  # eq. 21
+            np.divide(alpha_dot, p.tau_f, alpha_dot)  # eq. 21
         else:  # BAFC: −k1 (q̇ − q̇_d) + q̈_d
             alpha = xbar
             np.subtract(dq, dq_d, tmp)
-            tmp *= p.k1
+            np.multiply(tmp, p.k1, tmp)
             alpha_dot = np.subtract(ddq_d, tmp)
         s = dq - alpha  # eq. 23
         x_q, x_dq, x_acc = self._x_parts  # x = [q, q̇, (q̈)], written in place
@@ -140,13 +142,13 @@ class FusedLaw:
         z = self._z  # eq. 8's memberships, as fuzzy.memberships computes them
         row = self._row
         np.subtract(self._x_b, p.centres_t, z)
-        z *= p.inv_w
-        z *= z
+        np.multiply(z, p.inv_w, z)
+        np.multiply(z, z, z)
         np.minimum.reduce(z, axis=-2, out=row)
         np.subtract(self._row_b, z, z)
         np.exp(z, z)
         np.add.reduce(z, axis=-2, out=row)
-        z /= self._row_b
+        np.divide(z, self._row_b, z)
         np.multiply(self._mu_q, self._mu_x, self._psi4)  # ψ¹, ψ² (eq. 8), from the view of z
         _c_einsum("ij,ij->i", self._theta_rows(st.theta), self._psi_rows, out=self._phi_flat)
         robust = self._robust  # eq. 25's robust term, as law.robust_term
@@ -158,13 +160,13 @@ class FusedLaw:
                 np.tanh(robust, robust)
             else:
                 np.clip(robust, -1.0, 1.0, out=robust)
-        robust *= p.rho
+        np.multiply(robust, p.rho, robust)
         u = np.subtract(alpha_dot, e)  # eq. 25, in law.control_input's order
         np.multiply(p.k2, s, tmp)
-        u -= tmp
+        np.subtract(u, tmp, u)
         for phi in self._phi_k:
-            u -= phi
-        u -= robust
+            np.subtract(u, phi, u)
+        np.subtract(u, robust, u)
         return u, alpha, alpha_dot, s, self._psi
 
     # --- eqs. 21, 26 -----------------------------------------------------------------
@@ -183,7 +185,7 @@ class FusedLaw:
         rates = self._rates  # ±dt Γ⁻¹ s per network and joint
         np.multiply(p.rates, s if s.ndim == 1 else s[..., None, :], rates)
         np.multiply(self._rates_b, psi, self._delta)
-        theta += self._delta  # eq. 26 (sign: E1)
+        np.add(theta, self._delta, theta)  # eq. 26 (sign: E1)
         if p.theta_max is not None:
             project(theta, p.theta_max)  # projection (not in the paper)
         st.dq_prev = np.array(dq, dtype=float)
