@@ -98,7 +98,7 @@ def add_parser(sub: Any) -> None:
         "--only",
         default="step,closed_loop,reference,engines,memory,sweep,tune",
         help="comma-separated subset of step, closed_loop, reference, engines, memory, sweep, "
-        "tune (default: all of them)",
+        "tune (default: all of them), or instructions (what --instructions runs)",
     )
     p.add_argument(
         "--instructions",
