@@ -29,11 +29,6 @@ from .law import LawParameters, LawState, Step, network_acceleration
 
 __all__ = ["FusedLaw", "fusable"]
 
-try:  # np.einsum without ``optimize`` calls this, after parsing its keywords in Python
-    from numpy._core.multiarray import c_einsum as _c_einsum  # type: ignore[attr-defined]
-except ImportError:  # pragma: no cover - another numpy's layout: its public door
-    _c_einsum = np.einsum
-
 
 def fusable(p: LawParameters) -> bool:
     """Whether :class:`FusedLaw` computes this law (``per_joint`` networks)."""
@@ -150,7 +145,7 @@ class FusedLaw:
         np.add.reduce(z, axis=-2, out=row)
         np.divide(z, self._row_b, z)
         np.multiply(self._mu_q, self._mu_x, self._psi4)  # ψ¹, ψ² (eq. 8), from the view of z
-        _c_einsum("ij,ij->i", self._theta_rows(st.theta), self._psi_rows, out=self._phi_flat)
+        np.einsum("ij,ij->i", self._theta_rows(st.theta), self._psi_rows, out=self._phi_flat)
         robust = self._robust  # eq. 25's robust term, as law.robust_term
         if p.robust == "sign":
             np.sign(s, robust)
