@@ -24,15 +24,24 @@ from typing import Any
 
 import numpy as np
 
+from ..errors import InvalidInputError
 from ..fuzzy import project
 from .law import LawParameters, LawState, Step, network_acceleration
 
-__all__ = ["FusedLaw", "fusable"]
+__all__ = ["KNOWN_ACCELERATIONS", "FusedLaw", "fusable"]
+
+
+#: The estimates of q̈ the fused law knows (its advance keeps the state they need).
+KNOWN_ACCELERATIONS = ("finite_difference", "reference", "none")
 
 
 def fusable(p: LawParameters) -> bool:
-    """Whether :class:`FusedLaw` computes this law (``per_joint`` networks)."""
-    return p.structure == "per_joint"
+    """Whether :class:`FusedLaw` computes this law: ``per_joint`` networks and a known q̈.
+
+    A law this module does not know (another structure, or an estimate of q̈ added to
+    :func:`~afbdsc_nlink.control.law.network_acceleration` later) takes the plain functions.
+    """
+    return p.structure == "per_joint" and p.acceleration in KNOWN_ACCELERATIONS
 
 
 class FusedLaw:
@@ -46,7 +55,10 @@ class FusedLaw:
 
     def __init__(self, p: LawParameters) -> None:
         if not fusable(p):
-            raise ValueError(f"FusedLaw computes per_joint networks, not {p.structure!r}")
+            raise InvalidInputError(
+                f"FusedLaw computes per_joint networks with a q̈ of {KNOWN_ACCELERATIONS}, not "
+                f"{p.structure!r} with {p.acceleration!r}"
+            )
         self.p = p
         self._batch: tuple[int, ...] | None = None
         # The law's scalars as (n,) arrays: an array operand costs numpy less than a Python
