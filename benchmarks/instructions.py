@@ -4,7 +4,8 @@ Run: ``python benchmarks/instructions.py [--quick] [--case NAME ...] [--keep DIR
 runs in a fresh Python under ``valgrind --tool=callgrind``; inside it, after a warm-up run,
 the same closed loop is run twice, ``short`` and ``long`` control samples, each between a call
 of ``os.getppid()`` (callgrind's counters zeroed: ``--zero-before=os_getppid``) and one of
-``os.getpid()`` (a dump: ``--dump-before=os_getpid``). The instructions per step are the
+``os.getpgrp()`` (a dump: ``--dump-before=os_getpgrp``; two calls nothing else in a run makes,
+and the script checks that there were exactly two dumps). The instructions per step are the
 difference of the two dumps over the difference of their samples, so the set-up of a run
 (building the controller and the plants, the first reference block) cancels, and both
 measurements come from one process. Callgrind counts instructions, not seconds: the load of
@@ -90,7 +91,7 @@ def inside(case: str, short: int, long: int) -> None:
     for samples in (short, long):
         os.getppid()  # callgrind: zero the counters
         run(samples)
-        os.getpid()  # callgrind: dump
+        os.getpgrp()  # callgrind: dump
 
 
 def _dump_total(path: Path) -> int:
@@ -109,15 +110,18 @@ def measure(case: str, short: int, long: int, keep: Path | None = None) -> dict:
     out = folder / f"callgrind.{case}"
     command = [
         "valgrind", "--tool=callgrind", f"--callgrind-out-file={out}.%p",
-        "--zero-before=os_getppid", "--dump-before=os_getpid", "--dump-instr=no",
+        "--zero-before=os_getppid", "--dump-before=os_getpgrp", "--dump-instr=no",
         "--compress-strings=no", "--compress-pos=no",
         sys.executable, __file__, "--inside", case, str(short), str(long),
     ]  # fmt: skip
-    subprocess.run(command, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    # One thread for the BLAS and OpenMP pools: their idle workers spin after a call, and
+    # callgrind counts their instructions in whichever dump is open then.
+    env = dict(os.environ, OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1", MKL_NUM_THREADS="1")
+    subprocess.run(command, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=env)
     dumps = sorted(folder.glob(f"callgrind.{case}.*.[0-9]*"), key=lambda p: int(p.suffix[1:]))
-    if len(dumps) < 2:
+    if len(dumps) != 2:  # a marker called elsewhere would split a run: refuse the count
         raise RuntimeError(f"callgrind wrote {len(dumps)} dumps for {case}, expected 2")
-    first, second = (_dump_total(p) for p in dumps[-2:])
+    first, second = (_dump_total(p) for p in dumps)
     per_step = (second - first) / (long - short)
     row = {
         "case": case,
