@@ -37,13 +37,16 @@ def test_the_robots_command_prints_every_name_and_its_chain(capsys):
 
 
 def test_track_takes_chain_lock_and_package_dir(tmp_path, capsys):
-    code = main(
-        ["track", "--robot", "talos", "--chain", "torso_2_link,arm_left_7_link",
-         "--lock", "arm_left_7_joint", "--package-dir", str(tmp_path), "--duration", "1.05",
-         "--out", str(tmp_path / "out")]
-    )  # fmt: skip
+    with warnings.catch_warnings():  # the command shows the library's warning as it is
+        warnings.simplefilter("always", A.TorqueLimitWarning)
+        code = main(
+            ["track", "--robot", "talos", "--chain", "torso_2_link,arm_left_7_link",
+             "--lock", "arm_left_7_joint", "--package-dir", str(tmp_path), "--duration", "1.05",
+             "--out", str(tmp_path / "out")]
+        )  # fmt: skip
     assert code == 0
-    assert "n = 6 joints" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "n = 6 joints" in err and "above its effort limit" in err
 
 
 def test_track_refuses_a_chain_that_is_not_two_links(tmp_path, capsys):

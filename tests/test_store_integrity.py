@@ -11,6 +11,7 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
 
+import afbdsc_nlink as A
 from afbdsc_nlink.cli import main
 from afbdsc_nlink.errors import StoreWarning
 from afbdsc_nlink.study import Uncertainty, sweep
@@ -217,4 +218,5 @@ def test_a_store_beside_out_resumes_from_the_command_line(tmp_path, capsys):
     assert main(argv) == 0
     assert main(argv) == 0
     summary = json.loads((tmp_path / "out" / "summary.json").read_text())
-    assert summary["study"]["resumed_batches"] == 4  # one batch per controller, all read back
+    every = len(A.CONTROLLERS)  # the default: every controller, one batch each, all read back
+    assert summary["study"]["resumed_batches"] == every
