@@ -51,11 +51,22 @@ def add_parser(sub: Any) -> None:
             "leaves the previous outputs as they were."
         ),
     )
-    p.add_argument(
-        "--amplitude", type=float, default=0.3, help="sine amplitude [rad] (default 0.3)"
+    reference = p.add_argument_group("reference", "a sine per joint, or a task-space --path")
+    reference.add_argument(
+        "--amplitude", type=float, default=None, help="sine amplitude [rad] (default 0.3)"
     )
-    p.add_argument(
-        "--frequency", type=float, default=1.0, help="sine frequency [rad/s] (default 1)"
+    reference.add_argument(
+        "--frequency", type=float, default=None, help="sine frequency [rad/s] (default 1)"
+    )
+    reference.add_argument(
+        "--path",
+        default=None,
+        metavar="FILE",
+        help="a task-space path for the tool frame (or the frame the file names): a .csv of "
+        "t,x,y,z[,qx,qy,qz,qw] rows (s, m, unit quaternion) or a .json line {kind, start, "
+        "end, speed} or circle {kind, centre, radius, speed[, normal, start_angle, turns]}; "
+        "the reference is its IK, refused before the run if it is out of reach, near a "
+        "singularity or over a joint limit (default: none, the sine)",
     )
     p.add_argument(
         "--model-error",
@@ -228,6 +239,7 @@ def run(args: argparse.Namespace) -> int:
     """Run ``track``; returns the exit status (3 if a controller diverged)."""
     names = controllers_of(args.controllers)
     _check_numbers(args)
+    _check_reference(args)
     if args.certify and not any(controller_entry(n).proven for n in names):
         proven = [n for n in controller_names() if controller_entry(n).proven]
         raise InvalidInputError(
@@ -308,13 +320,13 @@ def _track_all(
     from ..progress import progress_bar
     from ..results import TrackingResult
     from ..sim.uncertainty import Uncertainty
-    from ..tracking import default_reference, track
+    from ..tracking import track
     from ..views.plots import plot_errors, plot_tracking
 
     robot = load_robot_of(args, "track")
     if args.view or args.html is not None:
         robot.load_visual_model()  # a mesh missing: say so now, not after the runs
-    ref = default_reference(robot, args.amplitude, args.frequency)
+    ref = _reference_of(args, robot)
     model_error: Any = args.model_error
     if args.inertia_scale is not None or args.payload is not None:
         if model_error is not None:
@@ -363,6 +375,10 @@ def _track_all(
             continue
         results[name] = res
         metrics[name] = {"window_s": res.metrics.window_s, **res.metrics}  # keys name no window
+        if args.path is not None:
+            from ..results import task_metrics
+
+            metrics[name].update(task_metrics(res, ref, robot))
         res.save(out / f"result_{name}.npz")
         plot_tracking(res, figure_file(out, f"tracking_{name}", args), title=name, dpi=args.dpi)
     if results:
@@ -382,6 +398,41 @@ def _track_all(
                 animate(shown, robot, html=tmp)
             html_written = html_alone
     return results, metrics, diverged, html_written, robot
+
+
+#: The sine's amplitude [rad] and frequency [rad/s] without ``--amplitude``/``--frequency``.
+_SINE = (0.3, 1.0)
+
+
+def _check_reference(args: argparse.Namespace) -> None:
+    """Refuse ``--path`` beside the sine's options (before anything is loaded)."""
+    if args.path is None:
+        return
+    given = [f for f in ("--amplitude", "--frequency") if getattr(args, f[2:]) is not None]
+    if given:
+        raise InvalidInputError(
+            f"--path {args.path} is the reference; {' and '.join(given)} shape the sine it "
+            "replaces: give one or the other"
+        )
+
+
+def _reference_of(args: argparse.Namespace, robot: Any) -> Any:
+    """The run's ``q_d``: the IK of ``--path`` (checked against the arm), else the sine."""
+    if args.path is None:
+        from ..tracking import default_reference
+
+        amplitude = _SINE[0] if args.amplitude is None else args.amplitude
+        frequency = _SINE[1] if args.frequency is None else args.frequency
+        return default_reference(robot, amplitude, frequency)
+    from ..sim.task_file import read_task_path
+    from ..sim.task_reference import task_reference
+
+    try:
+        path = read_task_path(args.path, robot)
+        # a planar arm reaches few orientations: fewer than 6 joints follow the position only
+        return task_reference(robot, path, orientation=robot.n >= 6)
+    except InvalidInputError as exc:
+        raise InvalidInputError(f"--path {args.path}: {exc}") from exc
 
 
 def _bar(bar: Any) -> Any:

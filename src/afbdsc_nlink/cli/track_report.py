@@ -48,6 +48,27 @@ def print_table(metrics: dict[str, Any], t_settle: float = 1.0) -> None:
         tv = sum(m[tv_key])
         print(f"{name:>16} {rmse:22.3e} {emax:18.3e} {tmax:14.2f} {tv:16.3g}")
     print("\n".join(_table_meaning(t_settle)))
+    _print_task_table(metrics, after)
+
+
+#: The task-space metrics of a ``--path`` run (``results.task_metrics``' keys) and their columns.
+_TASK_COLUMNS = (
+    ("position_rmse_mm", "position RMSE [mm]"),
+    ("position_max_mm", "position max [mm]"),
+    ("orientation_rmse_deg", "orientation RMSE [°]"),
+    ("orientation_max_deg", "orientation max [°]"),
+)
+
+
+def _print_task_table(metrics: dict[str, Any], after: str) -> None:
+    """Where the tool frame was against the ``--path`` (nothing for a joint-space run)."""
+    rows = {k: m for k, m in metrics.items() if _TASK_COLUMNS[0][0] in m}
+    if not rows:
+        return
+    print(f"\n{'controller':>16} " + " ".join(f"{title:>21}" for _, title in _TASK_COLUMNS))
+    for name, m in rows.items():
+        print(f"{name:>16} " + " ".join(f"{m[key]:21.4g}" for key, _ in _TASK_COLUMNS))
+    print(f"  the tool frame's distance to the path and the angle to its orientation, {after}.")
 
 
 def document(
