@@ -39,7 +39,7 @@ def run(quick: bool = False) -> list[dict]:
     baseline = time.perf_counter() - started
     started = time.perf_counter()
     tune(ROBOT, None, duration, uncertainty=uncertainty, runs=runs, trials=trials, workers=1,
-         prune=False, progress=False, t_settle=t_settle)  # fmt: skip
+         torque_limit="urdf", prune=False, progress=False, t_settle=t_settle)  # fmt: skip
     wall = time.perf_counter() - started
     steps = trials * runs * round(duration / 1e-3)
     return [

@@ -96,8 +96,9 @@ class AFBDSC(Controller):
         if self.settings.anti_windup is not None and self.torque_limit is None:
             raise InvalidInputError(
                 f"{self.name}: anti_windup={self.settings.anti_windup!r} acts on the actuators' "
-                "limits, and the controller has none: give torque_limit ('urdf' or values)"
-            )
+                "limits, and the controller has none: give torque_limit ('urdf' or values)",
+                field="torque_limit", value=None,
+            )  # fmt: skip
         self._universes_used = self._universes(self.settings.universe)
         self.params = self._parameters()
         self.state = LawState.zeros(self.params)
@@ -108,8 +109,9 @@ class AFBDSC(Controller):
         if self.filtered and np.any(tau_f < dt):
             raise InvalidInputError(
                 f"tau_f = {g.tau_f} s is shorter than the control period dt = {dt} s; the "
-                "forward-Euler DSC filter needs tau_f >= dt"
-            )
+                "forward-Euler DSC filter needs tau_f >= dt",
+                field="gains.tau_f", value=g.tau_f,
+            )  # fmt: skip
         k2 = per_joint("k2", g.k2, n)
         if s.anti_windup == "projection" and np.any(dt * k2 >= 1.0):
             raise InvalidInputError(

@@ -8,13 +8,11 @@ fail with a raw ``MemoryError`` after seconds of work, or make the machine swap.
 
 from __future__ import annotations
 
-import inspect
 import os
-from typing import Any
 
 from ..errors import InvalidInputError
 
-__all__ = ["available_memory", "check_memory", "check_progress", "study_bytes"]
+__all__ = ["available_memory", "check_memory", "study_bytes"]
 
 #: Bytes per sampled plant (its ``PlantDraw`` and the sampling's arrays; measured: ~330).
 _DRAW_BYTES = 400
@@ -28,27 +26,6 @@ _CELL_BYTES = 24
 #: Bytes per run, step and joint of a batch in flight (the loop's working arrays; measured
 #: on the two-link arm: ~72).
 _STEP_BYTES = 80
-
-
-def check_progress(progress: Any) -> None:
-    """Refuse a ``progress`` that is not a bool, None or a callable ``(done, total)``."""
-    if progress is None or isinstance(progress, bool):
-        return
-    if not callable(progress):
-        raise InvalidInputError(
-            f"progress must be True, False or a callable(done, total), got {progress!r}"
-        )
-    try:
-        signature = inspect.signature(progress)
-    except (TypeError, ValueError):  # a builtin without a signature: trusted
-        return
-    try:
-        signature.bind(0, 0)
-    except TypeError:
-        raise InvalidInputError(
-            f"progress must be a callable(done, total) (runs done, runs in all), got "
-            f"{getattr(progress, '__qualname__', progress)!r} with signature {signature}"
-        ) from None
 
 
 def study_bytes(

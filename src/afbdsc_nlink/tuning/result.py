@@ -277,12 +277,27 @@ class Tuning:
         }
         write_text_atomic(out / "tuning.json", json.dumps(doc, indent=2, default=repr) + "\n")
         write_gains_file(
-            out / "gains.json", self.best_gains, self.best_settings, self.config["controller"]
-        )
+            out / "gains.json", self.best_gains, self.best_settings, self.config["controller"],
+            tuned_under=self._tuned_under(),
+        )  # fmt: skip
         table = self.table
         write_parquet_atomic(pa.Table.from_pandas(pd.DataFrame(table), preserve_index=False),
                              out / "trials.parquet", pq)  # fmt: skip
         return out
+
+    def _tuned_under(self) -> dict[str, Any]:
+        """What the gains were tuned under, for ``gains.json``: torque limit, ``dt``, ``t_settle``.
+
+        The limit is ``"urdf"`` when it is the robot's URDF effort limits (what ``urdf``
+        resolves to on this robot, float for float), else its values [N·m] or None, so that
+        ``track --gains`` on the same robot runs under the same limit.
+        """
+        config = self.config
+        limit = config.get("torque_limit")
+        if limit is not None and self.robot is not None:
+            urdf = [float(v) for v in np.asarray(self.robot.effort_limit, dtype=float)]
+            limit = "urdf" if [float(v) for v in limit] == urdf else list(limit)
+        return {"torque_limit": limit, "dt": config["dt"], "t_settle": config["t_settle"]}
 
     @classmethod
     def load(cls, folder: str | os.PathLike[str], storage: str | None = None) -> Tuning:
