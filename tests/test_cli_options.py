@@ -175,7 +175,7 @@ def test_a_mistyped_controller_is_refused_with_a_suggestion(tmp_path, capsys, co
         (["--t-settle", "-1"], "--t-settle: t_settle must be a finite number >= 0 s, got -1.0"),
         (["--dt", "nan"], "--dt: control period dt must be a finite number > 0 s, got nan"),
         (["--chain", "base"], "--chain 'base' must be two link names ROOT,TIP"),
-        (["--sigma", "-1"], "--sigma -1 is refused: sigma1 must be finite and >= 0"),
+        (["--sigma", "-1"], "--sigma: sigma1 must be finite and >= 0"),
     ],
 )
 @pytest.mark.parametrize("command", ["track", "sweep"])
@@ -263,30 +263,32 @@ def test_bad_gain_is_refused_with_the_flag_and_status_2(
     rc, out = run_track(tmp_path, flag, value)
     err = capsys.readouterr().err.strip().splitlines()
     assert rc == 2
-    assert err[-1].startswith(f"afbdsc-nlink track: error: {flag} ")
+    assert err[-1].startswith(f"afbdsc-nlink track: error: {flag}: ")
     assert piece in err[-1]
     assert not out.exists()  # refused before anything is written
 
 
 def test_gain_flags_help_gives_the_library_defaults():
     gains, settings = A.AfbdscGains(), A.AfbdscSettings()
-    for flag, (names, default, text) in cli_options.GAIN_FLAGS.items():
-        for name in names:
-            source = settings if name == "epsilon" else gains
-            assert getattr(source, name) == default, (flag, name)
-        assert "[" in text or "no unit" in text  # every help names the unit
     parser = build_parser()
     sub = next(a for a in parser._actions if getattr(a, "choices", None) and "track" in a.choices)
-    help_text = sub.choices["track"].format_help()
-    for flag in cli_options.GAIN_FLAGS:
+    help_text = " ".join(sub.choices["track"].format_help().split())
+    for flag, (group, names, _) in cli_options.gain_flags().items():
+        source = gains if group == "gains" else settings
+        default = getattr(source, names[0])
         assert flag in help_text
+        if default is not None:
+            assert (
+                f"(default the {'paper' if group == 'gains' else 'library'}'s {default:g})"
+                in help_text
+            )
     assert "the paper's 100" in help_text and "Fig. 6(b)" in help_text
 
 
 def test_the_payload_option_says_it_goes_to_the_flange(capsys):
     with pytest.raises(SystemExit):
         main(["track", "--help"])
-    assert "point mass [kg] at the flange" in " ".join(capsys.readouterr().out.split())
+    assert "the payload is a point mass at the flange" in " ".join(capsys.readouterr().out.split())
 
 
 def test_a_mistyped_torque_limit_word_names_the_closest():
@@ -309,6 +311,10 @@ def test_sweep_takes_torque_limit_values(tmp_path):
         (["--dt", "0"], lambda: A.Timing(dt=0.0)),
         (["--plant-dt", "3e-4"], lambda: A.Timing(plant_dt=3e-4)),
         (["--duration", "-2"], lambda: A.Scenario("two_link", None, -2.0)),
+        (["--k1", "-1"], lambda: A.AfbdscGains(k1=-1.0)),
+        (["--tau-f", "5e-4"],
+         lambda: A.AFBDSC(A.load_robot("two_link"), gains=A.AfbdscGains(tau_f=5e-4), dt=1e-3)),
+        (["--viscous-friction", "-1"], lambda: A.Uncertainty(viscous_friction=-1.0)),
     ],
 )  # fmt: skip
 def test_the_command_line_says_the_librarys_message_with_the_flag_of_its_field(
@@ -338,3 +344,16 @@ def test_a_refused_friction_flag_is_named(tmp_path, capsys):
     assert main(argv) == 2
     err = capsys.readouterr().err.strip().splitlines()[-1]
     assert err.startswith("afbdsc-nlink track: error: --viscous-friction: Uncertainty")
+
+
+def test_an_anti_windup_without_a_torque_limit_is_the_controllers_refusal_before_any_run(
+    tmp_path, capsys
+):
+    out = tmp_path / "o"
+    argv = ["track", "--robot", "two_link", "--controllers", "pd_gravity,afbdsc",
+            "--anti-windup", "conditional", "--out", str(out)]  # fmt: skip
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()[-1]
+    assert err.startswith("afbdsc-nlink track: error: --torque-limit: afbdsc: --anti-windup")
+    assert "give --torque-limit urdf (or values)" in err
+    assert not out.exists()  # pd_gravity, named first, did not run either

@@ -78,7 +78,7 @@ BAD_PATHS = [
     ("track-huge-horizon", lambda t: ["track", *SHORT, "--duration", "1e9", "--out",
                                       str(t / "o")], "track", "TiB"),
     ("track-inertia-scale-0", lambda t: ["track", *SHORT, "--inertia-scale", "0", "--out",
-                                         str(t / "o")], "track", "--inertia-scale must be"),
+                                         str(t / "o")], "track", "--inertia-scale: inertia_scale"),
     ("reproduce-out-is-a-file", lambda t: ["reproduce", "--out", str(make_file(t))],
      "reproduce", "is a file, expected a folder"),
     ("reproduce-out-under-proc", lambda t: ["reproduce", "--out", "/proc/afbdsc-none"],

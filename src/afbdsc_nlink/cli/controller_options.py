@@ -1,7 +1,7 @@
 """The controller options: which controllers run, and the gains of those that take them.
 
 :func:`add_controller_options` registers ``--controllers NAME,...|all``;
-:func:`add_gain_options` the AFBDSC gains of :data:`GAIN_FLAGS`, ``--gains FILE``,
+:func:`add_gain_options` the AFBDSC gains and settings of :func:`gain_flags`, ``--gains FILE``,
 ``--structure``, ``--robust`` and ``--anti-windup``. The readers: :func:`controllers_of` (the
 names, checked against the registry) and :func:`gains_of` (``AfbdscGains`` and
 ``AfbdscSettings``). Building the options imports only :mod:`afbdsc_nlink.registry`.
@@ -16,45 +16,52 @@ from typing import Any
 
 from ..errors import InvalidInputError
 from ..registry import CONTROLLER_ENTRIES, controller_entry
+from .fields import controller_groups, fields, flag_of_field, help_of
 from .logs import CLI_LOGGER
 
 __all__ = [
-    "GAIN_FLAGS",
     "add_controller_options",
     "add_gain_options",
+    "build_once",
+    "controller_options_of",
     "controllers_of",
+    "gain_flags",
     "gains_of",
     "tuned_under_limit",
 ]
 
 _log = logging.getLogger(CLI_LOGGER)
 
-#: The gain options: flag -> (fields set, the paper's default, help with the unit). The defaults
-#: are those of ``control.AfbdscGains``/``AfbdscSettings`` (a test checks they agree), here
-#: so that building the parser imports nothing heavy.
-GAIN_FLAGS: dict[str, tuple[tuple[str, ...], float, str]] = {
-    "--k1": (("k1",), 100.0, "virtual-control gain k1 of eq. 20 [1/s], > 0"),
-    "--k2": (("k2",), 25.0, "surface gain k2 of eq. 25 [1/s], > 0"),
-    "--tau-f": (("tau_f",), 0.04, "DSC filter time constant of eq. 21 [s], >= --dt"),
-    "--gamma": (
-        ("gamma1", "gamma2"),
-        0.01,
-        "adaptation gains gamma1 = gamma2 of eq. 26 (the law uses their inverse; no unit "
-        "of their own), > 0",
-    ),
-    "--d0": (("d0",), 1.0, "disturbance bound d0 of eq. 6 [rad/s²], >= 0"),
-    "--sigma": (
-        ("sigma1", "sigma2"),
-        2.0,
-        "approximation-error bounds sigma1 = sigma2 of eq. 14 [rad/s²], >= 0",
-    ),
-    "--epsilon": (
-        ("epsilon",),
-        0.01,
-        "boundary-layer width of --robust tanh or sat [rad/s], > 0; unused with sign (the "
-        "paper's sgn(s), which has none)",
-    ),
-}
+
+def gain_flags() -> dict[str, tuple[str, tuple[str, ...], dict[str, Any]]]:
+    """The gain and settings flags: flag -> (group, the fields it sets, the field's description).
+
+    One flag per numeric field of ``AfbdscGains`` and ``AfbdscSettings`` (:mod:`.fields`, read
+    from their metadata); a pair ``x1``, ``x2`` (the paper's two networks' ``Γ`` and ``σ``)
+    is one flag ``--x`` that sets both, as the paper gives them one value.
+    """
+    out: dict[str, tuple[str, tuple[str, ...], dict[str, Any]]] = {}
+    for group in ("gains", "settings"):
+        entries = {e["name"]: e for e in fields(group)}
+        for name, e in entries.items():
+            stem = name[:-1]
+            pair = name.endswith(("1", "2")) and _twins(
+                entries.get(f"{stem}1"), entries.get(f"{stem}2")
+            )
+            if pair and name.endswith("2"):
+                continue  # set by the pair's flag
+            if pair:
+                out[flag_of_field(stem)] = (group, (name, f"{stem}2"), e)
+            else:
+                out[flag_of_field(name)] = (group, (name,), e)
+    return out
+
+
+def _twins(one: dict[str, Any] | None, two: dict[str, Any] | None) -> bool:
+    """Two fields described alike but for their help (``gamma1``, ``gamma2``)."""
+    keys = ("unit", "minimum", "strict", "default")
+    return one is not None and two is not None and all(one[k] == two[k] for k in keys)
+
 
 #: ``--structure`` and ``--robust``: (choices, default); the defaults of ``AfbdscSettings``.
 _STRUCTURES = (("auto", "coupled", "per_joint"), "auto")
@@ -120,7 +127,7 @@ def add_controller_options(
 
 
 def add_gain_options(parser: argparse.ArgumentParser) -> None:
-    """The AFBDSC's gains (:data:`GAIN_FLAGS`), ``--structure`` and ``--robust``."""
+    """The AFBDSC's gains and settings (:func:`gain_flags`), ``--structure``, ``--robust``."""
     takers = _and(_takers())
     group = parser.add_argument_group(
         f"{'/'.join(n.upper() for n in _takers())} gains",
@@ -138,15 +145,21 @@ def add_gain_options(parser: argparse.ArgumentParser) -> None:
         "file's value, and so do --structure and --robust when given a value other than "
         "their default (default: none, the paper's gains)",
     )
-    for flag, (_, default, what) in GAIN_FLAGS.items():
-        source = "the library's " if flag == "--epsilon" else "the paper's "
-        group.add_argument(
-            flag,
-            type=float,
-            default=None,
-            metavar="X",
-            help=f"{what} (default: {source}{default:g})",
+    for flag, (kind, names, entry) in gain_flags().items():
+        both = f"; sets {' = '.join(names)}" if len(names) > 1 else ""
+        default = entry["default"]
+        source = "the paper's " if kind == "gains" else "the library's "
+        words = "none" if default is None else f"{source}{default:g}"
+        shown = help_of({**entry, "help": entry["help"] + both}, words)
+        group.add_argument(flag, type=float, default=None, metavar="X", help=shown)
+    for name, entries in controller_groups().items():
+        options = parser.add_argument_group(
+            f"{name} gains", f"the options of the {name} runs (the other controllers ignore them)"
         )
+        for entry in entries:
+            options.add_argument(_option_flag(name, entry["name"]), type=float, default=None,
+                                 metavar="X", dest=f"{name}.{entry['name']}",
+                                 help=help_of(entry))  # fmt: skip
     group.add_argument(
         "--structure",
         choices=_STRUCTURES[0],
@@ -218,27 +231,14 @@ def gains_of(args: argparse.Namespace, names: list[str], program: str) -> tuple[
     from ..control import AfbdscGains, AfbdscSettings
 
     base_gains, base_settings = _gains_file(args, names, program)
-    changes: dict[str, float] = {}
-    epsilon: float | None = None
-    for flag, (fields, _, _) in GAIN_FLAGS.items():
+    changes: dict[str, dict[str, float]] = {"gains": {}, "settings": {}}
+    given: list[str] = []
+    for flag, (group, fields_set, _) in gain_flags().items():
         value = getattr(args, _dest(flag))
-        if value is None:
-            continue
-        try:
-            if fields == ("epsilon",):
-                AfbdscSettings(epsilon=value)
-                epsilon = value
-            else:
-                AfbdscGains(**dict.fromkeys(fields, value))
-                changes.update(dict.fromkeys(fields, value))
-        except InvalidInputError as exc:
-            raise InvalidInputError(f"{flag} {value:g} is refused: {exc}") from exc
-        if flag == "--tau-f" and value < args.dt:
-            raise InvalidInputError(
-                f"--tau-f {value:g} s is shorter than the control period --dt {args.dt:g} s; "
-                "the forward-Euler DSC filter needs tau_f >= dt"
-            )
-    given = [flag for flag in GAIN_FLAGS if getattr(args, _dest(flag)) is not None]
+        if value is not None:  # checked by the dataclass, whose error names the field
+            changes[group].update(dict.fromkeys(fields_set, value))
+            given.append(flag)
+    epsilon = changes["settings"].get("epsilon")
     takers = _takers()
     if given and not set(names) & set(takers):
         _log.info(
@@ -255,26 +255,101 @@ def gains_of(args: argparse.Namespace, names: list[str], program: str) -> tuple[
             program,
         )
     settings = base_settings
-    if args.structure != _STRUCTURES[1] or args.robust != _ROBUST[1] or epsilon is not None:
+    if args.structure != _STRUCTURES[1] or args.robust != _ROBUST[1] or changes["settings"]:
         settings = settings or AfbdscSettings()
         if args.structure != _STRUCTURES[1] or base_settings is None:
             settings = dataclasses.replace(settings, structure=args.structure)
         if args.robust != _ROBUST[1] or base_settings is None:
             settings = dataclasses.replace(settings, robust=args.robust)
-        if epsilon is not None:
-            settings = dataclasses.replace(settings, epsilon=epsilon)
+        settings = dataclasses.replace(settings, **changes["settings"])
     scheme = getattr(args, "anti_windup", None)
-    if scheme is not None:
-        if getattr(args, "torque_limit", None) is None and scheme != "none":
-            raise InvalidInputError(
-                f"--anti-windup {scheme} acts on the actuators' limits: give --torque-limit "
-                "urdf (or values)"
-            )
+    if scheme is not None:  # without a torque limit the controller refuses it, naming it
         chosen: Any = {"none": None, "recommended": True}.get(scheme, scheme)
         settings = dataclasses.replace(settings or AfbdscSettings(), anti_windup=chosen)
     if base_gains is not None:
-        return base_gains.replace(**changes), settings
-    return (AfbdscGains(**changes) if changes else None), settings
+        return base_gains.replace(**changes["gains"]), settings
+    return (AfbdscGains(**changes["gains"]) if changes["gains"] else None), settings
+
+
+def _option_flag(controller: str, field: str) -> str:
+    """``--slotine-li-lam``: a controller's option as a flag."""
+    return flag_of_field(f"{controller}_{field}")
+
+
+def controller_options_of(
+    args: argparse.Namespace, names: list[str], program: str
+) -> dict[str, dict[str, float]]:
+    """``{controller: {option: value}}`` of the option flags given, for the run's controllers.
+
+    The library's ``controller_options``; each value is checked by the controller's gains
+    dataclass (its error names ``controller.option``, the flag). Options of a controller this
+    run does not include are noted on stderr and dropped.
+    """
+    out: dict[str, dict[str, float]] = {}
+    unused: list[str] = []
+    for name, entries in controller_groups().items():
+        for entry in entries:
+            value = getattr(args, f"{name}.{entry['name']}", None)
+            if value is None:
+                continue
+            if name in names:
+                out.setdefault(name, {})[entry["name"]] = value
+            else:
+                unused.append(_option_flag(name, entry["name"]))
+    if unused:
+        _log.info("afbdsc-nlink %s: note: %s only apply to controllers this run does not "
+                  "include", program, ", ".join(unused))  # fmt: skip
+    return out
+
+
+def build_once(
+    robot: Any,
+    names: list[str],
+    gains: Any,
+    settings: Any,
+    options: dict[str, dict[str, float]],
+    dt: float,
+    torque_limit: Any,
+) -> None:
+    """Build each controller given gains, settings or options once, before any run.
+
+    The controllers' own checks on this robot (``tau_f >= dt``, an anti-windup needs a
+    torque limit, an option's bound) then refuse before the first run, not after the others
+    ran; an option's error names ``controller.option`` (its flag).
+    """
+    from ..control.spec import ControllerSpec
+
+    for name in names:
+        takes = controller_entry(name).takes_gains
+        if not (takes or name in options):
+            continue
+        spec = ControllerSpec(name, gains, settings) if takes else None
+        try:
+            spec = spec or ControllerSpec(name, options=options[name])
+            spec.build(robot, dt, torque_limit)
+        except InvalidInputError as exc:
+            if not takes:
+                exc.field = _refused_option(name, options[name], exc.field)
+            raise
+
+
+def _refused_option(name: str, given: dict[str, float], field: str | None) -> str | None:
+    """``controller.option`` of the option its gains dataclass refuses, one at a time."""
+    import importlib
+
+    if field in given:
+        return f"{name}.{field}"
+    target = controller_entry(name).gains
+    if target is None:
+        return field
+    module, attribute = target.split(":")
+    cls = getattr(importlib.import_module(module), attribute)
+    for option, value in given.items():
+        try:
+            cls(**{option: value})
+        except InvalidInputError:
+            return f"{name}.{option}"
+    return field
 
 
 def tuned_under_limit(args: argparse.Namespace, program: str) -> None:
@@ -323,14 +398,4 @@ def _gains_file(args: argparse.Namespace, names: list[str], program: str) -> tup
             f"--gains {path} holds the gains of {controller}, which this {program} does not run "
             f"(its controllers are {', '.join(names)}); add {controller} to --controllers"
         )
-    if args.tau_f is None and _smallest(gains.tau_f) < args.dt:
-        raise InvalidInputError(
-            f"--gains {path}: tau_f {gains.tau_f} s is shorter than the control period --dt "
-            f"{args.dt:g} s; the forward-Euler DSC filter needs tau_f >= dt"
-        )
     return gains, settings
-
-
-def _smallest(value: float | tuple[float, ...]) -> float:
-    """The smallest of a gain's values."""
-    return min(value) if isinstance(value, tuple) else float(value)

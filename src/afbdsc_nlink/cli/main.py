@@ -83,15 +83,17 @@ def sub_parser(parser: argparse.ArgumentParser, command: str) -> Parser:
 def flag_of(parser: argparse.ArgumentParser, exc: BaseException) -> str | None:
     """The option of ``parser`` that the refused field of ``exc`` (its ``.field``) came from.
 
-    The field's last part, spelled as a flag (``timing.plant_dt``: ``--plant-dt``,
-    ``gains.sigma1``: ``--sigma``, the flag that sets both); None if the command has none.
+    The whole field spelled as a flag (``slotine_li.lam``: ``--slotine-li-lam``), else its last
+    part (``timing.plant_dt``: ``--plant-dt``, ``gains.sigma1``: ``--sigma``, the flag that
+    sets both); None if the command has none.
     """
     field = exc.field if isinstance(exc, InvalidInputError) else None
     if not field:
         return None
     name = "--" + field.rsplit(".", 1)[-1].replace("_", "-")
+    whole = "--" + field.replace(".", "-").replace("_", "-")  # slotine_li.lam: --slotine-li-lam
     flags = parser._option_string_actions
-    for candidate in (name, name.rstrip("0123456789")):
+    for candidate in (whole, name, name.rstrip("0123456789")):
         if candidate in flags and flags[candidate].help != argparse.SUPPRESS:
             return candidate
     return None

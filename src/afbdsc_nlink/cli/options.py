@@ -14,31 +14,44 @@ from __future__ import annotations
 import argparse
 
 from .controller_options import (
-    GAIN_FLAGS,
     add_controller_options,
     add_gain_options,
+    build_once,
+    controller_options_of,
     controllers_of,
+    gain_flags,
     gains_of,
     tuned_under_limit,
 )
 from .robot_options import add_robot_options, load_options, load_robot_of
-from .run_options import add_plant_options, add_timing_options, check_timing, torque_limit_of
+from .run_options import (
+    add_plant_options,
+    add_timing_options,
+    add_uncertainty_options,
+    check_timing,
+    torque_limit_of,
+    uncertainty_of,
+)
 
 __all__ = [
-    "GAIN_FLAGS",
     "add_controller_options",
     "add_gain_options",
     "add_plant_options",
     "add_robot_options",
     "add_shared_options",
     "add_timing_options",
+    "add_uncertainty_options",
+    "build_once",
     "check_timing",
+    "controller_options_of",
     "controllers_of",
+    "gain_flags",
     "gains_of",
     "load_options",
     "load_robot_of",
     "torque_limit_of",
     "tuned_under_limit",
+    "uncertainty_of",
 ]
 
 
@@ -48,10 +61,11 @@ def add_shared_options(
     robot: str,
     controllers: str,
     batched_only: bool = False,
+    log_every: bool = False,
 ) -> None:
-    """Every shared group, in the order ``--help`` lists them."""
+    """Every shared group, in the order ``--help`` lists them (``log_every``: a run's flag)."""
     add_robot_options(parser, default=robot)
     add_controller_options(parser, default=controllers, batched_only=batched_only)
     add_gain_options(parser)
-    add_timing_options(parser)
+    add_timing_options(parser, log_every=log_every)
     add_plant_options(parser)

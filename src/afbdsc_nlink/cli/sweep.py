@@ -18,28 +18,22 @@ from .json_output import conditions_of, emit_json
 from .logs import CLI_LOGGER
 from .options import (
     add_shared_options,
+    add_uncertainty_options,
+    build_once,
     check_timing,
+    controller_options_of,
     controllers_of,
     gains_of,
     load_robot_of,
     torque_limit_of,
     tuned_under_limit,
+    uncertainty_of,
 )
 from .run_folder import MANIFEST, RunFolder
 
 __all__ = ["add_parser", "run"]
 
 _log = logging.getLogger(CLI_LOGGER)
-
-#: The uncertainty options: (flag, Uncertainty field, unit).
-RANGES = (
-    ("--inertia-scale", "inertia_scale", "x"),
-    ("--payload", "payload", "kg at the flange"),
-    ("--disturbance", "disturbance", "rad/s², amplitude of the paper's sine"),
-    ("--viscous-friction", "viscous_friction", "N·m·s/rad"),
-    ("--coulomb-friction", "coulomb_friction", "N·m"),
-    ("--q0-error", "q0_error", "rad on every joint"),
-)
 
 
 def add_parser(sub: Any) -> None:
@@ -61,13 +55,7 @@ def add_parser(sub: Any) -> None:
     p.add_argument("--runs", type=int, default=100, help="sampled plants (default 100)")
     add_shared_options(p, robot="panda", controllers="all", batched_only=True)
     add_figure_options(p)
-    ranges = p.add_argument_group(
-        "uncertainty", "each LOW,HIGH is sampled uniformly per plant; one value fixes it"
-    )
-    for flag, _, unit in RANGES:
-        ranges.add_argument(
-            flag, default=None, metavar="LOW,HIGH", help=f"range or value [{unit}] (default: none)"
-        )
+    add_uncertainty_options(p, ranges=True)
     p.add_argument("--seed", type=int, default=0, help="seed of the sampling (default 0)")
     p.add_argument(
         "--tolerance",
@@ -121,19 +109,6 @@ def add_parser(sub: Any) -> None:
     p.set_defaults(func=run)
 
 
-def _range(flag: str, text: str | None) -> Any:
-    if text is None:
-        return None
-    parts = [s.strip() for s in text.split(",") if s.strip()]
-    try:
-        values = [float(s) for s in parts]
-    except ValueError:
-        values = []
-    if len(values) not in (1, 2) or not all(math.isfinite(v) for v in values):
-        raise InvalidInputError(f"{flag} takes LOW,HIGH or one value, got {text!r}")
-    return values[0] if len(values) == 1 else (values[0], values[1])
-
-
 def _check_apart(store: Path, out_real: Path, out: Path) -> None:
     """Refuse a ``--store`` inside ``--out`` (a run replaces it as a whole) or around it."""
     real = Path(os.path.realpath(store))
@@ -154,7 +129,7 @@ def run(args: argparse.Namespace) -> int:
     names = controllers_of(args.controllers, batched_only=True)
     check_timing(args)
     dpi_of(args)
-    given = {field: _range(flag, getattr(args, field)) for flag, field, _ in RANGES}
+    given = uncertainty_of(args)
     tuned_under_limit(args, "sweep")
     limit = torque_limit_of(args.torque_limit)
     gains, settings = gains_of(args, names, "sweep")
@@ -180,9 +155,13 @@ def run(args: argparse.Namespace) -> int:
             f"--curve {args.curve}: choose a field that varies: {uncertainty.varied() or 'none'}"
         )
     robot = load_robot_of(args, "sweep")
+    options = controller_options_of(args, names, "sweep")
+    build_once(robot, names, gains, settings, options, args.dt, limit)
+    optional: dict[str, Any] = {}
+    if options:  # only when given: without them the call is the one it was
+        optional["controller_options"] = options
     # engine= and plant_dt= go to sweep() only when asked for: at their defaults the call is
     # the one a sweep() without those arguments takes.
-    optional: dict[str, Any] = {}
     if args.engine != engine_names()[0]:
         optional["engine"] = args.engine
     if args.plant_dt is not None:

@@ -21,15 +21,18 @@ from .logs import CLI_LOGGER
 from .memory import check_log_fits
 from .options import (
     add_shared_options,
+    add_uncertainty_options,
+    build_once,
     check_timing,
+    controller_options_of,
     controllers_of,
     gains_of,
     load_robot_of,
     torque_limit_of,
     tuned_under_limit,
+    uncertainty_of,
 )
 from .run_folder import MANIFEST, RunFolder
-from .sweep import RANGES
 from .track_report import document, print_table
 
 __all__ = ["add_parser", "run"]
@@ -75,37 +78,6 @@ def add_parser(sub: Any) -> None:
         help="δ: plant has ΔM = δ M0, Δh = δ h0 (default: none)",
     )
     p.add_argument(
-        "--inertia-scale",
-        type=float,
-        default=None,
-        help="plant = URDF with every inertia scaled by this factor (default: none)",
-    )
-    p.add_argument(
-        "--payload",
-        type=float,
-        default=None,
-        help="plant carries a point mass [kg] at the flange (the --chain tip, else the last "
-        "joint's frame; default: none)",
-    )
-    p.add_argument(
-        "--disturbance",
-        type=float,
-        default=None,
-        help="amplitude of d = a sin(2t) on every joint [rad/s²] (default: none)",
-    )
-    for flag, _, unit in RANGES:  # the plant fields sweep samples, one value each here
-        if flag not in ("--inertia-scale", "--payload", "--disturbance"):
-            p.add_argument(flag, type=float, default=None, metavar="X",
-                           help=f"the plant's {flag[2:].replace('-', ' ')} [{unit}] "
-                           "(default: none)")  # fmt: skip
-    p.add_argument(
-        "--log-every",
-        type=int,
-        default=1,
-        help="keep every k-th sample in the saved results (the metrics use every sample; "
-        "default 1)",
-    )
-    p.add_argument(
         "--out",
         type=Path,
         default=Path("afbdsc-out/track"),
@@ -144,7 +116,8 @@ def add_parser(sub: Any) -> None:
         "conditions, the files written; non-finite numbers as null) and everything else on "
         "stderr",
     )
-    add_shared_options(p, robot="two_link", controllers="afbdsc")
+    add_shared_options(p, robot="two_link", controllers="afbdsc", log_every=True)
+    add_uncertainty_options(p, ranges=False)
     add_figure_options(p)
     p.set_defaults(func=run)
 
@@ -153,22 +126,11 @@ def _check_numbers(args: argparse.Namespace) -> None:
     """Refuse the numbers no run can use, naming the option (before anything is loaded)."""
     check_timing(args)
     dpi_of(args)
-    if args.log_every < 1:
-        raise InvalidInputError(f"--log-every must be an integer >= 1, got {args.log_every}")
     if getattr(args, "certify", False) and args.log_every != 1:
         raise InvalidInputError(
             f"--certify replays the controller's filter from every control sample; it needs "
             f"--log-every 1, got --log-every {args.log_every}"
         )
-    if args.inertia_scale is not None and not (
-        math.isfinite(args.inertia_scale) and args.inertia_scale > 0
-    ):
-        raise InvalidInputError(
-            "--inertia-scale must be a finite number > 0 (the factor on every link inertia), "
-            f"got {args.inertia_scale:g}"
-        )
-    if args.payload is not None and not (math.isfinite(args.payload) and args.payload > 0):
-        raise InvalidInputError(f"--payload must be a finite mass > 0 kg, got {args.payload:g}")
     if args.duration / args.dt > _MAX_STEPS:
         raise InvalidInputError(
             f"--duration {args.duration:g} s at --dt {args.dt:g} s is "
@@ -331,20 +293,28 @@ def _track_all(
     if args.inertia_scale is not None or args.payload is not None:
         if model_error is not None:
             raise InvalidInputError("--model-error and --inertia-scale/--payload are exclusive")
-        payload = Payload(args.payload) if args.payload is not None else None
+        try:  # 0 kg: no payload, as in a study's uncertainty
+            payload = Payload(args.payload) if args.payload else None
+        except InvalidInputError as exc:
+            exc.field = "payload"  # the flag's name in the message
+            raise
         model_error = robot.perturbed(
             1.0 if args.inertia_scale is None else args.inertia_scale, payload
         )
-    plant = {field: getattr(args, field) for _, field, _ in RANGES[3:]}
-    plant = {k: v for k, v in plant.items() if v is not None}
+    plant = uncertainty_of(args)  # the run's plant fields beyond the model and disturbance
+    plant = {k: v for k, v in plant.items() if k not in ("inertia_scale", "payload", "disturbance")}
     uncertainty = Uncertainty(**plant) if plant else None  # its errors name their field
     _check_memory(args, robot.n, len(names))
+    options = controller_options_of(args, names, "track")
+    build_once(robot, names, gains, settings, options, args.dt, torque_limit)
     _log.info("robot %s: n = %d joints %s", robot.name, robot.n, robot.joint_names)
     results: dict[str, TrackingResult] = {}
     metrics: dict[str, Any] = {}
     diverged: list[str] = []
     for name in names:
         kwargs: dict[str, Any] = {}
+        if name in options:
+            kwargs["controller_options"] = {name: options[name]}
         if controller_entry(name).takes_gains:
             if settings is not None:
                 kwargs["settings"] = settings

@@ -19,13 +19,14 @@ from .options import (
     add_plant_options,
     add_robot_options,
     add_timing_options,
+    add_uncertainty_options,
     check_timing,
     controllers_of,
     load_robot_of,
     torque_limit_of,
+    uncertainty_of,
 )
 from .run_folder import MANIFEST, RunFolder
-from .sweep import RANGES, _range
 
 __all__ = ["add_parser", "run"]
 
@@ -59,15 +60,10 @@ def add_parser(sub: Any) -> None:
     p.add_argument("--trials", type=int, default=100, help="trials in all (default 100)")
     p.add_argument("--runs", type=int, default=64, help="training plants (default 64)")
     p.add_argument("--seed", type=int, default=0, help="seed of the plants and sampler (default 0)")
-    ranges = p.add_argument_group(
-        "uncertainty",
-        "each LOW,HIGH is sampled uniformly per plant; one value fixes it (default, when none "
-        "is given: " + ", ".join(f"{k} {a:g},{b:g}" for k, (a, b) in DEFAULT_RANGES.items()) + ")",
+    shown = ", ".join(
+        f"--{k.replace('_', '-')} {a:g},{b:g}" for k, (a, b) in DEFAULT_RANGES.items()
     )
-    for flag, _, unit in RANGES:
-        ranges.add_argument(
-            flag, default=None, metavar="LOW,HIGH", help=f"[{unit}] (default: see above)"
-        )
+    add_uncertainty_options(p, ranges=True, default=f"none; with no plant flag at all: {shown}")
     p.add_argument(
         "--storage",
         default=None,
@@ -108,8 +104,7 @@ def run(args: argparse.Namespace) -> int:
     dpi_of(args)
     (controller,) = _one_controller(args.controllers)
     limit = torque_limit_of(args.torque_limit)
-    given = {field: _range(flag, getattr(args, field)) for flag, field, _ in RANGES}
-    given = {k: v for k, v in given.items() if v is not None} or dict(DEFAULT_RANGES)
+    given = uncertainty_of(args) or dict(DEFAULT_RANGES)
     report_runs = args.runs if args.report_runs is None else args.report_runs
     if report_runs < 0:
         raise InvalidInputError(f"--report-runs must be >= 0, got {report_runs}")
@@ -123,7 +118,6 @@ def run(args: argparse.Namespace) -> int:
 
     from ..study import Uncertainty
     from ..tuning import tune
-    from ..tuning.gains_file import write_gains_file
     from ..tuning.report import report_markdown, report_table
     from ..tuning.storage import masked
     from ..views.save import save_figure
@@ -143,11 +137,7 @@ def run(args: argparse.Namespace) -> int:
         _log.info("afbdsc-nlink tune: the report's sweeps (paper and tuned gains)")
         table = report_table(tuning, report_runs, executor=args.scheduler, workers=args.workers)
     with folder as out:
-        tuning.save(out)
-        write_gains_file(  # with what they were tuned under, for track/sweep --gains
-            out / "gains.json", tuning.best_gains, tuning.best_settings, controller,
-            tuned_under={"torque_limit": limit, "dt": args.dt, "t_settle": args.t_settle},
-        )  # fmt: skip
+        tuning.save(out)  # gains.json with what they were tuned under, for track --gains
         save_figure(tuning.plot_history(), figure_file(out, "history", args), dpi=args.dpi)
         save_figure(tuning.plot_pareto(), figure_file(out, "pareto", args), dpi=args.dpi)
         if table is not None:

@@ -40,6 +40,7 @@ _RULES: tuple[tuple[re.Pattern[str], str | Callable[[re.Match[str]], str]], ...]
     (re.compile(r"\bchain=(?=[)\s,;.]|$)"), "--chain ROOT,TIP"),
     (re.compile(rf"\bengine={_quoted(1)}"), r"--engine \2"),
     (re.compile(rf"\btorque_limit={_quoted(1)}"), r"--torque-limit \2"),
+    (re.compile(r"\btorque_limit \('urdf' or values\)"), "--torque-limit urdf (or values)"),
     (re.compile(rf"\banti_windup={_quoted(1)}"), r"--anti-windup \2"),
     (re.compile(r"\banti_windup=True\b"), "--anti-windup recommended"),
     (re.compile(r"\bpackage_dirs \(--package-dir\)"), "--package-dir"),
