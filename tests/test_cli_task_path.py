@@ -61,3 +61,14 @@ def test_a_path_beside_the_sines_options_is_refused(tmp_path, capsys):
     assert rc == 2
     err = capsys.readouterr().err
     assert "--path" in err and "--amplitude" in err
+
+
+def test_certify_checks_the_run_against_the_paths_reference(tmp_path, capsys, ur5):
+    file = write(tmp_path, CIRCLE)
+    out = tmp_path / "o"
+    rc = main(["track", "--robot", "ur5", "--path", str(file), "--duration", "0.3",
+               "--t-settle", "0.1", "--certify", "--out", str(out), "-q"])  # fmt: skip
+    assert rc == 0
+    result = A.TrackingResult.load(out / "result_afbdsc.npz")
+    ref = A.task_reference(ur5, A.read_task_path(file, ur5))
+    assert A.certify(result, reference=ref).report() in capsys.readouterr().out

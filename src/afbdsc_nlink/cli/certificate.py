@@ -13,14 +13,20 @@ __all__ = ["certify_runs"]
 
 
 def certify_runs(
-    args: argparse.Namespace, names: list[str], results: dict[str, Any], robot: Any, out: Path
+    args: argparse.Namespace,
+    names: list[str],
+    results: dict[str, Any],
+    robot: Any,
+    out: Path,
+    reference: Any,
 ) -> dict[str, str]:
-    """Certify each run whose proof is Theorem 1; write its figure ``certificate_<name>``."""
+    """Certify each run whose proof is Theorem 1; write its figure ``certificate_<name>``.
+
+    ``reference``: the runs' ``q_d`` (the sine, or the task path's IK of ``--path``).
+    """
     from ..theorem import certify
-    from ..tracking import default_reference
     from ..views.save import save_figure
 
-    reference = default_reference(robot, args.amplitude, args.frequency)
     reports: dict[str, str] = {}
     for name in (n for n in names if controller_entry(n).proven):
         result = results.get(name)

@@ -229,8 +229,8 @@ def run(args: argparse.Namespace) -> int:
         import_meshcat()  # the viewer is missing: say so now, not after the runs
     with folder as out:  # created now: a folder that cannot be written fails before the runs
         done = _track_all(args, names, out, folder, html_inside, html_alone, gains, settings, limit)
-        reports = certify_runs(args, names, done[0], done[4], out) if args.certify else {}
-    results, metrics, diverged, html_written, robot = done
+        reports = certify_runs(args, names, done[0], done[4], out, done[5]) if args.certify else {}
+    results, metrics, diverged, html_written, robot, _ = done
     print_table({k: v for k, v in metrics.items() if k in results}, args.t_settle)
     for name, report in reports.items():
         print(f"\n{report}")
@@ -269,14 +269,14 @@ def _track_all(
     gains: Any = None,
     settings: Any = None,
     torque_limit: Any = None,
-) -> tuple[dict[str, Any], dict[str, Any], list[str], Path | None, Any]:
+) -> tuple[dict[str, Any], dict[str, Any], list[str], Path | None, Any, Any]:
     """Run every controller and write the outputs into ``out`` (the run's new folder).
 
     ``gains`` (an ``AfbdscGains``) and ``settings`` (an ``AfbdscSettings``) go to the runs
     of the controllers that take them (``controller_entry(name).takes_gains``); ``None``:
     the defaults. ``torque_limit``: None, ``"urdf"`` or the values of ``--torque-limit``.
 
-    Returns ``(results, metrics, diverged, html_written, robot)``.
+    Returns ``(results, metrics, diverged, html_written, robot, reference)``.
     """
     from ..model import Payload
     from ..progress import progress_bar
@@ -367,7 +367,7 @@ def _track_all(
             with atomic_file(html_alone) as tmp:
                 animate(shown, robot, html=tmp)
             html_written = html_alone
-    return results, metrics, diverged, html_written, robot
+    return results, metrics, diverged, html_written, robot, ref
 
 
 #: The sine's amplitude [rad] and frequency [rad/s] without ``--amplitude``/``--frequency``.
@@ -375,8 +375,13 @@ _SINE = (0.3, 1.0)
 
 
 def _check_reference(args: argparse.Namespace) -> None:
-    """Refuse ``--path`` beside the sine's options (before anything is loaded)."""
+    """Refuse ``--path`` beside the sine's options (before anything is loaded).
+
+    Without ``--path``, the sine's defaults are filled in (the run's conditions show them).
+    """
     if args.path is None:
+        args.amplitude = _SINE[0] if args.amplitude is None else args.amplitude
+        args.frequency = _SINE[1] if args.frequency is None else args.frequency
         return
     given = [f for f in ("--amplitude", "--frequency") if getattr(args, f[2:]) is not None]
     if given:
@@ -391,9 +396,7 @@ def _reference_of(args: argparse.Namespace, robot: Any) -> Any:
     if args.path is None:
         from ..tracking import default_reference
 
-        amplitude = _SINE[0] if args.amplitude is None else args.amplitude
-        frequency = _SINE[1] if args.frequency is None else args.frequency
-        return default_reference(robot, amplitude, frequency)
+        return default_reference(robot, args.amplitude, args.frequency)
     from ..sim.task_file import read_task_path
     from ..sim.task_reference import task_reference
 
