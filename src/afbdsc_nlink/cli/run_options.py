@@ -91,20 +91,20 @@ def add_plant_options(
 
 
 def add_uncertainty_options(
-    parser: argparse.ArgumentParser, *, ranges: bool, default: str = "none"
+    parser: argparse.ArgumentParser, *, ranges: bool, default: str = "none", note: str = ""
 ) -> None:
     """One flag per plant field of the uncertainty (:mod:`.fields`: ``--inertia-scale`` ...).
 
     ``ranges``: each takes ``LOW,HIGH`` (sampled uniformly per plant) or one value, as text
     read by :func:`uncertainty_of` (a study's); else one number (a run's). ``default``: the
-    words of their default in ``--help``.
+    words of their default in ``--help``; ``note``: a sentence ending the group's description.
     """
     what = (
         "each LOW,HIGH is sampled uniformly per plant; one value fixes it"
         if ranges
         else "one value each"
     )
-    group = parser.add_argument_group("uncertainty", f"{what}; {_PLANT_WORDS}")
+    group = parser.add_argument_group("uncertainty", f"{what}; {_PLANT_WORDS}{note}")
     for entry in fields("uncertainty"):
         group.add_argument(
             flag_of_field(entry["name"]),

@@ -63,7 +63,8 @@ def add_parser(sub: Any) -> None:
     shown = ", ".join(
         f"--{k.replace('_', '-')} {a:g},{b:g}" for k, (a, b) in DEFAULT_RANGES.items()
     )
-    add_uncertainty_options(p, ranges=True, default=f"none; with no plant flag at all: {shown}")
+    add_uncertainty_options(p, ranges=True, default="none; see above",
+                            note=f". With no plant flag at all: {shown}")  # fmt: skip
     p.add_argument(
         "--storage",
         default=None,
