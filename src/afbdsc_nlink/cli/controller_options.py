@@ -1,10 +1,13 @@
 """The controller options: which controllers run, and the gains of those that take them.
 
 :func:`add_controller_options` registers ``--controllers NAME,...|all``;
-:func:`add_gain_options` the AFBDSC gains and settings of :func:`gain_flags`, ``--gains FILE``,
+:func:`add_gain_options` the AFBDSC gains and settings of :func:`gain_flags`, the numeric
+options of the other controllers' gains dataclasses (``--slotine-li-lam``: read by
+:func:`controller_options_of`), ``--gains FILE``,
 ``--structure``, ``--robust`` and ``--anti-windup``. The readers: :func:`controllers_of` (the
 names, checked against the registry) and :func:`gains_of` (``AfbdscGains`` and
-``AfbdscSettings``). Building the options imports only :mod:`afbdsc_nlink.registry`.
+``AfbdscSettings``). Building the options imports only :mod:`afbdsc_nlink.registry` (and
+reads ``fields.json``).
 """
 
 from __future__ import annotations

@@ -1,8 +1,10 @@
-"""The run options: the timing of a run and its plant (engine, torque limit).
+"""The run options: the timing of a run, its plant (engine, torque limit) and its uncertainty.
 
-:func:`add_timing_options` registers ``--duration``, ``--dt``, ``--plant-dt`` and
-``--t-settle`` (checked by :func:`check_timing`); :func:`add_plant_options` ``--engine`` and
-``--torque-limit urdf|none|T1,...,Tn`` (read by :func:`torque_limit_of`).
+:func:`add_timing_options` registers ``--duration`` and a flag per ``Timing`` field (checked by
+:func:`check_timing`); :func:`add_plant_options` ``--engine`` and
+``--torque-limit urdf|none|T1,...,Tn`` (read by :func:`torque_limit_of`);
+:func:`add_uncertainty_options` a flag per plant field of the uncertainty (read by
+:func:`uncertainty_of`). The timing and uncertainty flags are made from :mod:`.fields`.
 """
 
 from __future__ import annotations
