@@ -21,15 +21,18 @@ from .logs import CLI_LOGGER
 from .memory import check_log_fits
 from .options import (
     add_shared_options,
+    add_uncertainty_options,
+    build_once,
     check_timing,
+    controller_options_of,
     controllers_of,
     gains_of,
     load_robot_of,
     torque_limit_of,
     tuned_under_limit,
+    uncertainty_of,
 )
 from .run_folder import MANIFEST, RunFolder
-from .sweep import RANGES
 from .track_report import document, print_table
 
 __all__ = ["add_parser", "run"]
@@ -51,48 +54,28 @@ def add_parser(sub: Any) -> None:
             "leaves the previous outputs as they were."
         ),
     )
-    p.add_argument(
-        "--amplitude", type=float, default=0.3, help="sine amplitude [rad] (default 0.3)"
+    reference = p.add_argument_group("reference", "a sine per joint, or a task-space --path")
+    reference.add_argument(
+        "--amplitude", type=float, default=None, help="sine amplitude [rad] (default 0.3)"
     )
-    p.add_argument(
-        "--frequency", type=float, default=1.0, help="sine frequency [rad/s] (default 1)"
+    reference.add_argument(
+        "--frequency", type=float, default=None, help="sine frequency [rad/s] (default 1)"
+    )
+    reference.add_argument(
+        "--path",
+        default=None,
+        metavar="FILE",
+        help="a task-space path for the tool frame (or the frame the file names): a .csv of "
+        "t,x,y,z[,qx,qy,qz,qw] rows (s, m, unit quaternion) or a .json line {kind, start, "
+        "end, speed} or circle {kind, centre, radius, speed[, normal, start_angle, turns]}; "
+        "the reference is its IK, refused before the run if it is out of reach, near a "
+        "singularity or over a joint limit (default: none, the sine)",
     )
     p.add_argument(
         "--model-error",
         type=float,
         default=None,
         help="δ: plant has ΔM = δ M0, Δh = δ h0 (default: none)",
-    )
-    p.add_argument(
-        "--inertia-scale",
-        type=float,
-        default=None,
-        help="plant = URDF with every inertia scaled by this factor (default: none)",
-    )
-    p.add_argument(
-        "--payload",
-        type=float,
-        default=None,
-        help="plant carries a point mass [kg] at the flange (the --chain tip, else the last "
-        "joint's frame; default: none)",
-    )
-    p.add_argument(
-        "--disturbance",
-        type=float,
-        default=None,
-        help="amplitude of d = a sin(2t) on every joint [rad/s²] (default: none)",
-    )
-    for flag, _, unit in RANGES:  # the plant fields sweep samples, one value each here
-        if flag not in ("--inertia-scale", "--payload", "--disturbance"):
-            p.add_argument(flag, type=float, default=None, metavar="X",
-                           help=f"the plant's {flag[2:].replace('-', ' ')} [{unit}] "
-                           "(default: none)")  # fmt: skip
-    p.add_argument(
-        "--log-every",
-        type=int,
-        default=1,
-        help="keep every k-th sample in the saved results (the metrics use every sample; "
-        "default 1)",
     )
     p.add_argument(
         "--out",
@@ -133,7 +116,8 @@ def add_parser(sub: Any) -> None:
         "conditions, the files written; non-finite numbers as null) and everything else on "
         "stderr",
     )
-    add_shared_options(p, robot="two_link", controllers="afbdsc")
+    add_shared_options(p, robot="two_link", controllers="afbdsc", log_every=True)
+    add_uncertainty_options(p, ranges=False)
     add_figure_options(p)
     p.set_defaults(func=run)
 
@@ -142,22 +126,11 @@ def _check_numbers(args: argparse.Namespace) -> None:
     """Refuse the numbers no run can use, naming the option (before anything is loaded)."""
     check_timing(args)
     dpi_of(args)
-    if args.log_every < 1:
-        raise InvalidInputError(f"--log-every must be an integer >= 1, got {args.log_every}")
     if getattr(args, "certify", False) and args.log_every != 1:
         raise InvalidInputError(
             f"--certify replays the controller's filter from every control sample; it needs "
             f"--log-every 1, got --log-every {args.log_every}"
         )
-    if args.inertia_scale is not None and not (
-        math.isfinite(args.inertia_scale) and args.inertia_scale > 0
-    ):
-        raise InvalidInputError(
-            "--inertia-scale must be a finite number > 0 (the factor on every link inertia), "
-            f"got {args.inertia_scale:g}"
-        )
-    if args.payload is not None and not (math.isfinite(args.payload) and args.payload > 0):
-        raise InvalidInputError(f"--payload must be a finite mass > 0 kg, got {args.payload:g}")
     if args.duration / args.dt > _MAX_STEPS:
         raise InvalidInputError(
             f"--duration {args.duration:g} s at --dt {args.dt:g} s is "
@@ -228,6 +201,7 @@ def run(args: argparse.Namespace) -> int:
     """Run ``track``; returns the exit status (3 if a controller diverged)."""
     names = controllers_of(args.controllers)
     _check_numbers(args)
+    _check_reference(args)
     if args.certify and not any(controller_entry(n).proven for n in names):
         proven = [n for n in controller_names() if controller_entry(n).proven]
         raise InvalidInputError(
@@ -255,8 +229,8 @@ def run(args: argparse.Namespace) -> int:
         import_meshcat()  # the viewer is missing: say so now, not after the runs
     with folder as out:  # created now: a folder that cannot be written fails before the runs
         done = _track_all(args, names, out, folder, html_inside, html_alone, gains, settings, limit)
-        reports = certify_runs(args, names, done[0], done[4], out) if args.certify else {}
-    results, metrics, diverged, html_written, robot = done
+        reports = certify_runs(args, names, done[0], done[4], out, done[5]) if args.certify else {}
+    results, metrics, diverged, html_written, robot, _ = done
     print_table({k: v for k, v in metrics.items() if k in results}, args.t_settle)
     for name, report in reports.items():
         print(f"\n{report}")
@@ -295,44 +269,52 @@ def _track_all(
     gains: Any = None,
     settings: Any = None,
     torque_limit: Any = None,
-) -> tuple[dict[str, Any], dict[str, Any], list[str], Path | None, Any]:
+) -> tuple[dict[str, Any], dict[str, Any], list[str], Path | None, Any, Any]:
     """Run every controller and write the outputs into ``out`` (the run's new folder).
 
     ``gains`` (an ``AfbdscGains``) and ``settings`` (an ``AfbdscSettings``) go to the runs
     of the controllers that take them (``controller_entry(name).takes_gains``); ``None``:
     the defaults. ``torque_limit``: None, ``"urdf"`` or the values of ``--torque-limit``.
 
-    Returns ``(results, metrics, diverged, html_written, robot)``.
+    Returns ``(results, metrics, diverged, html_written, robot, reference)``.
     """
     from ..model import Payload
     from ..progress import progress_bar
     from ..results import TrackingResult
     from ..sim.uncertainty import Uncertainty
-    from ..tracking import default_reference, track
+    from ..tracking import track
     from ..views.plots import plot_errors, plot_tracking
 
     robot = load_robot_of(args, "track")
     if args.view or args.html is not None:
         robot.load_visual_model()  # a mesh missing: say so now, not after the runs
-    ref = default_reference(robot, args.amplitude, args.frequency)
+    ref = _reference_of(args, robot)
     model_error: Any = args.model_error
     if args.inertia_scale is not None or args.payload is not None:
         if model_error is not None:
             raise InvalidInputError("--model-error and --inertia-scale/--payload are exclusive")
-        payload = Payload(args.payload) if args.payload is not None else None
+        try:  # 0 kg: no payload, as in a study's uncertainty
+            payload = Payload(args.payload) if args.payload else None
+        except InvalidInputError as exc:
+            exc.field = "payload"  # the flag's name in the message
+            raise
         model_error = robot.perturbed(
             1.0 if args.inertia_scale is None else args.inertia_scale, payload
         )
-    plant = {field: getattr(args, field) for _, field, _ in RANGES[3:]}
-    plant = {k: v for k, v in plant.items() if v is not None}
+    plant = uncertainty_of(args)  # the run's plant fields beyond the model and disturbance
+    plant = {k: v for k, v in plant.items() if k not in ("inertia_scale", "payload", "disturbance")}
     uncertainty = Uncertainty(**plant) if plant else None  # its errors name their field
     _check_memory(args, robot.n, len(names))
+    options = controller_options_of(args, names, "track")
+    build_once(robot, names, gains, settings, options, args.dt, torque_limit)
     _log.info("robot %s: n = %d joints %s", robot.name, robot.n, robot.joint_names)
     results: dict[str, TrackingResult] = {}
     metrics: dict[str, Any] = {}
     diverged: list[str] = []
     for name in names:
         kwargs: dict[str, Any] = {}
+        if name in options:
+            kwargs["controller_options"] = {name: options[name]}
         if controller_entry(name).takes_gains:
             if settings is not None:
                 kwargs["settings"] = settings
@@ -363,6 +345,10 @@ def _track_all(
             continue
         results[name] = res
         metrics[name] = {"window_s": res.metrics.window_s, **res.metrics}  # keys name no window
+        if args.path is not None:
+            from ..results import task_metrics
+
+            metrics[name].update(task_metrics(res, ref, robot))
         res.save(out / f"result_{name}.npz")
         plot_tracking(res, figure_file(out, f"tracking_{name}", args), title=name, dpi=args.dpi)
     if results:
@@ -381,7 +367,45 @@ def _track_all(
             with atomic_file(html_alone) as tmp:
                 animate(shown, robot, html=tmp)
             html_written = html_alone
-    return results, metrics, diverged, html_written, robot
+    return results, metrics, diverged, html_written, robot, ref
+
+
+#: The sine's amplitude [rad] and frequency [rad/s] without ``--amplitude``/``--frequency``.
+_SINE = (0.3, 1.0)
+
+
+def _check_reference(args: argparse.Namespace) -> None:
+    """Refuse ``--path`` beside the sine's options (before anything is loaded).
+
+    Without ``--path``, the sine's defaults are filled in (the run's conditions show them).
+    """
+    if args.path is None:
+        args.amplitude = _SINE[0] if args.amplitude is None else args.amplitude
+        args.frequency = _SINE[1] if args.frequency is None else args.frequency
+        return
+    given = [f for f in ("--amplitude", "--frequency") if getattr(args, f[2:]) is not None]
+    if given:
+        raise InvalidInputError(
+            f"--path {args.path} is the reference; {' and '.join(given)} shape the sine it "
+            "replaces: give one or the other"
+        )
+
+
+def _reference_of(args: argparse.Namespace, robot: Any) -> Any:
+    """The run's ``q_d``: the IK of ``--path`` (checked against the arm), else the sine."""
+    if args.path is None:
+        from ..tracking import default_reference
+
+        return default_reference(robot, args.amplitude, args.frequency)
+    from ..sim.task_file import read_task_path
+    from ..sim.task_reference import task_reference
+
+    try:
+        path = read_task_path(args.path, robot)
+        # a planar arm reaches few orientations: fewer than 6 joints follow the position only
+        return task_reference(robot, path, orientation=robot.n >= 6)
+    except InvalidInputError as exc:
+        raise InvalidInputError(f"--path {args.path}: {exc}") from exc
 
 
 def _bar(bar: Any) -> Any:
