@@ -28,6 +28,7 @@ Run: ``python examples/compare_baselines.py [--runs N] [--duration S] [--xarm-ru
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import platform
 import time
@@ -60,19 +61,30 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
 
 
 def table_of(study: A.Study, tolerance: float) -> str:
-    """One Markdown row per controller: the summary's quantiles and the median TV(τ)."""
+    """One Markdown row per controller: the summary's quantiles, TV(τ) and the torque rate.
+
+    The rate columns are the median of the worst joint's ``max_tau_rate`` [N·m/s] and the
+    median fraction of samples whose commanded rate is above the robot's published limit
+    (Panda's 1000 N·m/s), "n/a" for an arm that publishes none (the column is NaN).
+    """
     summary = study.summary(tolerance)
-    tv = study.table.groupby("controller", sort=False)["tau_total_variation"].median()
+    grouped = study.table.groupby("controller", sort=False)
+    tv = grouped["tau_total_variation"].median()
+    rate = grouped["max_tau_rate"].median()
+    over = grouped["rate_exceeded_fraction"].median()
     lines = [
         f"| controller | median max \\|e\\| | p95 | within {tolerance:g} rad | "
-        "p95 feasible | within, feasible | median TV(τ) [N·m] |",
-        "|---|---|---|---|---|---|---|",
+        "p95 feasible | within, feasible | median TV(τ) [N·m] | median max \\|dτ/dt\\| "
+        "[N·m/s] | over the rate limit |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for name, row in summary.iterrows():
+        share = "n/a" if math.isnan(over[name]) else f"{over[name]:.0%}"
         lines.append(
             f"| {name} | {row['median']:.2g} | {row['p95']:.2g} | "
             f"{row['within_tolerance']:.0%} | {row['p95_feasible']:.2g} | "
-            f"{row['within_tolerance_feasible']:.0%} | {tv[name]:.3g} |"
+            f"{row['within_tolerance_feasible']:.0%} | {tv[name]:.3g} | {rate[name]:.3g} | "
+            f"{share} |"
         )
     return "\n".join(lines)
 

@@ -15,6 +15,16 @@ under: the torque limit (``"urdf"``, values [N·m] or null) and the timing [s]; 
 or ``sweep --gains FILE`` without ``--torque-limit`` runs under the file's limit, so the
 anti-windup scheme a tune chose has the actuators' limits it acts on. Plain Python and numpy
 only: reading a file needs no extra.
+
+A controller with its own gains class (``slotine_li``, ``sliding_mode``) has no ``settings``:
+its ``gains`` are the fields of that class, every one written::
+
+    {"controller": "slotine_li",
+     "gains": {"lam": 10.0, "kd": 20.0, "gamma": 1.0, "friction": false, ...}}
+
+and :func:`read_gains_file` gives ``("slotine_li", SlotineLiGains(...), None)``;
+:func:`spec_of_gains` makes the :class:`~afbdsc_nlink.control.spec.ControllerSpec` that runs
+either kind in ``track`` or ``sweep``.
 """
 
 from __future__ import annotations
@@ -28,10 +38,18 @@ from typing import Any
 
 from .._validate import number
 from ..control import AfbdscGains, AfbdscSettings
+from ..control.spec import ControllerSpec
 from ..errors import InvalidInputError
 from ..registry import controller_entry
+from .space import gains_class_of
 
-__all__ = ["gains_document", "read_gains_file", "read_tuned_under", "write_gains_file"]
+__all__ = [
+    "gains_document",
+    "read_gains_file",
+    "read_tuned_under",
+    "spec_of_gains",
+    "write_gains_file",
+]
 
 _KEYS = ("controller", "gains", "settings", "tuned_under")
 
@@ -39,20 +57,46 @@ _KEYS = ("controller", "gains", "settings", "tuned_under")
 _TUNED_UNDER = ("torque_limit", "dt", "t_settle")
 
 
+def _own_gains(controller: str) -> type | None:
+    """The gains class of a controller that has one (``SlotineLiGains``), else None."""
+    entry = controller_entry(controller)
+    return None if entry.takes_gains or entry.gains is None else gains_class_of(controller)
+
+
 def gains_document(
-    gains: AfbdscGains,
-    settings: AfbdscSettings,
+    gains: Any,
+    settings: AfbdscSettings | None,
     controller: str = "afbdsc",
     tuned_under: dict[str, Any] | None = None,
 ) -> dict[str, Any]:
     """The JSON-able document of a controller's gains and settings (every field written).
 
-    ``tuned_under``: what they were tuned under (``torque_limit``, ``dt``, ``t_settle``), or
-    None to write no such entry.
+    ``gains``: ``AfbdscGains`` with ``settings`` an ``AfbdscSettings`` (the AFBDSC and BAFC),
+    or the controller's own gains class with ``settings=None`` (``SlotineLiGains`` for
+    ``slotine_li``). ``tuned_under``: what they were tuned under (``torque_limit``, ``dt``,
+    ``t_settle``), or None to write no such entry.
     """
+    own = _own_gains(controller)
+    if own is not None:
+        if not isinstance(gains, own) or settings is not None:
+            raise InvalidInputError(
+                f"a gains file of {controller} holds {own.__name__} and no settings, got "
+                f"{type(gains).__name__} and settings={settings!r}"
+            )
+        values = {f.name: getattr(gains, f.name) for f in dataclasses.fields(own)}
+        doc: dict[str, Any] = {"controller": controller, "gains": values}
+        if tuned_under is not None:
+            doc["tuned_under"] = _checked_tuned_under(tuned_under, "tuned_under")
+        return doc
     if not controller_entry(controller).takes_gains:
         raise InvalidInputError(
-            f"controller {controller!r} takes no AfbdscGains; a gains file is for afbdsc or bafc"
+            f"controller {controller!r} has no gains a file holds; a gains file is for afbdsc, "
+            "bafc, or a controller with its own gains class (slotine_li, sliding_mode)"
+        )
+    if not isinstance(gains, AfbdscGains) or not isinstance(settings, AfbdscSettings):
+        raise InvalidInputError(
+            f"a gains file of {controller} holds AfbdscGains and AfbdscSettings, got "
+            f"{type(gains).__name__} and {type(settings).__name__}"
         )
     values = {}
     for f in dataclasses.fields(settings):
@@ -105,8 +149,8 @@ def _plain(value: Any) -> Any:
 
 def write_gains_file(
     path: str | os.PathLike[str],
-    gains: AfbdscGains,
-    settings: AfbdscSettings,
+    gains: Any,
+    settings: AfbdscSettings | None,
     controller: str = "afbdsc",
     tuned_under: dict[str, Any] | None = None,
 ) -> Path:
@@ -153,8 +197,12 @@ def _document(p: Path) -> dict[str, Any]:
     return doc
 
 
-def read_gains_file(path: str | os.PathLike[str]) -> tuple[str, AfbdscGains, AfbdscSettings]:
+def read_gains_file(path: str | os.PathLike[str]) -> tuple[str, Any, AfbdscSettings | None]:
     """``(controller, gains, settings)`` of a gains file.
+
+    ``gains`` is ``AfbdscGains`` and ``settings`` ``AfbdscSettings`` for the AFBDSC and BAFC;
+    for a controller with its own gains class, ``gains`` is of that class
+    (``SlotineLiGains``) and ``settings`` None.
 
     Raises
     ------
@@ -169,9 +217,14 @@ def read_gains_file(path: str | os.PathLike[str]) -> tuple[str, AfbdscGains, Afb
     if unknown:
         raise InvalidInputError(f"gains file {p} has unknown key(s) {unknown}; expected {_KEYS}")
     controller = doc["controller"]
-    if not isinstance(controller, str) or not controller_entry(controller).takes_gains:
+    if not isinstance(controller, str):
+        raise InvalidInputError(f"gains file {p}: controller must be a name, got {controller!r}")
+    own = _own_gains(controller)
+    if own is not None:
+        return controller, _read_own(p, doc, controller, own), None
+    if not controller_entry(controller).takes_gains:
         raise InvalidInputError(
-            f"gains file {p} is for controller {controller!r}, which takes no AfbdscGains"
+            f"gains file {p} is for controller {controller!r}, which has no gains a file holds"
         )
     parts: list[AfbdscGains | AfbdscSettings] = []
     for key, cls in (("gains", AfbdscGains), ("settings", AfbdscSettings)):
@@ -194,3 +247,42 @@ def read_gains_file(path: str | os.PathLike[str]) -> tuple[str, AfbdscGains, Afb
     gains, settings = parts
     assert isinstance(gains, AfbdscGains) and isinstance(settings, AfbdscSettings)
     return controller, gains, settings
+
+
+def _read_own(p: Path, doc: dict[str, Any], controller: str, cls: type) -> Any:
+    """The ``cls`` instance of the ``gains`` of a file for a controller with its own class."""
+    if doc.get("settings") not in (None, {}):
+        raise InvalidInputError(
+            f"gains file {p}: {controller} has no settings (its gains are {cls.__name__}), got "
+            f"settings {doc['settings']!r}"
+        )
+    values = doc.get("gains", {})
+    if not isinstance(values, dict):
+        raise InvalidInputError(f"gains file {p}: 'gains' must be an object, got {values!r}")
+    names = {f.name for f in dataclasses.fields(cls)}
+    bad = sorted(set(values) - names)
+    if bad:
+        raise InvalidInputError(
+            f"gains file {p}: unknown gains field(s) {bad}; the fields of {cls.__name__} are "
+            f"{sorted(names)}"
+        )
+    try:
+        return cls(**values)
+    except InvalidInputError as exc:
+        raise InvalidInputError(f"gains file {p}: {exc}") from exc
+
+
+def spec_of_gains(
+    controller: str, gains: Any, settings: AfbdscSettings | None, label: str | None = None
+) -> ControllerSpec:
+    """The :class:`~afbdsc_nlink.control.spec.ControllerSpec` of what a gains file holds.
+
+    ``spec_of_gains(*read_gains_file(path))`` runs a file's gains in ``track`` or ``sweep``:
+    ``AfbdscGains`` and settings for the AFBDSC and BAFC, the fields of its own gains class
+    as options for the others.
+    """
+    if _own_gains(controller) is not None:
+        if settings is not None:
+            raise InvalidInputError(f"{controller} takes no settings, got {settings!r}")
+        return ControllerSpec(controller, options=dataclasses.asdict(gains), label=label)
+    return ControllerSpec(controller, gains, settings, label=label)

@@ -21,7 +21,7 @@ from ..errors import InvalidInputError
 from ..sim.uncertainty import DRAW_FIELDS, Uncertainty
 from ..study.study import Study, require_sweep_extra, write_parquet_atomic
 from .gains_file import gains_document, write_gains_file, write_text_atomic
-from .space import controller_of
+from .space import gains_of, spec_of
 from .storage import STORAGE_ENV, checked_storage, masked, open_study, storage_of_file
 
 __all__ = ["Tuning", "describe_uncertainty", "uncertainty_of"]
@@ -158,14 +158,18 @@ class Tuning:
         return float(values[0]), float(values[1])
 
     @property
-    def best_gains(self) -> AfbdscGains:
-        """The gains of the best trial (least error on the Pareto front, then least TV)."""
-        return controller_of(self._best_point())[0]
+    def best_gains(self) -> Any:
+        """The gains of the best trial (least error on the Pareto front, then least TV).
+
+        Of the tuned controller's type: ``AfbdscGains`` for the AFBDSC and BAFC,
+        ``SlotineLiGains`` for ``slotine_li``, ``SlidingModeGains`` for ``sliding_mode``.
+        """
+        return gains_of(self.config["controller"], self._best_point())[0]
 
     @property
-    def best_settings(self) -> AfbdscSettings:
-        """The settings of the best trial."""
-        return controller_of(self._best_point())[1]
+    def best_settings(self) -> AfbdscSettings | None:
+        """The settings of the best trial (None for a controller without settings)."""
+        return gains_of(self.config["controller"], self._best_point())[1]
 
     @property
     def paper_values(self) -> tuple[float, float] | None:
@@ -193,7 +197,8 @@ class Tuning:
 
         On held-out plants: ``runs`` (default the tune's) draws of the tune's uncertainty
         with ``seed`` (default the tune's + 1, other plants than the training ones). The
-        table's ``controller`` is ``"<name> paper"`` or ``"<name> tuned"``;
+        table's ``controller`` is ``"<name> paper"`` or ``"<name> tuned"`` ("paper" is the
+        documented defaults of a controller with its own gains class, ``slotine_li``'s);
         ``torque_limit`` defaults to the tune's (``None``: not clipped; the tuned settings then
         run without their anti-windup scheme, which acts on the actuators' limits).
         """
@@ -223,14 +228,24 @@ class Tuning:
         tables: list[Any] = []
         info: dict[str, Any] = {}
         tuned = self.best_settings
-        if limit is None and getattr(tuned, "anti_windup", None) is not None:
+        if tuned is not None and limit is None and tuned.anti_windup is not None:
             tuned = dataclasses.replace(tuned, anti_windup=None)  # no limits to act on
-        for label, gains, settings in (
-            ("paper", AfbdscGains(), AfbdscSettings()),
-            ("tuned", self.best_gains, tuned),
-        ):
-            study = sweep(robot, self.q_d, self.config["duration"], gains=gains,
-                          settings=settings, **common)  # type: ignore[arg-type]  # fmt: skip
+        if tuned is None:  # a controller with its own gains class: its defaults, then the best
+            defaults = gains_of(name, {})[0]
+            cases: tuple[tuple[str, Any, Any], ...] = (
+                ("paper", defaults, None), ("tuned", self.best_gains, None),
+            )  # fmt: skip
+        else:
+            cases = (("paper", AfbdscGains(), AfbdscSettings()),
+                     ("tuned", self.best_gains, tuned))  # fmt: skip
+        for label, gains, settings in cases:
+            if settings is None:
+                spec = spec_of(name, dataclasses.asdict(gains))
+                study = sweep(robot, self.q_d, self.config["duration"],
+                              **{**common, "controllers": (spec,)})  # type: ignore[arg-type]  # fmt: skip
+            else:
+                study = sweep(robot, self.q_d, self.config["duration"], gains=gains,
+                              settings=settings, **common)  # type: ignore[arg-type]  # fmt: skip
             table = study.table.copy()
             table["controller"] = f"{name} {label}"
             tables.append(table)

@@ -35,7 +35,6 @@ import numpy as np
 from .._log import get_logger
 from .._validate import integer, meta
 from .._version import __version__
-from ..control.spec import ControllerSpec
 from ..errors import InvalidInputError
 from ..model import Robot
 from ..registry import controller_entry
@@ -50,7 +49,7 @@ from .extra import require_tune_extra
 from .identity import ensure_paper_trial, tune_identity
 from .pool import BatchExecutor, robot_of
 from .result import Tuning, describe_uncertainty
-from .space import controller_of, paper_point, resolve_space, suggest
+from .space import paper_point, resolve_space, spec_of, suggest
 from .storage import checked_storage, masked, open_study
 from .trial import TunePlan, evaluate
 
@@ -183,7 +182,7 @@ def tune(
     reference = default_reference(model) if sc.reference is None else as_reference(sc.reference, n)
     times = np.arange(steps + 1) * dt
     samples = checked_samples(reference, times, n, model.joint_names)
-    resolved = resolve_space(search.space, dt, clipped=limit is not None)
+    resolved = resolve_space(search.space, dt, clipped=limit is not None, controller=controller)
     draws = tuple(uncertainty.draws(runs, seed))
     stages = min(search.stages, runs) if search.prune else 1
     cuts = np.linspace(0, runs, stages + 1).round().astype(int)
@@ -269,12 +268,12 @@ def _tunable(sc: Scenario) -> None:
     entry = controller_entry(specs[0].name)
     if (
         len(specs) != 1
-        or not (entry.takes_gains and entry.batched)
-        or (specs[0].gains is not None or specs[0].settings is not None)
+        or not ((entry.takes_gains or entry.tune_space is not None) and entry.batched)
+        or (specs[0].gains is not None or specs[0].settings is not None or specs[0].options)
     ):
         raise InvalidInputError(
-            "tune searches AfbdscGains: controller must be one name, afbdsc or bafc (its "
-            f"gains are searched), got {[s.key for s in specs]}",
+            "tune searches a controller's gains: controller must be one name, afbdsc, bafc, "
+            f"slotine_li or sliding_mode (its gains are searched), got {[s.key for s in specs]}",
             field="controller", value=specs,
         )  # fmt: skip
 
@@ -318,7 +317,7 @@ def _open(
                 "robot, reference, plants, space or timing); give another study_name or storage",
                 field="storage",
             )
-        ensure_paper_trial(study, paper_point(space), optuna)  # again if killed in it
+        ensure_paper_trial(study, paper_point(space, config["controller"]), optuna)  # if killed
 
     return open_study(optuna, storage, create, setup)
 
@@ -347,8 +346,7 @@ def _search(
                 point = suggest(trial, space)
                 todo -= 1
                 try:  # a combination the controller refuses (checked here, not in a worker)
-                    gains, settings = controller_of(point)
-                    spec = ControllerSpec(plan.controller, gains, settings)
+                    spec = spec_of(plan.controller, point)
                     spec.build(model, plan.dt, plan.torque_limit)
                 except InvalidInputError as exc:
                     trial.set_user_attr("refused", str(exc))

@@ -6,7 +6,14 @@ choices (categorical), or one value (fixed, not searched). The names are the gai
 :class:`~afbdsc_nlink.control.AfbdscGains` (``gamma`` sets ``gamma1 = gamma2``, ``sigma``
 sets ``sigma1 = sigma2``) and the settings ``robust``, ``epsilon``, ``universe`` and, when the
 installed controller has it, ``anti_windup``. A parameter that is not in the space keeps its
-paper value. Optuna is imported by the caller; this module is plain Python.
+paper value.
+
+A controller with its own gains dataclass in the registry (``slotine_li``'s
+:class:`~afbdsc_nlink.control.SlotineLiGains`, ``sliding_mode``'s
+:class:`~afbdsc_nlink.control.SlidingModeGains`) is searched in the fields of that class: its
+default space is the ``TUNE_SPACE`` of its module (:func:`default_space_of`), a field not in
+the space keeps its documented default, and the first trial is those defaults (as it is the
+paper's gains for the AFBDSC). Optuna is imported by the caller; this module is plain Python.
 """
 
 from __future__ import annotations
@@ -21,6 +28,7 @@ from typing import Any
 import numpy as np
 
 from ..control import AfbdscGains, AfbdscSettings
+from ..control.spec import ControllerSpec
 from ..errors import InvalidInputError
 from ..registry import controller_entry
 
@@ -30,9 +38,12 @@ __all__ = [
     "SETTING_PARAMETERS",
     "controller_of",
     "default_space_of",
+    "gains_class_of",
+    "gains_of",
     "has_anti_windup",
     "paper_point",
     "resolve_space",
+    "spec_of",
     "suggest",
 ]
 
@@ -81,10 +92,16 @@ def has_anti_windup() -> bool:
 
 
 def resolve_space(
-    space: Mapping[str, Any] | None, dt: float, *, clipped: bool = True
+    space: Mapping[str, Any] | None,
+    dt: float,
+    *,
+    clipped: bool = True,
+    controller: str = "afbdsc",
 ) -> dict[str, Any]:
-    """The default space updated by ``space``, each entry checked.
+    """The default space of ``controller`` updated by ``space``, each entry checked.
 
+    For a controller with its own gains class (:func:`gains_class_of`), the names are that
+    class's fields and the default is :func:`default_space_of`; what follows is the AFBDSC's.
     ``anti_windup`` is left out when the controller has no such setting, or when the torque
     is not clipped (``clipped=False``: an anti-windup scheme acts on the actuators' limits);
     a ``tau_f`` range starting below the control period ``dt`` [s] is refused.
@@ -94,6 +111,9 @@ def resolve_space(
     InvalidInputError
         For an unknown name, a malformed entry, or a range outside what the gain accepts.
     """
+    cls = gains_class_of(controller)
+    if cls is not None:
+        return _resolve_fields(cls, controller, space)
     out = dict(DEFAULT_SPACE)
     windup = has_anti_windup() and clipped
     if not windup:
@@ -129,6 +149,97 @@ def resolve_space(
     for name, entry in out.items():
         out[name] = _checked(name, entry, dt)
     return out
+
+
+def _space_names(space: Any) -> None:
+    """Refuse a ``space`` that is not a mapping of text names."""
+    if not isinstance(space, Mapping):
+        raise InvalidInputError(
+            f"space must map parameter names to ranges, choices or values, got "
+            f"{type(space).__name__}"
+        )
+    names = [k for k in space if not isinstance(k, str)]
+    if names:
+        raise InvalidInputError(
+            f"space must map parameter names (text) to entries, got the key(s) {names!r}"
+        )
+
+
+def _resolve_fields(cls: type, controller: str, space: Mapping[str, Any] | None) -> dict[str, Any]:
+    """The space of a controller searched in the fields of its gains class ``cls``."""
+    out = default_space_of(controller)
+    if space is not None:
+        _space_names(space)
+        known = {f.name for f in dataclasses.fields(cls)}
+        unknown = sorted(set(space) - known)
+        if unknown:
+            raise InvalidInputError(
+                f"space names unknown parameter(s) {unknown} of {controller}; its parameters "
+                f"are the fields of {cls.__name__}: {sorted(known)}"
+            )
+        out.update(space)
+    floats = {f.name for f in dataclasses.fields(cls) if f.type in ("float", float)}
+    for name, entry in out.items():
+        out[name] = _checked_field(cls, controller, name, entry, name in floats)
+    return out
+
+
+def _checked_field(cls: type, controller: str, name: str, entry: Any, real: bool) -> Any:
+    """One entry of a gains-class space: a range of a float field, a list, or a value."""
+    if isinstance(entry, tuple):
+        if not real:
+            raise InvalidInputError(
+                f"space[{name!r}] of {controller} is a choice: give a list, got {entry!r}"
+            )
+        low, high, scale = _range(name, entry)
+        for bound in (low, high):
+            _gains(cls, controller, {name: bound})  # each end is a value the gain takes
+        return (low, high, scale)
+    if isinstance(entry, list):
+        if not entry:
+            raise InvalidInputError(f"space[{name!r}] is an empty list of choices")
+        for choice in entry:
+            _gains(cls, controller, {name: choice})
+        return list(entry)
+    _gains(cls, controller, {name: entry})
+    return entry
+
+
+def _range(name: str, entry: tuple[Any, ...]) -> tuple[float, float, str]:
+    """``(low, high, scale)`` of a range entry ``(low, high[, "log"|"linear"])``, checked."""
+    if len(entry) not in (2, 3) or (len(entry) == 3 and entry[2] not in ("log", "linear")):
+        raise InvalidInputError(
+            f"space[{name!r}] must be (low, high) (log scale), (low, high, 'linear') or a "
+            f"list of choices, got {entry!r}"
+        )
+    if not all(_is_number(v) for v in entry[:2]):
+        raise InvalidInputError(
+            f"space[{name!r}] must be a numeric range (low, high[, 'log'|'linear']), got {entry!r}"
+        )
+    low, high = float(entry[0]), float(entry[1])
+    log = len(entry) == 2 or entry[2] == "log"
+    if not (math.isfinite(low) and math.isfinite(high) and low < high):
+        raise InvalidInputError(f"space[{name!r}] needs finite low < high, got {entry!r}")
+    if (log and low <= 0) or low < 0:
+        raise InvalidInputError(
+            f"space[{name!r}] low must be > 0 on a log scale (>= 0 on a linear one), got {entry!r}"
+        )
+    return low, high, "log" if log else "linear"
+
+
+def _gains(cls: type, controller: str, point: Mapping[str, Any]) -> Any:
+    """``cls(**point)``, a refusal as :class:`InvalidInputError` naming the point."""
+    for name, value in point.items():
+        if isinstance(value, str) or value is None:
+            raise InvalidInputError(
+                f"space: {controller}'s {name} must be a number or a bool, got {value!r}"
+            )
+    try:
+        return cls(**point)
+    except (InvalidInputError, TypeError, ValueError) as exc:
+        raise InvalidInputError(
+            f"space: the point {dict(point)!r} of {controller} is refused: {exc}"
+        ) from exc
 
 
 def _checked(name: str, entry: Any, dt: float) -> Any:
@@ -226,15 +337,75 @@ def _point(point: Mapping[str, Any]) -> tuple[AfbdscGains, AfbdscSettings]:
         raise InvalidInputError(f"space: the point {dict(point)!r} is refused: {exc}") from exc
 
 
-def paper_point(space: Mapping[str, Any]) -> dict[str, Any] | None:
+def gains_class_of(controller: str) -> type | None:
+    """The gains dataclass a tune of ``controller`` searches, or None for the AFBDSC's.
+
+    ``slotine_li``: :class:`~afbdsc_nlink.control.SlotineLiGains`; ``sliding_mode``:
+    :class:`~afbdsc_nlink.control.SlidingModeGains` (the registry entry's ``gains``); None
+    for a controller that takes ``AfbdscGains`` (the AFBDSC and BAFC).
+
+    Raises
+    ------
+    InvalidInputError
+        For an unknown controller, or one with neither (nothing to tune).
+    """
+    entry = controller_entry(controller)
+    if entry.takes_gains:
+        return None
+    if entry.gains is None:
+        raise InvalidInputError(
+            f"controller {controller!r} has no gains a tune searches (neither AfbdscGains nor a "
+            "gains class in its registry entry)"
+        )
+    module, _, name = entry.gains.partition(":")
+    cls: type = getattr(importlib.import_module(module), name)
+    return cls
+
+
+def gains_of(controller: str, point: Mapping[str, Any]) -> tuple[Any, AfbdscSettings | None]:
+    """``(gains, settings)`` of ``controller`` at a point of its space (missing: defaults).
+
+    The AFBDSC and BAFC: ``(AfbdscGains, AfbdscSettings)`` (:func:`controller_of`); a
+    controller with its own gains class: ``(SlotineLiGains(...), None)`` and the like.
+    """
+    cls = gains_class_of(controller)
+    if cls is None:
+        return _point(point)
+    return _gains(cls, controller, point), None
+
+
+def spec_of(controller: str, point: Mapping[str, Any]) -> ControllerSpec:
+    """The :class:`~afbdsc_nlink.control.spec.ControllerSpec` a trial at ``point`` runs.
+
+    Its gains and settings for the AFBDSC and BAFC; every field of its gains class as its
+    options for the others (the values checked and made floats by the class).
+    """
+    gains, settings = gains_of(controller, point)
+    if settings is not None:
+        return ControllerSpec(controller, gains, settings)
+    return ControllerSpec(controller, options=dataclasses.asdict(gains))
+
+
+def _defaults(controller: str) -> dict[str, Any]:
+    """The first trial's values: the paper's, or the defaults of the controller's gains."""
+    cls = gains_class_of(controller)
+    if cls is None:
+        return _PAPER
+    return {f.name: f.default for f in dataclasses.fields(cls)}
+
+
+def paper_point(space: Mapping[str, Any], controller: str = "afbdsc") -> dict[str, Any] | None:
     """The paper's values of the searched parameters (enqueued as trial 0), or None.
 
-    None when a searched range or list of choices does not hold the paper's value (a
-    narrowed ``space=``): the first trial is then sampled like the others.
+    For a controller with its own gains class, its documented defaults (what
+    :class:`~afbdsc_nlink.control.SlotineLiGains` () holds). None when a searched range or
+    list of choices does not hold that value (a narrowed ``space=``): the first trial is
+    then sampled like the others.
     """
+    defaults = _defaults(controller)
     point = {}
     for name, entry in space.items():
-        paper = _PAPER[name]
+        paper = defaults[name]
         if isinstance(entry, tuple):
             if not entry[0] <= paper <= entry[1]:
                 return None

@@ -37,7 +37,8 @@ class TunePlan:
         What a batch task carries.
     reference : Reference
     controller : str
-        ``afbdsc`` or ``bafc``.
+        A controller whose gains a tune searches: ``afbdsc``, ``bafc``, ``slotine_li``,
+        ``sliding_mode`` (:func:`~afbdsc_nlink.tuning.space.spec_of` builds its trials).
     duration, dt, t_settle : float
         [s].
     draws : tuple of PlantDraw
