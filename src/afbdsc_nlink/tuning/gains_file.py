@@ -224,7 +224,8 @@ def read_gains_file(path: str | os.PathLike[str]) -> tuple[str, Any, AfbdscSetti
         return controller, _read_own(p, doc, controller, own), None
     if not controller_entry(controller).takes_gains:
         raise InvalidInputError(
-            f"gains file {p} is for controller {controller!r}, which has no gains a file holds"
+            f"gains file {p} is for controller {controller!r}, which takes no AfbdscGains and "
+            "has no gains class of its own"
         )
     parts: list[AfbdscGains | AfbdscSettings] = []
     for key, cls in (("gains", AfbdscGains), ("settings", AfbdscSettings)):
