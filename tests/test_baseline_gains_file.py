@@ -6,7 +6,7 @@ import pytest
 
 import afbdsc_nlink as A
 from afbdsc_nlink.control import SlidingModeGains, SlotineLiGains
-from afbdsc_nlink.tuning.gains_file import read_gains_file, spec_of_gains, write_gains_file
+from afbdsc_nlink.tuning import read_gains_file, spec_of_gains, write_gains_file
 
 CASES = [
     ("slotine_li", SlotineLiGains(lam=7.5, kd=30.0, gamma=0.2, friction=True, leakage=1.0)),

@@ -6,8 +6,7 @@ import pytest
 
 import afbdsc_nlink as A
 from afbdsc_nlink.control import SlidingModeGains, SlotineLiGains
-from afbdsc_nlink.tuning import tune
-from afbdsc_nlink.tuning.gains_file import read_gains_file, spec_of_gains, write_gains_file
+from afbdsc_nlink.tuning import read_gains_file, spec_of_gains, tune, write_gains_file
 from afbdsc_nlink.tuning.space import paper_point, resolve_space, spec_of
 
 pytest.importorskip("optuna")
