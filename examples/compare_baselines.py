@@ -16,7 +16,10 @@ outside its model class causes:
 
 Prints, per study and controller, the median and 95th percentile of max |e| (over ``t >= 1``
 s, worst joint), the fraction of plants within ``--tolerance``, the median torque total
-variation (worst joint), and the same quantiles over the feasible plants; writes the tables
+variation (worst joint), the median of the worst joint's largest commanded torque rate
+``max |dτ/dt|`` and of the fraction of samples above the arm's published rate limit (Panda's
+1000 N·m/s; "n/a" on xArm7, which publishes none), and the same quantiles over the feasible
+plants; writes the tables
 (``*.parquet``), ``compare_baselines.md`` (the tables as Markdown) and one distribution figure
 per study to ``--out`` (``--refresh-docs``: the figures to ``docs/figures/``). The studies
 resume from ``--out``'s ``*.store`` folders when interrupted.
