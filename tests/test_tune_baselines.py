@@ -112,3 +112,11 @@ def test_a_spec_with_its_own_options_is_refused():
     spec = A.ControllerSpec("sliding_mode", options={"k": 5.0})
     with pytest.raises(A.InvalidInputError, match="tune searches a controller's gains"):
         tune("two_link", None, trials=1, controller=spec, **SMALL)
+
+
+def test_save_and_load_give_the_same_best_gains(tuned, tmp_path):
+    name, tuning = tuned
+    folder = tuning.save(tmp_path / "tuned")
+    loaded = type(tuning).load(folder)
+    assert loaded.best_gains == tuning.best_gains and loaded.best_settings is None
+    assert read_gains_file(folder / "gains.json") == (name, tuning.best_gains, None)
