@@ -19,18 +19,15 @@ paper's gains for the AFBDSC). Optuna is imported by the caller; this module is 
 from __future__ import annotations
 
 import dataclasses
-import importlib
 import math
-import numbers
 from collections.abc import Mapping
 from typing import Any
-
-import numpy as np
 
 from ..control import AfbdscGains, AfbdscSettings
 from ..control.spec import ControllerSpec
 from ..errors import InvalidInputError
 from ..registry import controller_entry
+from .gains_space import gains_at, gains_class_of, is_number, resolve_fields, tune_space_of
 
 __all__ = [
     "DEFAULT_SPACE",
@@ -113,7 +110,7 @@ def resolve_space(
     """
     cls = gains_class_of(controller)
     if cls is not None:
-        return _resolve_fields(cls, controller, space)
+        return resolve_fields(cls, controller, space)
     out = dict(DEFAULT_SPACE)
     windup = has_anti_windup() and clipped
     if not windup:
@@ -151,97 +148,6 @@ def resolve_space(
     return out
 
 
-def _space_names(space: Any) -> None:
-    """Refuse a ``space`` that is not a mapping of text names."""
-    if not isinstance(space, Mapping):
-        raise InvalidInputError(
-            f"space must map parameter names to ranges, choices or values, got "
-            f"{type(space).__name__}"
-        )
-    names = [k for k in space if not isinstance(k, str)]
-    if names:
-        raise InvalidInputError(
-            f"space must map parameter names (text) to entries, got the key(s) {names!r}"
-        )
-
-
-def _resolve_fields(cls: type, controller: str, space: Mapping[str, Any] | None) -> dict[str, Any]:
-    """The space of a controller searched in the fields of its gains class ``cls``."""
-    out = default_space_of(controller)
-    if space is not None:
-        _space_names(space)
-        known = {f.name for f in dataclasses.fields(cls)}
-        unknown = sorted(set(space) - known)
-        if unknown:
-            raise InvalidInputError(
-                f"space names unknown parameter(s) {unknown} of {controller}; its parameters "
-                f"are the fields of {cls.__name__}: {sorted(known)}"
-            )
-        out.update(space)
-    floats = {f.name for f in dataclasses.fields(cls) if f.type in ("float", float)}
-    for name, entry in out.items():
-        out[name] = _checked_field(cls, controller, name, entry, name in floats)
-    return out
-
-
-def _checked_field(cls: type, controller: str, name: str, entry: Any, real: bool) -> Any:
-    """One entry of a gains-class space: a range of a float field, a list, or a value."""
-    if isinstance(entry, tuple):
-        if not real:
-            raise InvalidInputError(
-                f"space[{name!r}] of {controller} is a choice: give a list, got {entry!r}"
-            )
-        low, high, scale = _range(name, entry)
-        for bound in (low, high):
-            _gains(cls, controller, {name: bound})  # each end is a value the gain takes
-        return (low, high, scale)
-    if isinstance(entry, list):
-        if not entry:
-            raise InvalidInputError(f"space[{name!r}] is an empty list of choices")
-        for choice in entry:
-            _gains(cls, controller, {name: choice})
-        return list(entry)
-    _gains(cls, controller, {name: entry})
-    return entry
-
-
-def _range(name: str, entry: tuple[Any, ...]) -> tuple[float, float, str]:
-    """``(low, high, scale)`` of a range entry ``(low, high[, "log"|"linear"])``, checked."""
-    if len(entry) not in (2, 3) or (len(entry) == 3 and entry[2] not in ("log", "linear")):
-        raise InvalidInputError(
-            f"space[{name!r}] must be (low, high) (log scale), (low, high, 'linear') or a "
-            f"list of choices, got {entry!r}"
-        )
-    if not all(_is_number(v) for v in entry[:2]):
-        raise InvalidInputError(
-            f"space[{name!r}] must be a numeric range (low, high[, 'log'|'linear']), got {entry!r}"
-        )
-    low, high = float(entry[0]), float(entry[1])
-    log = len(entry) == 2 or entry[2] == "log"
-    if not (math.isfinite(low) and math.isfinite(high) and low < high):
-        raise InvalidInputError(f"space[{name!r}] needs finite low < high, got {entry!r}")
-    if (log and low <= 0) or low < 0:
-        raise InvalidInputError(
-            f"space[{name!r}] low must be > 0 on a log scale (>= 0 on a linear one), got {entry!r}"
-        )
-    return low, high, "log" if log else "linear"
-
-
-def _gains(cls: type, controller: str, point: Mapping[str, Any]) -> Any:
-    """``cls(**point)``, a refusal as :class:`InvalidInputError` naming the point."""
-    for name, value in point.items():
-        if isinstance(value, str) or value is None:
-            raise InvalidInputError(
-                f"space: {controller}'s {name} must be a number or a bool, got {value!r}"
-            )
-    try:
-        return cls(**point)
-    except (InvalidInputError, TypeError, ValueError) as exc:
-        raise InvalidInputError(
-            f"space: the point {dict(point)!r} of {controller} is refused: {exc}"
-        ) from exc
-
-
 def _checked(name: str, entry: Any, dt: float) -> Any:
     """One entry: a range tuple ``(low, high[, "log"|"linear"])``, a list, or a value."""
     if isinstance(entry, tuple):
@@ -252,7 +158,7 @@ def _checked(name: str, entry: Any, dt: float) -> Any:
             )
         if name in SETTING_PARAMETERS and name != "epsilon":
             raise InvalidInputError(f"space[{name!r}] is a choice: give a list, got {entry!r}")
-        if not all(_is_number(v) for v in entry[:2]):
+        if not all(is_number(v) for v in entry[:2]):
             raise InvalidInputError(
                 f"space[{name!r}] must be a numeric range (low, high[, 'log'|'linear']), got "
                 f"{entry!r}"
@@ -288,7 +194,7 @@ def _checked(name: str, entry: Any, dt: float) -> Any:
             _point({name: choice})  # each choice is a value the controller takes
         return list(entry)
     if name in GAIN_PARAMETERS or name == "epsilon":
-        if not _is_number(entry):
+        if not is_number(entry):
             raise InvalidInputError(
                 f"space[{name!r}] must be a number, a range (low, high[, 'log'|'linear']) or a "
                 f"list of choices, got {type(entry).__name__} {entry!r}"
@@ -300,11 +206,6 @@ def _checked(name: str, entry: Any, dt: float) -> Any:
             )
     _point({name: entry})
     return entry
-
-
-def _is_number(value: Any) -> bool:
-    """A real number (not a bool, not text)."""
-    return isinstance(value, numbers.Real) and not isinstance(value, bool | np.bool_)
 
 
 def _anti_windup(value: Any) -> Any:
@@ -321,7 +222,7 @@ def _point(point: Mapping[str, Any]) -> tuple[AfbdscGains, AfbdscSettings]:
     for name, fields in GAIN_PARAMETERS.items():
         if name in point:
             value = point[name]
-            if not _is_number(value):
+            if not is_number(value):
                 raise InvalidInputError(
                     f"space: {name} must be a number, got {type(value).__name__} {value!r}"
                 )
@@ -337,31 +238,6 @@ def _point(point: Mapping[str, Any]) -> tuple[AfbdscGains, AfbdscSettings]:
         raise InvalidInputError(f"space: the point {dict(point)!r} is refused: {exc}") from exc
 
 
-def gains_class_of(controller: str) -> type | None:
-    """The gains dataclass a tune of ``controller`` searches, or None for the AFBDSC's.
-
-    ``slotine_li``: :class:`~afbdsc_nlink.control.SlotineLiGains`; ``sliding_mode``:
-    :class:`~afbdsc_nlink.control.SlidingModeGains` (the registry entry's ``gains``); None
-    for a controller that takes ``AfbdscGains`` (the AFBDSC and BAFC).
-
-    Raises
-    ------
-    InvalidInputError
-        For an unknown controller, or one with neither (nothing to tune).
-    """
-    entry = controller_entry(controller)
-    if entry.takes_gains:
-        return None
-    if entry.gains is None:
-        raise InvalidInputError(
-            f"controller {controller!r} has no gains a tune searches (neither AfbdscGains nor a "
-            "gains class in its registry entry)"
-        )
-    module, _, name = entry.gains.partition(":")
-    cls: type = getattr(importlib.import_module(module), name)
-    return cls
-
-
 def gains_of(controller: str, point: Mapping[str, Any]) -> tuple[Any, AfbdscSettings | None]:
     """``(gains, settings)`` of ``controller`` at a point of its space (missing: defaults).
 
@@ -371,7 +247,7 @@ def gains_of(controller: str, point: Mapping[str, Any]) -> tuple[Any, AfbdscSett
     cls = gains_class_of(controller)
     if cls is None:
         return _point(point)
-    return _gains(cls, controller, point), None
+    return gains_at(cls, controller, point), None
 
 
 def spec_of(controller: str, point: Mapping[str, Any]) -> ControllerSpec:
@@ -447,5 +323,4 @@ def default_space_of(controller: str) -> dict[str, Any]:
     entry = controller_entry(controller)
     if entry.tune_space is None:
         return dict(DEFAULT_SPACE)
-    module, _, name = entry.tune_space.partition(":")
-    return dict(getattr(importlib.import_module(module), name))
+    return tune_space_of(controller)
