@@ -6,23 +6,28 @@ choices (categorical), or one value (fixed, not searched). The names are the gai
 :class:`~afbdsc_nlink.control.AfbdscGains` (``gamma`` sets ``gamma1 = gamma2``, ``sigma``
 sets ``sigma1 = sigma2``) and the settings ``robust``, ``epsilon``, ``universe`` and, when the
 installed controller has it, ``anti_windup``. A parameter that is not in the space keeps its
-paper value. Optuna is imported by the caller; this module is plain Python.
+paper value.
+
+A controller with its own gains dataclass in the registry (``slotine_li``'s
+:class:`~afbdsc_nlink.control.SlotineLiGains`, ``sliding_mode``'s
+:class:`~afbdsc_nlink.control.SlidingModeGains`) is searched in the fields of that class: its
+default space is the ``TUNE_SPACE`` of its module (:func:`default_space_of`), a field not in
+the space keeps its documented default, and the first trial is those defaults (as it is the
+paper's gains for the AFBDSC). Optuna is imported by the caller; this module is plain Python.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import importlib
 import math
-import numbers
 from collections.abc import Mapping
 from typing import Any
 
-import numpy as np
-
 from ..control import AfbdscGains, AfbdscSettings
+from ..control.spec import ControllerSpec
 from ..errors import InvalidInputError
 from ..registry import controller_entry
+from .gains_space import gains_at, gains_class_of, is_number, resolve_fields, tune_space_of
 
 __all__ = [
     "DEFAULT_SPACE",
@@ -30,9 +35,12 @@ __all__ = [
     "SETTING_PARAMETERS",
     "controller_of",
     "default_space_of",
+    "gains_class_of",
+    "gains_of",
     "has_anti_windup",
     "paper_point",
     "resolve_space",
+    "spec_of",
     "suggest",
 ]
 
@@ -81,10 +89,16 @@ def has_anti_windup() -> bool:
 
 
 def resolve_space(
-    space: Mapping[str, Any] | None, dt: float, *, clipped: bool = True
+    space: Mapping[str, Any] | None,
+    dt: float,
+    *,
+    clipped: bool = True,
+    controller: str = "afbdsc",
 ) -> dict[str, Any]:
-    """The default space updated by ``space``, each entry checked.
+    """The default space of ``controller`` updated by ``space``, each entry checked.
 
+    For a controller with its own gains class (:func:`gains_class_of`), the names are that
+    class's fields and the default is :func:`default_space_of`; what follows is the AFBDSC's.
     ``anti_windup`` is left out when the controller has no such setting, or when the torque
     is not clipped (``clipped=False``: an anti-windup scheme acts on the actuators' limits);
     a ``tau_f`` range starting below the control period ``dt`` [s] is refused.
@@ -94,6 +108,9 @@ def resolve_space(
     InvalidInputError
         For an unknown name, a malformed entry, or a range outside what the gain accepts.
     """
+    cls = gains_class_of(controller)
+    if cls is not None:
+        return resolve_fields(cls, controller, space)
     out = dict(DEFAULT_SPACE)
     windup = has_anti_windup() and clipped
     if not windup:
@@ -141,7 +158,7 @@ def _checked(name: str, entry: Any, dt: float) -> Any:
             )
         if name in SETTING_PARAMETERS and name != "epsilon":
             raise InvalidInputError(f"space[{name!r}] is a choice: give a list, got {entry!r}")
-        if not all(_is_number(v) for v in entry[:2]):
+        if not all(is_number(v) for v in entry[:2]):
             raise InvalidInputError(
                 f"space[{name!r}] must be a numeric range (low, high[, 'log'|'linear']), got "
                 f"{entry!r}"
@@ -177,7 +194,7 @@ def _checked(name: str, entry: Any, dt: float) -> Any:
             _point({name: choice})  # each choice is a value the controller takes
         return list(entry)
     if name in GAIN_PARAMETERS or name == "epsilon":
-        if not _is_number(entry):
+        if not is_number(entry):
             raise InvalidInputError(
                 f"space[{name!r}] must be a number, a range (low, high[, 'log'|'linear']) or a "
                 f"list of choices, got {type(entry).__name__} {entry!r}"
@@ -189,11 +206,6 @@ def _checked(name: str, entry: Any, dt: float) -> Any:
             )
     _point({name: entry})
     return entry
-
-
-def _is_number(value: Any) -> bool:
-    """A real number (not a bool, not text)."""
-    return isinstance(value, numbers.Real) and not isinstance(value, bool | np.bool_)
 
 
 def _anti_windup(value: Any) -> Any:
@@ -210,7 +222,7 @@ def _point(point: Mapping[str, Any]) -> tuple[AfbdscGains, AfbdscSettings]:
     for name, fields in GAIN_PARAMETERS.items():
         if name in point:
             value = point[name]
-            if not _is_number(value):
+            if not is_number(value):
                 raise InvalidInputError(
                     f"space: {name} must be a number, got {type(value).__name__} {value!r}"
                 )
@@ -226,15 +238,50 @@ def _point(point: Mapping[str, Any]) -> tuple[AfbdscGains, AfbdscSettings]:
         raise InvalidInputError(f"space: the point {dict(point)!r} is refused: {exc}") from exc
 
 
-def paper_point(space: Mapping[str, Any]) -> dict[str, Any] | None:
+def gains_of(controller: str, point: Mapping[str, Any]) -> tuple[Any, AfbdscSettings | None]:
+    """``(gains, settings)`` of ``controller`` at a point of its space (missing: defaults).
+
+    The AFBDSC and BAFC: ``(AfbdscGains, AfbdscSettings)`` (:func:`controller_of`); a
+    controller with its own gains class: ``(SlotineLiGains(...), None)`` and the like.
+    """
+    cls = gains_class_of(controller)
+    if cls is None:
+        return _point(point)
+    return gains_at(cls, controller, point), None
+
+
+def spec_of(controller: str, point: Mapping[str, Any]) -> ControllerSpec:
+    """The :class:`~afbdsc_nlink.control.spec.ControllerSpec` a trial at ``point`` runs.
+
+    Its gains and settings for the AFBDSC and BAFC; every field of its gains class as its
+    options for the others (the values checked and made floats by the class).
+    """
+    gains, settings = gains_of(controller, point)
+    if settings is not None:
+        return ControllerSpec(controller, gains, settings)
+    return ControllerSpec(controller, options=dataclasses.asdict(gains))
+
+
+def _defaults(controller: str) -> dict[str, Any]:
+    """The first trial's values: the paper's, or the defaults of the controller's gains."""
+    cls = gains_class_of(controller)
+    if cls is None:
+        return _PAPER
+    return {f.name: f.default for f in dataclasses.fields(cls)}
+
+
+def paper_point(space: Mapping[str, Any], controller: str = "afbdsc") -> dict[str, Any] | None:
     """The paper's values of the searched parameters (enqueued as trial 0), or None.
 
-    None when a searched range or list of choices does not hold the paper's value (a
-    narrowed ``space=``): the first trial is then sampled like the others.
+    For a controller with its own gains class, its documented defaults (what
+    :class:`~afbdsc_nlink.control.SlotineLiGains` () holds). None when a searched range or
+    list of choices does not hold that value (a narrowed ``space=``): the first trial is
+    then sampled like the others.
     """
+    defaults = _defaults(controller)
     point = {}
     for name, entry in space.items():
-        paper = _PAPER[name]
+        paper = defaults[name]
         if isinstance(entry, tuple):
             if not entry[0] <= paper <= entry[1]:
                 return None
@@ -276,5 +323,4 @@ def default_space_of(controller: str) -> dict[str, Any]:
     entry = controller_entry(controller)
     if entry.tune_space is None:
         return dict(DEFAULT_SPACE)
-    module, _, name = entry.tune_space.partition(":")
-    return dict(getattr(importlib.import_module(module), name))
+    return tune_space_of(controller)
