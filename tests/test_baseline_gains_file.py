@@ -62,3 +62,17 @@ def test_afbdsc_gains_written_for_slotine_li_are_refused(tmp_path):
 def test_a_controller_without_gains_to_hold_is_refused(tmp_path):
     with pytest.raises(A.InvalidInputError, match="no gains a file holds"):
         write_gains_file(tmp_path / "g.json", A.AfbdscGains(), A.AfbdscSettings(), "pd_gravity")
+
+
+@pytest.mark.parametrize(("name", "gains"), CASES)
+def test_track_from_the_command_line_runs_the_file_as_the_library_does(tmp_path, name, gains):
+    from afbdsc_nlink.cli import main
+
+    path = write_gains_file(tmp_path / "g.json", gains, None, name)
+    out = tmp_path / "out"
+    argv = ["track", "--robot", "two_link", "--controllers", name, "--gains", str(path),
+            "--duration", "1.2", "--torque-limit", "none", "--out", str(out)]  # fmt: skip
+    assert main(argv) == 0
+    saved = A.TrackingResult.load(next(out.rglob("*.npz")))
+    by_hand = A.track("two_link", None, 1.2, controller=A.ControllerSpec(name, options=vars(gains)))
+    assert (saved.tau == by_hand.tau).all()

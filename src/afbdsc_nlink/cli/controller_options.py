@@ -288,7 +288,10 @@ def controller_options_of(
     dataclass (its error names ``controller.option``, the flag). Options of a controller this
     run does not include are noted on stderr and dropped.
     """
-    out: dict[str, dict[str, float]] = {}
+    out: dict[str, dict[str, Any]] = {}
+    own = _own_gains_file(args)  # a Slotine–Li or sliding-mode gains file: its options
+    if own is not None and own[0] in names:
+        out[own[0]] = dict(own[1])
     unused: list[str] = []
     for name, entries in controller_groups().items():
         for entry in entries:
@@ -401,4 +404,24 @@ def _gains_file(args: argparse.Namespace, names: list[str], program: str) -> tup
             f"--gains {path} holds the gains of {controller}, which this {program} does not run "
             f"(its controllers are {', '.join(names)}); add {controller} to --controllers"
         )
+    if not controller_entry(controller).takes_gains:  # its own gains class: its options
+        return None, None
     return gains, settings
+
+
+def _own_gains_file(args: argparse.Namespace) -> tuple[str, dict[str, Any]] | None:
+    """``(controller, options)`` of a ``--gains FILE`` of a controller with its own gains class.
+
+    Such a file (``slotine_li``, ``sliding_mode``) holds that class's fields, which the run
+    takes as the controller's options (:func:`controller_options_of`; flags given beside it
+    override them). None without a file, or for an AFBDSC/BAFC file.
+    """
+    path = getattr(args, "gains", None)
+    if path is None:
+        return None
+    from ..tuning.gains_file import read_gains_file
+
+    controller, gains, _ = read_gains_file(path)  # already checked by _gains_file
+    if controller_entry(controller).takes_gains:
+        return None
+    return controller, dataclasses.asdict(gains)
