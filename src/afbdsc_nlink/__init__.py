@@ -108,7 +108,9 @@ if TYPE_CHECKING:
         simulate,
         task_reference,
     )
+    from .sim.actuation import Actuation
     from .sim.mujoco_plant import MujocoPlant
+    from .sim.sensing import Sensing
     from .sim.timing import Timing
     from .sim.uncertainty import Friction, Uncertainty
     from .study import Study, sweep
@@ -151,6 +153,8 @@ _WHERE = {
     **dict.fromkeys(("Study", "sweep"), ".study"),  # tables: the sweep extra
     "Uncertainty": ".sim.uncertainty",
     "Timing": ".sim.timing",
+    "Sensing": ".sim.sensing",
+    "Actuation": ".sim.actuation",
     "ControllerSpec": ".control.spec",
     **dict.fromkeys(("BatchPlant", "PlantRows"), ".sim"),
     **dict.fromkeys(
@@ -169,6 +173,7 @@ __all__ = [
     "AfbdscError",
     "AfbdscGains",
     "AfbdscSettings",
+    "Actuation",
     "AfbdscWarning",
     "BAFC",
     "BatchPlant",
@@ -209,6 +214,7 @@ __all__ = [
     "Scenario",
     "Search",
     "SampledReference",
+    "Sensing",
     "ScaledModel",
     "ShortRunWarning",
     "SineDisturbance",

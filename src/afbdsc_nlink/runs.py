@@ -40,6 +40,7 @@ from .sim import PlantRows, Reference, as_reference, simulate
 from .sim.batch_plant import BatchPlant
 from .sim.plant import UncertainPlant, engine_plants
 from .sim.reference_input import checked_samples, default_reference
+from .sim.signal_rows import signal_rows
 from .sim.timing import Timing
 from .sim.uncertainty import PlantDraw, Uncertainty
 
@@ -200,10 +201,16 @@ def run(spec: Scenario, *, progress: Callable[[int, int], None] | None = None) -
                 field="q0", value=q0,
             )  # fmt: skip
         q0 = np.asarray(ref(0.0).q, dtype=float) + draw.q0_error
+    # Run 0's signals, as a study's row 0 gets them (its seed, its draw's noise and delays).
+    sensed, actuated = signal_rows(spec.sensing, spec.actuation, [0], [draw or PlantDraw()])
     result = simulate(
         plant, ctrl, ref, duration, q0=q0, dq0=spec.dq0, plant_dt=timing.plant_dt,
         torque_limit=limit, log_every=1 if timing.log_every is None else timing.log_every,
         progress=report, info=info, t_settle=timing.t_settle,
+        sensing=None if sensed is None else sensed[0],
+        actuation=None if actuated is None else actuated[0],
+        torque_rate_limit=spec.torque_rate_limit, error_bound=spec.error_bound,
+        torque_bound=spec.torque_bound,
     )  # fmt: skip
     if limit is None:
         _warn_over_effort(model, result, ctrl.name)

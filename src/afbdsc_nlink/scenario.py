@@ -11,7 +11,7 @@ through :func:`scenario_of` and the one alias table :data:`ALIASES` (in the spir
 python-control's one table of keyword aliases): a shorthand means the same in every verb and
 is refused, naming both, beside the field it shorthands.
 
-Adding a field (what the controller measures, what the actuator does, ...) is one field here
+Adding a field (``sensing``, ``actuation`` are such fields) is one field here
 (with ``metadata={"kind": TheClass}``: checked by type, None allowed) and, for each of its
 shorthands, one entry of ``ALIASES`` (``"noise": ("sensing", Sensing)``): the flat calls
 of every verb then take it (``docs/architecture.md``).
@@ -25,6 +25,8 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
+import numpy as np
+
 from ._validate import choice, meta, number, vector
 from .control.base import Controller
 from .control.spec import ControllerSpec
@@ -32,7 +34,9 @@ from .errors import InvalidInputError
 from .model import NominalModel
 from .registry import engine_entry, engine_names
 from .scenario_checks import controllers, error, fold_controller, fold_reference, torque_limit_form
+from .sim.actuation import Actuation
 from .sim.plant import check_plant
+from .sim.sensing import Sensing
 from .sim.timing import Timing
 from .sim.uncertainty import Friction, Uncertainty
 
@@ -82,6 +86,19 @@ class Scenario:
         A name of the run (in ``result.info``).
     info : mapping
         Extra JSON-able entries for ``result.info``.
+    sensing : Sensing, optional
+        What the controller measures (:mod:`~afbdsc_nlink.sim.sensing`); None: the true state
+        at once. In a study each run draws its own noise (``Sensing.for_run``).
+    actuation : Actuation, optional
+        What the actuators make of the command (:mod:`~afbdsc_nlink.sim.actuation`); None:
+        the command reaches the joints as it is.
+    torque_rate_limit : (n,) or None
+        The robot's torque-rate limit [N·m/s] that ``rate_exceeded_fraction`` counts against
+        (a metric, not applied: ``Actuation(rate_limit=...)`` applies one); None: the robot's
+        own (``Robot.torque_rate_limit``, Panda's 1000), none if unknown.
+    error_bound, torque_bound : float, optional
+        A run whose true ``|q − q_d|`` [rad] reaches ``error_bound`` or whose commanded
+        ``|τ|`` [N·m] exceeds ``torque_bound`` is diverged (``diverged_at``), whatever it saw.
 
     Raises
     ------
@@ -108,6 +125,17 @@ class Scenario:
     engine: str = "pinocchio"
     label: str = ""
     info: Mapping[str, Any] = field(default_factory=dict)
+    sensing: Sensing | None = field(default=None, metadata={"kind": Sensing})
+    actuation: Actuation | None = field(default=None, metadata={"kind": Actuation})
+    torque_rate_limit: Any = field(
+        default=None, metadata=meta("torque-rate limit the rate metrics count", "N·m/s", 0.0)
+    )
+    error_bound: float | None = field(
+        default=None, metadata=meta("true |q - q_d| at which a run is diverged", "rad", 0.0)
+    )
+    torque_bound: float | None = field(
+        default=None, metadata=meta("commanded |tau| at which a run is diverged", "N·m", 0.0)
+    )
 
     def __post_init__(self) -> None:
         if not isinstance(self.robot, str | os.PathLike | NominalModel):
@@ -156,6 +184,19 @@ class Scenario:
         if not isinstance(info, Mapping):
             raise error("info", info, f"info must be a mapping, got {type(info).__name__}:")
         object.__setattr__(self, "info", dict(info))
+        if self.torque_rate_limit is not None:
+            rate = vector("torque_rate_limit", self.torque_rate_limit)
+            if not np.all(rate > 0):
+                raise error(
+                    "torque_rate_limit", self.torque_rate_limit,
+                    "torque_rate_limit must be values > 0 N·m/s (one for all joints or one each)",
+                )  # fmt: skip
+            object.__setattr__(self, "torque_rate_limit", tuple(float(v) for v in rate))
+        for name, unit in (("error_bound", "rad"), ("torque_bound", "N·m")):
+            if getattr(self, name) is not None:
+                object.__setattr__(
+                    self, name, number(name, getattr(self, name), minimum=0.0, unit=unit)
+                )
 
     @property
     def specs(self) -> tuple[ControllerSpec, ...]:

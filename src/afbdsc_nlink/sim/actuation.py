@@ -68,8 +68,9 @@ class Actuation:
         check_fields(self)
         if not self.drop < 1.0:
             raise InvalidInputError(
-                f"Actuation drop must be a probability in [0, 1), got {self.drop!r}"
-            )
+                f"Actuation drop must be a probability in [0, 1), got {self.drop!r}",
+                field="drop", value=self.drop,
+            )  # fmt: skip
 
     @classmethod
     def franka(cls, **changes: Any) -> Actuation:

@@ -28,7 +28,6 @@ from typing import Any
 
 import numpy as np
 
-from .._validate import choice
 from ..errors import InvalidInputError
 from .signal_fields import check_fields, lowpass_gain, numeric, per_joint_values, stream
 
@@ -75,11 +74,16 @@ class Sensing:
 
     def __post_init__(self) -> None:
         check_fields(self)
-        choice("Sensing velocity", self.velocity, ("measured", "difference"))
+        if self.velocity not in ("measured", "difference"):
+            raise InvalidInputError(
+                f"Sensing velocity must be 'measured' or 'difference', got {self.velocity!r}",
+                field="velocity", value=self.velocity,
+            )  # fmt: skip
         if not self.loss < 1.0:
             raise InvalidInputError(
-                f"Sensing loss must be a probability in [0, 1), got {self.loss!r}"
-            )
+                f"Sensing loss must be a probability in [0, 1), got {self.loss!r}",
+                field="loss", value=self.loss,
+            )  # fmt: skip
 
     @classmethod
     def franka(cls, delay: int = 1, **changes: Any) -> Sensing:

@@ -37,17 +37,18 @@ def _check(owner: str, f: Field[Any], value: Any) -> Any:
     unit, low, strict = meta["unit"], meta["minimum"], meta["strict"]
     if isinstance(f.default, bool):
         if not isinstance(value, bool | np.bool_):
-            raise InvalidInputError(f"{label} must be True or False, got {value!r}")
+            raise InvalidInputError(
+                f"{label} must be True or False, got {value!r}", field=f.name, value=value
+            )
         return bool(value)
     if isinstance(f.default, int):
-        out = integer(label, value, minimum=int(low or 0))
-        return out
+        return integer(label, value, minimum=int(low or 0), field=f.name)
     if isinstance(value, tuple | list | np.ndarray):  # one value per joint
-        arr = vector(label, value)
+        arr = vector(label, value, field=f.name)
         for v in arr:
-            number(label, float(v), minimum=low, strict=strict, unit=unit)
+            number(label, float(v), minimum=low, strict=strict, unit=unit, field=f.name)
         return tuple(float(v) for v in arr)
-    return number(label, value, minimum=low, strict=strict, unit=unit)
+    return number(label, value, minimum=low, strict=strict, unit=unit, field=f.name)
 
 
 def check_fields(obj: Any) -> None:

@@ -9,7 +9,13 @@ from .._validate import integer, meta, number
 from ..errors import InvalidInputError
 from .simulate import plant_substeps
 
-__all__ = ["Timing"]
+__all__ = ["FRANKA_DT", "UR_DT", "Timing"]
+
+#: A UR e-Series controller's cycle [s]: RTDE at 500 Hz.
+UR_DT = 2e-3
+
+#: libfranka's control cycle [s]: 1 kHz.
+FRANKA_DT = 1e-3
 
 
 @dataclass(frozen=True)
@@ -56,6 +62,19 @@ class Timing:
                                                     strict=False, unit="s"))  # fmt: skip
         if self.log_every is not None:
             object.__setattr__(self, "log_every", integer("log_every", self.log_every, minimum=1))
+
+    @classmethod
+    def ur(cls, **changes: Any) -> Timing:
+        """A UR e-Series arm's: 500 Hz control, ``dt`` = 2 ms (RTDE's cycle).
+
+        With :meth:`~afbdsc_nlink.sim.actuation.Actuation.ur` (one sample of delay).
+        """
+        return replace(cls(dt=UR_DT), **changes)
+
+    @classmethod
+    def franka(cls, **changes: Any) -> Timing:
+        """A Franka arm's: 1 kHz control, ``dt`` = 1 ms (libfranka's cycle, the default)."""
+        return replace(cls(dt=FRANKA_DT), **changes)
 
     @property
     def substeps(self) -> int:

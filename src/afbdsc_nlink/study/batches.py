@@ -22,7 +22,7 @@ from __future__ import annotations
 import functools
 import os
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -42,6 +42,7 @@ from ..sim.loop import LoopResult
 from ..sim.plant import engine_plants
 from ..sim.reference import Reference
 from ..sim.sensing import Sensing
+from ..sim.signal_rows import signal_rows
 from ..sim.simulate import rate_limit_of
 from ..sim.task_reference import TaskReference
 from ..sim.uncertainty import DRAW_FIELDS, PlantDraw
@@ -64,40 +65,6 @@ RATE_COLUMNS = ("max_tau_rate", "rate_exceeded_fraction", "required_rate")
 def task_columns(reference: Reference) -> tuple[str, ...]:
     """The task-space columns of a study on ``reference``: :data:`TASK_METRICS` or none."""
     return tuple(TASK_METRICS) if isinstance(reference, TaskReference) else ()
-
-
-def signal_rows(
-    sensing: Sensing | None,
-    actuation: Actuation | None,
-    runs: Sequence[int],
-    draws: Sequence[PlantDraw] | None = None,
-) -> tuple[tuple[Sensing, ...] | None, tuple[Actuation, ...] | None]:
-    """One study's sensing and actuation as its rows take them: each run's own seed.
-
-    Run ``r`` gets ``sensing.for_run(r)`` and ``actuation.for_run(r)``, so its noise does not
-    depend on the batch it falls in, plus its draw's ``q_noise``, ``dq_noise``,
-    ``sensing_delay`` and ``actuation_delay`` (the ranges of ``Uncertainty``; a delay rounded
-    to whole samples). Settings perfect for every run give None (nothing is applied).
-    """
-    base_s = Sensing() if sensing is None else sensing
-    base_a = Actuation() if actuation is None else actuation
-    rows_s, rows_a = [], []
-    for i, r in enumerate(runs):
-        d = PlantDraw() if draws is None else draws[i]
-        rows_s.append(
-            replace(
-                base_s.for_run(r), q_noise=base_s.q_noise + d.q_noise,
-                dq_noise=base_s.dq_noise + d.dq_noise,
-                delay=base_s.delay + int(round(d.sensing_delay)),
-            )
-        )  # fmt: skip
-        rows_a.append(
-            replace(base_a.for_run(r), delay=base_a.delay + int(round(d.actuation_delay)))
-        )
-    return (
-        None if all(s.perfect for s in rows_s) else tuple(rows_s),
-        None if all(a.perfect for a in rows_a) else tuple(rows_a),
-    )
 
 
 @dataclass(frozen=True, eq=False)

@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 
 from .._describe import describe
-from .._validate import integer
+from .._validate import integer, vector
 from .._version import __version__
 from ..control import Controller
 from ..control.spec import ControllerSpec
@@ -42,7 +42,7 @@ from .limits import check_memory, study_bytes
 from .store import open_store, store_batch, stored_batches, study_key
 from .study import Study, require_sweep_extra
 
-__all__ = ["study_robot", "sweep"]
+__all__ = ["signal_info", "signal_limit", "study_robot", "sweep"]
 
 #: Runs per batch by default. Measured on Panda, AFBDSC, a payload on every plant, 256 runs
 #: on 2 worker processes: 73k run-steps/s with 64, 84k with 128 (the per-sample Python
@@ -163,6 +163,7 @@ def sweep(
             f"|q| < {_DIVERGENCE_BOUND:g}",
             field="uncertainty.q0_error", value=offsets[i],
         )  # fmt: skip
+    rate_limit = signal_limit(sc, n)
     gains = _shared(specs, "gains")
     settings = _shared(specs, "settings")
 
@@ -178,7 +179,9 @@ def sweep(
                     log_every=timing.log_every, torque_limit=limit,
                     divergence_bound=_DIVERGENCE_BOUND, engine=engine,
                     substeps=timing.substeps, disturbance=disturbance,
-                    disturbance_level=disturbance_level,
+                    disturbance_level=disturbance_level, sensing=sc.sensing,
+                    actuation=sc.actuation, torque_rate_limit=rate_limit,
+                    error_bound=sc.error_bound, torque_bound=sc.torque_bound,
                 )
             )  # fmt: skip
     info: dict[str, Any] = {
@@ -207,6 +210,7 @@ def sweep(
         "batch_size": batch_size,
         "version": __version__,
     }
+    info.update(signal_info(sc))  # only what is not perfect: the keys of today's studies stay
     folder, key = None, ""
     if store is not None:
         key = study_key(info, tasks, model, seen, (tuple(specs), disturbance))
@@ -231,6 +235,27 @@ def sweep(
     if limit is None:
         _warn_over_effort(table, model.name)
     return Study(table, info, logs)
+
+
+def signal_limit(sc: Scenario, n: int) -> tuple[float, ...] | None:
+    """The scenario's torque-rate limit as ``(n,)`` values [N·m/s] (None: the robot's)."""
+    if sc.torque_rate_limit is None:
+        return None
+    return tuple(float(v) for v in vector("torque_rate_limit", sc.torque_rate_limit, n))
+
+
+def signal_info(sc: Scenario) -> dict[str, Any]:
+    """The study's sensing, actuation, rate limit and bounds, where given (for ``info``)."""
+    out: dict[str, Any] = {}
+    if sc.sensing is not None and not sc.sensing.perfect:
+        out["sensing"] = sc.sensing.describe()
+    if sc.actuation is not None and not sc.actuation.perfect:
+        out["actuation"] = sc.actuation.describe()
+    for name in ("torque_rate_limit", "error_bound", "torque_bound"):
+        value = getattr(sc, name)
+        if value is not None:
+            out[name] = list(value) if isinstance(value, tuple) else value
+    return out
 
 
 def _study_only(sc: Scenario, verb: str) -> None:

@@ -29,6 +29,8 @@ __all__ = [
     "FEASIBLE_EFFORT",
     "feasible_rows",
     "objectives",
+    "rate_attrs",
+    "rate_constraint",
     "should_prune",
 ]
 
@@ -103,3 +105,47 @@ def should_prune(
     if len(seen) < startup:
         return False
     return value > float(np.median(seen))
+
+
+def rate_attrs(parts: Sequence[Mapping[str, np.ndarray]]) -> dict[str, float]:
+    """The commanded torque's rate over the feasible plants of ``parts``, as trial attributes.
+
+    ``rate_exceeded``: the pooled fraction of sample pairs whose commanded rate is above the
+    robot's torque-rate limit (each plant's worst joint, ``rate_exceeded_fraction``; a
+    diverged plant counts as 1, every sample over), and ``max_tau_rate_p95`` [N·m/s]: the 95th
+    percentile of the plants' largest commanded rate (a diverged plant: ``inf`` is not JSON,
+    so :data:`DIVERGED_TV`). Empty where no plant has a known limit (no
+    ``rate_exceeded_fraction`` to pool).
+    """
+    fracs, rates = [], []
+    for columns in parts:
+        if "rate_exceeded_fraction" not in columns:
+            continue
+        keep = feasible_rows(columns)
+        bad = np.asarray(columns["diverged"], dtype=bool)
+        frac = np.asarray(columns["rate_exceeded_fraction"], dtype=float).copy()
+        rate = np.asarray(columns["max_tau_rate"], dtype=float).copy()
+        frac[bad] = 1.0
+        rate[bad | ~np.isfinite(rate)] = DIVERGED_TV
+        fracs.append(frac[keep])
+        rates.append(rate[keep])
+    frac = np.concatenate(fracs) if fracs else np.empty(0)
+    if frac.size == 0 or np.all(np.isnan(frac)):
+        return {}
+    rate = np.concatenate(rates)
+    return {
+        "rate_exceeded": float(np.nanmean(frac)),
+        "max_tau_rate_p95": float(np.quantile(rate, 0.95, method="higher")),
+    }
+
+
+def rate_constraint(attrs: Mapping[str, object], allowed: float) -> float:
+    """Optuna's constraint value of a trial: ``rate_exceeded − allowed`` (<= 0: feasible).
+
+    A trial without ``rate_exceeded`` (refused, or failed before its plants ran) is
+    infeasible by 1.
+    """
+    value = attrs.get("rate_exceeded")
+    if not isinstance(value, int | float) or not np.isfinite(value):
+        return 1.0
+    return float(value) - float(allowed)

@@ -3,7 +3,10 @@
 Rows: the training plants (the tune's seed) and held-out plants (seed + 1), with the torque
 clipped at the tune's limits and not clipped, over all plants and over the feasible ones
 (``required_effort <= 0.9``, as ``Study.summary``), for the paper's
-and the tuned gains.
+and the tuned gains, under the tune's sensing and actuation. Beside the error, the commanded
+torque's rate: the pooled fraction of samples above the robot's torque-rate limit
+(``rate_exceeded``, a diverged plant counting 1) and the 95th percentile of the plants'
+largest rate [N·m/s] (NaN where the robot has no known limit).
 """
 
 from __future__ import annotations
@@ -67,9 +70,25 @@ def report_table(
                             if err.size else np.nan,
                             "median_tv": float(np.median(part[tv_col])) if err.size else np.nan,
                             "diverged": int(part["diverged"].sum()),
+                            **_rates(part),
                         }
                     )  # fmt: skip
     return pd.DataFrame(rows)
+
+
+def _rates(part: Any) -> dict[str, float]:
+    """``rate_exceeded`` and ``max_tau_rate_p95`` of a table's rows (NaN: none to tell)."""
+    if not len(part) or "rate_exceeded_fraction" not in part:
+        return {"rate_exceeded": np.nan, "max_tau_rate_p95": np.nan}
+    frac = part["rate_exceeded_fraction"].to_numpy(dtype=float).copy()
+    rate = part["max_tau_rate"].to_numpy(dtype=float).copy()
+    bad = part["diverged"].to_numpy(dtype=bool)
+    frac[bad] = 1.0
+    rate[bad | ~np.isfinite(rate)] = np.inf
+    return {
+        "rate_exceeded": float(np.nanmean(frac)) if not np.all(np.isnan(frac)) else np.nan,
+        "max_tau_rate_p95": float(np.quantile(rate, 0.95, method="higher")),
+    }
 
 
 def report_markdown(tuning: Tuning, table: Any) -> str:
@@ -91,18 +110,24 @@ def report_markdown(tuning: Tuning, table: Any) -> str:
         *(f"- {k} = {v}" for k, v in vars(settings).items()),
         "",
         f"| plants | clipping | subset | gains | runs | p95 max abs e [rad] | "
-        f"within {REPORT_TOLERANCE:g} rad | median TV [N·m] | diverged |",
-        "|---|---|---|---|---|---|---|---|---|",
+        f"within {REPORT_TOLERANCE:g} rad | median TV [N·m] | diverged | "
+        "samples over the rate limit | p95 max rate [N·m/s] |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in table.itertuples(index=False):
         lines.append(
             f"| {r.plants} | {r.clipping} | {r.subset} | {r.gains} | {r.runs} | {r.p95:.3g} | "
-            f"{100 * r.within_tolerance:.0f} % | {r.median_tv:.3g} | {r.diverged} |"
+            f"{100 * r.within_tolerance:.0f} % | {r.median_tv:.3g} | {r.diverged} | "
+            f"{_percent(r.rate_exceeded)} | {r.max_tau_rate_p95:.4g} |"
         )
     verdict = _verdict(table)
     if verdict:
         lines += ["", verdict]
     return "\n".join(lines) + "\n"
+
+
+def _percent(value: float) -> str:
+    return "n/a" if not np.isfinite(value) else f"{100 * value:.2g} %"
 
 
 def _verdict(table: Any) -> str:
@@ -119,4 +144,10 @@ def _verdict(table: Any) -> str:
         f"{REPORT_TOLERANCE:g} rad with the tuned gains (target >= 90 %), p95 "
         f"{tuned['p95']:.3g} rad against the paper's {paper['p95']:.3g} rad: "
         f"{ratio:.2g}x smaller (target >= 2x)."
+        + (
+            f" Commanded torque over the rate limit: {_percent(tuned['rate_exceeded'])} of the "
+            f"samples (the paper's gains {_percent(paper['rate_exceeded'])})."
+            if np.isfinite(tuned["rate_exceeded"])
+            else ""
+        )
     )

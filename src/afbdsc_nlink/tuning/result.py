@@ -10,6 +10,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import os
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -18,9 +19,12 @@ import numpy as np
 
 from ..control import AfbdscGains, AfbdscSettings
 from ..errors import InvalidInputError
+from ..sim.actuation import Actuation
+from ..sim.sensing import Sensing
 from ..sim.uncertainty import DRAW_FIELDS, Uncertainty
 from ..study.study import Study, require_sweep_extra, write_parquet_atomic
 from .gains_file import gains_document, write_gains_file, write_text_atomic
+from .objective import rate_constraint
 from .space import controller_of
 from .storage import STORAGE_ENV, checked_storage, masked, open_study, storage_of_file
 
@@ -29,8 +33,25 @@ __all__ = ["Tuning", "describe_uncertainty", "uncertainty_of"]
 #: The columns of :attr:`Tuning.table` besides the parameters (``param_<name>``).
 TABLE_COLUMNS = (
     "number", "state", "error_p95", "tv_median", "pareto", "best", "paper", "stage_errors",
-    "plants_run", "feasible_plants", "diverged", "within_1e-2", "wall_s",
+    "plants_run", "feasible_plants", "diverged", "within_1e-2", "wall_s", "rate_exceeded",
+    "max_tau_rate_p95",
 )  # fmt: skip
+
+
+def signals_of(config: Mapping[str, Any]) -> dict[str, Any]:
+    """The scenario fields of a tune's signals, from its config (what ``signal_info`` wrote)."""
+    out: dict[str, Any] = {}
+    if config.get("sensing") is not None:
+        fields: dict[str, Any] = {
+            k: tuple(v) if isinstance(v, list) else v for k, v in config["sensing"].items()
+        }
+        out["sensing"] = Sensing(**fields)
+    if config.get("actuation") is not None:
+        out["actuation"] = Actuation(**config["actuation"])
+    for name in ("torque_rate_limit", "error_bound", "torque_bound"):
+        if config.get(name) is not None:
+            out[name] = config[name]
+    return out
 
 
 def describe_uncertainty(uncertainty: Uncertainty) -> dict[str, Any]:
@@ -117,7 +138,8 @@ class Tuning:
                 "paper": bool(attrs.get("paper", False)),
                 "stage_errors": json.dumps(attrs.get("stage_errors", [])),
             }
-            for k in ("plants_run", "feasible_plants", "diverged", "within_1e-2", "wall_s"):
+            for k in ("plants_run", "feasible_plants", "diverged", "within_1e-2", "wall_s",
+                      "rate_exceeded", "max_tau_rate_p95"):  # fmt: skip
                 row[k] = attrs.get(k, np.nan)
             for name in self.space:
                 if isinstance(self.space[name], tuple | list):
@@ -134,6 +156,9 @@ class Tuning:
         done = self._completed() if self.study is not None else []
         if not done:
             return None
+        allowed = self.config.get("max_rate_exceeded")  # the constraint: feasible ones first
+        if allowed is not None:
+            done = [t for t in done if rate_constraint(t.user_attrs, allowed) <= 0] or done
         return min(done, key=lambda t: (t.values[0], t.values[1], t.number)).number
 
     def _best_point(self) -> dict[str, Any]:
@@ -218,7 +243,7 @@ class Tuning:
             seed=self.config["seed"] + 1 if seed is None else seed,
             uncertainty=uncertainty, controllers=(name,), torque_limit=limit,
             dt=self.config["dt"], t_settle=self.config["t_settle"], executor=executor,
-            workers=workers, progress=progress,
+            workers=workers, progress=progress, **signals_of(self.config),
         )  # fmt: skip
         tables: list[Any] = []
         info: dict[str, Any] = {}

@@ -33,7 +33,7 @@ from typing import Any
 import numpy as np
 
 from .._log import get_logger
-from .._validate import integer, meta
+from .._validate import integer, meta, number
 from .._version import __version__
 from ..control.spec import ControllerSpec
 from ..errors import InvalidInputError
@@ -43,18 +43,21 @@ from ..runs import torque_limit_of
 from ..scenario import NOT_GIVEN, Scenario, scenario_of
 from ..scenario_checks import check_progress, settle_window, whole_periods
 from ..sim.reference_input import as_reference, checked_samples, default_reference
+from ..sim.simulate import rate_limit_of
 from ..sim.uncertainty import Uncertainty
 from ..study.executors import check_executor
 from ..study.study import require_sweep_extra
+from ..study.sweep import signal_info, signal_limit
 from .extra import require_tune_extra
 from .identity import ensure_paper_trial, tune_identity
+from .objective import rate_constraint
 from .pool import BatchExecutor, robot_of
 from .result import Tuning, describe_uncertainty
 from .space import controller_of, paper_point, resolve_space, suggest
 from .storage import checked_storage, masked, open_study
 from .trial import TunePlan, evaluate
 
-__all__ = ["PRUNE_STARTUP", "Search", "tune"]
+__all__ = ["PRUNE_STARTUP", "RateConstraint", "Search", "tune"]
 
 _log = get_logger(__name__)
 
@@ -80,6 +83,12 @@ class Search:
     study_name : str, optional
         Default: one derived from the robot and everything the trials depend on, so a call
         with the same arguments and storage continues the same study.
+    max_rate_exceeded : float, optional
+        A constraint (Optuna's ``constraints_func``): a trial whose pooled fraction of
+        commanded-torque samples above the robot's torque-rate limit (over its feasible
+        plants; :func:`~afbdsc_nlink.tuning.objective.rate_attrs`) is above this, e.g.
+        0.01, is infeasible, not merely worse; the best gains are then a feasible trial's.
+        None: no constraint.
     """
 
     space: Mapping[str, Any] | None = None
@@ -87,10 +96,22 @@ class Search:
     stages: int = field(default=2, metadata=meta("pruning stages", "", 1.0, False))
     prune: bool = True
     study_name: str | None = None
+    max_rate_exceeded: float | None = field(
+        default=None,
+        metadata=meta("largest fraction of samples above the torque-rate limit", "", 0.0, False),
+    )
 
     def __post_init__(self) -> None:
         integer("parallel", self.parallel, minimum=1)
         integer("stages", self.stages, minimum=1)
+        if self.max_rate_exceeded is not None:
+            value = number("max_rate_exceeded", self.max_rate_exceeded, minimum=0.0, strict=False)
+            if value > 1.0:
+                raise InvalidInputError(
+                    f"max_rate_exceeded is a fraction in [0, 1], got {value!r}",
+                    field="max_rate_exceeded", value=value,
+                )  # fmt: skip
+            object.__setattr__(self, "max_rate_exceeded", value)
         if self.space is not None and not isinstance(self.space, Mapping):
             raise InvalidInputError(
                 f"space must be a mapping of overrides, got {self.space!r}", field="space"
@@ -188,6 +209,18 @@ def tune(
     stages = min(search.stages, runs) if search.prune else 1
     cuts = np.linspace(0, runs, stages + 1).round().astype(int)
     stage_bounds = tuple((int(a), int(b)) for a, b in zip(cuts[:-1], cuts[1:], strict=True))
+    rate_limit = signal_limit(sc, n)
+    allowed = search.max_rate_exceeded
+    if allowed is not None and rate_limit is None and rate_limit_of(None, model, n) is None:
+        raise InvalidInputError(
+            f"max_rate_exceeded needs a torque-rate limit: {model.name} has none known; give "
+            "torque_rate_limit=[...] N·m/s",
+            field="max_rate_exceeded", value=allowed,
+        )  # fmt: skip
+    signals = {
+        "sensing": sc.sensing, "actuation": sc.actuation, "torque_rate_limit": rate_limit,
+        "error_bound": sc.error_bound, "torque_bound": sc.torque_bound,
+    }  # fmt: skip
 
     described: dict[str, Any] = {
         "default_reference": sc.reference is None,
@@ -202,10 +235,13 @@ def tune(
         "space": {k: list(v) if isinstance(v, tuple) else v for k, v in resolved.items()},
         "stages": [list(b) for b in stage_bounds],
         "version": __version__,
+        **signal_info(sc),  # only what is given: the keys of today's tunes stay
     }
+    if allowed is not None:
+        described["max_rate_exceeded"] = allowed
     config, key = tune_identity(model, source, reference, samples, described)
     name = search.study_name or f"afbdsc-tune-{model.name}-{key[:12]}"
-    study = _open(optuna, storage, name, key, config, resolved, seed, search.parallel)
+    study = _open(optuna, storage, name, key, config, resolved, seed, search.parallel, allowed)
 
     state = optuna.trial.TrialState
     finished = [
@@ -220,11 +256,23 @@ def tune(
                 dt=dt, t_settle=t_settle, draws=draws, torque_limit=limit,
                 stages=stage_bounds,
                 batch_size=max(1, math.ceil(max(b - a for a, b in stage_bounds) / count)),
+                signals={k: v for k, v in signals.items() if v is not None},
             )  # fmt: skip
             _search(optuna, study, plan, model, resolved, todo, search.parallel, where,
                     search.prune, progress)  # fmt: skip
     return Tuning(study=study, config=config, space=resolved, robot=model, q_d=sc.reference,
                   uncertainty=uncertainty, storage=storage)  # fmt: skip
+
+
+@dataclass(frozen=True)
+class RateConstraint:
+    """Optuna's ``constraints_func`` of :attr:`Search.max_rate_exceeded` (it pickles)."""
+
+    allowed: float
+
+    def __call__(self, trial: Any) -> tuple[float]:
+        """``(rate_exceeded − allowed,)``: <= 0 is feasible."""
+        return (rate_constraint(trial.user_attrs, self.allowed),)
 
 
 def _search_of(search: Search | None, shorthands: dict[str, Any]) -> Search:
@@ -288,6 +336,7 @@ def _open(
     space: Mapping[str, Any],
     seed: int,
     parallel: int,
+    allowed: float | None = None,
 ) -> Any:
     """The Optuna study of this tune in ``storage``: new, or continued; trial 0 the paper's.
 
@@ -297,7 +346,8 @@ def _open(
     """
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
-        sampler = optuna.samplers.TPESampler(seed=seed, constant_liar=parallel > 1)
+        constrained = {} if allowed is None else {"constraints_func": RateConstraint(allowed)}
+        sampler = optuna.samplers.TPESampler(seed=seed, constant_liar=parallel > 1, **constrained)
     optuna.logging.set_verbosity(optuna.logging.WARNING)
 
     def create(where: Any) -> Any:

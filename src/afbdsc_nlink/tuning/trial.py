@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import os
 import time
-from collections.abc import Sequence
-from dataclasses import dataclass
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -16,7 +16,7 @@ from ..sim.reference import Reference
 from ..sim.uncertainty import PlantDraw
 from ..study import BatchTask
 from ..study.executors import execute
-from .objective import objectives, should_prune
+from .objective import objectives, rate_attrs, should_prune
 
 __all__ = ["DIVERGENCE_BOUND", "PRUNE_STARTUP", "TunePlan", "evaluate"]
 
@@ -48,6 +48,9 @@ class TunePlan:
         The plants of each pruning stage.
     batch_size : int
         Runs per batch task.
+    signals : mapping
+        What every task gets of the scenario's signals: ``sensing``, ``actuation``,
+        ``torque_rate_limit``, ``error_bound``, ``torque_bound`` (empty: perfect).
     """
 
     robot: str | os.PathLike[str] | Robot
@@ -60,6 +63,7 @@ class TunePlan:
     torque_limit: tuple[float, ...] | None
     stages: tuple[tuple[int, int], ...]
     batch_size: int
+    signals: Mapping[str, Any] = field(default_factory=dict)  # BatchTask's sensing=, ...
 
     def tasks(self, spec: ControllerSpec, stage: int) -> list[BatchTask]:
         """The batch tasks of one stage of a trial running ``spec``."""
@@ -73,7 +77,7 @@ class TunePlan:
                     controller=spec, dt=self.dt, duration=self.duration,
                     t_settle=self.t_settle, runs=tuple(range(a, b)),
                     draws=self.draws[a:b], torque_limit=self.torque_limit,
-                    divergence_bound=DIVERGENCE_BOUND,
+                    divergence_bound=DIVERGENCE_BOUND, **self.signals,
                 )
             )  # fmt: skip
         return out
@@ -115,5 +119,6 @@ def evaluate(
         "diverged": diverged,
         "within_1e-2": float(np.mean(np.nan_to_num(errs, nan=np.inf) <= 1e-2)),
         "wall_s": time.perf_counter() - started,
+        **rate_attrs(parts),
     }
     return {"pruned": pruned, "values": [error, tv], "attrs": attrs}

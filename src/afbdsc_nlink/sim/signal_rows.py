@@ -1,0 +1,50 @@
+"""A study's sensing and actuation as its runs take them: :func:`signal_rows`.
+
+One place for ``track`` (run 0) and a study's batches (run ``r``), so that a study's row is
+its run to the last bit, noise and all.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import replace
+
+from .actuation import Actuation
+from .sensing import Sensing
+from .uncertainty import PlantDraw
+
+__all__ = ["signal_rows"]
+
+
+def signal_rows(
+    sensing: Sensing | None,
+    actuation: Actuation | None,
+    runs: Sequence[int],
+    draws: Sequence[PlantDraw] | None = None,
+) -> tuple[tuple[Sensing, ...] | None, tuple[Actuation, ...] | None]:
+    """One study's sensing and actuation as its rows take them: each run's own seed.
+
+    Run ``r`` gets ``sensing.for_run(r)`` and ``actuation.for_run(r)``, so its noise does not
+    depend on the batch it falls in, plus its draw's ``q_noise``, ``dq_noise``,
+    ``sensing_delay`` and ``actuation_delay`` (the ranges of ``Uncertainty``; a delay rounded
+    to whole samples). Settings perfect for every run give None (nothing is applied).
+    """
+    base_s = Sensing() if sensing is None else sensing
+    base_a = Actuation() if actuation is None else actuation
+    rows_s, rows_a = [], []
+    for i, r in enumerate(runs):
+        d = PlantDraw() if draws is None else draws[i]
+        rows_s.append(
+            replace(
+                base_s.for_run(r), q_noise=base_s.q_noise + d.q_noise,
+                dq_noise=base_s.dq_noise + d.dq_noise,
+                delay=base_s.delay + int(round(d.sensing_delay)),
+            )
+        )  # fmt: skip
+        rows_a.append(
+            replace(base_a.for_run(r), delay=base_a.delay + int(round(d.actuation_delay)))
+        )
+    return (
+        None if all(s.perfect for s in rows_s) else tuple(rows_s),
+        None if all(a.perfect for a in rows_a) else tuple(rows_a),
+    )
