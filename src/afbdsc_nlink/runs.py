@@ -202,7 +202,9 @@ def run(spec: Scenario, *, progress: Callable[[int, int], None] | None = None) -
             )  # fmt: skip
         q0 = np.asarray(ref(0.0).q, dtype=float) + draw.q0_error
     # Run 0's signals, as a study's row 0 gets them (its seed, its draw's noise and delays).
-    sensed, actuated = signal_rows(spec.sensing, spec.actuation, [0], [draw or PlantDraw()])
+    sensed, actuated = signal_rows(
+        spec.sensing, spec.actuation, [0], [draw or PlantDraw()], horizon=steps
+    )
     result = simulate(
         plant, ctrl, ref, duration, q0=q0, dq0=spec.dq0, plant_dt=timing.plant_dt,
         torque_limit=limit, log_every=1 if timing.log_every is None else timing.log_every,

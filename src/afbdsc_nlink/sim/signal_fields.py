@@ -65,8 +65,9 @@ def per_joint_values(owner: str, name: str, value: float | tuple[float, ...], n:
     if arr.size not in (1, n):
         raise InvalidInputError(
             f"{owner} {name} has {arr.size} values; the robot has n = {n} joints (give one "
-            "value for all or one per joint)"
-        )
+            "value for all or one per joint)",
+            field=name, value=value,
+        )  # fmt: skip
     return np.broadcast_to(arr, (n,)).copy()
 
 

@@ -9,6 +9,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import replace
 
+from ..errors import InvalidInputError
 from .actuation import Actuation
 from .sensing import Sensing
 from .uncertainty import PlantDraw
@@ -21,6 +22,7 @@ def signal_rows(
     actuation: Actuation | None,
     runs: Sequence[int],
     draws: Sequence[PlantDraw] | None = None,
+    horizon: int | None = None,
 ) -> tuple[tuple[Sensing, ...] | None, tuple[Actuation, ...] | None]:
     """One study's sensing and actuation as its rows take them: each run's own seed.
 
@@ -28,6 +30,15 @@ def signal_rows(
     depend on the batch it falls in, plus its draw's ``q_noise``, ``dq_noise``,
     ``sensing_delay`` and ``actuation_delay`` (the ranges of ``Uncertainty``; a delay rounded
     to whole samples). Settings perfect for every run give None (nothing is applied).
+
+    With ``horizon`` (the run's control samples), a delay longer than the run is refused: no
+    measurement or command would ever arrive, and its buffer would be that long.
+
+    Raises
+    ------
+    InvalidInputError
+        A delay above ``horizon``: ``.field`` ``sensing.delay``, ``actuation.delay`` or the
+        uncertainty's ``sensing_delay`` / ``actuation_delay`` that made it.
     """
     base_s = Sensing() if sensing is None else sensing
     base_a = Actuation() if actuation is None else actuation
@@ -44,7 +55,22 @@ def signal_rows(
         rows_a.append(
             replace(base_a.for_run(r), delay=base_a.delay + int(round(d.actuation_delay)))
         )
+        if horizon is not None:
+            _within(horizon, rows_s[-1].delay, base_s.delay, "sensing", d.sensing_delay, r)
+            _within(horizon, rows_a[-1].delay, base_a.delay, "actuation", d.actuation_delay, r)
     return (
         None if all(s.perfect for s in rows_s) else tuple(rows_s),
         None if all(a.perfect for a in rows_a) else tuple(rows_a),
     )
+
+
+def _within(horizon: int, delay: int, base: int, what: str, drawn: float, run: int) -> None:
+    if delay <= horizon:
+        return
+    name, value = (f"{what}.delay", base) if base > horizon else (f"uncertainty.{what}_delay",
+                                                                   drawn)  # fmt: skip
+    raise InvalidInputError(
+        f"run {run}: a {what} delay of {delay} samples is longer than the run ({horizon} "
+        f"control samples): nothing would ever arrive; give {name} <= {horizon}",
+        field=name, value=value,
+    )  # fmt: skip

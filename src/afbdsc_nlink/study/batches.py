@@ -242,7 +242,10 @@ def run_batch(task: BatchTask) -> dict[str, np.ndarray]:
     """
     robot = task_robot(task)
     ctrl = task.controller.build(robot, task.dt, task.torque_limit)
-    sensing, actuation = signal_rows(task.sensing, task.actuation, task.runs, task.draws)
+    steps = int(round(task.duration / task.dt))
+    sensing, actuation = signal_rows(
+        task.sensing, task.actuation, task.runs, task.draws, horizon=steps
+    )
     result = simulate_draws(
         robot, ctrl, task.reference, task.duration, task.draws, engine=task.engine,
         substeps=task.substeps, disturbance=task.disturbance,

@@ -43,6 +43,7 @@ from ..runs import torque_limit_of
 from ..scenario import NOT_GIVEN, Scenario, scenario_of
 from ..scenario_checks import check_progress, settle_window, whole_periods
 from ..sim.reference_input import as_reference, checked_samples, default_reference
+from ..sim.signal_rows import signal_rows
 from ..sim.simulate import rate_limit_of
 from ..sim.uncertainty import Uncertainty
 from ..study.executors import check_executor
@@ -217,6 +218,7 @@ def tune(
             "torque_rate_limit=[...] N·m/s",
             field="max_rate_exceeded", value=allowed,
         )  # fmt: skip
+    signal_rows(sc.sensing, sc.actuation, range(runs), draws, horizon=steps)  # refused here
     signals = {
         "sensing": sc.sensing, "actuation": sc.actuation, "torque_rate_limit": rate_limit,
         "error_bound": sc.error_bound, "torque_bound": sc.torque_bound,
@@ -259,7 +261,7 @@ def tune(
                 signals={k: v for k, v in signals.items() if v is not None},
             )  # fmt: skip
             _search(optuna, study, plan, model, resolved, todo, search.parallel, where,
-                    search.prune, progress)  # fmt: skip
+                    search.prune, progress, allowed)  # fmt: skip
     return Tuning(study=study, config=config, space=resolved, robot=model, q_d=sc.reference,
                   uncertainty=uncertainty, storage=storage)  # fmt: skip
 
@@ -346,7 +348,11 @@ def _open(
     """
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
-        constrained = {} if allowed is None else {"constraints_func": RateConstraint(allowed)}
+        # Optuna 5 keeps a trial's constraints on the trial (``set_constraint``, in _search);
+        # before it, the sampler asks its constraints_func.
+        constrained: dict[str, Any] = {}
+        if allowed is not None and not hasattr(optuna.trial.Trial, "set_constraint"):
+            constrained["constraints_func"] = RateConstraint(allowed)
         sampler = optuna.samplers.TPESampler(seed=seed, constant_liar=parallel > 1, **constrained)
     optuna.logging.set_verbosity(optuna.logging.WARNING)
 
@@ -384,6 +390,7 @@ def _search(
     where: Any,
     prune: bool,
     progress: Any,
+    allowed: float | None = None,
 ) -> None:
     """The ask/tell loop: ``parallel`` trials in flight, told as they finish."""
     state = optuna.trial.TrialState
@@ -417,6 +424,10 @@ def _search(
                 del inflight[future]
                 for k, v in outcome["attrs"].items():
                     trial.set_user_attr(k, v)
+                if allowed is not None and hasattr(trial, "set_constraint"):
+                    trial.set_constraint(
+                        "rate_exceeded", rate_constraint(outcome["attrs"], allowed)
+                    )
                 if outcome["pruned"]:
                     frozen = study.tell(trial, state=state.PRUNED)
                 else:
