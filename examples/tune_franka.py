@@ -40,7 +40,6 @@ from _outputs import example_parser, figures_dir
 
 import afbdsc_nlink as A
 from afbdsc_nlink.control.spec import ControllerSpec
-from afbdsc_nlink.sim.actuation import FRANKA_TORQUE_RATE
 from afbdsc_nlink.sim.feasibility import FEASIBLE_EFFORT
 
 #: The target: share of the feasible held-out plants within TOLERANCE [rad] ...
@@ -125,15 +124,16 @@ def figure(trials: pd.DataFrame, summary: pd.DataFrame, path: os.PathLike[str], 
     done = trials[trials["state"] == "COMPLETE"]
     ok = done["rate_exceeded"] <= RATE_SHARE
     floor = 1e-5  # a share of 0 on a log axis
-    ax.scatter(np.maximum(done["rate_exceeded"][~ok], floor), done["error_p95"][~ok], s=14,
-               c="0.6", label="trials over the rate constraint")  # fmt: skip
-    ax.scatter(np.maximum(done["rate_exceeded"][ok], floor), done["error_p95"][ok], s=18,
-               c="tab:blue", label="trials within it (training plants, p95 of max |e|)")  # fmt: skip
+    rate = np.maximum(done["rate_exceeded"], floor)
+    ax.scatter(rate[~ok], done["error_p95"][~ok], s=14, c="0.6",
+               label="trials over the rate constraint")  # fmt: skip
+    ax.scatter(rate[ok], done["error_p95"][ok], s=18, c="tab:blue",
+               label="trials within it (training plants, p95 of max |e|)")  # fmt: skip
     markers = iter("s^Dv")
     for r in summary.itertuples(index=False):
-        ax.scatter(max(r.rate_exceeded, floor), max(r.median_error, floor) if np.isfinite(
-            r.median_error) else 1.0, marker=next(markers), s=70, edgecolor="k",
-            label=f"held out: {r.controller} (median)")  # fmt: skip
+        error = max(r.median_error, floor) if np.isfinite(r.median_error) else ERROR_BOUND
+        ax.scatter(max(r.rate_exceeded, floor), error, marker=next(markers), s=70,
+                   edgecolor="k", label=f"held out: {r.controller} (median)")  # fmt: skip
     ax.axvline(RATE_SHARE, color="tab:red", lw=1, ls="--")
     ax.axhline(TOLERANCE, color="tab:red", lw=1, ls=":")
     ax.set_xscale("log")

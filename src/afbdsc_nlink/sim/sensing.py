@@ -62,7 +62,9 @@ class Sensing:
         The run's random streams.
     """
 
-    resolution: float | tuple[float, ...] = numeric(0.0, "rad", "encoder resolution, 0: none")
+    resolution: float | tuple[float, ...] = numeric(
+        0.0, "rad", "encoder resolution, 0: none", per_joint=True
+    )
     q_noise: float = numeric(0.0, "rad", "std of the white noise on q")
     dq_noise: float = numeric(0.0, "rad/s", "std of the white noise on a measured dq")
     q_bias: float = numeric(0.0, "rad", "std of the bias on q, drawn once per run")
@@ -74,7 +76,7 @@ class Sensing:
 
     def __post_init__(self) -> None:
         check_fields(self)
-        if self.velocity not in ("measured", "difference"):
+        if not isinstance(self.velocity, str) or self.velocity not in ("measured", "difference"):
             raise InvalidInputError(
                 f"Sensing velocity must be 'measured' or 'difference', got {self.velocity!r}",
                 field="velocity", value=self.velocity,

@@ -22,13 +22,22 @@ __all__ = ["check_fields", "lowpass_gain", "numeric", "per_joint_values", "strea
 
 
 def numeric(
-    default: Any, unit: str, help: str, minimum: float | None = 0.0, strict: bool = False
+    default: Any,
+    unit: str,
+    help: str,
+    minimum: float | None = 0.0,
+    strict: bool = False,
+    per_joint: bool = False,
 ) -> Any:
-    """A dataclass field with its metadata: ``unit``, ``help``, ``minimum``, ``strict``."""
+    """A dataclass field with its metadata: ``unit``, ``help``, ``minimum``, ``strict``.
+
+    ``per_joint``: a tuple of values (one per joint) is accepted as well as one number.
+    """
     return field(
         default=default,
-        metadata={"unit": unit, "help": help, "minimum": minimum, "strict": strict},
-    )
+        metadata={"unit": unit, "help": help, "minimum": minimum, "strict": strict,
+                  "per_joint": per_joint},
+    )  # fmt: skip
 
 
 def _check(owner: str, f: Field[Any], value: Any) -> Any:
@@ -44,6 +53,11 @@ def _check(owner: str, f: Field[Any], value: Any) -> Any:
     if isinstance(f.default, int):
         return integer(label, value, minimum=int(low or 0), field=f.name)
     if isinstance(value, tuple | list | np.ndarray):  # one value per joint
+        if not meta.get("per_joint") or len(value) == 0:
+            what = "one number or one per joint" if meta.get("per_joint") else "one number"
+            raise InvalidInputError(
+                f"{label} must be {what} [{unit}], got {value!r}", field=f.name, value=value
+            )
         arr = vector(label, value, field=f.name)
         for v in arr:
             number(label, float(v), minimum=low, strict=strict, unit=unit, field=f.name)
