@@ -29,6 +29,7 @@ Run: ``python examples/tune_franka.py [--trials N] [--runs N] [--held-out N] [--
 from __future__ import annotations
 
 import argparse
+import json
 import logging
 import os
 import time
@@ -62,6 +63,10 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     parser.add_argument("--held-out", type=int, default=48, help="held-out plants (default 48)")
     parser.add_argument("--duration", type=float, default=3.0, help="[s] (default 3)")
     parser.add_argument("--workers", type=int, default=2, help="processes (default 2)")
+    parser.add_argument(
+        "--no-prune", action="store_true",
+        help="run every trial on all its plants (default: the median rule)",
+    )  # fmt: skip
     return parser.parse_args(argv)
 
 
@@ -121,9 +126,14 @@ def figure(trials: pd.DataFrame, summary: pd.DataFrame, path: os.PathLike[str], 
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(8, 5.2))
+    floor = 1e-5  # a share of 0 on a log axis
+    pruned = trials[trials["state"] == "PRUNED"]
+    if len(pruned):
+        first = [json.loads(s)[-1] for s in pruned["stage_errors"]]
+        ax.scatter(np.maximum(pruned["rate_exceeded"], floor), first, s=10, marker="x", c="0.75",
+                   label="pruned trials (error on their first half of the plants)")  # fmt: skip
     done = trials[trials["state"] == "COMPLETE"]
     ok = done["rate_exceeded"] <= RATE_SHARE
-    floor = 1e-5  # a share of 0 on a log axis
     rate = np.maximum(done["rate_exceeded"], floor)
     ax.scatter(rate[~ok], done["error_p95"][~ok], s=14, c="0.6",
                label="trials over the rate constraint")  # fmt: skip
@@ -157,7 +167,8 @@ def main() -> None:
     started = time.perf_counter()
     tuning = A.tune(
         sc, trials=args.trials, runs=args.runs, seed=0, workers=args.workers,
-        search=A.Search(space=SPACE, max_rate_exceeded=RATE_SHARE), progress=True,
+        search=A.Search(space=SPACE, max_rate_exceeded=RATE_SHARE, prune=not args.no_prune),
+        progress=True,
     )  # fmt: skip
     tuned_s = time.perf_counter() - started
     trials = tuning.table

@@ -6,7 +6,7 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-DRAWING_DOCS_FIGURES = ("robustness_panda", "anti_windup_panda", "realism")
+DRAWING_DOCS_FIGURES = ("robustness_panda", "anti_windup_panda", "realism", "tune_franka")
 
 
 @pytest.fixture

@@ -56,11 +56,14 @@ def track(
     **shorthands
         Flat form: any field of ``Scenario`` (``controller``, ``uncertainty``,
         ``model_error``, ``disturbance``, ``disturbance_level``, ``friction``, ``timing``,
-        ``q0``, ``dq0``, ``torque_limit``, ``plant``, ``engine``, ``label``, ``info``) and
+        ``q0``, ``dq0``, ``torque_limit``, ``plant``, ``engine``, ``label``, ``info``,
+        ``sensing``, ``actuation``, ``torque_rate_limit``, ``error_bound``, ``torque_bound``) and
         the shorthands of :data:`~afbdsc_nlink.scenario.ALIASES` (``gains``, ``settings``,
         ``controller_options``, ``dt``, ``plant_dt``, ``t_settle``, ``log_every``): the
         same words in ``sweep`` and ``tune``. ``track`` logs every sample unless
-        ``log_every`` says otherwise.
+        ``log_every`` says otherwise. Its signals are a study's run 0's (``Sensing.for_run(0)``
+        and the uncertainty's ``q_noise``, ``dq_noise`` and delays): a ``sweep`` of the same
+        scenario gives its row 0 to the last bit.
 
     Returns
     -------
