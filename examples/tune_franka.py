@@ -23,7 +23,8 @@ rate, with the held-out controllers) to ``--out``, the figure to ``docs/figures/
 ``--refresh-docs``.
 
 Run: ``python examples/tune_franka.py [--trials N] [--runs N] [--held-out N] [--duration S]
-[--workers N] [--out DIR] [--refresh-docs]``.
+[--workers N] [--no-prune] [--out DIR] [--refresh-docs] [--redraw]``. The docs' figures:
+``--no-prune`` (``tune_franka.png``) and the default (``tune_franka_pruned.png``, renamed).
 """
 
 from __future__ import annotations
@@ -42,6 +43,7 @@ from _outputs import example_parser, figures_dir
 import afbdsc_nlink as A
 from afbdsc_nlink.control.spec import ControllerSpec
 from afbdsc_nlink.sim.feasibility import FEASIBLE_EFFORT
+from afbdsc_nlink.views.save import save_figure
 
 #: The target: share of the feasible held-out plants within TOLERANCE [rad] ...
 TOLERANCE, WITHIN = 1e-2, 0.9
@@ -63,6 +65,10 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     parser.add_argument("--held-out", type=int, default=48, help="held-out plants (default 48)")
     parser.add_argument("--duration", type=float, default=3.0, help="[s] (default 3)")
     parser.add_argument("--workers", type=int, default=2, help="processes (default 2)")
+    parser.add_argument(
+        "--redraw", action="store_true",
+        help="draw the figure again from --out's trials.csv and held_out.csv (no tune)",
+    )  # fmt: skip
     parser.add_argument(
         "--no-prune", action="store_true",
         help="run every trial on all its plants (default: the median rule)",
@@ -150,17 +156,33 @@ def figure(trials: pd.DataFrame, summary: pd.DataFrame, path: os.PathLike[str], 
     ax.set_yscale("log")
     ax.set_xlabel("pooled fraction of commanded-torque samples above 1000 N·m/s")
     ax.set_ylabel("max |e| after 1 s [rad]")
-    ax.set_title(title, fontsize=9)
+    fig.suptitle(title, fontsize=9)
     ax.legend(fontsize=7, loc="best")
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    save_figure(fig, path)  # 150 dpi, the title in the file's metadata
     plt.close(fig)
+
+
+def title_of(args: argparse.Namespace, trials: pd.DataFrame) -> str:
+    pruned = "pruned by the median rule" if (trials["state"] == "PRUNED").any() else "no pruning"
+    return (
+        f"AFBDSC tuned for a Franka's interface: {len(trials)} trials ({pruned}), held out\n"
+        f"panda · Sensing.franka() · Actuation.franka() · torque clipped at ±[87×4, 12×3] N·m · "
+        f"{args.duration:g} s · {args.runs} training, {args.held_out} held-out plants"
+    )
 
 
 def main() -> None:
     args = parse_args()
     out = args.out
     out.mkdir(parents=True, exist_ok=True)
+    path = figures_dir(args) / "tune_franka.png"
+    if args.redraw:
+        trials = pd.read_csv(out / "trials.csv")
+        summary = verdicts(pd.read_csv(out / "held_out.csv"))
+        figure(trials, summary, path, title_of(args, trials))
+        print(markdown(summary) + f"wrote {path}")
+        return
     warnings.simplefilter("ignore", A.TorqueLimitWarning)
     logging.basicConfig(level=logging.INFO, format="%(asctime)s %(message)s")  # one per trial
     sc = scenario(args.duration)
@@ -197,13 +219,7 @@ def main() -> None:
     )
     (out / "tune_franka.md").write_text(text + "\n" + note, encoding="utf-8")
     print(text + "\n" + note)
-    title = (
-        "AFBDSC tuned for a Franka's interface: training trials and held-out controllers\n"
-        f"panda · Sensing.franka() · Actuation.franka() · torque clipped · {args.duration:g} s · "
-        f"{args.runs} training, {args.held_out} held-out plants"
-    )
-    path = figures_dir(args) / "tune_franka.png"
-    figure(trials, summary, path, title)
+    figure(trials, summary, path, title_of(args, trials))
     print(f"wrote {out / 'held_out.csv'}, {out / 'trials.csv'}, {out / 'tune_franka.md'}, {path}")
 
 

@@ -54,6 +54,8 @@ TITLES = {
     "robustness_panda_distribution.png": ("panda", "200 plants", "torque not clipped"),
     "task_space_panda_square.png": ("panda", "payload 1 kg", "torque not clipped"),
     "task_space_ur5_circle.png": ("ur5", "payload 1 kg", "torque not clipped"),
+    "tune_franka.png": ("panda", "48 held-out plants", "torque clipped at ±[87×4, 12×3] N·m"),
+    "tune_franka_pruned.png": ("panda", "48 held-out plants", "pruned by the median rule"),
 }
 
 

@@ -7,9 +7,9 @@ The pool of kinds and the run are those of ``test_constructor_properties``.
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
-from test_constructor_properties import SETTINGS, VALUES, names, run_briefly
 
 import afbdsc_nlink as A
+from test_constructor_properties import SETTINGS, VALUES, names, run_briefly
 
 
 @pytest.fixture(scope="module")
