@@ -14,7 +14,7 @@ from .actuation import Actuation
 from .sensing import Sensing
 from .uncertainty import PlantDraw
 
-__all__ = ["signal_rows"]
+__all__ = ["check_delays", "signal_rows"]
 
 
 def signal_rows(
@@ -74,3 +74,23 @@ def _within(horizon: int, delay: int, base: int, what: str, drawn: float, run: i
         f"control samples): nothing would ever arrive; give {name} <= {horizon}",
         field=name, value=value,
     )  # fmt: skip
+
+
+def check_delays(
+    sensing: Sensing | None,
+    actuation: Actuation | None,
+    draws: Sequence[PlantDraw],
+    horizon: int,
+) -> None:
+    """Refuse, before a study runs, a run's delay longer than the run (as :func:`signal_rows`).
+
+    Builds no settings (cheap for a study of many runs); raises the error
+    :func:`signal_rows` would raise for the first such run.
+    """
+    base_s = 0 if sensing is None else sensing.delay
+    base_a = 0 if actuation is None else actuation.delay
+    for r, d in enumerate(draws):
+        _within(horizon, base_s + int(round(d.sensing_delay)), base_s, "sensing",
+                d.sensing_delay, r)  # fmt: skip
+        _within(horizon, base_a + int(round(d.actuation_delay)), base_a, "actuation",
+                d.actuation_delay, r)  # fmt: skip

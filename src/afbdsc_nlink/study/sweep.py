@@ -34,7 +34,7 @@ from ..scenario_checks import check_progress, settle_window, whole_periods
 from ..sim.disturbance import CheckedDisturbance
 from ..sim.plant import engine_plants
 from ..sim.reference_input import as_reference, checked_samples, default_reference
-from ..sim.signal_rows import signal_rows
+from ..sim.signal_rows import check_delays
 from ..sim.uncertainty import Uncertainty
 from .batch_files import BatchLogs, batch_frame, batch_logs
 from .batches import BatchTask
@@ -165,7 +165,7 @@ def sweep(
             field="uncertainty.q0_error", value=offsets[i],
         )  # fmt: skip
     rate_limit = signal_limit(sc, n)
-    signal_rows(sc.sensing, sc.actuation, range(runs), draws, horizon=steps)  # refused here
+    check_delays(sc.sensing, sc.actuation, draws, steps)  # refused here, not in a worker
     gains = _shared(specs, "gains")
     settings = _shared(specs, "settings")
 

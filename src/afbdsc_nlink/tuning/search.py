@@ -43,7 +43,7 @@ from ..runs import torque_limit_of
 from ..scenario import NOT_GIVEN, Scenario, scenario_of
 from ..scenario_checks import check_progress, settle_window, whole_periods
 from ..sim.reference_input import as_reference, checked_samples, default_reference
-from ..sim.signal_rows import signal_rows
+from ..sim.signal_rows import check_delays
 from ..sim.simulate import rate_limit_of
 from ..sim.uncertainty import Uncertainty
 from ..study.executors import check_executor
@@ -218,7 +218,7 @@ def tune(
             "torque_rate_limit=[...] N·m/s",
             field="max_rate_exceeded", value=allowed,
         )  # fmt: skip
-    signal_rows(sc.sensing, sc.actuation, range(runs), draws, horizon=steps)  # refused here
+    check_delays(sc.sensing, sc.actuation, draws, steps)  # refused here, not in a worker
     signals = {
         "sensing": sc.sensing, "actuation": sc.actuation, "torque_rate_limit": rate_limit,
         "error_bound": sc.error_bound, "torque_bound": sc.torque_bound,
