@@ -33,7 +33,7 @@ from typing import Any
 import numpy as np
 
 from .._log import get_logger
-from .._validate import integer, meta
+from .._validate import integer, meta, number
 from .._version import __version__
 from ..errors import InvalidInputError
 from ..model import Robot
@@ -42,18 +42,22 @@ from ..runs import torque_limit_of
 from ..scenario import NOT_GIVEN, Scenario, scenario_of
 from ..scenario_checks import check_progress, settle_window, whole_periods
 from ..sim.reference_input import as_reference, checked_samples, default_reference
+from ..sim.signal_rows import check_delays
+from ..sim.simulate import rate_limit_of
 from ..sim.uncertainty import Uncertainty
 from ..study.executors import check_executor
 from ..study.study import require_sweep_extra
+from ..study.sweep import signal_info, signal_limit
 from .extra import require_tune_extra
 from .identity import ensure_paper_trial, tune_identity
+from .objective import rate_constraint
 from .pool import BatchExecutor, robot_of
 from .result import Tuning, describe_uncertainty
 from .space import paper_point, resolve_space, spec_of, suggest
 from .storage import checked_storage, masked, open_study
 from .trial import TunePlan, evaluate
 
-__all__ = ["PRUNE_STARTUP", "Search", "tune"]
+__all__ = ["PRUNE_STARTUP", "RateConstraint", "Search", "tune"]
 
 _log = get_logger(__name__)
 
@@ -79,6 +83,12 @@ class Search:
     study_name : str, optional
         Default: one derived from the robot and everything the trials depend on, so a call
         with the same arguments and storage continues the same study.
+    max_rate_exceeded : float, optional
+        A constraint (Optuna's ``constraints_func``): a trial whose pooled fraction of
+        commanded-torque samples above the robot's torque-rate limit (over its feasible
+        plants; :func:`~afbdsc_nlink.tuning.objective.rate_attrs`) is above this, e.g.
+        0.01, is infeasible, not merely worse; the best gains are then a feasible trial's.
+        None: no constraint.
     """
 
     space: Mapping[str, Any] | None = None
@@ -86,10 +96,22 @@ class Search:
     stages: int = field(default=2, metadata=meta("pruning stages", "", 1.0, False))
     prune: bool = True
     study_name: str | None = None
+    max_rate_exceeded: float | None = field(
+        default=None,
+        metadata=meta("largest fraction of samples above the torque-rate limit", "", 0.0, False),
+    )
 
     def __post_init__(self) -> None:
         integer("parallel", self.parallel, minimum=1)
         integer("stages", self.stages, minimum=1)
+        if self.max_rate_exceeded is not None:
+            value = number("max_rate_exceeded", self.max_rate_exceeded, minimum=0.0, strict=False)
+            if value > 1.0:
+                raise InvalidInputError(
+                    f"max_rate_exceeded is a fraction in [0, 1], got {value!r}",
+                    field="max_rate_exceeded", value=value,
+                )  # fmt: skip
+            object.__setattr__(self, "max_rate_exceeded", value)
         if self.space is not None and not isinstance(self.space, Mapping):
             raise InvalidInputError(
                 f"space must be a mapping of overrides, got {self.space!r}", field="space"
@@ -187,6 +209,19 @@ def tune(
     stages = min(search.stages, runs) if search.prune else 1
     cuts = np.linspace(0, runs, stages + 1).round().astype(int)
     stage_bounds = tuple((int(a), int(b)) for a, b in zip(cuts[:-1], cuts[1:], strict=True))
+    rate_limit = signal_limit(sc, n)
+    allowed = search.max_rate_exceeded
+    if allowed is not None and rate_limit is None and rate_limit_of(None, model, n) is None:
+        raise InvalidInputError(
+            f"max_rate_exceeded needs a torque-rate limit: {model.name} has none known; give "
+            "torque_rate_limit=[...] N·m/s",
+            field="max_rate_exceeded", value=allowed,
+        )  # fmt: skip
+    check_delays(sc.sensing, sc.actuation, draws, steps)  # refused here, not in a worker
+    signals = {
+        "sensing": sc.sensing, "actuation": sc.actuation, "torque_rate_limit": rate_limit,
+        "error_bound": sc.error_bound, "torque_bound": sc.torque_bound,
+    }  # fmt: skip
 
     described: dict[str, Any] = {
         "default_reference": sc.reference is None,
@@ -201,10 +236,13 @@ def tune(
         "space": {k: list(v) if isinstance(v, tuple) else v for k, v in resolved.items()},
         "stages": [list(b) for b in stage_bounds],
         "version": __version__,
+        **signal_info(sc),  # only what is given: the keys of today's tunes stay
     }
+    if allowed is not None:
+        described["max_rate_exceeded"] = allowed
     config, key = tune_identity(model, source, reference, samples, described)
     name = search.study_name or f"afbdsc-tune-{model.name}-{key[:12]}"
-    study = _open(optuna, storage, name, key, config, resolved, seed, search.parallel)
+    study = _open(optuna, storage, name, key, config, resolved, seed, search.parallel, allowed)
 
     state = optuna.trial.TrialState
     finished = [
@@ -219,11 +257,23 @@ def tune(
                 dt=dt, t_settle=t_settle, draws=draws, torque_limit=limit,
                 stages=stage_bounds,
                 batch_size=max(1, math.ceil(max(b - a for a, b in stage_bounds) / count)),
+                signals={k: v for k, v in signals.items() if v is not None},
             )  # fmt: skip
             _search(optuna, study, plan, model, resolved, todo, search.parallel, where,
-                    search.prune, progress)  # fmt: skip
+                    search.prune, progress, allowed)  # fmt: skip
     return Tuning(study=study, config=config, space=resolved, robot=model, q_d=sc.reference,
                   uncertainty=uncertainty, storage=storage)  # fmt: skip
+
+
+@dataclass(frozen=True)
+class RateConstraint:
+    """Optuna's ``constraints_func`` of :attr:`Search.max_rate_exceeded` (it pickles)."""
+
+    allowed: float
+
+    def __call__(self, trial: Any) -> tuple[float]:
+        """``(rate_exceeded − allowed,)``: <= 0 is feasible."""
+        return (rate_constraint(trial.user_attrs, self.allowed),)
 
 
 def _search_of(search: Search | None, shorthands: dict[str, Any]) -> Search:
@@ -287,6 +337,7 @@ def _open(
     space: Mapping[str, Any],
     seed: int,
     parallel: int,
+    allowed: float | None = None,
 ) -> Any:
     """The Optuna study of this tune in ``storage``: new, or continued; trial 0 the paper's.
 
@@ -296,7 +347,12 @@ def _open(
     """
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
-        sampler = optuna.samplers.TPESampler(seed=seed, constant_liar=parallel > 1)
+        # Optuna 5 keeps a trial's constraints on the trial (``set_constraint``, in _search);
+        # before it, the sampler asks its constraints_func.
+        constrained: dict[str, Any] = {}
+        if allowed is not None and not hasattr(optuna.trial.Trial, "set_constraint"):
+            constrained["constraints_func"] = RateConstraint(allowed)
+        sampler = optuna.samplers.TPESampler(seed=seed, constant_liar=parallel > 1, **constrained)
     optuna.logging.set_verbosity(optuna.logging.WARNING)
 
     def create(where: Any) -> Any:
@@ -333,6 +389,7 @@ def _search(
     where: Any,
     prune: bool,
     progress: Any,
+    allowed: float | None = None,
 ) -> None:
     """The ask/tell loop: ``parallel`` trials in flight, told as they finish."""
     state = optuna.trial.TrialState
@@ -365,6 +422,10 @@ def _search(
                 del inflight[future]
                 for k, v in outcome["attrs"].items():
                     trial.set_user_attr(k, v)
+                if allowed is not None and hasattr(trial, "set_constraint"):
+                    trial.set_constraint(
+                        "rate_exceeded", rate_constraint(outcome["attrs"], allowed)
+                    )
                 if outcome["pruned"]:
                     frozen = study.tell(trial, state=state.PRUNED)
                 else:
