@@ -120,3 +120,12 @@ def test_save_and_load_give_the_same_best_gains(tuned, tmp_path):
     loaded = type(tuning).load(folder)
     assert loaded.best_gains == tuning.best_gains and loaded.best_settings is None
     assert read_gains_file(folder / "gains.json") == (name, tuning.best_gains, None)
+
+
+def test_the_report_lists_the_best_gains_of_a_controller_without_settings(tuned):
+    from afbdsc_nlink.tuning.report import report_markdown, report_table
+
+    name, tuning = tuned
+    text = report_markdown(tuning, report_table(tuning, runs=2, workers=1))
+    for field in dataclasses.fields(OWN[name]):
+        assert f"- {field.name} = " in text

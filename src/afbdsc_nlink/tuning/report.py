@@ -107,7 +107,7 @@ def report_markdown(tuning: Tuning, table: Any) -> str:
             f"- {k} = {v:.6g}" if isinstance(v, float) else f"- {k} = {v}"
             for k, v in vars(gains).items()
         ),  # fmt: skip
-        *(f"- {k} = {v}" for k, v in vars(settings).items()),
+        *(f"- {k} = {v}" for k, v in (vars(settings) if settings is not None else {}).items()),
         "",
         f"| plants | clipping | subset | gains | runs | p95 max abs e [rad] | "
         f"within {REPORT_TOLERANCE:g} rad | median TV [N·m] | diverged | "
