@@ -14,6 +14,7 @@ and the next good one continues as if it had not happened.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from abc import ABC, abstractmethod
 from typing import Any, ClassVar, NamedTuple
@@ -24,7 +25,10 @@ from .._validate import number, vector
 from ..errors import InvalidInputError
 from ..model import NominalModel
 
-__all__ = ["Controller", "ReferenceSample", "check_dt", "check_model", "torque_limit_of"]
+__all__ = [
+    "Controller", "ReferenceSample", "check_dt", "check_model", "gains_or_fields",
+    "torque_limit_of",
+]  # fmt: skip
 
 
 class ReferenceSample(NamedTuple):
@@ -52,6 +56,30 @@ def check_model(name: str, model: Any) -> NominalModel:
 def check_dt(dt: Any) -> float:
     """The control period as a float > 0 [s], or a clear error."""
     return number("control period dt", dt, minimum=0.0, unit="s")
+
+
+def gains_or_fields(name: str, cls: type, gains: Any, fields: dict[str, Any]) -> Any:
+    """A controller's gains: ``gains`` (an instance of ``cls``), or ``cls(**fields)``.
+
+    The one reading of a controller that takes ``gains=`` or the gains' fields as its options
+    (``slotine_li``, ``sliding_mode``): both given, an unknown field, or gains of another class
+    are refused, naming the controller ``name`` and what it takes.
+    """
+    if gains is not None and fields:
+        raise InvalidInputError(
+            f"{name}: give gains={cls.__name__}(...) or its fields {sorted(fields)}, not both"
+        )
+    if gains is None:
+        try:
+            gains = cls(**fields)
+        except TypeError as exc:
+            names = [f.name for f in dataclasses.fields(cls)]
+            raise InvalidInputError(
+                f"{name}: unknown option(s) {sorted(set(fields) - set(names))}; it takes {names}"
+            ) from exc
+    if not isinstance(gains, cls):
+        raise InvalidInputError(f"{name}: gains must be {cls.__name__}, got {type(gains).__name__}")
+    return gains
 
 
 def torque_limit_of(model: NominalModel, torque_limit: Any) -> np.ndarray | None:

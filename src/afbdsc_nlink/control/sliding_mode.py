@@ -31,9 +31,8 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from ..errors import InvalidInputError
 from ..model import NominalModel
-from .base import Controller, check_dt, check_model, torque_limit_of
+from .base import Controller, check_dt, check_model, gains_or_fields, torque_limit_of
 from .slotine_li import checked_fields
 
 __all__ = ["TUNE_SPACE", "SlidingMode", "SlidingModeGains"]
@@ -114,25 +113,7 @@ class SlidingMode(Controller):
         **fields: Any,
     ) -> None:
         self.model = check_model(self.name, model)
-        if gains is not None and fields:
-            raise InvalidInputError(
-                f"{self.name}: give gains=SlidingModeGains(...) or its fields {sorted(fields)}, "
-                "not both"
-            )
-        if gains is None:
-            try:
-                gains = SlidingModeGains(**fields)
-            except TypeError as exc:
-                names = [f.name for f in dataclasses.fields(SlidingModeGains)]
-                raise InvalidInputError(
-                    f"{self.name}: unknown option(s) {sorted(set(fields) - set(names))}; it "
-                    f"takes {names}"
-                ) from exc
-        if not isinstance(gains, SlidingModeGains):
-            raise InvalidInputError(
-                f"{self.name}: gains must be SlidingModeGains, got {type(gains).__name__}"
-            )
-        self.gains = gains
+        self.gains = gains_or_fields(self.name, SlidingModeGains, gains, fields)
         self.n = int(model.n)
         self.dt = check_dt(dt)
         self.torque_limit = torque_limit_of(model, torque_limit)

@@ -40,7 +40,7 @@ from ..model import NominalModel
 from ..model.regressor import Regressor, project_consistent
 from ..model.robot import Robot
 from . import windup
-from .base import Controller, check_dt, check_model, torque_limit_of
+from .base import Controller, check_dt, check_model, gains_or_fields, torque_limit_of
 
 __all__ = ["TUNE_SPACE", "SlotineLi", "SlotineLiGains", "checked_fields"]
 
@@ -175,25 +175,7 @@ class SlotineLi(Controller):
                 f"{self.name}: model must be a Robot on Pinocchio (load_robot(...)) whose "
                 f"inertial parameters it adapts, got {type(model).__name__}"
             )
-        if gains is not None and fields:
-            raise InvalidInputError(
-                f"{self.name}: give gains=SlotineLiGains(...) or its fields {sorted(fields)}, "
-                "not both"
-            )
-        if gains is None:
-            try:
-                gains = SlotineLiGains(**fields)
-            except TypeError as exc:
-                names = [f.name for f in dataclasses.fields(SlotineLiGains)]
-                raise InvalidInputError(
-                    f"{self.name}: unknown option(s) {sorted(set(fields) - set(names))}; it "
-                    f"takes {names}"
-                ) from exc
-        if not isinstance(gains, SlotineLiGains):
-            raise InvalidInputError(
-                f"{self.name}: gains must be SlotineLiGains, got {type(gains).__name__}"
-            )
-        self.gains = gains
+        self.gains = gains = gains_or_fields(self.name, SlotineLiGains, gains, fields)
         self._nominal = model  # the regressor and M0(q0), also when a batch swaps model
         self.n = int(model.n)
         self.dt = check_dt(dt)
