@@ -39,18 +39,23 @@ def test_a_sweep_row_with_noise_delay_and_a_rate_limit_is_its_track_run_to_the_l
         sensing=NOISY, actuation=LIMITED, torque_rate_limit=1000.0,
     )  # fmt: skip
     study = A.sweep(sc, runs=3, seed=4, workers=1, progress=False)
-    draw = PLANTS.draws(3, 4)[0]
-    one = A.track(sc.replace(uncertainty=A.Uncertainty(**vars(draw))))
-    row = study.table.iloc[0]
-    for key in ("max_abs_error", "rmse", "max_abs_tau", "max_tau_rate", "rate_exceeded_fraction"):
-        assert max(one.metrics[key]) == row[key], key
+    for r, draw in enumerate(PLANTS.draws(3, 4)):  # every row, not only the first
+        one = A.track(sc.replace(
+            uncertainty=A.Uncertainty(**vars(draw)), sensing=NOISY.for_run(r),
+            actuation=LIMITED.for_run(r),
+        ))  # fmt: skip
+        row = study.table.iloc[r]
+        for key in ("max_abs_error", "rmse", "max_abs_tau", "max_tau_rate",
+                    "rate_exceeded_fraction"):  # fmt: skip
+            assert max(one.metrics[key]) == row[key], (r, key)
     assert one.q_measured is not None and one.tau_commanded is not None
     assert study.info["sensing"]["delay"] == 2 and study.info["torque_rate_limit"] == [1000.0]
 
 
-def test_track_runs_the_signals_a_simulate_of_run_0_gets(two_link):
+def test_track_runs_the_signals_with_the_seeds_as_given(two_link):
     out = _flat(two_link, sensing=NOISY, actuation=LIMITED)
-    sensing, actuation = signal_rows(NOISY, LIMITED, [0])
+    sensing, actuation = signal_rows(NOISY, LIMITED, [None])
+    assert sensing[0] == NOISY and actuation[0] == LIMITED
     ref = A.default_reference(two_link)
     plant = engine_plants("pinocchio")(two_link, None)
     ctrl = ControllerSpec("afbdsc").build(two_link, 1e-3)

@@ -201,9 +201,10 @@ def run(spec: Scenario, *, progress: Callable[[int, int], None] | None = None) -
                 field="q0", value=q0,
             )  # fmt: skip
         q0 = np.asarray(ref(0.0).q, dtype=float) + draw.q0_error
-    # Run 0's signals, as a study's row 0 gets them (its seed, its draw's noise and delays).
+    # The signals' seeds as given (a study's row r is this with sensing.for_run(r)), plus the
+    # draw's noise and delays.
     sensed, actuated = signal_rows(
-        spec.sensing, spec.actuation, [0], [draw or PlantDraw()], horizon=steps
+        spec.sensing, spec.actuation, [None], [draw or PlantDraw()], horizon=steps
     )
     result = simulate(
         plant, ctrl, ref, duration, q0=q0, dq0=spec.dq0, plant_dt=timing.plant_dt,

@@ -61,9 +61,10 @@ def track(
         the shorthands of :data:`~afbdsc_nlink.scenario.ALIASES` (``gains``, ``settings``,
         ``controller_options``, ``dt``, ``plant_dt``, ``t_settle``, ``log_every``): the
         same words in ``sweep`` and ``tune``. ``track`` logs every sample unless
-        ``log_every`` says otherwise. Its signals are a study's run 0's (``Sensing.for_run(0)``
-        and the uncertainty's ``q_noise``, ``dq_noise`` and delays): a ``sweep`` of the same
-        scenario gives its row 0 to the last bit.
+        ``log_every`` says otherwise. Its signals take their seeds as given (with the
+        uncertainty's ``q_noise``, ``dq_noise`` and delays): row ``r`` of a ``sweep`` of the
+        same scenario is ``track`` with ``sensing.for_run(r)`` and ``actuation.for_run(r)``, to
+        the last bit.
 
     Returns
     -------

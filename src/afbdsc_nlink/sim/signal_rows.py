@@ -20,16 +20,17 @@ __all__ = ["check_delays", "signal_rows"]
 def signal_rows(
     sensing: Sensing | None,
     actuation: Actuation | None,
-    runs: Sequence[int],
+    runs: Sequence[int | None],
     draws: Sequence[PlantDraw] | None = None,
     horizon: int | None = None,
 ) -> tuple[tuple[Sensing, ...] | None, tuple[Actuation, ...] | None]:
     """One study's sensing and actuation as its rows take them: each run's own seed.
 
     Run ``r`` gets ``sensing.for_run(r)`` and ``actuation.for_run(r)``, so its noise does not
-    depend on the batch it falls in, plus its draw's ``q_noise``, ``dq_noise``,
-    ``sensing_delay`` and ``actuation_delay`` (the ranges of ``Uncertainty``; a delay rounded
-    to whole samples). Settings perfect for every run give None (nothing is applied).
+    depend on the batch it falls in (a run ``None``, ``track``'s one run, takes the seeds as
+    given: row ``r`` of a study is ``track`` with ``sensing.for_run(r)``), plus its draw's
+    ``q_noise``, ``dq_noise``, ``sensing_delay`` and ``actuation_delay`` (the ranges of
+    ``Uncertainty``; a delay rounded to whole samples). Settings perfect for every run give None (nothing is applied).
 
     With ``horizon`` (the run's control samples), a delay longer than the run is refused: no
     measurement or command would ever arrive, and its buffer would be that long.
@@ -47,13 +48,16 @@ def signal_rows(
         d = PlantDraw() if draws is None else draws[i]
         rows_s.append(
             replace(
-                base_s.for_run(r), q_noise=base_s.q_noise + d.q_noise,
+                base_s if r is None else base_s.for_run(r), q_noise=base_s.q_noise + d.q_noise,
                 dq_noise=base_s.dq_noise + d.dq_noise,
                 delay=base_s.delay + int(round(d.sensing_delay)),
             )
         )  # fmt: skip
         rows_a.append(
-            replace(base_a.for_run(r), delay=base_a.delay + int(round(d.actuation_delay)))
+            replace(
+                base_a if r is None else base_a.for_run(r),
+                delay=base_a.delay + int(round(d.actuation_delay)),
+            )
         )
         if horizon is not None:
             _within(horizon, rows_s[-1].delay, base_s.delay, "sensing", d.sensing_delay, r)
@@ -64,13 +68,14 @@ def signal_rows(
     )
 
 
-def _within(horizon: int, delay: int, base: int, what: str, drawn: float, run: int) -> None:
+def _within(horizon: int, delay: int, base: int, what: str, drawn: float, run: int | None) -> None:
     if delay <= horizon:
         return
     name, value = (f"{what}.delay", base) if base > horizon else (f"uncertainty.{what}_delay",
                                                                    drawn)  # fmt: skip
+    which = "the run" if run is None else f"run {run}"
     raise InvalidInputError(
-        f"run {run}: a {what} delay of {delay} samples is longer than the run ({horizon} "
+        f"{which}: a {what} delay of {delay} samples is longer than the run ({horizon} "
         f"control samples): nothing would ever arrive; give {name} <= {horizon}",
         field=name, value=value,
     )  # fmt: skip
