@@ -30,7 +30,8 @@ def signal_rows(
     depend on the batch it falls in (a run ``None``, ``track``'s one run, takes the seeds as
     given: row ``r`` of a study is ``track`` with ``sensing.for_run(r)``), plus its draw's
     ``q_noise``, ``dq_noise``, ``sensing_delay`` and ``actuation_delay`` (the ranges of
-    ``Uncertainty``; a delay rounded to whole samples). Settings perfect for every run give None (nothing is applied).
+    ``Uncertainty``; a delay rounded to whole samples). Settings perfect for every run give
+    None (nothing is applied).
 
     With ``horizon`` (the run's control samples), a delay longer than the run is refused: no
     measurement or command would ever arrive, and its buffer would be that long.
