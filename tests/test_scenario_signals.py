@@ -149,3 +149,27 @@ def test_a_ur_arm_runs_at_500_hz_with_its_timing_and_actuation(ur5):
                       actuation=A.Actuation.ur())  # fmt: skip
     assert np.allclose(np.diff(out.t), 2e-3)
     assert np.array_equal(out.tau[1:], out.tau_commanded[:-1])  # one sample late
+
+
+def test_the_summary_gives_the_rate_beside_the_error_and_feasibility_in_rate(panda):
+    sc = A.Scenario(
+        panda, duration=0.3, timing=A.Timing(t_settle=0.1), uncertainty=PLANTS,
+        actuation=A.Actuation.franka(), torque_limit="urdf",
+        controller=("afbdsc", "computed_torque"),
+    )  # fmt: skip
+    study = A.sweep(sc, runs=3, seed=2, workers=1, progress=False)
+    summary = study.summary()
+    for name, group in study.table.groupby("controller"):
+        row = summary.loc[name]
+        assert row["median_max_tau_rate"] == np.median(group["max_tau_rate"])
+        assert row["median_rate_exceeded"] == np.median(group["rate_exceeded_fraction"])
+        assert row["feasible_in_rate_runs"] == np.sum(group["required_rate"] <= 0.9)
+    assert (summary["median_max_tau_rate"] > 0).all()
+
+
+def test_a_robot_without_a_rate_limit_has_no_rate_feasibility_in_its_summary(two_link):
+    sc = A.Scenario(two_link, duration=DURATION, timing=A.Timing(t_settle=SETTLE))
+    summary = A.sweep(sc, runs=2, seed=0, workers=1, progress=False).summary()
+    assert summary["median_rate_exceeded"].isna().all()
+    assert summary["feasible_in_rate_runs"].isna().all()
+    assert (summary["median_max_tau_rate"] > 0).all()

@@ -14,7 +14,7 @@ from ..errors import InvalidInputError
 from ..registry import controller_entry, engine_names
 from .figure_options import add_figure_options, dpi_of, figure_file
 from .files import write_text_atomic
-from .json_output import conditions_of, emit_json
+from .json_output import conditions_of, emit_json, jsonable
 from .logs import CLI_LOGGER
 from .options import (
     add_shared_options,
@@ -179,8 +179,8 @@ def run(args: argparse.Namespace) -> int:
         rows = {c: {k: _plain(v) for k, v in r.items()} for c, r in summary.iterrows()}
         write_text_atomic(
             out / "summary.json",
-            json.dumps({"tolerance": args.tolerance, "controllers": rows, "study": study.info},
-                       indent=2, default=repr),
+            json.dumps(jsonable({"tolerance": args.tolerance, "controllers": rows,
+                                 "study": study.info}), indent=2, allow_nan=False),  # strict
         )  # fmt: skip
         write_text_atomic(out / "summary.md", _markdown(study, summary, args.tolerance))
         plot_error_distribution(

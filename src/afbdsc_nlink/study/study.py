@@ -98,6 +98,12 @@ class Study:
         ``unknown_runs``; with no feasible plant the quantiles and the fraction over the
         feasible plants are NaN (and ``diverged_feasible`` 0).
 
+        The commanded torque's rate, where the table has it: ``median_max_tau_rate`` [N·m/s]
+        (of each run's worst joint) and ``median_rate_exceeded`` (the fraction of samples above
+        the robot's rate limit; NaN without one), and ``feasible_in_rate_runs``, the plants
+        whose ``required_rate`` is at most ``feasible`` (beside ``feasible_runs``, feasible in
+        effort; NaN where no plant's rate limit is known).
+
         A study on a task reference also gets ``median_<m>`` and ``worst_<m>`` of each
         task-space metric ``<m>`` (:data:`~afbdsc_nlink.results.task_metrics.TASK_METRICS`,
         [mm] and [deg]), a diverged run counting as infinite.
@@ -149,6 +155,7 @@ class Study:
                     "feasible_runs": int(holdable.sum()),
                     "unknown_runs": int((~known).sum()),
                     **_over_feasible(err[holdable], diverged[holdable], tolerance),
+                    **_rate_summary(group, feasible),
                     **_task_summary(group, diverged),
                 }
             )
@@ -365,6 +372,30 @@ def _over_feasible(err: np.ndarray, diverged: np.ndarray, tolerance: float) -> d
         "within_tolerance_feasible": float(np.mean(err <= tolerance)),
         "diverged_feasible": int(diverged.sum()),
     }
+
+
+def _median_or_nan(values: np.ndarray) -> float:
+    """The median of the finite-or-inf values, NaN when every one is NaN (no warning)."""
+    known = values[~np.isnan(values)]
+    return float(np.median(known)) if known.size else float("nan")
+
+
+def _rate_summary(group: Any, feasible: float) -> dict[str, float]:
+    """The summary's torque-rate entries of the columns the table has (none: {})."""
+    out: dict[str, float] = {}
+    if "max_tau_rate" in group:
+        out["median_max_tau_rate"] = _median_or_nan(group["max_tau_rate"].to_numpy(dtype=float))
+    if "rate_exceeded_fraction" in group:
+        out["median_rate_exceeded"] = _median_or_nan(
+            group["rate_exceeded_fraction"].to_numpy(dtype=float)
+        )
+    if "required_rate" in group:
+        rate = group["required_rate"].to_numpy(dtype=float)
+        known = ~np.isnan(rate)
+        out["feasible_in_rate_runs"] = (
+            float(np.sum(known & (rate <= feasible))) if known.any() else float("nan")
+        )
+    return out
 
 
 def _task_summary(group: Any, diverged: np.ndarray) -> dict[str, float]:
