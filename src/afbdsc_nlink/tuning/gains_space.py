@@ -94,7 +94,7 @@ def _checked_field(cls: type, controller: str, name: str, entry: Any, real: bool
             raise InvalidInputError(
                 f"space[{name!r}] of {controller} is a choice: give a list, got {entry!r}"
             )
-        low, high, scale = _range(name, entry)
+        low, high, scale = checked_range(name, entry)
         for bound in (low, high):
             gains_at(cls, controller, {name: bound})  # each end is a value the gain takes
         return (low, high, scale)
@@ -108,9 +108,17 @@ def _checked_field(cls: type, controller: str, name: str, entry: Any, real: bool
     return entry
 
 
-def _range(name: str, entry: tuple[Any, ...]) -> tuple[float, float, str]:
-    """``(low, high, scale)`` of a range entry ``(low, high[, "log"|"linear"])``, checked."""
-    if len(entry) not in (2, 3) or (len(entry) == 3 and entry[2] not in ("log", "linear")):
+def range_shaped(entry: tuple[Any, ...]) -> bool:
+    """Whether ``entry`` has a range's shape ``(low, high[, "log"|"linear"])``."""
+    return len(entry) == 2 or (len(entry) == 3 and entry[2] in ("log", "linear"))
+
+
+def checked_range(name: str, entry: tuple[Any, ...]) -> tuple[float, float, str]:
+    """``(low, high, scale)`` of a range entry ``(low, high[, "log"|"linear"])``, checked.
+
+    The one check of a space's range, for the AFBDSC's space and a gains class's alike.
+    """
+    if not range_shaped(entry):
         raise InvalidInputError(
             f"space[{name!r}] must be (low, high) (log scale), (low, high, 'linear') or a "
             f"list of choices, got {entry!r}"

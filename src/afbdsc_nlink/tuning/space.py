@@ -19,7 +19,6 @@ paper's gains for the AFBDSC). Optuna is imported by the caller; this module is 
 from __future__ import annotations
 
 import dataclasses
-import math
 from collections.abc import Mapping
 from typing import Any
 
@@ -27,7 +26,15 @@ from ..control import AfbdscGains, AfbdscSettings
 from ..control.spec import ControllerSpec
 from ..errors import InvalidInputError
 from ..registry import controller_entry
-from .gains_space import gains_at, gains_class_of, is_number, resolve_fields, tune_space_of
+from .gains_space import (
+    checked_range,
+    gains_at,
+    gains_class_of,
+    is_number,
+    range_shaped,
+    resolve_fields,
+    tune_space_of,
+)  # fmt: skip
 
 __all__ = [
     "DEFAULT_SPACE",
@@ -151,33 +158,15 @@ def resolve_space(
 def _checked(name: str, entry: Any, dt: float) -> Any:
     """One entry: a range tuple ``(low, high[, "log"|"linear"])``, a list, or a value."""
     if isinstance(entry, tuple):
-        if len(entry) not in (2, 3) or (len(entry) == 3 and entry[2] not in ("log", "linear")):
-            raise InvalidInputError(
-                f"space[{name!r}] must be (low, high) (log scale), (low, high, 'linear') or a "
-                f"list of choices, got {entry!r}"
-            )
-        if name in SETTING_PARAMETERS and name != "epsilon":
+        if name in SETTING_PARAMETERS and name != "epsilon" and range_shaped(entry):
             raise InvalidInputError(f"space[{name!r}] is a choice: give a list, got {entry!r}")
-        if not all(is_number(v) for v in entry[:2]):
-            raise InvalidInputError(
-                f"space[{name!r}] must be a numeric range (low, high[, 'log'|'linear']), got "
-                f"{entry!r}"
-            )
-        low, high = float(entry[0]), float(entry[1])
-        log = len(entry) == 2 or entry[2] == "log"
-        if not (math.isfinite(low) and math.isfinite(high) and low < high):
-            raise InvalidInputError(f"space[{name!r}] needs finite low < high, got {entry!r}")
-        if (log and low <= 0) or low < 0:
-            raise InvalidInputError(
-                f"space[{name!r}] low must be > 0 on a log scale (>= 0 on a linear one), got "
-                f"{entry!r}"
-            )
+        low, high, scale = checked_range(name, entry)
         if name == "tau_f" and low < dt:
             raise InvalidInputError(
                 f"space['tau_f'] starts at {low:g} s, below the control period {dt:g} s "
                 "(the DSC filter needs tau_f >= dt)"
             )
-        return (low, high, "log" if log else "linear")
+        return (low, high, scale)
     if isinstance(entry, list):
         if not entry:
             raise InvalidInputError(f"space[{name!r}] is an empty list of choices")
