@@ -16,15 +16,20 @@ from __future__ import annotations
 
 import hashlib
 import json
+import warnings
 from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
 
 from .._describe import describe
+from ..errors import InvalidInputError
 from ..model.provenance import dynamics_digest
+from .objective import RateConstraint
+from .space import paper_point
+from .storage import masked, open_study
 
-__all__ = ["ensure_paper_trial", "reference_digest", "tune_identity"]
+__all__ = ["ensure_paper_trial", "open_tune_study", "reference_digest", "tune_identity"]
 
 
 def reference_digest(samples: tuple[np.ndarray, np.ndarray, np.ndarray]) -> str:
@@ -100,3 +105,53 @@ def ensure_paper_trial(study: Any, first: Mapping[str, Any] | None, optuna: Any)
             return False
     study.enqueue_trial(dict(first), user_attrs={"paper": True})
     return True
+
+
+def open_tune_study(
+    optuna: Any,
+    storage: Any,
+    name: str,
+    key: str,
+    config: Mapping[str, Any],
+    space: Mapping[str, Any],
+    seed: int,
+    parallel: int,
+    allowed: float | None = None,
+) -> Any:
+    """The Optuna study of this tune in ``storage``: new, or continued; trial 0 the paper's.
+
+    A study of that name holding another tune (another key) is refused; the paper's trial is
+    enqueued again when a killed tune left it unfinished
+    (:func:`~afbdsc_nlink.tuning.identity.ensure_paper_trial`).
+    """
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
+        # Optuna 5 keeps a trial's constraints on the trial (``set_constraint``, in _search);
+        # before it, the sampler asks its constraints_func.
+        constrained: dict[str, Any] = {}
+        if allowed is not None and not hasattr(optuna.trial.Trial, "set_constraint"):
+            constrained["constraints_func"] = RateConstraint(allowed)
+        sampler = optuna.samplers.TPESampler(seed=seed, constant_liar=parallel > 1, **constrained)
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+
+    def create(where: Any) -> Any:
+        return optuna.create_study(
+            storage=where, study_name=name, directions=["minimize", "minimize"],
+            sampler=sampler, load_if_exists=True,
+        )  # fmt: skip
+
+    def setup(study: Any) -> None:
+        held = study.user_attrs.get("config_key")
+        if held is None:
+            study.set_user_attr("config_key", key)
+            study.set_user_attr("config", json.loads(json.dumps(config, default=repr)))
+            study.set_user_attr("objectives", ["error_p95", "tv_median"])
+        elif held != key:
+            raise InvalidInputError(
+                f"storage {masked(storage)!r} holds a study {name!r} of another tune (other "
+                "robot, reference, plants, space or timing); give another study_name or storage",
+                field="storage",
+            )
+        ensure_paper_trial(study, paper_point(space, config["controller"]), optuna)  # if killed
+
+    return open_study(optuna, storage, create, setup)

@@ -18,12 +18,15 @@ all, both objectives are those worst values.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from ..sim.feasibility import FEASIBLE_EFFORT
 
 __all__ = [
+    "RateConstraint",
     "DIVERGED_ERROR",
     "DIVERGED_TV",
     "FEASIBLE_EFFORT",
@@ -149,3 +152,14 @@ def rate_constraint(attrs: Mapping[str, object], allowed: float) -> float:
     if not isinstance(value, int | float) or not np.isfinite(value):
         return 1.0
     return float(value) - float(allowed)
+
+
+@dataclass(frozen=True)
+class RateConstraint:
+    """Optuna's ``constraints_func`` of :attr:`Search.max_rate_exceeded` (it pickles)."""
+
+    allowed: float
+
+    def __call__(self, trial: Any) -> tuple[float]:
+        """``(rate_exceeded − allowed,)``: <= 0 is feasible."""
+        return (rate_constraint(trial.user_attrs, self.allowed),)

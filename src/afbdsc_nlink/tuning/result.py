@@ -10,7 +10,6 @@ from __future__ import annotations
 import dataclasses
 import json
 import os
-from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -19,16 +18,15 @@ import numpy as np
 
 from ..control import AfbdscGains, AfbdscSettings
 from ..errors import InvalidInputError
-from ..sim.actuation import Actuation
-from ..sim.sensing import Sensing
-from ..sim.uncertainty import DRAW_FIELDS, Uncertainty
+from ..sim.uncertainty import Uncertainty
 from ..study.study import Study, require_sweep_extra, write_parquet_atomic
+from .config import signals_of, uncertainty_of
 from .gains_file import gains_document, write_gains_file, write_text_atomic
 from .objective import rate_constraint
 from .space import gains_of, spec_of
 from .storage import STORAGE_ENV, checked_storage, masked, open_study, storage_of_file
 
-__all__ = ["Tuning", "describe_uncertainty", "uncertainty_of"]
+__all__ = ["Tuning"]
 
 #: The columns of :attr:`Tuning.table` besides the parameters (``param_<name>``).
 TABLE_COLUMNS = (
@@ -36,50 +34,6 @@ TABLE_COLUMNS = (
     "plants_run", "feasible_plants", "diverged", "within_1e-2", "wall_s", "rate_exceeded",
     "max_tau_rate_p95",
 )  # fmt: skip
-
-
-def signals_of(config: Mapping[str, Any]) -> dict[str, Any]:
-    """The scenario fields of a tune's signals, from its config (what ``signal_info`` wrote)."""
-    out: dict[str, Any] = {}
-    if config.get("sensing") is not None:
-        fields: dict[str, Any] = {
-            k: tuple(v) if isinstance(v, list) else v for k, v in config["sensing"].items()
-        }
-        out["sensing"] = Sensing(**fields)
-    if config.get("actuation") is not None:
-        out["actuation"] = Actuation(**config["actuation"])
-    for name in ("torque_rate_limit", "error_bound", "torque_bound"):
-        if config.get(name) is not None:
-            out[name] = config[name]
-    return out
-
-
-def describe_uncertainty(uncertainty: Uncertainty) -> dict[str, Any]:
-    """JSON-able, with each field's kind: ``{"payload": ["range", 0.0, 2.0], ...}``."""
-    out: dict[str, Any] = {}
-    for name, *_ in DRAW_FIELDS:
-        value = getattr(uncertainty, name)
-        kind = uncertainty.kind(name)
-        if kind == "range":
-            out[name] = ["range", float(value[0]), float(value[1])]
-        elif kind == "values":
-            out[name] = ["values", [float(v) for v in value]]
-        else:
-            out[name] = ["constant", float(value)]
-    return out
-
-
-def uncertainty_of(described: dict[str, Any]) -> Uncertainty:
-    """The :class:`Uncertainty` that :func:`describe_uncertainty` described."""
-    values: dict[str, Any] = {}
-    for name, item in described.items():
-        if item[0] == "range":
-            values[name] = (item[1], item[2])
-        elif item[0] == "values":
-            values[name] = np.asarray(item[1], dtype=float)
-        else:
-            values[name] = item[1]
-    return Uncertainty(**values)
 
 
 @dataclass(eq=False)

@@ -22,10 +22,8 @@ timing.
 from __future__ import annotations
 
 import concurrent.futures as cf
-import json
 import math
 import os
-import warnings
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, fields
 from typing import Any
@@ -48,13 +46,14 @@ from ..sim.uncertainty import Uncertainty
 from ..study.executors import check_executor
 from ..study.study import require_sweep_extra
 from ..study.sweep import signal_info, signal_limit
+from .config import describe_uncertainty
 from .extra import require_tune_extra
-from .identity import ensure_paper_trial, tune_identity
-from .objective import rate_constraint
+from .identity import open_tune_study, tune_identity
+from .objective import RateConstraint, rate_constraint
 from .pool import BatchExecutor, robot_of
-from .result import Tuning, describe_uncertainty
-from .space import paper_point, resolve_space, spec_of, suggest
-from .storage import checked_storage, masked, open_study
+from .result import Tuning
+from .space import resolve_space, spec_of, suggest
+from .storage import checked_storage
 from .trial import TunePlan, evaluate
 
 __all__ = ["PRUNE_STARTUP", "RateConstraint", "Search", "tune"]
@@ -242,7 +241,9 @@ def tune(
         described["max_rate_exceeded"] = allowed
     config, key = tune_identity(model, source, reference, samples, described)
     name = search.study_name or f"afbdsc-tune-{model.name}-{key[:12]}"
-    study = _open(optuna, storage, name, key, config, resolved, seed, search.parallel, allowed)
+    study = open_tune_study(
+        optuna, storage, name, key, config, resolved, seed, search.parallel, allowed
+    )
 
     state = optuna.trial.TrialState
     finished = [
@@ -263,17 +264,6 @@ def tune(
                     search.prune, progress, allowed)  # fmt: skip
     return Tuning(study=study, config=config, space=resolved, robot=model, q_d=sc.reference,
                   uncertainty=uncertainty, storage=storage)  # fmt: skip
-
-
-@dataclass(frozen=True)
-class RateConstraint:
-    """Optuna's ``constraints_func`` of :attr:`Search.max_rate_exceeded` (it pickles)."""
-
-    allowed: float
-
-    def __call__(self, trial: Any) -> tuple[float]:
-        """``(rate_exceeded − allowed,)``: <= 0 is feasible."""
-        return (rate_constraint(trial.user_attrs, self.allowed),)
 
 
 def _search_of(search: Search | None, shorthands: dict[str, Any]) -> Search:
@@ -326,56 +316,6 @@ def _tunable(sc: Scenario) -> None:
             f"slotine_li or sliding_mode (its gains are searched), got {[s.key for s in specs]}",
             field="controller", value=specs,
         )  # fmt: skip
-
-
-def _open(
-    optuna: Any,
-    storage: Any,
-    name: str,
-    key: str,
-    config: Mapping[str, Any],
-    space: Mapping[str, Any],
-    seed: int,
-    parallel: int,
-    allowed: float | None = None,
-) -> Any:
-    """The Optuna study of this tune in ``storage``: new, or continued; trial 0 the paper's.
-
-    A study of that name holding another tune (another key) is refused; the paper's trial is
-    enqueued again when a killed tune left it unfinished
-    (:func:`~afbdsc_nlink.tuning.identity.ensure_paper_trial`).
-    """
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
-        # Optuna 5 keeps a trial's constraints on the trial (``set_constraint``, in _search);
-        # before it, the sampler asks its constraints_func.
-        constrained: dict[str, Any] = {}
-        if allowed is not None and not hasattr(optuna.trial.Trial, "set_constraint"):
-            constrained["constraints_func"] = RateConstraint(allowed)
-        sampler = optuna.samplers.TPESampler(seed=seed, constant_liar=parallel > 1, **constrained)
-    optuna.logging.set_verbosity(optuna.logging.WARNING)
-
-    def create(where: Any) -> Any:
-        return optuna.create_study(
-            storage=where, study_name=name, directions=["minimize", "minimize"],
-            sampler=sampler, load_if_exists=True,
-        )  # fmt: skip
-
-    def setup(study: Any) -> None:
-        held = study.user_attrs.get("config_key")
-        if held is None:
-            study.set_user_attr("config_key", key)
-            study.set_user_attr("config", json.loads(json.dumps(config, default=repr)))
-            study.set_user_attr("objectives", ["error_p95", "tv_median"])
-        elif held != key:
-            raise InvalidInputError(
-                f"storage {masked(storage)!r} holds a study {name!r} of another tune (other "
-                "robot, reference, plants, space or timing); give another study_name or storage",
-                field="storage",
-            )
-        ensure_paper_trial(study, paper_point(space, config["controller"]), optuna)  # if killed
-
-    return open_study(optuna, storage, create, setup)
 
 
 def _search(
