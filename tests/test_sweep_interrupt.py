@@ -14,36 +14,17 @@ import os
 import signal
 import subprocess
 import sys
-import textwrap
 import time
 
 import pytest
 
 from afbdsc_nlink.study.workers import local_pool
-from test_worker_lifetime import DEADLINE_S, PARK, alive, descendants, wait_for
+from test_worker_lifetime import DEADLINE_S, alive, descendants, parked_cli_sweep, wait_for
 
 pytestmark = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
 
 #: The command line's sweep on two workers; the parent parks once the first batch is stored.
-CLI_SWEEP = PARK + textwrap.dedent(
-    """
-    import importlib
-    from afbdsc_nlink.cli import main
-
-    sweep_module = importlib.import_module("afbdsc_nlink.study.sweep")
-    real_store_batch = sweep_module.store_batch
-
-    def store_then_park(*args, **kwargs):
-        real_store_batch(*args, **kwargs)
-        park()
-
-    sweep_module.store_batch = store_then_park
-    if __name__ == "__main__":
-        sys.exit(main(["sweep", "--robot", "two_link", "--duration", "0.5", "--t-settle", "0.1",
-                       "--runs", "2", "--batch-size", "1", "--workers", "2", "--quiet",
-                       "--store", sys.argv[2], "--out", sys.argv[3]]))
-    """
-)
+CLI_SWEEP = parked_cli_sweep(2)
 
 
 #: ``read`` and ``futex`` in ``/proc/PID/syscall`` (x86-64, arm64): an idle worker reads its

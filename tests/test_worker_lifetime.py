@@ -54,26 +54,35 @@ SWEEP = PARK + textwrap.dedent(
     """
 )
 
-CLI_SWEEP = PARK + textwrap.dedent(
+
+def parked_cli_sweep(runs: int) -> str:
+    """The command line's sweep of ``runs`` runs on two workers, parked once a batch is stored.
+
+    ``python -c SCRIPT READY STORE OUT``; it exits with the command's status.
     """
-    import importlib
-    from afbdsc_nlink.cli import main
+    return PARK + textwrap.dedent(
+        f"""
+        import importlib
+        from afbdsc_nlink.cli import main
 
-    sweep_module = importlib.import_module("afbdsc_nlink.study.sweep")
+        sweep_module = importlib.import_module("afbdsc_nlink.study.sweep")
+        real_store_batch = sweep_module.store_batch
 
-    real_store_batch = sweep_module.store_batch
+        def store_then_park(*args, **kwargs):
+            real_store_batch(*args, **kwargs)
+            park()
 
-    def store_then_park(*args, **kwargs):
-        real_store_batch(*args, **kwargs)
-        park()
+        sweep_module.store_batch = store_then_park
+        if __name__ == "__main__":
+            sys.exit(main(["sweep", "--robot", "two_link", "--duration", "0.5",
+                           "--t-settle", "0.1", "--runs", "{runs}", "--batch-size", "1",
+                           "--workers", "2", "--quiet", "--store", sys.argv[2],
+                           "--out", sys.argv[3]]))
+        """
+    )
 
-    sweep_module.store_batch = store_then_park
-    if __name__ == "__main__":
-        main(["sweep", "--robot", "two_link", "--duration", "0.5", "--t-settle", "0.1",
-              "--runs", "6", "--batch-size", "1", "--workers", "2", "--quiet",
-              "--store", sys.argv[2], "--out", sys.argv[3]])
-    """
-)
+
+CLI_SWEEP = parked_cli_sweep(6)
 
 POOL = PARK + textwrap.dedent(
     """
