@@ -39,6 +39,7 @@ from .scenario_checks import check_progress, whole_periods
 from .sim import PlantRows, Reference, as_reference, simulate
 from .sim.batch_plant import BatchPlant
 from .sim.plant import UncertainPlant, engine_plants
+from .sim.plant_spec import start_offsets
 from .sim.reference_input import checked_samples, default_reference
 from .sim.signal_rows import signal_rows
 from .sim.timing import Timing
@@ -194,13 +195,9 @@ def run(spec: Scenario, *, progress: Callable[[int, int], None] | None = None) -
         info["label"] = spec.label
     info.update(describe(dict(spec.info)))
     q0 = spec.q0
-    if draw is not None and draw.q0_error != 0.0:
-        if q0 is not None:
-            raise InvalidInputError(
-                "Give either q0 or the uncertainty's q0_error, not both",
-                field="q0", value=q0,
-            )  # fmt: skip
-        q0 = np.asarray(ref(0.0).q, dtype=float) + draw.q0_error
+    if draw is not None and draw.q0_error != 0.0:  # as a study's row: q_d(0) + q0_error
+        q_d0 = np.asarray(ref(0.0).q, dtype=float)
+        q0 = q_d0 + start_offsets(q_d0, [draw], spec.q0)[0]
     # The signals' seeds as given (a study's row r is this with sensing.for_run(r)), plus the
     # draw's noise and delays.
     sensed, actuated = signal_rows(

@@ -36,6 +36,7 @@ from .registry import engine_entry, engine_names
 from .scenario_checks import controllers, error, fold_controller, fold_reference, torque_limit_form
 from .sim.actuation import Actuation
 from .sim.plant import check_plant
+from .sim.plant_spec import refuse_friction
 from .sim.sensing import Sensing
 from .sim.timing import Timing
 from .sim.uncertainty import Friction, Uncertainty
@@ -158,11 +159,7 @@ class Scenario:
             if getattr(self, name) is not None:
                 vector(name, getattr(self, name))
         if self.friction is not None and not engine_entry(self.engine).friction:
-            raise error(
-                "friction", self.friction,
-                "friction is modelled by the pinocchio engine's plant only; use "
-                "engine='pinocchio' (MuJoCo's own dof_damping/frictionloss are not mapped)",
-            )  # fmt: skip
+            refuse_friction(self.engine, "friction", self.friction)
         if self.plant is not None:
             check_plant(self.plant)
             given = [k for k in ("model_error", "disturbance", "friction", "uncertainty")

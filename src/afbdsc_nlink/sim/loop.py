@@ -44,7 +44,10 @@ from .reference import CallableReference, Reference
 from .reference_input import checked_samples
 from .sensing import Sensing, Sensors
 
-__all__ = ["BLOCK", "HUGE_ACCELERATION", "LoopLog", "LoopResult", "Plants", "closed_loop"]
+__all__ = [
+    "BLOCK", "DIVERGENCE_BOUND", "HUGE_ACCELERATION", "LoopLog", "LoopResult", "Plants",
+    "closed_loop",
+]  # fmt: skip
 
 #: Control samples per block: the reference is evaluated and the metrics accumulated per block.
 BLOCK = 1024
@@ -52,6 +55,11 @@ BLOCK = 1024
 #: A finite-difference q̈_d above this [rad/s²] is not a motion an arm makes but a q_d that is
 #: not smooth (a jump of 1 mrad differenced with h = 1e-4 s already gives 1e5 rad/s²).
 HUGE_ACCELERATION = 1e4
+
+#: The default divergence bound: a run whose ``|q|`` [rad] or ``|q̇|`` [rad/s] reaches it (or is
+#: not finite) has diverged. The one definition: ``simulate``, a study's batches and a tune's
+#: trials take it from here.
+DIVERGENCE_BOUND = 1e4
 
 
 class Plants(Protocol):
@@ -155,7 +163,7 @@ def closed_loop(
     torque_limit: np.ndarray | None = None,
     log_every: int | None = None,
     full_log: bool = False,
-    divergence_bound: float = 1e4,
+    divergence_bound: float = DIVERGENCE_BOUND,
     t_settle: float = 1.0,
     progress: Callable[[float], None] | None = None,
     sensing: tuple[Sensing, ...] | None = None,

@@ -17,54 +17,44 @@ from ..errors import InvalidInputError
 from ..model import NominalModel, Payload, Robot
 from .mujoco_plant import MujocoPlant
 from .plant import Plant, PlantRows
-from .uncertainty import DisturbanceSpec, ModelError, PlantDraw
+from .plant_spec import PlantSpec, plant_specs, refuse_friction
+from .uncertainty import ModelError, PlantDraw
 
 __all__ = ["mujoco_plant_of", "mujoco_plants"]
 
 
-def mujoco_plant_of(
-    model: NominalModel,
-    model_error: ModelError = None,
-    disturbance: DisturbanceSpec = None,
-    disturbance_level: Literal["acceleration", "torque"] = "acceleration",
-    draw: PlantDraw | None = None,
-) -> Plant:
-    """The MuJoCo plant of one run: the shorthands of ``track`` and/or a draw.
+def mujoco_plant_of(model: NominalModel, spec: PlantSpec) -> Plant:
+    """The MuJoCo plant of one :class:`~afbdsc_nlink.sim.plant_spec.PlantSpec`.
 
-    A :class:`~afbdsc_nlink.sim.uncertainty.PlantDraw` becomes the same arm compiled by
-    MuJoCo: its inertia scale and payload a perturbed copy of the robot, its amplitude the
-    paper's ``a sin 2t``. MuJoCo's plant has no friction model of ours (refused).
+    The draw's inertia scale and payload are a perturbed copy of the robot, its amplitude the
+    paper's ``a sin 2t`` (or the spec's shape scaled by it); ``model_error`` is passed on
+    (:class:`MujocoPlant` scales the robot's inertias by ``1 + δ``). MuJoCo's plant has no
+    friction model of ours (refused).
     """
     if not isinstance(model, Robot):
         raise InvalidInputError(
             "engine='mujoco' compiles MuJoCo's model from the robot's URDF: it needs a Robot "
             f"(load_robot), got {type(model).__name__}; use engine='pinocchio' for this model"
         )
-    if draw is not None:
-        if draw.viscous_friction or draw.coulomb_friction:
-            raise InvalidInputError(
-                "friction is modelled by the pinocchio engine's plant only; use "
-                "engine='pinocchio' (MuJoCo's own dof_damping/frictionloss are not mapped)"
-            )
-        c, m = draw.inertia_scale, draw.payload
-        if (c != 1.0 or m != 0.0) and model_error is not None:
-            raise InvalidInputError(
-                "Give either model_error or the uncertainty's inertia_scale/payload, not both"
-            )
-        if m > 0.0:
-            model_error = model.perturbed(c, Payload(m))
-        elif c != 1.0:
-            model_error = model.perturbed(c)
-        a = float(draw.disturbance)
-        if callable(disturbance):  # a shape, scaled by the draw's amplitude (as BatchPlant)
-            disturbance = None if a == 0.0 else disturbance if a == 1.0 else _scaled(disturbance, a)
-        elif a != 0.0:
-            if disturbance is not None:
-                raise InvalidInputError(
-                    "Give either disturbance or the uncertainty's disturbance, not both"
-                )
-            disturbance = a
-    return MujocoPlant(model, model_error, disturbance, disturbance_level)
+    draw = spec.draw
+    if spec.friction is not None:
+        refuse_friction("mujoco", "friction", spec.friction)
+    for name in ("viscous_friction", "coulomb_friction"):
+        if getattr(draw, name):
+            refuse_friction("mujoco", f"uncertainty.{name}", getattr(draw, name))
+    model_error = spec.model_error
+    c, m = draw.inertia_scale, draw.payload
+    if m > 0.0:
+        model_error = model.perturbed(c, Payload(m))
+    elif c != 1.0:
+        model_error = model.perturbed(c)
+    a = float(draw.disturbance)
+    disturbance: Any = spec.shape
+    if disturbance is not None:  # a shape, scaled by the draw's amplitude (as BatchPlant)
+        disturbance = None if a == 0.0 else disturbance if a == 1.0 else _scaled(disturbance, a)
+    elif a != 0.0:
+        disturbance = a
+    return MujocoPlant(model, model_error, disturbance, spec.disturbance_level)
 
 
 class _scaled:  # noqa: N801 - a function object: a * d(t), picklable
@@ -91,14 +81,11 @@ def mujoco_plants(
 ) -> PlantRows:
     """The ``mujoco`` engine's plants: one MuJoCo model per draw, stepped by the loop.
 
-    ``draws=None``: one run described by ``track``'s shorthands alone.
+    ``draws=None``: one run described by ``track``'s shorthands alone
+    (:func:`~afbdsc_nlink.sim.plant_spec.plant_specs` reads and checks them).
     """
-    if friction is not None:
-        raise InvalidInputError(
-            "friction is modelled by the pinocchio engine's plant only; use "
-            "engine='pinocchio' (MuJoCo's own dof_damping/frictionloss are not mapped)"
-        )
-    rows = [None] if draws is None else list(draws)
-    return PlantRows(
-        [mujoco_plant_of(robot, model_error, disturbance, disturbance_level, d) for d in rows]
-    )
+    specs = plant_specs(
+        robot, draws, model_error=model_error, disturbance=disturbance,
+        disturbance_level=disturbance_level, friction=friction,
+    )  # fmt: skip
+    return PlantRows([mujoco_plant_of(robot, spec) for spec in specs])

@@ -32,19 +32,12 @@ from ..model import NominalModel, Robot, ScaledModel
 from ..registry import engine_entry
 from .batch_plant import BatchPlant
 from .disturbance import CheckedDisturbance, Disturbance, SineDisturbance
-from .uncertainty import (
-    DisturbanceSpec,
-    Friction,
-    ModelError,
-    PlantDraw,
-    disturbance_function,
-    friction_parts,
-    model_error_parts,
-)
+from .plant_spec import PlantSpec, plant_specs
+from .uncertainty import DisturbanceSpec, Friction, ModelError, PlantDraw, model_error_parts
 
 __all__ = [
-    "Plant", "PlantRows", "UncertainPlant", "check_plant", "engine_plants", "pinocchio_plants",
-    "plant_of",
+    "Plant", "PlantRows", "UncertainPlant", "check_plant", "engine_plants", "pinocchio_plant",
+    "pinocchio_plants", "plant_of",
 ]  # fmt: skip
 
 
@@ -117,64 +110,43 @@ def plant_of(
 ) -> BatchPlant:
     """The one plant (``R = 1``) that ``track``'s shorthands and/or a :class:`PlantDraw` describe.
 
+    Read by :func:`~afbdsc_nlink.sim.plant_spec.plant_specs` (which refuses a shorthand beside
+    its draw's field) and built by :func:`pinocchio_plant`.
+    """
+    (spec,) = plant_specs(
+        nominal, None if draw is None else [draw], model_error=model_error,
+        disturbance=disturbance, disturbance_level=disturbance_level, friction=friction,
+    )  # fmt: skip
+    return pinocchio_plant(nominal, spec)
+
+
+def pinocchio_plant(nominal: NominalModel, spec: PlantSpec) -> BatchPlant:
+    """Our plant (``R = 1``) of one :class:`~afbdsc_nlink.sim.plant_spec.PlantSpec`.
+
     ``model_error`` δ on a :class:`~afbdsc_nlink.model.Robot` is the draw's inertia scale
     ``1 + δ`` (the pool's batched ABA, as a row of a study); ``(δM, δh)`` with ``δM ≠ δh``, a
-    true model, or any error of a model that is not a Robot is that arm's own model. A number
-    ``disturbance`` is the draw's amplitude of the paper's ``sin 2t``; a function is the
-    disturbance itself, or, with a draw, its shape scaled by the draw's amplitude (as in a
-    study's batch).
+    true model, or any error of a model that is not a Robot is that arm's own model.
     """
-    choice("disturbance_level", disturbance_level, ("acceleration", "torque"))
-    n = int(nominal.n)
-    fields: dict[str, float] = {} if draw is None else dict(vars(draw))
-    error = model_error_parts(model_error)
+    fields = dict(vars(spec.draw))
+    error = model_error_parts(spec.model_error)
     truth: NominalModel | None = None
-    if error is not None:
-        if fields.get("inertia_scale", 1.0) != 1.0 or fields.get("payload", 0.0) != 0.0:
-            raise InvalidInputError(
-                "Give either model_error or the uncertainty's inertia_scale/payload, not both"
-            )
-        if isinstance(error, NominalModel):
-            if int(error.n) != n:
-                raise InvalidInputError(
-                    f"true_model has n = {error.n} joints, the nominal model has {n}"
-                )
-            truth = error
-        else:
-            scaled = ScaledModel(nominal, *error)  # validates δM, δh > −1
-            if isinstance(nominal, Robot) and scaled.delta_m == scaled.delta_h:
-                fields["inertia_scale"] = 1.0 + scaled.delta_m
-            elif not scaled.delta_m == 0.0 == scaled.delta_h:
-                truth = scaled
-    if truth is None and not isinstance(nominal, Robot) and fields.get("inertia_scale", 1.0) == 1.0:
+    if isinstance(error, NominalModel):
+        truth = error
+    elif error is not None:
+        scaled = ScaledModel(nominal, *error)  # validates δM, δh > −1
+        if isinstance(nominal, Robot) and scaled.delta_m == scaled.delta_h:
+            fields["inertia_scale"] = 1.0 + scaled.delta_m
+        elif not scaled.delta_m == 0.0 == scaled.delta_h:
+            truth = scaled
+    if truth is None and not isinstance(nominal, Robot) and fields["inertia_scale"] == 1.0:
         truth = nominal
-    function = None
-    if disturbance is not None:
-        function = disturbance_function(disturbance, n)  # a number: the paper's sine
-        if isinstance(function, SineDisturbance) and not callable(disturbance):
-            if fields.get("disturbance", 0.0) != 0.0:
-                raise InvalidInputError(
-                    "Give either disturbance or the uncertainty's disturbance amplitude, not both"
-                )
-            fields["disturbance"] = float(function.amplitude[0])
-            function = None
-        elif draw is None:  # a function alone is the disturbance itself
-            fields["disturbance"] = 1.0
-        # with a draw, a function is the shape and the draw's amplitude scales it (0: none)
-    parts = friction_parts(friction, n)
-    if parts is not None and (
-        fields.get("viscous_friction", 0.0) or fields.get("coulomb_friction", 0.0)
-    ):
-        raise InvalidInputError(
-            "Give either friction or the uncertainty's viscous/coulomb friction, not both"
-        )
     return BatchPlant(
         nominal,
         [PlantDraw(**fields)],
         truths=[truth],
-        disturbance=function,
-        disturbance_level=disturbance_level,
-        friction=parts,
+        disturbance=spec.shape,
+        disturbance_level=spec.disturbance_level,
+        friction=spec.friction,
     )
 
 
@@ -189,23 +161,20 @@ def pinocchio_plants(
 ) -> BatchPlant:
     """The ``pinocchio`` engine's plants: our :class:`BatchPlant` of one arm per draw.
 
-    ``draws=None`` or one draw may come with ``track``'s shorthands (:func:`plant_of`); many
-    draws (a study's batch) take a disturbance function at most, scaled by each draw's
-    amplitude.
+    ``draws=None`` or one draw may come with ``track``'s shorthands; many draws (a study's
+    batch) take a disturbance function at most, scaled by each draw's amplitude
+    (:func:`~afbdsc_nlink.sim.plant_spec.plant_specs` reads and checks them).
     """
-    if draws is None or len(draws) == 1:
-        draw = None if draws is None else draws[0]
-        return plant_of(nominal, model_error, disturbance, disturbance_level, friction, draw)
-    if (
-        model_error is not None
-        or friction is not None
-        or not (disturbance is None or callable(disturbance))
-    ):
-        raise InvalidInputError(
-            "a batch of plants is described by its draws; model_error, friction and a "
-            "disturbance amplitude belong to one run"
-        )
-    return BatchPlant(nominal, draws, disturbance=disturbance, disturbance_level=disturbance_level)
+    specs = plant_specs(
+        nominal, draws, model_error=model_error, disturbance=disturbance,
+        disturbance_level=disturbance_level, friction=friction,
+    )  # fmt: skip
+    if len(specs) == 1:
+        return pinocchio_plant(nominal, specs[0])
+    return BatchPlant(
+        nominal, [s.draw for s in specs], disturbance=specs[0].shape,
+        disturbance_level=specs[0].disturbance_level,
+    )  # fmt: skip
 
 
 def engine_plants(engine: str) -> Callable[..., Any]:

@@ -26,7 +26,7 @@ from ..results import TrackingResult
 from .actuation import Actuation
 from .batch_plant import BatchPlant
 from .feasibility import effort_limits, effort_metrics, required_demands
-from .loop import BLOCK, HUGE_ACCELERATION, LoopResult, closed_loop
+from .loop import BLOCK, DIVERGENCE_BOUND, HUGE_ACCELERATION, LoopResult, closed_loop
 from .plant import Plant, check_plant, rows_of
 from .reference import Reference
 from .sensing import Sensing
@@ -129,7 +129,7 @@ def simulate(
     plant_dt: float | None = None,
     torque_limit: Sequence[float] | np.ndarray | None = None,
     log_every: int = 1,
-    divergence_bound: float = 1e4,
+    divergence_bound: float = DIVERGENCE_BOUND,
     progress: Callable[[float], None] | None = None,
     info: dict[str, Any] | None = None,
     t_settle: float = 1.0,

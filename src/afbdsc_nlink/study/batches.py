@@ -38,8 +38,9 @@ from ..results.task_metrics import TASK_METRICS, TaskMetricsStream
 from ..sim import BatchPlant, closed_loop
 from ..sim.actuation import Actuation
 from ..sim.feasibility import effort_limits, effort_metrics, required_demands, worst_joint
-from ..sim.loop import LoopResult
+from ..sim.loop import DIVERGENCE_BOUND, LoopResult
 from ..sim.plant import engine_plants
+from ..sim.plant_spec import start_offsets
 from ..sim.reference import Reference
 from ..sim.sensing import Sensing
 from ..sim.signal_rows import signal_rows
@@ -121,7 +122,7 @@ class BatchTask:
     draws: tuple[PlantDraw, ...]
     log_every: int | None = None
     torque_limit: tuple[float, ...] | None = None
-    divergence_bound: float = 1e4
+    divergence_bound: float = DIVERGENCE_BOUND
     engine: str = "pinocchio"
     substeps: int = 1
     disturbance: Any = None
@@ -176,7 +177,7 @@ def simulate_draws(
     disturbance: Callable[[float], np.ndarray] | None = None,
     disturbance_level: str = "acceleration",
     t_settle: float = 1.0,
-    divergence_bound: float = 1e4,
+    divergence_bound: float = DIVERGENCE_BOUND,
     log_every: int | None = None,
     torque_limit: np.ndarray | None = None,
     sensing: tuple[Sensing, ...] | None = None,
@@ -202,7 +203,7 @@ def simulate_draws(
     )  # one per draw: ours as one BatchPlant, another engine's as PlantRows
     dynamics = (plants.dynamics if isinstance(plants, BatchPlant) else None) or BatchDynamics(robot)
     r0 = reference(0.0)
-    q0 = np.asarray(r0.q, dtype=float) + np.array([d.q0_error for d in draws])[:, None]
+    q0 = np.asarray(r0.q, dtype=float) + start_offsets(r0.q, draws, bound=divergence_bound)[:, None]
     dq0 = np.repeat(np.asarray(r0.dq, dtype=float)[None], len(draws), axis=0)
     steps = int(round(duration / controller.dt))
     # Each plant's τ* along q_d, before the loop steps (and drops) them; as simulate does.

@@ -33,6 +33,7 @@ from ..scenario import NOT_GIVEN, Scenario, scenario_of
 from ..scenario_checks import check_progress, settle_window, whole_periods
 from ..sim.disturbance import CheckedDisturbance
 from ..sim.plant import engine_plants
+from ..sim.plant_spec import refuse_friction, start_offsets
 from ..sim.reference_input import as_reference, checked_samples, default_reference
 from ..sim.signal_rows import check_delays
 from ..sim.uncertainty import Uncertainty
@@ -49,9 +50,6 @@ __all__ = ["signal_info", "signal_limit", "study_robot", "sweep"]
 #: on 2 worker processes: 73k run-steps/s with 64, 84k with 128 (the per-sample Python
 #: overhead is shared by more runs, and such a study still gives both workers a batch).
 BATCH_SIZE = 128
-
-#: Largest |q| [rad] or |q̇| [rad/s] of a sane run (as ``simulate``'s default).
-_DIVERGENCE_BOUND = 1e4
 
 
 def sweep(
@@ -155,15 +153,7 @@ def sweep(
                              None if every is None else steps // every + 1),
                  f"a study of {runs} runs of {len(specs)} controller(s)")  # fmt: skip
     draws = uncertainty.draws(runs, seed)
-    offsets = np.array([d.q0_error for d in draws])
-    start_q = np.abs(seen[0][0][None, :] + offsets[:, None])
-    if np.any(start_q >= _DIVERGENCE_BOUND):
-        i = int(np.argmax(np.max(start_q, axis=1)))
-        raise InvalidInputError(
-            f"run {i}: q0_error = {offsets[i]:g} rad puts q(0) outside the divergence bound "
-            f"|q| < {_DIVERGENCE_BOUND:g}",
-            field="uncertainty.q0_error", value=offsets[i],
-        )  # fmt: skip
+    start_offsets(seen[0][0], draws)  # q(0) inside the divergence bound, refused here
     rate_limit = signal_limit(sc, n)
     check_delays(sc.sensing, sc.actuation, draws, steps)  # refused here, not in a worker
     gains = _shared(specs, "gains")
@@ -178,8 +168,7 @@ def sweep(
                     batch=len(tasks), robot=model, reference=reference, controller=spec,
                     dt=period, duration=duration, t_settle=t_settle,
                     runs=tuple(range(start, stop)), draws=tuple(draws[start:stop]),
-                    log_every=timing.log_every, torque_limit=limit,
-                    divergence_bound=_DIVERGENCE_BOUND, engine=engine,
+                    log_every=timing.log_every, torque_limit=limit, engine=engine,
                     substeps=timing.substeps, disturbance=disturbance,
                     disturbance_level=disturbance_level, sensing=sc.sensing,
                     actuation=sc.actuation, torque_rate_limit=rate_limit,
@@ -303,10 +292,7 @@ def _check_engine(engine: str, uncertainty: Uncertainty) -> None:
     if not engine_entry(engine).friction:
         for name in ("viscous_friction", "coulomb_friction"):
             if uncertainty.kind(name) != "constant" or getattr(uncertainty, name):
-                raise InvalidInputError(
-                    f"friction is modelled by the pinocchio engine's plant only, not by "
-                    f"{engine!r}; use engine='pinocchio'"
-                )
+                refuse_friction(engine, f"uncertainty.{name}", getattr(uncertainty, name))
     engine_plants(engine)  # MissingExtraError without the engine's extra
 
 

@@ -39,6 +39,7 @@ from ..registry import controller_entry
 from ..runs import torque_limit_of
 from ..scenario import NOT_GIVEN, Scenario, scenario_of
 from ..scenario_checks import check_progress, settle_window, whole_periods
+from ..sim.plant_spec import start_offsets
 from ..sim.reference_input import as_reference, checked_samples, default_reference
 from ..sim.signal_rows import check_delays
 from ..sim.simulate import rate_limit_of
@@ -205,6 +206,7 @@ def tune(
     samples = checked_samples(reference, times, n, model.joint_names)
     resolved = resolve_space(search.space, dt, clipped=limit is not None, controller=controller)
     draws = tuple(uncertainty.draws(runs, seed))
+    start_offsets(samples[0][0], draws)  # q(0) inside the divergence bound, refused here
     stages = min(search.stages, runs) if search.prune else 1
     cuts = np.linspace(0, runs, stages + 1).round().astype(int)
     stage_bounds = tuple((int(a), int(b)) for a, b in zip(cuts[:-1], cuts[1:], strict=True))

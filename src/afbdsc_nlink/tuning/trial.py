@@ -18,10 +18,8 @@ from ..study import BatchTask
 from ..study.executors import execute
 from .objective import objectives, rate_attrs, should_prune
 
-__all__ = ["DIVERGENCE_BOUND", "PRUNE_STARTUP", "TunePlan", "evaluate"]
+__all__ = ["PRUNE_STARTUP", "TunePlan", "evaluate"]
 
-#: Largest |q| [rad] or |q̇| [rad/s] of a sane run (as ``sweep``'s).
-DIVERGENCE_BOUND = 1e4
 
 #: Completed trials a stage needs before the pruning rule applies there (by default).
 PRUNE_STARTUP = 5
@@ -78,7 +76,7 @@ class TunePlan:
                     controller=spec, dt=self.dt, duration=self.duration,
                     t_settle=self.t_settle, runs=tuple(range(a, b)),
                     draws=self.draws[a:b], torque_limit=self.torque_limit,
-                    divergence_bound=DIVERGENCE_BOUND, **self.signals,
+                    **self.signals,
                 )
             )  # fmt: skip
         return out
