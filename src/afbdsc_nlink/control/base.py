@@ -63,22 +63,30 @@ def gains_or_fields(name: str, cls: type, gains: Any, fields: dict[str, Any]) ->
 
     The one reading of a controller that takes ``gains=`` or the gains' fields as its options
     (``slotine_li``, ``sliding_mode``): both given, an unknown field, or gains of another class
-    are refused, naming the controller ``name`` and what it takes.
+    are refused, naming the controller ``name`` and what it takes. A bad gain's error has
+    ``.field`` ``"gains.<name>"`` (``"gains.kd"``), as the AFBDSC's gains checked at build.
     """
     if gains is not None and fields:
         raise InvalidInputError(
-            f"{name}: give gains={cls.__name__}(...) or its fields {sorted(fields)}, not both"
-        )
+            f"{name}: give gains={cls.__name__}(...) or its fields {sorted(fields)}, not both",
+            field="gains", value=gains,
+        )  # fmt: skip
     if gains is None:
         try:
             gains = cls(**fields)
         except TypeError as exc:
             names = [f.name for f in dataclasses.fields(cls)]
             raise InvalidInputError(
-                f"{name}: unknown option(s) {sorted(set(fields) - set(names))}; it takes {names}"
+                f"{name}: unknown option(s) {sorted(set(fields) - set(names))}; it takes {names}",
+                field="gains", value=fields,
             ) from exc
+        except InvalidInputError as exc:
+            raise exc.within("gains") from None
     if not isinstance(gains, cls):
-        raise InvalidInputError(f"{name}: gains must be {cls.__name__}, got {type(gains).__name__}")
+        raise InvalidInputError(
+            f"{name}: gains must be {cls.__name__}, got {type(gains).__name__}",
+            field="gains", value=gains,
+        )  # fmt: skip
     return gains
 
 

@@ -31,15 +31,12 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from .._validate import meta
 from ..model import NominalModel
 from .base import Controller, check_dt, check_model, gains_or_fields, torque_limit_of
 from .slotine_li import checked_fields
 
 __all__ = ["TUNE_SPACE", "SlidingMode", "SlidingModeGains"]
-
-
-def _meta(unit: str, help: str, minimum: float | None, strict: bool = True) -> dict[str, Any]:
-    return {"unit": unit, "help": help, "minimum": minimum, "strict": strict}
 
 
 @dataclass(frozen=True)
@@ -64,13 +61,11 @@ class SlidingModeGains:
         ``φ`` [rad/s] > 0, the boundary layer's half-width on ``s``.
     """
 
-    lam: float = field(default=10.0, metadata=_meta("1/s", "sliding surface s = ė + Λ e", 0.0))
+    lam: float = field(default=10.0, metadata=meta("sliding surface s = ė + Λ e", "1/s", 0.0))
     k: float = field(
-        default=50.0, metadata=_meta("rad/s²", "robust gain K = k M0(q) as an acceleration", 0.0)
+        default=50.0, metadata=meta("robust gain K = k M0(q) as an acceleration", "rad/s²", 0.0)
     )
-    phi: float = field(
-        default=0.5, metadata=_meta("rad/s", "boundary layer half-width φ on s", 0.0)
-    )
+    phi: float = field(default=0.5, metadata=meta("boundary layer half-width φ on s", "rad/s", 0.0))
 
     def __post_init__(self) -> None:
         checked_fields(self)

@@ -34,7 +34,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from .._validate import number
+from .._validate import meta, number
 from ..errors import InvalidInputError
 from ..model import NominalModel
 from ..model.regressor import Regressor, project_consistent
@@ -45,28 +45,28 @@ from .base import Controller, check_dt, check_model, gains_or_fields, torque_lim
 __all__ = ["TUNE_SPACE", "SlotineLi", "SlotineLiGains", "checked_fields"]
 
 
-def _meta(unit: str, help: str, minimum: float | None, strict: bool = True) -> dict[str, Any]:
-    return {"unit": unit, "help": help, "minimum": minimum, "strict": strict}
-
-
 def checked_fields(obj: Any) -> None:
     """Check every float field of a frozen gains dataclass against its ``metadata``.
 
     A field whose metadata names a ``minimum`` must be a finite number above it (``strict``) or
     at it; a bool field must be a bool. Raises
-    :class:`~afbdsc_nlink.errors.InvalidInputError` naming the field, its value and the range.
+    :class:`~afbdsc_nlink.errors.InvalidInputError` naming the field, its value and the range,
+    with ``.field`` the field's name (``"kd"``; ``"gains.kd"`` once a scenario places it).
     """
     name = type(obj).__name__
     for f in dataclasses.fields(obj):
         value = getattr(obj, f.name)
         if f.type in ("bool", bool):
             if not isinstance(value, bool):
-                raise InvalidInputError(f"{name}.{f.name} must be True or False, got {value!r}")
+                raise InvalidInputError(
+                    f"{name}.{f.name} must be True or False, got {value!r}",
+                    field=f.name, value=value,
+                )  # fmt: skip
             continue
-        meta = f.metadata
+        m = f.metadata
         x = number(
-            f"{name}.{f.name}", value, minimum=meta.get("minimum"),
-            strict=bool(meta.get("strict", True)), unit=str(meta.get("unit", "")),
+            f"{name}.{f.name}", value, minimum=m.get("minimum"),
+            strict=bool(m.get("strict", True)), unit=str(m.get("unit", "")), field=f.name,
         )  # fmt: skip
         object.__setattr__(obj, f.name, x)
 
@@ -101,23 +101,23 @@ class SlotineLiGains:
         law; 0 by default): it bounds ``θ̂`` against a disturbance the model cannot explain.
     """
 
-    lam: float = field(default=10.0, metadata=_meta("1/s", "sliding surface s = ė + Λ e", 0.0))
-    kd: float = field(default=20.0, metadata=_meta("1/s", "damping K_D = kd · M0(q0) on s", 0.0))
+    lam: float = field(default=10.0, metadata=meta("sliding surface s = ė + Λ e", "1/s", 0.0))
+    kd: float = field(default=20.0, metadata=meta("damping K_D = kd · M0(q0) on s", "1/s", 0.0))
     gamma: float = field(
-        default=1.0, metadata=_meta("", "adaptation gain Γ = gamma · 1 of θ̂̇ = −Γ Yᵀ s", 0.0)
+        default=1.0, metadata=meta("adaptation gain Γ = gamma · 1 of θ̂̇ = −Γ Yᵀ s", "", 0.0)
     )
     friction: bool = field(
-        default=False, metadata=_meta("", "adapt viscous and Coulomb friction per joint", None)
+        default=False, metadata=meta("adapt viscous and Coulomb friction per joint", "", None)
     )
     projection: bool = field(
-        default=True, metadata=_meta("", "keep pseudo-inertias positive definite", None)
+        default=True, metadata=meta("keep pseudo-inertias positive definite", "", None)
     )
     anti_windup: bool = field(
-        default=True, metadata=_meta("", "conditional integration at the torque limits", None)
+        default=True, metadata=meta("conditional integration at the torque limits", "", None)
     )
     leakage: float = field(
         default=0.0,
-        metadata=_meta("1/s", "σ-modification rate toward the URDF's θ (0: none)", 0.0, False),
+        metadata=meta("σ-modification rate toward the URDF's θ (0: none)", "1/s", 0.0, False),
     )
 
     def __post_init__(self) -> None:
@@ -183,8 +183,9 @@ class SlotineLi(Controller):
         if self.dt * gains.leakage >= 1.0:
             raise InvalidInputError(
                 f"{self.name}: leakage = {gains.leakage} 1/s with dt = {self.dt} s: the factor "
-                "1 − dt·leakage must stay > 0 (leakage < 1/dt)"
-            )
+                "1 − dt·leakage must stay > 0 (leakage < 1/dt)",
+                field="gains.leakage", value=gains.leakage,
+            )  # fmt: skip
         self.regressor = Regressor(model)
         extra = np.zeros(2 * self.n if gains.friction else 0)
         theta0 = np.concatenate((self.regressor.theta, extra))
