@@ -79,7 +79,7 @@ def gains_or_fields(name: str, cls: type, gains: Any, fields: dict[str, Any]) ->
             raise InvalidInputError(
                 f"{name}: unknown option(s) {sorted(set(fields) - set(names))}; it takes {names}",
                 field="gains", value=fields,
-            ) from exc
+            ) from exc  # fmt: skip
         except InvalidInputError as exc:
             raise exc.within("gains") from None
     if not isinstance(gains, cls):
