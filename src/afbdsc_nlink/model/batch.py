@@ -21,7 +21,8 @@ import numpy as np
 import pinocchio as pin
 
 from ..errors import InvalidInputError
-from .robot import ABA_CONVENTION, Robot
+from .robot import Robot
+from .robot_dynamics import ABA_CONVENTION
 
 __all__ = ["ABA_CONVENTION", "BatchDynamics"]
 

@@ -31,14 +31,11 @@ from .joint_layout import JointLayout
 from .perturbed import Payload
 from .provenance import RobotSource
 from .reduction import gravity_vector, reduce_model
+from .robot_dynamics import ABA_CONVENTION, RobotDynamics
 
-__all__ = ["TORQUE_RATE_LIMITS", "Payload", "Robot", "gravity_vector", "reduce_model"]
-
-#: The frame convention of every ABA of the library, one state or many: the world frame, the
-#: one Pinocchio's batched ``abaInParallel`` uses (``pin.aba`` defaults to the local frame,
-#: which rounds differently), so that a run alone and a row of a batch give the same bits.
-ABA_CONVENTION = pin.Convention.WORLD
-
+__all__ = [
+    "ABA_CONVENTION", "TORQUE_RATE_LIMITS", "Payload", "Robot", "gravity_vector", "reduce_model",
+]  # fmt: skip
 
 #: Torque-rate limits [N·m/s], every joint alike, of the arms whose interface publishes one:
 #: the Panda's is libfranka's ``kMaxTorqueRate`` (``rate_limiting.h``). UR publishes none.
@@ -46,12 +43,13 @@ TORQUE_RATE_LIMITS: dict[str, float] = {"panda": 1000.0, "panda_collision": 1000
 
 
 @dataclass
-class Robot:
+class Robot(RobotDynamics):
     """A fixed-base arm with ``n`` revolute, continuous or prismatic joints, backed by Pinocchio.
 
-    Build it with :func:`load_robot`. The methods are thin wrappers around Pinocchio's
-    algorithms on a private ``pin.Data``; they return new arrays. They take joint angles
-    ``(n,)`` (a continuous joint's angle unwrapped); see :meth:`configuration`.
+    Build it with :func:`load_robot`. The dynamics (:class:`RobotDynamics`) are thin
+    wrappers around Pinocchio's algorithms on a private ``pin.Data``; they return new arrays.
+    They take joint angles ``(n,)`` (a continuous joint's angle unwrapped); see
+    :meth:`configuration`.
 
     Attributes
     ----------
@@ -241,20 +239,6 @@ class Robot:
             )
         return self._layout.angles(arr)
 
-    def _config1(self, method: str, label: str, q: np.ndarray) -> np.ndarray:
-        """One ``(n,)`` angle vector as Pinocchio's configuration (a robot with continuous joints).
-
-        Checks ``q`` first: a wrong type or shape is refused naming ``method`` and ``label``.
-        """
-        if not isinstance(q, np.ndarray) or q.shape != (self.n,):
-            raise self._argument_error(method, TypeError(label), **{label: q})
-        out = np.empty(self.model.nq)
-        out[self._plain_q] = q[self._plain_v]
-        angles = q[self._cont_v]
-        out[self._cos_q] = np.cos(angles)
-        out[self._sin_q] = np.sin(angles)
-        return out
-
     @property
     def joint_names(self) -> list[str]:
         """Names of the ``n`` actuated joints, in the order of q."""
@@ -369,67 +353,6 @@ class Robot:
         if self.locked_joints:
             rows.append(("locked", ", ".join(self.locked_joints)))
         return html_table("Robot", rows)
-
-    # --- dynamics (eq. 2 nominal terms) -------------------------------------------------
-    # Pinocchio checks sizes itself; on failure we re-raise with a message that names the
-    # argument and the expected shape (a try block costs nothing when nothing is raised).
-    # With continuous joints (self._converts) q is first converted by _config1, which checks
-    # it; otherwise q goes to Pinocchio as it is.
-    def mass_matrix(self, q: np.ndarray) -> np.ndarray:
-        """``M0(q)`` by CRBA, ``(n, n)`` symmetric positive definite [kg·m²]."""
-        c = self._config1("mass_matrix", "q", q) if self._converts else q
-        try:
-            M = pin.crba(self.model, self.data, c)
-        except (ValueError, TypeError) as exc:
-            raise self._argument_error("mass_matrix", exc, q=q) from None
-        return M if self._crba_symmetric else np.triu(M) + np.triu(M, 1).T
-
-    def nonlinear_effects(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
-        """``h0(q, q̇)`` (Coriolis, centrifugal and gravity), ``(n,)`` [N·m]."""
-        c = self._config1("nonlinear_effects", "q", q) if self._converts else q
-        try:
-            return pin.nonLinearEffects(self.model, self.data, c, dq)
-        except (ValueError, TypeError) as exc:
-            raise self._argument_error("nonlinear_effects", exc, q=q, dq=dq) from None
-
-    def gravity_torque(self, q: np.ndarray) -> np.ndarray:
-        """``G(q) = h0(q, 0)``, ``(n,)`` [N·m]."""
-        c = self._config1("gravity_torque", "q", q) if self._converts else q
-        try:
-            return pin.computeGeneralizedGravity(self.model, self.data, c)
-        except (ValueError, TypeError) as exc:
-            raise self._argument_error("gravity_torque", exc, q=q) from None
-
-    def inverse_dynamics(self, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray) -> np.ndarray:
-        """``M0(q) q̈ + h0(q, q̇)`` by RNEA, ``(n,)`` [N·m]."""
-        c = self._config1("inverse_dynamics", "q", q) if self._converts else q
-        try:
-            return pin.rnea(self.model, self.data, c, dq, ddq)
-        except (ValueError, TypeError) as exc:
-            raise self._argument_error("inverse_dynamics", exc, q=q, dq=dq, ddq=ddq) from None
-
-    def forward_dynamics(self, q: np.ndarray, dq: np.ndarray, tau: np.ndarray) -> np.ndarray:
-        """``M0(q)⁻¹ (τ − h0)`` by ABA, ``(n,)`` [rad/s²] (in :data:`ABA_CONVENTION`)."""
-        c = self._config1("forward_dynamics", "q", q) if self._converts else q
-        try:
-            return pin.aba(self.model, self.data, c, dq, tau, ABA_CONVENTION)
-        except (ValueError, TypeError) as exc:
-            raise self._argument_error("forward_dynamics", exc, q=q, dq=dq, tau=tau) from None
-
-    def _argument_error(self, method: str, exc: Exception, **args: object) -> InvalidInputError:
-        for label, value in args.items():
-            arr = np.asarray(value)
-            if not isinstance(value, np.ndarray) or arr.shape != (self.n,):
-                kind = f"{type(value).__name__} of shape {arr.shape}"
-                return InvalidInputError(
-                    f"Robot {self.name!r}.{method}: {label} must be a float numpy array of "
-                    f"shape ({self.n},), got a {kind}"
-                )
-        first = str(exc).strip().splitlines()
-        return InvalidInputError(
-            f"Robot {self.name!r}.{method}: Pinocchio refused the arguments: "
-            f"{first[-1] if first else type(exc).__name__}"
-        )
 
     def frame_id(self, frame: str) -> int:
         """Index of a frame by name, with an error naming close matches if it is unknown."""
