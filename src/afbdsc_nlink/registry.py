@@ -166,7 +166,9 @@ class EngineEntry:
         ``"module:function"``: the function that builds its plants,
         ``plants(robot, draws, *, model_error, disturbance, disturbance_level, friction)``,
         one per :class:`~afbdsc_nlink.sim.uncertainty.PlantDraw`, as something the
-        simulation loop steps (e.g. ``"afbdsc_nlink.sim.mujoco_engine:mujoco_plants"``).
+        simulation loop steps (e.g. ``"afbdsc_nlink.sim.mujoco_engine:mujoco_plants"``); it
+        reads its arguments with :func:`~afbdsc_nlink.sim.plant_spec.plant_specs` (one
+        ``PlantSpec`` per plant, the shorthands checked there) and builds from those.
     friction : bool
         Whether its plant models our joint friction (``Friction``, the uncertainty's
         ``viscous_friction``/``coulomb_friction``); runs asking for it elsewhere are refused.

@@ -69,7 +69,7 @@ class Scenario:
         ``tune`` (default: the nominal plant).
     model_error, disturbance, friction : optional
         One plant's shorthands (``track``): see
-        :func:`~afbdsc_nlink.sim.plant.plant_of`. In a study ``disturbance`` is a function,
+        :func:`~afbdsc_nlink.sim.plant_spec.plant_specs`. In a study ``disturbance`` is a function,
         the shape each run's amplitude scales.
     disturbance_level : {"acceleration", "torque"}
         ``f = M0(q) d`` (the paper) or ``f = d``.

@@ -171,9 +171,9 @@ def pinocchio_plants(
     )  # fmt: skip
     if len(specs) == 1:
         return pinocchio_plant(nominal, specs[0])
-    return BatchPlant(
-        nominal, [s.draw for s in specs], disturbance=specs[0].shape,
-        disturbance_level=specs[0].disturbance_level,
+    return BatchPlant(  # many draws (none: refused by BatchPlant), one shape and level
+        nominal, [s.draw for s in specs], disturbance=specs[0].shape if specs else None,
+        disturbance_level=disturbance_level,
     )  # fmt: skip
 
 

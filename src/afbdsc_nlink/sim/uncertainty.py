@@ -10,8 +10,10 @@ The shorthands of ``track``:
 ``model_error`` is None, a number δ (``ΔM = δ M0``, ``Δh = δ h0``), a pair ``(δM, δh)`` or a
 true :class:`~afbdsc_nlink.model.NominalModel`; ``disturbance`` is None, an amplitude (the
 paper's ``a sin 2t`` on every joint) or a function ``t -> (n,)``; ``friction`` is None or a
-:class:`Friction` of the plant's joints (which the nominal model lacks). Our RK4 plant and
-the MuJoCo plant both read them here, so the options mean the same thing on either engine.
+:class:`Friction` of the plant's joints (which the nominal model lacks). Both engines read
+them, with a draw, through :func:`~afbdsc_nlink.sim.plant_spec.plant_specs` (one
+:class:`~afbdsc_nlink.sim.plant_spec.PlantSpec` per plant), so the options mean the same thing
+on either engine and a shorthand beside its draw's field is refused in one place.
 """
 
 from __future__ import annotations
