@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 
 from ..sim.feasibility import FEASIBLE_EFFORT
+from ..sim.loop import DIVERGENCE_BOUND
 
 __all__ = [
     "RateConstraint",
@@ -37,9 +38,9 @@ __all__ = [
     "should_prune",
 ]
 
-#: ``max |e|`` [rad] of a diverged plant: the sweep's divergence bound on ``|q|``, which no
-#: run that stayed inside it exceeds by more than the reference's amplitude.
-DIVERGED_ERROR = 1e4
+#: ``max |e|`` [rad] of a diverged plant: the divergence bound on ``|q|``, which no run that
+#: stayed inside it exceeds by more than the reference's amplitude.
+DIVERGED_ERROR = DIVERGENCE_BOUND
 
 #: ``TV(τ)`` [N·m] of a diverged plant.
 DIVERGED_TV = 1e12
