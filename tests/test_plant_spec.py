@@ -6,6 +6,7 @@ joint friction, and ``DIVERGENCE_BOUND`` is the one divergence bound.
 """
 
 import inspect
+import pickle
 
 import numpy as np
 import pytest
@@ -109,8 +110,14 @@ def test_the_shorthands_are_read_into_the_draw_both_engines_build(two_link):
     (scaled,) = plant_specs(two_link, [PlantDraw(disturbance=0.3)], disturbance=_shape)
     assert scaled.draw.disturbance == 0.3 and scaled.shape is _shape  # its shape, scaled
     (rubbing,) = plant_specs(two_link, None, friction=(0.5, 0.2))
-    np.testing.assert_array_equal(rubbing.friction, [[0.5, 0.5], [0.2, 0.2]])
+    assert rubbing.friction == ((0.5, 0.5), (0.2, 0.2))  # per joint
     assert rubbing.has_friction and not number.has_friction
+
+
+def test_a_plant_spec_is_plain_data_that_pickles(two_link):
+    (spec,) = plant_specs(two_link, [PlantDraw(1.2, 0.5)], friction=(0.5, 0.2), disturbance=_shape)
+    again = pickle.loads(pickle.dumps(spec))
+    assert again == spec and again.shape is _shape
 
 
 def test_a_true_model_of_another_arm_is_refused_naming_model_error(two_link, ur5):

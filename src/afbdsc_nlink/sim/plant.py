@@ -128,6 +128,7 @@ def pinocchio_plant(nominal: NominalModel, spec: PlantSpec) -> BatchPlant:
     true model, or any error of a model that is not a Robot is that arm's own model.
     """
     fields = dict(vars(spec.draw))
+    b, fc = spec.friction or ((), ())
     error = model_error_parts(spec.model_error)
     truth: NominalModel | None = None
     if isinstance(error, NominalModel):
@@ -146,7 +147,7 @@ def pinocchio_plant(nominal: NominalModel, spec: PlantSpec) -> BatchPlant:
         truths=[truth],
         disturbance=spec.shape,
         disturbance_level=spec.disturbance_level,
-        friction=spec.friction,
+        friction=None if spec.friction is None else (np.array(b), np.array(fc)),
     )
 
 

@@ -50,8 +50,9 @@ class PlantSpec:
         ``track``'s ``model_error`` as given (None beside a draw's inertia scale or payload).
     shape : callable t -> (n,), optional
         The disturbance's shape, scaled by ``draw.disturbance``; None: the paper's ``sin 2t``.
-    friction : ((n,), (n,)), optional
-        ``(b, f_c)`` of ``track``'s ``friction``, replacing the draw's scalars.
+    friction : (b, f_c) of n floats each, optional
+        ``track``'s ``friction`` per joint [N·m·s/rad, N·m], replacing the draw's scalars
+        (stored as tuples: a spec compares and hashes as plain data).
     disturbance_level : {"acceleration", "torque"}
         Where the disturbance enters (``f = M0(q) d`` or ``f = d``).
     """
@@ -59,7 +60,7 @@ class PlantSpec:
     draw: PlantDraw = field(default_factory=PlantDraw)
     model_error: ModelError = None
     shape: Callable[[float], np.ndarray] | None = None
-    friction: tuple[np.ndarray, np.ndarray] | None = None
+    friction: tuple[tuple[float, ...], tuple[float, ...]] | None = None
     disturbance_level: Literal["acceleration", "torque"] = "acceleration"
 
     def __post_init__(self) -> None:
@@ -69,6 +70,9 @@ class PlantSpec:
                 field="draw", value=self.draw,
             )  # fmt: skip
         choice("disturbance_level", self.disturbance_level, ("acceleration", "torque"))
+        if self.friction is not None:
+            b, fc = (tuple(float(x) for x in np.ravel(v)) for v in self.friction)
+            object.__setattr__(self, "friction", (b, fc))
 
     @property
     def has_friction(self) -> bool:
@@ -143,7 +147,7 @@ def plant_specs(
             if draw is None:  # a function alone is the disturbance itself
                 fields["disturbance"] = 1.0
             # with a draw, a function is the shape and the draw's amplitude scales it (0: none)
-    parts = friction_parts(friction, n)
+    parts = friction_parts(friction, n)  # (b, f_c) (n,) each, validated
     if parts is not None and (
         fields.get("viscous_friction", 0.0) or fields.get("coulomb_friction", 0.0)
     ):
@@ -151,7 +155,8 @@ def plant_specs(
             "Give either friction or the uncertainty's viscous/coulomb friction, not both",
             field="friction", value=friction,
         )  # fmt: skip
-    return (PlantSpec(PlantDraw(**fields), model_error, shape, parts, disturbance_level),)
+    per_joint = None if parts is None else (tuple(parts[0].tolist()), tuple(parts[1].tolist()))
+    return (PlantSpec(PlantDraw(**fields), model_error, shape, per_joint, disturbance_level),)
 
 
 def refuse_friction(engine: str, field: str, value: Any) -> None:
