@@ -116,10 +116,16 @@ def _results(step_ratio, loop_rate, study_rate, tune_ratio):
     }  # fmt: skip
 
 
-def test_full_bench_judges_every_target_met_or_missed():
-    from afbdsc_nlink.cli.bench import _verdicts
+@pytest.fixture
+def speed_targets(monkeypatch):
+    monkeypatch.syspath_prepend(str(BENCH))
+    import speed_targets
 
-    verdicts = _verdicts(_results(20.0, 16_000.0, 50_000.0, 1.2), quick=False)
+    return speed_targets
+
+
+def test_full_bench_judges_every_target_met_or_missed(speed_targets):
+    verdicts = speed_targets.verdicts(_results(20.0, 16_000.0, 50_000.0, 1.2), quick=False)
     assert all(v["judged"] for v in verdicts.values())
     assert verdicts["panda_step_over_crba_nle"]["met"] is False  # 20 > 15
     assert verdicts["panda_closed_loop_steps_per_s"]["met"] is True
@@ -128,12 +134,10 @@ def test_full_bench_judges_every_target_met_or_missed():
     assert verdicts["step_n30_over_n2_per_joint"]["value"] == 2.0
 
 
-def test_quick_bench_judges_only_the_step_timed_per_call():
-    from afbdsc_nlink.cli.bench import NOT_JUDGED_QUICK, _verdicts
-
-    verdicts = _verdicts(_results(20.0, 1_000.0, 500.0, 9.0), quick=True)
+def test_quick_bench_judges_only_the_step_timed_per_call(speed_targets):
+    verdicts = speed_targets.verdicts(_results(20.0, 1_000.0, 500.0, 9.0), quick=True)
     unjudged = {k for k, v in verdicts.items() if not v["judged"]}
-    assert unjudged == set(NOT_JUDGED_QUICK)
+    assert unjudged == set(speed_targets.NOT_JUDGED_QUICK)
     assert all(verdicts[k]["met"] is None and verdicts[k]["why"] for k in unjudged)
     assert set(verdicts) - unjudged == {"panda_step_over_crba_nle"}
     assert verdicts["panda_step_over_crba_nle"]["met"] is False  # timed per call at any size

@@ -15,7 +15,7 @@ import afbdsc_nlink.paper as paper
 import afbdsc_nlink.tracking as tracking
 import afbdsc_nlink.views.plots as plots
 from afbdsc_nlink.cli import main
-from afbdsc_nlink.cli.outputs import MANIFEST
+from afbdsc_nlink.cli.run_folder import MANIFEST
 
 SHORT = ["--robot", "two_link", "--duration", "1.1"]
 
@@ -412,7 +412,7 @@ def test_bare_html_name_goes_into_out(run_track, tmp_path, monkeypatch):
 HELD_UNDER_THE_DEFAULT_ACTION = """
 import signal, sys
 from pathlib import Path
-from afbdsc_nlink.cli.run_folder import _sigint_deferred
+from afbdsc_nlink._outputs import _sigint_deferred
 signal.signal(signal.SIGINT, signal.SIG_DFL)
 with _sigint_deferred():
     signal.raise_signal(signal.SIGINT)

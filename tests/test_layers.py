@@ -12,7 +12,17 @@ PACKAGE = Path(A.__file__).parent
 LAYERS: list[tuple[str, tuple[str, ...]]] = [
     (
         "base",
-        ("errors", "_describe", "_html", "_log", "_validate", "_version", "progress", "registry"),
+        (
+            "errors",
+            "_describe",
+            "_html",
+            "_log",
+            "_outputs",
+            "_validate",
+            "_version",
+            "progress",
+            "registry",
+        ),
     ),
     ("model", ("model",)),
     ("fuzzy", ("fuzzy",)),

@@ -5,14 +5,13 @@ from __future__ import annotations
 import argparse
 import logging
 import math
-from pathlib import Path
 from typing import Any
 
 from ..errors import InvalidInputError
 from .figure_options import add_figure_options, dpi_of
 from .logs import CLI_LOGGER
 from .memory import check_log_fits
-from .run_folder import MANIFEST, RunFolder
+from .run_folder import add_out_options, open_run_folder
 
 __all__ = ["add_parser", "run"]
 
@@ -44,21 +43,7 @@ def add_parser(sub: Any) -> None:
             "failed run leaves the previous outputs as they were."
         ),
     )
-    p.add_argument(
-        "--out",
-        type=Path,
-        default=Path("afbdsc-out/reproduce"),
-        help=(
-            "output folder (default afbdsc-out/reproduce); a run replaces it as a whole and "
-            f"lists what it wrote in {MANIFEST}; a non-empty folder with other files is refused "
-            "unless --overwrite"
-        ),
-    )
-    p.add_argument(
-        "--overwrite",
-        action="store_true",
-        help="replace --out even if it holds files this tool did not write (they are deleted)",
-    )
+    add_out_options(p, "reproduce")
     p.add_argument(
         "--horizon",
         type=float,
@@ -112,12 +97,7 @@ def run(args: argparse.Namespace) -> int:
     dpi_of(args)  # refused before anything is written
     if args.workers is not None and args.workers < 1:
         raise InvalidInputError(f"--workers must be an integer >= 1, got {args.workers}")
-    folder = RunFolder(
-        args.out,
-        "reproduce",
-        {k: v for k, v in vars(args).items() if k not in ("func", "command")},
-        overwrite=args.overwrite,
-    )
+    folder = open_run_folder(args)
 
     from ..paper import CASES as PAPER_CASES
     from ..paper import PAPER_DT, SENSITIVITY_CASES, reproduce

@@ -6,12 +6,11 @@ import argparse
 import json
 import logging
 import math
-import os
 from pathlib import Path
 from typing import Any
 
 from ..errors import InvalidInputError
-from ..registry import controller_entry, engine_names
+from ..registry import controller_entry
 from .figure_options import add_figure_options, dpi_of, figure_file
 from .files import write_text_atomic
 from .json_output import conditions_of, emit_json, jsonable
@@ -29,7 +28,7 @@ from .options import (
     tuned_under_limit,
     uncertainty_of,
 )
-from .run_folder import MANIFEST, RunFolder
+from .run_folder import add_out_options, open_run_folder
 
 __all__ = ["add_parser", "run"]
 
@@ -52,76 +51,49 @@ def add_parser(sub: Any) -> None:
             "A range with a negative LOW is written with '=': --q0-error=-0.05,0.05."
         ),
     )
-    p.add_argument("--runs", type=int, default=100, help="sampled plants (default 100)")
     add_shared_options(p, robot="panda", controllers="all", batched_only=True)
     add_figure_options(p)
     add_uncertainty_options(p, ranges=True)
-    p.add_argument("--seed", type=int, default=0, help="seed of the sampling (default 0)")
+    add_study_options(p, runs=100, plants="sampled plants", seed="seed of the sampling")
     p.add_argument(
-        "--tolerance",
-        type=float,
-        default=1e-2,
+        "--tolerance", type=float, default=1e-2,
         help="max |e| counted as tracking [rad] (default 1e-2)",
-    )
+    )  # fmt: skip
     p.add_argument(
-        "--curve",
-        default=None,
-        metavar="FIELD",
+        "--curve", default=None, metavar="FIELD",
         help="the parameter of the robustness curve (default: the first that varies)",
-    )
-    p.add_argument(
-        "--scheduler",
-        default=None,
-        metavar="ADDRESS",
-        help="a Dask scheduler (tcp://HOST:8786): batches run as tasks on its workers "
-        "(default: none, local worker processes)",
-    )
-    p.add_argument(
-        "--workers", type=int, default=None, help="local worker processes (default: one per core)"
-    )
+    )  # fmt: skip
     p.add_argument(
         "--batch-size", type=int, default=128, help="runs stepped together (default 128)"
     )
     p.add_argument(
-        "--store",
-        type=Path,
-        default=None,
+        "--store", type=Path, default=None,
         help="folder of finished batches: a rerun resumes (default: none)",
-    )
+    )  # fmt: skip
+    add_out_options(p, "sweep")
     p.add_argument(
-        "--out",
-        type=Path,
-        default=Path("afbdsc-out/sweep"),
-        help=f"output folder (default afbdsc-out/sweep), replaced as a whole; lists {MANIFEST}",
-    )
-    p.add_argument(
-        "--overwrite",
-        action="store_true",
-        help="replace --out even if it holds files this tool did not write",
-    )
-    p.add_argument(
-        "--json",
-        action="store_true",
+        "--json", action="store_true",
         help="print one JSON document on stdout (each controller's summary, the study's "
         "info, the conditions, the files written; non-finite numbers as null) and "
         "everything else on stderr",
-    )
+    )  # fmt: skip
     p.set_defaults(func=run)
 
 
-def _check_apart(store: Path, out_real: Path, out: Path) -> None:
-    """Refuse a ``--store`` inside ``--out`` (a run replaces it as a whole) or around it."""
-    real = Path(os.path.realpath(store))
-    if real == out_real or out_real in real.parents:
-        raise InvalidInputError(
-            f"--store {store} is inside --out {out}, which a run replaces as a whole (the "
-            "store would go with it): put the store beside the output folder"
-        )
-    if real in out_real.parents:
-        raise InvalidInputError(
-            f"--out {out} is inside --store {store}, which holds only a study's batches: put "
-            "the output folder beside the store"
-        )
+def add_study_options(
+    parser: argparse.ArgumentParser, *, runs: int, plants: str, seed: str
+) -> None:
+    """``--runs`` (``plants``), ``--seed``, ``--scheduler`` and ``--workers``: a study's own."""
+    parser.add_argument("--runs", type=int, default=runs, help=f"{plants} (default {runs})")
+    parser.add_argument("--seed", type=int, default=0, help=f"{seed} (default 0)")
+    parser.add_argument(
+        "--scheduler", default=None, metavar="ADDRESS",
+        help="a Dask scheduler (tcp://HOST:8786): the batches run as tasks on its workers "
+        "(default: none, local worker processes)",
+    )  # fmt: skip
+    parser.add_argument(
+        "--workers", type=int, default=None, help="local worker processes (default: one per core)"
+    )
 
 
 def run(args: argparse.Namespace) -> int:
@@ -131,20 +103,14 @@ def run(args: argparse.Namespace) -> int:
     dpi_of(args)
     given = uncertainty_of(args)
     tuned_under_limit(args, "sweep")
-    limit = torque_limit_of(args.torque_limit)
     gains, settings = gains_of(args, names, "sweep")
     if not any(controller_entry(name).takes_gains for name in names):
         gains = settings = None  # noted by gains_of: no controller of this sweep takes them
     if not (math.isfinite(args.tolerance) and args.tolerance > 0):
         raise InvalidInputError(f"--tolerance must be a number > 0 rad, got {args.tolerance:g}")
-    folder = RunFolder(
-        args.out,
-        "sweep",
-        {k: v for k, v in vars(args).items() if k not in ("func", "command")},
-        overwrite=args.overwrite,
-    )
+    folder = open_run_folder(args)
     if args.store is not None:
-        _check_apart(args.store, folder.target, args.out)
+        folder.check_apart(args.store, "--store", "a study's batches")
 
     from ..study import Uncertainty, sweep
     from ..views.study import plot_error_distribution, plot_robustness_curve
@@ -156,33 +122,24 @@ def run(args: argparse.Namespace) -> int:
         )
     robot = load_robot_of(args, "sweep")
     options = controller_options_of(args, names, "sweep")
-    build_once(robot, names, gains, settings, options, args.dt, limit)
-    optional: dict[str, Any] = {}
-    if options:  # only when given: without them the call is the one it was
-        optional["controller_options"] = options
-    # engine= and plant_dt= go to sweep() only when asked for: at their defaults the call is
-    # the one a sweep() without those arguments takes.
-    if args.engine != engine_names()[0]:
-        optional["engine"] = args.engine
-    if args.plant_dt is not None:
-        optional["plant_dt"] = args.plant_dt
+    build_once(robot, names, gains, settings, options, args.dt, torque_limit_of(args.torque_limit))
+    scenario = study_scenario(args, robot, uncertainty, names, gains=gains, settings=settings,
+                              controller_options=options or None, engine=args.engine)  # fmt: skip
     study = sweep(
-        robot, None, args.duration, runs=args.runs, seed=args.seed,
-        uncertainty=uncertainty, controllers=names, executor=args.scheduler,
-        workers=args.workers, batch_size=args.batch_size, store=args.store,
-        gains=gains, settings=settings, dt=args.dt,
-        progress=not args.quiet, t_settle=args.t_settle, torque_limit=limit, **optional,
+        scenario, runs=args.runs, seed=args.seed, executor=args.scheduler, workers=args.workers,
+        batch_size=args.batch_size, store=args.store, progress=not args.quiet,
     )  # fmt: skip
     summary = study.summary(args.tolerance)
+    rows = jsonable({c: dict(r) for c, r in summary.iterrows()})  # non-finite: null
+    table = _markdown(study, summary, args.tolerance)
     with folder as out:
         study.save(out / "study.parquet")
-        rows = {c: {k: _plain(v) for k, v in r.items()} for c, r in summary.iterrows()}
         write_text_atomic(
             out / "summary.json",
             json.dumps(jsonable({"tolerance": args.tolerance, "controllers": rows,
                                  "study": study.info}), indent=2, allow_nan=False),  # strict
         )  # fmt: skip
-        write_text_atomic(out / "summary.md", _markdown(study, summary, args.tolerance))
+        write_text_atomic(out / "summary.md", table)
         plot_error_distribution(
             study, figure_file(out, "error_distribution", args), args.tolerance, dpi=args.dpi
         )
@@ -190,7 +147,7 @@ def run(args: argparse.Namespace) -> int:
             plot_robustness_curve(
                 study, figure_file(out, "robustness_curve", args), args.curve, dpi=args.dpi
             )
-    print(_markdown(study, summary, args.tolerance))
+    print(table)
     _log.info("wrote %s/ (study.parquet, summary.md, figures)", folder.out)
     if args.json:
         emit_json(
@@ -209,11 +166,21 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _plain(value: Any) -> Any:
-    try:
-        return value.item()
-    except AttributeError:
-        return value
+def study_scenario(
+    args: argparse.Namespace, robot: Any, uncertainty: Any, controllers: Any, **more: Any
+) -> Any:
+    """The ``Scenario`` of a study's options, shared by ``sweep`` and ``tune``.
+
+    ``--duration``, the timing and the torque limit, on ``robot``'s default reference, with
+    ``uncertainty`` and ``controllers`` (a name or names); ``more``: the command's own fields.
+    """
+    from ..scenario import scenario_of
+
+    return scenario_of(
+        robot, None, args.duration, uncertainty=uncertainty, controllers=controllers,
+        torque_limit=torque_limit_of(args.torque_limit), dt=args.dt, plant_dt=args.plant_dt,
+        t_settle=args.t_settle, **more,
+    )  # fmt: skip  # sensing=/actuation=: **signals_of(args) (cli.run_options) goes here
 
 
 def _percent(value: float) -> str:

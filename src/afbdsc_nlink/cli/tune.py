@@ -5,7 +5,6 @@ from __future__ import annotations
 import argparse
 import json
 import logging
-import math
 from pathlib import Path
 from typing import Any
 
@@ -13,6 +12,7 @@ from ..errors import InvalidInputError
 from ..registry import CONTROLLER_ENTRIES, controller_entry
 from .figure_options import add_figure_options, dpi_of, figure_file
 from .files import write_text_atomic
+from .json_output import jsonable
 from .logs import CLI_LOGGER
 from .options import (
     add_controller_options,
@@ -26,7 +26,8 @@ from .options import (
     torque_limit_of,
     uncertainty_of,
 )
-from .run_folder import MANIFEST, RunFolder
+from .run_folder import add_out_options, open_run_folder
+from .sweep import add_study_options, study_scenario
 
 __all__ = ["add_parser", "run"]
 
@@ -58,28 +59,17 @@ def add_parser(sub: Any) -> None:
     add_plant_options(p, torque_limit="urdf", engine=False)
     add_figure_options(p)
     p.add_argument("--trials", type=int, default=100, help="trials in all (default 100)")
-    p.add_argument("--runs", type=int, default=64, help="training plants (default 64)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the plants and sampler (default 0)")
+    add_study_options(p, runs=64, plants="training plants", seed="seed of the plants and sampler")
     shown = ", ".join(
         f"--{k.replace('_', '-')} {a:g},{b:g}" for k, (a, b) in DEFAULT_RANGES.items()
     )
     add_uncertainty_options(p, ranges=True, default="none; see above",
                             note=f". With no plant flag at all: {shown}")  # fmt: skip
     p.add_argument(
-        "--storage",
-        default=None,
-        metavar="URL",
+        "--storage", default=None, metavar="URL",
         help="Optuna storage: sqlite:///FILE.db, or a PostgreSQL/MySQL URL shared by several "
         "machines (default sqlite:///OUT.db beside --out: a rerun continues the tune)",
-    )
-    p.add_argument(
-        "--scheduler", default=None, metavar="ADDRESS",
-        help="a Dask scheduler (tcp://HOST:8786): the batches run on its workers (default: "
-        "none, local worker processes)",
     )  # fmt: skip
-    p.add_argument(
-        "--workers", type=int, default=None, help="local processes (default one per core)"
-    )
     p.add_argument(
         "--parallel", type=int, default=1, help="trials in flight (default 1: reproducible)"
     )
@@ -89,13 +79,7 @@ def add_parser(sub: Any) -> None:
         "--report-runs", type=int, default=None,
         help="held-out plants of the report (default --runs; 0: no report)",
     )  # fmt: skip
-    p.add_argument(
-        "--out",
-        type=Path,
-        default=Path("afbdsc-out/tune"),
-        help=f"output folder (default afbdsc-out/tune), replaced as a whole; lists {MANIFEST}",
-    )
-    p.add_argument("--overwrite", action="store_true", help="replace --out even if foreign")
+    add_out_options(p, "tune")
     p.set_defaults(func=run)
 
 
@@ -104,34 +88,33 @@ def run(args: argparse.Namespace) -> int:
     check_timing(args)
     dpi_of(args)
     (controller,) = _one_controller(args.controllers)
-    limit = torque_limit_of(args.torque_limit)
+    torque_limit_of(args.torque_limit)
     given = uncertainty_of(args) or dict(DEFAULT_RANGES)
     report_runs = args.runs if args.report_runs is None else args.report_runs
     if report_runs < 0:
         raise InvalidInputError(f"--report-runs must be >= 0, got {report_runs}")
     out_dir = Path(args.out)
     storage = args.storage or f"sqlite:///{out_dir.parent.resolve() / (out_dir.name + '.db')}"
-    folder = RunFolder(
-        out_dir, "tune",
-        {k: v for k, v in vars(args).items() if k not in ("func", "command")},
-        overwrite=args.overwrite,
-    )  # fmt: skip
+    folder = open_run_folder(args)
 
     from ..study import Uncertainty
     from ..tuning import tune
     from ..tuning.report import report_markdown, report_table
-    from ..tuning.storage import masked
+    from ..tuning.storage import masked, storage_of_file
+
+    database = storage_of_file(storage)  # a SQLite file inside --out would go with the swap
+    if database is not None:
+        folder.check_apart(database, "--storage", "a tune's database")
     from ..views.save import save_figure
 
     uncertainty = Uncertainty(**given)
     robot = load_robot_of(args, "tune")
     out_dir.parent.mkdir(parents=True, exist_ok=True)
     tuning = tune(
-        robot, None, args.duration, uncertainty=uncertainty, runs=args.runs,
-        trials=args.trials, controller=controller, torque_limit=limit, seed=args.seed,
-        storage=storage, executor=args.scheduler, workers=args.workers,
-        parallel=args.parallel, stages=args.stages, prune=not args.no_prune,
-        dt=args.dt, plant_dt=args.plant_dt, t_settle=args.t_settle, progress=not args.quiet,
+        study_scenario(args, robot, uncertainty, controller), runs=args.runs,
+        trials=args.trials, seed=args.seed, storage=storage, executor=args.scheduler,
+        workers=args.workers, parallel=args.parallel, stages=args.stages,
+        prune=not args.no_prune, progress=not args.quiet,
     )  # fmt: skip
     table = None
     if report_runs:
@@ -142,7 +125,7 @@ def run(args: argparse.Namespace) -> int:
         save_figure(tuning.plot_history(), figure_file(out, "history", args), dpi=args.dpi)
         save_figure(tuning.plot_pareto(), figure_file(out, "pareto", args), dpi=args.dpi)
         if table is not None:
-            rows = [{k: _plain(v) for k, v in r.items()} for r in table.to_dict("records")]
+            rows = jsonable(table.to_dict("records"))  # non-finite: null
             write_text_atomic(out / "report.json", json.dumps(rows, indent=2) + "\n")
             text = report_markdown(tuning, table)
             write_text_atomic(out / "report.md", text)
@@ -178,9 +161,3 @@ def _one_controller(text: str) -> list[str]:
             f"gains, one of {', '.join(choices)}"
         )
     return names
-
-
-def _plain(value: Any) -> Any:
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    return value.item() if hasattr(value, "item") else value

@@ -32,10 +32,10 @@ from __future__ import annotations
 import dataclasses
 import json
 import os
-import secrets
 from pathlib import Path
 from typing import Any
 
+from .._outputs import write_text_atomic
 from .._validate import number
 from ..control import AfbdscGains, AfbdscSettings
 from ..control.spec import ControllerSpec
@@ -159,17 +159,6 @@ def write_gains_file(
     doc = gains_document(gains, settings, controller, tuned_under)
     write_text_atomic(p, json.dumps(doc, indent=2) + "\n")
     return p
-
-
-def write_text_atomic(path: Path, text: str) -> None:
-    """Write ``text`` to a temporary file beside ``path``, then ``os.replace`` it into place."""
-    tmp = path.with_name(f".{path.name}.{secrets.token_hex(4)}.tmp")
-    try:
-        tmp.write_text(text, encoding="utf-8")
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
 
 
 def read_tuned_under(path: str | os.PathLike[str]) -> dict[str, Any] | None:

@@ -16,12 +16,13 @@ from typing import Any
 
 import numpy as np
 
+from .._outputs import RunFolder, write_text_atomic
 from ..control import AfbdscGains, AfbdscSettings
 from ..errors import InvalidInputError
 from ..sim.uncertainty import Uncertainty
 from ..study.study import Study, require_sweep_extra, write_parquet_atomic
 from .config import signals_of, uncertainty_of
-from .gains_file import gains_document, write_gains_file, write_text_atomic
+from .gains_file import gains_document, write_gains_file
 from .objective import rate_constraint
 from .space import gains_of, spec_of
 from .storage import STORAGE_ENV, checked_storage, masked, open_study, storage_of_file
@@ -247,19 +248,33 @@ class Tuning:
         return plot_pareto(self.table)
 
     # --- files ---------------------------------------------------------------------------
-    def save(self, folder: str | os.PathLike[str]) -> Path:
-        """Write ``tuning.json``, ``gains.json`` and ``trials.parquet`` to ``folder``.
+    def save(self, folder: str | os.PathLike[str], *, overwrite: bool = False) -> Path:
+        """Write ``tuning.json``, ``gains.json`` and ``trials.parquet`` to ``folder``, as a whole.
 
-        Each file is written atomically; the study itself lives in its storage.
+        The files are written into a new folder beside ``folder`` that then replaces it
+        (:class:`~afbdsc_nlink._outputs.RunFolder`, with a manifest of what it wrote): a save
+        over a previous one never mixes the two tunes' files, and a save that fails or is
+        interrupted leaves the previous folder as it was. The study itself lives in its
+        storage.
+
+        Parameters
+        ----------
+        folder : path
+            The folder (created with its parents).
+        overwrite : bool
+            Replace a folder that holds files no save or command of this package wrote
+            (they are deleted); without it such a folder is refused.
+
+        Raises
+        ------
+        InvalidInputError
+            ``folder`` is a file, the root, the home or current folder, or holds files this
+            package did not write (without ``overwrite``).
         """
         pd = require_sweep_extra()
         import pyarrow as pa
         import pyarrow.parquet as pq
 
-        out = Path(folder)
-        if out.exists() and not out.is_dir():
-            raise InvalidInputError(f"Tuning.save: {out} is a file; name a folder")
-        out.mkdir(parents=True, exist_ok=True)
         doc = {
             "config": self.config,
             "space": {k: list(v) if isinstance(v, tuple) else v for k, v in self.space.items()},
@@ -269,15 +284,17 @@ class Tuning:
             "best_values": list(self.best_values),
             "paper_values": None if self.paper_values is None else list(self.paper_values),
         }
-        write_text_atomic(out / "tuning.json", json.dumps(doc, indent=2, default=repr) + "\n")
-        write_gains_file(
-            out / "gains.json", self.best_gains, self.best_settings, self.config["controller"],
-            tuned_under=self._tuned_under(),
-        )  # fmt: skip
-        table = self.table
-        write_parquet_atomic(pa.Table.from_pandas(pd.DataFrame(table), preserve_index=False),
-                             out / "trials.parquet", pq)  # fmt: skip
-        return out
+        table = pa.Table.from_pandas(pd.DataFrame(self.table), preserve_index=False)
+        target = RunFolder(Path(folder), "Tuning.save", overwrite=overwrite,
+                           flag="Tuning.save: folder")  # fmt: skip
+        with target as out:
+            write_text_atomic(out / "tuning.json", json.dumps(doc, indent=2, default=repr) + "\n")
+            write_gains_file(
+                out / "gains.json", self.best_gains, self.best_settings,
+                self.config["controller"], tuned_under=self._tuned_under(),
+            )  # fmt: skip
+            write_parquet_atomic(table, out / "trials.parquet", pq)
+        return Path(folder)
 
     def _tuned_under(self) -> dict[str, Any]:
         """What the gains were tuned under, for ``gains.json``: torque limit, ``dt``, ``t_settle``.
