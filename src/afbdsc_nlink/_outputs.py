@@ -260,10 +260,13 @@ class RunFolder:
         Its arguments, recorded in the manifest (paths as text).
     overwrite : bool
         Replace a folder that holds files this tool did not write.
-    flag, overwrite_flag : str
-        How ``out`` and ``overwrite`` are named in the messages (the command line:
-        ``"--out"``, ``"--overwrite"``).
+    flag : str, optional
+        How ``out`` is named in the messages (default :attr:`FLAG`).
     """
+
+    #: How the folder and ``overwrite`` are named in the messages (a subclass may rename them:
+    #: the command line's ``--out`` and ``--overwrite``).
+    FLAG, OVERWRITE_FLAG = "folder", "overwrite=True"
 
     def __init__(
         self,
@@ -272,27 +275,28 @@ class RunFolder:
         arguments: dict[str, Any] | None = None,
         *,
         overwrite: bool = False,
-        flag: str = "folder",
-        overwrite_flag: str = "overwrite=True",
+        flag: str | None = None,
     ) -> None:
         self.out = Path(out)
         self.command = command
         self.arguments = dict(arguments or {})
         self.overwrite = overwrite
-        self.flag = flag
-        self.overwrite_flag = overwrite_flag
-        self.target = check_run_folder(self.out, flag, overwrite, overwrite_flag)
+        self.flag = self.FLAG if flag is None else flag
+        self.overwrite_flag = self.OVERWRITE_FLAG
+        self.target = check_run_folder(self.out, self.flag, overwrite, self.overwrite_flag)
         self.stage: Path | None = None
         self._sigterm: Any = None
         #: What the run wrote, relative to ``out`` (the manifest's list, once it is written).
         self.files: list[str] = []
 
-    def check_apart(self, path: Path, flag: str, holds: str) -> None:
+    def check_apart(self, path: Path | None, flag: str, holds: str) -> None:
         """Refuse ``path`` (named ``flag``, holding ``holds``) inside the folder or around it.
 
         Inside, the swap would take it with the old outputs; around it, the outputs would be
-        written into what it holds.
+        written into what it holds. ``None``: no such path, nothing to check.
         """
+        if path is None:
+            return
         real = _real(Path(path))
         if real == self.target or self.target in real.parents:
             raise InvalidInputError(

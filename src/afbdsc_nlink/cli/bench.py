@@ -24,6 +24,9 @@ __all__ = ["add_parser", "run"]
 #: Where ``benchmarks/`` is in a source checkout (src/afbdsc_nlink/cli/bench.py).
 _DEFAULT_DIR = Path(__file__).resolve().parents[3] / "benchmarks"
 
+#: The timed benchmarks, ``benchmarks/bench_<name>.py``, in the order they run.
+TIMED = ("step", "closed_loop", "reference", "engines", "memory", "sweep", "tune")
+
 
 def add_parser(sub: Any) -> None:
     """Register ``bench`` on the sub-parsers."""
@@ -40,41 +43,30 @@ def add_parser(sub: Any) -> None:
         ),
     )
     p.add_argument(
-        "--quick",
-        action="store_true",
-        help=(
-            "tiny sizes (seconds, for CI); judges only the target a tiny size can (the Panda "
-            "step against crba + nonLinearEffects, timed per call) and says why for the others "
-            "(default: the full sizes)"
-        ),
-    )
+        "--quick", action="store_true",
+        help="tiny sizes (seconds, for CI); judges only the target a tiny size can (the Panda "
+        "step against crba + nonLinearEffects, timed per call) and says why for the others "
+        "(default: the full sizes)",
+    )  # fmt: skip
     p.add_argument(
-        "--out",
-        type=Path,
-        default=Path("afbdsc-out/bench.json"),
+        "--out", type=Path, default=Path("afbdsc-out/bench.json"),
         help="JSON file (default afbdsc-out/bench.json), checked before the runs",
-    )
+    )  # fmt: skip
     p.add_argument(
-        "--only",
-        default="step,closed_loop,reference,engines,memory,sweep,tune",
-        help="comma-separated subset of step, closed_loop, reference, engines, memory, sweep, "
-        "tune (default: all of them), or instructions (what --instructions runs)",
-    )
+        "--only", default=",".join(TIMED),
+        help=f"comma-separated subset of {', '.join(TIMED)} (default: all of them), or "
+        "instructions (what --instructions runs)",
+    )  # fmt: skip
     p.add_argument(
-        "--instructions",
-        action="store_true",
-        help=(
-            "count instructions per step (one Panda run) and per run-step (batches of 128) "
-            "under valgrind's callgrind instead of timing (minutes; --quick: Panda's run only); "
-            "says so and counts nothing without valgrind"
-        ),
-    )
+        "--instructions", action="store_true",
+        help="count instructions per step (one Panda run) and per run-step (batches of 128) "
+        "under valgrind's callgrind instead of timing (minutes; --quick: Panda's run only); "
+        "says so and counts nothing without valgrind",
+    )  # fmt: skip
     p.add_argument(
-        "--benchmarks-dir",
-        type=Path,
-        default=_DEFAULT_DIR,
+        "--benchmarks-dir", type=Path, default=_DEFAULT_DIR,
         help="the benchmarks/ folder (default: the repository's benchmarks/)",
-    )
+    )  # fmt: skip
     p.set_defaults(func=run)
 
 
@@ -86,16 +78,8 @@ def _modules(folder: Path) -> dict[str, Any]:
         )
     if str(folder) not in sys.path:
         sys.path.insert(0, str(folder))
-    return {
-        "step": importlib.import_module("bench_step"),
-        "closed_loop": importlib.import_module("bench_closed_loop"),
-        "reference": importlib.import_module("bench_reference"),
-        "engines": importlib.import_module("bench_engines"),
-        "memory": importlib.import_module("bench_memory"),
-        "sweep": importlib.import_module("bench_sweep"),
-        "tune": importlib.import_module("bench_tune"),
-        "instructions": importlib.import_module("instructions"),
-    }
+    modules = {name: importlib.import_module(f"bench_{name}") for name in TIMED}
+    return {**modules, "instructions": importlib.import_module("instructions")}
 
 
 def run(args: argparse.Namespace) -> int:
@@ -121,13 +105,9 @@ def run(args: argparse.Namespace) -> int:
         print("== targets ==")
         for key, v in verdicts.items():
             print(targets.verdict_line(key, v))
-    doc = {
-        "quick": args.quick,
-        "machine": {"python": platform.python_version(), "platform": platform.platform()},
-        "wall_time_s": time.perf_counter() - started,
-        "results": results,
-        "targets": verdicts,
-    }
+    machine = {"python": platform.python_version(), "platform": platform.platform()}
+    doc = {"quick": args.quick, "machine": machine, "wall_time_s": time.perf_counter() - started,
+           "results": results, "targets": verdicts}  # fmt: skip
     write_text_atomic(out, json.dumps(doc, indent=2) + "\n")
     print(f"wrote {out}", file=sys.stderr)
     return 0

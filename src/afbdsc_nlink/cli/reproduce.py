@@ -45,30 +45,24 @@ def add_parser(sub: Any) -> None:
     )
     add_out_options(p, "reproduce")
     p.add_argument(
-        "--horizon",
-        type=float,
-        default=PAPER_HORIZON,
+        "--horizon", type=float, default=PAPER_HORIZON,
         help=f"simulated time of every run [s] (default {PAPER_HORIZON:g})",
-    )
+    )  # fmt: skip
     p.add_argument(
-        "--models",
-        default=",".join(MODELS),
+        "--models", default=",".join(MODELS),
         help=f"comma-separated plant models (default {','.join(MODELS)})",
-    )
+    )  # fmt: skip
     p.add_argument(
-        "--workers",
-        type=int,
-        default=None,
+        "--workers", type=int, default=None,
         help="worker processes for the runs (default 2, or 1 on one core)",
-    )
+    )  # fmt: skip
     p.add_argument(
         "--no-smooth", action="store_true", help="skip the boundary-layer (tanh) variant"
     )
     p.add_argument(
-        "--no-sensitivity",
-        action="store_true",
+        "--no-sensitivity", action="store_true",
         help="skip the reruns with q1(0) = 1e-12 rad that measure sensitivity to rounding",
-    )
+    )  # fmt: skip
     p.add_argument(
         "--no-html", action="store_true", help="do not write the fig4_two_link.html animation"
     )
@@ -111,38 +105,22 @@ def run(args: argparse.Namespace) -> int:
     _check_memory(args.horizon, max(1, len(models)) * per_model, PAPER_DT)
     with folder as out:
         report = reproduce(
-            out,
-            horizon=args.horizon,
-            models=models,
-            progress=not args.quiet,
-            workers=args.workers,
-            smooth=not args.no_smooth,
-            sensitivity=not args.no_sensitivity,
-            html=not args.no_html,
-            figure_format=args.figure_format,
-            dpi=dpi_of(args),
-        )
-        if report.html is None:
-            # a viewer that failed half-way may have left part of a page
+            out, horizon=args.horizon, models=models, progress=not args.quiet,
+            workers=args.workers, smooth=not args.no_smooth, sensitivity=not args.no_sensitivity,
+            html=not args.no_html, figure_format=args.figure_format, dpi=dpi_of(args),
+        )  # fmt: skip
+        if report.html is None:  # a viewer that failed half-way may have left part of a page
             (out / HTML_NAME).unlink(missing_ok=True)
     # The report's words: a claim "holds" or "does not hold"; the printed sign of eq. 26 (E1)
     # is "clearly worse" or "not clearly worse" than the corrected one.
+    words = {"claim": ("does not hold", "holds"), "E1": ("not clearly worse", "clearly worse")}
     print(f"{'claim':<8}" + "".join(f"{m:>20}" for m in report.models))
     for claim in ("C1", "C2", "C3", "C4", "E1"):
-        cells = []
-        for m in report.models:
-            holds = report.verdict(claim, m).holds
-            if claim == "E1":
-                word = "clearly worse" if holds else "not clearly worse"
-            else:
-                word = "holds" if holds else "does not hold"
-            cells.append(f"{word:>20}")
-        print(f"{claim:<8}" + "".join(cells))
+        word = words.get(claim, words["claim"])
+        cells = [word[bool(report.verdict(claim, m).holds)] for m in report.models]
+        print(f"{claim:<8}" + "".join(f"{c:>20}" for c in cells))
     for note in report.notes:
         _log.info("note: %s", note)
-    _log.info(
-        "wrote %s/ (report.md, metrics.json, fig4/5/6a/6b.png, ...) in %.1f s",
-        folder.out,
-        report.run_time_s,
-    )
+    _log.info("wrote %s/ (report.md, metrics.json, fig4/5/6a/6b.png, ...) in %.1f s",
+              folder.out, report.run_time_s)  # fmt: skip
     return 0

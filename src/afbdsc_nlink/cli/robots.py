@@ -39,30 +39,15 @@ def run(args: argparse.Namespace) -> int:
     ``--check`` adds a column: ``loads (n = N, T s)`` or what went wrong, loading each entry
     as ``track`` would (its chain and locked joints); any failure makes the status 1.
     """
-    from ..errors import AfbdscError
     from ..model import list_robots
 
     rows = []
-    failed = 0
     for info in list_robots():
         chain = f"--chain {info.chain[0]},{info.chain[1]}" if info.chain is not None else ""
         extra = f" ({info.continuous} continuous)" if info.continuous else ""
         row = [info.name, f"{info.n}{extra}", "yes" if info.needs_chain else "no", chain]
-        if args.check:
-            started = time.perf_counter()
-            try:
-                robot = info.load()
-            except (AfbdscError, OSError) as exc:
-                row.append(f"FAILED: {type(exc).__name__}: {str(exc).splitlines()[0]}")
-                failed += 1
-            else:
-                seconds = time.perf_counter() - started
-                if robot.n == info.n:
-                    row.append(f"loads (n = {robot.n}, {seconds:.1f} s)")
-                else:
-                    row.append(f"FAILED: loads with n = {robot.n}, listed {info.n}")
-                    failed += 1
-        rows.append(row)
+        rows.append(row + [_checked(info)] if args.check else row)
+    failed = sum(row[-1].startswith("FAILED") for row in rows) if args.check else 0
     header = ["robot", "n", "chain", "track with"] + (["check"] if args.check else [])
     widths = [max(len(r[i]) for r in [header, *rows]) for i in range(len(header) - 1)]
     for row in [header, *rows]:
@@ -77,3 +62,17 @@ def run(args: argparse.Namespace) -> int:
     if args.check:
         logging.getLogger(CLI_LOGGER).info("all %d robots load", len(rows))
     return 0
+
+
+def _checked(info: Any) -> str:
+    """``loads (n = N, T s)``, or ``FAILED: ...``: the entry loaded as ``track`` would."""
+    from ..errors import AfbdscError
+
+    started = time.perf_counter()
+    try:
+        robot = info.load()
+    except (AfbdscError, OSError) as exc:
+        return f"FAILED: {type(exc).__name__}: {str(exc).splitlines()[0]}"
+    if robot.n != info.n:
+        return f"FAILED: loads with n = {robot.n}, listed {info.n}"
+    return f"loads (n = {robot.n}, {time.perf_counter() - started:.1f} s)"

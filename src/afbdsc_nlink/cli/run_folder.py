@@ -15,23 +15,20 @@ from .. import _outputs
 from .._outputs import MANIFEST, Terminated
 from .json_output import conditions_of
 
-__all__ = ["MANIFEST", "RunFolder", "Terminated", "add_out_options", "open_run_folder"]
+__all__ = [
+    "MANIFEST",
+    "RunFolder",
+    "Terminated",
+    "add_out_options",
+    "open_run_folder",
+    "outputs_of",
+]
 
 
 class RunFolder(_outputs.RunFolder):
     """The library's run folder, its messages in the command line's words (``--out``)."""
 
-    def __init__(
-        self,
-        out: Path,
-        command: str,
-        arguments: dict[str, Any] | None = None,
-        *,
-        overwrite: bool = False,
-        flag: str = "--out",
-    ) -> None:
-        super().__init__(out, command, arguments, overwrite=overwrite, flag=flag,
-                         overwrite_flag="--overwrite")  # fmt: skip
+    FLAG, OVERWRITE_FLAG = "--out", "--overwrite"
 
 
 def add_out_options(parser: argparse.ArgumentParser, command: str) -> None:
@@ -65,3 +62,8 @@ def open_run_folder(args: argparse.Namespace) -> RunFolder:
         did not write (without ``--overwrite``).
     """
     return RunFolder(args.out, args.command, conditions_of(args), overwrite=args.overwrite)
+
+
+def outputs_of(folder: RunFolder) -> dict[str, Any]:
+    """What ``--json`` says a run wrote: its folder and each file's path (once in place)."""
+    return {"folder": str(folder.out), "files": [str(folder.out / f) for f in folder.files]}

@@ -28,7 +28,7 @@ from .options import (
     tuned_under_limit,
     uncertainty_of,
 )
-from .run_folder import add_out_options, open_run_folder
+from .run_folder import add_out_options, open_run_folder, outputs_of
 
 __all__ = ["add_parser", "run"]
 
@@ -109,8 +109,7 @@ def run(args: argparse.Namespace) -> int:
     if not (math.isfinite(args.tolerance) and args.tolerance > 0):
         raise InvalidInputError(f"--tolerance must be a number > 0 rad, got {args.tolerance:g}")
     folder = open_run_folder(args)
-    if args.store is not None:
-        folder.check_apart(args.store, "--store", "a study's batches")
+    folder.check_apart(args.store, "--store", "a study's batches")
 
     from ..study import Uncertainty, sweep
     from ..views.study import plot_error_distribution, plot_robustness_curve
@@ -150,19 +149,9 @@ def run(args: argparse.Namespace) -> int:
     print(table)
     _log.info("wrote %s/ (study.parquet, summary.md, figures)", folder.out)
     if args.json:
-        emit_json(
-            {
-                "command": "sweep",
-                "tolerance": args.tolerance,
-                "summary": rows,
-                "study": study.info,
-                "conditions": conditions_of(args),
-                "outputs": {
-                    "folder": str(folder.out),
-                    "files": [str(folder.out / name) for name in folder.files],
-                },
-            }
-        )
+        emit_json({"command": "sweep", "tolerance": args.tolerance, "summary": rows,
+                   "study": study.info, "conditions": conditions_of(args),
+                   "outputs": outputs_of(folder)})  # fmt: skip
     return 0
 
 

@@ -5,7 +5,6 @@ from __future__ import annotations
 import argparse
 import json
 import logging
-from pathlib import Path
 from typing import Any
 
 from ..errors import InvalidInputError
@@ -87,14 +86,14 @@ def run(args: argparse.Namespace) -> int:
     """Run ``tune``; returns the exit status."""
     check_timing(args)
     dpi_of(args)
-    (controller,) = _one_controller(args.controllers)
+    controller = _one_controller(args.controllers)
     torque_limit_of(args.torque_limit)
     given = uncertainty_of(args) or dict(DEFAULT_RANGES)
     report_runs = args.runs if args.report_runs is None else args.report_runs
     if report_runs < 0:
         raise InvalidInputError(f"--report-runs must be >= 0, got {report_runs}")
-    out_dir = Path(args.out)
-    storage = args.storage or f"sqlite:///{out_dir.parent.resolve() / (out_dir.name + '.db')}"
+    out_dir = args.out  # a Path (the parser's type); the storage's default: OUT.db beside it
+    storage = args.storage or f"sqlite:///{out_dir.parent.resolve() / f'{out_dir.name}.db'}"
     folder = open_run_folder(args)
 
     from ..study import Uncertainty
@@ -102,9 +101,8 @@ def run(args: argparse.Namespace) -> int:
     from ..tuning.report import report_markdown, report_table
     from ..tuning.storage import masked, storage_of_file
 
-    database = storage_of_file(storage)  # a SQLite file inside --out would go with the swap
-    if database is not None:
-        folder.check_apart(database, "--storage", "a tune's database")
+    # a SQLite file inside --out would go with the old outputs
+    folder.check_apart(storage_of_file(storage), "--storage", "a tune's database")
     from ..views.save import save_figure
 
     uncertainty = Uncertainty(**given)
@@ -134,24 +132,13 @@ def run(args: argparse.Namespace) -> int:
     _log.info(
         "afbdsc-nlink tune: best p95 %.3g rad, TV %.3g N·m on the training plants; wrote %s/ "
         "(gains.json, trials.parquet, figures%s); study in %s",
-        error,
-        tv,
-        folder.out,
-        ", report" if report_runs else "",
-        masked(storage),  # the password hidden
-    )
+        error, tv, folder.out, ", report" if report_runs else "", masked(storage),  # no password
+    )  # fmt: skip
     return 0
 
 
-def _one_controller(text: str) -> list[str]:
-    """The one controller of ``--controllers`` that a tune searches the gains of.
-
-    Raises
-    ------
-    InvalidInputError
-        For an unknown name (with the closest), several names, or a controller that takes no
-        gains.
-    """
+def _one_controller(text: str) -> str:
+    """The one controller of ``--controllers``, one that takes gains; else InvalidInputError."""
     names = controllers_of(text)
     takers = [n for n in names if controller_entry(n).takes_gains]
     if len(names) != 1 or not takers:
@@ -160,4 +147,4 @@ def _one_controller(text: str) -> list[str]:
             f"--controllers {text!r}: a tune searches the gains of one controller that takes "
             f"gains, one of {', '.join(choices)}"
         )
-    return names
+    return names[0]
