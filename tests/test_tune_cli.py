@@ -45,3 +45,14 @@ def test_track_runs_a_tunes_gains_file_with_no_other_flag(tmp_path, monkeypatch)
     assert main(["track", "--robot", "two_link", "--gains", str(out / "gains.json")]) == 0
     (manifest,) = [p for p in tmp_path.rglob(MANIFEST) if "tune" not in p.parts]
     assert json.loads(manifest.read_text())["arguments"]["torque_limit"] == "urdf"
+
+
+def test_tune_refuses_a_sqlite_storage_inside_out_before_any_trial(tmp_path, capsys):
+    pytest.importorskip("optuna")
+    out = tmp_path / "tune"
+    argv = ["tune", "--robot", "two_link", "--storage", f"sqlite:///{out / 'tune.db'}",
+            "--out", str(out)]  # fmt: skip
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert "--storage" in err and "is inside --out" in err and len(err.strip().splitlines()) == 1
+    assert not out.exists()
