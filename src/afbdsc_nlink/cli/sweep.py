@@ -53,7 +53,7 @@ def add_parser(sub: Any) -> None:
     )
     add_shared_options(p, robot="panda", controllers="all", batched_only=True)
     add_figure_options(p)
-    add_uncertainty_options(p, ranges=True)
+    add_uncertainty_options(p, ranges=True)  # add_signal_options(p) (cli.run_options) here
     add_study_options(p, runs=100, plants="sampled plants", seed="seed of the sampling")
     p.add_argument(
         "--tolerance", type=float, default=1e-2,

@@ -55,7 +55,7 @@ def add_parser(sub: Any) -> None:
     add_robot_options(p, default="panda")
     add_controller_options(p, default="afbdsc", one=True)
     add_timing_options(p, duration=5.0)
-    add_plant_options(p, torque_limit="urdf", engine=False)
+    add_plant_options(p, torque_limit="urdf", engine=False)  # add_signal_options(p) here
     add_figure_options(p)
     p.add_argument("--trials", type=int, default=100, help="trials in all (default 100)")
     add_study_options(p, runs=64, plants="training plants", seed="seed of the plants and sampler")
