@@ -78,7 +78,8 @@ BAD_PATHS = [
     ("track-huge-horizon", lambda t: ["track", *SHORT, "--duration", "1e9", "--out",
                                       str(t / "o")], "track", "TiB"),
     ("track-inertia-scale-0", lambda t: ["track", *SHORT, "--inertia-scale", "0", "--out",
-                                         str(t / "o")], "track", "--inertia-scale: inertia_scale"),
+                                         str(t / "o")], "track",
+     "--inertia-scale: Uncertainty inertia_scale must be > 0"),
     ("reproduce-out-is-a-file", lambda t: ["reproduce", "--out", str(make_file(t))],
      "reproduce", "is a file, expected a folder"),
     ("reproduce-out-under-proc", lambda t: ["reproduce", "--out", "/proc/afbdsc-none"],
@@ -167,7 +168,7 @@ def test_interrupted_run_leaves_the_old_outputs_intact(tmp_path, capsys, monkeyp
     calls = []
 
     def track_then_interrupt(*args, **kwargs):
-        calls.append(kwargs["controller"])
+        calls.append(args[0].specs[0].name)  # track(scenario): its one controller
         if len(calls) == 2:  # the first controller's files are written by now
             raise KeyboardInterrupt
         return real_track(*args, **kwargs)

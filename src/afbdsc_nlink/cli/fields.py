@@ -12,7 +12,9 @@ the library's dataclasses: ``name``, ``unit``, ``help``, ``minimum``, ``strict``
   mode's), its keyword options;
 - ``uncertainty``: the plant fields of ``sim.uncertainty.DRAW_FIELDS`` (each a range in a
   study, one value in a run), without the signal ones (what the controller measures and
-  what the actuator does, the fields of ``Sensing``/``Actuation``).
+  what the actuator does, the fields of ``Sensing``/``Actuation``);
+- ``sensing``, ``actuation``: the numeric fields of ``sim.sensing.Sensing`` and
+  ``sim.actuation.Actuation`` (what the controller measures, what the actuator does).
 
 The parser reads the file (:func:`fields`): building it stays instant. The file is written by
 ``python -m afbdsc_nlink.cli.fields`` from the dataclasses themselves, and a test checks it is
@@ -30,6 +32,7 @@ from typing import Any
 
 __all__ = [
     "FIELDS_FILE",
+    "add_field_flags",
     "SIGNAL_FIELDS",
     "controller_groups",
     "describe",
@@ -53,7 +56,7 @@ def _table() -> dict[str, list[dict[str, Any]]]:
 
 
 def fields(group: str) -> list[dict[str, Any]]:
-    """The fields of ``group`` (``gains``, ``settings``, ``timing``, ``uncertainty``), in order."""
+    """The fields of ``group`` (``gains``, ``timing``, ``uncertainty``, ``sensing``...)."""
     return _table()[group]
 
 
@@ -78,6 +81,23 @@ def help_of(entry: dict[str, Any], default: str | None = None) -> str:
     return f"{entry['help']}{unit}{bound}{said}"
 
 
+def add_field_flags(group: Any, entries: list[dict[str, Any]], *, ranges: bool = False) -> None:
+    """One flag per field of ``entries`` on the argument group ``group`` (help: :func:`help_of`).
+
+    An entry may say its ``flag`` and ``dest`` (default ``--tau-f``, argparse's), the ``words``
+    of its default (default: the field's own) and its parsed ``given`` default (default None:
+    not given, the library's). A field whose default is an integer takes an integer;
+    ``ranges``: each takes text, ``LOW,HIGH`` or one value (a study's).
+    """
+    for e in entries:
+        integer = isinstance(e["default"], int) and not isinstance(e["default"], bool)
+        dest = {"dest": e["dest"]} if "dest" in e else {}
+        group.add_argument(e.get("flag", flag_of_field(e["name"])), default=e.get("given"),
+                           type=str if ranges else int if integer else float,
+                           metavar="LOW,HIGH" if ranges else "X",
+                           help=help_of(e, e.get("words")), **dest)  # fmt: skip
+
+
 def describe() -> dict[str, list[dict[str, Any]]]:
     """The description of every group, read from the dataclasses (imports the library)."""
     import importlib
@@ -85,6 +105,8 @@ def describe() -> dict[str, list[dict[str, Any]]]:
     from .._validate import field_info
     from ..control import AfbdscGains, AfbdscSettings
     from ..registry import CONTROLLER_ENTRIES
+    from ..sim.actuation import Actuation
+    from ..sim.sensing import Sensing
     from ..sim.timing import Timing
     from ..sim.uncertainty import DRAW_FIELDS
 
@@ -106,6 +128,8 @@ def describe() -> dict[str, list[dict[str, Any]]]:
         "settings": group(AfbdscSettings),
         "timing": group(Timing),
         "uncertainty": plant,
+        "sensing": group(Sensing),
+        "actuation": group(Actuation),
     }
     for entry in CONTROLLER_ENTRIES.values():
         if entry.gains is not None:  # its numbers (a switch is no number: not a flag)

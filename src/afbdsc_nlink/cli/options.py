@@ -1,12 +1,10 @@
 """The options ``track``, ``sweep`` and ``tune`` share, by job, and the set of them.
 
-The robot (:mod:`.robot_options`), the controllers and their gains
-(:mod:`.controller_options`), the timing and the plant (:mod:`.run_options`) each have a
-module: an ``add_*`` function registers an option group on a sub-command's parser, a reader
-turns the parsed options into what the library takes. :func:`add_shared_options` adds them
-all, in the order ``--help`` lists them, so that every command that runs an arm spells them
-the same way. Building the options imports only :mod:`afbdsc_nlink.registry` (no numpy):
-``--help`` stays instant.
+The robot (:mod:`.robot_options`), the controllers and their gains (:mod:`.controller_options`),
+the timing, plant and signals (:mod:`.run_options`) each have a module: an ``add_*`` function
+registers an option group, a reader turns the parsed options into what the library takes.
+:func:`add_shared_options` adds them in the order ``--help`` lists them, so every command that
+runs an arm spells them the same way. Building them imports no numpy: ``--help`` stays instant.
 """
 
 from __future__ import annotations
@@ -26,9 +24,11 @@ from .controller_options import (
 from .robot_options import add_robot_options, load_options, load_robot_of
 from .run_options import (
     add_plant_options,
+    add_signal_options,
     add_timing_options,
     add_uncertainty_options,
     check_timing,
+    signals_of,
     torque_limit_of,
     uncertainty_of,
 )
@@ -39,6 +39,7 @@ __all__ = [
     "add_plant_options",
     "add_robot_options",
     "add_shared_options",
+    "add_signal_options",
     "add_timing_options",
     "add_uncertainty_options",
     "build_once",
@@ -49,6 +50,7 @@ __all__ = [
     "gains_of",
     "load_options",
     "load_robot_of",
+    "signals_of",
     "torque_limit_of",
     "tuned_under_limit",
     "uncertainty_of",

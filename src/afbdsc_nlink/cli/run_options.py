@@ -1,10 +1,12 @@
-"""The run options: the timing of a run, its plant (engine, torque limit) and its uncertainty.
+"""The run options: the timing of a run, its plant, its uncertainty and its signals.
 
-:func:`add_timing_options` registers ``--duration`` and a flag per ``Timing`` field (checked by
-:func:`check_timing`); :func:`add_plant_options` ``--engine`` and
-``--torque-limit urdf|none|T1,...,Tn`` (read by :func:`torque_limit_of`);
-:func:`add_uncertainty_options` a flag per plant field of the uncertainty (read by
-:func:`uncertainty_of`). The timing and uncertainty flags are made from :mod:`.fields`.
+:func:`add_timing_options` registers ``--duration`` and a flag per ``Timing`` field;
+:func:`add_plant_options` ``--engine`` and ``--torque-limit urdf|none|T1,...,Tn`` (read by
+:func:`torque_limit_of`); :func:`add_uncertainty_options` a flag per plant field of the
+uncertainty (read by :func:`uncertainty_of`); :func:`add_signal_options` a flag per field of
+``Sensing`` and ``Actuation`` and their presets (read by :func:`signals_of`). Every field's flag
+is generated from its metadata (:mod:`.fields`); the library checks the values, its errors name
+the field and so the flag.
 """
 
 from __future__ import annotations
@@ -16,13 +18,15 @@ from typing import Any
 
 from ..errors import InvalidInputError
 from ..registry import ENGINE_ENTRIES, engine_names
-from .fields import fields, flag_of_field, help_of
+from .fields import add_field_flags, fields, flag_of_field
 
 __all__ = [
     "add_plant_options",
+    "add_signal_options",
     "add_timing_options",
     "add_uncertainty_options",
     "check_timing",
+    "signals_of",
     "torque_limit_of",
     "uncertainty_of",
 ]
@@ -34,30 +38,25 @@ _PLANT_WORDS = (
     "initial error on every joint"
 )
 
-
 #: The words of a timing default that is another option (the field's default is None).
 _TIMING_DEFAULTS = {"plant_dt": "--dt", "log_every": "1"}
+
+#: The presets of ``--sensing`` and ``--actuation``: the classmethods of ``Sensing``/``Actuation``.
+_PRESETS = {"sensing": ("franka",), "actuation": ("franka", "ur")}
 
 
 def add_timing_options(
     parser: argparse.ArgumentParser, *, duration: float = 10.0, log_every: bool = False
 ) -> None:
-    """``--duration`` and one flag per field of ``Timing`` (:mod:`.fields`).
-
-    ``log_every``: register ``--log-every`` too (a run that saves its samples).
-    """
+    """``--duration`` and one flag per field of ``Timing`` (``log_every``: ``--log-every`` too)."""
     group = parser.add_argument_group("timing")
     group.add_argument(
         "--duration", type=float, default=duration, help=f"horizon [s] (default {duration:g})"
     )
-    for entry in fields("timing"):
-        name = entry["name"]
-        if name == "log_every" and not log_every:
-            continue
-        kind = int if name == "log_every" else float
-        default = 1 if name == "log_every" else entry["default"]  # None: keep every sample
-        group.add_argument(flag_of_field(name), type=kind, default=default, metavar="X",
-                           help=help_of(entry, _TIMING_DEFAULTS.get(name)))  # fmt: skip
+    entries = [{**e, "default": 1} if e["name"] == "log_every" else e for e in fields("timing")
+               if log_every or e["name"] != "log_every"]  # fmt: skip
+    add_field_flags(group, [{**e, "given": e["default"], "words": _TIMING_DEFAULTS.get(e["name"])}
+                            for e in entries])  # fmt: skip
 
 
 def add_plant_options(
@@ -75,46 +74,31 @@ def add_plant_options(
             + (f', needs pip install "afbdsc-nlink[{e.extra}]"' if e.extra else "")
             for e in ENGINE_ENTRIES.values()
         )
-        group.add_argument(
-            "--engine",
-            choices=engine_names(),
-            default=default,
-            help=f"the plant's physics engine: {described}",
-        )
+        group.add_argument("--engine", choices=engine_names(), default=default,
+                           help=f"the plant's physics engine: {described}")  # fmt: skip
     shown = "no limit" if torque_limit is None else torque_limit
     group.add_argument(
         "--torque-limit",
         default=torque_limit,
         metavar="urdf|none|T1,...,Tn",
         help="saturate the torque at the URDF's effort limits (urdf), at these values, one per "
-        "joint [N·m, N for a prismatic joint], or not (none) "
-        f"(default: {shown})",
+        f"joint [N·m, N for a prismatic joint], or not (none) (default: {shown})",
     )
 
 
 def add_uncertainty_options(
     parser: argparse.ArgumentParser, *, ranges: bool, default: str = "none", note: str = ""
 ) -> None:
-    """One flag per plant field of the uncertainty (:mod:`.fields`: ``--inertia-scale`` ...).
+    """One flag per plant field of the uncertainty (``--inertia-scale`` ...).
 
-    ``ranges``: each takes ``LOW,HIGH`` (sampled uniformly per plant) or one value, as text
-    read by :func:`uncertainty_of` (a study's); else one number (a run's). ``default``: the
-    words of their default in ``--help``; ``note``: a sentence ending the group's description.
+    ``ranges``: each takes ``LOW,HIGH`` (sampled uniformly per plant) or one value, as text read
+    by :func:`uncertainty_of` (a study's); else one number (a run's). ``default``: the words of
+    their default in ``--help``; ``note``: a sentence ending the group's description.
     """
-    what = (
-        "each LOW,HIGH is sampled uniformly per plant; one value fixes it"
-        if ranges
-        else "one value each"
-    )
+    what = "each LOW,HIGH is sampled uniformly per plant; one value fixes it" if ranges else (
+        "one value each")  # fmt: skip
     group = parser.add_argument_group("uncertainty", f"{what}; {_PLANT_WORDS}{note}")
-    for entry in fields("uncertainty"):
-        group.add_argument(
-            flag_of_field(entry["name"]),
-            type=str if ranges else float,
-            default=None,
-            metavar="LOW,HIGH" if ranges else "X",
-            help=help_of(entry, default),
-        )
+    add_field_flags(group, [{**e, "words": default} for e in fields("uncertainty")], ranges=ranges)
 
 
 def uncertainty_of(args: argparse.Namespace) -> dict[str, Any]:
@@ -123,13 +107,10 @@ def uncertainty_of(args: argparse.Namespace) -> dict[str, Any]:
     The values are checked by ``Uncertainty``, whose errors name the field (and so the flag).
     """
     given: dict[str, Any] = {}
-    for entry in fields("uncertainty"):
-        name = entry["name"]
+    for name in (e["name"] for e in fields("uncertainty")):
         text = getattr(args, name)
-        if text is None:
-            continue
-        if not isinstance(text, str):
-            given[name] = text
+        if text is None or not isinstance(text, str):
+            given.update({} if text is None else {name: text})
             continue
         try:
             values = [float(s) for s in text.split(",") if s.strip()]
@@ -143,24 +124,70 @@ def uncertainty_of(args: argparse.Namespace) -> dict[str, Any]:
     return given
 
 
+def _signal_flag(group: str, name: str) -> str:
+    """A signal field's flag: ``--q-noise``; ``--sensing-delay`` where both groups have it."""
+    other = "actuation" if group == "sensing" else "sensing"
+    shared = name in {e["name"] for e in fields(other)}
+    return flag_of_field(f"{group}_{name}" if shared else name)
+
+
+def add_signal_options(parser: argparse.ArgumentParser) -> None:
+    """``--sensing PRESET``, ``--actuation PRESET`` and a flag per field of each."""
+    for group, what in (("sensing", "what the controller measures"),
+                        ("actuation", "what the actuators make of the command")):  # fmt: skip
+        options = parser.add_argument_group(
+            group, f"{what} (not in the paper; docs/realism.md); default: perfect"
+        )
+        presets = _PRESETS[group]
+        options.add_argument(f"--{group}", choices=presets, default=None,
+                             help=f"start from the {' or '.join(presets)} preset; the flags "
+                             "below change its fields (default: none, perfect)")  # fmt: skip
+        add_field_flags(options, [{**e, "flag": _signal_flag(group, e["name"]),
+                                   "words": f"{e['default']:g}, or the preset's"}
+                                  for e in fields(group)])  # fmt: skip
+
+
+def signals_of(args: argparse.Namespace) -> dict[str, Any]:
+    """``{"sensing": Sensing, "actuation": Actuation}`` of the flags given (the scenario's kwargs).
+
+    A group without a flag given is left out (the run's perfect signals). Each is checked by its
+    dataclass, whose error's ``.field`` (``"sensing.delay"``) names the flag.
+    """
+    from ..sim.actuation import Actuation
+    from ..sim.sensing import Sensing
+
+    out: dict[str, Any] = {}
+    for group, cls in (("sensing", Sensing), ("actuation", Actuation)):
+        given: dict[str, Any] = {}
+        for name in (e["name"] for e in fields(group)):
+            value = getattr(args, _signal_flag(group, name)[2:].replace("-", "_"), None)
+            given.update({} if value is None else {name: value})
+        preset = getattr(args, group, None)
+        if given or preset:
+            try:
+                out[group] = getattr(cls, preset)(**given) if preset else cls(**given)
+            except InvalidInputError as exc:
+                exc.field = f"{group}.{exc.field}" if exc.field else None
+                raise
+    return out
+
+
 def check_timing(args: argparse.Namespace) -> None:
     """Refuse a ``--duration``, ``--dt``, ``--plant-dt`` or ``--t-settle`` no run can use.
 
-    Checked by the library's own rules (:class:`~afbdsc_nlink.sim.timing.Timing`, the
-    scenario's duration), whose errors name the field; the command names its flag from it.
+    The library's rules (``Timing``, the scenario's duration), before the robot is loaded;
+    their errors name the field, the command its flag.
     """
     from .._validate import number
     from ..sim.timing import Timing
 
     number("duration", args.duration, minimum=0.0, unit="s")
-    every = getattr(args, "log_every", None)
-    Timing(dt=args.dt, plant_dt=args.plant_dt, t_settle=args.t_settle, log_every=every)
+    Timing(dt=args.dt, plant_dt=args.plant_dt, t_settle=args.t_settle,
+           log_every=getattr(args, "log_every", None))  # fmt: skip
 
 
 def torque_limit_of(text: str | None) -> str | list[float] | None:
-    """``--torque-limit``: None (``none``), ``"urdf"`` or the values [N·m].
-
-    The count of the values is the run's check (one per joint).
+    """``--torque-limit``: None (``none``), ``"urdf"`` or the values [N·m] (counted by the run).
 
     Raises
     ------
@@ -168,10 +195,8 @@ def torque_limit_of(text: str | None) -> str | list[float] | None:
         For text that is neither ``urdf``, ``none`` nor comma-separated numbers (with the
         closest word, for a mistyped one).
     """
-    if text is None or text.strip() == "none":
-        return None
-    if text.strip() == "urdf":
-        return "urdf"
+    if text is None or text.strip() in ("none", "urdf"):
+        return None if text is None or text.strip() == "none" else "urdf"
     try:
         values = [float(v) for v in text.split(",") if v.strip()]
     except ValueError:

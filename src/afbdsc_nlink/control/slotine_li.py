@@ -61,12 +61,13 @@ def checked_fields(obj: Any) -> None:
         value = getattr(obj, f.name)
         if f.type in ("bool", bool):
             if not isinstance(value, bool):
-                raise InvalidInputError(f"{name}.{f.name} must be True or False, got {value!r}")
+                raise InvalidInputError(f"{name}.{f.name} must be True or False, got {value!r}",
+                                        field=f.name, value=value)  # fmt: skip
             continue
         meta = f.metadata
         x = number(
             f"{name}.{f.name}", value, minimum=meta.get("minimum"),
-            strict=bool(meta.get("strict", True)), unit=str(meta.get("unit", "")),
+            strict=bool(meta.get("strict", True)), unit=str(meta.get("unit", "")), field=f.name,
         )  # fmt: skip
         object.__setattr__(obj, f.name, x)
 
