@@ -27,6 +27,8 @@ FLOATING = Path(__file__).parent / "data" / "floating_torso.urdf"
         ("torque_limit='urdf' saturates", "--torque-limit urdf saturates"),
         ("anti_windup='bypass' replaces", "--anti-windup bypass replaces"),
         ("give package_dirs (--package-dir) the folder", "give --package-dir the folder"),
+        ("Give either model_error or the uncertainty's inertia_scale/payload, not both",
+         "Give either --model-error or --inertia-scale/--payload, not both"),
     ],
 )  # fmt: skip
 def test_a_python_hint_becomes_the_options_that_do_the_same(library, command_line):

@@ -26,7 +26,6 @@ from __future__ import annotations
 import functools
 import json
 import os
-import tempfile
 from pathlib import Path
 from typing import Any
 
@@ -147,16 +146,10 @@ def controller_groups() -> dict[str, list[dict[str, Any]]]:
 
 def write(path: str | os.PathLike[str] = FIELDS_FILE) -> Path:
     """Write :func:`describe` to ``path`` (atomically); returns the path."""
+    from ..tuning.gains_file import write_text_atomic
+
     target = Path(path)
-    text = json.dumps(describe(), indent=1, ensure_ascii=False) + "\n"
-    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
-        os.replace(tmp, target)
-    except BaseException:
-        os.unlink(tmp)
-        raise
+    write_text_atomic(target, json.dumps(describe(), indent=1, ensure_ascii=False) + "\n")
     return target
 
 

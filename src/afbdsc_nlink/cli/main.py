@@ -14,7 +14,6 @@ import logging
 import signal
 import sys
 from collections.abc import Sequence
-from typing import Any
 
 from .._version import __version__
 from ..errors import AfbdscError, InvalidInputError
@@ -34,27 +33,18 @@ COMMANDS = ("track", "reproduce", "sweep", "tune", "bench", "robots")
 def _add_global_options(parser: argparse.ArgumentParser, *, on_sub_command: bool) -> None:
     """``-v``/``--verbose`` and ``-q``/``--quiet``.
 
-    On a sub-command their defaults are suppressed, so a flag given before the sub-command
-    is not reset by it.
+    On a sub-command their defaults are suppressed: a flag given before it is not reset by it.
     """
     group = parser.add_argument_group("output")
-    unset: dict[str, Any] = {"default": argparse.SUPPRESS} if on_sub_command else {}
-    group.add_argument(
-        "-v",
-        "--verbose",
-        action="count",
-        help="show the library's details (DEBUG) besides its progress (default: progress "
-        "and what was written, INFO)",
-        **({"default": 0, **unset}),
-    )
-    group.add_argument(
-        "-q",
-        "--quiet",
-        action="store_true",
-        help="no progress bars and no progress lines, only warnings and errors (default: "
-        "progress shown)",
-        **({"default": False, **unset}),
-    )
+    unset = on_sub_command
+    group.add_argument("-v", "--verbose", action="count",
+                       default=argparse.SUPPRESS if unset else 0,
+                       help="show the library's details (DEBUG) besides its progress (default: "
+                       "progress and what was written, INFO)")  # fmt: skip
+    group.add_argument("-q", "--quiet", action="store_true",
+                       default=argparse.SUPPRESS if unset else False,
+                       help="no progress bars and no progress lines, only warnings and errors "
+                       "(default: progress shown)")  # fmt: skip
 
 
 def build_parser() -> Parser:

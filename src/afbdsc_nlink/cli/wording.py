@@ -44,6 +44,10 @@ _RULES: tuple[tuple[re.Pattern[str], str | Callable[[re.Match[str]], str]], ...]
     (re.compile(rf"\banti_windup={_quoted(1)}"), r"--anti-windup \2"),
     (re.compile(r"\banti_windup=True\b"), "--anti-windup recommended"),
     (re.compile(r"\bpackage_dirs \(--package-dir\)"), "--package-dir"),
+    (
+        re.compile(r"\bmodel_error or the uncertainty's inertia_scale/payload"),
+        "--model-error or --inertia-scale/--payload",
+    ),
 )
 
 
