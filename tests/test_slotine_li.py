@@ -240,3 +240,10 @@ def test_leakage_pulls_theta_hat_back_to_the_urdf(two_link):
 def test_a_leakage_the_period_cannot_integrate_is_refused(two_link):
     with pytest.raises(A.InvalidInputError, match=r"leakage < 1/dt"):
         SlotineLi(two_link, leakage=2000.0)
+
+
+@pytest.mark.parametrize(("field", "value"), [("lam", -1.0), ("gamma", 0.0), ("friction", 1)])
+def test_a_refused_gain_names_its_field(field, value):
+    with pytest.raises(A.InvalidInputError) as info:
+        SlotineLiGains(**{field: value})
+    assert (info.value.field, info.value.value) == (field, value)
