@@ -40,18 +40,34 @@ def study_bytes(
 
 
 def available_memory() -> int | None:
-    """Bytes of memory this machine has available now (None where it cannot tell)."""
+    """Bytes of memory this process may still take now (None where the machine cannot tell).
+
+    The machine's available memory (``/proc/meminfo``, else ``sysconf``), no more than the
+    process's address-space limit (``ulimit -v``) where one is set.
+    """
+    found: int | None = None
     try:
         with open("/proc/meminfo", encoding="ascii") as f:
             for line in f:
                 if line.startswith("MemAvailable:"):
-                    return int(line.split()[1]) * 1024
+                    found = int(line.split()[1]) * 1024
+                    break
     except (OSError, ValueError, IndexError):
         pass
+    if found is None:
+        try:
+            found = int(os.sysconf("SC_AVPHYS_PAGES")) * int(os.sysconf("SC_PAGE_SIZE"))
+        except (AttributeError, OSError, ValueError):
+            pass
     try:
-        return int(os.sysconf("SC_AVPHYS_PAGES")) * int(os.sysconf("SC_PAGE_SIZE"))
-    except (AttributeError, OSError, ValueError):
-        return None
+        import resource
+
+        soft, _ = resource.getrlimit(resource.RLIMIT_AS)
+    except (ImportError, OSError, ValueError):  # no such limit on this system
+        return found
+    if soft == resource.RLIM_INFINITY or soft <= 0:
+        return found
+    return int(soft) if found is None else min(found, int(soft))
 
 
 def check_memory(needed: int, what: str, available: int | None = None) -> None:
