@@ -74,3 +74,32 @@ def test_the_inertia_scale_and_payload_are_the_uncertaintys_plant_as_a_studys_ro
     got = ran(tmp_path, "--inertia-scale", "1.3", "--payload", "0.5")
     plant = A.Uncertainty(inertia_scale=1.3, payload=0.5)
     assert same(got, library(uncertainty=plant))
+
+
+class _Caught(Exception):
+    """Raised by the stand-in verb: the scenario it was given is the test's answer."""
+
+
+@pytest.mark.parametrize(("command", "module", "verb"), [
+    ("sweep", "afbdsc_nlink.study", "sweep"),
+    ("tune", "afbdsc_nlink.tuning", "tune"),
+])  # fmt: skip
+def test_sweep_and_tune_give_their_signal_flags_to_the_scenario(
+    tmp_path, monkeypatch, command, module, verb
+):
+    import importlib
+
+    seen = {}
+
+    def caught(scenario, *args, **kwargs):
+        seen["scenario"] = scenario
+        raise _Caught
+
+    monkeypatch.setattr(importlib.import_module(module), verb, caught)
+    argv = [command, "--robot", "two_link", "--runs", "2", "--duration", "0.3", "--quiet",
+            "--sensing", "franka", "--sensing-delay", "2", "--actuation-delay", "1",
+            "--out", str(tmp_path / "o")]  # fmt: skip
+    with pytest.raises(_Caught):
+        main(argv)
+    assert seen["scenario"].sensing == dataclasses.replace(A.Sensing.franka(), delay=2)
+    assert seen["scenario"].actuation == A.Actuation(delay=1)

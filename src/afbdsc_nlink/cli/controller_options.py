@@ -288,8 +288,9 @@ def build_once(
             try:
                 (spec or ControllerSpec(name, options=options[name])).build(robot, dt, torque_limit)
             except InvalidInputError as exc:
-                if not takes and exc.field in options[name]:
-                    exc.field = f"{name}.{exc.field}"
+                field = (exc.field or "").removeprefix("gains.")  # the controller's gains' field
+                if not takes and field in options[name]:
+                    exc.field = f"{name}.{field}"
                 raise
 
 

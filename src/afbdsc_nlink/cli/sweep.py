@@ -17,6 +17,7 @@ from .json_output import conditions_of, emit_json, jsonable
 from .logs import CLI_LOGGER
 from .options import (
     add_shared_options,
+    add_signal_options,
     add_uncertainty_options,
     build_once,
     check_timing,
@@ -24,6 +25,7 @@ from .options import (
     controllers_of,
     gains_of,
     load_robot_of,
+    signals_of,
     torque_limit_of,
     tuned_under_limit,
     uncertainty_of,
@@ -53,7 +55,8 @@ def add_parser(sub: Any) -> None:
     )
     add_shared_options(p, robot="panda", controllers="all", batched_only=True)
     add_figure_options(p)
-    add_uncertainty_options(p, ranges=True)  # add_signal_options(p) (cli.run_options) here
+    add_uncertainty_options(p, ranges=True)
+    add_signal_options(p)
     add_study_options(p, runs=100, plants="sampled plants", seed="seed of the sampling")
     p.add_argument(
         "--tolerance", type=float, default=1e-2,
@@ -168,8 +171,8 @@ def study_scenario(
     return scenario_of(
         robot, None, args.duration, uncertainty=uncertainty, controllers=controllers,
         torque_limit=torque_limit_of(args.torque_limit), dt=args.dt, plant_dt=args.plant_dt,
-        t_settle=args.t_settle, **more,
-    )  # fmt: skip  # sensing=/actuation=: **signals_of(args) (cli.run_options) goes here
+        t_settle=args.t_settle, **signals_of(args), **more,
+    )  # fmt: skip
 
 
 def _percent(value: float) -> str:

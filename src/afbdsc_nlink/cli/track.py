@@ -33,7 +33,7 @@ from .options import (
     tuned_under_limit,
     uncertainty_of,
 )
-from .run_folder import MANIFEST, RunFolder
+from .run_folder import MANIFEST, RunFolder, add_out_options, open_run_folder
 from .track_report import document, print_table
 
 __all__ = ["add_parser", "run"]
@@ -74,19 +74,7 @@ def add_parser(sub: Any) -> None:
     )
     p.add_argument("--model-error", type=float, default=None,
                    help="δ: plant has ΔM = δ M0, Δh = δ h0 (default: none)")  # fmt: skip
-    p.add_argument(
-        "--out",
-        type=Path,
-        default=Path("afbdsc-out/track"),
-        help="output folder (default afbdsc-out/track); a run replaces it as a whole and lists "
-        f"what it wrote in {MANIFEST}; a non-empty folder with other files is refused unless "
-        "--overwrite",
-    )
-    p.add_argument(
-        "--overwrite",
-        action="store_true",
-        help="replace --out even if it holds files this tool did not write (they are deleted)",
-    )
+    add_out_options(p, "track")
     p.add_argument(
         "--certify",
         action="store_true",
@@ -213,9 +201,7 @@ def run(args: argparse.Namespace) -> int:
     _check_memory(args, robot.n, len(names))
     options = controller_options_of(args, names, "track")
     build_once(robot, names, gains, settings, options, args.dt, limit)
-    folder = RunFolder(args.out, "track", {k: v for k, v in vars(args).items()
-                                           if k not in ("func", "command")},
-                       overwrite=args.overwrite)  # fmt: skip
+    folder = open_run_folder(args)
     html_inside, html_alone = _html_target(args, folder)
     with folder as out:  # created now: a folder that cannot be written fails before the runs
         results, metrics, diverged = _track_all(args, scenario, names, out, folder,

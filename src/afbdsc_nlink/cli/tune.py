@@ -17,6 +17,7 @@ from .options import (
     add_controller_options,
     add_plant_options,
     add_robot_options,
+    add_signal_options,
     add_timing_options,
     add_uncertainty_options,
     check_timing,
@@ -55,7 +56,8 @@ def add_parser(sub: Any) -> None:
     add_robot_options(p, default="panda")
     add_controller_options(p, default="afbdsc", one=True)
     add_timing_options(p, duration=5.0)
-    add_plant_options(p, torque_limit="urdf", engine=False)  # add_signal_options(p) here
+    add_plant_options(p, torque_limit="urdf", engine=False)
+    add_signal_options(p)
     add_figure_options(p)
     p.add_argument("--trials", type=int, default=100, help="trials in all (default 100)")
     add_study_options(p, runs=64, plants="training plants", seed="seed of the plants and sampler")
