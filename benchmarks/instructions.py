@@ -19,7 +19,10 @@ Cases (Panda, AFBDSC, 1 kHz, RK4 unless named):
 * ``two_link``: the paper's preset (coupled networks, 625 rules);
 * ``ur5``: as ``panda``, on UR5; ``chain30``: as ``panda``, on a generated 30-joint chain;
 * ``batch128``: a batch of 128 Panda runs (inertia 0.8-1.5, d 0-1), per run-step;
-* ``batch128_payload``: the same with payloads 0-3 kg (every arm a model of its own).
+* ``batch128_payload``: the same with payloads 0-3 kg (every arm a model of its own);
+* ``panda_signals`` and ``batch128_payload_signals``: ``panda`` and ``batch128_payload`` with
+  a Panda's sensing and actuation (``Sensing.franka()``, ``Actuation.franka()``; each run of
+  the batch its own seeds, as a study's rows).
 
 Without valgrind on the PATH the script says so and exits with status 0 (nothing measured).
 """
@@ -48,15 +51,23 @@ QUICK_SHORT, QUICK_LONG = 20, 60
 BATCH = 128
 BATCH_UNCERTAINTY = {"inertia_scale": (0.8, 1.5), "disturbance": (0.0, 1.0)}
 
-CASES = ("panda", "panda_payload", "two_link", "ur5", "chain30", "batch128", "batch128_payload")
+CASES = (
+    "panda", "panda_payload", "two_link", "ur5", "chain30", "batch128", "batch128_payload",
+    "panda_signals", "batch128_payload_signals",
+)  # fmt: skip
 
 
 def _runner(case: str):
     """``run(samples)`` of a case (its set-up done here), and the runs per step."""
     import afbdsc_nlink as A
+    from afbdsc_nlink.sim.signal_rows import signal_rows
     from afbdsc_nlink.study.batches import simulate_draws
 
     warnings.simplefilter("ignore")  # torque-limit warnings of sampled plants
+    signals = case.endswith("_signals")
+    sensing = A.Sensing.franka() if signals else None
+    actuation = A.Actuation.franka() if signals else None
+    case = case.removesuffix("_signals")
     if case.startswith("batch"):
         robot = A.load_robot("panda")
         ref = A.default_reference(robot)
@@ -67,7 +78,9 @@ def _runner(case: str):
 
         def run_batch(samples: int) -> None:
             ctrl = A.make_controller("afbdsc", robot)
-            simulate_draws(robot, ctrl, ref, samples * 1e-3, draws, t_settle=0.0)
+            rows = signal_rows(sensing, actuation, range(BATCH), draws, horizon=samples)
+            simulate_draws(robot, ctrl, ref, samples * 1e-3, draws, t_settle=0.0,
+                           sensing=rows[0], actuation=rows[1])  # fmt: skip
 
         return run_batch, BATCH
     if case == "two_link":
@@ -81,7 +94,8 @@ def _runner(case: str):
         return (lambda samples: A.track(robot, ref, samples * 1e-3, uncertainty=unc,
                                         t_settle=0.0)), 1  # fmt: skip
     return (lambda samples: A.track(robot, ref, samples * 1e-3, model_error=0.3, disturbance=0.5,
-                                    t_settle=0.0)), 1  # fmt: skip
+                                    t_settle=0.0, sensing=sensing,
+                                    actuation=actuation)), 1  # fmt: skip
 
 
 def inside(case: str, short: int, long: int) -> None:
