@@ -38,17 +38,13 @@ from ..model.batch import ABA_CONVENTION, BatchDynamics
 from .batch_inverse import InverseDynamics
 from .disturbance import CheckedDisturbance, RememberLast, SineDisturbance
 from .integrators import RK4
+from .payload_arms import STACK_ARMS, PayloadArms, stacked_model
 from .uncertainty import PlantDraw
 
-__all__ = ["DISTURBANCE_FREQUENCY", "STACK_ARMS", "BatchPlant"]
+__all__ = ["DISTURBANCE_FREQUENCY", "STACK_ARMS", "BatchPlant", "stacked_model"]
 
 #: Angular frequency of the paper's disturbance ``a sin 2t`` [rad/s].
 DISTURBANCE_FREQUENCY = 2.0
-#: Payload arms per stacked model. One ABA call per block: 6 Panda arms took 3.7 µs per
-#: arm against 3.5 µs for 32 in one model, and 4.2 µs for blocks of 4, while the memory of
-#: a stack's Data grows faster than its arm count (6 arms: 6 MB; 32: 0.7 GB; 64: 5 GB) —
-#: measured on this project's 2-core machine (docs/performance.md).
-STACK_ARMS = 6
 
 RowAcceleration = Callable[[np.ndarray, np.ndarray, np.ndarray, Any], np.ndarray]
 
@@ -199,17 +195,10 @@ class BatchPlant(InverseDynamics):
         self._any_pooled = bool(self._pooled.any())
         self._loaded = np.array([isinstance(o, tuple) for o in own], dtype=bool)
         self._all_loaded = bool(self._loaded.all())
-        self._models = [o[0] for o in own if isinstance(o, tuple)]
-        self._datas = [o[1] for o in own if isinstance(o, tuple)]
-        self._stacks = None
-        if len(self._models) > 1:
-            try:  # blocks of STACK_ARMS arms: a stack's Data grows faster than its arm count
-                self._stacks = [
-                    (rows, *stacked_model(self._models[rows]))
-                    for rows in _blocks(len(self._models), STACK_ARMS)
-                ]
-            except (ValueError, RuntimeError):  # a model appendModel refuses: row by row
-                self._stacks = None
+        self._models = PayloadArms(
+            [o[0] for o in own if isinstance(o, tuple)], [o[1] for o in own if isinstance(o, tuple)]
+        )  # the arms with a payload, in stacked blocks
+        self._stacks = self._models.stacks
         self._rows = [
             (i, o) for i, o in enumerate(own) if o is not None and not isinstance(o, tuple)
         ]
@@ -367,26 +356,18 @@ class BatchPlant(InverseDynamics):
         """Arms with a payload: each its own ABA of ``(τ + M0 d) / c`` (see the module)."""
         dyn = self._dynamics
         assert dyn is not None
-        if d is not None:
-            if self._torque_level:
-                tau = tau + d
-            else:  # f = M0(q) d with the nominal M0, by one batched RNEA
-                if d.shape != q.shape:  # one d (n,) for every arm: a C-ordered (R, n) copy
-                    rows = np.empty(q.shape)
-                    rows[...] = d
-                    d = rows
-                tau = tau + dyn.mass_times(q, d)
-        force = inv_c * tau
+        if d is not None and not self._torque_level:  # f = M0(q) d, the nominal M0, by RNEA
+            if d.shape != q.shape:  # one d (n,) for every arm: a C-ordered (R, n) copy
+                rows = np.empty(q.shape)
+                rows[...] = d
+                d = rows
+            f = dyn.mass_times(q, d)  # a new array: τ + f, then (τ + f) / c, go into it
+            force = np.multiply(inv_c, np.add(tau, f, f), f)
+        else:
+            force = inv_c * (tau if d is None else tau + d)
         if self._continuous:
             q = dyn.robot.configuration(q)
-        if self._stacks is None:  # one arm, or a model that cannot be stacked: its own call
-            arms = zip(self._models, self._datas, q, dq, force, strict=True)
-            return np.array([pin.aba(m, d, *x, ABA_CONVENTION) for m, d, *x in arms])
-        out = np.empty(dq.shape)
-        for block, model, data in self._stacks:
-            flat = (np.ascontiguousarray(a[block]).reshape(-1) for a in (q, dq, force))
-            out[block] = pin.aba(model, data, *flat, ABA_CONVENTION).reshape(out[block].shape)
-        return out
+        return self._models.forward_dynamics(q, dq, force)
 
     def __getstate__(self) -> dict[str, Any]:
         return {"args": self._args, "x": self.x, "rows": self._kept}
@@ -409,48 +390,6 @@ class BatchPlant(InverseDynamics):
         return f"BatchPlant({self.nominal!r}, {len(self.draws)} plants)"
 
 
-def _blocks(count: int, size: int) -> list[slice]:
-    """``count`` rows in consecutive blocks of at most ``size``."""
-    return [slice(i, min(i + size, count)) for i in range(0, count, size)]
-
-
 def _one_row(values: np.ndarray) -> float | np.ndarray:
     """Row 0 of ``(R, 1)`` or ``(R, n)`` coefficients: a float, or a ``(n,)`` array."""
     return float(values[0, 0]) if values.shape[1] == 1 else values[0].copy()
-
-
-def stacked_model(models: Sequence[pin.Model]) -> tuple[pin.Model, pin.Data]:
-    """``K`` arms side by side in one model, each a subtree of the universe, and its Data.
-
-    The configuration is the arms' configurations one after the other (``(K nq,)``), and so
-    are the velocity and the torque: one ABA call of the stacked model gives every arm's
-    ``q̈``. Each arm's bodies keep their own inertias (``pin.appendModel`` merges the fixed
-    bodies again, in an order that rounds one link's inertia differently) and the arms'
-    gravity (``appendModel`` gives Pinocchio's default 9.81 m/s²), so each arm's
-    ``q̈`` is its own model's to the last bit: its subtree shares no arithmetic with the
-    others (tested).
-    """
-    copies = []
-    for k, model in enumerate(models):
-        copy = pin.Model(model)
-        for i in range(len(copy.frames)):  # appendModel refuses repeated frame names, and
-            frame = copy.frames[i]  # a URDF may name a joint's frame as a body's (z1)
-            frame.name = f"arm{k}/{i}/{frame.name}"
-            copy.frames[i] = frame
-        for i in range(1, len(copy.names)):
-            copy.names[i] = f"arm{k}/{copy.names[i]}"
-        copies.append(copy)
-    while len(copies) > 1:  # pairwise, in order: K log K joints copied, not K²
-        pairs = zip(copies[::2], copies[1::2], strict=False)
-        merged = [pin.appendModel(a, b, 0, pin.SE3.Identity()) for a, b in pairs]
-        copies = merged + ([copies[-1]] if len(copies) % 2 else [])
-    stack = copies[0]
-    stack.gravity = models[0].gravity  # appendModel's result has Pinocchio's default 9.81
-    if any(not np.array_equal(m.gravity.vector, stack.gravity.vector) for m in models):
-        raise InvalidInputError("arms stacked in one model must share one gravity")
-    offset = 0
-    for model in models:
-        for j in range(1, model.njoints):
-            stack.inertias[offset + j] = model.inertias[j]
-        offset += model.njoints - 1
-    return stack, stack.createData()
