@@ -56,6 +56,7 @@ def self_costs(dump: str) -> tuple[dict[tuple[str, str], int], set[tuple[str, st
             if cost == whole:
                 frames.add((function, obj))
             costs[(function, obj)] = costs.get((function, obj), 0) + cost
+    costs[("", "total")] = whole
     return costs, frames
 
 
@@ -72,15 +73,18 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--top", type=int, default=0)
     args = parser.parse_args(argv)
     (short, open_short), (long, open_long) = self_costs(args.short), self_costs(args.long)
+    total = (long.pop(("", "total")) - short.pop(("", "total"))) / args.steps
     keys = (long.keys() | short.keys()) - open_short - open_long
     per_step = {k: (long.get(k, 0) - short.get(k, 0)) / args.steps for k in keys}
     libraries: collections.Counter[str] = collections.Counter()
     for (_, obj), cost in per_step.items():
         libraries[group(obj)] += cost
     print("| library | instructions per step |\n|---|---|")
+    # The open frames' own work (the outermost interpreter loop, mostly) is the rest.
+    libraries["CPython, the frames open at the zeroing"] = total - sum(libraries.values())
     for name, cost in libraries.most_common():
         print(f"| {name} | {cost / 1e3:,.1f}k |")
-    print(f"| total | {sum(libraries.values()) / 1e3:,.1f}k |")
+    print(f"| total | {total / 1e3:,.1f}k |")
     if args.top:
         print("\n| C function | library | per step |\n|---|---|---|")
         ranked = sorted(per_step.items(), key=lambda kv: -kv[1])[: args.top]

@@ -218,6 +218,14 @@ class BatchPlant(InverseDynamics):
             self._b1 = _one_row(self._b)
             self._fc1 = _one_row(self._fc)
             self._a1 = _one_row(self._amp)
+            self._held: np.ndarray | None = None  # the τ of the step under way, and its τ/c
+            self._tau0: np.ndarray = np.empty(0)
+            self._force: np.ndarray | None = None
+            # d(t) is a pure function of time when RememberLast wraps it (our sine): the
+            # same array for the same t, so d/c is computed once per array.
+            self._pure = isinstance(self._unit, RememberLast)
+            self._d_seen: np.ndarray | None = None
+            self._d_over_c: np.ndarray = np.empty(0)
 
     @property
     def dynamics(self) -> BatchDynamics | None:
@@ -309,9 +317,31 @@ class BatchPlant(InverseDynamics):
     def _one_acceleration(
         self, t: float, q: np.ndarray, dq: np.ndarray, tau: np.ndarray
     ) -> np.ndarray:
-        """:meth:`acceleration` of one arm of the pool, ``(n,)``: the same operations."""
-        tau = tau[0]
+        """:meth:`acceleration` of one arm of the pool, ``(n,)``: the same operations.
+
+        What does not change from one RK4 stage to the next is computed once: the force
+        ``τ/c`` of a step (without friction or a torque-level ``d``, it does not depend on
+        the stage's state), and ``d/c`` of one ``d(t)`` (a pure function of time gives the
+        same array at ``t + h/2`` twice and at ``t + h`` and the next step's ``t``).
+        """
         v = dq[0]
+        if tau is not self._held:  # the first stage of a step (step() forgets the last)
+            self._held = tau
+            self._force = None
+            tau0 = self._tau0 = tau[0]
+            if not (self._friction or self._torque_level):
+                self._force = tau0 if self._unscaled else self._c1v * tau0
+        f = self._force
+        if f is not None:
+            a = self._aba(self._model, self._data, q[0], v, f, self._convention)
+            if not self._disturbed:
+                return a
+            d = self._unit(t)
+            if d is not self._d_seen or not self._pure:
+                self._d_seen = d
+                self._d_over_c = self._c1v * (d if self._unit_amplitude else self._a1 * d)
+            return a + self._d_over_c
+        tau = self._tau0
         if self._friction:
             tau = tau - self._b1 * v - self._fc1 * np.sign(v)
         d = None
@@ -384,6 +414,7 @@ class BatchPlant(InverseDynamics):
 
     def step(self, t: float, tau: np.ndarray, h: float) -> None:
         """One RK4 step of ``h`` [s] from ``t``, ``tau`` ``(R, n)`` [N·m] held."""
+        self._held = None  # one arm: this step's τ/c is made at its first stage
         self.x = self._integrator.step(self._accel, t, self.x, h, tau)
 
     def __repr__(self) -> str:
