@@ -34,14 +34,19 @@ class RK4:
 
     def _make_buffers(self, shape: tuple[int, ...]) -> None:
         self._shape = shape
-        self._x = tuple(np.empty(shape) for _ in range(3))  # stage states x2, x3, x4
-        self._k = tuple(np.empty(shape) for _ in range(4))  # slopes K1..K4
+        # One (3, R, n) buffer per stage i, rows [q_i, q̇_i, q̈_i]: its first two rows are the
+        # stage's state x_i and its last two the slope K_i = [q̇_i; q̈_i], so writing x_i
+        # writes K_i's velocity half too (no copy; stage 1's state is x itself, its q̇ copied).
+        rows = (3, *shape[1:])
+        self._b = tuple(np.empty(rows) for _ in range(4))
+        self._x = tuple(b[:2] for b in self._b[1:])  # stage states x2, x3, x4
+        self._k = tuple(b[1:] for b in self._b)  # slopes K1..K4
         self._tmp = np.empty(shape)
-        # Their position and velocity halves, as views made once (a view costs a call).
+        # Their rows, as views made once (a view costs a call).
         self._xq = tuple(x[0] for x in self._x)
         self._xv = tuple(x[1] for x in self._x)
-        self._kv = tuple(k[0] for k in self._k)  # K's first half is a velocity
-        self._ka = tuple(k[1] for k in self._k)  # and its second an acceleration
+        self._v1 = self._b[0][1]  # K1's velocity half
+        self._ka = tuple(b[2] for b in self._b)  # K's second half is an acceleration
         self._h = math.nan  # the step's scalars, as arrays of this shape: made for each h
 
     def _make_scalars(self, h: float) -> None:
@@ -72,22 +77,18 @@ class RK4:
         q2, q3, q4 = self._xq
         v2, v3, v4 = self._xv
         k1, k2, k3, k4 = self._k
-        k1v, k2v, k3v, k4v = self._kv
         k1a, k2a, k3a, k4a = self._ka
         tmp = self._tmp
         half = 0.5 * h
         mul, add = np.multiply, np.add
         dq = x[1]
-        k1v[...] = dq
+        self._v1[...] = dq
         k1a[...] = accel(t, x[0], dq, tau)
-        add(x, mul(self._half, k1, tmp), x2)
-        k2v[...] = v2
+        add(x, mul(self._half, k1, tmp), x2)  # x2, and with it K2's velocity half
         k2a[...] = accel(t + half, q2, v2, tau)
         add(x, mul(self._half, k2, tmp), x3)
-        k3v[...] = v3
         k3a[...] = accel(t + half, q3, v3, tau)
         add(x, mul(self._full, k3, tmp), x4)
-        k4v[...] = v4
         k4a[...] = accel(t + h, q4, v4, tau)
         add(k2, k3, tmp)  # x + h/6 (K1 + 2 (K2 + K3) + K4), in that order
         mul(self._two, tmp, tmp)
