@@ -6,7 +6,9 @@ run-steps between them (the difference of their samples, times the runs of a bat
 function's self cost (``callgrind_annotate``'s exclusive count) is summed by the shared
 object it lives in, the short dump's subtracted from the long one's and divided by the
 steps, so a run's set-up cancels as in ``instructions.py``. ``--top N`` also prints the N
-costliest C functions per step.
+costliest C functions per step. The frames open when the counters were zeroed (``main``
+down to the measured call, and code callgrind names no object for) are listed with the whole
+dump; their own cost is the total less every other function's, given as "unattributed".
 """
 
 from __future__ import annotations
@@ -80,8 +82,9 @@ def main(argv: list[str] | None = None) -> int:
     for (_, obj), cost in per_step.items():
         libraries[group(obj)] += cost
     print("| library | instructions per step |\n|---|---|")
-    # The open frames' own work (the outermost interpreter loop, mostly) is the rest.
-    libraries["CPython, the frames open at the zeroing"] = total - sum(libraries.values())
+    # The open frames' own work is the rest (their self cost cannot be read apart: among them
+    # code callgrind names no object for, ???:0x...).
+    libraries["unattributed (the frames open at the zeroing)"] = total - sum(libraries.values())
     for name, cost in libraries.most_common():
         print(f"| {name} | {cost / 1e3:,.1f}k |")
     print(f"| total | {total / 1e3:,.1f}k |")

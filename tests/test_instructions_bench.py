@@ -58,3 +58,39 @@ def test_bench_instructions_quick_counts_panda_and_judges_the_target(tmp_path, c
     assert 1e5 < row["per_step"] < 2e6
     verdict = doc["targets"]["panda_instructions_per_step"]
     assert verdict["judged"] is True and verdict["target"] == "<= 300000"
+
+
+def test_the_signal_cases_run_a_pandas_sensing_and_actuation(instructions, monkeypatch):
+    # The case's runs are the plain case's with Sensing.franka() and Actuation.franka(): a
+    # run of a few samples differs from the plain one (quantised, delayed, filtered).
+    import afbdsc_nlink as A
+
+    seen = []
+    track = A.track
+    monkeypatch.setattr(A, "track", lambda *a, **k: seen.append(k) or track(*a, **k))
+    assert {"panda_signals", "batch128_payload_signals"} <= set(instructions.CASES)
+    run, runs = instructions._runner("panda_signals")
+    run(5)
+    assert runs == 1
+    assert seen[0]["sensing"] == A.Sensing.franka()
+    assert seen[0]["actuation"] == A.Actuation.franka()
+
+
+def test_callgrind_self_costs_are_grouped_by_library(monkeypatch):
+    monkeypatch.syspath_prepend(str(BENCH))
+    import callgrind_libraries as C
+
+    assert C.group("/x/site-packages/numpy/_core/_multiarray_umath.so") == "numpy"
+    assert C.group("/x/cmeel.prefix/lib/libpinocchio_default.so") == "Pinocchio with its bindings"
+    assert C.group("/x/libeigenpy.so") == "Pinocchio with its bindings"
+    assert C.group("/root/.pyenv/versions/3.11.7/lib/libpython3.11.so.1.0") == "CPython"
+    assert C.group("/usr/lib/x86_64-linux-gnu/libm.so.6") == "libm"
+    assert C.group("/usr/lib/x86_64-linux-gnu/libc.so.6") == "libc"
+    assert C.group("???") == "other"
+    line = " 67,510 ( 9.05%)  ???:ufunc_generic_fastcall [/x/numpy/_core/_umath.so]"
+    count, function, obj = C.LINE.match(line).groups()
+    assert (count, function, obj) == (
+        "67,510",
+        "???:ufunc_generic_fastcall",
+        "/x/numpy/_core/_umath.so",
+    )
