@@ -9,6 +9,7 @@ a fresh Python with that tree first on ``sys.path``; a process times the best of
 round; read the ratio, not the absolute numbers.
 
 Cases: ``panda``, ``ur5``, ``chain30`` (one run each: inertias x1.3, ``d = 0.5 sin 2t``),
+``panda_payload`` (one Panda run with inertias x1.3, a 2 kg payload and ``d = 0.5 sin 2t``),
 ``two_link`` (the paper's preset, coupled networks), ``panda_mujoco`` (Panda on MuJoCo),
 ``batch128`` and ``batch128_payload`` (128 Panda runs, inertia 0.8-1.5, d 0-1, with payloads
 0-3 kg in the second).
@@ -28,7 +29,10 @@ import time
 REPEATS = 3
 #: Seconds simulated: one run, a batch.
 ONE_RUN_S, BATCH_S = 1.0, 0.1
-CASES = ("panda", "ur5", "chain30", "two_link", "panda_mujoco", "batch128", "batch128_payload")
+CASES = (
+    "panda", "panda_payload", "ur5", "chain30", "two_link", "panda_mujoco", "batch128",
+    "batch128_payload",
+)  # fmt: skip
 
 
 def _inside(case: str) -> float:
@@ -58,11 +62,14 @@ def _inside(case: str) -> float:
             robot = A.load_robot("two_link")
             extra: dict = {"model_error": 0.2, "disturbance": 0.5}
         else:
-            name = case.removesuffix("_mujoco")
+            name = case.removesuffix("_mujoco").removesuffix("_payload")
             robot = A.load_chain(30) if name == "chain30" else A.load_robot(name)
             extra = {"model_error": 0.3, "disturbance": 0.5}
             if case.endswith("_mujoco"):
                 extra = {"model_error": 0.3, "engine": "mujoco"}
+            if case.endswith("_payload"):  # a true model of its own: the payload arm's path
+                extra = {"uncertainty": A.Uncertainty(inertia_scale=1.3, payload=2.0,
+                                                      disturbance=0.5)}  # fmt: skip
         ref = A.default_reference(robot) if case != "two_link" else None
 
         def run(duration: float) -> None:

@@ -9,6 +9,10 @@ from afbdsc_nlink.model import Payload
 from afbdsc_nlink.model.batch import ABA_CONVENTION
 from afbdsc_nlink.sim.payload_arms import STACK_ARMS, PayloadArms
 
+#: RNEA's M0 a against crba's M0 times a: the same products summed in another order, for
+#: entries of order 1 (Panda's inertias, |a| <= 1).
+ROUNDING = 1e-12
+
 
 @pytest.fixture(scope="module")
 def panda() -> A.Robot:
@@ -47,3 +51,21 @@ def test_one_payload_arm_takes_its_own_aba_call(panda):
     assert arms.stacks is None and len(arms) == 1
     q, dq, tau = (rng.uniform(-1.0, 1.0, (1, panda.n)) for _ in range(3))
     assert np.array_equal(arms.forward_dynamics(q, dq, tau), _alone(models, q, dq, tau))
+
+
+def test_m0_times_a_of_one_state_is_the_batched_calls_bits(panda):
+    # M0(q) a of a payload arm's disturbance: one state takes pin.rnea of the weightless model,
+    # a batch rneaInParallel of its pool; each state's numbers are the same.
+    from afbdsc_nlink.model.batch import BatchDynamics
+
+    rng = np.random.default_rng(6)
+    dyn = BatchDynamics(panda)
+    q, a = (rng.uniform(-1.0, 1.0, (9, panda.n)) for _ in range(2))
+    many = dyn.mass_times(q, a)
+    for i in range(9):
+        one = dyn.mass_times(q[i : i + 1].copy(), a[i : i + 1].copy())
+        assert one.shape == (1, panda.n)
+        assert np.array_equal(one[0], many[i])
+    np.testing.assert_allclose(
+        many[0], panda.mass_matrix(q[0]) @ a[0], rtol=ROUNDING, atol=ROUNDING
+    )

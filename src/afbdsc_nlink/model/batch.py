@@ -10,7 +10,8 @@ kind of machine where OpenMP threads on two cores do not.
 Each run's numbers are those of the one-state algorithms bit for bit: RNEA, and ABA in the
 convention :data:`ABA_CONVENTION` (Pinocchio's batched ABA works in the world frame; its
 one-state ``pin.aba`` defaults to the local one, which rounds differently). One state
-(``B = 1``) takes the one-state calls, which cost less than a parallel loop of one.
+(``B = 1``) takes the one-state calls (ABA, and RNEA for ``M0 a``), which cost less than a
+parallel loop of one.
 """
 
 from __future__ import annotations
@@ -55,6 +56,8 @@ class BatchDynamics:
         weightless.gravity.linear = np.zeros(3)
         self._pool0 = pin.ModelPool(weightless, self.threads)  # M0 a = rnea(q, 0, a) without g
         self._model, self._data = model, model.createData()
+        self._model0, self._data0 = weightless, weightless.createData()
+        self._still = np.zeros(model.nv)  # q̇ = 0 of one state
         self._zero_cache: dict[tuple[int, ...], np.ndarray] = {}
 
     def __getstate__(self) -> dict[str, Any]:
@@ -93,6 +96,9 @@ class BatchDynamics:
 
     def mass_times(self, q: np.ndarray, a: np.ndarray) -> np.ndarray:
         """``M0(q) a`` (RNEA at zero velocity and gravity), ``(B, n)``."""
+        if q.shape[0] == 1:  # one state: pin.rnea (the same bits, less overhead)
+            qc = self._q(q).T
+            return pin.rnea(self._model0, self._data0, qc[0], self._still, a[0])[None]
         zero = self._zeros(q.shape)
         out = np.empty(q.shape)
         pin.rneaInParallel(self.threads, self._pool0, self._q(q), zero.T, a.T, out.T)

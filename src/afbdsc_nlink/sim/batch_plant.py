@@ -388,9 +388,12 @@ class BatchPlant(InverseDynamics):
         assert dyn is not None
         if d is not None and not self._torque_level:  # f = M0(q) d, the nominal M0, by RNEA
             if d.shape != q.shape:  # one d (n,) for every arm: a C-ordered (R, n) copy
-                rows = np.empty(q.shape)
-                rows[...] = d
-                d = rows
+                if q.shape[0] == 1:
+                    d = d[None]  # one row: a C-ordered view
+                else:
+                    rows = np.empty(q.shape)
+                    rows[...] = d
+                    d = rows
             f = dyn.mass_times(q, d)  # a new array: τ + f, then (τ + f) / c, go into it
             force = np.multiply(inv_c, np.add(tau, f, f), f)
         else:

@@ -65,6 +65,8 @@ class PayloadArms:
         per block), and its ``q̈`` goes into one flat output: the values of one call per
         block's rows, so the same bits.
         """
+        if len(self.models) == 1:  # one arm: its own call, no list to convert
+            return pin.aba(self.models[0], self.datas[0], q[0], dq[0], tau[0], ABA_CONVENTION)[None]
         if self.stacks is None:
             arms = zip(self.models, self.datas, q, dq, tau, strict=True)
             return np.array([pin.aba(m, d, *x, ABA_CONVENTION) for m, d, *x in arms])
