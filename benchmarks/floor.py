@@ -6,8 +6,8 @@ four ABA (RK4's stages), each on ``B = 256`` states at once through Pinocchio's 
 ``pin.rneaInParallel`` / ``pin.abaInParallel`` on a ``pin.ModelPool`` of the nominal Panda.
 Measured on one thread, it is the floor of one core; the floor of the machine is that times
 its cores (what a study's worker processes, one per core, could at best do together). The
-same calls with OpenMP threads on every core are measured beside it (on 2 shared cores they
-ran slower than one thread: a study parallelises over processes instead). The study is
+same calls with OpenMP threads on every core, in this one process, are measured beside it
+(a study parallelises over processes instead). The study is
 ``sweep("panda", ...)`` of 256 runs of 2 s (1 kHz, AFBDSC, inertia 0.8-1.5, payload 0-3 kg,
 d 0-1, seed 0), its default executor (worker processes, one per core), the whole call timed.
 Each round times the floor, then the study, then the floor again, so a load that changes
