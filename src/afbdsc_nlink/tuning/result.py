@@ -24,8 +24,9 @@ from ..study.study import Study, require_sweep_extra, write_parquet_atomic
 from .config import signals_of, uncertainty_of
 from .gains_file import gains_document, write_gains_file
 from .objective import rate_constraint
+from .saved import document_of, load_study, storage_for
 from .space import gains_of, spec_of
-from .storage import STORAGE_ENV, checked_storage, masked, open_study, storage_of_file
+from .storage import masked
 
 __all__ = ["Tuning"]
 
@@ -339,16 +340,16 @@ class Tuning:
         path = p / "tuning.json"
         if not path.is_file():
             raise InvalidInputError(f"No tuning in {p} (no tuning.json)")
-        doc = _document(path)
+        doc = document_of(path)
         space = {k: tuple(v) if _is_range(v) else v for k, v in doc["space"].items()}
         config = dict(doc["config"])
         config["best_point"] = doc["best_point"]
         config["best_values"] = doc["best_values"]
         config["paper_values"] = doc["paper_values"]
         study = None
-        url = _storage_for(path, doc.get("storage"), storage)
+        url = storage_for(path, doc.get("storage"), storage)
         if url is not None:
-            study = _load_study(path, doc.get("study_name"), url)
+            study = load_study(path, doc.get("study_name"), url)
         try:
             table = pq.read_table(p / "trials.parquet").to_pandas()
         except Exception as exc:  # pyarrow's ArrowInvalid, OSError, ...: the file is damaged
@@ -364,79 +365,6 @@ class Tuning:
             f"Tuning(robot={self.config.get('robot')!r}, controller="
             f"{self.config.get('controller')!r}, trials={count})"
         )
-
-
-#: The keys every ``tuning.json`` holds (:meth:`Tuning.save`).
-_DOCUMENT_KEYS = ("config", "space", "storage", "study_name", "best_point", "best_values",
-                  "paper_values")  # fmt: skip
-
-
-def _document(path: Path) -> dict[str, Any]:
-    """``tuning.json`` read and checked to be a tune's, or an error naming the file."""
-    try:
-        doc = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, ValueError) as exc:
-        raise InvalidInputError(
-            f"{path} is not a tune's description (truncated or edited?): {exc}"
-        ) from exc
-    if not isinstance(doc, dict):
-        raise InvalidInputError(
-            f"{path} is not a tune's description: a JSON {type(doc).__name__}, expected an object"
-        )
-    missing = [k for k in _DOCUMENT_KEYS if k not in doc]
-    if missing:
-        raise InvalidInputError(f"{path} is not a tune's description: it lacks {missing}")
-    for key in ("config", "space"):
-        if not isinstance(doc[key], dict):
-            raise InvalidInputError(
-                f"{path} is not a tune's description: its {key!r} is a "
-                f"{type(doc[key]).__name__}, expected an object"
-            )
-    return doc
-
-
-def _storage_for(path: Path, saved: Any, given: str | None) -> str | None:
-    """The storage to load the study from: the caller's, the environment's, or the file's."""
-    if given is None:
-        given = os.environ.get(STORAGE_ENV) or None
-    if given is not None:
-        checked_storage(given)
-        return given
-    if saved is None:
-        return None
-    if not isinstance(saved, str):
-        raise InvalidInputError(f"{path}: its storage must be a URL, got {saved!r}")
-    if "***" in saved:
-        raise InvalidInputError(
-            f"{path} holds its storage {saved!r} with the password hidden: pass "
-            f"Tuning.load(folder, storage=URL) or set {STORAGE_ENV}"
-        )
-    return saved
-
-
-def _load_study(path: Path, name: Any, url: str) -> Any:
-    """The saved study from its storage, or an error naming ``tuning.json`` and the storage."""
-    from .extra import require_tune_extra
-
-    optuna = require_tune_extra()
-    shown = masked(url)
-    file = storage_of_file(url)
-    if file is not None and not file.is_file():
-        raise InvalidInputError(
-            f"{path}: its storage {shown!r} is gone ({file} does not exist); the trials' table "
-            "is in trials.parquet, the study itself is lost"
-        )
-    checked_storage(url)
-    if not isinstance(name, str):
-        raise InvalidInputError(f"{path}: its study_name must be text, got {name!r}")
-
-    def create(where: Any) -> Any:
-        return optuna.load_study(study_name=name, storage=where)
-
-    try:
-        return open_study(optuna, url, create, lambda study: None)
-    except KeyError:  # Optuna: no study of that name in the storage
-        raise InvalidInputError(f"{path}: its storage {shown!r} holds no study {name!r}") from None
 
 
 def _is_range(value: Any) -> bool:
