@@ -1,4 +1,4 @@
-"""The options track and sweep share (cli.options): defined once, read the same way."""
+"""The options track and sweep share (cli.options and the modules it gathers): defined once, read the same way."""
 
 import argparse
 import json
@@ -10,7 +10,8 @@ import pytest
 
 import afbdsc_nlink as A
 from afbdsc_nlink.cli import main
-from afbdsc_nlink.cli import options as cli_options
+from afbdsc_nlink.cli import controller_options, robot_options, run_options
+from afbdsc_nlink.cli.options import add_shared_options
 from afbdsc_nlink.cli.main import build_parser
 from afbdsc_nlink.study import Study
 
@@ -23,7 +24,7 @@ def sub_parser(command: str) -> argparse.ArgumentParser:
 
 def shared_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser()
-    cli_options.add_shared_options(parser, robot="two_link", controllers="all")
+    add_shared_options(parser, robot="two_link", controllers="all")
     return parser
 
 
@@ -111,12 +112,12 @@ def test_sweep_parses_the_robot_gain_and_timing_options():
          "--robust", "tanh", "--epsilon", "0.02", "--structure", "per_joint", "--dt", "5e-4",
          "--plant-dt", "2.5e-4", "--engine", "mujoco"]
     )  # fmt: skip
-    assert cli_options.load_options(args) == {
+    assert robot_options.load_options(args) == {
         "package_dirs": ["a", "b"],
         "locked_joints": ["j1", "j2"],
         "chain": ("base", "link1"),
     }
-    gains, settings = cli_options.gains_of(args, ["afbdsc"], "sweep")
+    gains, settings = controller_options.gains_of(args, ["afbdsc"], "sweep")
     assert gains == A.AfbdscGains(k1=200.0, sigma1=1.5, sigma2=1.5)
     assert settings == A.AfbdscSettings(structure="per_joint", robust="tanh", epsilon=0.02)
     assert (args.dt, args.plant_dt, args.engine) == (5e-4, 2.5e-4, "mujoco")
@@ -124,14 +125,14 @@ def test_sweep_parses_the_robot_gain_and_timing_options():
 
 def test_no_gain_option_gives_the_library_defaults():
     args = build_parser().parse_args(["sweep"])
-    assert cli_options.gains_of(args, ["afbdsc"], "sweep") == (None, None)
-    assert cli_options.torque_limit_of(args.torque_limit) is None
+    assert controller_options.gains_of(args, ["afbdsc"], "sweep") == (None, None)
+    assert run_options.torque_limit_of(args.torque_limit) is None
 
 
 def test_gains_for_controllers_that_take_none_are_noted(caplog):
     args = build_parser().parse_args(["sweep", "--k1", "150"])
     with caplog.at_level("INFO", logger="afbdsc_nlink"):
-        cli_options.gains_of(args, ["pd_gravity"], "sweep")
+        controller_options.gains_of(args, ["pd_gravity"], "sweep")
     assert "afbdsc-nlink sweep: note: --k1 only apply to the afbdsc and bafc controllers" in (
         caplog.text
     )
@@ -142,20 +143,20 @@ def test_gains_for_controllers_that_take_none_are_noted(caplog):
     [("urdf", "urdf"), (" urdf ", "urdf"), ("150,80", [150.0, 80.0]), ("5", [5.0]), ("none", None)],
 )
 def test_the_torque_limit_is_urdf_or_values(text, expected):
-    assert cli_options.torque_limit_of(text) == expected
+    assert run_options.torque_limit_of(text) == expected
 
 
 @pytest.mark.parametrize("text", ["big", "", "1,,x"])
 def test_a_torque_limit_that_is_neither_is_refused(text):
     with pytest.raises(A.InvalidInputError, match="--torque-limit takes urdf, none or n comma"):
-        cli_options.torque_limit_of(text)
+        run_options.torque_limit_of(text)
 
 
 def test_all_is_every_controller_or_every_batched_one():
-    assert cli_options.controllers_of("all") == list(A.controller_names())
+    assert controller_options.controllers_of("all") == list(A.controller_names())
     batched = [n for n in A.controller_names() if A.controller_entry(n).batched]
-    assert cli_options.controllers_of("all", batched_only=True) == batched
-    assert cli_options.controllers_of(" afbdsc , pd_gravity ") == ["afbdsc", "pd_gravity"]
+    assert controller_options.controllers_of("all", batched_only=True) == batched
+    assert controller_options.controllers_of(" afbdsc , pd_gravity ") == ["afbdsc", "pd_gravity"]
 
 
 @pytest.mark.parametrize("command", ["track", "sweep"])
@@ -273,7 +274,7 @@ def test_gain_flags_help_gives_the_library_defaults():
     parser = build_parser()
     sub = next(a for a in parser._actions if getattr(a, "choices", None) and "track" in a.choices)
     help_text = " ".join(sub.choices["track"].format_help().split())
-    for flag, (group, names, _) in cli_options.gain_flags().items():
+    for flag, (group, names, _) in controller_options.gain_flags().items():
         source = gains if group == "gains" else settings
         default = getattr(source, names[0])
         assert flag in help_text
@@ -293,7 +294,7 @@ def test_the_payload_option_says_it_goes_to_the_flange(capsys):
 
 def test_a_mistyped_torque_limit_word_names_the_closest():
     with pytest.raises(A.InvalidInputError, match="did you mean urdf"):
-        cli_options.torque_limit_of("urfd")
+        run_options.torque_limit_of("urfd")
 
 
 def test_sweep_takes_torque_limit_values(tmp_path):

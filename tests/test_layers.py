@@ -17,6 +17,7 @@ LAYERS: list[tuple[str, tuple[str, ...]]] = [
             "_describe",
             "_html",
             "_log",
+            "_memory",
             "_outputs",
             "_validate",
             "_version",

@@ -19,6 +19,7 @@ from typing import Any, Literal
 import numpy as np
 
 from ._describe import describe
+from ._memory import check_log_memory
 from ._validate import choice, is_dask_client
 from .control import Controller
 from .control.base import torque_limit_of
@@ -203,9 +204,11 @@ def run(spec: Scenario, *, progress: Callable[[int, int], None] | None = None) -
     sensed, actuated = signal_rows(
         spec.sensing, spec.actuation, [None], [draw or PlantDraw()], horizon=steps
     )
+    log_every = 1 if timing.log_every is None else timing.log_every
+    check_log_memory(steps, log_every, n, limited=limit is not None)  # before numpy allocates
     result = simulate(
         plant, ctrl, ref, duration, q0=q0, dq0=spec.dq0, plant_dt=timing.plant_dt,
-        torque_limit=limit, log_every=1 if timing.log_every is None else timing.log_every,
+        torque_limit=limit, log_every=log_every,
         progress=report, info=info, t_settle=timing.t_settle,
         sensing=None if sensed is None else sensed[0],
         actuation=None if actuated is None else actuated[0],

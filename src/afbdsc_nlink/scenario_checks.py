@@ -215,10 +215,18 @@ def check_progress(progress: Any, *, bar: bool) -> None:
 def whole_periods(duration: float, dt: float) -> int:
     """The control periods of ``duration`` [s] at ``dt`` [s]; refused unless a whole number >= 1.
 
-    1e-6 of a period per period: far below any horizon a user means (0.6 s at dt = 1 s is 0.6
-    periods), above float32 rounding of the duration (``np.float32(0.05)`` is 0.05 + 7e-10).
+    At most 2^53 of them: past that a float no longer tells two whole numbers apart.
+
+        1e-6 of a period per period: far below any horizon a user means (0.6 s at dt = 1 s is 0.6
+        periods), above float32 rounding of the duration (``np.float32(0.05)`` is 0.05 + 7e-10).
     """
     periods = duration / dt
+    if periods > 2.0**53:  # past a float's whole numbers: no run can count its periods
+        raise InvalidInputError(
+            f"duration {duration:g} s at dt = {dt:g} s is {periods:.3g} control periods, more "
+            "than 2^53 (past the whole numbers a float counts)",
+            field="duration", value=duration,
+        )  # fmt: skip
     if periods < 1 or abs(periods - round(periods)) > 1e-6 * max(1.0, periods):
         raise InvalidInputError(
             f"duration {duration} s is not a whole number of control periods dt = {dt} s "

@@ -1,4 +1,4 @@
-"""The options ``track``, ``sweep`` and ``tune`` share, by job, and the set of them.
+"""The set of options ``track``, ``sweep`` and ``tune`` share, in the order ``--help`` lists them.
 
 The robot (:mod:`.robot_options`), the controllers and their gains (:mod:`.controller_options`),
 the timing, plant and signals (:mod:`.run_options`) each have a module: an ``add_*`` function
@@ -11,50 +11,11 @@ from __future__ import annotations
 
 import argparse
 
-from .controller_options import (
-    add_controller_options,
-    add_gain_options,
-    build_once,
-    controller_options_of,
-    controllers_of,
-    gain_flags,
-    gains_of,
-    tuned_under_limit,
-)
-from .robot_options import add_robot_options, load_options, load_robot_of
-from .run_options import (
-    add_plant_options,
-    add_signal_options,
-    add_timing_options,
-    add_uncertainty_options,
-    check_timing,
-    signals_of,
-    torque_limit_of,
-    uncertainty_of,
-)
+from .controller_options import add_controller_options, add_gain_options
+from .robot_options import add_robot_options
+from .run_options import add_plant_options, add_timing_options
 
-__all__ = [
-    "add_controller_options",
-    "add_gain_options",
-    "add_plant_options",
-    "add_robot_options",
-    "add_shared_options",
-    "add_signal_options",
-    "add_timing_options",
-    "add_uncertainty_options",
-    "build_once",
-    "check_timing",
-    "controller_options_of",
-    "controllers_of",
-    "gain_flags",
-    "gains_of",
-    "load_options",
-    "load_robot_of",
-    "signals_of",
-    "torque_limit_of",
-    "tuned_under_limit",
-    "uncertainty_of",
-]
+__all__ = ["add_shared_options"]
 
 
 def add_shared_options(

@@ -4,13 +4,10 @@ from __future__ import annotations
 
 import argparse
 import logging
-import math
 from typing import Any
 
-from ..errors import InvalidInputError
 from .figure_options import add_figure_options, dpi_of
 from .logs import CLI_LOGGER
-from .memory import check_log_fits
 from .run_folder import add_out_options, open_run_folder
 
 __all__ = ["add_parser", "run"]
@@ -70,39 +67,14 @@ def add_parser(sub: Any) -> None:
     p.set_defaults(func=run)
 
 
-def _check_memory(horizon: float, runs: int, dt: float) -> None:
-    """Refuse a horizon whose logs (every run is kept for the figures) would not fit."""
-    samples = round(horizon / dt) + 2
-    per_sample = 8 * (5 * 2 + 3) + 2  # the two-link arm, saturation flags
-    need = float(runs) * samples * per_sample
-
-    def hint(factor: float) -> str:
-        return f"choose a --horizon of at most {horizon / factor:.4g} s"
-
-    check_log_fits(need, f"{runs} runs x {samples:,} samples x {per_sample} bytes", hint)
-
-
 def run(args: argparse.Namespace) -> int:
     """Run ``reproduce``; returns the exit status."""
-    if not (math.isfinite(args.horizon) and args.horizon > 1.0):
-        raise InvalidInputError(
-            f"--horizon must be a finite number > 1 s (metrics start at 1 s), got {args.horizon:g}"
-        )
-    dpi_of(args)  # refused before anything is written
-    if args.workers is not None and args.workers < 1:
-        raise InvalidInputError(f"--workers must be an integer >= 1, got {args.workers}")
+    dpi_of(args)  # refused before anything is written; the library checks the rest
     folder = open_run_folder(args)
 
-    from ..paper import CASES as PAPER_CASES
-    from ..paper import PAPER_DT, SENSITIVITY_CASES, reproduce
+    from ..paper import reproduce
 
     models = [m.strip() for m in args.models.split(",") if m.strip()]
-    per_model = (
-        len(PAPER_CASES)
-        + (not args.no_smooth)
-        + (0 if args.no_sensitivity else len(SENSITIVITY_CASES))
-    )
-    _check_memory(args.horizon, max(1, len(models)) * per_model, PAPER_DT)
     with folder as out:
         report = reproduce(
             out, horizon=args.horizon, models=models, progress=not args.quiet,

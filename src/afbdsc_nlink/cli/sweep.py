@@ -11,26 +11,28 @@ from typing import Any
 
 from ..errors import InvalidInputError
 from ..registry import controller_entry
+from .controller_options import (
+    build_once,
+    controller_options_of,
+    controllers_of,
+    gains_of,
+    tuned_under_limit,
+)
 from .figure_options import add_figure_options, dpi_of, figure_file
 from .files import write_text_atomic
 from .json_output import conditions_of, emit_json, jsonable
 from .logs import CLI_LOGGER
-from .options import (
-    add_shared_options,
+from .options import add_shared_options
+from .robot_options import load_robot_of
+from .run_folder import add_out_options, open_run_folder, outputs_of
+from .run_options import (
     add_signal_options,
     add_uncertainty_options,
-    build_once,
     check_timing,
-    controller_options_of,
-    controllers_of,
-    gains_of,
-    load_robot_of,
     signals_of,
     torque_limit_of,
-    tuned_under_limit,
     uncertainty_of,
 )
-from .run_folder import add_out_options, open_run_folder, outputs_of
 
 __all__ = ["add_parser", "run"]
 

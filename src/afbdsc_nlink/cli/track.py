@@ -5,7 +5,6 @@ from __future__ import annotations
 import argparse
 import json
 import logging
-import math
 import os
 import re
 from pathlib import Path
@@ -14,26 +13,27 @@ from typing import Any
 from ..errors import DivergenceError, InvalidInputError
 from ..registry import controller_entry, controller_names
 from .certificate import certify_runs
-from .figure_options import add_figure_options, dpi_of, figure_file
-from .files import atomic_file, check_file_target
-from .json_output import emit_json
-from .logs import CLI_LOGGER
-from .memory import check_log_fits
-from .options import (
-    add_shared_options,
-    add_signal_options,
-    add_uncertainty_options,
+from .controller_options import (
     build_once,
     controller_options_of,
     controllers_of,
     gains_of,
-    load_robot_of,
+    tuned_under_limit,
+)
+from .figure_options import add_figure_options, dpi_of, figure_file
+from .files import atomic_file, check_file_target
+from .json_output import emit_json
+from .logs import CLI_LOGGER
+from .options import add_shared_options
+from .robot_options import load_robot_of
+from .run_folder import MANIFEST, RunFolder, add_out_options, open_run_folder
+from .run_options import (
+    add_signal_options,
+    add_uncertainty_options,
     signals_of,
     torque_limit_of,
-    tuned_under_limit,
     uncertainty_of,
 )
-from .run_folder import MANIFEST, RunFolder, add_out_options, open_run_folder
 from .track_report import document, print_table
 
 __all__ = ["add_parser", "run"]
@@ -134,24 +134,6 @@ def _check_options(args: argparse.Namespace, names: list[str]) -> None:
         args.frequency = _SINE[1] if args.frequency is None else args.frequency
 
 
-def _check_memory(args: argparse.Namespace, n: int, runs: int) -> None:
-    """Refuse a horizon whose logs (all the controllers' results at once) would not fit."""
-    steps = args.duration / args.dt
-    if steps > 2.0**53:  # past a float's whole numbers: no run counts its periods
-        raise InvalidInputError(f"--duration {args.duration:g} s at --dt {args.dt:g} s is "
-                                f"{steps:.3g} control periods, more than 2^53")  # fmt: skip
-    samples = round(steps) // args.log_every + 2
-    per_sample = 8 * (5 * n + 3) + (n if args.torque_limit is not None else 0)
-    check_log_fits(
-        float(runs) * samples * per_sample,
-        f"{runs} controller(s) x {samples:,} samples x {per_sample} bytes for n = {n} joints",
-        lambda factor: (
-            f"keep fewer samples with --log-every {math.ceil(args.log_every * factor)} "
-            "or more (the metrics still cover every control sample), or a shorter --duration"
-        ),  # fmt: skip
-    )
-
-
 def _html_target(args: argparse.Namespace, folder: RunFolder) -> tuple[Path | None, Path | None]:
     """Where ``--html`` goes: ``(path in the run's folder, None)`` or ``(None, path)``.
 
@@ -198,7 +180,13 @@ def run(args: argparse.Namespace) -> int:
         import_meshcat()  # the viewer or a mesh is missing: say so now, not after the runs
         robot.load_visual_model()
     scenario = _scenario_of(args, robot, limit)  # the library's checks, naming each field
-    _check_memory(args, robot.n, len(names))
+    from .._memory import check_log_memory
+    from ..scenario_checks import whole_periods
+
+    check_log_memory(  # every controller's result is kept for the figures and --json
+        whole_periods(args.duration, args.dt), args.log_every, robot.n, runs=len(names),
+        limited=limit is not None,
+    )  # fmt: skip
     options = controller_options_of(args, names, "track")
     build_once(robot, names, gains, settings, options, args.dt, limit)
     folder = open_run_folder(args)

@@ -9,24 +9,22 @@ from typing import Any
 
 from ..errors import InvalidInputError
 from ..registry import CONTROLLER_ENTRIES, controller_entry
+from .controller_options import add_controller_options, controllers_of
 from .figure_options import add_figure_options, dpi_of, figure_file
 from .files import write_text_atomic
 from .json_output import jsonable
 from .logs import CLI_LOGGER
-from .options import (
-    add_controller_options,
+from .robot_options import add_robot_options, load_robot_of
+from .run_folder import add_out_options, open_run_folder
+from .run_options import (
     add_plant_options,
-    add_robot_options,
     add_signal_options,
     add_timing_options,
     add_uncertainty_options,
     check_timing,
-    controllers_of,
-    load_robot_of,
     torque_limit_of,
     uncertainty_of,
 )
-from .run_folder import add_out_options, open_run_folder
 from .sweep import add_study_options, study_scenario
 
 __all__ = ["add_parser", "run"]

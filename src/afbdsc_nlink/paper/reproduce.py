@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from .._log import get_logger
+from .._memory import check_log_memory
 from ..errors import AfbdscError, InvalidInputError
 from ..model import load_robot
 from ..results import TrackingResult
@@ -28,6 +29,7 @@ from .preset import (
     CASES,
     METRICS,
     MODELS,
+    PAPER_DT,
     PAPER_HORIZON,
     SENSITIVITY_CASES,
     SMOOTH_CASE,
@@ -111,8 +113,9 @@ def reproduce(
     started = time.perf_counter()
     if not (isinstance(horizon, int | float) and math.isfinite(horizon) and horizon > 1.0):
         raise InvalidInputError(
-            f"horizon must be a finite number > 1 s (metrics start at 1 s), got {horizon!r}"
-        )
+            f"horizon must be a finite number > 1 s (metrics start at 1 s), got {horizon!r}",
+            field="horizon", value=horizon,
+        )  # fmt: skip
     models = tuple(models)
     if not models:
         raise InvalidInputError(f"models must name at least one of {list(MODELS)}")
@@ -127,7 +130,9 @@ def reproduce(
         raise InvalidInputError(f"dpi must be dots per inch in [10, 2400], got {dpi!r}")
     n_workers = _default_workers() if workers is None else workers
     if not (isinstance(n_workers, int) and n_workers >= 1):
-        raise InvalidInputError(f"workers must be an integer >= 1, got {workers!r}")
+        raise InvalidInputError(
+            f"workers must be an integer >= 1, got {workers!r}", field="workers", value=workers
+        )
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
 
@@ -144,6 +149,10 @@ def reproduce(
     specs = [paper_spec(m, c, float(horizon)) for m, c in jobs]
     extra = BASELINES if baselines and BASELINE_MODEL in models else ()
     specs += [baseline_spec(name, float(horizon)) for name in extra]
+    check_log_memory(  # every run is kept for the figures
+        round(horizon / PAPER_DT), 1, 2, runs=len(specs), limited=True, field="horizon",
+        hint=lambda factor: f"choose a horizon of at most {horizon / factor:.4g} s",
+    )  # fmt: skip
     if n_workers == 1:
         done = run_many(specs, progress=bar)
     else:

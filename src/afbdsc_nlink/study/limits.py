@@ -8,8 +8,7 @@ fail with a raw ``MemoryError`` after seconds of work, or make the machine swap.
 
 from __future__ import annotations
 
-import os
-
+from .._memory import available_memory
 from ..errors import InvalidInputError
 
 __all__ = ["available_memory", "check_memory", "study_bytes"]
@@ -37,37 +36,6 @@ def study_bytes(
         total += runs * controllers * log_samples * (2 * n * 8) * 2
     total += min(batch, runs) * (steps + 1) * n * _STEP_BYTES
     return total
-
-
-def available_memory() -> int | None:
-    """Bytes of memory this process may still take now (None where the machine cannot tell).
-
-    The machine's available memory (``/proc/meminfo``, else ``sysconf``), no more than the
-    process's address-space limit (``ulimit -v``) where one is set.
-    """
-    found: int | None = None
-    try:
-        with open("/proc/meminfo", encoding="ascii") as f:
-            for line in f:
-                if line.startswith("MemAvailable:"):
-                    found = int(line.split()[1]) * 1024
-                    break
-    except (OSError, ValueError, IndexError):
-        pass
-    if found is None:
-        try:
-            found = int(os.sysconf("SC_AVPHYS_PAGES")) * int(os.sysconf("SC_PAGE_SIZE"))
-        except (AttributeError, OSError, ValueError):
-            pass
-    try:
-        import resource
-
-        soft, _ = resource.getrlimit(resource.RLIMIT_AS)
-    except (ImportError, OSError, ValueError):  # no such limit on this system
-        return found
-    if soft == resource.RLIM_INFINITY or soft <= 0:
-        return found
-    return int(soft) if found is None else min(found, int(soft))
 
 
 def check_memory(needed: int, what: str, available: int | None = None) -> None:
