@@ -1,4 +1,4 @@
-"""The options track and sweep share (cli.options and the modules it gathers): defined once, read the same way."""
+"""The options track and sweep share (cli.options, the readers): defined once, read alike."""
 
 import argparse
 import json
@@ -9,10 +9,9 @@ import numpy as np
 import pytest
 
 import afbdsc_nlink as A
-from afbdsc_nlink.cli import main
-from afbdsc_nlink.cli import controller_options, robot_options, run_options
-from afbdsc_nlink.cli.options import add_shared_options
+from afbdsc_nlink.cli import controller_options, main, robot_options, run_options
 from afbdsc_nlink.cli.main import build_parser
+from afbdsc_nlink.cli.options import add_shared_options
 from afbdsc_nlink.study import Study
 
 
@@ -117,15 +116,15 @@ def test_sweep_parses_the_robot_gain_and_timing_options():
         "locked_joints": ["j1", "j2"],
         "chain": ("base", "link1"),
     }
-    gains, settings = controller_options.gains_of(args, ["afbdsc"], "sweep")
-    assert gains == A.AfbdscGains(k1=200.0, sigma1=1.5, sigma2=1.5)
-    assert settings == A.AfbdscSettings(structure="per_joint", robust="tanh", epsilon=0.02)
+    own = controller_options.gains_of(args, ["afbdsc"], "sweep")
+    assert own["gains"] == A.AfbdscGains(k1=200.0, sigma1=1.5, sigma2=1.5)
+    assert own["settings"] == A.AfbdscSettings(structure="per_joint", robust="tanh", epsilon=0.02)
     assert (args.dt, args.plant_dt, args.engine) == (5e-4, 2.5e-4, "mujoco")
 
 
 def test_no_gain_option_gives_the_library_defaults():
     args = build_parser().parse_args(["sweep"])
-    assert controller_options.gains_of(args, ["afbdsc"], "sweep") == (None, None)
+    assert controller_options.gains_of(args, ["afbdsc"], "sweep") == {}
     assert run_options.torque_limit_of(args.torque_limit) is None
 
 

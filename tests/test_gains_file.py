@@ -40,7 +40,7 @@ def test_track_refuses_a_file_of_a_controller_it_does_not_run(run_track, tmp_pat
     path = write_gains_file(tmp_path / "g.json", TUNED, SETTINGS, controller="bafc")
     rc, _ = run_track(tmp_path, "--gains", str(path))
     assert rc == 2
-    assert "holds the gains of bafc, which this track does not run" in capsys.readouterr().err
+    assert "holds the gains of bafc, which is not one of this run's controllers" in capsys.readouterr().err
 
 
 def test_a_gain_flag_beside_the_file_overrides_its_value(run_track, tmp_path):

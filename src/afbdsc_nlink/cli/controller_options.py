@@ -3,14 +3,14 @@
 :func:`add_controller_options` registers ``--controllers NAME,...|all``; :func:`add_gain_options`
 the AFBDSC gains and settings of :func:`gain_flags`, each other controller's numeric options
 (``--slotine-li-lam``), ``--gains FILE``, ``--structure``, ``--robust`` and ``--anti-windup``.
-The readers: :func:`controllers_of`, :func:`gains_of` (``AfbdscGains``, ``AfbdscSettings``) and
-:func:`controller_options_of`. Building the options imports only :mod:`afbdsc_nlink.registry`.
+The readers: :func:`controllers_of` and :func:`gains_of` (the scenario's ``gains``,
+``settings`` and ``controller_options``, merged with ``--gains FILE`` by the library).
+Building the options imports only :mod:`afbdsc_nlink.registry`.
 """
 
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import logging
 from typing import Any
 
@@ -23,7 +23,6 @@ __all__ = [
     "add_controller_options",
     "add_gain_options",
     "build_once",
-    "controller_options_of",
     "controllers_of",
     "gain_flags",
     "gains_of",
@@ -172,126 +171,67 @@ def controllers_of(
     return names
 
 
-def _gains_file(args: argparse.Namespace, names: list[str], program: str) -> Any:
-    """``(controller, gains, settings)`` of ``--gains FILE`` (the library's reader), or None.
+def gains_of(args: argparse.Namespace, names: list[str], program: str) -> dict[str, Any]:
+    """The scenario's ``gains``, ``settings`` and ``controller_options`` of ``--gains`` and flags.
 
-    Raises
-    ------
-    InvalidInputError
-        For a file the library refuses, or one for a controller this run does not include.
+    What the flags set, as ``{field: value}``, merged over the file's values by the library
+    (``tuning.gains_file.gains_shorthands``), which checks them: its errors name the field (and
+    so the flag). ``--structure``/``--robust`` count when given a value other than their
+    default. Flags given to a run where no controller takes them are noted (INFO) and dropped.
     """
-    if getattr(args, "gains", None) is None:
-        return None
-    from ..tuning.gains_file import read_gains_file
+    from ..tuning.gains_file import gains_shorthands
 
-    try:
-        read = read_gains_file(args.gains)
-    except InvalidInputError as exc:
-        raise InvalidInputError(f"--gains: {exc}") from exc
-    if read[0] not in names:
-        raise InvalidInputError(
-            f"--gains {args.gains} holds the gains of {read[0]}, which this {program} does not "
-            f"run (its controllers are {', '.join(names)}); add {read[0]} to --controllers"
-        )
-    return read
-
-
-def gains_of(args: argparse.Namespace, names: list[str], program: str) -> tuple[Any, Any]:
-    """``(AfbdscGains or None, AfbdscSettings or None)`` of ``--gains`` and the gain flags.
-
-    ``None``: the defaults. Each value is checked by the dataclass, whose error names the field
-    (and so the flag). Gains given to a run where no controller takes them are noted (INFO).
-    """
-    from ..control import AfbdscGains, AfbdscSettings
-
-    read = _gains_file(args, names, program)
-    base_gains, base_settings = (None, None) if read is None or read[2] is None else read[1:]
-    changes: dict[str, dict[str, float]] = {"gains": {}, "settings": {}}
+    changes: dict[str, dict[str, Any]] = {"gains": {}, "settings": {}}
     given = []
     for flag, (group, fields_set, _) in gain_flags().items():
         value = getattr(args, flag[2:].replace("-", "_"))
         if value is not None:
             changes[group].update(dict.fromkeys(fields_set, value))
             given.append(flag)
-    if given and not set(names) & set(_takers()):
-        _log.info("afbdsc-nlink %s: note: %s only apply to the %s controllers, which this run "
-                  "does not include", program, ", ".join(given), _and(_takers()))  # fmt: skip
     if "epsilon" in changes["settings"] and args.robust == "sign":
         _log.info("afbdsc-nlink %s: note: --epsilon is unused with --robust sign (the paper's "
                   "sgn(s)); it sets the boundary layer of --robust tanh or sat",
                   program)  # fmt: skip
-    settings = base_settings
-    structure, robust = args.structure != _STRUCTURES[1], args.robust != _ROBUST[1]
-    if structure or robust or changes["settings"]:
-        settings = settings or AfbdscSettings()
-        if structure or base_settings is None:
-            settings = dataclasses.replace(settings, structure=args.structure)
-        if robust or base_settings is None:
-            settings = dataclasses.replace(settings, robust=args.robust)
-        settings = dataclasses.replace(settings, **changes["settings"])
+    for name, default in (("structure", _STRUCTURES[1]), ("robust", _ROBUST[1])):
+        if getattr(args, name) != default:
+            changes["settings"][name] = getattr(args, name)
     scheme = getattr(args, "anti_windup", None)
     if scheme is not None:  # without a torque limit the controller refuses it, naming it
-        chosen: Any = {"none": None, "recommended": True}.get(scheme, scheme)
-        settings = dataclasses.replace(settings or AfbdscSettings(), anti_windup=chosen)
-    if base_gains is not None:
-        return base_gains.replace(**changes["gains"]), settings
-    return (AfbdscGains(**changes["gains"]) if changes["gains"] else None), settings
-
-
-def controller_options_of(
-    args: argparse.Namespace, names: list[str], program: str
-) -> dict[str, dict[str, float]]:
-    """``{controller: {option: value}}`` of a Slotine–Li/sliding-mode ``--gains FILE`` and flags.
-
-    The library's ``controller_options`` (flags override the file); each value is checked by
-    the controller's gains dataclass. Options of a controller the run lacks are noted, dropped.
-    """
-    out: dict[str, dict[str, Any]] = {}
-    read = _gains_file(args, names, program)
-    if read is not None and read[2] is None:  # a controller with its own gains class
-        out[read[0]] = dataclasses.asdict(read[1])
+        changes["settings"]["anti_windup"] = {"none": None, "recommended": True}.get(scheme, scheme)
+    if given and not set(names) & set(_takers()):
+        _log.info("afbdsc-nlink %s: note: %s only apply to the %s controllers, which this run "
+                  "does not include", program, ", ".join(given), _and(_takers()))  # fmt: skip
+        changes = {"gains": {}, "settings": {}}
+    options: dict[str, dict[str, Any]] = {}
     unused: list[str] = []
     for name, entries in controller_groups().items():
         for entry in entries:
             value = getattr(args, f"{name}.{entry['name']}", None)
             if value is not None and name in names:
-                out.setdefault(name, {})[entry["name"]] = value
+                options.setdefault(name, {})[entry["name"]] = value
             elif value is not None:
                 unused.append(flag_of_field(f"{name}_{entry['name']}"))
     if unused:
         _log.info("afbdsc-nlink %s: note: %s only apply to controllers this run does not "
                   "include", program, ", ".join(unused))  # fmt: skip
-    return out
+    return gains_shorthands(getattr(args, "gains", None), names, **changes, options=options)
 
 
-def build_once(
-    robot: Any,
-    names: list[str],
-    gains: Any,
-    settings: Any,
-    options: dict[str, dict[str, float]],
-    dt: float,
-    torque_limit: Any,
-) -> None:
-    """Build each controller given gains, settings or options once, before any run.
+def build_once(scenario: Any) -> None:
+    """Build each controller of ``scenario`` once on its robot (a model), before any run.
 
     The controllers' own checks on this robot (``tau_f >= dt``, an anti-windup needs a torque
     limit, an option's bound) then refuse before the first run; an option's error names
     ``controller.option`` (its flag).
     """
-    from ..control.spec import ControllerSpec
-
-    for name in names:
-        takes = controller_entry(name).takes_gains
-        if takes or name in options:
-            spec = ControllerSpec(name, gains, settings) if takes else None
-            try:
-                (spec or ControllerSpec(name, options=options[name])).build(robot, dt, torque_limit)
-            except InvalidInputError as exc:
-                field = (exc.field or "").removeprefix("gains.")  # the controller's gains' field
-                if not takes and field in options[name]:
-                    exc.field = f"{name}.{field}"
-                raise
+    for spec in scenario.specs:
+        try:
+            spec.build(scenario.robot, scenario.timing.dt, scenario.torque_limit)
+        except InvalidInputError as exc:
+            field = (exc.field or "").removeprefix("gains.")  # the controller's gains' field
+            if field in spec.options:
+                exc.field = f"{spec.name}.{field}"
+            raise
 
 
 def tuned_under_limit(args: argparse.Namespace, program: str) -> None:

@@ -10,10 +10,8 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import InvalidInputError
-from ..registry import controller_entry
 from .controller_options import (
     build_once,
-    controller_options_of,
     controllers_of,
     gains_of,
     tuned_under_limit,
@@ -108,9 +106,7 @@ def run(args: argparse.Namespace) -> int:
     dpi_of(args)
     given = uncertainty_of(args)
     tuned_under_limit(args, "sweep")
-    gains, settings = gains_of(args, names, "sweep")
-    if not any(controller_entry(name).takes_gains for name in names):
-        gains = settings = None  # noted by gains_of: no controller of this sweep takes them
+    own = gains_of(args, names, "sweep")
     if not (math.isfinite(args.tolerance) and args.tolerance > 0):
         raise InvalidInputError(f"--tolerance must be a number > 0 rad, got {args.tolerance:g}")
     folder = open_run_folder(args)
@@ -125,10 +121,8 @@ def run(args: argparse.Namespace) -> int:
             f"--curve {args.curve}: choose a field that varies: {uncertainty.varied() or 'none'}"
         )
     robot = load_robot_of(args, "sweep")
-    options = controller_options_of(args, names, "sweep")
-    build_once(robot, names, gains, settings, options, args.dt, torque_limit_of(args.torque_limit))
-    scenario = study_scenario(args, robot, uncertainty, names, gains=gains, settings=settings,
-                              controller_options=options or None, engine=args.engine)  # fmt: skip
+    scenario = study_scenario(args, robot, uncertainty, names, **own, engine=args.engine)
+    build_once(scenario)  # an option's error names its flag (the sweep would build them too)
     study = sweep(
         scenario, runs=args.runs, seed=args.seed, executor=args.scheduler, workers=args.workers,
         batch_size=args.batch_size, store=args.store, progress=not args.quiet,

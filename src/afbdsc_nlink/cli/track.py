@@ -15,7 +15,6 @@ from ..registry import controller_entry, controller_names
 from .certificate import certify_runs
 from .controller_options import (
     build_once,
-    controller_options_of,
     controllers_of,
     gains_of,
     tuned_under_limit,
@@ -168,18 +167,18 @@ def run(args: argparse.Namespace) -> int:
     _check_options(args, names)
     tuned_under_limit(args, "track")
     limit = torque_limit_of(args.torque_limit)
-    gains, settings = gains_of(args, names, "track")  # refused values fail here
+    own = gains_of(args, names, "track")  # refused values fail here
     if args.certify:  # the filter bypass is refused before any run, as the rest is
         from ..theorem.replay import check_scheme
 
-        check_scheme(getattr(settings, "anti_windup", None), "--anti-windup bypass")
+        check_scheme(getattr(own.get("settings"), "anti_windup", None), "--anti-windup bypass")
     robot = load_robot_of(args, "track")
     if args.view or args.html is not None:
         from ..views.meshcat._imports import import_meshcat
 
         import_meshcat()  # the viewer or a mesh is missing: say so now, not after the runs
         robot.load_visual_model()
-    scenario = _scenario_of(args, robot, limit)  # the library's checks, naming each field
+    scenario = _scenario_of(args, robot, limit, names, own)  # the library's checks, once
     from .._memory import check_log_memory
     from ..scenario_checks import whole_periods
 
@@ -187,13 +186,11 @@ def run(args: argparse.Namespace) -> int:
         whole_periods(args.duration, args.dt), args.log_every, robot.n, runs=len(names),
         limited=limit is not None,
     )  # fmt: skip
-    options = controller_options_of(args, names, "track")
-    build_once(robot, names, gains, settings, options, args.dt, limit)
+    build_once(scenario)
     folder = open_run_folder(args)
     html_inside, html_alone = _html_target(args, folder)
     with folder as out:  # created now: a folder that cannot be written fails before the runs
-        results, metrics, diverged = _track_all(args, scenario, names, out, folder,
-                                                (gains, settings, options))  # fmt: skip
+        results, metrics, diverged = _track_all(args, scenario, out, folder)
         html_written = _animation(results, robot, out, folder, html_inside, html_alone)
         reports = certify_runs(args, names, results, robot, out, scenario.reference) if (
             args.certify) else {}  # fmt: skip
@@ -223,11 +220,14 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _scenario_of(args: argparse.Namespace, robot: Any, limit: Any) -> Any:
-    """The run's ``Scenario`` (its controllers set per run): built, and so checked, once.
+def _scenario_of(
+    args: argparse.Namespace, robot: Any, limit: Any, names: list[str], own: dict[str, Any]
+) -> Any:
+    """The run's ``Scenario``, every controller of ``names`` in it: built, and so checked, once.
 
     The plant is the uncertainty's fields (``--inertia-scale``, ``--payload`` ... as a study's
-    row), ``--model-error`` and ``--disturbance``; the signals are :func:`signals_of`'s.
+    row), ``--model-error`` and ``--disturbance``; the signals are :func:`signals_of`'s;
+    ``own``: the controllers' gains, settings and options (:func:`gains_of`).
     """
     from ..scenario import scenario_of
     from ..sim.uncertainty import Uncertainty
@@ -237,42 +237,31 @@ def _scenario_of(args: argparse.Namespace, robot: Any, limit: Any) -> Any:
         robot, _reference_of(args, robot), args.duration, model_error=args.model_error,
         disturbance=args.disturbance, uncertainty=Uncertainty(**plant) if plant else None,
         dt=args.dt, plant_dt=args.plant_dt, t_settle=args.t_settle, log_every=args.log_every,
-        torque_limit=limit, engine=args.engine, **signals_of(args),
+        torque_limit=limit, engine=args.engine, controllers=names, **own, **signals_of(args),
     )  # fmt: skip
 
 
 def _track_all(
-    args: argparse.Namespace,
-    scenario: Any,
-    names: list[str],
-    out: Path,
-    folder: RunFolder,
-    controllers: tuple[Any, Any, dict[str, dict[str, float]]],
+    args: argparse.Namespace, scenario: Any, out: Path, folder: RunFolder
 ) -> tuple[dict[str, Any], dict[str, Any], list[str]]:
-    """Run every controller of ``names`` on ``scenario``; write each one's outputs into ``out``.
+    """Run every controller of ``scenario`` in turn; write each one's outputs into ``out``.
 
-    ``controllers``: ``(AfbdscGains or None, AfbdscSettings or None, options)``; the gains and
-    settings go to the controllers that take them, ``options[name]`` to that controller.
     Returns ``(results, metrics, diverged)``.
     """
     from ..progress import progress_bar
     from ..tracking import track
     from ..views.plots import plot_errors, plot_tracking
 
-    gains, settings, options = controllers
     _log.info("robot %s: n = %d joints %s", scenario.robot.name, scenario.robot.n,
               scenario.robot.joint_names)  # fmt: skip
     results: dict[str, Any] = {}
     metrics: dict[str, Any] = {}
     diverged: list[str] = []
-    for name in names:
-        own = {"gains": gains, "settings": settings} if controller_entry(name).takes_gains else {}
-        own = {k: v for k, v in own.items() if v is not None}
-        if name in options:
-            own["controller_options"] = {name: options[name]}
+    for spec in scenario.specs:
+        name = spec.name
         bar = None if args.quiet else progress_bar(f"{name:>16}")
         try:  # the library's effort warning is the command's, shown as it is
-            res = track(scenario.replace(controller=name, **own), progress=_counted(bar))
+            res = track(scenario.replace(controller=spec), progress=_counted(bar))
         except DivergenceError as exc:
             path = exc.result.save(out / f"result_{name}_partial.npz")
             _log.warning("afbdsc-nlink track: %s diverged at t = %.4f s; the %d samples computed "

@@ -46,6 +46,7 @@ _RULES: tuple[tuple[re.Pattern[str], str | Callable[[re.Match[str]], str]], ...]
     (re.compile(r"\bpackage_dirs \(--package-dir\)"), "--package-dir"),
     (re.compile(r"\blog_every=(\d+) or more"), r"--log-every \1 or more"),
     (re.compile(r"\ba shorter duration\b"), "a shorter --duration"),
+    (re.compile(r"\badd (\w+) to them\b"), r"add \1 to --controllers"),
     (re.compile(r"\ba horizon of at most\b"), "a --horizon of at most"),
     (
         re.compile(r"\bmodel_error or the uncertainty's inertia_scale/payload"),

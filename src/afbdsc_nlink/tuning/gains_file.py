@@ -24,7 +24,8 @@ its ``gains`` are the fields of that class, every one written::
 
 and :func:`read_gains_file` gives ``("slotine_li", SlotineLiGains(...), None)``;
 :func:`spec_of_gains` makes the :class:`~afbdsc_nlink.control.spec.ControllerSpec` that runs
-either kind in ``track`` or ``sweep``.
+either kind in ``track`` or ``sweep``; :func:`gains_shorthands` merges a file's values with the
+fields you change, into the shorthands every verb takes.
 """
 
 from __future__ import annotations
@@ -32,6 +33,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import os
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -45,6 +47,7 @@ from .space import gains_class_of
 
 __all__ = [
     "gains_document",
+    "gains_shorthands",
     "read_gains_file",
     "read_tuned_under",
     "spec_of_gains",
@@ -276,3 +279,73 @@ def spec_of_gains(
             raise InvalidInputError(f"{controller} takes no settings, got {settings!r}")
         return ControllerSpec(controller, options=dataclasses.asdict(gains), label=label)
     return ControllerSpec(controller, gains, settings, label=label)
+
+
+def gains_shorthands(
+    path: str | os.PathLike[str] | None,
+    controllers: Sequence[str],
+    *,
+    gains: Mapping[str, Any] | None = None,
+    settings: Mapping[str, Any] | None = None,
+    options: Mapping[str, Mapping[str, Any]] | None = None,
+) -> dict[str, Any]:
+    """The shorthands ``gains``, ``settings``, ``controller_options`` of a gains file and changes.
+
+    ``track(robot, q_d, T, controller=names, **gains_shorthands("gains.json", names,
+    gains={"k1": 200.0}))`` runs the file's gains with ``k1`` changed: each field of ``gains``
+    and ``settings`` (``{field: value}``) overrides the file's value (without a file, the
+    default); ``options`` (``{controller: {field: value}}``) the fields of a file of a
+    controller with its own gains class (``slotine_li``). Only the shorthands set are
+    returned (none: the defaults).
+
+    Parameters
+    ----------
+    path : path or None
+        A gains file (:func:`read_gains_file`), or None for the changes alone.
+    controllers : sequence of str
+        The run's controller names; the file's controller must be one of them.
+
+    Raises
+    ------
+    InvalidInputError
+        A file that cannot be read or is for another controller (``.field`` ``"gains"``,
+        the shorthand the path stands for), or a refused value (``.field``
+        ``"gains.tau_f"``, ``"settings.epsilon"``).
+    """
+    read = None
+    if path is not None:
+        try:
+            read = read_gains_file(path)
+        except InvalidInputError as exc:
+            exc.field, exc.value = "gains", path
+            raise
+        if read[0] not in controllers:
+            raise InvalidInputError(
+                f"gains file {path} holds the gains of {read[0]}, which is not one of this "
+                f"run's controllers ({', '.join(controllers)}); add {read[0]} to them",
+                field="gains", value=path,
+            )  # fmt: skip
+    per_name = {name: dict(values) for name, values in (options or {}).items()}
+    base_gains = base_settings = None
+    if read is not None and read[2] is None:  # a controller with its own gains class
+        per_name[read[0]] = {**dataclasses.asdict(read[1]), **per_name.get(read[0], {})}
+    elif read is not None:
+        base_gains, base_settings = read[1], read[2]
+    out: dict[str, Any] = {}
+    try:
+        if base_gains is not None:
+            out["gains"] = base_gains.replace(**(gains or {}))
+        elif gains:
+            out["gains"] = AfbdscGains(**gains)
+    except InvalidInputError as exc:
+        raise (exc if (exc.field or "").startswith("gains") else exc.within("gains")) from None
+    try:
+        if base_settings is not None or settings:
+            out["settings"] = dataclasses.replace(
+                base_settings or AfbdscSettings(), **settings or {}
+            )
+    except InvalidInputError as exc:
+        raise exc.within("settings") from None
+    if per_name:
+        out["controller_options"] = per_name
+    return out
