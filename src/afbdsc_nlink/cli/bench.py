@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import InvalidInputError
-from .files import check_file_target, write_text_atomic
+from .run_folder import check_file_target, write_text_atomic
 
 __all__ = ["add_parser", "run"]
 

@@ -18,8 +18,7 @@ from collections.abc import Sequence
 from .._version import __version__
 from ..errors import AfbdscError, InvalidInputError
 from .json_output import conditions_of, json_stdout
-from .logs import CLI_LOGGER, cli_logging, level_of
-from .messages import one_line_warnings, os_error_message
+from .logs import CLI_LOGGER, cli_logging, level_of, one_line_warnings, os_error_message
 from .parser import Parser, UsageError, unknown_options_error
 from .run_folder import Terminated
 from .wording import cli_wording

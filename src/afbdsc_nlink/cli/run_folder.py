@@ -2,7 +2,10 @@
 
 The folder is the library's :class:`~afbdsc_nlink._outputs.RunFolder` (written aside, swapped
 in as a whole, with a manifest; Ctrl-C and SIGTERM leave the previous outputs as they were),
-its messages naming ``--out`` and ``--overwrite``.
+its messages naming ``--out`` and ``--overwrite``. A single output file (``--html``,
+``bench --out``) is checked first (:func:`check_file_target`) and written whole: to a
+temporary file in its folder, renamed into place (:func:`~afbdsc_nlink._outputs.atomic_file`),
+so a reader never sees half of it and a failed write leaves the previous file as it was.
 """
 
 from __future__ import annotations
@@ -12,7 +15,8 @@ from pathlib import Path
 from typing import Any
 
 from .. import _outputs
-from .._outputs import MANIFEST, Terminated
+from .._outputs import MANIFEST, Terminated, atomic_file, make_folder, why, write_text_atomic
+from ..errors import InvalidInputError
 from .json_output import conditions_of
 
 __all__ = [
@@ -20,8 +24,11 @@ __all__ = [
     "RunFolder",
     "Terminated",
     "add_out_options",
+    "atomic_file",
+    "check_file_target",
     "open_run_folder",
     "outputs_of",
+    "write_text_atomic",
 ]
 
 
@@ -67,3 +74,26 @@ def open_run_folder(args: argparse.Namespace) -> RunFolder:
 def outputs_of(folder: RunFolder) -> dict[str, Any]:
     """What ``--json`` says a run wrote: its folder and each file's path (once in place)."""
     return {"folder": str(folder.out), "files": [str(folder.out / f) for f in folder.files]}
+
+
+def check_file_target(path: Path, flag: str) -> Path:
+    """Check that the file ``path`` can be written (its folder is created); return it.
+
+    Raises
+    ------
+    InvalidInputError
+        ``path`` is a folder, its folder cannot be created or written in.
+    """
+    path = Path(path)
+    if path.is_dir():
+        raise InvalidInputError(f"{flag} {path} is a folder, expected a file name")
+    parent = path.parent
+    make_folder(parent, flag, path)
+    try:
+        with atomic_file(path, keep=False) as probe:
+            probe.write_bytes(b"")
+    except OSError as exc:
+        raise InvalidInputError(
+            f"{flag} {path}: cannot write in {parent}: {why(parent, exc, detail=False)}"
+        ) from exc
+    return path

@@ -25,7 +25,6 @@ __all__ = [
     "add_signal_options",
     "add_timing_options",
     "add_uncertainty_options",
-    "check_timing",
     "signals_of",
     "torque_limit_of",
     "uncertainty_of",
@@ -170,20 +169,6 @@ def signals_of(args: argparse.Namespace) -> dict[str, Any]:
                 exc.field = f"{group}.{exc.field}" if exc.field else None
                 raise
     return out
-
-
-def check_timing(args: argparse.Namespace) -> None:
-    """Refuse a ``--duration``, ``--dt``, ``--plant-dt`` or ``--t-settle`` no run can use.
-
-    The library's rules (``Timing``, the scenario's duration), before the robot is loaded;
-    their errors name the field, the command its flag.
-    """
-    from .._validate import number
-    from ..sim.timing import Timing
-
-    number("duration", args.duration, minimum=0.0, unit="s")
-    Timing(dt=args.dt, plant_dt=args.plant_dt, t_settle=args.t_settle,
-           log_every=getattr(args, "log_every", None))  # fmt: skip
 
 
 def torque_limit_of(text: str | None) -> str | list[float] | None:

@@ -17,16 +17,14 @@ from .controller_options import (
     tuned_under_limit,
 )
 from .figure_options import add_figure_options, dpi_of, figure_file
-from .files import write_text_atomic
 from .json_output import conditions_of, emit_json, jsonable
 from .logs import CLI_LOGGER
 from .options import add_shared_options
 from .robot_options import load_robot_of
-from .run_folder import add_out_options, open_run_folder, outputs_of
+from .run_folder import add_out_options, open_run_folder, outputs_of, write_text_atomic
 from .run_options import (
     add_signal_options,
     add_uncertainty_options,
-    check_timing,
     signals_of,
     torque_limit_of,
     uncertainty_of,
@@ -102,7 +100,6 @@ def add_study_options(
 def run(args: argparse.Namespace) -> int:
     """Run ``sweep``; returns the exit status."""
     names = controllers_of(args.controllers, batched_only=True)
-    check_timing(args)
     dpi_of(args)
     given = uncertainty_of(args)
     tuned_under_limit(args, "sweep")
@@ -113,6 +110,7 @@ def run(args: argparse.Namespace) -> int:
     folder.check_apart(args.store, "--store", "a study's batches")
 
     from ..study import Uncertainty, sweep
+    from ..study.summary_text import summary_markdown
     from ..views.study import plot_error_distribution, plot_robustness_curve
 
     uncertainty = Uncertainty(**{k: v for k, v in given.items() if v is not None})
@@ -129,7 +127,7 @@ def run(args: argparse.Namespace) -> int:
     )  # fmt: skip
     summary = study.summary(args.tolerance)
     rows = jsonable({c: dict(r) for c, r in summary.iterrows()})  # non-finite: null
-    table = _markdown(study, summary, args.tolerance)
+    table = summary_markdown(study, args.tolerance, summary)
     with folder as out:
         study.save(out / "study.parquet")
         write_text_atomic(
@@ -169,28 +167,3 @@ def study_scenario(
         torque_limit=torque_limit_of(args.torque_limit), dt=args.dt, plant_dt=args.plant_dt,
         t_settle=args.t_settle, **signals_of(args), **more,
     )  # fmt: skip
-
-
-def _percent(value: float) -> str:
-    return "n/a" if math.isnan(value) else f"{100 * value:.1f} %"
-
-
-def _markdown(study: Any, summary: Any, tolerance: float) -> str:
-    info = study.info
-    head = (
-        f"# Sweep: {info['robot']}, {info['runs']} plants, {info['duration']:g} s, "
-        f"seed {info['seed']}\n\n"
-        f"Uncertainty: {', '.join(f'{k} = {v}' for k, v in info['uncertainty'].items())}.\n\n"
-        f"max |e| after {study.t_settle:g} s of the worst joint [rad]; a diverged run counts "
-        f"as an infinite error; over effort: the runs that asked a joint more than its URDF "
-        "effort limit (a sweep does not saturate).\n\n"
-        f"| controller | median | p95 | worst | within {tolerance:g} rad | over effort | "
-        "diverged |\n|---|---|---|---|---|---|---|\n"
-    )
-    lines = [
-        f"| {c} | {r['median']:.3g} | {r['p95']:.3g} | {r['worst']:.3g} | "
-        f"{100 * r['within_tolerance']:.1f} % | {_percent(r['over_effort'])} | "
-        f"{int(r['diverged'])} |"
-        for c, r in summary.iterrows()
-    ]
-    return head + "\n".join(lines) + "\n"

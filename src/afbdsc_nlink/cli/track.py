@@ -12,7 +12,6 @@ from typing import Any
 
 from ..errors import DivergenceError, InvalidInputError
 from ..registry import controller_entry, controller_names
-from .certificate import certify_runs
 from .controller_options import (
     build_once,
     controllers_of,
@@ -20,12 +19,18 @@ from .controller_options import (
     tuned_under_limit,
 )
 from .figure_options import add_figure_options, dpi_of, figure_file
-from .files import atomic_file, check_file_target
 from .json_output import emit_json
 from .logs import CLI_LOGGER
 from .options import add_shared_options
 from .robot_options import load_robot_of
-from .run_folder import MANIFEST, RunFolder, add_out_options, open_run_folder
+from .run_folder import (
+    MANIFEST,
+    RunFolder,
+    add_out_options,
+    atomic_file,
+    check_file_target,
+    open_run_folder,
+)
 from .run_options import (
     add_signal_options,
     add_uncertainty_options,
@@ -163,6 +168,9 @@ def _html_target(args: argparse.Namespace, folder: RunFolder) -> tuple[Path | No
 
 def run(args: argparse.Namespace) -> int:
     """Run ``track``; returns the exit status (3 if a controller diverged)."""
+    from .._memory import check_log_memory
+    from ..scenario_checks import whole_periods
+
     names = controllers_of(args.controllers)
     _check_options(args, names)
     tuned_under_limit(args, "track")
@@ -179,13 +187,9 @@ def run(args: argparse.Namespace) -> int:
         import_meshcat()  # the viewer or a mesh is missing: say so now, not after the runs
         robot.load_visual_model()
     scenario = _scenario_of(args, robot, limit, names, own)  # the library's checks, once
-    from .._memory import check_log_memory
-    from ..scenario_checks import whole_periods
-
-    check_log_memory(  # every controller's result is kept for the figures and --json
-        whole_periods(args.duration, args.dt), args.log_every, robot.n, runs=len(names),
-        limited=limit is not None,
-    )  # fmt: skip
+    steps = whole_periods(args.duration, args.dt)
+    # every controller's result is kept for the figures and --json
+    check_log_memory(steps, args.log_every, robot.n, runs=len(names), limited=limit is not None)
     build_once(scenario)
     folder = open_run_folder(args)
     html_inside, html_alone = _html_target(args, folder)
@@ -319,3 +323,30 @@ def _reference_of(args: argparse.Namespace, robot: Any) -> Any:
 def _counted(bar: Any) -> Any:
     """The bar's ``f(fraction)`` as the verbs' ``progress(done, total)`` (None: no bar)."""
     return None if bar is None else lambda done, total: bar(done / total)
+
+
+def certify_runs(
+    args: argparse.Namespace,
+    names: list[str],
+    results: dict[str, Any],
+    robot: Any,
+    out: Path,
+    reference: Any,
+) -> dict[str, str]:
+    """Certify each run whose proof is Theorem 1; write its figure ``certificate_<name>``.
+
+    ``reference``: the runs' ``q_d`` (the sine, or the task path's IK of ``--path``).
+    """
+    from ..theorem import certify
+    from ..views.save import save_figure
+
+    reports: dict[str, str] = {}
+    for name in (n for n in names if controller_entry(n).proven):
+        result = results.get(name)
+        if result is None:
+            reports[name] = f"Theorem 1: {name} is not certified: its run diverged."
+            continue
+        cert = certify(result, reference=reference)
+        save_figure(cert.plot(), figure_file(out, f"certificate_{name}", args), dpi=args.dpi)
+        reports[name] = cert.report()
+    return reports

@@ -11,17 +11,15 @@ from ..errors import InvalidInputError
 from ..registry import CONTROLLER_ENTRIES, controller_entry
 from .controller_options import add_controller_options, controllers_of
 from .figure_options import add_figure_options, dpi_of, figure_file
-from .files import write_text_atomic
 from .json_output import jsonable
 from .logs import CLI_LOGGER
 from .robot_options import add_robot_options, load_robot_of
-from .run_folder import add_out_options, open_run_folder
+from .run_folder import add_out_options, open_run_folder, write_text_atomic
 from .run_options import (
     add_plant_options,
     add_signal_options,
     add_timing_options,
     add_uncertainty_options,
-    check_timing,
     torque_limit_of,
     uncertainty_of,
 )
@@ -84,7 +82,6 @@ def add_parser(sub: Any) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``tune``; returns the exit status."""
-    check_timing(args)
     dpi_of(args)
     controller = _one_controller(args.controllers)
     torque_limit_of(args.torque_limit)
@@ -107,9 +104,10 @@ def run(args: argparse.Namespace) -> int:
 
     uncertainty = Uncertainty(**given)
     robot = load_robot_of(args, "tune")
+    scenario = study_scenario(args, robot, uncertainty, controller)  # checked: the timing...
     out_dir.parent.mkdir(parents=True, exist_ok=True)
     tuning = tune(
-        study_scenario(args, robot, uncertainty, controller), runs=args.runs,
+        scenario, runs=args.runs,
         trials=args.trials, seed=args.seed, storage=storage, executor=args.scheduler,
         workers=args.workers, parallel=args.parallel, stages=args.stages,
         prune=not args.no_prune, progress=not args.quiet,

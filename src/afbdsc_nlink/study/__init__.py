@@ -9,6 +9,7 @@ table needs the ``sweep`` extra (pandas, pyarrow, tqdm; dask[distributed] for a 
 from ..sim.uncertainty import Uncertainty
 from .batches import BatchTask, run_batch
 from .study import Study
+from .summary_text import summary_markdown
 from .sweep import sweep
 
-__all__ = ["BatchTask", "Study", "Uncertainty", "run_batch", "sweep"]
+__all__ = ["BatchTask", "Study", "Uncertainty", "run_batch", "summary_markdown", "sweep"]
