@@ -40,7 +40,10 @@ def test_track_refuses_a_file_of_a_controller_it_does_not_run(run_track, tmp_pat
     path = write_gains_file(tmp_path / "g.json", TUNED, SETTINGS, controller="bafc")
     rc, _ = run_track(tmp_path, "--gains", str(path))
     assert rc == 2
-    assert "holds the gains of bafc, which is not one of this run's controllers" in capsys.readouterr().err
+    assert (
+        "holds the gains of bafc, which is not one of this run's controllers"
+        in capsys.readouterr().err
+    )
 
 
 def test_a_gain_flag_beside_the_file_overrides_its_value(run_track, tmp_path):
@@ -93,3 +96,10 @@ def test_a_tuned_under_torque_limit_of_another_kind_is_refused_naming_it(tmp_pat
         write_gains_file(tmp_path / "g.json", A.AfbdscGains(), A.AfbdscSettings(),
                          tuned_under={"torque_limit": limit})  # fmt: skip
     assert info.value.field == "tuned_under.torque_limit"
+
+
+def test_track_names_the_gains_flag_for_a_bad_tuned_under_entry(run_track, tmp_path, capsys):
+    doc = {"controller": "afbdsc", "gains": {}, "settings": {}, "tuned_under": {"dt": -1.0}}
+    rc, _ = run_track(tmp_path, "--gains", str(_file(tmp_path, doc)))
+    assert rc == 2
+    assert "track: error: --gains: gains file " in capsys.readouterr().err

@@ -56,3 +56,26 @@ def test_tune_refuses_a_sqlite_storage_inside_out_before_any_trial(tmp_path, cap
     err = capsys.readouterr().err
     assert "--storage" in err and "is inside --out" in err and len(err.strip().splitlines()) == 1
     assert not out.exists()
+
+
+def test_tune_refuses_a_controller_it_cannot_tune_naming_the_flag_and_making_nothing(
+    tmp_path, capsys
+):
+    out = tmp_path / "new" / "tune"
+    assert main(["tune", "--robot", "two_link", "--controllers", "pd_gravity", "--out", str(out)])
+    err = capsys.readouterr().err
+    assert err.startswith("afbdsc-nlink tune: error: --controllers: tune searches a controller's")
+    assert not (tmp_path / "new").exists()  # the default storage's folder is not made
+
+
+def test_tune_searches_a_baseline_whose_gains_file_track_runs(tmp_path, monkeypatch):
+    pytest.importorskip("optuna")
+    monkeypatch.chdir(tmp_path)
+    out = tmp_path / "tune"
+    argv = ["tune", "--robot", "two_link", "--controllers", "slotine_li", "--duration", "1.2",
+            "--trials", "2", "--runs", "2", "--workers", "1", "--report-runs", "0", "--quiet",
+            "--out", str(out)]  # fmt: skip
+    assert main(argv) == 0
+    assert json.loads((out / "gains.json").read_text())["controller"] == "slotine_li"
+    track = ["track", "--robot", "two_link", "--controllers", "slotine_li", "--quiet"]
+    assert main([*track, "--gains", str(out / "gains.json"), "--duration", "1.2"]) == 0

@@ -73,10 +73,17 @@ def add_controller_options(
     """``--controllers NAME,...|all`` (into ``args.controllers``), ``--controller`` a hidden alias.
 
     ``batched_only``: the controllers with a batched form (a sweep's; ``all`` means those).
-    ``one``: a single controller among those that take gains (a tune's).
+    ``one``: a single controller whose gains a tune searches (batched, with gains or a tune
+    space: the library's tune refuses any other, naming the field and so the flag).
     """
-    entries = [e for e in CONTROLLER_ENTRIES.values()
-               if (e.takes_gains if one else e.batched or not batched_only)]  # fmt: skip
+    if one:
+        entries = [
+            e
+            for e in CONTROLLER_ENTRIES.values()
+            if (e.takes_gains or e.tune_space is not None) and e.batched
+        ]
+    else:
+        entries = [e for e in CONTROLLER_ENTRIES.values() if e.batched or not batched_only]
     group = parser.add_argument_group(
         "controllers", "; ".join(f"{e.name}: {e.summary}" for e in entries)
     )
@@ -246,8 +253,9 @@ def tuned_under_limit(args: argparse.Namespace, program: str) -> None:
 
     try:
         under = read_tuned_under(args.gains)
-    except InvalidInputError as exc:
-        raise InvalidInputError(f"--gains: {exc}") from exc
+    except InvalidInputError as exc:  # the file's fault, whatever its entry: --gains
+        exc.field = "gains"
+        raise
     if under is not None and "torque_limit" in under:
         limit = under["torque_limit"]
         args.torque_limit = "none" if limit is None else ",".join(map(str, limit)) if isinstance(

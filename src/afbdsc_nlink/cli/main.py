@@ -74,7 +74,7 @@ def flag_of(parser: argparse.ArgumentParser, exc: BaseException) -> str | None:
 
     The whole field spelled as a flag (``slotine_li.lam``: ``--slotine-li-lam``), else its last
     part (``timing.plant_dt``: ``--plant-dt``, ``gains.sigma1``: ``--sigma``, the flag that
-    sets both); None if the command has none.
+    sets both; ``controller``: ``--controllers``); None if the command has none.
     """
     field = exc.field if isinstance(exc, InvalidInputError) else None
     if not field:
@@ -82,7 +82,7 @@ def flag_of(parser: argparse.ArgumentParser, exc: BaseException) -> str | None:
     name = "--" + field.rsplit(".", 1)[-1].replace("_", "-")
     whole = "--" + field.replace(".", "-").replace("_", "-")  # slotine_li.lam: --slotine-li-lam
     flags = parser._option_string_actions
-    for candidate in (whole, name, name.rstrip("0123456789")):
+    for candidate in (whole, name, name.rstrip("0123456789"), f"{name}s"):  # controller(s)
         if candidate in flags and flags[candidate].help != argparse.SUPPRESS:
             return candidate
     return None

@@ -8,7 +8,6 @@ import logging
 from typing import Any
 
 from ..errors import InvalidInputError
-from ..registry import CONTROLLER_ENTRIES, controller_entry
 from .controller_options import add_controller_options, controllers_of
 from .figure_options import add_figure_options, dpi_of, figure_file
 from .json_output import jsonable
@@ -37,7 +36,8 @@ def add_parser(sub: Any) -> None:
     """Register ``tune`` on the sub-parsers."""
     p = sub.add_parser(
         "tune",
-        help="search the AFBDSC gains for an arm with Optuna (needs the tune extra)",
+        help="search the gains of a controller (the AFBDSC by default) for an arm with Optuna "
+        "(needs the tune extra)",
         description=(
             "Search the gains and settings of --controllers on --runs sampled plants of "
             "--robot: each trial is a batched sweep of the same plants, its objectives the "
@@ -83,7 +83,7 @@ def add_parser(sub: Any) -> None:
 def run(args: argparse.Namespace) -> int:
     """Run ``tune``; returns the exit status."""
     dpi_of(args)
-    controller = _one_controller(args.controllers)
+    names = controllers_of(args.controllers)  # one, that a tune searches: the library's check
     torque_limit_of(args.torque_limit)
     given = uncertainty_of(args) or dict(DEFAULT_RANGES)
     report_runs = args.runs if args.report_runs is None else args.report_runs
@@ -96,6 +96,7 @@ def run(args: argparse.Namespace) -> int:
     from ..study import Uncertainty
     from ..tuning import tune
     from ..tuning.report import report_markdown, report_table
+    from ..tuning.search import check_tunable
     from ..tuning.storage import masked, storage_of_file
 
     # a SQLite file inside --out would go with the old outputs
@@ -104,7 +105,8 @@ def run(args: argparse.Namespace) -> int:
 
     uncertainty = Uncertainty(**given)
     robot = load_robot_of(args, "tune")
-    scenario = study_scenario(args, robot, uncertainty, controller)  # checked: the timing...
+    scenario = study_scenario(args, robot, uncertainty, names)  # checked: the timing...
+    check_tunable(scenario)  # ... and the controller: before the storage's folder is made
     out_dir.parent.mkdir(parents=True, exist_ok=True)
     tuning = tune(
         scenario, runs=args.runs,
@@ -133,16 +135,3 @@ def run(args: argparse.Namespace) -> int:
         error, tv, folder.out, ", report" if report_runs else "", masked(storage),  # no password
     )  # fmt: skip
     return 0
-
-
-def _one_controller(text: str) -> str:
-    """The one controller of ``--controllers``, one that takes gains; else InvalidInputError."""
-    names = controllers_of(text)
-    takers = [n for n in names if controller_entry(n).takes_gains]
-    if len(names) != 1 or not takers:
-        choices = [e.name for e in CONTROLLER_ENTRIES.values() if e.takes_gains]
-        raise InvalidInputError(
-            f"--controllers {text!r}: a tune searches the gains of one controller that takes "
-            f"gains, one of {', '.join(choices)}"
-        )
-    return names[0]

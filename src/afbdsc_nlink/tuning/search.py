@@ -57,7 +57,7 @@ from .space import resolve_space, spec_of, suggest
 from .storage import checked_storage
 from .trial import TunePlan, evaluate
 
-__all__ = ["PRUNE_STARTUP", "RateConstraint", "Search", "tune"]
+__all__ = ["PRUNE_STARTUP", "RateConstraint", "Search", "check_tunable", "tune"]
 
 _log = get_logger(__name__)
 
@@ -185,7 +185,7 @@ def tune(
     require_sweep_extra()
     search = _search_of(search, shorthands)
     sc = scenario_of(scenario, q_d, duration, **shorthands)
-    _tunable(sc)
+    check_tunable(sc)
     model, source = robot_of(sc.robot)
     n = model.n
     uncertainty = Uncertainty() if sc.uncertainty is None else sc.uncertainty
@@ -284,8 +284,12 @@ def _search_of(search: Search | None, shorthands: dict[str, Any]) -> Search:
     return search
 
 
-def _tunable(sc: Scenario) -> None:
-    """Refuse what a tune's trials cannot run (they are a sweep's batches, one plant step)."""
+def check_tunable(sc: Scenario) -> None:
+    """Refuse what a tune's trials cannot run (they are a sweep's batches, one plant step).
+
+    :func:`tune` calls it first; a caller that prepares files for a tune (its storage's
+    folder) calls it before, so that nothing is made for a tune that cannot run.
+    """
     for name in ("model_error", "friction", "plant", "q0", "dq0", "disturbance"):
         if getattr(sc, name) is not None:
             raise InvalidInputError(
