@@ -255,3 +255,22 @@ def test_track_certify_refuses_a_run_it_cannot_certify(run_track, tmp_path, caps
     err = capsys.readouterr().err.strip().splitlines()[-1]
     assert err.startswith("afbdsc-nlink track: error: ") and match in err
     assert not out.exists()
+
+
+@pytest.mark.parametrize(
+    ("shorthands", "field"),
+    [
+        ({"log_every": 2}, "timing.log_every"),
+        ({"controller": "pd_gravity"}, "controller"),
+        ({"settings": A.AfbdscSettings(anti_windup="bypass")}, "settings.anti_windup"),
+    ],
+    ids=["thinned-log", "no-proven-controller", "bypass"],
+)
+def test_a_scenario_certify_could_not_certify_is_refused_before_any_run(shorthands, field):
+    from afbdsc_nlink.scenario import scenario_of
+    from afbdsc_nlink.theorem.replay import check_certifiable
+
+    check_certifiable(scenario_of("two_link", None, 1.0))  # the paper's run: certifiable
+    with pytest.raises(A.InvalidInputError) as info:
+        check_certifiable(scenario_of("two_link", None, 1.0, **shorthands))
+    assert info.value.field == field

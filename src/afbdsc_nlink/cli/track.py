@@ -11,7 +11,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import DivergenceError, InvalidInputError
-from ..registry import controller_entry, controller_names
+from ..registry import controller_entry
 from .controller_options import (
     build_once,
     controllers_of,
@@ -108,25 +108,13 @@ def add_parser(sub: Any) -> None:
     p.set_defaults(func=run)
 
 
-def _check_options(args: argparse.Namespace, names: list[str]) -> None:
+def _check_options(args: argparse.Namespace) -> None:
     """Refuse what only the command line says (before anything is loaded).
 
-    ``--certify`` needs the run of a proven controller at ``--log-every 1``; ``--path`` is the
-    reference the sine's options would shape. Without ``--path`` the sine's defaults are filled
-    in (the run's conditions show them).
+    ``--path`` is the reference the sine's options would shape. Without ``--path`` the sine's
+    defaults are filled in (the run's conditions show them).
     """
     dpi_of(args)
-    if args.certify and args.log_every != 1:
-        raise InvalidInputError(
-            f"--certify replays the controller's filter from every control sample; it needs "
-            f"--log-every 1, got --log-every {args.log_every}"
-        )
-    if args.certify and not any(controller_entry(n).proven for n in names):
-        proven = [n for n in controller_names() if controller_entry(n).proven]
-        raise InvalidInputError(
-            f"--certify checks Theorem 1, the proof of {', '.join(proven)}: add "
-            f"{proven[0]} to --controllers (got {', '.join(names)})"
-        )
     given = [f"--{f}" for f in ("amplitude", "frequency") if getattr(args, f) is not None]
     if args.path is not None and given:
         raise InvalidInputError(
@@ -172,14 +160,10 @@ def run(args: argparse.Namespace) -> int:
     from ..scenario_checks import whole_periods
 
     names = controllers_of(args.controllers)
-    _check_options(args, names)
+    _check_options(args)
     tuned_under_limit(args, "track")
     limit = torque_limit_of(args.torque_limit)
     own = gains_of(args, names, "track")  # refused values fail here
-    if args.certify:  # the filter bypass is refused before any run, as the rest is
-        from ..theorem.replay import check_scheme
-
-        check_scheme(getattr(own.get("settings"), "anti_windup", None), "--anti-windup bypass")
     robot = load_robot_of(args, "track")
     if args.view or args.html is not None:
         from ..views.meshcat._imports import import_meshcat
@@ -187,6 +171,10 @@ def run(args: argparse.Namespace) -> int:
         import_meshcat()  # the viewer or a mesh is missing: say so now, not after the runs
         robot.load_visual_model()
     scenario = _scenario_of(args, robot, limit, names, own)  # the library's checks, once
+    if args.certify:  # what certify needs of the runs, refused before any
+        from ..theorem.replay import check_certifiable
+
+        check_certifiable(scenario)
     steps = whole_periods(args.duration, args.dt)
     # every controller's result is kept for the figures and --json
     check_log_memory(steps, args.log_every, robot.n, runs=len(names), limited=limit is not None)

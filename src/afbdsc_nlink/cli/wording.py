@@ -44,9 +44,9 @@ _RULES: tuple[tuple[re.Pattern[str], str | Callable[[re.Match[str]], str]], ...]
     (re.compile(rf"\banti_windup={_quoted(1)}"), r"--anti-windup \2"),
     (re.compile(r"\banti_windup=True\b"), "--anti-windup recommended"),
     (re.compile(r"\bpackage_dirs \(--package-dir\)"), "--package-dir"),
-    (re.compile(r"\blog_every=(\d+) or more"), r"--log-every \1 or more"),
+    (re.compile(r"\blog_every=(\d+)"), r"--log-every \1"),
     (re.compile(r"\ba shorter duration\b"), "a shorter --duration"),
-    (re.compile(r"\badd (\w+) to them\b"), r"add \1 to --controllers"),
+    (re.compile(r"\badd (\w+) to the controllers\b"), r"add \1 to --controllers"),
     (re.compile(r"\ba horizon of at most\b"), "a --horizon of at most"),
     (
         re.compile(r"\bmodel_error or the uncertainty's inertia_scale/payload"),

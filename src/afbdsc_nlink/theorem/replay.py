@@ -21,6 +21,7 @@ from ..registry import controller_entry, controller_names
 from ..results import TrackingResult
 
 __all__ = [
+    "check_certifiable",
     "MIN_SAMPLES",
     "LoggedGains",
     "Replay",
@@ -136,6 +137,42 @@ def check_scheme(anti_windup: Any, what: str = "anti_windup='bypass'") -> None:
             f"certify replays the DSC filter of eq. 21, which {what} replaces by x̄₂ while the "
             "torque saturates; certify a run of another scheme or without one"
         )
+
+
+def check_certifiable(scenario: Any) -> None:
+    """Refuse, before any run, a scenario whose runs :func:`certify` could not certify.
+
+    ``scenario`` (a :class:`~afbdsc_nlink.scenario.Scenario`) must log every control sample
+    (``log_every`` 1: the filter is replayed sample by sample), run a controller whose proof
+    Theorem 1 is (a registry entry's ``proven``), and none of those with the ``bypass``
+    anti-windup (:func:`check_scheme`).
+
+    Raises
+    ------
+    InvalidInputError
+        With ``.field`` ``"timing.log_every"``, ``"controller"`` or ``"settings.anti_windup"``.
+    """
+    log_every = scenario.timing.log_every
+    if log_every not in (None, 1):
+        raise InvalidInputError(
+            "certify replays the controller's filter from every control sample; it needs "
+            f"log_every=1, got log_every={log_every}",
+            field="timing.log_every", value=log_every,
+        )  # fmt: skip
+    specs = [s for s in scenario.specs if controller_entry(s.name).proven]
+    if not specs:
+        proven = [n for n in controller_names() if controller_entry(n).proven]
+        raise InvalidInputError(
+            f"certify checks Theorem 1, the proof of {', '.join(proven)}: add {proven[0]} to "
+            f"the controllers (got {', '.join(s.key for s in scenario.specs)})",
+            field="controller", value=scenario.controller,
+        )  # fmt: skip
+    for spec in specs:
+        try:
+            check_scheme(getattr(spec.settings, "anti_windup", None))
+        except InvalidInputError as exc:
+            exc.field = "settings.anti_windup"
+            raise
 
 
 def check_log(result: TrackingResult) -> None:

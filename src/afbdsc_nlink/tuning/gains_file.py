@@ -322,7 +322,7 @@ def gains_shorthands(
         if read[0] not in controllers:
             raise InvalidInputError(
                 f"gains file {path} holds the gains of {read[0]}, which is not one of this "
-                f"run's controllers ({', '.join(controllers)}); add {read[0]} to them",
+                f"run's controllers ({', '.join(controllers)}); add {read[0]} to the controllers",
                 field="gains", value=path,
             )  # fmt: skip
     per_name = {name: dict(values) for name, values in (options or {}).items()}
