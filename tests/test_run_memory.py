@@ -49,3 +49,11 @@ def test_the_command_names_the_flag_of_the_library_check(tmp_path, capsys):
     assert err.startswith("afbdsc-nlink track: error: --log-every: the logs of this run")
     assert re.search(r"--log-every \d+ or more", err) and "a shorter --duration" in err
     assert not (tmp_path / "o").exists()
+
+
+def test_reproduce_refuses_a_horizon_whose_runs_would_not_fit_naming_the_horizon(tmp_path):
+    from afbdsc_nlink.paper import reproduce
+
+    with pytest.raises(A.InvalidInputError, match=r"choose a horizon of at most") as info:
+        reproduce(tmp_path / "out", horizon=1e8, html=False)
+    assert info.value.field == "horizon"
