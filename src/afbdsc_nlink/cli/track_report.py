@@ -7,7 +7,7 @@ from pathlib import Path
 from typing import Any
 
 from .json_output import conditions_of
-from .run_folder import RunFolder
+from .run_folder import RunFolder, outputs_of
 
 __all__ = ["document", "print_table"]
 
@@ -86,9 +86,9 @@ def document(
     The metrics are each result's own mapping, whatever its keys; a diverged controller's
     entry is ``{"diverged_at": t}``.
     """
-    files = [str(folder.out / name) for name in folder.files]
+    outputs = outputs_of(folder)
     if html_alone is not None:
-        files.append(str(html_alone))
+        outputs["files"].append(str(html_alone))
     return {
         "command": "track",
         "robot": {"name": robot.name, "n": robot.n, "joint_names": list(robot.joint_names)},
@@ -97,5 +97,5 @@ def document(
         "info": {name: res.info for name, res in results.items()},
         "diverged": diverged,
         "certificates": reports,
-        "outputs": {"folder": str(folder.out), "files": files},
+        "outputs": outputs,
     }
