@@ -10,27 +10,25 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import InvalidInputError
-from ..registry import controller_entry
-from .figure_options import add_figure_options, dpi_of, figure_file
-from .files import write_text_atomic
-from .json_output import conditions_of, emit_json, jsonable
-from .logs import CLI_LOGGER
-from .options import (
-    add_shared_options,
-    add_signal_options,
-    add_uncertainty_options,
+from .controller_options import (
     build_once,
-    check_timing,
-    controller_options_of,
     controllers_of,
     gains_of,
-    load_robot_of,
+    tuned_under_limit,
+)
+from .figure_options import add_figure_options, dpi_of, figure_file
+from .json_output import conditions_of, emit_json, jsonable
+from .logs import CLI_LOGGER
+from .options import add_shared_options
+from .robot_options import load_robot_of
+from .run_folder import add_out_options, open_run_folder, outputs_of, write_text_atomic
+from .run_options import (
+    add_signal_options,
+    add_uncertainty_options,
     signals_of,
     torque_limit_of,
-    tuned_under_limit,
     uncertainty_of,
 )
-from .run_folder import add_out_options, open_run_folder, outputs_of
 
 __all__ = ["add_parser", "run"]
 
@@ -102,19 +100,17 @@ def add_study_options(
 def run(args: argparse.Namespace) -> int:
     """Run ``sweep``; returns the exit status."""
     names = controllers_of(args.controllers, batched_only=True)
-    check_timing(args)
     dpi_of(args)
     given = uncertainty_of(args)
     tuned_under_limit(args, "sweep")
-    gains, settings = gains_of(args, names, "sweep")
-    if not any(controller_entry(name).takes_gains for name in names):
-        gains = settings = None  # noted by gains_of: no controller of this sweep takes them
+    own = gains_of(args, names, "sweep")
     if not (math.isfinite(args.tolerance) and args.tolerance > 0):
         raise InvalidInputError(f"--tolerance must be a number > 0 rad, got {args.tolerance:g}")
     folder = open_run_folder(args)
     folder.check_apart(args.store, "--store", "a study's batches")
 
     from ..study import Uncertainty, sweep
+    from ..study.summary_text import summary_markdown
     from ..views.study import plot_error_distribution, plot_robustness_curve
 
     uncertainty = Uncertainty(**{k: v for k, v in given.items() if v is not None})
@@ -123,17 +119,15 @@ def run(args: argparse.Namespace) -> int:
             f"--curve {args.curve}: choose a field that varies: {uncertainty.varied() or 'none'}"
         )
     robot = load_robot_of(args, "sweep")
-    options = controller_options_of(args, names, "sweep")
-    build_once(robot, names, gains, settings, options, args.dt, torque_limit_of(args.torque_limit))
-    scenario = study_scenario(args, robot, uncertainty, names, gains=gains, settings=settings,
-                              controller_options=options or None, engine=args.engine)  # fmt: skip
+    scenario = study_scenario(args, robot, uncertainty, names, **own, engine=args.engine)
+    build_once(scenario)  # an option's error names its flag (the sweep would build them too)
     study = sweep(
         scenario, runs=args.runs, seed=args.seed, executor=args.scheduler, workers=args.workers,
         batch_size=args.batch_size, store=args.store, progress=not args.quiet,
     )  # fmt: skip
     summary = study.summary(args.tolerance)
     rows = jsonable({c: dict(r) for c, r in summary.iterrows()})  # non-finite: null
-    table = _markdown(study, summary, args.tolerance)
+    table = summary_markdown(study, args.tolerance, summary)
     with folder as out:
         study.save(out / "study.parquet")
         write_text_atomic(
@@ -173,28 +167,3 @@ def study_scenario(
         torque_limit=torque_limit_of(args.torque_limit), dt=args.dt, plant_dt=args.plant_dt,
         t_settle=args.t_settle, **signals_of(args), **more,
     )  # fmt: skip
-
-
-def _percent(value: float) -> str:
-    return "n/a" if math.isnan(value) else f"{100 * value:.1f} %"
-
-
-def _markdown(study: Any, summary: Any, tolerance: float) -> str:
-    info = study.info
-    head = (
-        f"# Sweep: {info['robot']}, {info['runs']} plants, {info['duration']:g} s, "
-        f"seed {info['seed']}\n\n"
-        f"Uncertainty: {', '.join(f'{k} = {v}' for k, v in info['uncertainty'].items())}.\n\n"
-        f"max |e| after {study.t_settle:g} s of the worst joint [rad]; a diverged run counts "
-        f"as an infinite error; over effort: the runs that asked a joint more than its URDF "
-        "effort limit (a sweep does not saturate).\n\n"
-        f"| controller | median | p95 | worst | within {tolerance:g} rad | over effort | "
-        "diverged |\n|---|---|---|---|---|---|---|\n"
-    )
-    lines = [
-        f"| {c} | {r['median']:.3g} | {r['p95']:.3g} | {r['worst']:.3g} | "
-        f"{100 * r['within_tolerance']:.1f} % | {_percent(r['over_effort'])} | "
-        f"{int(r['diverged'])} |"
-        for c, r in summary.iterrows()
-    ]
-    return head + "\n".join(lines) + "\n"

@@ -5,35 +5,39 @@ from __future__ import annotations
 import argparse
 import json
 import logging
-import math
 import os
 import re
 from pathlib import Path
 from typing import Any
 
 from ..errors import DivergenceError, InvalidInputError
-from ..registry import controller_entry, controller_names
-from .certificate import certify_runs
-from .figure_options import add_figure_options, dpi_of, figure_file
-from .files import atomic_file, check_file_target
-from .json_output import emit_json
-from .logs import CLI_LOGGER
-from .memory import check_log_fits
-from .options import (
-    add_shared_options,
-    add_signal_options,
-    add_uncertainty_options,
+from ..registry import controller_entry
+from .controller_options import (
     build_once,
-    controller_options_of,
     controllers_of,
     gains_of,
-    load_robot_of,
+    tuned_under_limit,
+)
+from .figure_options import add_figure_options, dpi_of, figure_file
+from .json_output import emit_json
+from .logs import CLI_LOGGER
+from .options import add_shared_options
+from .robot_options import load_robot_of
+from .run_folder import (
+    MANIFEST,
+    RunFolder,
+    add_out_options,
+    atomic_file,
+    check_file_target,
+    open_run_folder,
+)
+from .run_options import (
+    add_signal_options,
+    add_uncertainty_options,
     signals_of,
     torque_limit_of,
-    tuned_under_limit,
     uncertainty_of,
 )
-from .run_folder import MANIFEST, RunFolder, add_out_options, open_run_folder
 from .track_report import document, print_table
 
 __all__ = ["add_parser", "run"]
@@ -104,25 +108,13 @@ def add_parser(sub: Any) -> None:
     p.set_defaults(func=run)
 
 
-def _check_options(args: argparse.Namespace, names: list[str]) -> None:
+def _check_options(args: argparse.Namespace) -> None:
     """Refuse what only the command line says (before anything is loaded).
 
-    ``--certify`` needs the run of a proven controller at ``--log-every 1``; ``--path`` is the
-    reference the sine's options would shape. Without ``--path`` the sine's defaults are filled
-    in (the run's conditions show them).
+    ``--path`` is the reference the sine's options would shape. Without ``--path`` the sine's
+    defaults are filled in (the run's conditions show them).
     """
     dpi_of(args)
-    if args.certify and args.log_every != 1:
-        raise InvalidInputError(
-            f"--certify replays the controller's filter from every control sample; it needs "
-            f"--log-every 1, got --log-every {args.log_every}"
-        )
-    if args.certify and not any(controller_entry(n).proven for n in names):
-        proven = [n for n in controller_names() if controller_entry(n).proven]
-        raise InvalidInputError(
-            f"--certify checks Theorem 1, the proof of {', '.join(proven)}: add "
-            f"{proven[0]} to --controllers (got {', '.join(names)})"
-        )
     given = [f"--{f}" for f in ("amplitude", "frequency") if getattr(args, f) is not None]
     if args.path is not None and given:
         raise InvalidInputError(
@@ -132,24 +124,6 @@ def _check_options(args: argparse.Namespace, names: list[str]) -> None:
     if args.path is None:
         args.amplitude = _SINE[0] if args.amplitude is None else args.amplitude
         args.frequency = _SINE[1] if args.frequency is None else args.frequency
-
-
-def _check_memory(args: argparse.Namespace, n: int, runs: int) -> None:
-    """Refuse a horizon whose logs (all the controllers' results at once) would not fit."""
-    steps = args.duration / args.dt
-    if steps > 2.0**53:  # past a float's whole numbers: no run counts its periods
-        raise InvalidInputError(f"--duration {args.duration:g} s at --dt {args.dt:g} s is "
-                                f"{steps:.3g} control periods, more than 2^53")  # fmt: skip
-    samples = round(steps) // args.log_every + 2
-    per_sample = 8 * (5 * n + 3) + (n if args.torque_limit is not None else 0)
-    check_log_fits(
-        float(runs) * samples * per_sample,
-        f"{runs} controller(s) x {samples:,} samples x {per_sample} bytes for n = {n} joints",
-        lambda factor: (
-            f"keep fewer samples with --log-every {math.ceil(args.log_every * factor)} "
-            "or more (the metrics still cover every control sample), or a shorter --duration"
-        ),  # fmt: skip
-    )
 
 
 def _html_target(args: argparse.Namespace, folder: RunFolder) -> tuple[Path | None, Path | None]:
@@ -182,30 +156,33 @@ def _html_target(args: argparse.Namespace, folder: RunFolder) -> tuple[Path | No
 
 def run(args: argparse.Namespace) -> int:
     """Run ``track``; returns the exit status (3 if a controller diverged)."""
+    from .._memory import check_log_memory
+    from ..scenario_checks import whole_periods
+
     names = controllers_of(args.controllers)
-    _check_options(args, names)
+    _check_options(args)
     tuned_under_limit(args, "track")
     limit = torque_limit_of(args.torque_limit)
-    gains, settings = gains_of(args, names, "track")  # refused values fail here
-    if args.certify:  # the filter bypass is refused before any run, as the rest is
-        from ..theorem.replay import check_scheme
-
-        check_scheme(getattr(settings, "anti_windup", None), "--anti-windup bypass")
+    own = gains_of(args, names, "track")  # refused values fail here
     robot = load_robot_of(args, "track")
     if args.view or args.html is not None:
         from ..views.meshcat._imports import import_meshcat
 
         import_meshcat()  # the viewer or a mesh is missing: say so now, not after the runs
         robot.load_visual_model()
-    scenario = _scenario_of(args, robot, limit)  # the library's checks, naming each field
-    _check_memory(args, robot.n, len(names))
-    options = controller_options_of(args, names, "track")
-    build_once(robot, names, gains, settings, options, args.dt, limit)
+    scenario = _scenario_of(args, robot, limit, names, own)  # the library's checks, once
+    if args.certify:  # what certify needs of the runs, refused before any
+        from ..theorem.replay import check_certifiable
+
+        check_certifiable(scenario)
+    steps = whole_periods(args.duration, args.dt)
+    # every controller's result is kept for the figures and --json
+    check_log_memory(steps, args.log_every, robot.n, runs=len(names), limited=limit is not None)
+    build_once(scenario)
     folder = open_run_folder(args)
     html_inside, html_alone = _html_target(args, folder)
     with folder as out:  # created now: a folder that cannot be written fails before the runs
-        results, metrics, diverged = _track_all(args, scenario, names, out, folder,
-                                                (gains, settings, options))  # fmt: skip
+        results, metrics, diverged = _track_all(args, scenario, out, folder)
         html_written = _animation(results, robot, out, folder, html_inside, html_alone)
         reports = certify_runs(args, names, results, robot, out, scenario.reference) if (
             args.certify) else {}  # fmt: skip
@@ -235,11 +212,14 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _scenario_of(args: argparse.Namespace, robot: Any, limit: Any) -> Any:
-    """The run's ``Scenario`` (its controllers set per run): built, and so checked, once.
+def _scenario_of(
+    args: argparse.Namespace, robot: Any, limit: Any, names: list[str], own: dict[str, Any]
+) -> Any:
+    """The run's ``Scenario``, every controller of ``names`` in it: built, and so checked, once.
 
     The plant is the uncertainty's fields (``--inertia-scale``, ``--payload`` ... as a study's
-    row), ``--model-error`` and ``--disturbance``; the signals are :func:`signals_of`'s.
+    row), ``--model-error`` and ``--disturbance``; the signals are :func:`signals_of`'s;
+    ``own``: the controllers' gains, settings and options (:func:`gains_of`).
     """
     from ..scenario import scenario_of
     from ..sim.uncertainty import Uncertainty
@@ -249,42 +229,31 @@ def _scenario_of(args: argparse.Namespace, robot: Any, limit: Any) -> Any:
         robot, _reference_of(args, robot), args.duration, model_error=args.model_error,
         disturbance=args.disturbance, uncertainty=Uncertainty(**plant) if plant else None,
         dt=args.dt, plant_dt=args.plant_dt, t_settle=args.t_settle, log_every=args.log_every,
-        torque_limit=limit, engine=args.engine, **signals_of(args),
+        torque_limit=limit, engine=args.engine, controllers=names, **own, **signals_of(args),
     )  # fmt: skip
 
 
 def _track_all(
-    args: argparse.Namespace,
-    scenario: Any,
-    names: list[str],
-    out: Path,
-    folder: RunFolder,
-    controllers: tuple[Any, Any, dict[str, dict[str, float]]],
+    args: argparse.Namespace, scenario: Any, out: Path, folder: RunFolder
 ) -> tuple[dict[str, Any], dict[str, Any], list[str]]:
-    """Run every controller of ``names`` on ``scenario``; write each one's outputs into ``out``.
+    """Run every controller of ``scenario`` in turn; write each one's outputs into ``out``.
 
-    ``controllers``: ``(AfbdscGains or None, AfbdscSettings or None, options)``; the gains and
-    settings go to the controllers that take them, ``options[name]`` to that controller.
     Returns ``(results, metrics, diverged)``.
     """
     from ..progress import progress_bar
     from ..tracking import track
     from ..views.plots import plot_errors, plot_tracking
 
-    gains, settings, options = controllers
     _log.info("robot %s: n = %d joints %s", scenario.robot.name, scenario.robot.n,
               scenario.robot.joint_names)  # fmt: skip
     results: dict[str, Any] = {}
     metrics: dict[str, Any] = {}
     diverged: list[str] = []
-    for name in names:
-        own = {"gains": gains, "settings": settings} if controller_entry(name).takes_gains else {}
-        own = {k: v for k, v in own.items() if v is not None}
-        if name in options:
-            own["controller_options"] = {name: options[name]}
+    for spec in scenario.specs:
+        name = spec.name
         bar = None if args.quiet else progress_bar(f"{name:>16}")
         try:  # the library's effort warning is the command's, shown as it is
-            res = track(scenario.replace(controller=name, **own), progress=_counted(bar))
+            res = track(scenario.replace(controller=spec), progress=_counted(bar))
         except DivergenceError as exc:
             path = exc.result.save(out / f"result_{name}_partial.npz")
             _log.warning("afbdsc-nlink track: %s diverged at t = %.4f s; the %d samples computed "
@@ -342,3 +311,30 @@ def _reference_of(args: argparse.Namespace, robot: Any) -> Any:
 def _counted(bar: Any) -> Any:
     """The bar's ``f(fraction)`` as the verbs' ``progress(done, total)`` (None: no bar)."""
     return None if bar is None else lambda done, total: bar(done / total)
+
+
+def certify_runs(
+    args: argparse.Namespace,
+    names: list[str],
+    results: dict[str, Any],
+    robot: Any,
+    out: Path,
+    reference: Any,
+) -> dict[str, str]:
+    """Certify each run whose proof is Theorem 1; write its figure ``certificate_<name>``.
+
+    ``reference``: the runs' ``q_d`` (the sine, or the task path's IK of ``--path``).
+    """
+    from ..theorem import certify
+    from ..views.save import save_figure
+
+    reports: dict[str, str] = {}
+    for name in (n for n in names if controller_entry(n).proven):
+        result = results.get(name)
+        if result is None:
+            reports[name] = f"Theorem 1: {name} is not certified: its run diverged."
+            continue
+        cert = certify(result, reference=reference)
+        save_figure(cert.plot(), figure_file(out, f"certificate_{name}", args), dpi=args.dpi)
+        reports[name] = cert.report()
+    return reports

@@ -8,25 +8,20 @@ import logging
 from typing import Any
 
 from ..errors import InvalidInputError
-from ..registry import CONTROLLER_ENTRIES, controller_entry
+from .controller_options import add_controller_options, controllers_of
 from .figure_options import add_figure_options, dpi_of, figure_file
-from .files import write_text_atomic
 from .json_output import jsonable
 from .logs import CLI_LOGGER
-from .options import (
-    add_controller_options,
+from .robot_options import add_robot_options, load_robot_of
+from .run_folder import add_out_options, open_run_folder, write_text_atomic
+from .run_options import (
     add_plant_options,
-    add_robot_options,
     add_signal_options,
     add_timing_options,
     add_uncertainty_options,
-    check_timing,
-    controllers_of,
-    load_robot_of,
     torque_limit_of,
     uncertainty_of,
 )
-from .run_folder import add_out_options, open_run_folder
 from .sweep import add_study_options, study_scenario
 
 __all__ = ["add_parser", "run"]
@@ -41,7 +36,8 @@ def add_parser(sub: Any) -> None:
     """Register ``tune`` on the sub-parsers."""
     p = sub.add_parser(
         "tune",
-        help="search the AFBDSC gains for an arm with Optuna (needs the tune extra)",
+        help="search the gains of a controller (the AFBDSC by default) for an arm with Optuna "
+        "(needs the tune extra)",
         description=(
             "Search the gains and settings of --controllers on --runs sampled plants of "
             "--robot: each trial is a batched sweep of the same plants, its objectives the "
@@ -86,9 +82,8 @@ def add_parser(sub: Any) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``tune``; returns the exit status."""
-    check_timing(args)
     dpi_of(args)
-    controller = _one_controller(args.controllers)
+    names = controllers_of(args.controllers)  # one, that a tune searches: the library's check
     torque_limit_of(args.torque_limit)
     given = uncertainty_of(args) or dict(DEFAULT_RANGES)
     report_runs = args.runs if args.report_runs is None else args.report_runs
@@ -101,6 +96,7 @@ def run(args: argparse.Namespace) -> int:
     from ..study import Uncertainty
     from ..tuning import tune
     from ..tuning.report import report_markdown, report_table
+    from ..tuning.search import check_tunable
     from ..tuning.storage import masked, storage_of_file
 
     # a SQLite file inside --out would go with the old outputs
@@ -109,9 +105,11 @@ def run(args: argparse.Namespace) -> int:
 
     uncertainty = Uncertainty(**given)
     robot = load_robot_of(args, "tune")
+    scenario = study_scenario(args, robot, uncertainty, names)  # checked: the timing...
+    check_tunable(scenario)  # ... and the controller: before the storage's folder is made
     out_dir.parent.mkdir(parents=True, exist_ok=True)
     tuning = tune(
-        study_scenario(args, robot, uncertainty, controller), runs=args.runs,
+        scenario, runs=args.runs,
         trials=args.trials, seed=args.seed, storage=storage, executor=args.scheduler,
         workers=args.workers, parallel=args.parallel, stages=args.stages,
         prune=not args.no_prune, progress=not args.quiet,
@@ -137,16 +135,3 @@ def run(args: argparse.Namespace) -> int:
         error, tv, folder.out, ", report" if report_runs else "", masked(storage),  # no password
     )  # fmt: skip
     return 0
-
-
-def _one_controller(text: str) -> str:
-    """The one controller of ``--controllers``, one that takes gains; else InvalidInputError."""
-    names = controllers_of(text)
-    takers = [n for n in names if controller_entry(n).takes_gains]
-    if len(names) != 1 or not takers:
-        choices = [e.name for e in CONTROLLER_ENTRIES.values() if e.takes_gains]
-        raise InvalidInputError(
-            f"--controllers {text!r}: a tune searches the gains of one controller that takes "
-            f"gains, one of {', '.join(choices)}"
-        )
-    return names[0]
