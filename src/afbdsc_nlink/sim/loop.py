@@ -12,16 +12,13 @@ A run whose true state leaves ``divergence_bound`` (or is not finite), whose tru
 leaves ``error_bound``, or whose commanded torque is not finite or leaves ``torque_bound``, is
 dropped at that sample: its metrics and log so far are kept, with the time; the others go on.
 
-With a :class:`~afbdsc_nlink.sim.sensing.Sensing` per run the controller sees the measured
-state, and with an :class:`~afbdsc_nlink.sim.actuation.Actuation` the joints receive what the
-actuator makes of the command; the log's ``q`` and ``tau`` and every metric stay the truth
-(the plant's state, the torque that reached the joints), with what was seen and commanded
-logged beside. The torque-rate metrics are of the commanded torque. The metrics use every
-sample (:class:`~afbdsc_nlink.results.MetricsStream`), whatever the log keeps; the reference
-is evaluated a block of samples at a time. A task reference's metrics are accumulated the same
-way, from the true ``q`` of every block
-(:class:`~afbdsc_nlink.results.task_metrics.TaskMetricsStream`), and an adaptive controller's
-parameters ``θ̂`` can be logged beside ``q``.
+With a :class:`~afbdsc_nlink.sim.sensing.Sensing` the controller sees the measured state, with
+an :class:`~afbdsc_nlink.sim.actuation.Actuation` the joints get what the actuator makes of the
+command; the log's ``q``, ``tau`` and every metric stay the truth, with what was seen and
+commanded logged beside (the torque-rate metrics are of the command). The metrics, and a task
+reference's (:class:`~afbdsc_nlink.results.task_metrics.TaskMetricsStream`), use every sample,
+whatever the log keeps, a block of samples at a time; an adaptive controller's ``θ̂`` can be
+logged beside ``q``.
 """
 
 from __future__ import annotations
