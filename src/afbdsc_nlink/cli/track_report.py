@@ -21,7 +21,7 @@ def _table_meaning(t_settle: float) -> tuple[str, ...]:
         "[rad or m].",
         f"  max|e| {after}: the largest |e| over t >= {t_settle:g} s, of the worst joint "
         "[rad or m].",
-        "  max|τ|: the largest commanded |torque| over the whole run, of the worst joint.",
+        "  max|τ|: the largest |torque| at the joints over the whole run, of the worst joint.",
         f"  TV(τ) {after}: total variation sum |τ(k+1) - τ(k)| over t >= {t_settle:g} s, "
         "summed over the joints [N·m]: how much the torque chatters.",
         "  Per-joint values are in metrics.json.",
