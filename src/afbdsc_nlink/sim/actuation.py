@@ -129,13 +129,21 @@ class Actuators:
         self.limited = (rate > 0)[:, None]
         self.limit = bool(np.any(rate > 0))
         self.dropping = any(a.drop > 0 for a in self.actuation)
+        # What every run does needs no np.where (a subset of the runs, after keep, still does).
+        self.all_limited = bool(np.all(rate > 0))
+        #: One delay for every run: its slot is a plain row of the buffer, no fancy index.
+        self.uniform_delay = bool(self.delay.size == 0 or np.all(self.delay == self.delay[0]))
 
     def reset(self) -> None:
         """Before sample 0."""
         B = len(self.actuation)
         self.rows = np.arange(B)
         self._rng = [stream(a.seed, _DROP) for a in self.actuation]
-        self.p = {"delay": self.delay, "a": self.a, "step": self.step, "limited": self.limited}
+        self.p = {
+            "delay": self.delay, "a": self.a, "b": 1.0 - self.a, "step": self.step,
+            "low": -self.step, "limited": self.limited,
+        }  # fmt: skip
+        self.col = np.arange(B)  # the fancy index of the buffer's rows, per delay
         self.k = 0
         self.buf = np.zeros((self.depth, B, self.n))
         self.last = np.zeros((B, self.n))
@@ -148,26 +156,46 @@ class Actuators:
                 self.dropped[:, i] = self._rng[r].random(count) < self.actuation[r].drop
 
     def apply(self, j: int, tau: np.ndarray) -> np.ndarray:
-        """The torque reaching the joints at the ``j``-th sample of the block, ``(R, n)``."""
-        p = self.p
-        out = np.array(tau, dtype=float)
+        """The torque reaching the joints at the ``j``-th sample of the block, ``(R, n)``.
+
+        Each step computes what the module docstring writes, in its order, with the ufuncs
+        themselves into an array made fresh at each sample: ``clip(x, −s, s)`` as
+        ``minimum(maximum(x, −s), s)``, which is numpy's clip, NaN included; the bits are those
+        of the formulas (``tests/test_signal_kernels.py``).
+        """
+        p, k = self.p, self.k
+        tau = np.asarray(tau, dtype=float)
         if self.depth > 1:
-            if self.k == 0:
+            if k == 0:
                 self.buf[:] = tau
             else:
-                self.buf[self.k % self.depth] = tau
-            read = (self.k - p["delay"]) % self.depth  # k < d: k = 0's (see Sensors)
-            out = self.buf[read, np.arange(read.size)]
-        if self.k > 0:
+                self.buf[k % self.depth] = tau
+            if self.uniform_delay:  # a copy: the row is written again within depth samples
+                out = self.buf[(k - int(p["delay"][0])) % self.depth].copy()
+            else:
+                read = (k - p["delay"]) % self.depth  # k < d: k = 0's (see Sensors)
+                out = self.buf[read, self.col]
+        else:
+            out = None
+        if k > 0:
             last = self.last
-            if self.filter:
-                a = p["a"]
-                out = a * out + (1.0 - a) * last
-            if self.limit:
-                step = p["step"]  # a run without a limit keeps its bits: not re-added
-                out = np.where(p["limited"], last + np.clip(out - last, -step, step), out)
+            if self.filter:  # a x + (1 − a) y, in that order
+                out = np.multiply(p["a"], tau if out is None else out, out=out)
+                out += np.multiply(p["b"], last)
+            elif out is None:
+                out = tau.copy()
+            if self.limit:  # y + clip(x − y, −s, s); a run without a limit keeps its bits
+                change = np.subtract(out, last)
+                np.maximum(change, p["low"], out=change)
+                np.minimum(change, p["step"], out=change)
+                if self.all_limited:
+                    out = np.add(last, change, out=out)
+                else:
+                    out = np.where(p["limited"], np.add(last, change, out=change), out)
             if self.dropping and self.dropped[j].any():
                 out = np.where(self.dropped[j][:, None], last, out)
+        elif out is None:
+            out = tau.copy()
         self.last = out
         self.k += 1
         return out
@@ -179,3 +207,4 @@ class Actuators:
         self.buf = self.buf[:, keep]
         self.last = self.last[keep]
         self.dropped = self.dropped[:, keep]
+        self.col = np.arange(self.rows.size)

@@ -150,6 +150,13 @@ class Sensors:
         self.filter = bool(np.any(self._all["a"] < 1.0))
         self.depth = int(self._all["delay"].max(initial=0)) + 1
         self.lossy = any(s.loss > 0 for s in self.sensing)
+        # What every run does needs no np.where (a subset of the runs, after keep, still does).
+        self.all_quantise = bool(np.all(res > 0))
+        self._all["quantised"] = res > 0
+        self._all["b"] = 1.0 - self._all["a"]  # the low-pass's 1 − a, once
+        delays = self._all["delay"]
+        #: One delay for every run: its slot is a plain row of the buffers, no fancy index.
+        self.uniform_delay = bool(delays.size == 0 or np.all(delays == delays[0]))
 
     def reset(self) -> None:
         """Before sample 0."""
@@ -167,6 +174,7 @@ class Sensors:
         self.buf_dq = np.zeros((self.depth, B, n))
         self.seen_q = np.zeros((B, n))
         self.seen_dq = np.zeros((B, n))
+        self.col = np.arange(B)  # the fancy index of the buffers' rows, per delay
 
     def block(self, count: int) -> None:
         """Draw the noise and losses of the next ``count`` samples, each run from its streams."""
@@ -184,22 +192,43 @@ class Sensors:
                 self.lost[:, i] = gl.random(count) < s.loss
 
     def measure(self, j: int, q: np.ndarray, dq: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """What the runs see at the ``j``-th sample of the block: ``(q̃, q̇̃)`` ``(R, n)``."""
+        """What the runs see at the ``j``-th sample of the block: ``(q̃, q̇̃)`` ``(R, n)``.
+
+        Each step computes what the module docstring writes, in its order, with the ufuncs
+        themselves (``np.rint`` is what ``np.round`` computes with no decimals) into arrays
+        made fresh at each sample: the bits are those of the formulas
+        (``tests/test_signal_kernels.py``).
+        """
         p, k = self.p, self.k
         # New arrays, never views of the plant's state (which it may step in place).
-        qm = q + p["bias"] + p["sq"] * self.wq[j] if self.noisy else q.copy()
-        if self.quantise:
-            safe = p["safe"]
-            qm = np.where(p["res"] > 0, np.round(qm / safe) * safe, qm)
-        dqm = dq + p["sdq"] * self.wdq[j] if self.measured_noise else dq.copy()
+        if self.noisy:
+            qm = np.add(q, p["bias"])
+            qm += np.multiply(p["sq"], self.wq[j])
+        else:
+            qm = None
+        if self.quantise:  # r·round(x / r) where r > 0
+            safe, raw = p["safe"], q if qm is None else qm
+            grid = np.divide(raw, safe)
+            np.rint(grid, out=grid)
+            np.multiply(grid, safe, out=grid)
+            qm = grid if self.all_quantise else np.where(p["quantised"], grid, raw)
+        elif qm is None:
+            qm = q.copy()
         if self.any_diff and k > 0:
-            differenced = (qm - self.q_prev) / self.dt
-            dqm = differenced if self.all_diff else np.where(p["diff"], differenced, dqm)
+            differenced = np.subtract(qm, self.q_prev)
+            differenced /= self.dt
+            if self.all_diff:
+                dqm = differenced
+            else:
+                dqm = self._measured_dq(j, dq)
+                dqm = np.where(p["diff"], differenced, dqm)
+        else:
+            dqm = self._measured_dq(j, dq)
         self.q_prev = qm
         if self.filter:
-            if k > 0:
-                a = p["a"]
-                dqm = a * dqm + (1.0 - a) * self.y_prev
+            if k > 0:  # a x + (1 − a) y, in that order
+                np.multiply(p["a"], dqm, out=dqm)  # dqm: made at this sample
+                dqm += np.multiply(p["b"], self.y_prev)
             self.y_prev = dqm
         if self.depth > 1:
             if k == 0:  # before the first measurement arrives, the first one
@@ -210,9 +239,12 @@ class Sensors:
                 self.buf_q[slot] = qm
                 self.buf_dq[slot] = dqm
             # Slot (k − d) mod depth; for k < d a slot not yet written since k = 0's fill.
-            read = (k - p["delay"]) % self.depth
-            col = np.arange(read.size)
-            qm, dqm = self.buf_q[read, col], self.buf_dq[read, col]
+            if self.uniform_delay:  # a copy: the row is written again within depth samples
+                read_one = (k - int(p["delay"][0])) % self.depth
+                qm, dqm = self.buf_q[read_one].copy(), self.buf_dq[read_one].copy()
+            else:
+                read = (k - p["delay"]) % self.depth
+                qm, dqm = self.buf_q[read, self.col], self.buf_dq[read, self.col]
         if self.lossy and k > 0 and self.lost[j].any():
             lost = self.lost[j][:, None]
             qm = np.where(lost, self.seen_q, qm)
@@ -220,6 +252,12 @@ class Sensors:
         self.seen_q, self.seen_dq = qm, dqm
         self.k += 1
         return qm, dqm
+
+    def _measured_dq(self, j: int, dq: np.ndarray) -> np.ndarray:
+        """``q̇ + w_q̇`` (a new array), or a copy of ``q̇`` if no run's is noisy."""
+        if self.measured_noise:
+            return np.add(dq, np.multiply(self.p["sdq"], self.wdq[j]))
+        return dq.copy()
 
     def keep(self, keep: np.ndarray) -> None:
         """Keep only the runs at ``keep`` (indices into the current ones)."""
@@ -232,3 +270,4 @@ class Sensors:
         self.wq = self.wq[:, keep]
         self.wdq = self.wdq[:, keep]
         self.lost = self.lost[:, keep]
+        self.col = np.arange(self.rows.size)
