@@ -12,7 +12,8 @@ Cases: ``panda``, ``ur5``, ``chain30`` (one run each: inertias x1.3, ``d = 0.5 s
 ``panda_payload`` (one Panda run with inertias x1.3, a 2 kg payload and ``d = 0.5 sin 2t``),
 ``two_link`` (the paper's preset, coupled networks), ``panda_mujoco`` (Panda on MuJoCo),
 ``batch128`` and ``batch128_payload`` (128 Panda runs, inertia 0.8-1.5, d 0-1, with payloads
-0-3 kg in the second).
+0-3 kg in the second), ``panda_signals`` (``panda`` with ``Sensing.franka()`` and
+``Actuation.franka()``).
 """
 
 from __future__ import annotations
@@ -31,7 +32,7 @@ REPEATS = 3
 ONE_RUN_S, BATCH_S = 1.0, 0.1
 CASES = (
     "panda", "panda_payload", "ur5", "chain30", "two_link", "panda_mujoco", "batch128",
-    "batch128_payload",
+    "batch128_payload", "panda_signals",
 )  # fmt: skip
 
 
@@ -62,7 +63,7 @@ def _inside(case: str) -> float:
             robot = A.load_robot("two_link")
             extra: dict = {"model_error": 0.2, "disturbance": 0.5}
         else:
-            name = case.removesuffix("_mujoco").removesuffix("_payload")
+            name = case.removesuffix("_mujoco").removesuffix("_payload").removesuffix("_signals")
             robot = A.load_chain(30) if name == "chain30" else A.load_robot(name)
             extra = {"model_error": 0.3, "disturbance": 0.5}
             if case.endswith("_mujoco"):
@@ -70,6 +71,8 @@ def _inside(case: str) -> float:
             if case.endswith("_payload"):  # a true model of its own: the payload arm's path
                 extra = {"uncertainty": A.Uncertainty(inertia_scale=1.3, payload=2.0,
                                                       disturbance=0.5)}  # fmt: skip
+            if case.endswith("_signals"):
+                extra.update(sensing=A.Sensing.franka(), actuation=A.Actuation.franka())
         ref = A.default_reference(robot) if case != "two_link" else None
 
         def run(duration: float) -> None:

@@ -209,13 +209,15 @@ def test_the_rate_limit_bites_in_the_compared_torques():
     assert np.mean(np.isclose(rate, 1000.0, rtol=1e-9)) > 0.5
 
 
-def test_runs_kept_midway_keep_the_formulas_bits():
-    """A batch whose runs end (``keep``) between two samples of a block, every effect mixed."""
+@pytest.mark.parametrize("name", ["mixed runs", "a study's rows"])
+def test_runs_kept_midway_keep_the_formulas_bits(name):
+    """A batch whose runs end (``keep``) between two samples of a block: every effect mixed,
+    or one delay for all (the ring of the sensing)."""
     keep = np.array([0, 2, 3])
-    q, dq, tau = _path(200, 4, seed=3)
-    new, plain = _sense_both(SENSINGS["mixed runs"], q, dq, keep_at=(77, keep))
+    q, dq, tau = _path(200, len(SENSINGS[name]), seed=3)
+    new, plain = _sense_both(SENSINGS[name], q, dq, keep_at=(77, keep))
     assert all(_same_pair(a, b) for a, b in zip(new, plain, strict=True))
-    new_t, plain_t = _act_both(ACTUATIONS["mixed runs"], tau, keep_at=(77, keep))
+    new_t, plain_t = _act_both(ACTUATIONS[name], tau, keep_at=(77, keep))
     assert all(_same_bits(a, b) for a, b in zip(new_t, plain_t, strict=True))
 
 

@@ -170,8 +170,11 @@ class Sensors:
         self.k = 0
         self.q_prev = np.zeros((B, n))
         self.y_prev = np.zeros((B, n))
+        ring = self.depth > 1 and self.uniform_delay  # the ring, else the buffers
         self.buf_q = np.zeros((self.depth, B, n))
         self.buf_dq = np.zeros((self.depth, B, n))
+        self.ring_q = [np.zeros((B, n)) for _ in range(self.depth if ring else 0)]
+        self.ring_dq = [np.zeros((B, n)) for _ in range(self.depth if ring else 0)]
         self.seen_q = np.zeros((B, n))
         self.seen_dq = np.zeros((B, n))
         self.col = np.arange(B)  # the fancy index of the buffers' rows, per delay
@@ -230,7 +233,19 @@ class Sensors:
                 np.multiply(p["a"], dqm, out=dqm)  # dqm: made at this sample
                 dqm += np.multiply(p["b"], self.y_prev)
             self.y_prev = dqm
-        if self.depth > 1:
+        if self.depth > 1 and self.uniform_delay:
+            # One delay d = depth − 1: a ring of the arrays made at the last depth samples
+            # (never changed after), slot k mod depth written, slot (k + 1) mod depth (made at
+            # k − d) read once; k = 0 fills every slot with its own copy of the first one.
+            ring_q, ring_dq, slot = self.ring_q, self.ring_dq, k % self.depth
+            if k == 0:  # before the first measurement arrives, the first one
+                ring_q[:] = [qm] + [qm.copy() for _ in range(self.depth - 1)]
+                ring_dq[:] = [dqm] + [dqm.copy() for _ in range(self.depth - 1)]
+            else:
+                ring_q[slot], ring_dq[slot] = qm, dqm
+            read_one = (slot + 1) % self.depth
+            qm, dqm = ring_q[read_one], ring_dq[read_one]
+        elif self.depth > 1:
             if k == 0:  # before the first measurement arrives, the first one
                 self.buf_q[:] = qm
                 self.buf_dq[:] = dqm
@@ -239,12 +254,8 @@ class Sensors:
                 self.buf_q[slot] = qm
                 self.buf_dq[slot] = dqm
             # Slot (k − d) mod depth; for k < d a slot not yet written since k = 0's fill.
-            if self.uniform_delay:  # a copy: the row is written again within depth samples
-                read_one = (k - int(p["delay"][0])) % self.depth
-                qm, dqm = self.buf_q[read_one].copy(), self.buf_dq[read_one].copy()
-            else:
-                read = (k - p["delay"]) % self.depth
-                qm, dqm = self.buf_q[read, self.col], self.buf_dq[read, self.col]
+            read = (k - p["delay"]) % self.depth
+            qm, dqm = self.buf_q[read, self.col], self.buf_dq[read, self.col]
         if self.lossy and k > 0 and self.lost[j].any():
             lost = self.lost[j][:, None]
             qm = np.where(lost, self.seen_q, qm)
@@ -267,6 +278,8 @@ class Sensors:
             setattr(self, name, getattr(self, name)[keep])
         self.buf_q = self.buf_q[:, keep]
         self.buf_dq = self.buf_dq[:, keep]
+        self.ring_q = [x[keep] for x in self.ring_q]
+        self.ring_dq = [x[keep] for x in self.ring_dq]
         self.wq = self.wq[:, keep]
         self.wdq = self.wdq[:, keep]
         self.lost = self.lost[:, keep]
