@@ -177,7 +177,7 @@ ACTUATIONS = {
     "ur": [Actuation.ur()],
     "franka delay 2, drops": [Actuation.franka(delay=2, drop=0.2, seed=5)],
     "rate limit alone": [Actuation(rate_limit=1000.0)],
-    "a study's rows": [Actuation.franka(drop=0.1).for_run(r) for r in range(8)],
+    "a study's rows": [Actuation.franka(delay=1, drop=0.1).for_run(r) for r in range(8)],
     "mixed runs": [
         Actuation.franka(),
         Actuation(),
@@ -234,6 +234,19 @@ def test_a_uniform_delay_is_kept_from_the_next_samples_writes():
     a.block(20)
     applied = [a.apply(j, tau[j]) for j in range(20)]
     assert all(_same_bits(applied[j], tau[max(j - 1, 0)]) for j in range(20))
+
+
+def test_a_command_array_reused_by_the_caller_does_not_change_the_delayed_torque():
+    """A controller may write each command into the same array: the delay keeps its own."""
+    _, _, tau = _path(20, 2, seed=6)
+    a = Actuators((Actuation(delay=2),) * 2, N, DT)
+    a.reset()
+    a.block(20)
+    command, applied = np.empty_like(tau[0]), []
+    for j in range(20):
+        command[:] = tau[j]
+        applied.append(a.apply(j, command))
+    assert all(_same_bits(applied[j], tau[max(j - 2, 0)]) for j in range(20))
 
 
 #: Values at which a minimum/maximum and numpy's clip could part: NaN, ±inf, ±0, the bounds.

@@ -146,6 +146,8 @@ class Actuators:
         self.col = np.arange(B)  # the fancy index of the buffer's rows, per delay
         self.k = 0
         self.buf = np.zeros((self.depth, B, self.n))
+        ring = self.depth > 1 and self.uniform_delay  # the ring, else the buffer
+        self.ring = [np.zeros((B, self.n)) for _ in range(self.depth if ring else 0)]
         self.last = np.zeros((B, self.n))
 
     def block(self, count: int) -> None:
@@ -165,18 +167,24 @@ class Actuators:
         """
         p, k = self.p, self.k
         tau = np.asarray(tau, dtype=float)
-        if self.depth > 1:
+        out: np.ndarray | None = None
+        if self.depth > 1 and self.uniform_delay:
+            # One delay d = depth − 1: a ring of copies of the commands (the caller's array may
+            # change), slot k mod depth written, slot (k + 1) mod depth (sent at k − d) read
+            # once and then free to change in place; k = 0 fills every slot with its own copy.
+            ring, slot = self.ring, k % self.depth
+            if k == 0:
+                ring[:] = [tau.copy() for _ in range(self.depth)]
+            else:
+                ring[slot] = tau.copy()
+            out = ring[(slot + 1) % self.depth]
+        elif self.depth > 1:
             if k == 0:
                 self.buf[:] = tau
             else:
                 self.buf[k % self.depth] = tau
-            if self.uniform_delay:  # a copy: the row is written again within depth samples
-                out = self.buf[(k - int(p["delay"][0])) % self.depth].copy()
-            else:
-                read = (k - p["delay"]) % self.depth  # k < d: k = 0's (see Sensors)
-                out = self.buf[read, self.col]
-        else:
-            out = None
+            read = (k - p["delay"]) % self.depth  # k < d: k = 0's (see Sensors)
+            out = self.buf[read, self.col]
         if k > 0:
             last = self.last
             if self.filter:  # a x + (1 − a) y, in that order
@@ -205,6 +213,7 @@ class Actuators:
         self.rows = self.rows[keep]
         self.p = {name: value[keep] for name, value in self.p.items()}
         self.buf = self.buf[:, keep]
+        self.ring = [x[keep] for x in self.ring]
         self.last = self.last[keep]
         self.dropped = self.dropped[:, keep]
         self.col = np.arange(self.rows.size)
