@@ -80,7 +80,7 @@ def test_arms_stacked_in_one_model_keep_their_own_bits(name, rng):
 
     from afbdsc_nlink.model import Payload
     from afbdsc_nlink.model.batch import ABA_CONVENTION
-    from afbdsc_nlink.sim.batch_plant import stacked_model
+    from afbdsc_nlink.sim.payload_arms import stacked_model
 
     robot = A.load_robot(name)
     models = [robot.perturbed(1.0, Payload(m)).model for m in (0.3, 1.7, 2.9)]
@@ -120,15 +120,17 @@ def test_payload_arms_beyond_one_stack_are_stepped_in_blocks_each_with_its_own_b
 
     from afbdsc_nlink.model import Payload
     from afbdsc_nlink.model.batch import ABA_CONVENTION
-    from afbdsc_nlink.sim.batch_plant import STACK_ARMS, BatchPlant
+    from afbdsc_nlink.sim.batch_plant import BatchPlant
+    from afbdsc_nlink.sim.payload_arms import STACK_ARMS
     from afbdsc_nlink.sim.uncertainty import PlantDraw
 
     count = 2 * STACK_ARMS + 1
     masses = rng.uniform(0.1, 3.0, count)
     batch = BatchPlant(panda, [PlantDraw(payload=float(m)) for m in masses])
-    assert batch._stacks is not None
-    assert [r.stop - r.start for r, _, _ in batch._stacks] == [STACK_ARMS, STACK_ARMS, 1]
-    assert all(model.nv <= STACK_ARMS * panda.n for _, model, _ in batch._stacks)
+    stacks = batch._payload_arms.stacks
+    assert stacks is not None
+    assert [r.stop - r.start for r, _, _ in stacks] == [STACK_ARMS, STACK_ARMS, 1]
+    assert all(model.nv <= STACK_ARMS * panda.n for _, model, _ in stacks)
     q, dq, tau = (rng.uniform(-1.0, 1.0, (count, panda.n)) for _ in range(3))
     models = [panda.perturbed(1.0, Payload(float(m))).model for m in masses]
     rows = zip(models, q, dq, tau, strict=True)

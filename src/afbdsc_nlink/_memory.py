@@ -22,8 +22,10 @@ __all__ = ["available_memory", "check_log_memory", "format_bytes", "log_bytes"]
 def available_memory() -> int | None:
     """Bytes of memory this process may still take now (None where the machine cannot tell).
 
-    The machine's available memory (``/proc/meminfo``, else ``sysconf``), no more than the
-    process's address-space limit (``ulimit -v``) where one is set.
+    The machine's available memory (``/proc/meminfo``, else ``sysconf``), no more than what
+    is left of the process's address-space limit (``ulimit -v``) where one is set: the limit
+    less the address space in use (``VmSize`` in ``/proc/self/status``, where readable; else
+    the whole limit).
     """
     found: int | None = None
     try:
@@ -47,7 +49,20 @@ def available_memory() -> int | None:
         return found
     if soft == resource.RLIM_INFINITY or soft <= 0:
         return found
-    return int(soft) if found is None else min(found, int(soft))
+    left = max(int(soft) - (_address_space_in_use() or 0), 0)
+    return left if found is None else min(found, left)
+
+
+def _address_space_in_use(status: str = "/proc/self/status") -> int | None:
+    """Bytes of address space this process holds (``VmSize`` of ``status``); None unknown."""
+    try:
+        with open(status, encoding="ascii") as f:
+            for line in f:
+                if line.startswith("VmSize:"):
+                    return int(line.split()[1]) * 1024  # in kB
+    except (OSError, ValueError, IndexError):
+        pass
+    return None
 
 
 def format_bytes(size: float) -> str:

@@ -62,14 +62,18 @@ def why(path: Path, exc: OSError, detail: bool = True) -> str:
     return f"{exc.strerror or exc}{where}"
 
 
-def make_folder(path: Path, flag: str, shown: Path) -> None:
-    """Create the folder ``path`` (and its parents), refused naming ``flag`` and ``shown``."""
+def make_folder(path: Path, flag: str, shown: Path, field: str | None = None) -> None:
+    """Create the folder ``path`` (and its parents), refused naming ``flag`` and ``shown``.
+
+    ``field`` is the error's ``.field`` (its value ``shown``).
+    """
     try:
         path.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise InvalidInputError(
-            f"{flag} {shown}: cannot create the folder {path}: {why(path, exc)}"
-        ) from exc
+            f"{flag} {shown}: cannot create the folder {path}: {why(path, exc)}",
+            field=field, value=None if field is None else shown,
+        ) from exc  # fmt: skip
 
 
 def _real(path: Path) -> Path:
@@ -78,46 +82,57 @@ def _real(path: Path) -> Path:
 
 
 def check_run_folder(
-    out: Path, flag: str = "folder", overwrite: bool = False, overwrite_flag: str = "overwrite=True"
+    out: Path,
+    flag: str = "folder",
+    overwrite: bool = False,
+    overwrite_flag: str = "overwrite=True",
+    *,
+    earlier: frozenset[str] = frozenset(),
 ) -> Path:
     """Check that a run may replace the folder ``out``; return its real path.
 
-    ``flag`` names the folder in the messages (``"--out"`` on the command line), and
-    ``overwrite_flag`` the way to pass ``overwrite``.
+    ``flag`` begins the messages, naming the folder (``"--out"`` on the command line,
+    ``"Tuning.save: folder"``), and ``overwrite_flag`` is the way to pass ``overwrite``.
+    ``earlier``: the files an earlier version of the caller wrote without a manifest; a
+    folder holding exactly these (and nothing else) is a previous run's, replaced.
 
     Raises
     ------
     InvalidInputError
-        ``out`` is a file, the root, the current folder (or holds it), the home folder, an
-        unreadable folder, or a non-empty folder with files this tool did not write (without
-        ``overwrite``).
+        With ``field="folder"``: ``out`` is a file, the root, the current folder (or holds
+        it), the home folder, an unreadable folder, or a non-empty folder with files this
+        tool did not write (without ``overwrite``).
     """
     real = _real(out)
     if real.exists() and not real.is_dir():
-        raise InvalidInputError(f"{flag} {out} is a file, expected a folder for the run's outputs")
+        raise _refused(f"{flag} {out} is a file, expected a folder for the run's outputs", out)
     if real.parent == real:
-        raise InvalidInputError(f"{flag} {out} is the root folder, expected a folder of its own")
+        raise _refused(f"{flag} {out} is the root folder, expected a folder of its own", out)
     cwd = _real(Path.cwd())
+    whole = "a run replaces its output folder as a whole, deleting what else is in it"
     if real == cwd or real in cwd.parents:
-        raise InvalidInputError(
-            f"{flag} {out} is the current folder or holds it; a run replaces its {flag} folder "
-            "as a whole: choose a folder of its own"
+        raise _refused(
+            f"{flag} {out} is the current folder or holds it; {whole}: choose a folder of its own",
+            out,
         )
     if real == _real(Path.home()):
-        raise InvalidInputError(
-            f"{flag} {out} is the home folder; a run replaces its {flag} folder as a whole: "
-            "choose a folder of its own"
-        )
+        raise _refused(f"{flag} {out} is the home folder; {whole}: choose a folder of its own", out)
     if real.is_dir() and not overwrite:
-        foreign = _foreign(real, flag, out)
+        foreign = _foreign(real, flag, out, earlier)
         if foreign:
             more = f" and {len(foreign) - 3} more" if len(foreign) > 3 else ""
-            raise InvalidInputError(
+            raise _refused(
                 f"{flag} {out} holds files this tool did not write ({', '.join(foreign[:3])}"
                 f"{more}; no {MANIFEST} lists them); a run replaces the folder as a whole: "
-                f"choose another folder, or pass {overwrite_flag} to replace it"
+                f"choose another folder, or pass {overwrite_flag} to replace it",
+                out,
             )
     return real
+
+
+def _refused(message: str, out: Path) -> InvalidInputError:
+    """The error refusing the output folder ``out``: its field is ``"folder"``."""
+    return InvalidInputError(message, field="folder", value=out)
 
 
 def _entries(folder: Path, within: set[str] | None = None) -> list[str]:
@@ -157,17 +172,22 @@ def _listed(real: Path) -> set[str] | None:
     return listed
 
 
-def _foreign(real: Path, flag: str, shown: Path) -> list[str]:
-    """What in the folder ``real`` a previous run did not write (per its manifest)."""
+def _foreign(real: Path, flag: str, shown: Path, earlier: frozenset[str]) -> list[str]:
+    """What in the folder ``real`` a previous run did not write (per its manifest).
+
+    Without a manifest, everything is foreign (the top level is listed), unless the folder
+    holds exactly the files ``earlier`` (an earlier version's output, which wrote none).
+    """
     try:
         listed = _listed(real)
-        if listed is None:  # no manifest: whatever is there is foreign; look at the top only
-            return sorted(os.listdir(real))
+        if listed is None:
+            top = sorted(os.listdir(real))
+            if earlier and set(top) == earlier and all((real / n).is_file() for n in top):
+                return []
+            return top
         entries = _entries(real, within=listed)
     except OSError as exc:
-        raise InvalidInputError(
-            f"{flag} {shown}: cannot read the folder: {why(real, exc)}"
-        ) from exc
+        raise _refused(f"{flag} {shown}: cannot read the folder: {why(real, exc)}", shown) from exc
     return [e for e in entries if e not in listed]
 
 
@@ -262,6 +282,9 @@ class RunFolder:
         Replace a folder that holds files this tool did not write.
     flag : str, optional
         How ``out`` is named in the messages (default :attr:`FLAG`).
+    earlier : frozenset of str, optional
+        The files an earlier version of ``command`` wrote without a manifest: a folder of
+        exactly these is replaced without ``overwrite`` (:func:`check_run_folder`).
     """
 
     #: How the folder and ``overwrite`` are named in the messages (a subclass may rename them:
@@ -276,6 +299,7 @@ class RunFolder:
         *,
         overwrite: bool = False,
         flag: str | None = None,
+        earlier: frozenset[str] = frozenset(),
     ) -> None:
         self.out = Path(out)
         self.command = command
@@ -283,17 +307,27 @@ class RunFolder:
         self.overwrite = overwrite
         self.flag = self.FLAG if flag is None else flag
         self.overwrite_flag = self.OVERWRITE_FLAG
-        self.target = check_run_folder(self.out, self.flag, overwrite, self.overwrite_flag)
+        self.earlier = frozenset(earlier)
+        self.target = self._check(self.out)
         self.stage: Path | None = None
         self._sigterm: Any = None
         #: What the run wrote, relative to ``out`` (the manifest's list, once it is written).
         self.files: list[str] = []
 
-    def check_apart(self, path: Path | None, flag: str, holds: str) -> None:
+    def _check(self, out: Path) -> Path:
+        """:func:`check_run_folder` of ``out`` with this folder's flags; its real path."""
+        return check_run_folder(
+            out, self.flag, self.overwrite, self.overwrite_flag, earlier=self.earlier
+        )
+
+    def check_apart(
+        self, path: Path | None, flag: str, holds: str, field: str | None = None
+    ) -> None:
         """Refuse ``path`` (named ``flag``, holding ``holds``) inside the folder or around it.
 
         Inside, the swap would take it with the old outputs; around it, the outputs would be
-        written into what it holds. ``None``: no such path, nothing to check.
+        written into what it holds. ``None``: no such path, nothing to check. Refused with
+        even ``overwrite``; ``field`` is the error's ``.field``.
         """
         if path is None:
             return
@@ -301,13 +335,15 @@ class RunFolder:
         if real == self.target or self.target in real.parents:
             raise InvalidInputError(
                 f"{flag} {path} is inside {self.flag} {self.out}, which a run replaces as a "
-                f"whole ({flag} would go with it): put it beside the output folder"
-            )
+                f"whole ({flag} would go with it): put it beside the output folder",
+                field=field, value=path,
+            )  # fmt: skip
         if real in self.target.parents:
             raise InvalidInputError(
                 f"{self.flag} {self.out} is inside {flag} {path}, which holds only {holds}: "
-                "put the output folder beside it"
-            )
+                "put the output folder beside it",
+                field=field, value=path,
+            )  # fmt: skip
 
     def final(self, path: Path) -> Path:
         """Where ``path`` (in the stage) will be once the folder is in place."""
@@ -316,15 +352,16 @@ class RunFolder:
         return self.out / Path(path).relative_to(self.stage)
 
     def __enter__(self) -> Path:
-        make_folder(self.target.parent, self.flag, self.out)
+        make_folder(self.target.parent, self.flag, self.out, field="folder")
         self._sigterm = _raise_on_sigterm()  # before the stage exists: never left behind
         try:
             self.stage = _new_folder(self.target.parent, f"{self.target.name}.{_NEW}")
         except OSError as exc:
             _restore_sigterm(self._sigterm)
-            raise InvalidInputError(
+            raise _refused(
                 f"{self.flag} {self.out}: cannot write in {self.target.parent}: "
-                f"{why(self.target.parent, exc, detail=False)}"
+                f"{why(self.target.parent, exc, detail=False)}",
+                self.out,
             ) from exc
         except BaseException:
             _restore_sigterm(self._sigterm)
@@ -348,8 +385,9 @@ class RunFolder:
             return
         try:
             self._write_manifest(stage)
-            # Files may have appeared in --out while the run went on: check again.
-            check_run_folder(self.out, self.flag, self.overwrite, self.overwrite_flag)
+            # Files may have appeared in --out while the run went on: check again, the folder
+            # that is swapped (``out`` may be relative, and the run may have changed folder).
+            self._check(self.target)
         except BaseException:
             with _sigint_deferred():
                 shutil.rmtree(stage, ignore_errors=True)
@@ -357,7 +395,11 @@ class RunFolder:
         self._swap(stage)
 
     def _write_manifest(self, stage: Path) -> None:
-        files = [e for e in _entries(stage) if (stage / e).is_file() or (stage / e).is_symlink()]
+        files = [
+            e
+            for e in _entries(stage)
+            if e != MANIFEST and ((stage / e).is_file() or (stage / e).is_symlink())
+        ]  # never itself (a manifest written into the stage by a save nested in a command)
         doc = {
             "tool": "afbdsc-nlink",
             "version": __version__,
@@ -388,9 +430,10 @@ class RunFolder:
                             old = None
                         raise
                 except OSError as exc:
-                    raise InvalidInputError(
+                    raise _refused(
                         f"{self.flag} {self.out}: could not move the new outputs into place "
-                        f"({why(target, exc)}); they are left in {stage}"
+                        f"({why(target, exc)}); they are left in {stage}",
+                        self.out,
                     ) from exc
         finally:
             if swapped and old is not None:

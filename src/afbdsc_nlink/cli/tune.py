@@ -119,7 +119,7 @@ def run(args: argparse.Namespace) -> int:
         _log.info("afbdsc-nlink tune: the report's sweeps (paper and tuned gains)")
         table = report_table(tuning, report_runs, executor=args.scheduler, workers=args.workers)
     with folder as out:
-        tuning.save(out)  # gains.json with what they were tuned under, for track --gains
+        tuning.write_into(out)  # gains.json with what they were tuned under, for track --gains
         save_figure(tuning.plot_history(), figure_file(out, "history", args), dpi=args.dpi)
         save_figure(tuning.plot_pareto(), figure_file(out, "pareto", args), dpi=args.dpi)
         if table is not None:

@@ -134,7 +134,6 @@ def reproduce(
             f"workers must be an integer >= 1, got {workers!r}", field="workers", value=workers
         )
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
 
     cases: tuple[PaperCase, ...] = CASES
     if smooth:
@@ -153,6 +152,7 @@ def reproduce(
         round(horizon / PAPER_DT), 1, 2, runs=len(specs), limited=True, field="horizon",
         hint=lambda factor: f"choose a horizon of at most {horizon / factor:.4g} s",
     )  # fmt: skip
+    out.mkdir(parents=True, exist_ok=True)  # once the horizon is known to fit: none left empty
     if n_workers == 1:
         done = run_many(specs, progress=bar)
     else:

@@ -11,7 +11,8 @@ enters the true arm, exactly:
 * **payload** ``m`` [kg] at the flange: the true arm is ``c (M0 + (m/c) P)``, the nominal
   model carrying ``m/c`` at the flange, scaled by ``c``; such an arm has a model of its own.
   The arms with a payload are stacked side by side in one Pinocchio model (each a subtree of
-  the universe, :func:`stacked_model`), so one ABA call steps them all, with each arm's bits;
+  the universe, :func:`~afbdsc_nlink.sim.payload_arms.stacked_model`), so one ABA call steps
+  them all, with each arm's bits;
 * **a true model** of the arm's own (``model_error=robot.perturbed(...)``, ``(δM, δh)`` with
   ``δM ≠ δh``, or any nominal model that is not a Pinocchio robot): its ``forward_dynamics``;
 * **disturbance** ``a d(t)`` (``d`` the paper's ``sin 2t`` on every joint unless given) at
@@ -38,10 +39,10 @@ from ..model.batch import ABA_CONVENTION, BatchDynamics
 from .batch_inverse import InverseDynamics
 from .disturbance import CheckedDisturbance, RememberLast, SineDisturbance
 from .integrators import RK4
-from .payload_arms import STACK_ARMS, PayloadArms, stacked_model
+from .payload_arms import PayloadArms
 from .uncertainty import PlantDraw
 
-__all__ = ["DISTURBANCE_FREQUENCY", "STACK_ARMS", "BatchPlant", "stacked_model"]
+__all__ = ["DISTURBANCE_FREQUENCY", "BatchPlant"]
 
 #: Angular frequency of the paper's disturbance ``a sin 2t`` [rad/s].
 DISTURBANCE_FREQUENCY = 2.0
@@ -195,10 +196,9 @@ class BatchPlant(InverseDynamics):
         self._any_pooled = bool(self._pooled.any())
         self._loaded = np.array([isinstance(o, tuple) for o in own], dtype=bool)
         self._all_loaded = bool(self._loaded.all())
-        self._models = PayloadArms(
+        self._payload_arms = PayloadArms(
             [o[0] for o in own if isinstance(o, tuple)], [o[1] for o in own if isinstance(o, tuple)]
         )  # the arms with a payload, in stacked blocks
-        self._stacks = self._models.stacks
         self._rows = [
             (i, o) for i, o in enumerate(own) if o is not None and not isinstance(o, tuple)
         ]
@@ -304,7 +304,7 @@ class BatchPlant(InverseDynamics):
                 np.ascontiguousarray(q[rows]), np.ascontiguousarray(dq[rows]), tau[rows],
                 None if d is None else (d if d.ndim == 1 else d[rows]), self._inv_c[rows],
             )  # fmt: skip
-        if self._models:
+        if self._payload_arms:
             rows = self._loaded
             out[rows] = self._payload_acceleration(
                 np.ascontiguousarray(q[rows]), np.ascontiguousarray(dq[rows]), tau[rows],
@@ -339,23 +339,26 @@ class BatchPlant(InverseDynamics):
             d = self._unit(t)
             if d is not self._d_seen or not self._pure:
                 self._d_seen = d
-                self._d_over_c = self._c1v * (d if self._unit_amplitude else self._a1 * d)
+                self._d_over_c = self._one_over_c(d)
             return a + self._d_over_c
         tau = self._tau0
         if self._friction:
             tau = tau - self._b1 * v - self._fc1 * np.sign(v)
-        d = None
-        if self._disturbed:
-            d = self._unit(t)
-            if not self._unit_amplitude:
-                d = self._a1 * d
-            if self._torque_level:
-                tau = tau + d
+        d = self._unit(t) if self._disturbed else None
+        if d is not None and self._torque_level:
+            tau = tau + (d if self._unit_amplitude else self._a1 * d)
         f = tau if self._unscaled else self._c1v * tau
         a = self._aba(self._model, self._data, q[0], v, f, self._convention)
         if d is not None and not self._torque_level:
-            return a + self._c1v * d
+            return a + self._one_over_c(d)
         return a
+
+    def _one_over_c(self, unit: np.ndarray) -> np.ndarray:
+        """The one arm's disturbance at the acceleration level, ``d / c`` [rad/s²], (n,).
+
+        ``unit``: the disturbance of unit amplitude at ``t``, scaled by the arm's amplitude.
+        """
+        return self._c1v * (unit if self._unit_amplitude else self._a1 * unit)
 
     def _pooled_acceleration(
         self,
@@ -400,7 +403,7 @@ class BatchPlant(InverseDynamics):
             force = inv_c * (tau if d is None else tau + d)
         if self._continuous:
             q = dyn.robot.configuration(q)
-        return self._models.forward_dynamics(q, dq, force)
+        return self._payload_arms.forward_dynamics(q, dq, force)
 
     def __getstate__(self) -> dict[str, Any]:
         return {"args": self._args, "x": self.x, "rows": self._kept}

@@ -26,9 +26,12 @@ from .gains_file import gains_document, write_gains_file
 from .objective import rate_constraint
 from .saved import document_of, load_study, storage_for
 from .space import gains_of, spec_of
-from .storage import masked
+from .storage import masked, storage_of_file
 
-__all__ = ["Tuning"]
+__all__ = ["SAVED_FILES", "Tuning"]
+
+#: The files :meth:`Tuning.save` writes (besides its manifest).
+SAVED_FILES = frozenset({"tuning.json", "gains.json", "trials.parquet"})
 
 #: The columns of :attr:`Tuning.table` besides the parameters (``param_<name>``).
 TABLE_COLUMNS = (
@@ -256,12 +259,16 @@ class Tuning:
         (:class:`~afbdsc_nlink._outputs.RunFolder`, with a manifest of what it wrote): a save
         over a previous one never mixes the two tunes' files, and a save that fails or is
         interrupted leaves the previous folder as it was. The study itself lives in its
-        storage.
+        storage. A save replaces the folder as a whole: over a ``tune`` command's ``--out``,
+        its figures and reports (``history``, ``pareto``, ``report.md``, ``report.json``) go
+        with the rest. A folder an earlier version of this method wrote (exactly these three
+        files, no manifest) is a previous save, replaced.
 
         Parameters
         ----------
         folder : path
-            The folder (created with its parents).
+            The folder (created with its parents); not the current folder, one holding it,
+            the home folder or the root, which a save would empty.
         overwrite : bool
             Replace a folder that holds files no save or command of this package wrote
             (they are deleted); without it such a folder is refused.
@@ -269,8 +276,32 @@ class Tuning:
         Raises
         ------
         InvalidInputError
-            ``folder`` is a file, the root, the home or current folder, or holds files this
-            package did not write (without ``overwrite``).
+            With ``field="folder"``: ``folder`` is a file, the root, the home or current
+            folder, or holds files this package did not write (without ``overwrite``). With
+            ``field="storage"``, even with ``overwrite``: the tune's SQLite storage file is
+            inside ``folder`` (the save would delete it) or holds it.
+        """
+        target = RunFolder(Path(folder), "Tuning.save", overwrite=overwrite,
+                           flag="Tuning.save: folder", earlier=SAVED_FILES)  # fmt: skip
+        target.check_apart(
+            storage_of_file(self.storage), "storage", "a tune's database", field="storage"
+        )
+        with target as out:
+            self.write_into(out)
+        return Path(folder)
+
+    def write_into(self, folder: str | os.PathLike[str]) -> None:
+        """Write ``tuning.json``, ``gains.json`` and ``trials.parquet`` into ``folder``.
+
+        Each file through a temporary file renamed into place, the folder as it is: what
+        :meth:`save` writes into its new folder, and what the ``tune`` command writes into
+        the folder it has open (:class:`~afbdsc_nlink._outputs.RunFolder`), beside its
+        figures.
+
+        Parameters
+        ----------
+        folder : path
+            An existing folder.
         """
         pd = require_sweep_extra()
         import pyarrow as pa
@@ -286,16 +317,13 @@ class Tuning:
             "paper_values": None if self.paper_values is None else list(self.paper_values),
         }
         table = pa.Table.from_pandas(pd.DataFrame(self.table), preserve_index=False)
-        target = RunFolder(Path(folder), "Tuning.save", overwrite=overwrite,
-                           flag="Tuning.save: folder")  # fmt: skip
-        with target as out:
-            write_text_atomic(out / "tuning.json", json.dumps(doc, indent=2, default=repr) + "\n")
-            write_gains_file(
-                out / "gains.json", self.best_gains, self.best_settings,
-                self.config["controller"], tuned_under=self._tuned_under(),
-            )  # fmt: skip
-            write_parquet_atomic(table, out / "trials.parquet", pq)
-        return Path(folder)
+        out = Path(folder)
+        write_text_atomic(out / "tuning.json", json.dumps(doc, indent=2, default=repr) + "\n")
+        write_gains_file(
+            out / "gains.json", self.best_gains, self.best_settings,
+            self.config["controller"], tuned_under=self._tuned_under(),
+        )  # fmt: skip
+        write_parquet_atomic(table, out / "trials.parquet", pq)
 
     def _tuned_under(self) -> dict[str, Any]:
         """What the gains were tuned under, for ``gains.json``: torque limit, ``dt``, ``t_settle``.
