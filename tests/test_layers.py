@@ -19,6 +19,7 @@ LAYERS: list[tuple[str, tuple[str, ...]]] = [
             "_log",
             "_memory",
             "_outputs",
+            "_signals",
             "_validate",
             "_version",
             "progress",

@@ -208,6 +208,13 @@ def test_reproduce_refuses_bad_arguments(tmp_path, kwargs, match):
         reproduce(tmp_path, progress=False, **kwargs)
 
 
+def test_a_horizon_whose_logs_do_not_fit_is_refused_before_the_folder_is_made(tmp_path):
+    out = tmp_path / "out"
+    with pytest.raises(A.InvalidInputError, match="horizon of at most"):
+        reproduce(out, horizon=1e8, progress=False, html=False)
+    assert not out.exists()
+
+
 def test_cli_constants_agree_with_the_library():
     from afbdsc_nlink.cli import reproduce as cli_reproduce
 

@@ -20,9 +20,7 @@ def test_a_manifest_never_lists_itself(tmp_path):
     assert folder.files == ["a.txt"]
 
 
-def test_the_last_check_is_of_the_folder_swapped_not_of_out_after_a_chdir(
-    tmp_path, monkeypatch
-):
+def test_the_last_check_is_of_the_folder_swapped_not_of_out_after_a_chdir(tmp_path, monkeypatch):
     here, there = tmp_path / "here", tmp_path / "there"
     here.mkdir()
     there.mkdir()

@@ -31,6 +31,8 @@ def test_tune_writes_the_gains_the_table_the_figures_and_the_report(tmp_path):
         for s in ("all", "feasible") for g in ("paper", "tuned")
     }  # fmt: skip
     assert (tmp_path / "tune.db").is_file()  # the default storage, beside --out
+    files = json.loads((out / MANIFEST).read_text())["files"]  # one folder, one manifest
+    assert set(files) == names - {MANIFEST} and MANIFEST not in files
 
 
 def test_track_runs_a_tunes_gains_file_with_no_other_flag(tmp_path, monkeypatch):

@@ -89,3 +89,37 @@ def test_a_save_onto_a_file_is_refused(tuning, tmp_path):
     (tmp_path / "out").write_text("a file")
     with pytest.raises(A.InvalidInputError, match=r"Tuning.save: folder .* is a file"):
         tuning.save(tmp_path / "out")
+
+
+def test_a_folder_an_earlier_version_saved_without_a_manifest_is_replaced(tuning, tmp_path):
+    out = tuning.save(tmp_path / "out")
+    (out / MANIFEST).unlink()  # what an earlier version of save left: the three files alone
+    tuning.save(out)
+    assert set(contents(out)) == SAVED
+
+
+def test_a_save_refuses_a_folder_holding_its_tunes_sqlite_storage_even_with_overwrite(
+    tmp_path, monkeypatch
+):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "res").mkdir()
+    stored = tune("two_link", None, **TINY, storage="sqlite:///res/study.db")
+    with pytest.raises(A.InvalidInputError, match=r"storage .*study.db is inside") as caught:
+        stored.save("res", overwrite=True)
+    assert caught.value.field == "storage"
+    assert sorted(p.name for p in (tmp_path / "res").iterdir()) == ["study.db"]
+    assert len(Tuning.load(stored.save("saved")).table) == 1  # beside it: saved, loaded
+
+
+def test_a_save_into_the_current_folder_is_refused_saying_why(tuning, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(A.InvalidInputError, match=r"is the current folder .* as a whole") as caught:
+        tuning.save(".")
+    assert caught.value.field == "folder"
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_write_into_writes_the_three_files_into_an_open_folder(tuning, tmp_path):
+    tuning.write_into(tmp_path)
+    assert {p.name for p in tmp_path.iterdir()} == SAVED - {MANIFEST}
+    assert len(Tuning.load(tmp_path).table) == 1

@@ -10,7 +10,10 @@ outputs as a whole, never mixing files of two runs, and a run that fails, is int
 (Ctrl-C) or terminated (SIGTERM) leaves the previous outputs as they were and no hidden
 folder behind. The folder gets a manifest, :data:`MANIFEST`, listing what the run wrote; a
 non-empty folder holding anything else is refused unless ``overwrite`` is given, so nothing
-a user put there is deleted unasked.
+a user put there is deleted unasked (a caller names the files an earlier version of it wrote
+without a manifest: a folder of exactly these is a previous run's). The manifest never lists
+itself; a refused folder is an :class:`~afbdsc_nlink.errors.InvalidInputError` with
+``field="folder"``. Ctrl-C and SIGTERM during the swap: :mod:`._signals`.
 
 Only the standard library is imported here: building the command line's parser stays
 instant.
@@ -25,12 +28,16 @@ import math
 import os
 import secrets
 import shutil
-import signal
-import threading
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
+from ._signals import (
+    Terminated,
+    _raise_on_sigterm,
+    _restore_sigterm,
+    _sigint_deferred,
+)
 from ._version import __version__
 from .errors import InvalidInputError
 
@@ -200,65 +207,6 @@ def _new_folder(parent: Path, stem: str) -> Path:
         except FileExistsError:
             continue
         return path
-
-
-#: The signals held while a folder is deleted or swapped: Ctrl-C and ``kill``'s default.
-_HELD = (signal.SIGINT, signal.SIGTERM)
-
-
-@contextlib.contextmanager
-def _sigint_deferred() -> Iterator[None]:
-    """Ctrl-C and SIGTERM wait until the block is done (main thread only), then are delivered.
-
-    Delivered as the handler in place before would have: a Python handler is called (the
-    default raises ``KeyboardInterrupt``), the default action is raised again, an ignored
-    signal stays ignored.
-    """
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    caught: list[int] = []
-    previous = {signum: signal.getsignal(signum) for signum in _HELD}
-    held = [signum for signum, handler in previous.items() if handler is not None]
-    for signum in held:  # a handler set outside Python (None) cannot be restored: left alone
-        signal.signal(signum, lambda signum, frame: caught.append(signum))
-    try:
-        yield
-    finally:
-        for signum in held:
-            signal.signal(signum, previous[signum])
-        for got in dict.fromkeys(caught):  # each signal once, in the order it came
-            handler = previous[signal.Signals(got)]
-            if callable(handler):
-                handler(got, None)
-            elif handler == signal.SIG_DFL:
-                signal.raise_signal(got)
-
-
-class Terminated(BaseException):  # noqa: N818 - a signal, as KeyboardInterrupt is
-    """SIGTERM arrived while a run wrote its folder: it unwinds as Ctrl-C does."""
-
-
-def _terminate(signum: int, frame: Any) -> None:
-    raise Terminated
-
-
-def _raise_on_sigterm() -> Any:
-    """Make SIGTERM raise :class:`Terminated` (main thread, default action only).
-
-    Returns what to give back to :func:`_restore_sigterm` (None: nothing was changed).
-    """
-    if threading.current_thread() is not threading.main_thread():
-        return None
-    if signal.getsignal(signal.SIGTERM) != signal.SIG_DFL:  # a handler of the caller's
-        return None
-    signal.signal(signal.SIGTERM, _terminate)
-    return signal.SIG_DFL
-
-
-def _restore_sigterm(previous: Any) -> None:
-    if previous is not None:
-        signal.signal(signal.SIGTERM, previous)
 
 
 class RunFolder:
