@@ -39,8 +39,13 @@ CASES = {
         lambda: {"disturbance": ReusedBuffer(7)},
     ),
     "friction": ({"inertia_scale": 1.1, "disturbance": 0.5, **FRICTION}, dict),
+    "friction, unit amplitude": ({"inertia_scale": 1.1, "disturbance": 1.0, **FRICTION}, dict),
     "torque level": (
         {"inertia_scale": 1.4, "disturbance": 2.0},
+        lambda: {"disturbance_level": "torque"},
+    ),
+    "torque level, unit amplitude": (
+        {"inertia_scale": 0.9, "disturbance": 1.0, **FRICTION},
         lambda: {"disturbance_level": "torque"},
     ),
     "no disturbance": ({"inertia_scale": 1.3}, dict),
