@@ -48,6 +48,15 @@ def _track_cases() -> dict[str, Callable[[], Any]]:
         "ur5_plant_dt_log": lambda: A.track(
             "ur5", None, 1.5, model_error=0.3, dt=2e-3, plant_dt=5e-4, log_every=3,
         ),
+        "panda_signals_franka": lambda: A.track(
+            "panda", None, 1.0, settings=A.AfbdscSettings(robust="tanh"), torque_limit="urdf",
+            sensing=A.Sensing.franka(), actuation=A.Actuation.franka(),
+        ),
+        "ur5_signals_mixed": lambda: A.track(
+            "ur5", None, 1.0, controller="computed_torque", model_error=0.2,
+            sensing=A.Sensing(q_noise=1e-4, delay=2, loss=0.05, seed=3),
+            actuation=A.Actuation(delay=1, rate_limit=500.0, drop=0.05, seed=4),
+        ),
     }  # fmt: skip
     for name in ("bafc", "computed_torque", "pd_gravity"):
         cases[f"ur5_{name}"] = lambda name=name: A.track(
@@ -65,7 +74,8 @@ def _track_cases() -> dict[str, Callable[[], Any]]:
 
 
 def _result_arrays(prefix: str, result: Any, out: dict[str, np.ndarray]) -> None:
-    for name in ("t", "q", "dq", "q_d", "dq_d", "tau", "theta_norm", "saturated"):
+    for name in ("t", "q", "dq", "q_d", "dq_d", "tau", "theta_norm", "saturated", "q_measured",
+                 "dq_measured", "tau_commanded"):  # fmt: skip
         value = getattr(result, name, None)
         if value is not None:
             out[f"{prefix}/{name}"] = np.asarray(value)
@@ -102,6 +112,14 @@ def snapshot() -> dict[str, np.ndarray]:
         workers=1, progress=False, t_settle=0.5,
     )  # fmt: skip
     _table_arrays("sweep/panda", study.table, out)
+    study = A.sweep(
+        "two_link", None, 1.0, runs=6, seed=2, workers=1, progress=False, t_settle=0.5,
+        uncertainty=A.Uncertainty(inertia_scale=(0.8, 1.3), q_noise=(0.0, 1e-4),
+                                  sensing_delay=(0, 2), actuation_delay=(0, 2)),
+        sensing=A.Sensing(loss=0.05), actuation=A.Actuation(drop=0.05, rate_limit=500.0),
+        controllers=("afbdsc", "computed_torque"),
+    )  # fmt: skip
+    _table_arrays("sweep/two_link_signals", study.table, out)
     print("tune", file=sys.stderr, flush=True)
     tuning = A.tune(
         "two_link", None, 1.2, uncertainty=STUDY, runs=4, trials=4, torque_limit=None,
