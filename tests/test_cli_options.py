@@ -357,3 +357,15 @@ def test_an_anti_windup_without_a_torque_limit_is_the_controllers_refusal_before
     assert err.startswith("afbdsc-nlink track: error: --torque-limit: afbdsc: --anti-windup")
     assert "give --torque-limit urdf (or values)" in err
     assert not out.exists()  # pd_gravity, named first, did not run either
+
+
+@pytest.mark.parametrize(
+    "flags", [["--structure", "coupled"], ["--robust", "tanh"], ["--anti-windup", "bypass"]]
+)
+def test_settings_flags_without_a_controller_that_takes_them_are_noted_and_dropped(
+    run_track, tmp_path, caplog, flags
+):
+    with caplog.at_level("INFO", logger="afbdsc_nlink"):
+        rc, out = run_track(tmp_path, "--controllers", "slotine_li", *flags)
+    assert rc == 0 and (out / "result_slotine_li.npz").is_file()
+    assert f"note: {flags[0]} only apply to the afbdsc and bafc controllers" in caplog.text

@@ -68,3 +68,19 @@ def test_track_runs_the_merge_as_it_runs_the_dataclasses(gains_file):
     merged = A.track("two_link", None, 0.05, **own)
     direct = A.track("two_link", None, 0.05, gains=TUNED.replace(k1=120.0), settings=SETTINGS)
     assert (merged.q == direct.q).all() and (merged.tau == direct.tau).all()
+
+
+@pytest.mark.parametrize(
+    ("change", "field", "named", "taken"),
+    [
+        ({"gains": {"k9": 1.0}}, "gains.k9", "AfbdscGains has no field 'k9'", "tau_f"),
+        ({"settings": {"epsilonx": 1.0}}, "settings.epsilonx", "no field 'epsilonx'", "robust"),
+    ],
+)
+@pytest.mark.parametrize("with_file", [False, True])
+def test_an_unknown_field_is_refused_naming_it_and_the_fields_taken(
+    gains_file, change, field, named, taken, with_file
+):
+    with pytest.raises(A.InvalidInputError, match=named) as info:
+        gains_shorthands(gains_file if with_file else None, ["afbdsc"], **change)
+    assert info.value.field == field and taken in str(info.value)  # the fields it takes

@@ -11,7 +11,9 @@ Building the options imports only :mod:`afbdsc_nlink.registry`.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import logging
+from collections.abc import Iterator
 from typing import Any
 
 from ..errors import InvalidInputError
@@ -26,6 +28,7 @@ __all__ = [
     "controllers_of",
     "gain_flags",
     "gains_of",
+    "limit_of_gains",
     "tuned_under_limit",
 ]
 
@@ -112,9 +115,9 @@ def add_gain_options(parser: argparse.ArgumentParser) -> None:
         metavar="FILE",
         help="a gains file (the gains.json that afbdsc-nlink tune writes): its gains and "
         "settings go to the run's controllers that take gains, as the flags do (the file's "
-        "controller must be one of the run's); a gain flag given beside it overrides the "
-        "file's value, and so do --structure and --robust when given a value other than "
-        "their default (default: none, the paper's gains)",
+        "controller must be one of the run's); a gain flag, --structure, --robust or "
+        "--anti-windup given beside it overrides the file's value (default: none, the "
+        "paper's gains)",
     )
     paper = {"gains": "the paper's", "settings": "the library's"}
     add_field_flags(group, [
@@ -128,19 +131,21 @@ def add_gain_options(parser: argparse.ArgumentParser) -> None:
         )
         add_field_flags(options, [{**e, "flag": flag_of_field(f"{name}_{e['name']}"),
                                    "dest": f"{name}.{e['name']}"} for e in entries])  # fmt: skip
-    group.add_argument(
+    group.add_argument(  # None: the gains file's, else AfbdscSettings' own default
         "--structure",
         choices=_STRUCTURES[0],
-        default=_STRUCTURES[1],
+        default=None,
         help="fuzzy networks: coupled (the paper's, 5^(2n) rules), per_joint (25 rules per joint) "
-        "or auto (coupled for n <= 2, per_joint beyond; default)",
+        f"or auto (coupled for n <= 2, per_joint beyond) (default: the gains file's, else "
+        f"{_STRUCTURES[1]})",
     )
     group.add_argument(
         "--robust",
         choices=_ROBUST[0],
-        default=_ROBUST[1],
+        default=None,
         help="robust term of eq. 25: sign (the paper's sgn(s); chatters at the sampling rate) or "
-        "a boundary layer tanh(s/epsilon) / sat(s/epsilon) (default sign)",
+        f"a boundary layer tanh(s/epsilon) / sat(s/epsilon) (default: the gains file's, else "
+        f"{_ROBUST[1]})",
     )
     group.add_argument(
         "--anti-windup",
@@ -178,15 +183,19 @@ def controllers_of(
     return names
 
 
-def gains_of(args: argparse.Namespace, names: list[str], program: str) -> dict[str, Any]:
+def gains_of(
+    args: argparse.Namespace, names: list[str], program: str, read: Any = None
+) -> dict[str, Any]:
     """The scenario's ``gains``, ``settings`` and ``controller_options`` of ``--gains`` and flags.
 
     What the flags set, as ``{field: value}``, merged over the file's values by the library
     (``tuning.gains_file.gains_shorthands``), which checks them: its errors name the field (and
-    so the flag). ``--structure``/``--robust`` count when given a value other than their
-    default. Flags given to a run where no controller takes them are noted (INFO) and dropped.
+    so the flag). ``--structure``, ``--robust`` and ``--anti-windup`` count whenever given
+    (a value equal to the default too). Flags given to a run where no controller takes them
+    are noted (INFO) and dropped. ``read``: what ``--gains`` holds, read by
+    :func:`tuned_under_limit` (not read again); None reads it here.
     """
-    from ..tuning.gains_file import gains_shorthands
+    from ..tuning.gains_file import gains_shorthands, read_gains_document
 
     changes: dict[str, dict[str, Any]] = {"gains": {}, "settings": {}}
     given = []
@@ -195,16 +204,15 @@ def gains_of(args: argparse.Namespace, names: list[str], program: str) -> dict[s
         if value is not None:
             changes[group].update(dict.fromkeys(fields_set, value))
             given.append(flag)
-    if "epsilon" in changes["settings"] and args.robust == "sign":
-        _log.info("afbdsc-nlink %s: note: --epsilon is unused with --robust sign (the paper's "
-                  "sgn(s)); it sets the boundary layer of --robust tanh or sat",
-                  program)  # fmt: skip
-    for name, default in (("structure", _STRUCTURES[1]), ("robust", _ROBUST[1])):
-        if getattr(args, name) != default:
+    for name in ("structure", "robust"):  # None: the file's, else the library's default
+        if getattr(args, name, None) is not None:
             changes["settings"][name] = getattr(args, name)
+            given.append(f"--{name}")
     scheme = getattr(args, "anti_windup", None)
     if scheme is not None:  # without a torque limit the controller refuses it, naming it
         changes["settings"]["anti_windup"] = {"none": None, "recommended": True}.get(scheme, scheme)
+        given.append("--anti-windup")
+    epsilon = "epsilon" in changes["settings"]
     if given and not set(names) & set(_takers()):
         _log.info("afbdsc-nlink %s: note: %s only apply to the %s controllers, which this run "
                   "does not include", program, ", ".join(given), _and(_takers()))  # fmt: skip
@@ -221,7 +229,16 @@ def gains_of(args: argparse.Namespace, names: list[str], program: str) -> dict[s
     if unused:
         _log.info("afbdsc-nlink %s: note: %s only apply to controllers this run does not "
                   "include", program, ", ".join(unused))  # fmt: skip
-    return gains_shorthands(getattr(args, "gains", None), names, **changes, options=options)
+    path = getattr(args, "gains", None)
+    if path is not None and read is None:
+        read = read_gains_document(path)[0]
+    own = gains_shorthands(path, names, **changes, options=options, read=read)
+    settings = own.get("settings")  # the merged settings: the file's, the flags', the default's
+    if epsilon and (_ROBUST[1] if settings is None else settings.robust) == "sign":
+        _log.info("afbdsc-nlink %s: note: --epsilon is unused with --robust sign (the paper's "
+                  "sgn(s)); it sets the boundary layer of --robust tanh or sat",
+                  program)  # fmt: skip
+    return own
 
 
 def build_once(scenario: Any) -> None:
@@ -241,24 +258,47 @@ def build_once(scenario: Any) -> None:
             raise
 
 
-def tuned_under_limit(args: argparse.Namespace, program: str) -> None:
-    """Without ``--torque-limit``, a ``--gains FILE`` run takes the torque limit of the tune.
+def tuned_under_limit(args: argparse.Namespace, program: str) -> tuple[Any, bool]:
+    """Read ``--gains FILE`` (once); without ``--torque-limit``, take the tune's torque limit.
 
     Sets ``args.torque_limit`` to the file's ``tuned_under.torque_limit`` in the flag's own
-    spelling (``urdf``, ``none``, ``T1,...,Tn``); a file without one changes nothing.
+    spelling (``urdf``, ``none``, ``T1,...,Tn``); a file without one changes nothing. Returns
+    ``(read, taken)``: what the file holds (``(controller, gains, settings)``, for
+    :func:`gains_of`; None without ``--gains``) and whether the limit is the file's (for
+    :func:`limit_of_gains`).
     """
-    if getattr(args, "gains", None) is None or args.torque_limit is not None:
-        return
-    from ..tuning.gains_file import read_tuned_under
+    if getattr(args, "gains", None) is None:
+        return None, False
+    from ..tuning.gains_file import read_gains_document
 
-    try:
-        under = read_tuned_under(args.gains)
-    except InvalidInputError as exc:  # the file's fault, whatever its entry: --gains
-        exc.field = "gains"
-        raise
-    if under is not None and "torque_limit" in under:
+    read, under = read_gains_document(args.gains)  # its errors: the file's, --gains
+    if args.torque_limit is None and under is not None and "torque_limit" in under:
         limit = under["torque_limit"]
         args.torque_limit = "none" if limit is None else ",".join(map(str, limit)) if isinstance(
             limit, list) else limit  # fmt: skip
         _log.info("afbdsc-nlink %s: --torque-limit %s (what --gains %s was tuned under)",
                   program, args.torque_limit, args.gains)  # fmt: skip
+        return read, True
+    return read, False
+
+
+@contextlib.contextmanager
+def limit_of_gains(args: argparse.Namespace, taken: bool) -> Iterator[None]:
+    """Refuse a torque limit taken from ``--gains FILE`` as the file's, not ``--torque-limit``'s.
+
+    Inside, an error on the field ``torque_limit`` (a limit of another length than the
+    robot's joints) of a limit :func:`tuned_under_limit` took from the file (``taken``) is
+    raised again
+    naming the file and its ``tuned_under.torque_limit`` (``.field`` ``"gains"``).
+    """
+    try:
+        yield
+    except InvalidInputError as exc:
+        field = (exc.field or "").rsplit(".", 1)[-1]
+        if field != "torque_limit" or not taken:
+            raise
+        raise InvalidInputError(
+            f"gains file {args.gains}: its tuned_under.torque_limit {args.torque_limit} does not "
+            f"fit this run: {exc} (give --torque-limit to run under another)",
+            field="gains", value=args.gains,
+        ) from exc  # fmt: skip

@@ -14,6 +14,7 @@ from .controller_options import (
     build_once,
     controllers_of,
     gains_of,
+    limit_of_gains,
     tuned_under_limit,
 )
 from .figure_options import add_figure_options, dpi_of, figure_file
@@ -25,10 +26,9 @@ from .run_folder import add_out_options, open_run_folder, outputs_of, write_text
 from .run_options import (
     add_signal_options,
     add_uncertainty_options,
-    signals_of,
-    torque_limit_of,
     uncertainty_of,
 )
+from .study_options import add_study_options, study_scenario
 
 __all__ = ["add_parser", "run"]
 
@@ -81,29 +81,13 @@ def add_parser(sub: Any) -> None:
     p.set_defaults(func=run)
 
 
-def add_study_options(
-    parser: argparse.ArgumentParser, *, runs: int, plants: str, seed: str
-) -> None:
-    """``--runs`` (``plants``), ``--seed``, ``--scheduler`` and ``--workers``: a study's own."""
-    parser.add_argument("--runs", type=int, default=runs, help=f"{plants} (default {runs})")
-    parser.add_argument("--seed", type=int, default=0, help=f"{seed} (default 0)")
-    parser.add_argument(
-        "--scheduler", default=None, metavar="ADDRESS",
-        help="a Dask scheduler (tcp://HOST:8786): the batches run as tasks on its workers "
-        "(default: none, local worker processes)",
-    )  # fmt: skip
-    parser.add_argument(
-        "--workers", type=int, default=None, help="local worker processes (default: one per core)"
-    )
-
-
 def run(args: argparse.Namespace) -> int:
     """Run ``sweep``; returns the exit status."""
     names = controllers_of(args.controllers, batched_only=True)
     dpi_of(args)
     given = uncertainty_of(args)
-    tuned_under_limit(args, "sweep")
-    own = gains_of(args, names, "sweep")
+    read, taken = tuned_under_limit(args, "sweep")  # --gains FILE, read once
+    own = gains_of(args, names, "sweep", read)
     if not (math.isfinite(args.tolerance) and args.tolerance > 0):
         raise InvalidInputError(f"--tolerance must be a number > 0 rad, got {args.tolerance:g}")
     folder = open_run_folder(args)
@@ -119,8 +103,9 @@ def run(args: argparse.Namespace) -> int:
             f"--curve {args.curve}: choose a field that varies: {uncertainty.varied() or 'none'}"
         )
     robot = load_robot_of(args, "sweep")
-    scenario = study_scenario(args, robot, uncertainty, names, **own, engine=args.engine)
-    build_once(scenario)  # an option's error names its flag (the sweep would build them too)
+    with limit_of_gains(args, taken):
+        scenario = study_scenario(args, robot, uncertainty, names, **own, engine=args.engine)
+        build_once(scenario)  # an option's error names its flag (the sweep would build them too)
     study = sweep(
         scenario, runs=args.runs, seed=args.seed, executor=args.scheduler, workers=args.workers,
         batch_size=args.batch_size, store=args.store, progress=not args.quiet,
@@ -150,20 +135,3 @@ def run(args: argparse.Namespace) -> int:
                    "study": study.info, "conditions": conditions_of(args),
                    "outputs": outputs_of(folder)})  # fmt: skip
     return 0
-
-
-def study_scenario(
-    args: argparse.Namespace, robot: Any, uncertainty: Any, controllers: Any, **more: Any
-) -> Any:
-    """The ``Scenario`` of a study's options, shared by ``sweep`` and ``tune``.
-
-    ``--duration``, the timing and the torque limit, on ``robot``'s default reference, with
-    ``uncertainty`` and ``controllers`` (a name or names); ``more``: the command's own fields.
-    """
-    from ..scenario import scenario_of
-
-    return scenario_of(
-        robot, None, args.duration, uncertainty=uncertainty, controllers=controllers,
-        torque_limit=torque_limit_of(args.torque_limit), dt=args.dt, plant_dt=args.plant_dt,
-        t_settle=args.t_settle, **signals_of(args), **more,
-    )  # fmt: skip

@@ -16,6 +16,7 @@ from .controller_options import (
     build_once,
     controllers_of,
     gains_of,
+    limit_of_gains,
     tuned_under_limit,
 )
 from .figure_options import add_figure_options, dpi_of, figure_file
@@ -161,24 +162,29 @@ def run(args: argparse.Namespace) -> int:
 
     names = controllers_of(args.controllers)
     _check_options(args)
-    tuned_under_limit(args, "track")
+    read, taken = tuned_under_limit(args, "track")  # --gains FILE, read once
     limit = torque_limit_of(args.torque_limit)
-    own = gains_of(args, names, "track")  # refused values fail here
+    own = gains_of(args, names, "track", read)  # refused values fail here
     robot = load_robot_of(args, "track")
     if args.view or args.html is not None:
         from ..views.meshcat._imports import import_meshcat
 
         import_meshcat()  # the viewer or a mesh is missing: say so now, not after the runs
         robot.load_visual_model()
-    scenario = _scenario_of(args, robot, limit, names, own)  # the library's checks, once
+    with limit_of_gains(args, taken):  # the library's checks, once
+        scenario = _scenario_of(args, robot, limit, names, own)
     if args.certify:  # what certify needs of the runs, refused before any
         from ..theorem.replay import check_certifiable
 
         check_certifiable(scenario)
-    steps = whole_periods(args.duration, args.dt)
-    # every controller's result is kept for the figures and --json
-    check_log_memory(steps, args.log_every, robot.n, runs=len(names), limited=limit is not None)
-    build_once(scenario)
+    # Every controller's log is kept at once (the figures, --json): more than the one run
+    # each track checks.
+    timing = scenario.timing
+    steps = whole_periods(scenario.duration, timing.dt)
+    limited = scenario.torque_limit is not None
+    check_log_memory(steps, timing.log_every or 1, robot.n, runs=len(names), limited=limited)
+    with limit_of_gains(args, taken):
+        build_once(scenario)
     folder = open_run_folder(args)
     html_inside, html_alone = _html_target(args, folder)
     with folder as out:  # created now: a folder that cannot be written fails before the runs

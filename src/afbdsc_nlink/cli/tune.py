@@ -7,6 +7,7 @@ import json
 import logging
 from typing import Any
 
+from .._outputs import make_folder
 from ..errors import InvalidInputError
 from .controller_options import add_controller_options, controllers_of
 from .figure_options import add_figure_options, dpi_of, figure_file
@@ -22,7 +23,7 @@ from .run_options import (
     torque_limit_of,
     uncertainty_of,
 )
-from .sweep import add_study_options, study_scenario
+from .study_options import add_study_options, study_scenario
 
 __all__ = ["add_parser", "run"]
 
@@ -107,7 +108,7 @@ def run(args: argparse.Namespace) -> int:
     robot = load_robot_of(args, "tune")
     scenario = study_scenario(args, robot, uncertainty, names)  # checked: the timing...
     check_tunable(scenario)  # ... and the controller: before the storage's folder is made
-    out_dir.parent.mkdir(parents=True, exist_ok=True)
+    make_folder(out_dir.parent, "--out", out_dir)  # the storage's default folder
     tuning = tune(
         scenario, runs=args.runs,
         trials=args.trials, seed=args.seed, storage=storage, executor=args.scheduler,

@@ -48,6 +48,7 @@ from .space import gains_class_of
 __all__ = [
     "gains_document",
     "gains_shorthands",
+    "read_gains_document",
     "read_gains_file",
     "read_tuned_under",
     "spec_of_gains",
@@ -169,10 +170,8 @@ def read_tuned_under(path: str | os.PathLike[str]) -> dict[str, Any] | None:
 
     None for a file without it (one written by hand, or before tunes wrote it).
     """
-    doc = _document(Path(path))
-    if "tuned_under" not in doc:
-        return None
-    return _checked_tuned_under(doc["tuned_under"], f"gains file {path}: tuned_under")
+    p = Path(path)
+    return _tuned_under_of(p, _document(p))
 
 
 def _document(p: Path) -> dict[str, Any]:
@@ -189,6 +188,32 @@ def _document(p: Path) -> dict[str, Any]:
     return doc
 
 
+def read_gains_document(
+    path: str | os.PathLike[str],
+) -> tuple[tuple[str, Any, AfbdscSettings | None], dict[str, Any] | None]:
+    """A gains file read once: ``(read_gains_file(path), read_tuned_under(path))``.
+
+    Raises
+    ------
+    InvalidInputError
+        As :func:`read_gains_file`, with ``.field`` ``"gains"`` (the shorthand a path stands
+        for) and ``.value`` the path.
+    """
+    try:
+        p = Path(path)
+        doc = _document(p)
+        return _read_document(p, doc), _tuned_under_of(p, doc)
+    except InvalidInputError as exc:
+        exc.field, exc.value = "gains", path
+        raise
+
+
+def _tuned_under_of(p: Path, doc: dict[str, Any]) -> dict[str, Any] | None:
+    if "tuned_under" not in doc:
+        return None
+    return _checked_tuned_under(doc["tuned_under"], f"gains file {p}: tuned_under")
+
+
 def read_gains_file(path: str | os.PathLike[str]) -> tuple[str, Any, AfbdscSettings | None]:
     """``(controller, gains, settings)`` of a gains file.
 
@@ -202,9 +227,12 @@ def read_gains_file(path: str | os.PathLike[str]) -> tuple[str, Any, AfbdscSetti
         If the file is missing, not JSON, has an unknown key or field, or a refused value.
     """
     p = Path(path)
-    doc = _document(p)
-    if "tuned_under" in doc:
-        _checked_tuned_under(doc["tuned_under"], f"gains file {p}: tuned_under")
+    return _read_document(p, _document(p))
+
+
+def _read_document(p: Path, doc: dict[str, Any]) -> tuple[str, Any, AfbdscSettings | None]:
+    """:func:`read_gains_file` of the document ``doc`` of the file ``p``."""
+    _tuned_under_of(p, doc)
     unknown = sorted(set(doc) - set(_KEYS))
     if unknown:
         raise InvalidInputError(f"gains file {p} has unknown key(s) {unknown}; expected {_KEYS}")
@@ -288,6 +316,7 @@ def gains_shorthands(
     gains: Mapping[str, Any] | None = None,
     settings: Mapping[str, Any] | None = None,
     options: Mapping[str, Mapping[str, Any]] | None = None,
+    read: tuple[str, Any, AfbdscSettings | None] | None = None,
 ) -> dict[str, Any]:
     """The shorthands ``gains``, ``settings``, ``controller_options`` of a gains file and changes.
 
@@ -304,21 +333,23 @@ def gains_shorthands(
         A gains file (:func:`read_gains_file`), or None for the changes alone.
     controllers : sequence of str
         The run's controller names; the file's controller must be one of them.
+    read : (controller, gains, settings), optional
+        What the file ``path`` holds, already read (:func:`read_gains_document`): the file is
+        not read again.
 
     Raises
     ------
     InvalidInputError
         A file that cannot be read or is for another controller (``.field`` ``"gains"``,
-        the shorthand the path stands for), or a refused value (``.field``
-        ``"gains.tau_f"``, ``"settings.epsilon"``).
+        the shorthand the path stands for), an unknown field (``.field`` ``"gains.k9"``,
+        ``"settings.epsilonx"``), or a refused value (``"gains.tau_f"``,
+        ``"settings.epsilon"``).
     """
-    read = None
+    _known("gains", gains, AfbdscGains)
+    _known("settings", settings, AfbdscSettings)
     if path is not None:
-        try:
-            read = read_gains_file(path)
-        except InvalidInputError as exc:
-            exc.field, exc.value = "gains", path
-            raise
+        if read is None:
+            read = read_gains_document(path)[0]
         if read[0] not in controllers:
             raise InvalidInputError(
                 f"gains file {path} holds the gains of {read[0]}, which is not one of this "
@@ -349,3 +380,15 @@ def gains_shorthands(
     if per_name:
         out["controller_options"] = per_name
     return out
+
+
+def _known(shorthand: str, values: Mapping[str, Any] | None, cls: type) -> None:
+    """Refuse a field of ``values`` that ``cls`` does not have, naming ``shorthand.field``."""
+    names = sorted(f.name for f in dataclasses.fields(cls))
+    for name, value in (values or {}).items():
+        if name not in names:
+            raise InvalidInputError(
+                f"{shorthand}: {cls.__name__} has no field {name!r}; its fields are "
+                f"{', '.join(names)}",
+                field=f"{shorthand}.{name}", value=value,
+            )  # fmt: skip
