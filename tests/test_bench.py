@@ -141,3 +141,16 @@ def test_quick_bench_judges_only_the_step_timed_per_call(speed_targets):
     assert all(verdicts[k]["met"] is None and verdicts[k]["why"] for k in unjudged)
     assert set(verdicts) - unjudged == {"panda_step_over_crba_nle"}
     assert verdicts["panda_step_over_crba_nle"]["met"] is False  # timed per call at any size
+
+
+def test_bench_with_an_older_benchmarks_folder_names_the_missing_module(tmp_path, capsys):
+    repo = Path(__file__).resolve().parents[1] / "benchmarks"
+    for source in repo.glob("*.py"):
+        if source.name != "speed_targets.py":
+            (tmp_path / source.name).write_text(source.read_text(encoding="utf-8"), "utf-8")
+    code = main(["bench", "--quick", "--benchmarks-dir", str(tmp_path), "--out",
+                 str(tmp_path / "b.json")])  # fmt: skip
+    line = capsys.readouterr().err.strip().splitlines()[-1]
+    assert code == 2
+    assert line.startswith(f"afbdsc-nlink bench: error: --benchmarks-dir {tmp_path} lacks "
+                           "speed_targets.py")  # fmt: skip

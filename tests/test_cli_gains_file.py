@@ -1,7 +1,5 @@
 """``track``/``sweep --gains FILE`` beside the flags: what runs is the merge the run records."""
 
-import json
-
 import pytest
 
 import afbdsc_nlink as A
@@ -96,8 +94,9 @@ def test_the_gains_file_is_read_once(run_track, tmp_path, away_file, monkeypatch
 def test_sweep_blames_a_tuned_under_limit_on_the_file_too(tmp_path, capsys):
     path = write_gains_file(tmp_path / "g3.json", A.AfbdscGains(), A.AfbdscSettings(),
                             tuned_under={"torque_limit": [50.0, 50.0, 50.0]})  # fmt: skip
-    argv = ["sweep", "--robot", "two_link", "--runs", "2", "--duration", "0.1", "--workers", "1",
-            "--controllers", "afbdsc", "--gains", str(path), "--out", str(tmp_path / "o")]  # fmt: skip
+    out = tmp_path / "o"
+    argv = ["sweep", "--robot", "two_link", "--runs", "2", "--duration", "0.1", "--workers",
+            "1", "--controllers", "afbdsc", "--gains", str(path), "--out", str(out)]  # fmt: skip
     assert main(argv) == 2
     line = capsys.readouterr().err.strip().splitlines()[-1]
     assert line.startswith(f"afbdsc-nlink sweep: error: --gains: gains file {path}: its ")

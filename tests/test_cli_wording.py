@@ -29,6 +29,9 @@ FLOATING = Path(__file__).parent / "data" / "floating_torso.urdf"
         ("give package_dirs (--package-dir) the folder", "give --package-dir the folder"),
         ("Give either model_error or the uncertainty's inertia_scale/payload, not both",
          "Give either --model-error or --inertia-scale/--payload, not both"),
+        ("certify checks Theorem 1, the proof of afbdsc", "--certify checks Theorem 1, the proof "
+         "of afbdsc"),
+        ("certify replays the DSC filter", "--certify replays the DSC filter"),
     ],
 )  # fmt: skip
 def test_a_python_hint_becomes_the_options_that_do_the_same(library, command_line):
@@ -51,3 +54,19 @@ def test_the_floating_base_hint_gives_the_chain_option(tmp_path, capsys, command
 def test_the_library_keeps_its_python_hint():
     with pytest.raises(A.RobotLoadError, match=r"chain=\(root_link, tip_link\)"):
         A.load_robot(FLOATING)
+
+
+def test_certify_with_no_proven_controller_names_the_certify_option(tmp_path, capsys):
+    argv = ["track", "--controllers", "bafc", "--certify", "--out", str(tmp_path / "o")]
+    assert main(argv) == 2
+    line = capsys.readouterr().err.strip().splitlines()[-1]
+    assert line == ("afbdsc-nlink track: error: --certify checks Theorem 1, the proof of afbdsc: "
+                    "add afbdsc to --controllers (got bafc)")  # fmt: skip
+
+
+def test_a_message_that_names_its_flag_gets_no_flag_before_it(tmp_path, capsys):
+    argv = ["track", "--model-error", "0.2", "--inertia-scale", "1.2", "--out", str(tmp_path)]
+    assert main(argv) == 2
+    line = capsys.readouterr().err.strip().splitlines()[-1]
+    assert line == ("afbdsc-nlink track: error: Give either --model-error or "
+                    "--inertia-scale/--payload, not both")  # fmt: skip

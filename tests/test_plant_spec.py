@@ -145,9 +145,11 @@ def test_a_q0_error_outside_the_divergence_bound_is_refused_alike_by_every_verb(
         _refusal(lambda: A.tune("two_link", None, 0.01, trials=1, runs=2, progress=False,
                                 **common)),
     ]  # fmt: skip
-    assert said[0] == said[1] == said[2]
+    assert said[1] == said[2]  # a study's: the run named
+    assert said[1][0] == f"run 0: {said[0][0]}"  # a single run's: no run to name
     text, field = said[0]
-    assert text.startswith("run 0: q0_error = 20000 rad puts q(0) outside the divergence bound")
+    assert text == (f"q0_error = 20000 rad puts q(0) outside the divergence bound |q| < "
+                    f"{DIVERGENCE_BOUND:g} (raise divergence_bound if meant)")  # fmt: skip
     assert field == "uncertainty.q0_error"
 
 

@@ -48,3 +48,15 @@ def test_the_header_says_what_was_run(study):
 
 def test_a_summary_given_is_the_one_written(study):
     assert summary_markdown(study, 1e-2, study.summary(1e-2)) == summary_markdown(study, 1e-2)
+
+
+def test_a_study_without_a_torque_limit_says_it_does_not_saturate(study):
+    assert "a sweep without a torque limit does not saturate" in summary_markdown(study)
+
+
+def test_a_study_under_a_torque_limit_says_where_it_saturates():
+    limited = A.sweep("two_link", None, 0.2, controller="pd_gravity", runs=2, workers=1,
+                      progress=False, t_settle=0.1, torque_limit=[40.0, 25.0])  # fmt: skip
+    text = summary_markdown(limited)
+    assert "this sweep saturates each joint's torque at 40, 25 N·m" in text
+    assert "does not saturate" not in text

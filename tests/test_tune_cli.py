@@ -79,3 +79,16 @@ def test_tune_searches_a_baseline_whose_gains_file_track_runs(tmp_path, monkeypa
     assert json.loads((out / "gains.json").read_text())["controller"] == "slotine_li"
     track = ["track", "--robot", "two_link", "--controllers", "slotine_li", "--quiet"]
     assert main([*track, "--gains", str(out / "gains.json"), "--duration", "1.2"]) == 0
+
+
+def test_tune_under_a_file_in_the_out_path_is_refused_naming_out(tmp_path, capsys):
+    pytest.importorskip("optuna")
+    (tmp_path / "a-file").write_text("mine", encoding="utf-8")
+    out = tmp_path / "a-file" / "runs" / "tune"
+    argv = ["tune", "--robot", "two_link", "--duration", "0.3", "--t-settle", "0.1", "--trials",
+            "1", "--runs", "1", "--workers", "1", "--quiet", "--out", str(out)]  # fmt: skip
+    assert main(argv) == 2
+    line = capsys.readouterr().err.strip().splitlines()[-1]
+    assert line == (f"afbdsc-nlink tune: error: --out {out}: cannot create the folder "
+                    f"{out.parent}: {tmp_path / 'a-file'} is a file, not a folder")  # fmt: skip
+    assert (tmp_path / "a-file").read_text(encoding="utf-8") == "mine"

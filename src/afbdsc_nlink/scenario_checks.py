@@ -217,8 +217,9 @@ def whole_periods(duration: float, dt: float) -> int:
 
     At most 2^53 of them: past that a float no longer tells two whole numbers apart.
 
-        1e-6 of a period per period: far below any horizon a user means (0.6 s at dt = 1 s is 0.6
-        periods), above float32 rounding of the duration (``np.float32(0.05)`` is 0.05 + 7e-10).
+    The tolerance, 1e-6 of a period per period: far below any horizon a user means (0.6 s at
+    dt = 1 s is 0.6 periods), above float32 rounding of the duration (``np.float32(0.05)`` is
+    0.05 + 7e-10).
     """
     periods = duration / dt
     if periods > 2.0**53:  # past a float's whole numbers: no run can count its periods

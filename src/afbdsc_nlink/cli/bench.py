@@ -71,15 +71,32 @@ def add_parser(sub: Any) -> None:
 
 
 def _modules(folder: Path) -> dict[str, Any]:
+    """The benchmark modules of ``folder`` by name, and its ``speed_targets`` as ``"targets"``.
+
+    Raises
+    ------
+    InvalidInputError
+        ``folder`` has no benchmarks, or lacks one of the modules this version runs (an older
+        ``--benchmarks-dir``), named.
+    """
     if not (folder / "bench_step.py").is_file():
         raise InvalidInputError(
             f"No benchmarks in {folder}: 'afbdsc-nlink bench' runs from a source checkout "
             "(or pass --benchmarks-dir)"
         )
+    needed = [*(f"bench_{name}" for name in TIMED), "instructions", "speed_targets"]
+    missing = [m for m in needed if not (folder / f"{m}.py").is_file()]
+    if missing:
+        raise InvalidInputError(
+            f"--benchmarks-dir {folder} lacks {', '.join(f'{m}.py' for m in missing)}, which "
+            "this version of 'afbdsc-nlink bench' runs: give the benchmarks/ folder of the "
+            "same checkout"
+        )
     if str(folder) not in sys.path:
         sys.path.insert(0, str(folder))
     modules = {name: importlib.import_module(f"bench_{name}") for name in TIMED}
-    return {**modules, "instructions": importlib.import_module("instructions")}
+    return {**modules, "instructions": importlib.import_module("instructions"),
+            "targets": importlib.import_module("speed_targets")}  # fmt: skip
 
 
 def run(args: argparse.Namespace) -> int:
@@ -89,7 +106,7 @@ def run(args: argparse.Namespace) -> int:
         wanted = ["instructions"]
     out = check_file_target(args.out, "--out")  # before the benchmarks, not after
     mods = _modules(args.benchmarks_dir)
-    targets = importlib.import_module("speed_targets")
+    targets = mods.pop("targets")
     unknown = sorted(set(wanted) - set(mods))
     if unknown or not wanted:
         raise InvalidInputError(f"Unknown benchmark(s) {unknown}; choose from {sorted(mods)}")

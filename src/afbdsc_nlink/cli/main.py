@@ -11,6 +11,7 @@ import argparse
 import contextlib
 import importlib
 import logging
+import re
 import signal
 import sys
 from collections.abc import Sequence
@@ -88,6 +89,14 @@ def flag_of(parser: argparse.ArgumentParser, exc: BaseException) -> str | None:
     return None
 
 
+def _names_flag(text: str, flag: str) -> bool:
+    """Whether ``text`` names ``flag`` itself (``--model-error``, not ``--model-error-x``).
+
+    Such a message needs no ``FLAG:`` before it: it says which option it is about.
+    """
+    return re.search(rf"(?<![\w-]){re.escape(flag)}(?![\w-])", text) is not None
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the console script; returns the exit status."""
     parser = build_parser()
@@ -112,7 +121,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except AfbdscError as exc:
         flag = flag_of(sub_parser(parser, command), exc)
         text = cli_wording(str(exc))
-        said = f"{flag}: {text}" if flag and not text.startswith(flag) else text
+        said = f"{flag}: {text}" if flag and not _names_flag(text, flag) else text
         print(f"afbdsc-nlink {command}: error: {said}", file=sys.stderr)
         return 2
     except OSError as exc:  # a path or a resource of the machine, never a bug of ours

@@ -47,6 +47,7 @@ _RULES: tuple[tuple[re.Pattern[str], str | Callable[[re.Match[str]], str]], ...]
     (re.compile(r"\blog_every=(\d+)"), r"--log-every \1"),
     (re.compile(r"\ba shorter duration\b"), "a shorter --duration"),
     (re.compile(r"\badd (\w+) to the controllers\b"), r"add \1 to --controllers"),
+    (re.compile(r"\bcertify (checks|replays)\b"), r"--certify \1"),
     (re.compile(r"\ba horizon of at most\b"), "a --horizon of at most"),
     (
         re.compile(r"\bmodel_error or the uncertainty's inertia_scale/payload"),

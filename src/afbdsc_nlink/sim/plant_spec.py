@@ -205,9 +205,10 @@ def start_offsets(
     start = np.abs(np.asarray(q_d0, dtype=float)[None, :] + offsets[:, None])
     if np.any(start >= limit):
         i = int(np.argmax(np.max(start, axis=1)))
+        which = f"run {i}: " if len(draws) > 1 else ""  # one run: nothing to tell apart
         raise InvalidInputError(
-            f"run {i}: q0_error = {offsets[i]:g} rad puts q(0) outside the divergence bound "
-            f"|q| < {limit:g}",
+            f"{which}q0_error = {offsets[i]:g} rad puts q(0) outside the divergence bound "
+            f"|q| < {limit:g} (raise divergence_bound if meant)",
             field="uncertainty.q0_error", value=offsets[i],
         )  # fmt: skip
     return offsets

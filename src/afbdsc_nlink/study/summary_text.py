@@ -22,13 +22,17 @@ def summary_markdown(study: Any, tolerance: float = 1e-2, summary: Any = None) -
     """
     summary = study.summary(tolerance) if summary is None else summary
     info = study.info
+    limit = info.get("torque_limit")
+    saturation = ("a sweep without a torque limit does not saturate" if limit is None else
+                  "this sweep saturates each joint's torque at "
+                  f"{', '.join(f'{v:g}' for v in limit)} N·m")  # fmt: skip
     head = (
         f"# Sweep: {info['robot']}, {info['runs']} plants, {info['duration']:g} s, "
         f"seed {info['seed']}\n\n"
         f"Uncertainty: {', '.join(f'{k} = {v}' for k, v in info['uncertainty'].items())}.\n\n"
         f"max |e| after {study.t_settle:g} s of the worst joint [rad]; a diverged run counts "
         f"as an infinite error; over effort: the runs that asked a joint more than its URDF "
-        "effort limit (a sweep does not saturate).\n\n"
+        f"effort limit ({saturation}).\n\n"
         f"| controller | median | p95 | worst | within {tolerance:g} rad | over effort | "
         "diverged |\n|---|---|---|---|---|---|---|\n"
     )

@@ -143,11 +143,12 @@ def tune(
     Parameters
     ----------
     scenario : Scenario, or the robot of the flat form
-        What every trial runs: its one controller (``afbdsc`` or ``bafc``, by name: its gains
-        are what is searched), its ``uncertainty`` (the distribution of the training plants;
-        default the nominal one), its ``timing`` (``dt``, ``t_settle``; one plant step per
-        period, no log) and its torque limit (default none, as in every verb: give
-        ``torque_limit="urdf"`` to tune under the URDF's effort limits, where the
+        What every trial runs: its one controller (by name; one with a batched form and
+        AFBDSC gains or a tune space: ``afbdsc``, ``bafc``, ``slotine_li``, ``sliding_mode``;
+        its gains are what is searched), its ``uncertainty`` (the distribution of the
+        training plants; default the nominal one), its ``timing`` (``dt``, ``t_settle``; one
+        plant step per period, no log) and its torque limit (default none, as in every verb:
+        give ``torque_limit="urdf"`` to tune under the URDF's effort limits, where the
         anti-windup schemes act).
     q_d, duration, **shorthands
         The flat form, as in :func:`~afbdsc_nlink.tracking.track`.
