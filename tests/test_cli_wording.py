@@ -60,11 +60,11 @@ def test_certify_with_no_proven_controller_names_the_certify_option(tmp_path, ca
     argv = ["track", "--controllers", "bafc", "--certify", "--out", str(tmp_path / "o")]
     assert main(argv) == 2
     line = capsys.readouterr().err.strip().splitlines()[-1]
-    assert line == ("afbdsc-nlink track: error: --certify checks Theorem 1, the proof of afbdsc: "
-                    "add afbdsc to --controllers (got bafc)")  # fmt: skip
+    assert line == ("afbdsc-nlink track: error: --controllers: --certify checks Theorem 1, the "
+                    "proof of afbdsc: add afbdsc to --controllers (got bafc)")  # fmt: skip
 
 
-def test_a_message_that_names_its_flag_gets_no_flag_before_it(tmp_path, capsys):
+def test_a_message_whose_subject_names_its_flag_gets_no_flag_before_it(tmp_path, capsys):
     argv = ["track", "--model-error", "0.2", "--inertia-scale", "1.2", "--out", str(tmp_path)]
     assert main(argv) == 2
     line = capsys.readouterr().err.strip().splitlines()[-1]

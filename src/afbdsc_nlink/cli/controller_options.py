@@ -3,8 +3,10 @@
 :func:`add_controller_options` registers ``--controllers NAME,...|all``; :func:`add_gain_options`
 the AFBDSC gains and settings of :func:`gain_flags`, each other controller's numeric options
 (``--slotine-li-lam``), ``--gains FILE``, ``--structure``, ``--robust`` and ``--anti-windup``.
-The readers: :func:`controllers_of` and :func:`gains_of` (the scenario's ``gains``,
-``settings`` and ``controller_options``, merged with ``--gains FILE`` by the library).
+The readers: :func:`controllers_of`, :func:`tuned_under_limit` (reads ``--gains FILE`` once,
+and takes its torque limit without ``--torque-limit``) and :func:`gains_of` (the scenario's
+``gains``, ``settings`` and ``controller_options``, merged with the file by the library);
+:func:`limit_of_gains` blames a file's limit that does not fit the robot on the file.
 Building the options imports only :mod:`afbdsc_nlink.registry`.
 """
 

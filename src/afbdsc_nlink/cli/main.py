@@ -90,11 +90,14 @@ def flag_of(parser: argparse.ArgumentParser, exc: BaseException) -> str | None:
 
 
 def _names_flag(text: str, flag: str) -> bool:
-    """Whether ``text`` names ``flag`` itself (``--model-error``, not ``--model-error-x``).
+    """Whether the subject of ``text`` names ``flag`` (``--model-error``, not ``--model-errors``).
 
-    Such a message needs no ``FLAG:`` before it: it says which option it is about.
+    The subject is the text before its first ``: `` or ``; `` (what follows is a hint, which
+    may name the flag as the fix: ``...; give --torque-limit urdf``). Such a message needs no
+    ``FLAG:`` before it: it says which option it is about.
     """
-    return re.search(rf"(?<![\w-]){re.escape(flag)}(?![\w-])", text) is not None
+    subject = re.split(r"[:;] ", text, maxsplit=1)[0]
+    return re.search(rf"(?<![\w-]){re.escape(flag)}(?![\w-])", subject) is not None
 
 
 def main(argv: Sequence[str] | None = None) -> int:
