@@ -1,7 +1,8 @@
 """What a compiled (numba) AFBDSC law would give, and whether it keeps the numpy path's bits.
 
-Run: ``python benchmarks/compiled_probe.py [bits] [speed] [compile] [callgrind]`` (all four
-without arguments). It needs numba (``pip install numba``), which the library does not
+Run: ``python benchmarks/compiled_probe.py [bits] [loop] [speed] [compile] [callgrind]
+[steps]`` (all six without arguments; ``callgrind`` and ``steps`` take 20–40 minutes on a
+loaded 2-core machine). It needs numba (``pip install numba``), which the library does not
 depend on; without it the script says so and exits with status 2.
 
 The probe, not shipped code. :func:`law_step` is a numba ``@njit(cache=True)`` transcription
@@ -21,6 +22,11 @@ both implementations start from the same state, so a difference does not compoun
   The first intermediate that differs names the operation. Also a ``fastmath`` build of
   the kernel (LLVM free to contract ``a*b + c`` into an FMA and to reassociate), and whether
   the default build's machine code holds any FMA instruction.
+* ``loop``: whole runs with the kernel in place of ``FusedLaw``'s two methods (patched in
+  this process only): a 2 s Panda ``track`` and ``benchmarks/instructions.py``'s
+  ``batch128_payload`` batch for 0.2 s, every array of their results compared bit for bit
+  with the library's; and again with the left-to-right ``φ̂``, a control that the comparison
+  sees a difference.
 * ``speed``: wall time per call of the law (control + advance), numpy and kernel
   interleaved, one run ``(7,)`` and a batch ``(128, 7)``.
 * ``compile``: the first call's compile time in a fresh process with an empty cache, and
@@ -28,6 +34,8 @@ both implementations start from the same state, so a difference does not compoun
 * ``callgrind``: instructions per call of the law under valgrind's callgrind (as
   ``benchmarks/instructions.py`` counts: the difference of two runs' dumps over the
   difference of their calls), numpy path and kernel, one run and the batch of 128.
+* ``steps``: instructions per whole step of ``instructions.py``'s ``panda`` and
+  ``batch128_payload`` cases, the library's law and the kernel in the loop.
 """
 
 from __future__ import annotations
@@ -65,7 +73,7 @@ LOOP_LANES = DOT_MODES["lanes2"]
 # --- the kernel ----------------------------------------------------------------------------
 @njit(cache=True, fastmath=False)
 def law_step(
-    q, dq, q_d, dq_d, ddq_d,  # (B, n) the sample; ddq_d unused by finite_difference
+    q, dq, q_d, dq_d, ddq_d,  # (B, n), the reference (B, n) or (1, n); ddq_d unused here
     k, alpha_prev, dq_prev, theta,  # the state: theta (B, m, n, LL) updated in place
     k1, k2, tau_f, rho, rates, dt, centres_t, inv_w, lanes,  # the parameters
     u, alpha_dot, s, alpha_new, zexp, rowsum, mu, psi, phi,  # outputs
@@ -85,10 +93,12 @@ def law_step(
     LL = L * L
     x = np.empty(inputs)
     z = np.empty((L, inputs))
+    shared = q_d.shape[0] == 1  # one reference row (1, n) for the whole batch
     for b in range(B):
+        br = 0 if shared else b
         for i in range(n):
-            e = q[b, i] - q_d[b, i]  # eq. 16
-            xbar = dq_d[b, i] - k1[i] * e  # eq. 20
+            e = q[b, i] - q_d[br, i]  # eq. 16
+            xbar = dq_d[br, i] - k1[i] * e  # eq. 20
             a = xbar if k == 0 else alpha_prev[b, i]
             ad = (xbar - a) / tau_f[i]  # eq. 21
             si = dq[b, i] - a  # eq. 23
@@ -161,7 +171,7 @@ def law_step(
         for i in range(n):
             si = s[b, i]
             sg = 1.0 if si > 0.0 else (-1.0 if si < 0.0 else si)  # np.sign
-            ui = alpha_dot[b, i] - (q[b, i] - q_d[b, i])  # eq. 25 in the law's order
+            ui = alpha_dot[b, i] - (q[b, i] - q_d[br, i])  # eq. 25 in the law's order
             ui = ui - k2[i] * si
             for net in range(m):
                 ui = ui - phi[b, net, i]
@@ -356,33 +366,40 @@ def _check_psi_buffer(p, law, rec) -> bool:
 
 # --- the kernel in the closed loop --------------------------------------------------------
 def _kernel_control(self, st, q, dq, q_d, dq_d, ddq_d):
-    """FusedLaw.control by the kernel; it also moves θ on (read by nothing before advance)."""
+    """FusedLaw.control by the kernel; it also moves θ on (read by nothing before advance).
+
+    Lean on numpy calls: a 1-D array enters as ``v[None]`` (a view), one reference row
+    serves a whole batch inside the kernel, and the scratch is made once per batch shape.
+    """
     p = self.p
-    batch = q.shape[:-1]
-    n, m = p.n, p.networks
-    L, inputs = p.centres_t.shape
-    B = int(np.prod(batch, dtype=np.int64))
+    one = q.ndim == 1
     scratch = self.__dict__.get("_kernel_scratch")
-    if scratch is None or scratch[0] != batch:
-        scratch = (batch, np.empty((B, L, inputs)), np.empty((B, inputs)),
+    if scratch is None or scratch[0] != q.shape:
+        n, m = p.n, p.networks
+        L, inputs = p.centres_t.shape
+        B = 1 if one else q.shape[0]
+        scratch = (q.shape, np.empty((B, L, inputs)), np.empty((B, inputs)),
                    np.empty((B, L, inputs)), np.empty((B, m, n, L * L)), np.empty((B, m, n)),
-                   np.full(n, p.dt))  # fmt: skip
+                   np.full(n, p.dt), (B, n), (B, m, n, L * L))  # fmt: skip
         self._kernel_scratch = scratch
-    _, zexp, rowsum, mu, psi, phi, dt = scratch
-    shape = (B, n)
+    _, zexp, rowsum, mu, psi, phi, dt, shape, theta_shape = scratch
     u, alpha_dot, s, alpha_new = (np.empty(shape) for _ in range(4))  # the state keeps these
     alpha = np.subtract(dq_d, p.k1 * (q - q_d)) if st.k == 0 else st.alpha  # α(0) = x̄₂(0)
-    theta = st.theta.reshape(B, m, n, L * L)
-    ref = [np.broadcast_to(v, q.shape).reshape(shape) for v in (q_d, dq_d, ddq_d)]  # one q_d
-    law_step(q.reshape(shape), dq.reshape(shape), *ref,
-             st.k, st.alpha.reshape(shape), st.dq_prev.reshape(shape),
-             theta, p.k1, p.k2, p.tau_f, p.rho, p.rates, dt, p.centres_t, p.inv_w,
-             LOOP_LANES, u, alpha_dot, s, alpha_new, zexp, rowsum, mu, psi,
-             phi)  # fmt: skip
-    self._kernel_alpha = alpha_new.reshape(*batch, n)
-    full = (*batch, n)
-    return (u.reshape(full), alpha, alpha_dot.reshape(full), s.reshape(full),
-            psi.reshape(*batch, m, n, L * L))  # fmt: skip
+    theta = st.theta
+    if one:
+        q, dq, alpha_prev, dq_prev = q[None], dq[None], st.alpha[None], st.dq_prev[None]
+        theta = theta[None]
+    else:
+        alpha_prev, dq_prev = st.alpha, st.dq_prev
+    q_d, dq_d, ddq_d = (v[None] if v.ndim == 1 else v for v in (q_d, dq_d, ddq_d))
+    law_step(q, dq, q_d, dq_d, ddq_d, st.k, alpha_prev, dq_prev, theta, p.k1, p.k2, p.tau_f,
+             p.rho, p.rates, dt, p.centres_t, p.inv_w, LOOP_LANES, u, alpha_dot, s, alpha_new,
+             zexp, rowsum, mu, psi, phi)  # fmt: skip
+    if one:
+        self._kernel_alpha = alpha_new[0]
+        return u[0], alpha, alpha_dot[0], s[0], psi[0]
+    self._kernel_alpha = alpha_new
+    return u, alpha, alpha_dot, s, psi
 
 
 def _kernel_advance(self, st, step, dq):
@@ -491,6 +508,8 @@ def _callers(p, recs, batch: int | None):
         B = 1
     else:
         chosen = recs[100 : 100 + batch]
+        if len(chosen) != batch:
+            raise ValueError(f"a batch of {batch} needs {100 + batch} recorded samples")
         alpha, dq_prev, theta, q, dq, q_d, dq_d, ddq_d = (
             np.stack([r[i] for r in chosen]) for i in range(1, 9)
         )
@@ -567,7 +586,7 @@ def compile_times() -> dict:
 
 
 def _inside(which: str, batch: str, short: int, long: int) -> None:
-    p, recs = record(150)
+    p, recs = record(300)  # the batch takes samples 100 to 227
     numpy_call, kernel_call = _callers(p, recs, None if batch == "1" else int(batch))
     fn = numpy_call if which == "numpy" else kernel_call
     for _ in range(short):  # warm-up
@@ -601,29 +620,31 @@ def _count(args: list[str], short: int, long: int) -> float:
     return (second - first) / (long - short)
 
 
-def callgrind() -> list[dict]:
+def callgrind(laws: tuple[str, ...] = ("numpy", "kernel")) -> list[dict]:
     """Instructions per law sample (and per run-sample of the batch), numpy and kernel."""
     if shutil.which("valgrind") is None:
         return []
     rows = []
     for batch, short, long in (("1", 100, 400), (str(BATCH), 10, 40)):
-        for which in ("numpy", "kernel"):
+        for which in laws:
             per = _count(["--inside", which, batch], short, long)
             rows.append({"law": which, "batch": int(batch), "per_call": per,
                          "per_run_sample": per / int(batch)})  # fmt: skip
+            print(rows[-1], file=sys.stderr, flush=True)  # a long job: each row as it comes
     return rows
 
 
-def callgrind_steps() -> list[dict]:
+def callgrind_steps(laws: tuple[str, ...] = ("numpy", "kernel")) -> list[dict]:
     """Instructions per whole step (and run-step) of instructions.py's cases, both laws."""
     if shutil.which("valgrind") is None:
         return []
     rows = []
     for case, short, long, runs in (("panda", 100, 400, 1), ("batch128_payload", 20, 60, BATCH)):
-        for which in ("numpy", "kernel"):
+        for which in laws:
             per = _count(["--inside-track", which, case], short, long)
             rows.append({"case": case, "law": which, "per_step": per,
                          "per_run_step": per / runs})  # fmt: skip
+            print(rows[-1], file=sys.stderr, flush=True)
     return rows
 
 
