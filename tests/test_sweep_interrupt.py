@@ -59,7 +59,14 @@ def test_ctrl_c_to_the_process_group_prints_no_worker_traceback(tmp_path):
             assert time.monotonic() < deadline, "the workers never waited for work"
             time.sleep(0.05)
         os.killpg(proc.pid, signal.SIGINT)  # what Ctrl-C in a terminal does
-        _, err = proc.communicate(timeout=DEADLINE_S)
+        try:
+            _, err = proc.communicate(timeout=DEADLINE_S)
+        except subprocess.TimeoutExpired:  # say where it hangs: every thread's stack
+            os.kill(proc.pid, signal.SIGUSR1)
+            time.sleep(2)
+            proc.kill()
+            stack = proc.communicate()[1].decode()
+            pytest.fail(f"the sweep did not end after Ctrl-C; its threads:\n{stack}")
         deadline = time.monotonic() + DEADLINE_S
         while alive(started):
             assert time.monotonic() < deadline, f"still running: {alive(started)}"

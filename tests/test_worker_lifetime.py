@@ -31,8 +31,10 @@ DEADLINE_S = 300.0
 #: Park the process for good, once it has written the readiness file named by argv[1].
 PARK = textwrap.dedent(
     """
-    import sys, threading
+    import faulthandler, signal, sys, threading
     from pathlib import Path
+
+    faulthandler.register(signal.SIGUSR1, all_threads=True)  # a test's view of a hang
 
     def park():
         Path(sys.argv[1]).write_text("parked")
