@@ -35,6 +35,9 @@ PARK = textwrap.dedent(
     from pathlib import Path
 
     faulthandler.register(signal.SIGUSR1, all_threads=True)  # a test's view of a hang
+    # Ctrl-C as a terminal's foreground job has it: a test run started in the background
+    # (no job control) hands its children SIGINT ignored, and Python keeps it ignored.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 
     def park():
         Path(sys.argv[1]).write_text("parked")
