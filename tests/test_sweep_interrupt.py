@@ -19,7 +19,14 @@ import time
 import pytest
 
 from afbdsc_nlink.study.workers import local_pool
-from test_worker_lifetime import DEADLINE_S, alive, descendants, parked_cli_sweep, wait_for
+from test_worker_lifetime import (
+    DEADLINE_S,
+    descendants,
+    parked_cli_sweep,
+    reap,
+    wait_for,
+    wait_gone,
+)
 
 pytestmark = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
 
@@ -67,16 +74,9 @@ def test_ctrl_c_to_the_process_group_prints_no_worker_traceback(tmp_path):
             proc.kill()
             stack = proc.communicate()[1].decode()
             pytest.fail(f"the sweep did not end after Ctrl-C; its threads:\n{stack}")
-        deadline = time.monotonic() + DEADLINE_S
-        while alive(started):
-            assert time.monotonic() < deadline, f"still running: {alive(started)}"
-            time.sleep(0.05)
+        wait_gone(started)
     finally:
-        for pid, _ in alive(started):  # only what this test started, if the check failed
-            os.kill(pid, signal.SIGKILL)
-        if proc.poll() is None:
-            proc.kill()
-        proc.communicate()
+        reap(proc, started)
     text = err.decode()
     assert proc.returncode == 130, text
     assert "Traceback" not in text and "KeyboardInterrupt" not in text, text

@@ -152,6 +152,23 @@ def wait_for(path: Path, proc: subprocess.Popen) -> None:
         time.sleep(0.05)
 
 
+def wait_gone(started: list[tuple[int, str]]) -> None:
+    """Wait, to :data:`DEADLINE_S`, until none of the processes ``started`` runs."""
+    deadline = time.monotonic() + DEADLINE_S
+    while alive(started):
+        assert time.monotonic() < deadline, f"still running: {alive(started)}"
+        time.sleep(0.05)
+
+
+def reap(proc: subprocess.Popen, started: list[tuple[int, str]]) -> None:
+    """Kill what a test started and still runs (its check failed), then ``proc``; collect it."""
+    for pid, _ in alive(started):  # only what this test started
+        os.kill(pid, signal.SIGKILL)
+    if proc.poll() is None:
+        proc.kill()
+    proc.communicate()
+
+
 def kill_and_check(code: str, args: list[str], ready: Path, sig: int) -> None:
     """Start ``code``, wait until it parks, kill it with ``sig``; nothing it started lives."""
     proc = subprocess.Popen(
@@ -166,16 +183,9 @@ def kill_and_check(code: str, args: list[str], ready: Path, sig: int) -> None:
         os.kill(proc.pid, sig)
         # Returns once every holder of the pipes has closed them: the workers too.
         proc.communicate(timeout=DEADLINE_S)
-        deadline = time.monotonic() + DEADLINE_S
-        while alive(started):
-            assert time.monotonic() < deadline, f"still running: {alive(started)}"
-            time.sleep(0.05)
+        wait_gone(started)
     finally:
-        for pid, _ in alive(started):  # only what this test started, if the check failed
-            os.kill(pid, signal.SIGKILL)
-        if proc.poll() is None:
-            proc.kill()
-        proc.communicate()
+        reap(proc, started)
 
 
 @pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGTERM], ids=["SIGKILL", "SIGTERM"])

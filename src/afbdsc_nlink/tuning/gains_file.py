@@ -249,22 +249,7 @@ def _read_document(p: Path, doc: dict[str, Any]) -> tuple[str, Any, AfbdscSettin
         )
     parts: list[AfbdscGains | AfbdscSettings] = []
     for key, cls in (("gains", AfbdscGains), ("settings", AfbdscSettings)):
-        values = doc.get(key, {})
-        if not isinstance(values, dict):
-            raise InvalidInputError(f"gains file {p}: {key!r} must be an object, got {values!r}")
-        names = {f.name for f in dataclasses.fields(cls)}
-        bad = sorted(set(values) - names)
-        if bad:
-            raise InvalidInputError(
-                f"gains file {p}: unknown {key} field(s) {bad}; the fields of {cls.__name__} "
-                f"are {sorted(names)}"
-            )
-        if key == "gains":
-            values = {k: tuple(v) if isinstance(v, list) else v for k, v in values.items()}
-        try:
-            parts.append(cls(**values))
-        except InvalidInputError as exc:
-            raise InvalidInputError(f"gains file {p}: {exc}") from exc
+        parts.append(_file_part(p, key, doc.get(key, {}), cls, tuples=key == "gains"))
     gains, settings = parts
     assert isinstance(gains, AfbdscGains) and isinstance(settings, AfbdscSettings)
     return controller, gains, settings
@@ -277,16 +262,25 @@ def _read_own(p: Path, doc: dict[str, Any], controller: str, cls: type) -> Any:
             f"gains file {p}: {controller} has no settings (its gains are {cls.__name__}), got "
             f"settings {doc['settings']!r}"
         )
-    values = doc.get("gains", {})
+    return _file_part(p, "gains", doc.get("gains", {}), cls)
+
+
+def _file_part(p: Path, key: str, values: Any, cls: type, *, tuples: bool = False) -> Any:
+    """The ``cls`` instance of a gains file's object ``key``, or an error naming the file.
+
+    ``tuples``: JSON lists become tuples (the AFBDSC gains' per-network pairs).
+    """
     if not isinstance(values, dict):
-        raise InvalidInputError(f"gains file {p}: 'gains' must be an object, got {values!r}")
+        raise InvalidInputError(f"gains file {p}: {key!r} must be an object, got {values!r}")
     names = {f.name for f in dataclasses.fields(cls)}
     bad = sorted(set(values) - names)
     if bad:
         raise InvalidInputError(
-            f"gains file {p}: unknown gains field(s) {bad}; the fields of {cls.__name__} are "
-            f"{sorted(names)}"
+            f"gains file {p}: unknown {key} field(s) {bad}; the fields of {cls.__name__} "
+            f"are {sorted(names)}"
         )
+    if tuples:
+        values = {k: tuple(v) if isinstance(v, list) else v for k, v in values.items()}
     try:
         return cls(**values)
     except InvalidInputError as exc:
